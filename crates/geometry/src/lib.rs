@@ -1,0 +1,70 @@
+//! Rays, the camera, affine transforms and analytically intersected shapes.
+//!
+//! `texfrac-geometry` owns everything that is pure geometry: [`Ray`], the pinhole
+//! [`Camera`], [`Transform`], axis-aligned [`Aabb`] bounds, the [`Shape`] trait and the
+//! shapes themselves ([`Sphere`], [`Cylinder`], [`Cone`], [`Plane`]) together with the
+//! [`Hit`] record that texture and bump mapping are built on. It knows nothing of colour,
+//! materials or files, and must not depend on any other texfrac crate.
+//!
+//! # Conventions (the whole project follows these)
+//!
+//! * **Precision**: `f64` throughout (`glam::DVec3`). This is the reference path.
+//! * **World**: right-handed, **y up**, angles in radians. POV-Ray is left-handed: a point
+//!   `(x, y, z)` here is `<x, y, -z>` there (mirror z), and the mirror also turns
+//!   clockwise into counter-clockwise, so exporters must mirror every vector they write.
+//! * **Camera**: primary rays go through **pixel centres** `(x + 0.5, y + 0.5)`; row 0 is
+//!   the top of the image; the field of view given to [`Camera::look_at`] is vertical.
+//! * **Rays**: `origin + t * dir` for `t` in the open interval `(0, t_max)`; `dir` need
+//!   not be unit, and a hit's `t` is measured in units of `dir`.
+//! * **Azimuth**: every shape with an axis uses the same angle `theta` about its local
+//!   **+y** axis, measured from local **+z** toward local **+x** (the right-handed rotation
+//!   about +y), so `x = r sin(theta)`, `z = r cos(theta)`; `theta` lies in `[-pi, pi]` by
+//!   default and a shape may keep only `theta_min..theta_max` of it.
+//! * **(u, v)**: each shape documents its parameterisation `P(u, v)` over `[0, 1]^2` (the
+//!   plane's infinite form aside), chosen so that **`P_u x P_v` points outward**, which is
+//!   the orientation Blinn's bump formula assumes. [`Shape::surface`] evaluates `P`, `P_u`
+//!   and `P_v` at any `(u, v)`; a [`Hit`] carries the same quantities at the hit point.
+//! * **Normals**: [`Hit::ng`] is the unit outward geometric normal (never flipped toward
+//!   the ray); [`Hit::ns`] is the shading normal, equal to `ng` until a bump map perturbs
+//!   it. Transforms carry normals by the inverse transpose.
+//! * **Robust secondary rays**: every hit carries a conservative bound on the error of its
+//!   point ([`Hit::p_error`]); [`Hit::spawn_ray`] moves the origin off the surface by a
+//!   multiple of that bound along the geometric normal, so a secondary ray never re-hits
+//!   the surface it leaves. No fixed epsilon is used anywhere.
+//!
+//! # Example
+//! ```
+//! use glam::DVec3;
+//! use texfrac_geometry::{Ray, Shape, Sphere};
+//!
+//! let sphere = Sphere::new(1.0).unwrap();
+//! let ray = Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::new(0.0, 0.0, -1.0));
+//! let hit = sphere.intersect(&ray, f64::INFINITY).unwrap();
+//! assert!((hit.t - 4.0).abs() < 1e-12);
+//! assert!((hit.ng - DVec3::Z).length() < 1e-12);
+//! // A ray leaving the surface outward never finds it again.
+//! assert!(sphere.intersect(&hit.spawn_ray(DVec3::Z), f64::INFINITY).is_none());
+//! ```
+
+mod bounds;
+mod camera;
+mod error;
+mod hit;
+mod numeric;
+mod ray;
+mod shape;
+mod shapes;
+mod transform;
+
+pub use bounds::Aabb;
+pub use camera::Camera;
+pub use error::GeometryError;
+pub use hit::{Hit, Part, SurfacePoint};
+pub use numeric::{gamma, solve_quadratic};
+pub use ray::Ray;
+pub use shape::{BasicHit, Shape};
+pub use shapes::{Caps, Cone, Cylinder, Plane, Sphere, ThetaRange, Transformed};
+pub use transform::Transform;
+
+/// Re-export of the vector types used in the public API.
+pub use glam::{DMat3, DVec2, DVec3};

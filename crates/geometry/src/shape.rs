@@ -1,0 +1,77 @@
+//! The shape interface.
+
+use glam::DVec2;
+
+use crate::{Aabb, Hit, Part, Ray, SurfacePoint};
+
+/// The cheap half of an intersection: where along the ray and which part, without the
+/// derivatives and parameters a full [`Hit`] needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BasicHit {
+    /// Ray parameter of the hit, in units of the ray's direction.
+    pub t: f64,
+    /// Hit point in the shape's own space, before re-projection onto the surface.
+    pub p: glam::DVec3,
+    /// Which surface of the shape was hit.
+    pub part: Part,
+}
+
+/// A surface that rays can hit and that can be evaluated as `P(u, v)`.
+///
+/// Implementors provide [`Shape::basic_intersect`] (the nearest `t` in `(0, t_max)`) and
+/// [`Shape::hit_record`] (the full record at that `t`), following pbrt-v4's split so
+/// that shadow rays ([`Shape::occluded`]) never build records they discard.
+pub trait Shape: Send + Sync + std::fmt::Debug {
+    /// Bounds of the shape (possibly unbounded).
+    fn bounds(&self) -> Aabb;
+
+    /// The nearest intersection with `t` in the open interval `(0, t_max)`.
+    fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit>;
+
+    /// Builds the full hit record for a `basic` hit found on `ray` by
+    /// [`Shape::basic_intersect`].
+    fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit;
+
+    /// Evaluates part `part` of the surface at `(u, v)`; `None` when the shape has no such
+    /// part (a cylinder without caps, a sphere's caps).
+    fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint>;
+
+    /// `true` when the surface bounds a solid, so that every ray from inside leaves it
+    /// exactly once.
+    fn is_closed(&self) -> bool;
+
+    /// The nearest intersection in `(0, t_max)`, with its full record.
+    fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
+        self.basic_intersect(ray, t_max)
+            .map(|b| self.hit_record(ray, &b))
+    }
+
+    /// `true` when anything blocks the ray in `(0, t_max)` (a shadow test).
+    fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
+        self.basic_intersect(ray, t_max).is_some()
+    }
+}
+
+impl<S: Shape + ?Sized> Shape for Box<S> {
+    fn bounds(&self) -> Aabb {
+        (**self).bounds()
+    }
+    fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
+        (**self).basic_intersect(ray, t_max)
+    }
+    fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit {
+        (**self).hit_record(ray, basic)
+    }
+    fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
+        (**self).surface(part, uv)
+    }
+    fn is_closed(&self) -> bool {
+        (**self).is_closed()
+    }
+    fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
+        (**self).intersect(ray, t_max)
+    }
+    fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
+        (**self).occluded(ray, t_max)
+    }
+}

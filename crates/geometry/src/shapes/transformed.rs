@@ -1,0 +1,85 @@
+//! A shape placed in the world by an affine transform.
+
+use glam::DVec2;
+
+use crate::{Aabb, BasicHit, Hit, Part, Ray, Shape, SurfacePoint, Transform};
+
+/// Shape `S`, defined in its own object space, placed in the world by
+/// `world_from_object`.
+///
+/// Rays are carried into object space (directions not renormalised, so `t` is shared),
+/// hit records back out: points and derivatives by the transform, normals by its inverse
+/// transpose. `(u, v)` are the inner shape's. A mirroring transform (negative determinant)
+/// keeps the normal outward but makes `P_u x P_v` point inward.
+#[derive(Clone, Debug)]
+pub struct Transformed<S> {
+    shape: S,
+    world_from_object: Transform,
+    object_from_world: Transform,
+}
+
+impl<S: Shape> Transformed<S> {
+    /// Places `shape` by `world_from_object`.
+    pub fn new(shape: S, world_from_object: Transform) -> Self {
+        Self {
+            shape,
+            object_from_world: world_from_object.inverse(),
+            world_from_object,
+        }
+    }
+
+    /// The inner shape.
+    pub fn inner(&self) -> &S {
+        &self.shape
+    }
+
+    /// The placement.
+    pub fn world_from_object(&self) -> &Transform {
+        &self.world_from_object
+    }
+}
+
+impl<S: Shape> Shape for Transformed<S> {
+    fn bounds(&self) -> Aabb {
+        self.world_from_object.bounds(&self.shape.bounds())
+    }
+
+    fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
+        self.shape
+            .basic_intersect(&self.object_from_world.ray(ray), t_max)
+    }
+
+    fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit {
+        let local = self
+            .shape
+            .hit_record(&self.object_from_world.ray(ray), basic);
+        let m = &self.world_from_object;
+        Hit {
+            t: local.t,
+            p: m.point(local.p),
+            p_error: m.point_error(local.p, local.p_error),
+            ng: m.normal(local.ng),
+            ns: m.normal(local.ns),
+            uv: local.uv,
+            dpdu: m.vector(local.dpdu),
+            dpdv: m.vector(local.dpdv),
+            part: local.part,
+            object_id: local.object_id,
+        }
+    }
+
+    fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
+        let s = self.shape.surface(part, uv)?;
+        let m = &self.world_from_object;
+        Some(SurfacePoint {
+            p: m.point(s.p),
+            dpdu: m.vector(s.dpdu),
+            dpdv: m.vector(s.dpdv),
+            n: m.normal(s.n),
+        })
+    }
+
+    fn is_closed(&self) -> bool {
+        self.shape.is_closed()
+    }
+}

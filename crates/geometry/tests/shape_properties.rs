@@ -1,0 +1,506 @@
+//! Property tests run on every shape, written once and instantiated per shape (plain and
+//! under random affine transforms), in the manner of pbrt-v4's shape tests.
+//!
+//! For random rays aimed at random surface points:
+//! * the ray hits no later than the point it was aimed at, and the hit satisfies the
+//!   shape's implicit equation to 1e-9 relative;
+//! * the geometric normal is unit, perpendicular to `dpdu` and `dpdv`, and points the way
+//!   `dpdu x dpdv` does (outward);
+//! * `P(u, v)` evaluated at the hit's `(u, v)` reproduces the hit point;
+//! * a ray spawned from the hit toward the outside never hits the shape again;
+//! * for closed shapes, a ray spawned inward leaves through exactly one more hit, and a
+//!   ray from any interior point hits exactly once;
+//! * grazing, axis-parallel and surface-starting rays never produce NaN.
+
+use glam::{DVec2, DVec3};
+use proptest::prelude::*;
+use texfrac_geometry::{
+    Caps, Cone, Cylinder, Hit, Part, Plane, Ray, Shape, Sphere, ThetaRange, Transform, Transformed,
+};
+
+/// What a test needs to know about a shape beyond the [`Shape`] trait.
+trait Oracle: Shape {
+    /// Distance-like residual of the implicit equation of `part` at world point `p`,
+    /// relative to the shape's size.
+    fn residual(&self, part: Part, p: DVec3) -> f64;
+    /// A point strictly inside (closed shapes only).
+    fn interior(&self) -> DVec3;
+    /// The parts that exist.
+    fn parts(&self) -> Vec<Part> {
+        [Part::Body, Part::BottomCap, Part::TopCap]
+            .into_iter()
+            .filter(|&p| self.surface(p, DVec2::splat(0.5)).is_some())
+            .collect()
+    }
+    /// `true` when `P_u x P_v` points along the outward normal (false under mirroring).
+    fn outward_orientation(&self) -> bool {
+        true
+    }
+}
+
+fn frustum_residual(part: Part, p: DVec3, r0: f64, r1: f64, h: f64) -> f64 {
+    let scale = r0.max(r1).max(h);
+    let rho = p.x.hypot(p.z);
+    let outside = |x: f64, lo: f64, hi: f64| (lo - x).max(x - hi).max(0.0);
+    match part {
+        Part::Body => {
+            let r = r0 + (r1 - r0) * p.y / h;
+            ((rho - r).abs() + outside(p.y, 0.0, h)) / scale
+        }
+        Part::BottomCap => (p.y.abs() + outside(rho, 0.0, r0)) / scale,
+        Part::TopCap => ((p.y - h).abs() + outside(rho, 0.0, r1)) / scale,
+    }
+}
+
+impl Oracle for Sphere {
+    fn residual(&self, _: Part, p: DVec3) -> f64 {
+        (p.length() - self.radius()).abs() / self.radius()
+    }
+    fn interior(&self) -> DVec3 {
+        DVec3::ZERO
+    }
+}
+
+impl Oracle for Cylinder {
+    fn residual(&self, part: Part, p: DVec3) -> f64 {
+        frustum_residual(part, p, self.radius(), self.radius(), self.height())
+    }
+    fn interior(&self) -> DVec3 {
+        DVec3::new(0.0, 0.5 * self.height(), 0.0)
+    }
+}
+
+impl Oracle for Cone {
+    fn residual(&self, part: Part, p: DVec3) -> f64 {
+        frustum_residual(
+            part,
+            p,
+            self.base_radius(),
+            self.top_radius(),
+            self.height(),
+        )
+    }
+    fn interior(&self) -> DVec3 {
+        // Closer to the wider end, so it is inside even for a sharp apex.
+        let y = if self.base_radius() >= self.top_radius() {
+            0.3
+        } else {
+            0.7
+        };
+        DVec3::new(0.0, y * self.height(), 0.0)
+    }
+}
+
+impl Oracle for Plane {
+    fn residual(&self, _: Part, p: DVec3) -> f64 {
+        let scale = self
+            .half_extents()
+            .map_or(1.0, |h| h.max_element())
+            .max(p.abs().max_element());
+        let out = self.half_extents().map_or(0.0, |h| {
+            (p.x.abs() - h.x).max(0.0) + (p.z.abs() - h.y).max(0.0)
+        });
+        (p.y.abs() + out) / scale
+    }
+    fn interior(&self) -> DVec3 {
+        unreachable!("a plane is not closed")
+    }
+}
+
+impl<S: Oracle> Oracle for Transformed<S> {
+    fn residual(&self, part: Part, p: DVec3) -> f64 {
+        self.inner()
+            .residual(part, self.world_from_object().inverse().point(p))
+    }
+    fn interior(&self) -> DVec3 {
+        self.world_from_object().point(self.inner().interior())
+    }
+    fn outward_orientation(&self) -> bool {
+        self.world_from_object().determinant() > 0.0
+    }
+}
+
+// ---- strategies -----------------------------------------------------------------------
+
+/// Log-uniform positive magnitude in `[10^lo, 10^hi]`.
+fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
+    (lo..hi).prop_map(|e| 10f64.powf(e))
+}
+
+fn unit_vector() -> impl Strategy<Value = DVec3> {
+    (-1.0f64..1.0, 0.0f64..std::f64::consts::TAU).prop_map(|(z, phi)| {
+        let r = (1.0 - z * z).sqrt();
+        DVec3::new(r * phi.cos(), r * phi.sin(), z)
+    })
+}
+
+fn theta_range() -> impl Strategy<Value = ThetaRange> {
+    prop_oneof![
+        Just(ThetaRange::FULL),
+        (-7.0f64..7.0, 0.3f64..6.0).prop_map(|(a, span)| ThetaRange::new(a, a + span).unwrap()),
+    ]
+}
+
+fn caps() -> impl Strategy<Value = Caps> {
+    prop_oneof![
+        Just(Caps::Both),
+        Just(Caps::None),
+        Just(Caps::Bottom),
+        Just(Caps::Top)
+    ]
+}
+
+fn sphere() -> impl Strategy<Value = Sphere> {
+    log_uniform(-3.0, 3.0).prop_map(|r| Sphere::new(r).unwrap())
+}
+
+fn partial_sphere() -> impl Strategy<Value = Sphere> {
+    (sphere(), theta_range()).prop_map(|(s, t)| s.with_theta(t))
+}
+
+fn cylinder() -> impl Strategy<Value = Cylinder> {
+    (log_uniform(-3.0, 3.0), log_uniform(-1.0, 1.0))
+        .prop_map(|(r, aspect)| Cylinder::new(r, r * aspect).unwrap())
+}
+
+fn open_partial_cylinder() -> impl Strategy<Value = Cylinder> {
+    (cylinder(), caps(), theta_range()).prop_map(|(c, k, t)| c.with_caps(k).with_theta(t))
+}
+
+fn cone() -> impl Strategy<Value = Cone> {
+    (
+        log_uniform(-3.0, 3.0),
+        0.0f64..1.5,
+        log_uniform(-1.0, 1.0),
+        any::<bool>(),
+    )
+        .prop_map(|(r, ratio, aspect, flip)| {
+            let (r0, r1) = if ratio < 0.2 {
+                (r, 0.0)
+            } else {
+                (r, r * ratio)
+            };
+            let (r0, r1) = if flip { (r1, r0) } else { (r0, r1) };
+            Cone::new(r0, r1, r * aspect).unwrap()
+        })
+}
+
+fn open_partial_cone() -> impl Strategy<Value = Cone> {
+    (cone(), caps(), theta_range()).prop_map(|(c, k, t)| c.with_caps(k).with_theta(t))
+}
+
+fn plane() -> impl Strategy<Value = Plane> {
+    prop_oneof![
+        Just(Plane::infinite()),
+        (log_uniform(-2.0, 2.0), log_uniform(-2.0, 2.0))
+            .prop_map(|(a, b)| Plane::rectangle(a, b).unwrap()),
+    ]
+}
+
+/// Random rotation, non-uniform scale (factors 0.2 to 5, sometimes mirrored) and
+/// translation up to 100.
+fn transform() -> impl Strategy<Value = Transform> {
+    (
+        unit_vector(),
+        0.0f64..std::f64::consts::TAU,
+        (
+            log_uniform(-0.7, 0.7),
+            log_uniform(-0.7, 0.7),
+            log_uniform(-0.7, 0.7),
+        ),
+        any::<bool>(),
+        (-100.0f64..100.0, -100.0f64..100.0, -100.0f64..100.0),
+    )
+        .prop_map(|(axis, angle, (sx, sy, sz), mirror, (tx, ty, tz))| {
+            let s = DVec3::new(if mirror { -sx } else { sx }, sy, sz);
+            Transform::translate(DVec3::new(tx, ty, tz)).unwrap()
+                * Transform::rotate(axis, angle).unwrap()
+                * Transform::scale(s).unwrap()
+        })
+}
+
+// ---- the checks ----------------------------------------------------------------------
+
+/// Size of the shape's bounds (a finite stand-in for infinite planes).
+fn scale_of<S: Shape>(s: &S) -> f64 {
+    let b = s.bounds();
+    if b.is_finite() {
+        (b.max - b.min).max_element().max(1e-300)
+    } else {
+        1.0
+    }
+}
+
+fn assert_finite_hit(h: &Hit) {
+    let vals = [
+        h.t, h.p_error, h.p.x, h.p.y, h.p.z, h.ng.x, h.ng.y, h.ng.z, h.ns.x, h.ns.y, h.ns.z,
+        h.uv.x, h.uv.y, h.dpdu.x, h.dpdu.y, h.dpdu.z, h.dpdv.x, h.dpdv.y, h.dpdv.z,
+    ];
+    assert!(vals.iter().all(|v| v.is_finite()), "non-finite hit {h:?}");
+    assert!(h.t > 0.0);
+}
+
+/// Every check on one hit found by aiming at a surface point.
+fn check_hit<S: Oracle>(s: &S, ray: &Ray, h: &Hit) {
+    assert_finite_hit(h);
+    let scale = scale_of(s);
+    let res = s.residual(h.part, h.p);
+    assert!(
+        res < 1e-9,
+        "implicit residual {res:e} at {:?} ({:?})",
+        h.p,
+        h.part
+    );
+    assert!(
+        (h.ng.length() - 1.0).abs() < 1e-12,
+        "normal not unit: {:?}",
+        h.ng
+    );
+    assert_eq!(
+        h.ng, h.ns,
+        "no bump map: shading normal is the geometric one"
+    );
+    for d in [h.dpdu, h.dpdv] {
+        let l = d.length();
+        assert!(
+            h.ng.dot(d).abs() <= 1e-9 * l,
+            "normal . dP = {:e} (|dP| = {l:e})",
+            h.ng.dot(d)
+        );
+    }
+    let cross = h.dpdu.cross(h.dpdv);
+    if cross.length() > 1e-6 * h.dpdu.length().max(h.dpdv.length()).powi(2) {
+        let cos = cross.normalize().dot(h.ng);
+        let want = if s.outward_orientation() { 1.0 } else { -1.0 };
+        assert!(
+            (cos - want).abs() < 1e-9,
+            "P_u x P_v . n = {cos}, want {want}"
+        );
+    }
+    let sp = s.surface(h.part, h.uv).expect("hit part exists");
+    let gap = (sp.p - h.p).length();
+    assert!(
+        gap <= 1e-9 * scale.max(h.p.abs().max_element()),
+        "P(uv) off the hit by {gap:e}"
+    );
+    assert!(
+        (ray.at(h.t) - h.p).length() <= 1e-9 * scale.max(ray.origin.abs().max_element()) * 10.0
+    );
+}
+
+/// Aims a ray from `origin_dir * dist` away at surface point `(part, uv)` and checks it.
+fn aimed_ray<S: Oracle>(s: &S, part: Part, uv: DVec2, from: DVec3, dist: f64) -> (Ray, Hit) {
+    let target = s.surface(part, uv).unwrap();
+    let origin = target.p + from * dist * scale_of(s);
+    let ray = Ray::new(origin, target.p - origin);
+    let hit = s.intersect(&ray, f64::INFINITY);
+    let hit = hit.unwrap_or_else(|| panic!("ray aimed at {:?} {uv:?} missed", part));
+    assert!(hit.t <= 1.0 + 1e-9, "hit beyond its target: t = {}", hit.t);
+    assert!(s.occluded(&ray, f64::INFINITY));
+    assert!(!s.occluded(&ray, hit.t * (1.0 - 1e-9)) || hit.t * (1.0 - 1e-9) <= 0.0);
+    check_hit(s, &ray, &hit);
+    (ray, hit)
+}
+
+/// A direction on the `outward` side of the hit's normal.
+fn side(dir: DVec3, n: DVec3, outward: bool) -> DVec3 {
+    let d = if (dir.dot(n) > 0.0) == outward {
+        dir
+    } else {
+        -dir
+    };
+    if d.dot(n) == 0.0 {
+        n * if outward { 1.0 } else { -1.0 }
+    } else {
+        d
+    }
+}
+
+fn properties<S: Oracle>(
+    s: &S,
+    part_pick: usize,
+    uv: DVec2,
+    from: DVec3,
+    dist: f64,
+    dirs: &[DVec3],
+) {
+    let parts = s.parts();
+    let part = parts[part_pick % parts.len()];
+    let (_, hit) = aimed_ray(s, part, uv, from, dist);
+    for &d in dirs {
+        // Leaving outward: never again.
+        let out = hit.spawn_ray(side(d, hit.ng, true));
+        if let Some(again) = s.intersect(&out, f64::INFINITY) {
+            panic!("re-hit after spawning outward: {again:?}\nfrom {hit:?}");
+        }
+        if s.is_closed() {
+            // Going in: exactly one more surface, then nothing.
+            let inward = hit.spawn_ray(side(d, hit.ng, false));
+            let exit = s
+                .intersect(&inward, f64::INFINITY)
+                .expect("a closed shape is exited");
+            assert_finite_hit(&exit);
+            let res = s.residual(exit.part, exit.p);
+            assert!(res < 1e-9, "exit residual {res:e}");
+            assert!(
+                exit.ng.dot(inward.dir) > -1e-9 * inward.dir.length(),
+                "exit faces out"
+            );
+            let beyond = exit.spawn_ray(inward.dir);
+            assert!(
+                s.intersect(&beyond, f64::INFINITY).is_none(),
+                "a third hit on a closed shape"
+            );
+        }
+    }
+    if s.is_closed() {
+        // From an interior point (between the centre and the surface), exactly once.
+        let inside = s.interior().lerp(hit.p, 0.5);
+        for &d in dirs {
+            let r = Ray::new(inside, d);
+            let h = s
+                .intersect(&r, f64::INFINITY)
+                .expect("a ray from inside hits");
+            assert!(h.ng.dot(d) >= -1e-9, "first hit from inside must face away");
+            assert!(
+                s.intersect(&h.spawn_ray(d), f64::INFINITY).is_none(),
+                "second hit from inside"
+            );
+        }
+    }
+    // Grazing: along the tangents through the hit point, and starting on the surface.
+    for t in [hit.dpdu, hit.dpdv, hit.dpdu + hit.dpdv] {
+        if t.length_squared() > 0.0 {
+            let t = t.normalize();
+            for r in [
+                Ray::new(hit.p - t * scale_of(s), t),
+                Ray::new(hit.p, t),
+                Ray::new(hit.p, -t),
+            ] {
+                if let Some(h) = s.intersect(&r, f64::INFINITY) {
+                    assert_finite_hit(&h);
+                }
+            }
+        }
+    }
+    // Axis-parallel rays through the hit point, from outside the bounds and from the hit.
+    for axis in [
+        DVec3::X,
+        DVec3::Y,
+        DVec3::Z,
+        DVec3::NEG_X,
+        DVec3::NEG_Y,
+        DVec3::NEG_Z,
+    ] {
+        for r in [
+            Ray::new(hit.p - axis * 2.0 * scale_of(s), axis),
+            Ray::new(hit.p, axis),
+        ] {
+            if let Some(h) = s.intersect(&r, f64::INFINITY) {
+                assert_finite_hit(&h);
+            }
+        }
+    }
+}
+
+macro_rules! shape_properties {
+    ($($name:ident => $strategy:expr;)*) => {$(
+        mod $name {
+            use super::*;
+            proptest! {
+                #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+                #[test]
+                fn plain(
+                    s in $strategy,
+                    part in 0usize..3,
+                    u in 0.0f64..=1.0,
+                    v in 0.0f64..=1.0,
+                    from in unit_vector(),
+                    dist in log_uniform(-0.5, 3.0),
+                    dirs in prop::collection::vec(unit_vector(), 16),
+                ) {
+                    properties(&s, part, DVec2::new(u, v), from, dist, &dirs);
+                }
+
+                #[test]
+                fn transformed(
+                    s in $strategy,
+                    m in transform(),
+                    part in 0usize..3,
+                    u in 0.0f64..=1.0,
+                    v in 0.0f64..=1.0,
+                    from in unit_vector(),
+                    dist in log_uniform(-0.5, 3.0),
+                    dirs in prop::collection::vec(unit_vector(), 16),
+                ) {
+                    let s = Transformed::new(s, m);
+                    properties(&s, part, DVec2::new(u, v), from, dist, &dirs);
+                }
+            }
+        }
+    )*};
+}
+
+shape_properties! {
+    sphere_full => sphere();
+    sphere_partial => partial_sphere();
+    cylinder_capped => cylinder();
+    cylinder_any => open_partial_cylinder();
+    cone_capped => cone();
+    cone_any => open_partial_cone();
+    plane_any => plane();
+}
+
+// ---- a few exact cases ------------------------------------------------------------------
+
+#[test]
+fn paper_half_cylinder_keeps_the_far_half() {
+    use std::f64::consts::PI;
+    let c = Cylinder::new(1.0, 2.0)
+        .unwrap()
+        .with_caps(Caps::None)
+        .with_theta(ThetaRange::new(PI / 2.0, 1.5 * PI).unwrap());
+    // Kept: z <= 0. A ray from +z along -z passes the missing near half, hits the far one
+    // from inside.
+    let r = Ray::new(DVec3::new(0.0, 1.0, 5.0), DVec3::NEG_Z);
+    let h = c.intersect(&r, f64::INFINITY).unwrap();
+    assert!((h.p - DVec3::new(0.0, 1.0, -1.0)).length() < 1e-12);
+    assert!((h.uv.x - 0.5).abs() < 1e-12 && (h.uv.y - 0.5).abs() < 1e-12);
+    assert!(!c.is_closed());
+}
+
+#[test]
+fn sphere_poles_have_finite_normals() {
+    let s = Sphere::new(2.0).unwrap();
+    for dir in [DVec3::NEG_Y, DVec3::Y] {
+        let r = Ray::new(-dir * 10.0, dir);
+        let h = s.intersect(&r, f64::INFINITY).unwrap();
+        assert_finite_hit(&h);
+        assert!((h.ng + dir).length() < 1e-12, "{:?}", h.ng);
+        assert!(h.dpdu.length() < 1e-12, "P_u vanishes at a pole");
+    }
+}
+
+#[test]
+fn cone_apex_hit_is_finite() {
+    let c = Cone::new(1.0, 0.0, 1.0).unwrap();
+    let r = Ray::new(DVec3::new(0.0, 5.0, 0.0), DVec3::NEG_Y);
+    let h = c.intersect(&r, f64::INFINITY).unwrap();
+    assert_finite_hit(&h);
+    assert!((h.p - DVec3::Y).length() < 1e-12);
+    assert!(c.is_closed() && c.surface(Part::TopCap, DVec2::ZERO).is_none());
+}
+
+#[test]
+fn far_away_origin_keeps_precision() {
+    // Cancellation in the naive discriminant would lose all digits of t at 1e8.
+    let s = Sphere::new(1.0).unwrap();
+    let r = Ray::new(DVec3::new(0.5, 0.0, 1e8), DVec3::NEG_Z);
+    let h = s.intersect(&r, f64::INFINITY).unwrap();
+    let want = 1e8 - (1.0f64 - 0.25).sqrt();
+    assert!((h.t - want).abs() < 1e-7, "t = {}, want {want}", h.t);
+    let c = Cone::new(1.0, 0.5, 1.0).unwrap();
+    let r = Ray::new(DVec3::new(0.0, 0.5, 1e8), DVec3::NEG_Z);
+    let h = c.intersect(&r, f64::INFINITY).unwrap();
+    assert!((h.t - (1e8 - 0.75)).abs() < 1e-7, "t = {}", h.t);
+}
