@@ -1,0 +1,132 @@
+//! The Phong model and the mirror and refraction directions.
+
+use glam::DVec3;
+use texfrac_geometry::Hit;
+
+use crate::{Light, Material};
+
+/// Mirror direction of `d` about the unit normal `n`: `d - 2 (d.n) n`.
+#[inline]
+pub fn reflect(d: DVec3, n: DVec3) -> DVec3 {
+    d - 2.0 * d.dot(n) * n
+}
+
+/// Refracted direction of unit `d` through a surface with unit normal `n` facing against
+/// `d`, for relative index `eta = n_from / n_to` (Snell's law); `None` on total internal
+/// reflection.
+#[inline]
+pub fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
+    let cos_i = -d.dot(n);
+    let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
+    if sin2_t > 1.0 {
+        return None;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    Some(eta * d + (eta * cos_i - cos_t) * n)
+}
+
+/// Local Phong illumination at `hit` seen along `view_dir` (the direction the eye ray
+/// travels), from `lights`, with `ambient` the ambient light `Ia`.
+///
+/// `visible(light_index, hit, dir_to_light)` answers the shadow question; pass
+/// `|_, _, _| true` for no shadows.
+pub fn phong(
+    m: &Material,
+    hit: &Hit,
+    view_dir: DVec3,
+    ambient: DVec3,
+    lights: &[Light],
+    mut visible: impl FnMut(usize, &Hit, DVec3) -> bool,
+) -> DVec3 {
+    let v = -view_dir.normalize();
+    // Two-sided: the side of the surface the viewer is on.
+    let facing = if hit.ng.dot(v) >= 0.0 { 1.0 } else { -1.0 };
+    let mut n = hit.ns * facing;
+    if n.dot(v) < 0.0 {
+        // A perturbed normal turned away from the eye: shade with the geometric one.
+        n = hit.ng * facing;
+    }
+    let mut c = m.ka * ambient * m.color;
+    for (i, light) in lights.iter().enumerate() {
+        let Some((l, il)) = light.toward(hit.p) else { continue };
+        let n_dot_l = n.dot(l);
+        if n_dot_l <= 0.0 || hit.ng.dot(l) * facing <= 0.0 || !visible(i, hit, l) {
+            continue;
+        }
+        let r = reflect(-l, n);
+        let spec = if m.ks > 0.0 { m.ks * r.dot(v).max(0.0).powf(m.shininess) } else { 0.0 };
+        c += il * (m.kd * n_dot_l * m.color + DVec3::splat(spec));
+    }
+    c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use glam::DVec2;
+    use texfrac_geometry::Part;
+
+    fn flat_hit(n: DVec3) -> Hit {
+        Hit {
+            t: 1.0,
+            p: DVec3::ZERO,
+            p_error: 1e-15,
+            ng: n,
+            ns: n,
+            uv: DVec2::ZERO,
+            dpdu: DVec3::X,
+            dpdv: DVec3::NEG_Z,
+            part: Part::Body,
+            object_id: 0,
+        }
+    }
+
+    #[test]
+    fn phong_terms_match_the_formula() {
+        let m = Material { color: DVec3::new(1.0, 0.5, 0.25), ka: 0.2, kd: 0.6, ks: 0.4, shininess: 8.0, ..Material::default() };
+        let hit = flat_hit(DVec3::Y);
+        // Light at 60 degrees from the normal in the x-y plane; eye along the mirror direction.
+        let l = DVec3::new(3f64.sqrt() / 2.0, 0.5, 0.0);
+        let light = Light::Point { position: l * 10.0, intensity: DVec3::splat(2.0) };
+        let eye_dir = DVec3::new(-l.x, l.y, 0.0); // from the point toward the eye
+        let c = phong(&m, &hit, -eye_dir, DVec3::ONE, &[light], |_, _, _| true);
+        let want = 0.2 * m.color + 2.0 * (0.6 * 0.5 * m.color + DVec3::splat(0.4));
+        assert_relative_eq!((c - want).length(), 0.0, epsilon = 1e-12);
+        // Eye along the normal, 60 degrees off the mirror direction: highlight cos(60)^8.
+        let eye2 = DVec3::new(0.0, 1.0, 0.0);
+        let c2 = phong(&m, &hit, -eye2, DVec3::ONE, &[light], |_, _, _| true);
+        let want2 = 0.2 * m.color + 2.0 * (0.6 * 0.5 * m.color + DVec3::splat(0.4 * 0.5f64.powi(8)));
+        assert_relative_eq!((c2 - want2).length(), 0.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn shadowed_or_backlit_gives_ambient_only() {
+        let m = Material::default();
+        let hit = flat_hit(DVec3::Y);
+        let light = Light::Directional { direction: DVec3::NEG_Y, intensity: DVec3::ONE };
+        let ambient = m.ka * m.color;
+        let dark = phong(&m, &hit, DVec3::NEG_Y, DVec3::ONE, &[light], |_, _, _| false);
+        assert_relative_eq!((dark - ambient).length(), 0.0, epsilon = 1e-15);
+        let below = Light::Directional { direction: DVec3::Y, intensity: DVec3::ONE };
+        let back = phong(&m, &hit, DVec3::NEG_Y, DVec3::ONE, &[below], |_, _, _| true);
+        assert_relative_eq!((back - ambient).length(), 0.0, epsilon = 1e-15);
+        // Seen from below with the light below: two-sided shading lights the underside.
+        let under = phong(&m, &hit, DVec3::Y, DVec3::ONE, &[below], |_, _, _| true);
+        assert!(under.x > ambient.x + 0.5);
+    }
+
+    #[test]
+    fn refraction_obeys_snell_and_reflects_totally() {
+        let n = DVec3::Y;
+        let d = DVec3::new(0.6, -0.8, 0.0);
+        let t = refract(d, n, 1.0 / 1.5).unwrap();
+        assert_relative_eq!(t.length(), 1.0, epsilon = 1e-12);
+        let (sin_i, sin_t) = (d.x, t.x);
+        assert_relative_eq!(sin_i, 1.5 * sin_t, epsilon = 1e-12);
+        let steep = DVec3::new(0.8, -0.6, 0.0);
+        assert!(refract(steep, n, 1.5).is_none(), "0.8 * 1.5 > 1: total internal reflection");
+        assert!(refract(d, n, 1.5).is_some(), "0.6 * 1.5 < 1");
+        assert_relative_eq!((reflect(d, n) - DVec3::new(0.6, 0.8, 0.0)).length(), 0.0, epsilon = 1e-15);
+    }
+}
