@@ -13,17 +13,29 @@ pub fn write_atomically<F>(path: &Path, write: F) -> Result<(), FramebufferError
 where
     F: FnOnce(&mut File) -> Result<(), FramebufferError>,
 {
-    let io = |source| FramebufferError::Io { path: path.to_path_buf(), source };
+    let io = |source| FramebufferError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let mut tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(io)?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut builder = tempfile::Builder::new();
+    let prefix = format!(".{name}.");
+    builder.prefix(&prefix).suffix(".tmp");
+    // A temporary file is private (0600) by default; the output should get the ordinary
+    // permissions a newly created file gets (0666 less the umask).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let mut tmp = builder.tempfile_in(dir).map_err(io)?;
     write(tmp.as_file_mut())?;
     tmp.as_file_mut().sync_all().map_err(io)?;
     tmp.persist(path).map_err(|e| io(e.error))?;

@@ -47,8 +47,13 @@ pub struct Pixel {
 
 impl Pixel {
     /// A black background pixel with every AOV zero.
-    pub const BACKGROUND: Pixel =
-        Pixel { color: [0.0; 3], depth: 0.0, normal: [0.0; 3], uv: [0.0; 2], id: 0 };
+    pub const BACKGROUND: Pixel = Pixel {
+        color: [0.0; 3],
+        depth: 0.0,
+        normal: [0.0; 3],
+        uv: [0.0; 2],
+        id: 0,
+    };
 }
 
 /// How PNG output encodes linear colour into 8 bits.
@@ -76,8 +81,14 @@ impl Framebuffer {
     /// When `width * height` overflows `usize`; callers check sizes against their limits
     /// first.
     pub fn new(width: u32, height: u32) -> Self {
-        let n = (width as usize).checked_mul(height as usize).expect("framebuffer size");
-        Self { width, height, pixels: vec![Pixel::BACKGROUND; n] }
+        let n = (width as usize)
+            .checked_mul(height as usize)
+            .expect("framebuffer size");
+        Self {
+            width,
+            height,
+            pixels: vec![Pixel::BACKGROUND; n],
+        }
     }
 
     /// Wraps pixels in row-major order.
@@ -85,8 +96,16 @@ impl Framebuffer {
     /// # Panics
     /// When `pixels.len() != width * height`.
     pub fn from_pixels(width: u32, height: u32, pixels: Vec<Pixel>) -> Self {
-        assert_eq!(pixels.len(), width as usize * height as usize, "pixel count");
-        Self { width, height, pixels }
+        assert_eq!(
+            pixels.len(),
+            width as usize * height as usize,
+            "pixel count"
+        );
+        Self {
+            width,
+            height,
+            pixels,
+        }
     }
 
     /// Width in pixels.
@@ -122,7 +141,10 @@ impl Framebuffer {
     }
 
     fn index(&self, x: u32, y: u32) -> usize {
-        assert!(x < self.width && y < self.height, "pixel ({x}, {y}) out of bounds");
+        assert!(
+            x < self.width && y < self.height,
+            "pixel ({x}, {y}) out of bounds"
+        );
         y as usize * self.width as usize + x as usize
     }
 
@@ -169,9 +191,13 @@ impl Framebuffer {
         );
         let image = Image::from_layer(layer);
         write_atomically(path, |file| {
-            image.write().to_buffered(std::io::BufWriter::new(file)).map_err(|e| {
-                FramebufferError::Exr { path: path.to_path_buf(), reason: e.to_string() }
-            })
+            image
+                .write()
+                .to_buffered(std::io::BufWriter::new(file))
+                .map_err(|e| FramebufferError::Exr {
+                    path: path.to_path_buf(),
+                    reason: e.to_string(),
+                })
         })
     }
 }
@@ -189,12 +215,20 @@ pub fn quantize(c: f32, encoding: PngEncoding) -> u8 {
 
 /// The sRGB transfer function (IEC 61966-2-1) for a linear value in `[0, 1]`.
 pub fn srgb_encode(c: f32) -> f32 {
-    if c <= 0.003_130_8 { 12.92 * c } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 }
+    if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
 }
 
 /// Inverse of [`srgb_encode`].
 pub fn srgb_decode(e: f32) -> f32 {
-    if e <= 0.040_45 { e / 12.92 } else { ((e + 0.055) / 1.055).powf(2.4) }
+    if e <= 0.040_45 {
+        e / 12.92
+    } else {
+        ((e + 0.055) / 1.055).powf(2.4)
+    }
 }
 
 #[cfg(test)]
@@ -217,23 +251,47 @@ mod tests {
     #[test]
     fn exr_holds_every_aov_channel() {
         let mut fb = Framebuffer::new(3, 2);
-        let p = Pixel { color: [1.5, 0.0, 2.0], depth: 4.25, normal: [0.0, 1.0, 0.0], uv: [0.5, 0.75], id: 7 };
+        let p = Pixel {
+            color: [1.5, 0.0, 2.0],
+            depth: 4.25,
+            normal: [0.0, 1.0, 0.0],
+            uv: [0.5, 0.75],
+            id: 7,
+        };
         fb.set(2, 1, p);
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("a.exr");
         fb.write_exr(&path).unwrap();
         let img = exr::prelude::read_all_flat_layers_from_file(&path).unwrap();
         let layer = &img.layer_data[0];
-        let names: Vec<String> =
-            layer.channel_data.list.iter().map(|c| c.name.to_string()).collect();
-        for want in ["R", "G", "B", "Z", "N.x", "N.y", "N.z", "uv.u", "uv.v", "id"] {
-            assert!(names.iter().any(|n| n == want), "missing {want} in {names:?}");
+        let names: Vec<String> = layer
+            .channel_data
+            .list
+            .iter()
+            .map(|c| c.name.to_string())
+            .collect();
+        for want in [
+            "R", "G", "B", "Z", "N.x", "N.y", "N.z", "uv.u", "uv.v", "id",
+        ] {
+            assert!(
+                names.iter().any(|n| n == want),
+                "missing {want} in {names:?}"
+            );
         }
         let find = |n: &str| &layer.channel_data.list[names.iter().position(|x| x == n).unwrap()];
         let last = 5;
-        assert_eq!(find("Z").sample_data.value_by_flat_index(last).to_f32(), 4.25);
-        assert_eq!(find("R").sample_data.value_by_flat_index(last).to_f32(), 1.5);
-        assert_eq!(find("uv.v").sample_data.value_by_flat_index(last).to_f32(), 0.75);
+        assert_eq!(
+            find("Z").sample_data.value_by_flat_index(last).to_f32(),
+            4.25
+        );
+        assert_eq!(
+            find("R").sample_data.value_by_flat_index(last).to_f32(),
+            1.5
+        );
+        assert_eq!(
+            find("uv.v").sample_data.value_by_flat_index(last).to_f32(),
+            0.75
+        );
         assert_eq!(find("id").sample_data.value_by_flat_index(last).to_u32(), 7);
         assert_eq!(find("id").sample_data.value_by_flat_index(0).to_u32(), 0);
     }
@@ -242,7 +300,9 @@ mod tests {
     fn failed_write_leaves_no_file() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("missing-dir").join("x.png");
-        let err = Framebuffer::new(1, 1).write_png(&path, PngEncoding::Srgb).unwrap_err();
+        let err = Framebuffer::new(1, 1)
+            .write_png(&path, PngEncoding::Srgb)
+            .unwrap_err();
         assert!(err.to_string().contains("missing-dir"), "{err}");
         assert!(!path.exists());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);

@@ -18,14 +18,25 @@ impl Rgb8Image {
     /// # Panics
     /// When `data.len() != 3 * width * height`.
     pub fn new(width: u32, height: u32, data: Vec<u8>) -> Self {
-        assert_eq!(data.len(), 3 * width as usize * height as usize, "rgb8 data length");
-        Self { width, height, data }
+        assert_eq!(
+            data.len(),
+            3 * width as usize * height as usize,
+            "rgb8 data length"
+        );
+        Self {
+            width,
+            height,
+            data,
+        }
     }
 
     /// Reads a PNG (any bit depth or colour type, converted to 8-bit RGB).
     pub fn load_png(path: &Path) -> Result<Self, FramebufferError> {
         let img = image::open(path)
-            .map_err(|e| FramebufferError::Png { path: path.to_path_buf(), reason: e.to_string() })?
+            .map_err(|e| FramebufferError::Png {
+                path: path.to_path_buf(),
+                reason: e.to_string(),
+            })?
             .to_rgb8();
         let (w, h) = img.dimensions();
         Ok(Self::new(w, h, img.into_raw()))
@@ -36,8 +47,16 @@ impl Rgb8Image {
         use image::ImageEncoder;
         write_atomically(path, |file| {
             image::codecs::png::PngEncoder::new(std::io::BufWriter::new(file))
-                .write_image(&self.data, self.width, self.height, image::ExtendedColorType::Rgb8)
-                .map_err(|e| FramebufferError::Png { path: path.to_path_buf(), reason: e.to_string() })
+                .write_image(
+                    &self.data,
+                    self.width,
+                    self.height,
+                    image::ExtendedColorType::Rgb8,
+                )
+                .map_err(|e| FramebufferError::Png {
+                    path: path.to_path_buf(),
+                    reason: e.to_string(),
+                })
         })
     }
 
@@ -61,7 +80,10 @@ impl Rgb8Image {
     /// # Panics
     /// When out of bounds.
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
-        assert!(x < self.width && y < self.height, "pixel ({x}, {y}) out of bounds");
+        assert!(
+            x < self.width && y < self.height,
+            "pixel ({x}, {y}) out of bounds"
+        );
         let i = 3 * (y as usize * self.width as usize + x as usize);
         [self.data[i], self.data[i + 1], self.data[i + 2]]
     }
@@ -81,7 +103,11 @@ impl Rgb8Image {
             histogram[worst as usize] += 1;
         }
         let n = (self.data.len() / 3) as u64;
-        Ok(ImageDiff { histogram, pixels: n, mse: sq / (3 * n).max(1) as f64 })
+        Ok(ImageDiff {
+            histogram,
+            pixels: n,
+            mse: sq / (3 * n).max(1) as f64,
+        })
     }
 
     /// A heat map of `|self - other|` (largest channel difference, times `gain`, shown
@@ -139,7 +165,11 @@ impl ImageDiff {
 
     /// Peak signal-to-noise ratio in dB (infinite for identical images).
     pub fn psnr(&self) -> f64 {
-        if self.mse == 0.0 { f64::INFINITY } else { 10.0 * (255.0 * 255.0 / self.mse).log10() }
+        if self.mse == 0.0 {
+            f64::INFINITY
+        } else {
+            10.0 * (255.0 * 255.0 / self.mse).log10()
+        }
     }
 }
 

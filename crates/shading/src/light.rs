@@ -28,13 +28,17 @@ impl Light {
     /// the light.
     pub(crate) fn toward(&self, p: DVec3) -> Option<(DVec3, DVec3)> {
         match *self {
-            Light::Point { position, intensity } => {
+            Light::Point {
+                position,
+                intensity,
+            } => {
                 let d = position - p;
                 (d.length_squared() > 0.0).then(|| (d.normalize(), intensity))
             }
-            Light::Directional { direction, intensity } => {
-                (direction.length_squared() > 0.0).then(|| (-direction.normalize(), intensity))
-            }
+            Light::Directional {
+                direction,
+                intensity,
+            } => (direction.length_squared() > 0.0).then(|| (-direction.normalize(), intensity)),
         }
     }
 }

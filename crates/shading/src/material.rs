@@ -61,7 +61,11 @@ impl Material {
             if value.is_finite() && value >= 0.0 {
                 Ok(())
             } else {
-                Err(MaterialError { field, reason: "must be finite and non-negative", value })
+                Err(MaterialError {
+                    field,
+                    reason: "must be finite and non-negative",
+                    value,
+                })
             }
         };
         for c in self.color.to_array() {
@@ -74,7 +78,11 @@ impl Material {
         non_neg("reflect", self.reflect)?;
         non_neg("transmit", self.transmit)?;
         if !(self.ior.is_finite() && self.ior > 0.0) {
-            return Err(MaterialError { field: "ior", reason: "must be finite and positive", value: self.ior });
+            return Err(MaterialError {
+                field: "ior",
+                reason: "must be finite and positive",
+                value: self.ior,
+            });
         }
         Ok(())
     }

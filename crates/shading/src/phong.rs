@@ -48,13 +48,19 @@ pub fn phong(
     }
     let mut c = m.ka * ambient * m.color;
     for (i, light) in lights.iter().enumerate() {
-        let Some((l, il)) = light.toward(hit.p) else { continue };
+        let Some((l, il)) = light.toward(hit.p) else {
+            continue;
+        };
         let n_dot_l = n.dot(l);
         if n_dot_l <= 0.0 || hit.ng.dot(l) * facing <= 0.0 || !visible(i, hit, l) {
             continue;
         }
         let r = reflect(-l, n);
-        let spec = if m.ks > 0.0 { m.ks * r.dot(v).max(0.0).powf(m.shininess) } else { 0.0 };
+        let spec = if m.ks > 0.0 {
+            m.ks * r.dot(v).max(0.0).powf(m.shininess)
+        } else {
+            0.0
+        };
         c += il * (m.kd * n_dot_l * m.color + DVec3::splat(spec));
     }
     c
@@ -84,11 +90,21 @@ mod tests {
 
     #[test]
     fn phong_terms_match_the_formula() {
-        let m = Material { color: DVec3::new(1.0, 0.5, 0.25), ka: 0.2, kd: 0.6, ks: 0.4, shininess: 8.0, ..Material::default() };
+        let m = Material {
+            color: DVec3::new(1.0, 0.5, 0.25),
+            ka: 0.2,
+            kd: 0.6,
+            ks: 0.4,
+            shininess: 8.0,
+            ..Material::default()
+        };
         let hit = flat_hit(DVec3::Y);
         // Light at 60 degrees from the normal in the x-y plane; eye along the mirror direction.
         let l = DVec3::new(3f64.sqrt() / 2.0, 0.5, 0.0);
-        let light = Light::Point { position: l * 10.0, intensity: DVec3::splat(2.0) };
+        let light = Light::Point {
+            position: l * 10.0,
+            intensity: DVec3::splat(2.0),
+        };
         let eye_dir = DVec3::new(-l.x, l.y, 0.0); // from the point toward the eye
         let c = phong(&m, &hit, -eye_dir, DVec3::ONE, &[light], |_, _, _| true);
         let want = 0.2 * m.color + 2.0 * (0.6 * 0.5 * m.color + DVec3::splat(0.4));
@@ -96,7 +112,8 @@ mod tests {
         // Eye along the normal, 60 degrees off the mirror direction: highlight cos(60)^8.
         let eye2 = DVec3::new(0.0, 1.0, 0.0);
         let c2 = phong(&m, &hit, -eye2, DVec3::ONE, &[light], |_, _, _| true);
-        let want2 = 0.2 * m.color + 2.0 * (0.6 * 0.5 * m.color + DVec3::splat(0.4 * 0.5f64.powi(8)));
+        let want2 =
+            0.2 * m.color + 2.0 * (0.6 * 0.5 * m.color + DVec3::splat(0.4 * 0.5f64.powi(8)));
         assert_relative_eq!((c2 - want2).length(), 0.0, epsilon = 1e-12);
     }
 
@@ -104,11 +121,19 @@ mod tests {
     fn shadowed_or_backlit_gives_ambient_only() {
         let m = Material::default();
         let hit = flat_hit(DVec3::Y);
-        let light = Light::Directional { direction: DVec3::NEG_Y, intensity: DVec3::ONE };
+        let light = Light::Directional {
+            direction: DVec3::NEG_Y,
+            intensity: DVec3::ONE,
+        };
         let ambient = m.ka * m.color;
-        let dark = phong(&m, &hit, DVec3::NEG_Y, DVec3::ONE, &[light], |_, _, _| false);
+        let dark = phong(&m, &hit, DVec3::NEG_Y, DVec3::ONE, &[light], |_, _, _| {
+            false
+        });
         assert_relative_eq!((dark - ambient).length(), 0.0, epsilon = 1e-15);
-        let below = Light::Directional { direction: DVec3::Y, intensity: DVec3::ONE };
+        let below = Light::Directional {
+            direction: DVec3::Y,
+            intensity: DVec3::ONE,
+        };
         let back = phong(&m, &hit, DVec3::NEG_Y, DVec3::ONE, &[below], |_, _, _| true);
         assert_relative_eq!((back - ambient).length(), 0.0, epsilon = 1e-15);
         // Seen from below with the light below: two-sided shading lights the underside.
@@ -125,8 +150,15 @@ mod tests {
         let (sin_i, sin_t) = (d.x, t.x);
         assert_relative_eq!(sin_i, 1.5 * sin_t, epsilon = 1e-12);
         let steep = DVec3::new(0.8, -0.6, 0.0);
-        assert!(refract(steep, n, 1.5).is_none(), "0.8 * 1.5 > 1: total internal reflection");
+        assert!(
+            refract(steep, n, 1.5).is_none(),
+            "0.8 * 1.5 > 1: total internal reflection"
+        );
         assert!(refract(d, n, 1.5).is_some(), "0.6 * 1.5 < 1");
-        assert_relative_eq!((reflect(d, n) - DVec3::new(0.6, 0.8, 0.0)).length(), 0.0, epsilon = 1e-15);
+        assert_relative_eq!(
+            (reflect(d, n) - DVec3::new(0.6, 0.8, 0.0)).length(),
+            0.0,
+            epsilon = 1e-15
+        );
     }
 }

@@ -37,7 +37,10 @@ pub struct Whitted {
 
 impl Default for Whitted {
     fn default() -> Self {
-        Self { max_depth: 5, shadows: true }
+        Self {
+            max_depth: 5,
+            shadows: true,
+        }
     }
 }
 

@@ -1,0 +1,50 @@
+//! The paper's figures as built-in scenes.
+//!
+//! Each figure is a TOML scene file compiled into the library, so `texfrac scene NAME`
+//! prints exactly what `texfrac figures` renders and users can start from it.
+
+use crate::{Scene, SceneError, parse_scene};
+
+/// A built-in figure scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Figure {
+    /// Name, also the output file's stem (`quadrics` -> `quadrics.png`).
+    pub name: &'static str,
+    /// What the figure shows.
+    pub caption: &'static str,
+    /// The scene file.
+    pub toml: &'static str,
+}
+
+/// Every built-in figure, in the paper's order.
+pub const FIGURES: &[Figure] = &[Figure {
+    name: "quadrics",
+    caption: "Phong-shaded sphere, cylinder and cone with shadows on a ground plane (section 2)",
+    toml: include_str!("../figures/quadrics.toml"),
+}];
+
+/// The figure called `name`.
+pub fn figure(name: &str) -> Option<&'static Figure> {
+    FIGURES.iter().find(|f| f.name == name)
+}
+
+impl Figure {
+    /// Parses the figure's scene.
+    pub fn scene(&self) -> Result<Scene, SceneError> {
+        parse_scene(self.toml, &format!("<builtin {}>", self.name))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_figure_parses() {
+        for f in FIGURES {
+            let s = f.scene().unwrap_or_else(|e| panic!("{e}"));
+            assert!(!s.objects.is_empty() && !s.lights.is_empty(), "{}", f.name);
+        }
+        assert!(figure("quadrics").is_some() && figure("nope").is_none());
+    }
+}

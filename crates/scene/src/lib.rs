@@ -1,0 +1,75 @@
+//! Scenes, the paper's figures as built-in scenes, and the renderer.
+//!
+//! `texfrac-scene` owns the scene description (a TOML file format with serde, validated
+//! into a [`Scene`] with errors that name the file, line, column, field and reason), the
+//! built-in figure scenes ([`FIGURES`]) and the ray-tracing renderer ([`render`]). It
+//! ties the other crates together but knows nothing of command lines or terminals: the
+//! renderer reports progress through a callback.
+//!
+//! # Scene files
+//! ```toml
+//! [camera]
+//! eye = [0.0, 2.0, 8.0]
+//! look_at = [0.0, 1.0, 0.0]
+//! fov_deg = 40.0                 # vertical field of view, degrees
+//!
+//! [render]                       # all optional
+//! width = 320
+//! height = 240
+//! spp = 4
+//!
+//! [[light]]
+//! type = "point"                 # or "directional" with `direction`
+//! position = [-5.0, 8.0, 6.0]
+//!
+//! [material.red]
+//! color = [0.8, 0.1, 0.1]        # linear RGB; also ka kd ks shininess reflect transmit ior
+//!
+//! [[object]]
+//! shape = "sphere"               # sphere, cylinder, cone, plane
+//! center = [0.0, 1.0, 0.0]
+//! radius = 1.0
+//! material = "red"
+//! transform = { rotate_deg = [0.0, 30.0, 0.0] }   # also translate, scale
+//! ```
+//!
+//! # Example
+//! ```
+//! let text = r#"
+//! [camera]
+//! eye = [0.0, 0.0, 5.0]
+//! look_at = [0.0, 0.0, 0.0]
+//! fov_deg = 40.0
+//! [render]
+//! width = 16
+//! height = 16
+//! [[light]]
+//! type = "point"
+//! position = [3.0, 3.0, 5.0]
+//! [[object]]
+//! shape = "sphere"
+//! radius = 1.0
+//! "#;
+//! let scene = texfrac_scene::parse_scene(text, "example.toml").unwrap();
+//! let (fb, stats) = texfrac_scene::render(&scene, &|_, _| {}).unwrap();
+//! assert_eq!(fb.get(8, 8).id, 1); // the sphere covers the centre
+//! assert_eq!(fb.get(0, 0).id, 0); // background in the corner
+//! assert_eq!(stats.non_finite, 0);
+//!
+//! let err = texfrac_scene::parse_scene(&text.replace("radius = 1.0", "radius = -1.0"), "bad.toml")
+//!     .unwrap_err();
+//! assert_eq!(err.to_string(), "bad.toml:14:10: object[0].radius: must be positive and finite, got -1");
+//! ```
+
+mod error;
+mod figures;
+mod file;
+pub mod limits;
+mod render;
+mod scene;
+
+pub use error::SceneError;
+pub use figures::{FIGURES, Figure, figure};
+pub use file::{load_scene, parse_scene};
+pub use render::{RenderError, RenderStats, render, strata};
+pub use scene::{CameraSpec, Object, RenderSettings, Scene, ShapeSpec};

@@ -1,0 +1,19 @@
+//! Resource limits checked before any allocation.
+//!
+//! Each cap protects the machine from a typo (an extra zero in a width) rather than
+//! limiting real use; raise one by editing the constant here and rebuilding.
+
+/// Largest image width or height, pixels.
+pub const MAX_DIMENSION: u32 = 16_384;
+/// Largest number of pixels in one image (an 8192 x 8192 image).
+pub const MAX_PIXELS: u64 = 8192 * 8192;
+/// Largest number of samples per pixel.
+pub const MAX_SPP: u32 = 4096;
+/// Largest number of reflection/refraction bounces.
+pub const MAX_DEPTH: u32 = 64;
+/// Largest number of objects in a scene.
+pub const MAX_OBJECTS: usize = 100_000;
+/// Largest number of lights in a scene.
+pub const MAX_LIGHTS: usize = 1_000;
+/// Largest scene file, bytes.
+pub const MAX_FILE_BYTES: u64 = 64 << 20;

@@ -1,0 +1,156 @@
+//! The ray-tracing renderer: one or more rays a pixel, rows in parallel.
+
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
+
+use glam::DVec3;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg32;
+use rayon::prelude::*;
+use texfrac_framebuffer::{Framebuffer, Pixel};
+use texfrac_geometry::{Camera, GeometryError};
+use texfrac_shading::{Whitted, World};
+
+use crate::Scene;
+
+/// Counters of one render.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RenderStats {
+    /// Camera rays traced (AOV rays included).
+    pub camera_rays: u64,
+    /// Samples whose radiance was NaN or infinite and was written as black. Always 0
+    /// unless there is a bug; tests assert it.
+    pub non_finite: u64,
+}
+
+/// Why a render could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// The render settings broke a limit.
+    #[error("render.{field}: {reason}")]
+    Settings {
+        /// Offending setting.
+        field: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// The camera could not be built.
+    #[error("camera: {0}")]
+    Camera(#[from] GeometryError),
+}
+
+/// Splits `spp` samples into an `nx x ny` grid of strata with `nx * ny = spp`, as close to
+/// square as the factors of `spp` allow (16 -> 4 x 4, 8 -> 2 x 4, 7 -> 1 x 7).
+pub fn strata(spp: u32) -> (u32, u32) {
+    let spp = spp.max(1);
+    let nx = (1..=spp.isqrt()).rev().find(|d| spp % d == 0).unwrap_or(1);
+    (nx, spp / nx)
+}
+
+/// SplitMix64 finaliser: decorrelates per-pixel seeds.
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Renders `scene` at its settings by Whitted ray tracing.
+///
+/// Each pixel's AOVs (depth, normal, uv, id) come from the ray through its centre. With
+/// `spp = 1` that ray's radiance is the colour; otherwise the colour is the mean of `spp`
+/// stratified jittered samples, the jitter drawn from a PCG32 stream seeded by the
+/// scene's seed and the pixel index, so the image is bit-identical on every run and for
+/// any number of threads. `progress(rows_done, rows)` is called after each row, from
+/// worker threads.
+pub fn render(
+    scene: &Scene,
+    progress: &(dyn Fn(u32, u32) + Sync),
+) -> Result<(Framebuffer, RenderStats), RenderError> {
+    let s = scene.settings;
+    s.check()
+        .map_err(|(field, reason)| RenderError::Settings { field, reason })?;
+    let camera = scene.build_camera()?;
+    let tracer = Whitted {
+        max_depth: s.max_depth,
+        shadows: s.shadows,
+    };
+    let done = AtomicU32::new(0);
+    let non_finite = AtomicU64::new(0);
+    let rows: Vec<Vec<Pixel>> = (0..s.height)
+        .into_par_iter()
+        .map(|y| {
+            let row = (0..s.width)
+                .map(|x| pixel(scene, &camera, &tracer, x, y, &non_finite))
+                .collect();
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, s.height);
+            row
+        })
+        .collect();
+    let fb = Framebuffer::from_pixels(s.width, s.height, rows.into_iter().flatten().collect());
+    let extra = if s.spp > 1 { u64::from(s.spp) } else { 0 };
+    let stats = RenderStats {
+        camera_rays: u64::from(s.width) * u64::from(s.height) * (1 + extra),
+        non_finite: non_finite.into_inner(),
+    };
+    Ok((fb, stats))
+}
+
+fn pixel(
+    scene: &Scene,
+    camera: &Camera,
+    tracer: &Whitted,
+    x: u32,
+    y: u32,
+    non_finite: &AtomicU64,
+) -> Pixel {
+    let s = scene.settings;
+    let ray = camera.primary_ray(x, y);
+    let hit = scene.intersect(&ray, f64::INFINITY);
+    let mut out = Pixel::BACKGROUND;
+    if let Some(h) = &hit {
+        out.depth = h.t as f32;
+        out.normal = h.ns.as_vec3().to_array();
+        out.uv = h.uv.as_vec2().to_array();
+        out.id = h.object_id + 1;
+    }
+    let color = if s.spp == 1 {
+        match &hit {
+            Some(h) => tracer.shade(scene, &ray, h),
+            None => scene.background(ray.dir),
+        }
+    } else {
+        let (nx, ny) = strata(s.spp);
+        let index = u64::from(y) * u64::from(s.width) + u64::from(x);
+        let mut rng = Pcg32::seed_from_u64(mix(s.seed ^ mix(index)));
+        let mut sum = DVec3::ZERO;
+        for j in 0..ny {
+            for i in 0..nx {
+                let px = f64::from(x) + (f64::from(i) + rng.random::<f64>()) / f64::from(nx);
+                let py = f64::from(y) + (f64::from(j) + rng.random::<f64>()) / f64::from(ny);
+                sum += tracer.radiance(scene, &camera.ray_through(px, py));
+            }
+        }
+        sum / f64::from(s.spp)
+    };
+    out.color = if color.is_finite() {
+        color.as_vec3().to_array()
+    } else {
+        non_finite.fetch_add(1, Ordering::Relaxed);
+        [0.0; 3]
+    };
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strata_factor_exactly() {
+        assert_eq!(strata(1), (1, 1));
+        assert_eq!(strata(16), (4, 4));
+        assert_eq!(strata(8), (2, 4));
+        assert_eq!(strata(7), (1, 7));
+        assert_eq!(strata(12), (3, 4));
+    }
+}

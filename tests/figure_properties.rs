@@ -1,0 +1,227 @@
+//! Whole-scene properties of the quadrics figure, each checked against an oracle that
+//! does not go through the renderer's own intersection code where that matters.
+
+use glam::DVec3;
+use texfrac_framebuffer::Framebuffer;
+use texfrac_scene::{Scene, ShapeSpec, figure, render};
+use texfrac_shading::{Light, World, reflect};
+
+fn quadrics() -> Scene {
+    figure("quadrics").unwrap().scene().unwrap()
+}
+
+fn light_position(scene: &Scene) -> DVec3 {
+    match scene.lights[0] {
+        Light::Point { position, .. } => position,
+        Light::Directional { .. } => panic!("the figure uses a point light"),
+    }
+}
+
+fn object_named(scene: &Scene, name: &str) -> usize {
+    scene.objects.iter().position(|o| o.name == name).unwrap()
+}
+
+fn render_fb(scene: &Scene) -> Framebuffer {
+    let (fb, stats) = render(scene, &|_, _| {}).unwrap();
+    assert_eq!(
+        stats.non_finite, 0,
+        "NaN or infinity reached the framebuffer"
+    );
+    fb
+}
+
+/// The ambient term `ka Ia Od` of an object: the least any of its pixels can show.
+fn ambient_of(scene: &Scene, object: usize) -> DVec3 {
+    let m = scene.material(object as u32);
+    m.ka * scene.ambient * m.color
+}
+
+/// The sphere's highlight sits where the light's mirror direction points at the eye.
+#[test]
+fn sphere_highlight_is_where_light_reflects_toward_the_eye() {
+    let scene = quadrics();
+    let fb = render_fb(&scene);
+    let cam = scene.build_camera().unwrap();
+    let sphere = object_named(&scene, "sphere") as u32 + 1;
+    let (mut best, mut at) = (-1.0f32, (0, 0));
+    for y in 0..fb.height() {
+        for x in 0..fb.width() {
+            let p = fb.get(x, y);
+            let lum = p.color.iter().sum::<f32>();
+            if p.id == sphere && lum > best {
+                (best, at) = (lum, (x, y));
+            }
+        }
+    }
+    let ray = cam.primary_ray(at.0, at.1);
+    let hit = scene.intersect(&ray, f64::INFINITY).unwrap();
+    let l = (light_position(&scene) - hit.p).normalize();
+    let v = -ray.dir.normalize();
+    let r = reflect(-l, hit.ns);
+    let angle = r.angle_between(v).to_degrees();
+    // The sphere spans about 110 pixels, so its normal turns about 1 degree a pixel and
+    // the mirror direction 2 degrees: the brightest pixel is within 2 degrees of exact.
+    assert!(
+        angle < 2.0,
+        "brightest sphere pixel {at:?} has R.V angle {angle:.2} degrees"
+    );
+}
+
+/// Point-to-segment distance: the oracle for the sphere's shadow.
+fn segment_distance(c: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let ab = b - a;
+    let t = ((c - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+    (a + t * ab - c).length()
+}
+
+/// Ground pixels whose line to the light passes through the sphere show exactly the
+/// ambient term; they lie on the far side of the sphere from the light.
+#[test]
+fn sphere_shadow_falls_on_the_ground_away_from_the_light() {
+    let scene = quadrics();
+    let fb = render_fb(&scene);
+    let cam = scene.build_camera().unwrap();
+    let ground = object_named(&scene, "ground");
+    let sphere = object_named(&scene, "sphere");
+    let ShapeSpec::Sphere { center, radius, .. } = scene.objects[sphere].spec else {
+        panic!()
+    };
+    let light = light_position(&scene);
+    let ambient = ambient_of(&scene, ground).as_vec3();
+    let (mut shadowed, mut centroid) = (0usize, DVec3::ZERO);
+    for y in 0..fb.height() {
+        for x in 0..fb.width() {
+            let p = fb.get(x, y);
+            if p.id != ground as u32 + 1 {
+                continue;
+            }
+            let ray = cam.primary_ray(x, y);
+            let q = ray.at(f64::from(p.depth));
+            if segment_distance(center, q, light) < 0.99 * radius {
+                shadowed += 1;
+                centroid += q;
+                for c in 0..3 {
+                    let err = (p.color[c] - ambient[c]).abs();
+                    assert!(
+                        err <= 1e-6,
+                        "pixel ({x}, {y}) in the sphere's shadow is lit: {:?}",
+                        p.color
+                    );
+                }
+            }
+        }
+    }
+    assert!(shadowed > 1000, "only {shadowed} shadow pixels visible");
+    let centroid = centroid / shadowed as f64;
+    let foot = DVec3::new(center.x, 0.0, center.z);
+    let to_light = DVec3::new(light.x, 0.0, light.z) - foot;
+    assert!(
+        (centroid - foot).dot(to_light) < 0.0,
+        "shadow centroid {centroid} is on the light's side"
+    );
+}
+
+/// No shadow acne: every object is convex, so a shadow ray leaving a surface toward a light
+/// on its outward side can never hit that same object. Also no pixel is darker than its
+/// ambient term (no black speckles).
+#[test]
+fn no_acne_and_no_speckles() {
+    let scene = quadrics();
+    let fb = render_fb(&scene);
+    let cam = scene.build_camera().unwrap();
+    let light = light_position(&scene);
+    let (mut tested, mut self_hits) = (0u64, 0u64);
+    for y in 0..fb.height() {
+        for x in 0..fb.width() {
+            let p = fb.get(x, y);
+            if p.id == 0 {
+                continue;
+            }
+            let floor = ambient_of(&scene, p.id as usize - 1).as_vec3();
+            for c in 0..3 {
+                assert!(
+                    p.color[c] >= floor[c] - 1e-6,
+                    "pixel ({x}, {y}) darker than ambient"
+                );
+            }
+            let hit = scene
+                .intersect(&cam.primary_ray(x, y), f64::INFINITY)
+                .unwrap();
+            if hit.ng.dot(light - hit.p) > 0.0 {
+                tested += 1;
+                let shadow = hit.spawn_ray_to(light);
+                if scene
+                    .intersect(&shadow, 1.0)
+                    .is_some_and(|h| h.object_id == hit.object_id)
+                {
+                    self_hits += 1;
+                }
+            }
+        }
+    }
+    assert!(tested > 100_000, "{tested}");
+    assert_eq!(
+        self_hits, 0,
+        "{self_hits} of {tested} shadow rays re-hit their own surface"
+    );
+}
+
+/// The same scene and seed give bit-identical images on one thread and on two.
+#[test]
+fn render_is_deterministic_across_thread_counts() {
+    let mut scene = quadrics();
+    scene
+        .override_settings(Some(96), Some(80), Some(4))
+        .unwrap();
+    let run = |scene: &Scene, threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| render_fb(scene))
+    };
+    let (a, b, c) = (run(&scene, 1), run(&scene, 2), run(&scene, 2));
+    assert!(
+        a == b && b == c,
+        "renders differ between runs or thread counts"
+    );
+    // And the seed matters: another seed moves the jitter.
+    scene.settings.seed = 1;
+    assert!(
+        run(&scene, 2) != a,
+        "a different seed gave the same jittered image"
+    );
+}
+
+/// Supersampling converges to the pixel average: 16 spp and 64 spp agree closely, and
+/// both smooth the silhouettes that 1 spp leaves hard.
+#[test]
+fn supersampling_converges() {
+    let mut scene = quadrics();
+    let mean_abs = |a: &Framebuffer, b: &Framebuffer| {
+        let s: f64 = a
+            .pixels()
+            .iter()
+            .zip(b.pixels())
+            .map(|(p, q)| {
+                (0..3)
+                    .map(|c| f64::from((p.color[c] - q.color[c]).abs()))
+                    .sum::<f64>()
+            })
+            .sum();
+        s / (3 * a.pixels().len()) as f64
+    };
+    let mut at = |spp| {
+        scene
+            .override_settings(Some(64), Some(64), Some(spp))
+            .unwrap();
+        render_fb(&scene)
+    };
+    let (one, sixteen, many) = (at(1), at(16), at(64));
+    let coarse = mean_abs(&one, &many);
+    let fine = mean_abs(&sixteen, &many);
+    assert!(
+        fine < 0.5 * coarse,
+        "16 spp error {fine} vs 1 spp error {coarse}"
+    );
+}

@@ -1,0 +1,73 @@
+//! Golden-image regression test of every built-in figure at its full 512 x 512 size.
+//!
+//! The renderer is deterministic `f64` code, so on the same kind of machine the image is
+//! expected to be bit-identical. The comparison still leaves room for what can
+//! legitimately differ between machines and compilers: the last bits of `sin`, `atan2`,
+//! `powf` from the platform's libm, which move an 8-bit code by at most 1 except on
+//! silhouette and shadow-edge pixels, where a 1-ulp change can flip which surface a ray
+//! hits. So the test requires
+//! * at most 0.1% of pixels (262 of 262,144) to differ by more than 1 code value in any
+//!   channel (about a third of the figure's silhouette pixels), and
+//! * PSNR of at least 50 dB over the whole image.
+//!
+//! A real change (moved light, different shading, a broken intersection) changes tens of
+//! thousands of pixels and fails both. On failure the render, the reference and a diff
+//! heat map (x8) are written to `target/test-failures/golden/`. Regenerate the
+//! references after an intended change with `TEXFRAC_BLESS=1 cargo test -p texfrac-tests
+//! --test golden`, look at them, and commit them.
+
+use texfrac_framebuffer::{PngEncoding, Rgb8Image};
+use texfrac_scene::{FIGURES, render};
+use texfrac_tests::{blessing, failure_dir, reference_dir};
+
+#[test]
+fn figures_match_their_golden_images() {
+    let mut failures = Vec::new();
+    for f in FIGURES {
+        let scene = f.scene().unwrap();
+        let (fb, stats) = render(&scene, &|_, _| {}).unwrap();
+        assert_eq!(stats.non_finite, 0);
+        let actual = fb.to_rgb8(PngEncoding::Srgb);
+        let path = reference_dir()
+            .join("golden")
+            .join(format!("{}.png", f.name));
+        if blessing() {
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            actual.write_png(&path).unwrap();
+            continue;
+        }
+        let reference = Rgb8Image::load_png(&path)
+            .unwrap_or_else(|e| panic!("{e} (run with TEXFRAC_BLESS=1 to create it)"));
+        let diff = actual.diff(&reference).unwrap();
+        let over = diff.fraction_over(1);
+        println!(
+            "{}: max diff {}, {:.4}% of pixels over 1, PSNR {:.1} dB",
+            f.name,
+            diff.max_abs(),
+            100.0 * over,
+            diff.psnr()
+        );
+        if over > 0.001 || diff.psnr() < 50.0 {
+            let dir = failure_dir("golden");
+            actual
+                .write_png(&dir.join(format!("{}-actual.png", f.name)))
+                .unwrap();
+            reference
+                .write_png(&dir.join(format!("{}-reference.png", f.name)))
+                .unwrap();
+            actual
+                .diff_image(&reference, 8.0)
+                .unwrap()
+                .write_png(&dir.join(format!("{}-diff.png", f.name)))
+                .unwrap();
+            failures.push(format!(
+                "{}: {:.4}% of pixels differ by more than 1, PSNR {:.1} dB; images in {}",
+                f.name,
+                100.0 * over,
+                diff.psnr(),
+                dir.display()
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
