@@ -38,6 +38,9 @@ enum Command {
         /// Write PNGs with linear 8-bit values instead of sRGB encoding.
         #[arg(long)]
         linear: bool,
+        /// Samples per pixel (overrides each figure's render.spp, which is 1).
+        #[arg(long)]
+        spp: Option<u32>,
     },
     /// Print a built-in figure scene as TOML (a starting point for your own scenes).
     Scene {
@@ -92,7 +95,12 @@ fn failed(message: impl Into<String>) -> Failure {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Figures { out, exr, linear } => figures(&out, exr, encoding(linear)),
+        Command::Figures {
+            out,
+            exr,
+            linear,
+            spp,
+        } => figures(&out, exr, spp, encoding(linear)),
         Command::Scene { name } => print_scene(name.as_deref()),
         Command::Render {
             scene,
@@ -198,21 +206,29 @@ fn render_file(
     let mut scene = load_scene(scene_path).map_err(|e| bad_input(e.to_string()))?;
     scene
         .override_settings(width, height, spp)
-        .map_err(|(field, reason)| bad_input(format!("--{}: {reason}", field)))?;
+        .map_err(|(field, reason)| bad_input(format!("--{field}: {reason}")))?;
     let fb = render_with_progress(&scene, &scene_path.display().to_string())?;
     write_outputs(&fb, out, exr, enc)
 }
 
-fn figures(dir: &Path, exr: bool, enc: PngEncoding) -> Result<(), Failure> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| failed(format!("cannot create {}: {e}", dir.display())))?;
+fn figures(dir: &Path, exr: bool, spp: Option<u32>, enc: PngEncoding) -> Result<(), Failure> {
+    // Every figure is set up (and the overrides checked) before anything is written.
+    let mut scenes = Vec::with_capacity(FIGURES.len());
     for f in FIGURES {
-        let scene = f
+        let mut scene = f
             .scene()
             .map_err(|e| failed(format!("built-in figure {}: {e}", f.name)))?;
+        scene
+            .override_settings(None, None, spp)
+            .map_err(|(field, reason)| bad_input(format!("--{field}: {reason}")))?;
+        scenes.push(scene);
+    }
+    std::fs::create_dir_all(dir)
+        .map_err(|e| failed(format!("cannot create {}: {e}", dir.display())))?;
+    for (f, scene) in FIGURES.iter().zip(&scenes) {
         let png = dir.join(format!("{}.png", f.name));
         let exr_path = exr.then(|| dir.join(format!("{}.exr", f.name)));
-        let fb = render_with_progress(&scene, f.name)?;
+        let fb = render_with_progress(scene, f.name)?;
         write_outputs(&fb, &png, exr_path.as_deref(), enc)?;
     }
     Ok(())

@@ -295,7 +295,16 @@ fn aimed_ray<S: Oracle>(s: &S, part: Part, uv: DVec2, from: DVec3, dist: f64) ->
     let ray = Ray::new(origin, target.p - origin);
     let hit = s.intersect(&ray, f64::INFINITY);
     let hit = hit.unwrap_or_else(|| panic!("ray aimed at {:?} {uv:?} missed", part));
-    assert!(hit.t <= 1.0 + 1e-9, "hit beyond its target: t = {}", hit.t);
+    // The target itself is only known to within rounding (about `p_error` off the
+    // surface, along the normal); a ray meeting the surface at grazing cosine `cos` turns
+    // that into an error of `p_error / cos` along the ray. Beyond that, no overshoot.
+    let cos = ray.dir.normalize().dot(target.n).abs();
+    let slack = 1e-9 + 4.0 * hit.p_error / (cos * ray.dir.length());
+    assert!(
+        hit.t <= 1.0 + slack,
+        "hit beyond its target: t = {}, cos = {cos:e}",
+        hit.t
+    );
     assert!(s.occluded(&ray, f64::INFINITY));
     assert!(!s.occluded(&ray, hit.t * (1.0 - 1e-9)) || hit.t * (1.0 - 1e-9) <= 0.0);
     check_hit(s, &ray, &hit);
@@ -408,7 +417,7 @@ macro_rules! shape_properties {
         mod $name {
             use super::*;
             proptest! {
-                #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+                #![proptest_config(ProptestConfig { cases: 4096, ..ProptestConfig::default() })]
                 #[test]
                 fn plain(
                     s in $strategy,

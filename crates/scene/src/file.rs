@@ -224,40 +224,39 @@ impl Ctx<'_> {
         span
     }
 
-    /// Field path of the deepest key whose value contains byte `offset`.
+    /// Field path of the deepest key (or array element) whose key or value text contains
+    /// byte `offset`. Every branch is searched: a `[table]` header's span does not cover
+    /// the keys under it.
     fn path_at(&self, offset: usize) -> FieldPath {
-        fn walk(v: &Spanned<DeValue<'_>>, offset: usize, path: &mut FieldPath) {
-            match v.get_ref() {
-                DeValue::Table(t) => {
-                    for (k, child) in t.iter() {
-                        let ks = k.span();
-                        if child.span().contains(&offset) || ks.contains(&offset) {
-                            path.0.push(Seg::Key(k.get_ref().to_string()));
-                            walk(child, offset, path);
-                            return;
-                        }
-                    }
+        fn search_table(t: &DeTable<'_>, offset: usize, path: &mut FieldPath) -> bool {
+            t.iter().any(|(k, child)| {
+                path.0.push(Seg::Key(k.get_ref().to_string()));
+                let found = search(child.get_ref(), offset, path)
+                    || k.span().contains(&offset)
+                    || child.span().contains(&offset);
+                if !found {
+                    path.0.pop();
                 }
-                DeValue::Array(a) => {
-                    for (i, child) in a.iter().enumerate() {
-                        if child.span().contains(&offset) {
-                            path.0.push(Seg::Index(i));
-                            walk(child, offset, path);
-                            return;
-                        }
+                found
+            })
+        }
+        fn search(v: &DeValue<'_>, offset: usize, path: &mut FieldPath) -> bool {
+            match v {
+                DeValue::Table(t) => search_table(t, offset, path),
+                DeValue::Array(a) => a.iter().enumerate().any(|(i, child)| {
+                    path.0.push(Seg::Index(i));
+                    let found =
+                        search(child.get_ref(), offset, path) || child.span().contains(&offset);
+                    if !found {
+                        path.0.pop();
                     }
-                }
-                _ => {}
+                    found
+                }),
+                _ => false,
             }
         }
         let mut path = FieldPath::default();
-        for (k, child) in self.root.get_ref().iter() {
-            if child.span().contains(&offset) || k.span().contains(&offset) {
-                path.0.push(Seg::Key(k.get_ref().to_string()));
-                walk(child, offset, &mut path);
-                break;
-            }
-        }
+        search_table(self.root.get_ref(), offset, &mut path);
         path
     }
 
