@@ -6,3 +6,5 @@
 //! estimators, the self-similar dimension `D = log N / log(1/r)`, fractal terrain by the
 //! paper's triangle midpoint subdivision, and escape-time fractals of iterated algebraic
 //! functions. It returns numbers and meshes and knows nothing of rendering.
+
+#![warn(missing_docs)]

@@ -19,6 +19,8 @@
 //! assert_eq!(back.pixel(1, 0), [188, 137, 255]); // sRGB-encoded
 //! ```
 
+#![warn(missing_docs)]
+
 mod atomic;
 mod error;
 mod metrics;

@@ -65,6 +65,25 @@ pub struct Hit {
 const SPAWN_SAFETY: f64 = 4.0;
 
 impl Hit {
+    /// The record of a hit at ray parameter `t` on `part`, at the surface point `s`
+    /// (whose `p` is the re-projected hit point and `n` the outward normal), with surface
+    /// parameters `uv` and position error bound `p_error`. The shading normal starts equal
+    /// to the geometric one; `object_id` is 0 until a scene sets it.
+    pub fn on_surface(t: f64, part: Part, uv: DVec2, s: SurfacePoint, p_error: f64) -> Hit {
+        Hit {
+            t,
+            p: s.p,
+            p_error,
+            ng: s.n,
+            ns: s.n,
+            uv,
+            dpdu: s.dpdu,
+            dpdv: s.dpdv,
+            part,
+            object_id: 0,
+        }
+    }
+
     /// `true` when `dir` leaves the surface on the side the outward normal points to.
     #[inline]
     pub fn is_outside(&self, dir: DVec3) -> bool {

@@ -46,6 +46,8 @@
 //! assert!(sphere.intersect(&hit.spawn_ray(DVec3::Z), f64::INFINITY).is_none());
 //! ```
 
+#![warn(missing_docs)]
+
 mod bounds;
 mod camera;
 mod error;

@@ -417,10 +417,11 @@ macro_rules! shape_properties {
         mod $name {
             use super::*;
             proptest! {
-                #![proptest_config(ProptestConfig { cases: 4096, ..ProptestConfig::default() })]
+                #![proptest_config(ProptestConfig { cases: 8192, ..ProptestConfig::default() })]
                 #[test]
-                fn plain(
+                fn plain_and_transformed(
                     s in $strategy,
+                    m in prop::option::of(transform()),
                     part in 0usize..3,
                     u in 0.0f64..=1.0,
                     v in 0.0f64..=1.0,
@@ -428,22 +429,11 @@ macro_rules! shape_properties {
                     dist in log_uniform(-0.5, 3.0),
                     dirs in prop::collection::vec(unit_vector(), 16),
                 ) {
-                    properties(&s, part, DVec2::new(u, v), from, dist, &dirs);
-                }
-
-                #[test]
-                fn transformed(
-                    s in $strategy,
-                    m in transform(),
-                    part in 0usize..3,
-                    u in 0.0f64..=1.0,
-                    v in 0.0f64..=1.0,
-                    from in unit_vector(),
-                    dist in log_uniform(-0.5, 3.0),
-                    dirs in prop::collection::vec(unit_vector(), 16),
-                ) {
-                    let s = Transformed::new(s, m);
-                    properties(&s, part, DVec2::new(u, v), from, dist, &dirs);
+                    let uv = DVec2::new(u, v);
+                    match m {
+                        None => properties(&s, part, uv, from, dist, &dirs),
+                        Some(m) => properties(&Transformed::new(s, m), part, uv, from, dist, &dirs),
+                    }
                 }
             }
         }

@@ -314,6 +314,19 @@ impl Ctx<'_> {
         }
     }
 
+    fn at_most(
+        &self,
+        path: &FieldPath,
+        what: &str,
+        n: usize,
+        cap: usize,
+    ) -> Result<(), SceneError> {
+        if n > cap {
+            return Err(self.err(path, format!("{n} {what} is over the cap of {cap}")));
+        }
+        Ok(())
+    }
+
     fn required<T: Copy>(
         &self,
         path: &FieldPath,
@@ -422,16 +435,12 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
     let ambient = ctx.color(&rp.key("ambient"), r.ambient.unwrap_or([1.0; 3]))?;
 
     // Lights.
-    if raw.light.len() > limits::MAX_LIGHTS {
-        return Err(ctx.err(
-            &root.key("light"),
-            format!(
-                "{} lights is over the cap of {}",
-                raw.light.len(),
-                limits::MAX_LIGHTS
-            ),
-        ));
-    }
+    ctx.at_most(
+        &root.key("light"),
+        "lights",
+        raw.light.len(),
+        limits::MAX_LIGHTS,
+    )?;
     let mut lights = Vec::with_capacity(raw.light.len());
     for (i, l) in raw.light.iter().enumerate() {
         let lp = root.key("light").index(i);
@@ -494,16 +503,12 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
     }
 
     // Objects.
-    if raw.object.len() > limits::MAX_OBJECTS {
-        return Err(ctx.err(
-            &root.key("object"),
-            format!(
-                "{} objects is over the cap of {}",
-                raw.object.len(),
-                limits::MAX_OBJECTS
-            ),
-        ));
-    }
+    ctx.at_most(
+        &root.key("object"),
+        "objects",
+        raw.object.len(),
+        limits::MAX_OBJECTS,
+    )?;
     let mut objects = Vec::with_capacity(raw.object.len());
     for (i, o) in raw.object.iter().enumerate() {
         let op = root.key("object").index(i);

@@ -61,6 +61,8 @@
 //! assert_eq!(err.to_string(), "bad.toml:14:10: object[0].radius: must be positive and finite, got -1");
 //! ```
 
+#![warn(missing_docs)]
+
 mod error;
 mod figures;
 mod file;

@@ -40,6 +40,8 @@
 //! assert!((c - want).length() < 1e-9);
 //! ```
 
+#![warn(missing_docs)]
+
 mod light;
 mod material;
 mod phong;

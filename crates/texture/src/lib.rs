@@ -7,3 +7,5 @@
 //! table) together with the perturbed normal `N* = N + D`,
 //! `D = [F_u (N x P_v) - F_v (N x P_u)] / |N|`. It sees a surface only through `(u, v)`,
 //! `P_u`, `P_v` and `N` from a `texfrac_geometry::Hit`, never through a shape's internals.
+
+#![warn(missing_docs)]

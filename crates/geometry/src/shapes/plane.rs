@@ -91,20 +91,10 @@ impl Shape for Plane {
             None => DVec2::new(p.x, -p.z),
             Some(h) => DVec2::new(0.5 * (p.x / h.x + 1.0), 0.5 * (1.0 - p.z / h.y)),
         };
-        let s = self.eval(uv);
-        Hit {
-            t: basic.t,
-            p,
-            // y is exact; the bound covers the other components' rounding.
-            p_error: crate::gamma(4) * crate::numeric::max_abs(p),
-            ng: DVec3::Y,
-            ns: DVec3::Y,
-            uv,
-            dpdu: s.dpdu,
-            dpdv: s.dpdv,
-            part: Part::Body,
-            object_id: 0,
-        }
+        let s = SurfacePoint { p, ..self.eval(uv) };
+        // y is exact; the bound covers the other components' rounding.
+        let p_error = crate::gamma(4) * crate::numeric::max_abs(p);
+        Hit::on_surface(basic.t, Part::Body, uv, s, p_error)
     }
 
     fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {

@@ -190,19 +190,17 @@ impl Frustum {
                 1.0 - (rho / self.r1).min(1.0),
             ),
         };
-        let s = self.eval(basic.part, uv);
-        Hit {
-            t: basic.t,
+        let s = SurfacePoint {
             p,
-            p_error: reprojected_error(p, self.scale()),
-            ng: s.n,
-            ns: s.n,
+            ..self.eval(basic.part, uv)
+        };
+        Hit::on_surface(
+            basic.t,
+            basic.part,
             uv,
-            dpdu: s.dpdu,
-            dpdv: s.dpdv,
-            part: basic.part,
-            object_id: 0,
-        }
+            s,
+            reprojected_error(p, self.scale()),
+        )
     }
 
     fn is_closed(&self) -> bool {

@@ -107,20 +107,13 @@ impl Shape for Sphere {
         let theta = azimuth(p);
         let phi = p.y.atan2(p.x.hypot(p.z));
         let uv = DVec2::new(self.theta.u_clamped(theta), (phi + 0.5 * PI) / PI);
-        let s = self.eval(uv);
-        let n = p / r;
-        Hit {
-            t: basic.t,
+        // The point itself (not P(uv), which re-rounds) and the normal P / r.
+        let s = SurfacePoint {
             p,
-            p_error: reprojected_error(p, r),
-            ng: n,
-            ns: n,
-            uv,
-            dpdu: s.dpdu,
-            dpdv: s.dpdv,
-            part: Part::Body,
-            object_id: 0,
-        }
+            n: p / r,
+            ..self.eval(uv)
+        };
+        Hit::on_surface(basic.t, Part::Body, uv, s, reprojected_error(p, r))
     }
 
     fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
