@@ -20,8 +20,8 @@ use texfrac_geometry::{
 
 /// What a test needs to know about a shape beyond the [`Shape`] trait.
 trait Oracle: Shape {
-    /// Distance-like residual of the implicit equation of `part` at world point `p`,
-    /// relative to the shape's size.
+    /// Distance-like residual of the implicit equation of `part` at point `p`: absolute,
+    /// in the shape's own units, an upper bound on the distance to the surface.
     fn residual(&self, part: Part, p: DVec3) -> f64;
     /// A point strictly inside (closed shapes only).
     fn interior(&self) -> DVec3;
@@ -36,25 +36,29 @@ trait Oracle: Shape {
     fn outward_orientation(&self) -> bool {
         true
     }
+    /// Rounding error of [`Oracle::residual`] itself at `p`: the measurement's own
+    /// uncertainty, a few ulps of the coordinates involved.
+    fn residual_noise(&self, p: DVec3) -> f64 {
+        texfrac_geometry::gamma(8) * p.abs().max_element()
+    }
 }
 
 fn frustum_residual(part: Part, p: DVec3, r0: f64, r1: f64, h: f64) -> f64 {
-    let scale = r0.max(r1).max(h);
     let rho = p.x.hypot(p.z);
     let outside = |x: f64, lo: f64, hi: f64| (lo - x).max(x - hi).max(0.0);
     match part {
         Part::Body => {
             let r = r0 + (r1 - r0) * p.y / h;
-            ((rho - r).abs() + outside(p.y, 0.0, h)) / scale
+            (rho - r).abs() + outside(p.y, 0.0, h)
         }
-        Part::BottomCap => (p.y.abs() + outside(rho, 0.0, r0)) / scale,
-        Part::TopCap => ((p.y - h).abs() + outside(rho, 0.0, r1)) / scale,
+        Part::BottomCap => p.y.abs() + outside(rho, 0.0, r0),
+        Part::TopCap => (p.y - h).abs() + outside(rho, 0.0, r1),
     }
 }
 
 impl Oracle for Sphere {
     fn residual(&self, _: Part, p: DVec3) -> f64 {
-        (p.length() - self.radius()).abs() / self.radius()
+        (p.length() - self.radius()).abs()
     }
     fn interior(&self) -> DVec3 {
         DVec3::ZERO
@@ -93,14 +97,10 @@ impl Oracle for Cone {
 
 impl Oracle for Plane {
     fn residual(&self, _: Part, p: DVec3) -> f64 {
-        let scale = self
-            .half_extents()
-            .map_or(1.0, |h| h.max_element())
-            .max(p.abs().max_element());
         let out = self.half_extents().map_or(0.0, |h| {
             (p.x.abs() - h.x).max(0.0) + (p.z.abs() - h.y).max(0.0)
         });
-        (p.y.abs() + out) / scale
+        p.y.abs() + out
     }
     fn interior(&self) -> DVec3 {
         unreachable!("a plane is not closed")
@@ -109,8 +109,9 @@ impl Oracle for Plane {
 
 impl<S: Oracle> Oracle for Transformed<S> {
     fn residual(&self, part: Part, p: DVec3) -> f64 {
-        self.inner()
-            .residual(part, self.world_from_object().inverse().point(p))
+        // An object-space distance grows by at most the transform's stretch.
+        let m = self.world_from_object();
+        stretch(m) * self.inner().residual(part, m.inverse().point(p))
     }
     fn interior(&self) -> DVec3 {
         self.world_from_object().point(self.inner().interior())
@@ -118,6 +119,30 @@ impl<S: Oracle> Oracle for Transformed<S> {
     fn outward_orientation(&self) -> bool {
         self.world_from_object().determinant() > 0.0
     }
+    fn residual_noise(&self, p: DVec3) -> f64 {
+        // Mapping `p` back rounds each object coordinate by about eps times
+        // |M^-1| |p| + |M^-1 translation|; the residual then scales by the stretch.
+        let m = self.world_from_object();
+        let inv = m.inverse().affine();
+        let lin = inv.matrix3;
+        let mapped = lin.x_axis.abs() * p.x.abs()
+            + lin.y_axis.abs() * p.y.abs()
+            + lin.z_axis.abs() * p.z.abs()
+            + inv.translation.abs();
+        let local = m.inverse().point(p);
+        stretch(m)
+            * (self.inner().residual_noise(local)
+                + texfrac_geometry::gamma(8) * mapped.max_element())
+    }
+}
+
+/// Upper bound on how much a transform lengthens any vector: the sum of its column
+/// lengths.
+fn stretch(m: &Transform) -> f64 {
+    [DVec3::X, DVec3::Y, DVec3::Z]
+        .iter()
+        .map(|&a| m.vector(a).length())
+        .sum()
 }
 
 // ---- strategies -----------------------------------------------------------------------
@@ -240,13 +265,26 @@ fn assert_finite_hit(h: &Hit) {
     assert!(h.t > 0.0);
 }
 
+/// How far off its surface a hit point may lie: 1e-9 of the shape's size, or the hit's
+/// own error bound where that is larger, plus the rounding error of measuring it.
+///
+/// The error bound and the measurement error exceed 1e-9 of the size only for tiny shapes
+/// far from the origin under stretching transforms (a 0.003-wide cone at distance 100,
+/// scaled 5:1), where world coordinates cannot do better: one rounding of a coordinate
+/// near 100 is 1.4e-14, and mapping it back through the transform multiplies that by the
+/// transform's condition number. Spawned rays rely on `p_error`, so holding the point to
+/// it is the meaningful check there.
+fn on_surface_tolerance<S: Oracle>(s: &S, h: &Hit) -> f64 {
+    (1e-9 * scale_of(s)).max(h.p_error) + s.residual_noise(h.p)
+}
+
 /// Every check on one hit found by aiming at a surface point.
 fn check_hit<S: Oracle>(s: &S, ray: &Ray, h: &Hit) {
     assert_finite_hit(h);
     let scale = scale_of(s);
     let res = s.residual(h.part, h.p);
     assert!(
-        res < 1e-9,
+        res <= on_surface_tolerance(s, h),
         "implicit residual {res:e} at {:?} ({:?})",
         h.p,
         h.part
@@ -350,7 +388,10 @@ fn properties<S: Oracle>(
                 .expect("a closed shape is exited");
             assert_finite_hit(&exit);
             let res = s.residual(exit.part, exit.p);
-            assert!(res < 1e-9, "exit residual {res:e}");
+            assert!(
+                res <= on_surface_tolerance(s, &exit),
+                "exit residual {res:e}: {exit:?}"
+            );
             assert!(
                 exit.ng.dot(inward.dir) > -1e-9 * inward.dir.length(),
                 "exit faces out"
