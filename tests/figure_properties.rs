@@ -225,3 +225,62 @@ fn supersampling_converges() {
         "16 spp error {fine} vs 1 spp error {coarse}"
     );
 }
+
+/// The texture-cylinder figure's grid lies where the paper's map puts it, judged from
+/// world geometry alone: a cylinder pixel is red exactly when its hit point's angle
+/// `atan2(x, z)` is within half a line width of one of the 9 column lines
+/// (-90 + 22.5 k degrees) or its height within half a line width of one of the 6 row lines
+/// (2.4 k / 5). Pixels whose footprint straddles a line edge (within 0.6 pixel of it, in
+/// texture terms) may go either way and are not counted.
+#[test]
+fn texture_grid_lines_lie_where_the_paper_map_puts_them() {
+    use std::f64::consts::PI;
+    let scene = figure("texture-cylinder").unwrap().scene().unwrap();
+    let fb = render_fb(&scene);
+    let cam = scene.build_camera().unwrap();
+    let cyl = object_named(&scene, "cylinder");
+    let (cells_x, cells_y, lw, h_max) = (8.0, 5.0, 0.16, 2.4);
+    let (mut agree, mut disagree, mut skipped) = (0u32, 0u32, 0u32);
+    for y in 0..fb.height() {
+        for x in 0..fb.width() {
+            let p = fb.get(x, y);
+            if p.id != cyl as u32 + 1 {
+                continue;
+            }
+            let ray = cam.primary_ray(x, y);
+            let hit = scene.intersect(&ray, f64::INFINITY).unwrap();
+            // Texture coordinates from the hit point by the paper's formulas, mirrored
+            // into our world: x_i = (theta + pi/2) / pi, y_i = (h_max - h) / h_max.
+            let theta = hit.p.x.atan2(hit.p.z);
+            let (xi, yi) = ((theta + 0.5 * PI) / PI, (h_max - hit.p.y) / h_max);
+            // Distance, in cells, from the nearest line; and a pixel's size in cells.
+            let dist = |t: f64, n: f64| ((t * n) - (t * n).round()).abs();
+            let (dx, dy) = (dist(xi, cells_x), dist(yi, cells_y));
+            let next = scene.intersect(&cam.primary_ray(x + 1, y), f64::INFINITY);
+            let below = scene.intersect(&cam.primary_ray(x, y + 1), f64::INFINITY);
+            let (Some(nx), Some(ny)) = (next, below) else {
+                continue;
+            };
+            let px = (nx.p.x.atan2(nx.p.z) - theta).abs() / PI * cells_x;
+            let py = (ny.p.y - hit.p.y).abs() / h_max * cells_y;
+            let foot = 0.6 * px.max(py) + 1e-9;
+            let near_edge = (dx - 0.5 * lw).abs() < foot || (dy - 0.5 * lw).abs() < foot;
+            if near_edge {
+                skipped += 1;
+                continue;
+            }
+            let on_line = dx < 0.5 * lw || dy < 0.5 * lw;
+            let red = p.color[0] > 1.5 * p.color[1];
+            if on_line == red {
+                agree += 1
+            } else {
+                disagree += 1
+            }
+        }
+    }
+    assert!(agree > 20_000, "{agree} pixels checked ({skipped} skipped)");
+    assert_eq!(
+        disagree, 0,
+        "{disagree} pixels disagree with the map ({agree} agree)"
+    );
+}

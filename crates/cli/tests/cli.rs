@@ -32,13 +32,22 @@ fn figures_writes_every_figure_at_512() {
     let dir = tempfile::tempdir().unwrap();
     let o = texfrac(&["figures", "--out", "figs", "--exr"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
-    let img = Rgb8Image::load_png(&dir.path().join("figs/quadrics.png")).unwrap();
-    assert_eq!((img.width(), img.height()), (512, 512));
-    assert!(dir.path().join("figs/quadrics.exr").is_file());
-    assert_eq!(
-        files_in(&dir.path().join("figs")),
-        ["quadrics.exr", "quadrics.png"]
-    );
+    let mut want = Vec::new();
+    for f in texfrac_scene::FIGURES {
+        let img =
+            Rgb8Image::load_png(&dir.path().join("figs").join(format!("{}.png", f.name))).unwrap();
+        assert_eq!((img.width(), img.height()), (512, 512), "{}", f.name);
+        want.push(format!("{}.exr", f.name));
+        want.push(format!("{}.png", f.name));
+    }
+    want.sort();
+    for name in ["quadrics", "texture-cylinder", "bump-sphere"] {
+        assert!(
+            want.contains(&format!("{name}.png")),
+            "the paper's {name} figure is missing"
+        );
+    }
+    assert_eq!(files_in(&dir.path().join("figs")), want);
 }
 
 #[test]

@@ -494,18 +494,28 @@ shape_properties! {
 // ---- a few exact cases ------------------------------------------------------------------
 
 #[test]
-fn paper_half_cylinder_keeps_the_far_half() {
+fn paper_half_cylinder_faces_the_camera() {
     use std::f64::consts::PI;
     let c = Cylinder::new(1.0, 2.0)
         .unwrap()
         .with_caps(Caps::None)
-        .with_theta(ThetaRange::new(PI / 2.0, 1.5 * PI).unwrap());
-    // Kept: z <= 0. A ray from +z along -z passes the missing near half, hits the far one
-    // from inside.
+        .with_theta(ThetaRange::new(-PI / 2.0, PI / 2.0).unwrap());
+    // Kept: z >= 0, theta running from -x (u = 0) through +z (u = 1/2) to +x (u = 1).
     let r = Ray::new(DVec3::new(0.0, 1.0, 5.0), DVec3::NEG_Z);
     let h = c.intersect(&r, f64::INFINITY).unwrap();
-    assert!((h.p - DVec3::new(0.0, 1.0, -1.0)).length() < 1e-12);
+    assert!((h.p - DVec3::new(0.0, 1.0, 1.0)).length() < 1e-12);
     assert!((h.uv.x - 0.5).abs() < 1e-12 && (h.uv.y - 0.5).abs() < 1e-12);
+    let left = c.intersect(
+        &Ray::new(DVec3::new(-0.99, 1.0, 5.0), DVec3::NEG_Z),
+        f64::INFINITY,
+    );
+    assert!(left.unwrap().uv.x < 0.1, "u = 0 on the left");
+    // Seen from behind, a ray passes the missing half and hits the kept one from inside.
+    let back = c.intersect(
+        &Ray::new(DVec3::new(0.0, 1.0, -5.0), DVec3::Z),
+        f64::INFINITY,
+    );
+    assert!((back.unwrap().p - DVec3::new(0.0, 1.0, 1.0)).length() < 1e-12);
     assert!(!c.is_closed());
 }
 

@@ -17,11 +17,28 @@ pub struct Figure {
 }
 
 /// Every built-in figure, in the paper's order.
-pub const FIGURES: &[Figure] = &[Figure {
-    name: "quadrics",
-    caption: "Phong-shaded sphere, cylinder and cone with shadows on a ground plane (section 2)",
-    toml: include_str!("../figures/quadrics.toml"),
-}];
+pub const FIGURES: &[Figure] = &[
+    Figure {
+        name: "quadrics",
+        caption: "Phong-shaded sphere, cylinder and cone with shadows on a ground plane (section 2)",
+        toml: include_str!("../figures/quadrics.toml"),
+    },
+    Figure {
+        name: "texture-cylinder",
+        caption: "a red-and-white grid mapped onto half a cylinder by the paper's linear map (3.1)",
+        toml: include_str!("../figures/texture-cylinder.toml"),
+    },
+    Figure {
+        name: "bump-sphere",
+        caption: "Blinn bump mapping with F = K1 sin(K2 theta) sin(K2 phi) on a sphere (3.2)",
+        toml: include_str!("../figures/bump-sphere.toml"),
+    },
+    Figure {
+        name: "textured",
+        caption: "image texture and height-map bump on a cone, fractal-noise bump on a sphere",
+        toml: include_str!("../figures/textured.toml"),
+    },
+];
 
 /// The figure called `name`.
 pub fn figure(name: &str) -> Option<&'static Figure> {

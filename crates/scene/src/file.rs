@@ -16,8 +16,15 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use crate::error::line_col;
-use crate::scene::{CameraSpec, Object, RenderSettings, Scene, ShapeSpec};
+use crate::scene::{
+    CameraSpec, MappingSpec, Object, RenderSettings, Scene, SceneMaterial, ShapeSpec, SurfaceMap,
+};
 use crate::{SceneError, limits};
+use std::path::PathBuf;
+use std::sync::Arc;
+use texfrac_texture::{
+    Bump, Filter, HeightTable, ImageTexture, Texture, TextureError, TextureLayer, Wrap,
+};
 
 // ---- the file model -----------------------------------------------------------------
 
@@ -79,6 +86,50 @@ struct FileMaterial {
     reflect: Option<f64>,
     transmit: Option<f64>,
     ior: Option<f64>,
+    texture: Option<FileTexture>,
+    bump: Option<FileBump>,
+    mapping: Option<FileMapping>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileTexture {
+    #[serde(rename = "type")]
+    kind: String,
+    weight: Option<f64>,
+    wrap: Option<String>,
+    cells: Option<[f64; 2]>,
+    line_width: Option<f64>,
+    line_color: Option<[f64; 3]>,
+    fill_color: Option<[f64; 3]>,
+    colors: Option<[[f64; 3]; 2]>,
+    path: Option<String>,
+    filter: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileBump {
+    #[serde(rename = "type")]
+    kind: String,
+    k1: Option<f64>,
+    k2: Option<f64>,
+    amplitude: Option<f64>,
+    path: Option<String>,
+    wrap: Option<String>,
+    seed: Option<u64>,
+    h: Option<f64>,
+    levels: Option<u32>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileMapping {
+    theta_deg: Option<[f64; 2]>,
+    phi_deg: Option<[f64; 2]>,
+    h: Option<[f64; 2]>,
+    u: Option<[f64; 2]>,
+    v: Option<[f64; 2]>,
 }
 
 #[derive(Deserialize)]
@@ -193,6 +244,8 @@ struct Ctx<'a> {
     file: &'a str,
     text: &'a str,
     root: &'a Spanned<DeTable<'a>>,
+    /// Directory that relative image paths are resolved against.
+    base_dir: &'a Path,
 }
 
 fn table_get<'t, 'i>(t: &'t DeTable<'i>, key: &str) -> Option<&'t Spanned<DeValue<'i>>> {
@@ -339,13 +392,20 @@ impl Ctx<'_> {
 
 // ---- parsing and validation -----------------------------------------------------------
 
-/// Parses and validates a scene from TOML `text`; `file` names it in errors.
+/// Parses and validates a scene from TOML `text`; `file` names it in errors, and relative
+/// image paths are resolved against the current directory.
 pub fn parse_scene(text: &str, file: &str) -> Result<Scene, SceneError> {
+    parse_scene_in(text, file, Path::new("."))
+}
+
+/// As [`parse_scene`], resolving relative image paths against `base_dir`.
+pub fn parse_scene_in(text: &str, file: &str, base_dir: &Path) -> Result<Scene, SceneError> {
     let root = DeTable::parse(text).map_err(|e| toml_error(text, file, &e, None))?;
     let ctx = Ctx {
         file,
         text,
         root: &root,
+        base_dir,
     };
     let raw: FileScene =
         toml::from_str(text).map_err(|e| toml_error(text, file, &e, Some(&ctx)))?;
@@ -371,7 +431,11 @@ pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
     }
     let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
     let text = String::from_utf8(bytes).map_err(|e| fail(format!("not UTF-8 text: {e}")))?;
-    parse_scene(&text, &file)
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    parse_scene_in(&text, &file, dir)
 }
 
 fn toml_error(text: &str, file: &str, e: &toml::de::Error, ctx: Option<&Ctx<'_>>) -> SceneError {
@@ -499,7 +563,25 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
         };
         mat.validate()
             .map_err(|e| ctx.err(&mp.key(e.field), format!("{}, got {}", e.reason, e.value)))?;
-        materials.push((name.clone(), mat));
+        let texture = match &m.texture {
+            Some(t) => Some(texture_layer(ctx, &mp.key("texture"), t)?),
+            None => None,
+        };
+        let bump = match &m.bump {
+            Some(b) => Some(bump_fn(ctx, &mp.key("bump"), b)?),
+            None => None,
+        };
+        let mapping = match &m.mapping {
+            Some(mm) => mapping_spec(ctx, &mp.key("mapping"), mm)?,
+            None => MappingSpec::default(),
+        };
+        materials.push(SceneMaterial {
+            name: name.clone(),
+            phong: mat,
+            texture,
+            bump,
+            mapping,
+        });
     }
 
     // Objects.
@@ -515,9 +597,9 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
         let material = match &o.material {
             Some(name) => materials
                 .iter()
-                .position(|(n, _)| n == name)
+                .position(|m| m.name == *name)
                 .ok_or_else(|| {
-                    let known: Vec<&str> = materials.iter().map(|(n, _)| n.as_str()).collect();
+                    let known: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
                     ctx.err(
                         &op.key("material"),
                         format!(
@@ -534,7 +616,22 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
             None => Transform::IDENTITY,
         };
         let name = o.name.clone().unwrap_or_else(|| format!("object[{i}]"));
-        let obj = Object::new(name, spec, transform, material)
+        let m = &materials[material];
+        let surface = if m.texture.is_some() || m.bump.is_some() {
+            let map = m.mapping.resolve(&spec).map_err(|(key, reason)| {
+                ctx.err(
+                    &root.key("material").key(&m.name).key("mapping").key(key),
+                    format!("{reason} (used by {name})"),
+                )
+            })?;
+            Some(SurfaceMap {
+                params: spec.params(),
+                map,
+            })
+        } else {
+            None
+        };
+        let obj = Object::new(name, spec, transform, material, surface)
             .map_err(|e| ctx.err(&op, format!("invalid {}: {e}", spec.kind())))?;
         objects.push(obj);
     }
@@ -559,13 +656,278 @@ fn list_or_none(names: &[&str]) -> String {
 }
 
 /// Index of the implicit default material, adding it on first use.
-fn default_material(materials: &mut Vec<(String, Material)>) -> usize {
+fn default_material(materials: &mut Vec<SceneMaterial>) -> usize {
     const NAME: &str = "<default>";
-    if let Some(i) = materials.iter().position(|(n, _)| n == NAME) {
+    if let Some(i) = materials.iter().position(|m| m.name == NAME) {
         return i;
     }
-    materials.push((NAME.to_owned(), Material::default()));
+    materials.push(SceneMaterial {
+        name: NAME.to_owned(),
+        phong: Material::default(),
+        texture: None,
+        bump: None,
+        mapping: MappingSpec::default(),
+    });
     materials.len() - 1
+}
+
+fn wrap_mode(
+    ctx: &Ctx<'_>,
+    path: &FieldPath,
+    w: &Option<String>,
+    default: Wrap,
+) -> Result<Wrap, SceneError> {
+    Ok(match w.as_deref() {
+        None => default,
+        Some("repeat") => Wrap::Repeat,
+        Some("clamp") => Wrap::Clamp,
+        Some("mirror") => Wrap::Mirror,
+        Some(other) => {
+            return Err(ctx.err(
+                path,
+                format!("unknown wrap `{other}`, expected `repeat`, `clamp` or `mirror`"),
+            ));
+        }
+    })
+}
+
+/// Reads the bytes of image `name`: a built-in asset (`builtin:NAME`) or a file relative to
+/// the scene's directory. Errors name the resolved path.
+fn image_bytes(
+    ctx: &Ctx<'_>,
+    path: &FieldPath,
+    name: &str,
+) -> Result<(Vec<u8>, PathBuf), SceneError> {
+    if let Some(asset) = name.strip_prefix("builtin:") {
+        return match crate::assets::asset(asset) {
+            Some(bytes) => Ok((bytes.to_vec(), PathBuf::from(name))),
+            None => Err(ctx.err(
+                path,
+                format!(
+                    "no built-in image `{asset}` (built in: {})",
+                    crate::assets::names().join(", ")
+                ),
+            )),
+        };
+    }
+    let full = ctx.base_dir.join(name);
+    let meta = std::fs::metadata(&full)
+        .map_err(|e| ctx.err(path, format!("cannot read image {}: {e}", full.display())))?;
+    if meta.len() > limits::MAX_IMAGE_BYTES {
+        return Err(ctx.err(
+            path,
+            format!(
+                "image {} is {} bytes, over the cap of {}",
+                full.display(),
+                meta.len(),
+                limits::MAX_IMAGE_BYTES
+            ),
+        ));
+    }
+    let bytes = std::fs::read(&full)
+        .map_err(|e| ctx.err(path, format!("cannot read image {}: {e}", full.display())))?;
+    Ok((bytes, full))
+}
+
+fn texture_layer(
+    ctx: &Ctx<'_>,
+    tp: &FieldPath,
+    t: &FileTexture,
+) -> Result<TextureLayer, SceneError> {
+    let weight = t.weight.unwrap_or(1.0);
+    if !(0.0..=1.0).contains(&weight) {
+        return Err(ctx.err(
+            &tp.key("weight"),
+            format!("must lie in [0, 1], got {weight}"),
+        ));
+    }
+    let wrap = wrap_mode(ctx, &tp.key("wrap"), &t.wrap, Wrap::Repeat)?;
+    let forbid = |keys: &[(&str, bool)]| -> Result<(), SceneError> {
+        match keys.iter().find(|k| k.1) {
+            Some((k, _)) => Err(ctx.err(
+                &tp.key(k),
+                format!("does not apply to a {} texture", t.kind),
+            )),
+            None => Ok(()),
+        }
+    };
+    let cells = |default: [f64; 2]| -> Result<DVec2, SceneError> {
+        let c = t.cells.unwrap_or(default);
+        if c.iter().all(|v| v.is_finite() && *v > 0.0) {
+            Ok(DVec2::from_array(c))
+        } else {
+            Err(ctx.err(
+                &tp.key("cells"),
+                format!("must be two positive numbers, got {c:?}"),
+            ))
+        }
+    };
+    let bad = |key: &str, e: TextureError| ctx.err(&tp.key(key), e.to_string());
+    let texture = match t.kind.as_str() {
+        "grid" => {
+            forbid(&[
+                ("colors", t.colors.is_some()),
+                ("path", t.path.is_some()),
+                ("filter", t.filter.is_some()),
+            ])?;
+            let line = ctx.color(
+                &tp.key("line_color"),
+                t.line_color.unwrap_or([0.8, 0.05, 0.05]),
+            )?;
+            let fill = ctx.color(&tp.key("fill_color"), t.fill_color.unwrap_or([1.0; 3]))?;
+            Texture::grid(cells([8.0, 8.0])?, t.line_width.unwrap_or(0.1), line, fill)
+                .map_err(|e| bad("line_width", e))?
+        }
+        "checker" => {
+            forbid(&[
+                ("line_width", t.line_width.is_some()),
+                ("line_color", t.line_color.is_some()),
+                ("fill_color", t.fill_color.is_some()),
+                ("path", t.path.is_some()),
+                ("filter", t.filter.is_some()),
+            ])?;
+            let [a, b] = t.colors.unwrap_or([[0.9; 3], [0.1; 3]]);
+            let a = ctx.color(&tp.key("colors"), a)?;
+            let b = ctx.color(&tp.key("colors"), b)?;
+            Texture::checker(cells([8.0, 8.0])?, a, b).map_err(|e| bad("cells", e))?
+        }
+        "image" => {
+            forbid(&[
+                ("cells", t.cells.is_some()),
+                ("line_width", t.line_width.is_some()),
+                ("line_color", t.line_color.is_some()),
+                ("fill_color", t.fill_color.is_some()),
+                ("colors", t.colors.is_some()),
+            ])?;
+            let pp = tp.key("path");
+            let name = ctx.required(&tp.clone(), t.path.as_deref(), "path")?;
+            let (bytes, full) = image_bytes(ctx, &pp, name)?;
+            let image =
+                ImageTexture::decode(&bytes, &full).map_err(|e| ctx.err(&pp, e.to_string()))?;
+            let filter = match t.filter.as_deref() {
+                None | Some("bilinear") => Filter::Bilinear,
+                Some("nearest") => Filter::Nearest,
+                Some(other) => {
+                    return Err(ctx.err(
+                        &tp.key("filter"),
+                        format!("unknown filter `{other}`, expected `bilinear` or `nearest`"),
+                    ));
+                }
+            };
+            Texture::Image {
+                image: Arc::new(image),
+                filter,
+            }
+        }
+        other => {
+            return Err(ctx.err(
+                &tp.key("type"),
+                format!("unknown texture type `{other}`, expected `grid`, `checker` or `image`"),
+            ));
+        }
+    };
+    Ok(TextureLayer {
+        texture,
+        weight,
+        wrap,
+    })
+}
+
+fn bump_fn(ctx: &Ctx<'_>, bp: &FieldPath, b: &FileBump) -> Result<Bump, SceneError> {
+    let forbid = |keys: &[(&str, bool)]| -> Result<(), SceneError> {
+        match keys.iter().find(|k| k.1) {
+            Some((k, _)) => {
+                Err(ctx.err(&bp.key(k), format!("does not apply to a {} bump", b.kind)))
+            }
+            None => Ok(()),
+        }
+    };
+    let finite = |key: &str, v: f64| -> Result<f64, SceneError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(ctx.err(&bp.key(key), format!("must be finite, got {v}")))
+        }
+    };
+    match b.kind.as_str() {
+        "sine" => {
+            forbid(&[
+                ("amplitude", b.amplitude.is_some()),
+                ("path", b.path.is_some()),
+                ("wrap", b.wrap.is_some()),
+                ("seed", b.seed.is_some()),
+                ("h", b.h.is_some()),
+                ("levels", b.levels.is_some()),
+            ])?;
+            let k1 = finite("k1", ctx.required(bp, b.k1, "k1")?)?;
+            let k2 = finite("k2", ctx.required(bp, b.k2, "k2")?)?;
+            Ok(Bump::Sine { k1, k2 })
+        }
+        "image" | "fbm" => {
+            forbid(&[("k1", b.k1.is_some()), ("k2", b.k2.is_some())])?;
+            let amplitude = finite("amplitude", ctx.required(bp, b.amplitude, "amplitude")?)?;
+            let wrap = wrap_mode(ctx, &bp.key("wrap"), &b.wrap, Wrap::Repeat)?;
+            let table = if b.kind == "image" {
+                forbid(&[
+                    ("seed", b.seed.is_some()),
+                    ("h", b.h.is_some()),
+                    ("levels", b.levels.is_some()),
+                ])?;
+                let pp = bp.key("path");
+                let name = ctx.required(bp, b.path.as_deref(), "path")?;
+                let (bytes, full) = image_bytes(ctx, &pp, name)?;
+                HeightTable::decode(&bytes, &full).map_err(|e| ctx.err(&pp, e.to_string()))?
+            } else {
+                forbid(&[("path", b.path.is_some())])?;
+                let levels = b.levels.unwrap_or(8);
+                let h = b.h.unwrap_or(0.7);
+                let z = texfrac_fractal::periodic_midpoint_2d(levels, h, b.seed.unwrap_or(0))
+                    .map_err(|e| {
+                        let key = match e {
+                            texfrac_fractal::FractalError::Hurst(_) => "h",
+                            texfrac_fractal::FractalError::Levels { .. } => "levels",
+                        };
+                        ctx.err(&bp.key(key), e.to_string())
+                    })?;
+                let n = 1usize << levels;
+                HeightTable::new(n, n, z).map_err(|e| ctx.err(bp, e.to_string()))?
+            };
+            Ok(Bump::Table {
+                table: Arc::new(table),
+                amplitude,
+                wrap,
+            })
+        }
+        other => Err(ctx.err(
+            &bp.key("type"),
+            format!("unknown bump type `{other}`, expected `sine`, `image` or `fbm`"),
+        )),
+    }
+}
+
+fn mapping_spec(ctx: &Ctx<'_>, mp: &FieldPath, m: &FileMapping) -> Result<MappingSpec, SceneError> {
+    let pair =
+        |key: &str, v: Option<[f64; 2]>, degrees: bool| -> Result<Option<[f64; 2]>, SceneError> {
+            match v {
+                None => Ok(None),
+                Some([a, b]) if a.is_finite() && b.is_finite() && a != b => Ok(Some(if degrees {
+                    [a.to_radians(), b.to_radians()]
+                } else {
+                    [a, b]
+                })),
+                Some(p) => Err(ctx.err(
+                    &mp.key(key),
+                    format!("must be two different finite numbers, got {p:?}"),
+                )),
+            }
+        };
+    Ok(MappingSpec {
+        theta: pair("theta_deg", m.theta_deg, true)?,
+        phi: pair("phi_deg", m.phi_deg, true)?,
+        h: pair("h", m.h, false)?,
+        u: pair("u", m.u, false)?,
+        v: pair("v", m.v, false)?,
+    })
 }
 
 fn theta_range(

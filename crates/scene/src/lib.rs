@@ -63,6 +63,7 @@
 
 #![warn(missing_docs)]
 
+mod assets;
 mod error;
 mod figures;
 mod file;
@@ -72,6 +73,9 @@ mod scene;
 
 pub use error::SceneError;
 pub use figures::{FIGURES, Figure, figure};
-pub use file::{load_scene, parse_scene};
+pub use file::{load_scene, parse_scene, parse_scene_in};
 pub use render::{RenderError, RenderStats, render, strata};
-pub use scene::{CameraSpec, Object, RenderSettings, Scene, ShapeSpec};
+pub use scene::{
+    CameraSpec, MappingSpec, Object, RenderSettings, Scene, SceneMaterial, ShapeSpec, SurfaceMap,
+    SurfaceParams,
+};

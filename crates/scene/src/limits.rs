@@ -17,3 +17,5 @@ pub const MAX_OBJECTS: usize = 100_000;
 pub const MAX_LIGHTS: usize = 1_000;
 /// Largest scene file, bytes.
 pub const MAX_FILE_BYTES: u64 = 64 << 20;
+/// Largest image file (texture or height map), bytes.
+pub const MAX_IMAGE_BYTES: u64 = 64 << 20;

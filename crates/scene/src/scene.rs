@@ -2,10 +2,11 @@
 
 use glam::{DVec2, DVec3};
 use texfrac_geometry::{
-    Aabb, Camera, Caps, Cone, Cylinder, GeometryError, Hit, Plane, Ray, Shape, Sphere, ThetaRange,
-    Transform, Transformed,
+    Aabb, Camera, Caps, Cone, Cylinder, GeometryError, Hit, Part, Plane, Ray, Shape, Sphere,
+    ThetaRange, Transform, Transformed,
 };
 use texfrac_shading::{Light, Material, World};
+use texfrac_texture::{Bump, LinearMap, TextureLayer, blinn_normal};
 
 use crate::limits;
 
@@ -216,6 +217,30 @@ impl ShapeSpec {
         })
     }
 
+    /// How the shape's `(u, v)` give its natural parameters: `params = origin + scale *
+    /// uv`, where the parameters are `(theta, phi)` on a sphere (radians; `phi` the
+    /// latitude), `(theta, h)` on a cylinder or cone body (`h` the height along the
+    /// axis), and `(u, v)` themselves on a plane.
+    pub fn params(&self) -> SurfaceParams {
+        use std::f64::consts::PI;
+        match *self {
+            ShapeSpec::Sphere { theta, .. } => SurfaceParams {
+                origin: DVec2::new(theta.min(), -0.5 * PI),
+                scale: DVec2::new(theta.span(), PI),
+            },
+            ShapeSpec::Cylinder { axis, theta, .. } | ShapeSpec::Cone { axis, theta, .. } => {
+                SurfaceParams {
+                    origin: DVec2::new(theta.min(), 0.0),
+                    scale: DVec2::new(theta.span(), axis.length()),
+                }
+            }
+            ShapeSpec::Plane { .. } => SurfaceParams {
+                origin: DVec2::ZERO,
+                scale: DVec2::ONE,
+            },
+        }
+    }
+
     /// The shape's name as written in scene files.
     pub fn kind(&self) -> &'static str {
         match self {
@@ -238,17 +263,123 @@ pub struct Object {
     pub transform: Transform,
     /// Index into [`Scene::materials`].
     pub material: usize,
+    /// Where the material's texture square lies on this object, when the material has a
+    /// texture or a bump function.
+    pub surface: Option<SurfaceMap>,
     shape: Box<dyn Shape>,
     bounds: Aabb,
 }
 
+/// The affine relation between a shape's `(u, v)` and its natural parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceParams {
+    /// Parameters at `uv = (0, 0)`.
+    pub origin: DVec2,
+    /// `d params / d uv`, per component.
+    pub scale: DVec2,
+}
+
+impl SurfaceParams {
+    /// Natural parameters at `uv`.
+    pub fn at(&self, uv: DVec2) -> DVec2 {
+        self.origin + self.scale * uv
+    }
+}
+
+/// A material's texture square placed on one object: natural parameters from `(u, v)`
+/// and the paper's linear map from parameters to texture space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceMap {
+    /// The object's parameters.
+    pub params: SurfaceParams,
+    /// Texture space to parameters.
+    pub map: LinearMap,
+}
+
+/// A material as the scene holds it: the Phong coefficients plus optional texture,
+/// bump function and texture placement.
+#[derive(Clone, Debug)]
+pub struct SceneMaterial {
+    /// Name in the file.
+    pub name: String,
+    /// Phong coefficients and colour.
+    pub phong: Material,
+    /// Texture blended into the colour.
+    pub texture: Option<TextureLayer>,
+    /// Perturbation of the shading normal.
+    pub bump: Option<Bump>,
+    /// Where the texture square goes on each shape.
+    pub mapping: MappingSpec,
+}
+
+/// Which natural-parameter values the texture square's edges land on (the paper's corner
+/// correspondence), as given in a material's `mapping` table; anything not given defaults
+/// to the shape's own full range, with the texture's top row (`y_i = 0`) at the top of the
+/// shape.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MappingSpec {
+    /// `theta` at `x_i = 0` and `x_i = 1`, radians (spheres, cylinders, cones).
+    pub theta: Option<[f64; 2]>,
+    /// Latitude `phi` at `y_i = 0` and `y_i = 1`, radians (spheres).
+    pub phi: Option<[f64; 2]>,
+    /// Height `h` at `y_i = 0` and `y_i = 1` (cylinders, cones).
+    pub h: Option<[f64; 2]>,
+    /// Plane `u` at `x_i = 0` and `x_i = 1`.
+    pub u: Option<[f64; 2]>,
+    /// Plane `v` at `y_i = 0` and `y_i = 1`.
+    pub v: Option<[f64; 2]>,
+}
+
+impl MappingSpec {
+    /// The linear map for `spec`'s shape, or the name of a key that does not apply to it.
+    pub fn resolve(&self, spec: &ShapeSpec) -> Result<LinearMap, (&'static str, String)> {
+        use std::f64::consts::FRAC_PI_2;
+        let forbid = |key: &'static str, present: bool| {
+            if present {
+                Err((key, format!("does not apply to a {}", spec.kind())))
+            } else {
+                Ok(())
+            }
+        };
+        let ([x0, x1], [y0, y1]) = match *spec {
+            ShapeSpec::Sphere { theta, .. } => {
+                forbid("h", self.h.is_some())?;
+                forbid("u", self.u.is_some())?;
+                forbid("v", self.v.is_some())?;
+                (
+                    self.theta.unwrap_or([theta.min(), theta.max()]),
+                    self.phi.unwrap_or([FRAC_PI_2, -FRAC_PI_2]),
+                )
+            }
+            ShapeSpec::Cylinder { theta, axis, .. } | ShapeSpec::Cone { theta, axis, .. } => {
+                forbid("phi_deg", self.phi.is_some())?;
+                forbid("u", self.u.is_some())?;
+                forbid("v", self.v.is_some())?;
+                (
+                    self.theta.unwrap_or([theta.min(), theta.max()]),
+                    self.h.unwrap_or([axis.length(), 0.0]),
+                )
+            }
+            ShapeSpec::Plane { .. } => {
+                forbid("theta_deg", self.theta.is_some())?;
+                forbid("phi_deg", self.phi.is_some())?;
+                forbid("h", self.h.is_some())?;
+                (self.u.unwrap_or([0.0, 1.0]), self.v.unwrap_or([1.0, 0.0]))
+            }
+        };
+        LinearMap::from_corners(x0, x1, y0, y1).map_err(|e| ("mapping", e.to_string()))
+    }
+}
+
 impl Object {
-    /// Builds an object, failing when the shape's parameters are invalid.
+    /// Builds an object, failing when the shape's parameters are invalid. `surface` places
+    /// the material's texture square on it (see [`MappingSpec::resolve`]).
     pub fn new(
         name: String,
         spec: ShapeSpec,
         transform: Transform,
         material: usize,
+        surface: Option<SurfaceMap>,
     ) -> Result<Self, GeometryError> {
         let shape = spec.build(&transform)?;
         let bounds = shape.bounds();
@@ -257,6 +388,7 @@ impl Object {
             spec,
             transform,
             material,
+            surface,
             shape,
             bounds,
         })
@@ -281,8 +413,8 @@ pub struct Scene {
     pub ambient: DVec3,
     /// Lights.
     pub lights: Vec<Light>,
-    /// Named materials; objects refer to them by index.
-    pub materials: Vec<(String, Material)>,
+    /// Materials; objects refer to them by index.
+    pub materials: Vec<SceneMaterial>,
     /// Objects; an object's index is its `object_id`.
     pub objects: Vec<Object>,
 }
@@ -331,8 +463,17 @@ impl World for Scene {
             }
         }
         best.map(|(i, b)| {
-            let mut h = self.objects[i].shape.hit_record(ray, &b);
+            let o = &self.objects[i];
+            let mut h = o.shape.hit_record(ray, &b);
             h.object_id = i as u32;
+            if let (Some(bump), Some(s), Part::Body) =
+                (&self.materials[o.material].bump, &o.surface, h.part)
+            {
+                // Blinn's perturbation, with F's parameter gradient carried to (u, v).
+                let (_, grad) = bump.eval(s.params.at(h.uv), &s.map);
+                let g = grad * s.params.scale;
+                h.ns = blinn_normal(h.dpdu, h.dpdv, h.ng, g.x, g.y);
+            }
             h
         })
     }
@@ -344,7 +485,18 @@ impl World for Scene {
     }
 
     fn material(&self, object_id: u32) -> &Material {
-        &self.materials[self.objects[object_id as usize].material].1
+        &self.materials[self.objects[object_id as usize].material].phong
+    }
+
+    fn albedo(&self, hit: &Hit) -> DVec3 {
+        let o = &self.objects[hit.object_id as usize];
+        let m = &self.materials[o.material];
+        match (&m.texture, &o.surface, hit.part) {
+            (Some(layer), Some(s), Part::Body) => {
+                layer.blend(m.phong.color, s.map.to_texture(s.params.at(hit.uv)))
+            }
+            _ => m.phong.color,
+        }
     }
 
     fn lights(&self) -> &[Light] {

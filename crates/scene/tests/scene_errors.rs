@@ -6,7 +6,12 @@ use texfrac_scene::{figure, load_scene, parse_scene};
 /// The quadrics figure's text with the first occurrence of `from` (which must exist)
 /// replaced by `to`, and the 1-based line on which the replacement starts.
 fn mutate(from: &str, to: &str) -> (String, usize) {
-    let base = figure("quadrics").unwrap().toml;
+    mutate_in("quadrics", from, to)
+}
+
+/// As [`mutate`], in figure `name`.
+fn mutate_in(name: &str, from: &str, to: &str) -> (String, usize) {
+    let base = figure(name).unwrap().toml;
     let at = base
         .find(from)
         .unwrap_or_else(|| panic!("`{from}` not in the scene"));
@@ -18,6 +23,7 @@ fn mutate(from: &str, to: &str) -> (String, usize) {
 }
 
 struct Case {
+    figure: &'static str,
     from: &'static str,
     to: &'static str,
     field: &'static str,
@@ -26,179 +32,320 @@ struct Case {
 
 const CASES: &[Case] = &[
     Case {
+        figure: "quadrics",
         from: "radius = 1.0",
         to: "radius = -1.0",
         field: "object[0].radius",
         reason: "must be positive and finite, got -1",
     },
     Case {
+        figure: "quadrics",
         from: "radius = 1.0",
         to: "radius = nan",
         field: "object[0].radius",
         reason: "must be positive and finite, got NaN",
     },
     Case {
+        figure: "quadrics",
         from: "radius = 0.8",
         to: "radius = inf",
         field: "object[1].radius",
         reason: "must be positive and finite, got inf",
     },
     Case {
+        figure: "quadrics",
         from: "axis = [0.0, 2.2, 0.0]",
         to: "axis = [0.0, 0.0, 0.0]",
         field: "object[1].axis",
         reason: "must be a non-zero vector",
     },
     Case {
+        figure: "quadrics",
         from: "axis = [0.0, 2.3, 0.0]",
         to: "axis = [0.0, nan, 0.0]",
         field: "object[2].axis",
         reason: "component 1 must be finite",
     },
     Case {
+        figure: "quadrics",
         from: "radius_top = 0.0",
         to: "radius_top = -0.5",
         field: "object[2].radius_top",
         reason: "non-negative",
     },
     Case {
+        figure: "quadrics",
         from: "fov_deg = 38.0",
         to: "fov_deg = 180.0",
         field: "camera.fov_deg",
         reason: "strictly between 0 and 180",
     },
     Case {
+        figure: "quadrics",
         from: "fov_deg = 38.0",
         to: "fov_deg = -3.0",
         field: "camera.fov_deg",
         reason: "strictly between 0 and 180",
     },
     Case {
+        figure: "quadrics",
         from: "width = 512",
         to: "width = 100000",
         field: "render.width",
         reason: "between 1 and 16384",
     },
     Case {
+        figure: "quadrics",
         from: "width = 512",
         to: "width = 0",
         field: "render.width",
         reason: "between 1 and 16384",
     },
     Case {
+        figure: "quadrics",
         from: "width = 512\nheight = 512",
         to: "width = 16000\nheight = 16000",
         field: "render.width",
         reason: "over the cap of 67108864",
     },
     Case {
+        figure: "quadrics",
         from: "spp = 1 ",
         to: "spp = 100000 ",
         field: "render.spp",
         reason: "between 1 and 4096",
     },
     Case {
+        figure: "quadrics",
         from: "spp = 1 ",
         to: "spp = -1 ",
         field: "render.spp",
         reason: "invalid value",
     },
     Case {
+        figure: "quadrics",
         from: "max_depth = 5",
         to: "max_depth = 1000",
         field: "render.max_depth",
         reason: "at most 64",
     },
     Case {
+        figure: "quadrics",
         from: "radius = 0.8",
         to: "radis = 0.8",
         field: "object[1].radis",
         reason: "unknown field `radis`",
     },
     Case {
+        figure: "quadrics",
         from: "radius = 0.8",
         to: "radius = \"big\"",
         field: "object[1].radius",
         reason: "invalid type: string",
     },
     Case {
+        figure: "quadrics",
         from: "material = \"green\"",
         to: "material = \"purple\"",
         field: "object[1].material",
         reason: "no material named `purple`",
     },
     Case {
+        figure: "quadrics",
         from: "shape = \"cone\"",
         to: "shape = \"torus\"",
         field: "object[2].shape",
         reason: "unknown shape `torus`",
     },
     Case {
+        figure: "quadrics",
         from: "caps = \"both\"",
         to: "caps = \"lid\"",
         field: "object[1].caps",
         reason: "unknown caps `lid`",
     },
     Case {
+        figure: "quadrics",
         from: "radius = 0.8",
         to: "radius = 0.8\ncenter = [0.0, 0.0, 0.0]",
         field: "object[1].center",
         reason: "does not apply to a cylinder",
     },
     Case {
+        figure: "quadrics",
         from: "type = \"point\"",
         to: "type = \"spot\"",
         field: "light[0].type",
         reason: "unknown light type `spot`",
     },
     Case {
+        figure: "quadrics",
         from: "intensity = 1.0",
         to: "intensity = -2.0",
         field: "light[0].intensity",
         reason: "non-negative",
     },
     Case {
+        figure: "quadrics",
         from: "look_at = [0.0, 0.9, 0.0]",
         to: "look_at = [0.0, 3.8, 11.5]",
         field: "camera.look_at",
         reason: "must differ from `eye`",
     },
     Case {
+        figure: "quadrics",
         from: "up = [0.0, 1.0, 0.0]",
         to: "up = [0.0, -2.9, -11.5]",
         field: "camera.up",
         reason: "parallel",
     },
     Case {
+        figure: "quadrics",
         from: "kd = 0.75",
         to: "kd = -0.75",
         field: "material.red.kd",
         reason: "must be finite and non-negative, got -0.75",
     },
     Case {
+        figure: "quadrics",
         from: "color = [0.75, 0.08, 0.06]",
         to: "color = [0.75, -1.0, 0.06]",
         field: "material.red.color",
         reason: "component 1",
     },
     Case {
+        figure: "quadrics",
         from: "size = [40.0, 40.0]",
         to: "size = [40.0, 0.0]",
         field: "object[3].size",
         reason: "must be positive",
     },
     Case {
+        figure: "quadrics",
         from: "[camera]",
         to: "[camra]",
         field: "camra",
         reason: "unknown field `camra`",
+    },
+    // Textures, bumps and mappings.
+    Case {
+        figure: "textured",
+        from: "path = \"builtin:bricks.png\"",
+        to: "path = \"builtin:nope.png\"",
+        field: "material.bricks.texture.path",
+        reason: "no built-in image `nope.png`",
+    },
+    Case {
+        figure: "textured",
+        from: "path = \"builtin:bricks.png\"",
+        to: "path = \"missing/wood.png\"",
+        field: "material.bricks.texture.path",
+        reason: "cannot read image",
+    },
+    Case {
+        figure: "textured",
+        from: "type = \"image\"",
+        to: "type = \"marble\"",
+        field: "material.bricks.texture.type",
+        reason: "unknown texture type `marble`",
+    },
+    Case {
+        figure: "textured",
+        from: "weight = 1.0",
+        to: "weight = 1.5",
+        field: "material.bricks.texture.weight",
+        reason: "must lie in [0, 1]",
+    },
+    Case {
+        figure: "textured",
+        from: "filter = \"bilinear\"",
+        to: "filter = \"cubic\"",
+        field: "material.bricks.texture.filter",
+        reason: "unknown filter `cubic`",
+    },
+    Case {
+        figure: "textured",
+        from: "wrap = \"repeat\"",
+        to: "wrap = \"tile\"",
+        field: "material.bricks.texture.wrap",
+        reason: "unknown wrap `tile`",
+    },
+    Case {
+        figure: "textured",
+        from: "amplitude = 0.02",
+        to: "amplitude = nan",
+        field: "material.bricks.bump.amplitude",
+        reason: "must be finite",
+    },
+    Case {
+        figure: "textured",
+        from: "levels = 8 ",
+        to: "levels = 40 ",
+        field: "material.rough.bump.levels",
+        reason: "levels must be between 1 and 12",
+    },
+    Case {
+        figure: "textured",
+        from: "h = 0.6 ",
+        to: "h = 1.5 ",
+        field: "material.rough.bump.h",
+        reason: "strictly between 0 and 1",
+    },
+    Case {
+        figure: "textured",
+        from: "h = [1.3, 0.0]",
+        to: "h = [1.3, 1.3]",
+        field: "material.bricks.mapping.h",
+        reason: "two different finite numbers",
+    },
+    Case {
+        figure: "textured",
+        from: "cells = [20.0, 20.0]",
+        to: "cells = [20.0, -1.0]",
+        field: "material.floor.texture.cells",
+        reason: "two positive numbers",
+    },
+    Case {
+        figure: "textured",
+        from: "cells = [20.0, 20.0]",
+        to: "cells = [20.0, 20.0]\nline_width = 0.1",
+        field: "material.floor.texture.line_width",
+        reason: "does not apply to a checker texture",
+    },
+    Case {
+        figure: "texture-cylinder",
+        from: "line_width = 0.16",
+        to: "line_width = 1.5",
+        field: "material.grid.texture.line_width",
+        reason: "must lie in (0, 1)",
+    },
+    Case {
+        figure: "texture-cylinder",
+        from: "theta_deg = [-90.0, 90.0]    # theta",
+        to: "phi_deg = [-90.0, 90.0]    # theta",
+        field: "material.grid.mapping.phi_deg",
+        reason: "does not apply to a cylinder",
+    },
+    Case {
+        figure: "bump-sphere",
+        from: "k2 = 16.0",
+        to: "k2 = inf",
+        field: "material.bumpy.bump.k2",
+        reason: "must be finite",
+    },
+    Case {
+        figure: "bump-sphere",
+        from: "type = \"sine\"",
+        to: "type = \"waves\"",
+        field: "material.bumpy.bump.type",
+        reason: "unknown bump type `waves`",
     },
 ];
 
 #[test]
 fn every_bad_field_is_named_with_its_line() {
     for c in CASES {
-        let (text, line) = mutate(c.from, c.to);
+        let (text, line) = mutate_in(c.figure, c.from, c.to);
         let err = match parse_scene(&text, "my.toml") {
             Ok(_) => panic!("`{}` -> `{}` was accepted", c.from, c.to),
             Err(e) => e,
@@ -229,6 +376,25 @@ fn every_bad_field_is_named_with_its_line() {
             "{shown}"
         );
     }
+}
+
+/// A material whose mapping does not fit a shape using it: the error points at the
+/// mapping key and names the object.
+#[test]
+fn a_mapping_that_does_not_fit_its_object_is_named() {
+    let (text, _) = mutate_in("textured", "material = \"rough\"", "material = \"bricks\"");
+    let err = parse_scene(&text, "t.toml").unwrap_err();
+    assert_eq!(err.field, "material.bricks.mapping.h");
+    assert!(
+        err.reason
+            .contains("does not apply to a sphere (used by sphere)"),
+        "{err}"
+    );
+    let key_line = text[..text.find("h = [1.3, 0.0]").unwrap()]
+        .matches('\n')
+        .count()
+        + 1;
+    assert_eq!(err.position.unwrap().0, key_line, "{err}");
 }
 
 #[test]
@@ -264,6 +430,32 @@ fn missing_and_unreadable_files_name_the_path() {
     std::fs::write(&binary, [0xff, 0xfe, 0x00]).unwrap();
     let err = load_scene(&binary).unwrap_err();
     assert!(err.reason.contains("UTF-8"), "{err}");
+}
+
+#[test]
+fn image_paths_are_relative_to_the_scene_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let sub = dir.path().join("scenes");
+    std::fs::create_dir(&sub).unwrap();
+    // A 2x1 image: its left texel red, right texel blue.
+    image::RgbImage::from_raw(2, 1, vec![255, 0, 0, 0, 0, 255])
+        .unwrap()
+        .save(sub.join("lr.png"))
+        .unwrap();
+    let text = figure("textured")
+        .unwrap()
+        .toml
+        .replace("builtin:bricks.png", "lr.png");
+    let path = sub.join("s.toml");
+    std::fs::write(&path, &text).unwrap();
+    let scene = load_scene(&path).unwrap();
+    assert_eq!(scene.objects.len(), 3);
+    // From elsewhere, the same text without the directory fails, naming the path.
+    let err = parse_scene(&text, "s.toml").unwrap_err();
+    assert!(
+        err.reason.contains("lr.png") && err.field == "material.bricks.texture.path",
+        "{err}"
+    );
 }
 
 #[test]

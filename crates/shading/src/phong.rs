@@ -26,12 +26,16 @@ pub fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
 }
 
 /// Local Phong illumination at `hit` seen along `view_dir` (the direction the eye ray
-/// travels), from `lights`, with `ambient` the ambient light `Ia`.
+/// travels), from `lights`, with `ambient` the ambient light `Ia` and `od` the surface
+/// colour there (the material's colour, or that colour with a texture blended in).
 ///
+/// Lighting uses the shading normal `hit.ns` (perturbed by a bump map, if any); which side
+/// of the surface the eye and the lights are on is decided by the geometric normal.
 /// `visible(light_index, hit, dir_to_light)` answers the shadow question; pass
 /// `|_, _, _| true` for no shadows.
 pub fn phong(
     m: &Material,
+    od: DVec3,
     hit: &Hit,
     view_dir: DVec3,
     ambient: DVec3,
@@ -46,7 +50,7 @@ pub fn phong(
         // A perturbed normal turned away from the eye: shade with the geometric one.
         n = hit.ng * facing;
     }
-    let mut c = m.ka * ambient * m.color;
+    let mut c = m.ka * ambient * od;
     for (i, light) in lights.iter().enumerate() {
         let Some((l, il)) = light.toward(hit.p) else {
             continue;
@@ -61,7 +65,7 @@ pub fn phong(
         } else {
             0.0
         };
-        c += il * (m.kd * n_dot_l * m.color + DVec3::splat(spec));
+        c += il * (m.kd * n_dot_l * od + DVec3::splat(spec));
     }
     c
 }
@@ -106,12 +110,22 @@ mod tests {
             intensity: DVec3::splat(2.0),
         };
         let eye_dir = DVec3::new(-l.x, l.y, 0.0); // from the point toward the eye
-        let c = phong(&m, &hit, -eye_dir, DVec3::ONE, &[light], |_, _, _| true);
+        let c = phong(
+            &m,
+            m.color,
+            &hit,
+            -eye_dir,
+            DVec3::ONE,
+            &[light],
+            |_, _, _| true,
+        );
         let want = 0.2 * m.color + 2.0 * (0.6 * 0.5 * m.color + DVec3::splat(0.4));
         assert_relative_eq!((c - want).length(), 0.0, epsilon = 1e-12);
         // Eye along the normal, 60 degrees off the mirror direction: highlight cos(60)^8.
         let eye2 = DVec3::new(0.0, 1.0, 0.0);
-        let c2 = phong(&m, &hit, -eye2, DVec3::ONE, &[light], |_, _, _| true);
+        let c2 = phong(&m, m.color, &hit, -eye2, DVec3::ONE, &[light], |_, _, _| {
+            true
+        });
         let want2 =
             0.2 * m.color + 2.0 * (0.6 * 0.5 * m.color + DVec3::splat(0.4 * 0.5f64.powi(8)));
         assert_relative_eq!((c2 - want2).length(), 0.0, epsilon = 1e-12);
@@ -126,18 +140,40 @@ mod tests {
             intensity: DVec3::ONE,
         };
         let ambient = m.ka * m.color;
-        let dark = phong(&m, &hit, DVec3::NEG_Y, DVec3::ONE, &[light], |_, _, _| {
-            false
-        });
+        let dark = phong(
+            &m,
+            m.color,
+            &hit,
+            DVec3::NEG_Y,
+            DVec3::ONE,
+            &[light],
+            |_, _, _| false,
+        );
         assert_relative_eq!((dark - ambient).length(), 0.0, epsilon = 1e-15);
         let below = Light::Directional {
             direction: DVec3::Y,
             intensity: DVec3::ONE,
         };
-        let back = phong(&m, &hit, DVec3::NEG_Y, DVec3::ONE, &[below], |_, _, _| true);
+        let back = phong(
+            &m,
+            m.color,
+            &hit,
+            DVec3::NEG_Y,
+            DVec3::ONE,
+            &[below],
+            |_, _, _| true,
+        );
         assert_relative_eq!((back - ambient).length(), 0.0, epsilon = 1e-15);
         // Seen from below with the light below: two-sided shading lights the underside.
-        let under = phong(&m, &hit, DVec3::Y, DVec3::ONE, &[below], |_, _, _| true);
+        let under = phong(
+            &m,
+            m.color,
+            &hit,
+            DVec3::Y,
+            DVec3::ONE,
+            &[below],
+            |_, _, _| true,
+        );
         assert!(under.x > ambient.x + 0.5);
     }
 

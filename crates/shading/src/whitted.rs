@@ -13,6 +13,10 @@ pub trait World: Sync {
     fn occluded(&self, ray: &Ray, t_max: f64) -> bool;
     /// Material of object `object_id`.
     fn material(&self, object_id: u32) -> &Material;
+    /// Surface colour `Od` at `hit`: the material's colour unless a texture changes it.
+    fn albedo(&self, hit: &Hit) -> DVec3 {
+        self.material(hit.object_id).color
+    }
     /// The lights.
     fn lights(&self) -> &[Light];
     /// Ambient light `Ia`.
@@ -66,9 +70,15 @@ impl Whitted {
     fn shade_at<W: World + ?Sized>(&self, world: &W, ray: &Ray, hit: &Hit, depth: u32) -> DVec3 {
         let m = world.material(hit.object_id);
         let lights = world.lights();
-        let mut c = phong(m, hit, ray.dir, world.ambient(), lights, |i, h, l| {
-            !self.shadows || !shadowed(world, &lights[i], h, l)
-        });
+        let mut c = phong(
+            m,
+            world.albedo(hit),
+            hit,
+            ray.dir,
+            world.ambient(),
+            lights,
+            |i, h, l| !self.shadows || !shadowed(world, &lights[i], h, l),
+        );
         if depth >= self.max_depth || (m.reflect <= 0.0 && m.transmit <= 0.0) {
             return c;
         }

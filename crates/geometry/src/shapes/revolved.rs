@@ -267,9 +267,11 @@ macro_rules! frustum_shape {
 /// Implicit form `x^2 + z^2 = r^2`, `0 <= y <= height`. Body:
 /// `P(u, v) = (r sin(theta), v height, r cos(theta))`,
 /// `theta = theta_min + u (theta_max - theta_min)`; `P_u x P_v` points away from the axis.
-/// The paper's cylinder has `x = R cos(theta_p)`, `z = R sin(theta_p)`, so
-/// `theta = pi/2 - theta_p`: its half `-pi <= theta_p <= 0` (the half with `z <= 0`) is
-/// `ThetaRange::new(PI / 2.0, 3.0 * PI / 2.0)` here, traversed the other way round.
+/// The paper's cylinder has `x = R cos(theta_p)`, `z = R sin(theta_p)` in a world that
+/// reads as left-handed with the eye on -z (as POV-Ray's); mirrored into ours (`z -> -z`)
+/// that is `theta = theta_p + pi/2`, so its half `-pi <= theta_p <= 0`, the half facing
+/// its eye, is `ThetaRange::new(-PI / 2.0, PI / 2.0)` here: the half facing a camera on +z,
+/// with `theta` increasing from left (-x) to right (+x) as the paper's does.
 ///
 /// Caps are discs (sectors, with an angular range): bottom cap
 /// `P(u, v) = v r (sin(theta), 0, cos(theta))` facing -y (v = 0 at the centre, 1 at the

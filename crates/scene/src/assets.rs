@@ -1,0 +1,24 @@
+//! Images compiled into the library, named `builtin:NAME` in scene files, so the built-in
+//! figures (and scenes copied from them with `texfrac scene`) render from any directory.
+//! They are drawn by `crates/texture/examples/make_bricks.rs`.
+
+const ASSETS: &[(&str, &[u8])] = &[
+    (
+        "bricks.png",
+        include_bytes!("../figures/textures/bricks.png"),
+    ),
+    (
+        "bricks-height.png",
+        include_bytes!("../figures/textures/bricks-height.png"),
+    ),
+];
+
+/// The bytes of built-in image `name`.
+pub(crate) fn asset(name: &str) -> Option<&'static [u8]> {
+    ASSETS.iter().find(|(n, _)| *n == name).map(|(_, b)| *b)
+}
+
+/// Names of every built-in image.
+pub(crate) fn names() -> Vec<&'static str> {
+    ASSETS.iter().map(|(n, _)| *n).collect()
+}
