@@ -367,6 +367,20 @@ impl Ctx<'_> {
         }
     }
 
+    /// Fails on the first key of `keys` that is present, saying it does not apply to
+    /// `what` (for example "a checker texture").
+    fn forbid(
+        &self,
+        parent: &FieldPath,
+        what: &str,
+        keys: &[(&str, bool)],
+    ) -> Result<(), SceneError> {
+        match keys.iter().find(|k| k.1) {
+            Some((k, _)) => Err(self.err(&parent.key(k), format!("does not apply to {what}"))),
+            None => Ok(()),
+        }
+    }
+
     fn at_most(
         &self,
         path: &FieldPath,
@@ -510,19 +524,10 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
         let lp = root.key("light").index(i);
         let color = ctx.color(&lp.key("color"), l.color.unwrap_or([1.0; 3]))?;
         let intensity = ctx.non_negative(&lp.key("intensity"), l.intensity.unwrap_or(1.0))?;
-        let forbid = |key: &str, present: bool| {
-            if present {
-                Err(ctx.err(
-                    &lp.key(key),
-                    format!("does not apply to a {} light", l.kind),
-                ))
-            } else {
-                Ok(())
-            }
-        };
+        let what = format!("a {} light", l.kind);
         lights.push(match l.kind.as_str() {
             "point" => {
-                forbid("direction", l.direction.is_some())?;
+                ctx.forbid(&lp, &what, &[("direction", l.direction.is_some())])?;
                 let pos = ctx.required(&lp, l.position, "position")?;
                 Light::Point {
                     position: ctx.finite3(&lp.key("position"), pos)?,
@@ -530,7 +535,7 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
                 }
             }
             "directional" => {
-                forbid("position", l.position.is_some())?;
+                ctx.forbid(&lp, &what, &[("position", l.position.is_some())])?;
                 let dir = ctx.required(&lp, l.direction, "direction")?;
                 Light::Directional {
                     direction: ctx.nonzero3(&lp.key("direction"), dir)?,
@@ -742,15 +747,8 @@ fn texture_layer(
         ));
     }
     let wrap = wrap_mode(ctx, &tp.key("wrap"), &t.wrap, Wrap::Repeat)?;
-    let forbid = |keys: &[(&str, bool)]| -> Result<(), SceneError> {
-        match keys.iter().find(|k| k.1) {
-            Some((k, _)) => Err(ctx.err(
-                &tp.key(k),
-                format!("does not apply to a {} texture", t.kind),
-            )),
-            None => Ok(()),
-        }
-    };
+    let what = format!("a {} texture", t.kind);
+    let forbid = |keys: &[(&str, bool)]| ctx.forbid(tp, &what, keys);
     let cells = |default: [f64; 2]| -> Result<DVec2, SceneError> {
         let c = t.cells.unwrap_or(default);
         if c.iter().all(|v| v.is_finite() && *v > 0.0) {
@@ -834,14 +832,8 @@ fn texture_layer(
 }
 
 fn bump_fn(ctx: &Ctx<'_>, bp: &FieldPath, b: &FileBump) -> Result<Bump, SceneError> {
-    let forbid = |keys: &[(&str, bool)]| -> Result<(), SceneError> {
-        match keys.iter().find(|k| k.1) {
-            Some((k, _)) => {
-                Err(ctx.err(&bp.key(k), format!("does not apply to a {} bump", b.kind)))
-            }
-            None => Ok(()),
-        }
-    };
+    let what = format!("a {} bump", b.kind);
+    let forbid = |keys: &[(&str, bool)]| ctx.forbid(bp, &what, keys);
     let finite = |key: &str, v: f64| -> Result<f64, SceneError> {
         if v.is_finite() {
             Ok(v)

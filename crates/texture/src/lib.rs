@@ -40,6 +40,7 @@
 
 mod bump;
 mod error;
+mod grid;
 mod mapping;
 mod sample;
 mod table;

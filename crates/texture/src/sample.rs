@@ -6,6 +6,7 @@ use std::sync::Arc;
 use glam::{DVec2, DVec3};
 
 use crate::error::check;
+use crate::grid::{Texels, decode_image, read_file};
 use crate::{TextureError, Wrap};
 
 /// How an image texture is read between texel centres.
@@ -22,37 +23,21 @@ pub enum Filter {
 /// `width x height` grid over the texture square, row 0 at the top (`y_i = 0`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ImageTexture {
-    width: usize,
-    height: usize,
-    texels: Vec<DVec3>,
+    texels: Texels<DVec3>,
 }
 
 impl ImageTexture {
     /// Wraps linear RGB texels, row-major.
     pub fn new(width: usize, height: usize, texels: Vec<DVec3>) -> Result<Self, TextureError> {
-        let n = width.checked_mul(height).unwrap_or(0);
-        if n == 0 || texels.len() != n {
-            return Err(TextureError::Parameter {
-                name: "image texture",
-                reason: "needs width * height texels, at least one",
-                value: texels.len() as f64,
-            });
-        }
         Ok(Self {
-            width,
-            height,
-            texels,
+            texels: Texels::new(width, height, texels, "image texture")?,
         })
     }
 
     /// Decodes an sRGB-encoded image (PNG or JPEG bytes) to linear RGB; `name` labels
     /// errors.
     pub fn decode(bytes: &[u8], name: &Path) -> Result<Self, TextureError> {
-        let img = image::load_from_memory(bytes).map_err(|e| TextureError::Image {
-            path: name.to_path_buf(),
-            reason: e.to_string(),
-        })?;
-        let rgb = img.to_rgb8();
+        let rgb = decode_image(bytes, name)?.to_rgb8();
         let (w, h) = (rgb.width() as usize, rgb.height() as usize);
         let texels = rgb
             .pixels()
@@ -63,48 +48,24 @@ impl ImageTexture {
 
     /// Loads an sRGB-encoded PNG or JPEG file.
     pub fn load(path: &Path) -> Result<Self, TextureError> {
-        let bytes = std::fs::read(path).map_err(|e| TextureError::Image {
-            path: path.to_path_buf(),
-            reason: e.to_string(),
-        })?;
-        Self::decode(&bytes, path)
+        Self::decode(&read_file(path)?, path)
     }
 
     /// Width in texels.
     pub fn width(&self) -> usize {
-        self.width
+        self.texels.width
     }
 
     /// Height in texels.
     pub fn height(&self) -> usize {
-        self.height
-    }
-
-    fn texel(&self, i: i64, j: i64, wrap: Wrap) -> DVec3 {
-        self.texels[wrap.texel(j, self.height) * self.width + wrap.texel(i, self.width)]
+        self.texels.height
     }
 
     /// Colour at texture point `st`.
     pub fn sample(&self, st: DVec2, filter: Filter, wrap: Wrap) -> DVec3 {
-        let (x, y) = (st.x * self.width as f64, st.y * self.height as f64);
         match filter {
-            Filter::Nearest => {
-                let (s, t) = (wrap.apply(st.x), wrap.apply(st.y));
-                let i = ((s * self.width as f64) as i64).min(self.width as i64 - 1);
-                let j = ((t * self.height as f64) as i64).min(self.height as i64 - 1);
-                self.texel(i, j, Wrap::Clamp)
-            }
-            Filter::Bilinear => {
-                let (x, y) = (x - 0.5, y - 0.5);
-                let (i, j) = (x.floor(), y.floor());
-                let (fx, fy) = (x - i, y - j);
-                let (i, j) = (i as i64, j as i64);
-                let top = self.texel(i, j, wrap).lerp(self.texel(i + 1, j, wrap), fx);
-                let bottom = self
-                    .texel(i, j + 1, wrap)
-                    .lerp(self.texel(i + 1, j + 1, wrap), fx);
-                top.lerp(bottom, fy)
-            }
+            Filter::Nearest => self.texels.nearest(st, wrap),
+            Filter::Bilinear => self.texels.bilinear(st, wrap, DVec3::lerp),
         }
     }
 }

@@ -4,28 +4,19 @@ use std::path::Path;
 
 use glam::DVec2;
 
+use crate::grid::{Texels, decode_image, read_file};
 use crate::{TextureError, Wrap};
 
 /// A table of heights over the texture square, texel `(i, j)` centred on
 /// `((i + 0.5) / width, (j + 0.5) / height)`, row 0 at the top; read bilinearly.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeightTable {
-    width: usize,
-    height: usize,
-    values: Vec<f64>,
+    texels: Texels<f64>,
 }
 
 impl HeightTable {
     /// Wraps finite values, row-major.
     pub fn new(width: usize, height: usize, values: Vec<f64>) -> Result<Self, TextureError> {
-        let n = width.checked_mul(height).unwrap_or(0);
-        if n == 0 || values.len() != n {
-            return Err(TextureError::Parameter {
-                name: "height table",
-                reason: "needs width * height values, at least one",
-                value: values.len() as f64,
-            });
-        }
         if let Some(v) = values.iter().find(|v| !v.is_finite()) {
             return Err(TextureError::Parameter {
                 name: "height table",
@@ -34,21 +25,14 @@ impl HeightTable {
             });
         }
         Ok(Self {
-            width,
-            height,
-            values,
+            texels: Texels::new(width, height, values, "height table")?,
         })
     }
 
     /// Heights from a grey (or colour, by its luma) image's raw values scaled to `[0, 1]`
     /// (no sRGB decoding: a height map is data, not colour). `name` labels errors.
     pub fn decode(bytes: &[u8], name: &Path) -> Result<Self, TextureError> {
-        let img = image::load_from_memory(bytes)
-            .map_err(|e| TextureError::Image {
-                path: name.to_path_buf(),
-                reason: e.to_string(),
-            })?
-            .to_luma16();
+        let img = decode_image(bytes, name)?.to_luma16();
         let (w, h) = (img.width() as usize, img.height() as usize);
         Self::new(
             w,
@@ -59,44 +43,29 @@ impl HeightTable {
 
     /// Loads a height-map image file.
     pub fn load(path: &Path) -> Result<Self, TextureError> {
-        let bytes = std::fs::read(path).map_err(|e| TextureError::Image {
-            path: path.to_path_buf(),
-            reason: e.to_string(),
-        })?;
-        Self::decode(&bytes, path)
+        Self::decode(&read_file(path)?, path)
     }
 
     /// Width in texels.
     pub fn width(&self) -> usize {
-        self.width
+        self.texels.width
     }
 
     /// Height in texels.
     pub fn height(&self) -> usize {
-        self.height
+        self.texels.height
     }
 
     /// Bilinearly interpolated height at texture point `st`.
     pub fn sample(&self, st: DVec2, wrap: Wrap) -> f64 {
-        let x = st.x * self.width as f64 - 0.5;
-        let y = st.y * self.height as f64 - 0.5;
-        let (i, j) = (x.floor(), y.floor());
-        let (fx, fy) = (x - i, y - j);
-        let (i, j) = (i as i64, j as i64);
-        let v = |di: i64, dj: i64| {
-            self.values
-                [wrap.texel(j + dj, self.height) * self.width + wrap.texel(i + di, self.width)]
-        };
-        let top = v(0, 0) + fx * (v(1, 0) - v(0, 0));
-        let bottom = v(0, 1) + fx * (v(1, 1) - v(0, 1));
-        top + fy * (bottom - top)
+        self.texels.bilinear(st, wrap, |a, b, f| a + f * (b - a))
     }
 
     /// Height and its gradient `(dF/dx_i, dF/dy_i)` at `st`, the gradient by central
     /// differences one texel wide: the table holds no detail finer than a texel, and a
     /// narrower step would only see the kinks of the bilinear interpolation.
     pub fn sample_with_gradient(&self, st: DVec2, wrap: Wrap) -> (f64, DVec2) {
-        let (hx, hy) = (1.0 / self.width as f64, 1.0 / self.height as f64);
+        let (hx, hy) = (1.0 / self.width() as f64, 1.0 / self.height() as f64);
         let f = |s: f64, t: f64| self.sample(DVec2::new(s, t), wrap);
         let gx = (f(st.x + hx, st.y) - f(st.x - hx, st.y)) / (2.0 * hx);
         let gy = (f(st.x, st.y + hy) - f(st.x, st.y - hy)) / (2.0 * hy);
