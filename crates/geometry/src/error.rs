@@ -63,6 +63,17 @@ pub enum GeometryError {
         /// The value given, degrees.
         degrees: f64,
     },
+    /// A mesh had no triangles.
+    #[error("a mesh needs at least one triangle")]
+    EmptyMesh,
+    /// A mesh index (or normal count) did not match the vertices.
+    #[error("vertex index {index} out of range for {vertices} vertices")]
+    MeshIndex {
+        /// The offending index (or normal count).
+        index: u64,
+        /// Number of vertices.
+        vertices: u64,
+    },
     /// An image dimension was zero.
     #[error("image size must be at least 1x1, got {width}x{height}")]
     EmptyImage {

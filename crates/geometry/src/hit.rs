@@ -16,6 +16,17 @@ pub enum Part {
     BottomCap,
     /// The end cap at local `y = height`, facing local +y.
     TopCap,
+    /// Triangle `i` of a mesh, parameterised by barycentric coordinates:
+    /// `P(u, v) = p0 + u (p1 - p0) + v (p2 - p0)` over `u, v >= 0`, `u + v <= 1`.
+    Face(u32),
+}
+
+impl Part {
+    /// `true` when the part's `(u, v)` domain is the triangle `u, v >= 0`, `u + v <= 1`
+    /// rather than the unit square.
+    pub fn is_triangle(self) -> bool {
+        matches!(self, Part::Face(_))
+    }
 }
 
 /// A point of a parametric surface with its first derivatives.

@@ -49,6 +49,7 @@
 #![warn(missing_docs)]
 
 mod bounds;
+mod bvh;
 mod camera;
 mod error;
 mod hit;
@@ -59,13 +60,14 @@ mod shapes;
 mod transform;
 
 pub use bounds::Aabb;
+pub use bvh::Bvh;
 pub use camera::Camera;
 pub use error::GeometryError;
 pub use hit::{Hit, Part, SurfacePoint};
 pub use numeric::{gamma, solve_quadratic};
 pub use ray::Ray;
 pub use shape::{BasicHit, Shape};
-pub use shapes::{Caps, Cone, Cylinder, Plane, Sphere, ThetaRange, Transformed};
+pub use shapes::{Caps, Cone, Cylinder, Plane, Sphere, ThetaRange, Transformed, TriangleMesh};
 pub use transform::Transform;
 
 /// Re-export of the vector types used in the public API.

@@ -16,6 +16,7 @@ use glam::{DVec2, DVec3};
 use proptest::prelude::*;
 use texfrac_geometry::{
     Caps, Cone, Cylinder, Hit, Part, Plane, Ray, Shape, Sphere, ThetaRange, Transform, Transformed,
+    TriangleMesh,
 };
 
 /// What a test needs to know about a shape beyond the [`Shape`] trait.
@@ -53,6 +54,7 @@ fn frustum_residual(part: Part, p: DVec3, r0: f64, r1: f64, h: f64) -> f64 {
         }
         Part::BottomCap => p.y.abs() + outside(rho, 0.0, r0),
         Part::TopCap => (p.y - h).abs() + outside(rho, 0.0, r1),
+        Part::Face(_) => f64::INFINITY, // a frustum has no faces
     }
 }
 
@@ -107,6 +109,63 @@ impl Oracle for Plane {
     }
 }
 
+impl Oracle for TriangleMesh {
+    fn residual(&self, part: Part, p: DVec3) -> f64 {
+        // Distance from the face's plane plus how far outside the triangle.
+        let Part::Face(i) = part else {
+            return f64::INFINITY;
+        };
+        let [a, b, c] = self.triangles()[i as usize].map(|k| self.positions()[k as usize]);
+        let n = (b - a).cross(c - a).normalize();
+        let plane = (p - a).dot(n).abs();
+        let outside = [(a, b), (b, c), (c, a)]
+            .iter()
+            .map(|&(x, y)| (-(y - x).cross(p - x).dot(n) / (y - x).length()).max(0.0))
+            .fold(0.0, f64::max);
+        plane + outside
+    }
+    fn interior(&self) -> DVec3 {
+        DVec3::ZERO
+    }
+    fn parts(&self) -> Vec<Part> {
+        (0..self.triangles().len() as u32).map(Part::Face).collect()
+    }
+}
+
+/// A latitude-longitude sphere of radius `r` as a closed mesh, `stacks x slices`.
+fn uv_sphere_mesh(r: f64, stacks: u32, slices: u32) -> TriangleMesh {
+    use std::f64::consts::PI;
+    let mut p = vec![DVec3::new(0.0, -r, 0.0), DVec3::new(0.0, r, 0.0)];
+    for i in 1..stacks {
+        let phi = -0.5 * PI + PI * f64::from(i) / f64::from(stacks);
+        for j in 0..slices {
+            let th = 2.0 * PI * f64::from(j) / f64::from(slices);
+            p.push(r * DVec3::new(th.sin() * phi.cos(), phi.sin(), th.cos() * phi.cos()));
+        }
+    }
+    let ring = |i: u32, j: u32| 2 + (i - 1) * slices + j % slices;
+    let mut t = Vec::new();
+    for j in 0..slices {
+        t.push([0, ring(1, j + 1), ring(1, j)]);
+        t.push([1, ring(stacks - 1, j), ring(stacks - 1, j + 1)]);
+        for i in 1..stacks - 1 {
+            let (a, b, c, d) = (
+                ring(i, j),
+                ring(i, j + 1),
+                ring(i + 1, j),
+                ring(i + 1, j + 1),
+            );
+            t.push([a, b, d]);
+            t.push([a, d, c]);
+        }
+    }
+    TriangleMesh::new(p, t, None).unwrap()
+}
+
+fn sphere_mesh() -> impl Strategy<Value = TriangleMesh> {
+    (log_uniform(-2.0, 2.0), 3u32..12, 3u32..16).prop_map(|(r, st, sl)| uv_sphere_mesh(r, st, sl))
+}
+
 impl<S: Oracle> Oracle for Transformed<S> {
     fn residual(&self, part: Part, p: DVec3) -> f64 {
         // An object-space distance grows by at most the transform's stretch.
@@ -118,6 +177,9 @@ impl<S: Oracle> Oracle for Transformed<S> {
     }
     fn outward_orientation(&self) -> bool {
         self.world_from_object().determinant() > 0.0
+    }
+    fn parts(&self) -> Vec<Part> {
+        self.inner().parts()
     }
     fn residual_noise(&self, p: DVec3) -> f64 {
         // Mapping `p` back rounds each object coordinate by about eps times
@@ -373,6 +435,8 @@ fn properties<S: Oracle>(
 ) {
     let parts = s.parts();
     let part = parts[part_pick % parts.len()];
+    // A mesh face's domain is the triangle u + v <= 1: fold the square onto it.
+    let uv = if part.is_triangle() && uv.x + uv.y > 1.0 { DVec2::ONE - uv } else { uv };
     let (_, hit) = aimed_ray(s, part, uv, from, dist);
     for &d in dirs {
         // Leaving outward: never again.
@@ -489,6 +553,7 @@ shape_properties! {
     cone_capped => cone();
     cone_any => open_partial_cone();
     plane_any => plane();
+    mesh_sphere => sphere_mesh();
 }
 
 // ---- a few exact cases ------------------------------------------------------------------

@@ -1,10 +1,12 @@
 //! The shapes and what they share: the angular range and root selection.
 
+mod mesh;
 mod plane;
 mod revolved;
 mod sphere;
 mod transformed;
 
+pub use mesh::TriangleMesh;
 pub use plane::Plane;
 pub use revolved::{Caps, Cone, Cylinder};
 pub use sphere::Sphere;

@@ -77,6 +77,7 @@ impl Frustum {
             Part::BottomCap => self.caps.bottom() && self.r0 > 0.0,
             Part::TopCap => self.caps.top() && self.r1 > 0.0,
             Part::Body => true,
+            Part::Face(_) => false,
         }
     }
 
@@ -144,7 +145,8 @@ impl Frustum {
         let radial = DVec3::new(st, 0.0, ct);
         let along = DVec3::new(ct, 0.0, -st); // d(radial)/d(theta)
         match part {
-            Part::Body => {
+            // Faces do not exist here (`has_cap` refuses them); treat as the body.
+            Part::Body | Part::Face(_) => {
                 let h = self.height;
                 let r = self.radius_at(uv.y * h);
                 SurfacePoint {
@@ -173,7 +175,7 @@ impl Frustum {
         let mut p = basic.p;
         let rho = p.x.hypot(p.z);
         let uv = match basic.part {
-            Part::Body => {
+            Part::Body | Part::Face(_) => {
                 p.y = p.y.clamp(0.0, self.height);
                 let r = self.radius_at(p.y);
                 if rho > 0.0 {

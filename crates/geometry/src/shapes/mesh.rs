@@ -1,0 +1,332 @@
+//! Triangle meshes with a BVH.
+
+use glam::{DVec2, DVec3};
+
+use crate::error::finite_vec;
+use crate::{Aabb, BasicHit, Bvh, GeometryError, Hit, Part, Ray, Shape, SurfacePoint};
+
+/// An indexed triangle mesh, ray-traced through a [`Bvh`] with a watertight ray-triangle
+/// test (rays cannot slip between triangles that share an edge).
+///
+/// Triangle `i` is [`Part::Face`]`(i)`, parameterised by barycentric coordinates:
+/// `P(u, v) = p0 + u (p1 - p0) + v (p2 - p0)`; its geometric normal
+/// `(p1 - p0) x (p2 - p0)` faces the side from which the vertices run counter-clockwise.
+/// With vertex normals the shading normal interpolates them (turned to the geometric
+/// normal's side); texture coordinates of the files are not used: a hit's `(u, v)` are
+/// its barycentric coordinates.
+#[derive(Clone, Debug)]
+pub struct TriangleMesh {
+    positions: Vec<DVec3>,
+    normals: Option<Vec<DVec3>>,
+    triangles: Vec<[u32; 3]>,
+    bvh: Bvh,
+    closed: bool,
+}
+
+impl TriangleMesh {
+    /// A mesh of `triangles` (indices into `positions`), with optional per-vertex normals.
+    /// Fails on an empty mesh, an index out of range, non-finite positions or normals, or a
+    /// normal count different from the vertex count. Degenerate (zero-area) triangles are
+    /// kept but can never be hit.
+    pub fn new(
+        positions: Vec<DVec3>,
+        triangles: Vec<[u32; 3]>,
+        normals: Option<Vec<DVec3>>,
+    ) -> Result<Self, GeometryError> {
+        if triangles.is_empty() {
+            return Err(GeometryError::EmptyMesh);
+        }
+        for &p in &positions {
+            finite_vec("vertex position", p)?;
+        }
+        if let Some(n) = &normals {
+            if n.len() != positions.len() {
+                return Err(GeometryError::MeshIndex {
+                    index: n.len() as u64,
+                    vertices: positions.len() as u64,
+                });
+            }
+            for &v in n {
+                finite_vec("vertex normal", v)?;
+            }
+        }
+        if let Some(&bad) = triangles
+            .iter()
+            .flatten()
+            .find(|&&i| i as usize >= positions.len())
+        {
+            return Err(GeometryError::MeshIndex {
+                index: u64::from(bad),
+                vertices: positions.len() as u64,
+            });
+        }
+        let bounds: Vec<Aabb> = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| positions[i as usize]);
+                Aabb::new(a.min(b).min(c), a.max(b).max(c))
+            })
+            .collect();
+        let bvh = Bvh::build(&bounds);
+        let closed = is_closed_manifold(&triangles);
+        Ok(Self {
+            positions,
+            normals,
+            triangles,
+            bvh,
+            closed,
+        })
+    }
+
+    /// Vertex positions.
+    pub fn positions(&self) -> &[DVec3] {
+        &self.positions
+    }
+
+    /// Triangles as vertex indices.
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// Per-vertex normals, if given.
+    pub fn normals(&self) -> Option<&[DVec3]> {
+        self.normals.as_deref()
+    }
+
+    fn corners(&self, i: u32) -> [DVec3; 3] {
+        self.triangles[i as usize].map(|k| self.positions[k as usize])
+    }
+
+    /// Watertight ray-triangle test (Woop, Benthin and Wald 2013): `t` and the barycentric
+    /// weights of the three corners.
+    fn hit_triangle(&self, ray: &Ray, i: u32, t_max: f64) -> Option<(f64, [f64; 3])> {
+        let [p0, p1, p2] = self.corners(i);
+        let d = ray.dir;
+        let kz = d.abs().max_position();
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        if d[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        let (sx, sy, sz) = (d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
+        let (a, b, c) = (p0 - ray.origin, p1 - ray.origin, p2 - ray.origin);
+        let shear = |p: DVec3| DVec2::new(p[kx] - sx * p[kz], p[ky] - sy * p[kz]);
+        let (a2, b2, c2) = (shear(a), shear(b), shear(c));
+        let u = c2.x * b2.y - c2.y * b2.x;
+        let v = a2.x * c2.y - a2.y * c2.x;
+        let w = b2.x * a2.y - b2.y * a2.x;
+        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+            return None;
+        }
+        let det = u + v + w;
+        if det == 0.0 {
+            return None;
+        }
+        let t = (u * sz * a[kz] + v * sz * b[kz] + w * sz * c[kz]) / det;
+        if !(t > 0.0 && t < t_max) {
+            return None;
+        }
+        Some((t, [u / det, v / det, w / det]))
+    }
+
+    fn eval(&self, i: u32, uv: DVec2) -> SurfacePoint {
+        let [p0, p1, p2] = self.corners(i);
+        let (e1, e2) = (p1 - p0, p2 - p0);
+        let n = e1.cross(e2);
+        SurfacePoint {
+            p: p0 + uv.x * e1 + uv.y * e2,
+            dpdu: e1,
+            dpdv: e2,
+            n: if n.length_squared() > 0.0 {
+                n.normalize()
+            } else {
+                DVec3::Y
+            },
+        }
+    }
+}
+
+impl Shape for TriangleMesh {
+    fn bounds(&self) -> Aabb {
+        self.bvh.bounds()
+    }
+
+    fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
+        let (i, t) = self.bvh.closest(ray, t_max, |i, tm| {
+            self.hit_triangle(ray, i, tm).map(|h| h.0)
+        })?;
+        Some(BasicHit {
+            t,
+            p: ray.at(t),
+            part: Part::Face(i),
+        })
+    }
+
+    fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
+        self.bvh
+            .any(ray, t_max, |i, tm| self.hit_triangle(ray, i, tm).is_some())
+    }
+
+    fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit {
+        let Part::Face(i) = basic.part else {
+            unreachable!("a mesh hit is a face")
+        };
+        let [p0, p1, p2] = self.corners(i);
+        // Recompute the weights (cheap) rather than carry them through BasicHit.
+        let b = self
+            .hit_triangle(ray, i, f64::INFINITY)
+            .map_or([1.0 / 3.0; 3], |h| h.1);
+        let p = b[0] * p0 + b[1] * p1 + b[2] * p2;
+        let uv = DVec2::new(b[1], b[2]);
+        let s = SurfacePoint {
+            p,
+            ..self.eval(i, uv)
+        };
+        let err = (b[0] * p0).abs() + (b[1] * p1).abs() + (b[2] * p2).abs();
+        let mut hit = Hit::on_surface(
+            basic.t,
+            basic.part,
+            uv,
+            s,
+            crate::gamma(7) * err.max_element(),
+        );
+        if let Some(normals) = &self.normals {
+            let [n0, n1, n2] = self.triangles[i as usize].map(|k| normals[k as usize]);
+            let n = b[0] * n0 + b[1] * n1 + b[2] * n2;
+            if n.length_squared() > 0.0 {
+                let n = n.normalize();
+                hit.ns = if n.dot(hit.ng) < 0.0 { -n } else { n };
+            }
+        }
+        hit
+    }
+
+    fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
+        match part {
+            Part::Face(i) if (i as usize) < self.triangles.len() => Some(self.eval(i, uv)),
+            _ => None,
+        }
+    }
+
+    /// `true` when every edge is shared by exactly two triangles that run along it in
+    /// opposite directions (a closed, consistently wound surface).
+    fn is_closed(&self) -> bool {
+        self.closed
+    }
+}
+
+/// Every directed edge appears once and its reverse once.
+fn is_closed_manifold(triangles: &[[u32; 3]]) -> bool {
+    let mut edges: Vec<(u32, u32)> = triangles
+        .iter()
+        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+        .collect();
+    edges.sort_unstable();
+    let unique = edges.windows(2).all(|w| w[0] != w[1]);
+    unique
+        && edges
+            .iter()
+            .all(|&(a, b)| edges.binary_search(&(b, a)).is_ok())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A closed octahedron, counter-clockwise seen from outside.
+    fn octahedron() -> TriangleMesh {
+        let p = vec![
+            DVec3::X,
+            DVec3::NEG_X,
+            DVec3::Y,
+            DVec3::NEG_Y,
+            DVec3::Z,
+            DVec3::NEG_Z,
+        ];
+        let t = vec![
+            [0, 2, 4],
+            [2, 1, 4],
+            [1, 3, 4],
+            [3, 0, 4],
+            [2, 0, 5],
+            [1, 2, 5],
+            [3, 1, 5],
+            [0, 3, 5],
+        ];
+        TriangleMesh::new(p, t, None).unwrap()
+    }
+
+    #[test]
+    fn rays_through_shared_edges_and_vertices_never_slip_through() {
+        let m = octahedron();
+        // Aimed exactly at edges and vertices of the octahedron from outside.
+        for target in [
+            DVec3::new(0.5, 0.5, 0.0),
+            DVec3::new(0.0, 0.5, 0.5),
+            DVec3::Z,
+            DVec3::X,
+            DVec3::new(0.5, 0.0, 0.5),
+        ] {
+            for from in [
+                DVec3::new(3.0, 2.0, 5.0),
+                DVec3::new(-1.0, 4.0, 2.0),
+                DVec3::new(2.0, -3.0, 1.5),
+            ] {
+                let r = Ray::new(from, target - from);
+                assert!(
+                    m.intersect(&r, f64::INFINITY).is_some(),
+                    "slipped through at {target}"
+                );
+            }
+        }
+        // Along an axis through the centre: enters and leaves exactly once each.
+        let r = Ray::new(DVec3::new(0.1, 0.2, 5.0), DVec3::NEG_Z);
+        let h = m.intersect(&r, f64::INFINITY).unwrap();
+        assert!(h.ng.z > 0.0, "outward normal");
+        assert!((h.p.x.abs() + h.p.y.abs() + h.p.z.abs() - 1.0).abs() < 1e-12);
+        let exit = m.intersect(&h.spawn_ray(r.dir), f64::INFINITY).unwrap();
+        assert!(exit.ng.z < 0.0);
+        assert!(m.intersect(&exit.spawn_ray(r.dir), f64::INFINITY).is_none());
+        let sp = m.surface(h.part, h.uv).unwrap();
+        assert!((sp.p - h.p).length() < 1e-12);
+    }
+
+    #[test]
+    fn closedness_is_detected() {
+        assert!(octahedron().is_closed());
+        let open = TriangleMesh::new(vec![DVec3::ZERO, DVec3::X, DVec3::Y], vec![[0, 1, 2]], None)
+            .unwrap();
+        assert!(!open.is_closed());
+    }
+
+    #[test]
+    fn bad_meshes_are_errors() {
+        assert!(TriangleMesh::new(vec![DVec3::ZERO; 3], vec![], None).is_err());
+        assert!(TriangleMesh::new(vec![DVec3::ZERO; 3], vec![[0, 1, 3]], None).is_err());
+        assert!(
+            TriangleMesh::new(vec![DVec3::NAN, DVec3::X, DVec3::Y], vec![[0, 1, 2]], None).is_err()
+        );
+        assert!(
+            TriangleMesh::new(
+                vec![DVec3::ZERO, DVec3::X, DVec3::Y],
+                vec![[0, 1, 2]],
+                Some(vec![DVec3::Z])
+            )
+            .is_err()
+        );
+        // Degenerate triangles are kept but never hit.
+        let m = TriangleMesh::new(
+            vec![DVec3::ZERO, DVec3::X, DVec3::X * 2.0],
+            vec![[0, 1, 2]],
+            None,
+        )
+        .unwrap();
+        assert!(
+            m.intersect(
+                &Ray::new(DVec3::new(1.0, 0.0, 1.0), DVec3::NEG_Z),
+                f64::INFINITY
+            )
+            .is_none()
+        );
+    }
+}
