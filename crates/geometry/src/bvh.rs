@@ -220,7 +220,13 @@ fn best_split(
     bb: &Aabb,
 ) -> Option<(usize, usize)> {
     let mut best: Option<(f64, usize, usize)> = None;
-    for (axis, (lo, hi)) in cb.min.to_array().into_iter().zip(cb.max.to_array()).enumerate() {
+    for (axis, (lo, hi)) in cb
+        .min
+        .to_array()
+        .into_iter()
+        .zip(cb.max.to_array())
+        .enumerate()
+    {
         if hi <= lo || !(hi - lo).is_finite() {
             continue;
         }

@@ -67,7 +67,9 @@ pub use hit::{Hit, Part, SurfacePoint};
 pub use numeric::{gamma, solve_quadratic};
 pub use ray::Ray;
 pub use shape::{BasicHit, Shape};
-pub use shapes::{Caps, Cone, Cylinder, Plane, Sphere, ThetaRange, Transformed, TriangleMesh};
+pub use shapes::{
+    BezierPatch, Caps, Cone, Cylinder, Plane, Sphere, ThetaRange, Transformed, TriangleMesh,
+};
 pub use transform::Transform;
 
 /// Re-export of the vector types used in the public API.

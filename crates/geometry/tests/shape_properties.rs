@@ -436,7 +436,11 @@ fn properties<S: Oracle>(
     let parts = s.parts();
     let part = parts[part_pick % parts.len()];
     // A mesh face's domain is the triangle u + v <= 1: fold the square onto it.
-    let uv = if part.is_triangle() && uv.x + uv.y > 1.0 { DVec2::ONE - uv } else { uv };
+    let uv = if part.is_triangle() && uv.x + uv.y > 1.0 {
+        DVec2::ONE - uv
+    } else {
+        uv
+    };
     let (_, hit) = aimed_ray(s, part, uv, from, dist);
     for &d in dirs {
         // Leaving outward: never again.

@@ -1,11 +1,13 @@
 //! The shapes and what they share: the angular range and root selection.
 
+mod bezier;
 mod mesh;
 mod plane;
 mod revolved;
 mod sphere;
 mod transformed;
 
+pub use bezier::BezierPatch;
 pub use mesh::TriangleMesh;
 pub use plane::Plane;
 pub use revolved::{Caps, Cone, Cylinder};
