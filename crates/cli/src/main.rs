@@ -12,7 +12,7 @@ use std::time::Instant;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use texfrac_framebuffer::{Framebuffer, PngEncoding};
-use texfrac_scene::{FIGURES, Scene, figure, load_scene, render};
+use texfrac_scene::{FIGURES, Renderer, Scene, figure, load_scene, render_scene};
 
 #[derive(Parser)]
 #[command(
@@ -69,7 +69,20 @@ enum Command {
         /// Write the PNG with linear 8-bit values instead of sRGB encoding.
         #[arg(long)]
         linear: bool,
+        /// Renderer (overrides render.renderer): ray tracing, or the paper's
+        /// visible-priority sort of sub-pixel surface pieces.
+        #[arg(long, value_enum)]
+        renderer: Option<RendererArg>,
     },
+}
+
+/// `--renderer` values.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum RendererArg {
+    /// Ray tracing.
+    Raytrace,
+    /// The paper's visible-priority method.
+    Priority,
 }
 
 /// A failure and the exit status it maps to.
@@ -110,15 +123,20 @@ fn main() -> ExitCode {
             height,
             spp,
             linear,
-        } => render_file(
-            &scene,
-            &out,
-            exr.as_deref(),
-            width,
-            height,
-            spp,
-            encoding(linear),
-        ),
+            renderer,
+        } => {
+            let renderer = renderer.map(|r| match r {
+                RendererArg::Raytrace => Renderer::Raytrace,
+                RendererArg::Priority => Renderer::Priority,
+            });
+            let opts = RenderOpts {
+                width,
+                height,
+                spp,
+                renderer,
+            };
+            render_file(&scene, &out, exr.as_deref(), opts, encoding(linear))
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -190,13 +208,19 @@ fn check_output(path: &Path, ext: &str, flag: &str) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Overrides of a scene's `[render]` settings from the command line.
+struct RenderOpts {
+    width: Option<u32>,
+    height: Option<u32>,
+    spp: Option<u32>,
+    renderer: Option<Renderer>,
+}
+
 fn render_file(
     scene_path: &Path,
     out: &Path,
     exr: Option<&Path>,
-    width: Option<u32>,
-    height: Option<u32>,
-    spp: Option<u32>,
+    opts: RenderOpts,
     enc: PngEncoding,
 ) -> Result<(), Failure> {
     check_output(out, "png", "--out")?;
@@ -205,8 +229,11 @@ fn render_file(
     }
     let mut scene = load_scene(scene_path).map_err(|e| bad_input(e.to_string()))?;
     scene
-        .override_settings(width, height, spp)
+        .override_settings(opts.width, opts.height, opts.spp)
         .map_err(|(field, reason)| bad_input(format!("--{field}: {reason}")))?;
+    if let Some(r) = opts.renderer {
+        scene.settings.renderer = r;
+    }
     let fb = render_with_progress(&scene, &scene_path.display().to_string())?;
     write_outputs(&fb, out, exr, enc)
 }
@@ -239,7 +266,7 @@ fn render_with_progress(scene: &Scene, label: &str) -> Result<Framebuffer, Failu
     let bar = if std::io::stderr().is_terminal() {
         let b = ProgressBar::new(u64::from(s.height));
         b.set_style(
-            ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} rows, {eta} left")
+            ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len}, {eta} left")
                 .expect("static template")
                 .progress_chars("=> "),
         );
@@ -249,16 +276,26 @@ fn render_with_progress(scene: &Scene, label: &str) -> Result<Framebuffer, Failu
         ProgressBar::hidden()
     };
     let start = Instant::now();
-    let (fb, stats) = render(scene, &|done, _| bar.set_position(u64::from(done)))
-        .map_err(|e| bad_input(format!("{label}: {e}")))?;
+    let (fb, stats) = render_scene(scene, &|done, total| {
+        bar.set_length(u64::from(total));
+        bar.set_position(u64::from(done));
+    })
+    .map_err(|e| bad_input(format!("{label}: {e}")))?;
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     eprintln!(
-        "{label}: {}x{} at {} spp in {secs:.2} s ({:.2} M camera rays/s)",
+        "{label}: {}x{} {} in {secs:.2} s ({:.2} M {}/s)",
         s.width,
         s.height,
-        s.spp,
-        stats.camera_rays as f64 / secs.max(1e-9) / 1e6
+        match s.renderer {
+            Renderer::Raytrace => format!("ray traced at {} spp", s.spp),
+            Renderer::Priority => "by visible priority".to_owned(),
+        },
+        stats.camera_rays as f64 / secs.max(1e-9) / 1e6,
+        match s.renderer {
+            Renderer::Raytrace => "camera rays",
+            Renderer::Priority => "pieces",
+        }
     );
     if stats.non_finite > 0 {
         return Err(failed(format!(

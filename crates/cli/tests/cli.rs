@@ -73,6 +73,38 @@ fn scene_prints_a_file_that_renders() {
     let img = Rgb8Image::load_png(&dir.path().join("my.png")).unwrap();
     assert_eq!((img.width(), img.height()), (64, 48));
     assert!(dir.path().join("my.exr").is_file());
+    let o = texfrac(
+        &[
+            "render",
+            "my.toml",
+            "--out",
+            "prio.png",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--renderer",
+            "priority",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("visible priority"), "{}", stderr(&o));
+    let prio = Rgb8Image::load_png(&dir.path().join("prio.png")).unwrap();
+    let rt = texfrac(
+        &[
+            "render", "my.toml", "--out", "rt.png", "--width", "64", "--height", "48",
+        ],
+        dir.path(),
+    );
+    assert!(rt.status.success());
+    let rt = Rgb8Image::load_png(&dir.path().join("rt.png")).unwrap();
+    let d = prio.diff(&rt).unwrap();
+    assert!(
+        d.fraction_over(8) < 0.1,
+        "the two renderers agree roughly even at 64x48: {}",
+        d.fraction_over(8)
+    );
     let list = texfrac(&["scene"], dir.path());
     assert!(String::from_utf8_lossy(&list.stdout).contains("quadrics"));
 }
@@ -119,6 +151,17 @@ fn bad_input_exits_2_and_writes_nothing() {
         (&["scene", "torus"], &["torus", "quadrics"]),
         (&["figures", "--out", "figs", "--spp", "0"], &["--spp"]),
         (&["bogus"], &["bogus"]),
+        (
+            &[
+                "render",
+                "ok.toml",
+                "--out",
+                "o.png",
+                "--renderer",
+                "raster",
+            ],
+            &["raster"],
+        ),
     ];
     for (args, needles) in cases {
         let o = texfrac(args, dir.path());

@@ -19,6 +19,8 @@ pub enum Part {
     /// Triangle `i` of a mesh, parameterised by barycentric coordinates:
     /// `P(u, v) = p0 + u (p1 - p0) + v (p2 - p0)` over `u, v >= 0`, `u + v <= 1`.
     Face(u32),
+    /// Patch `i` of a surface made of several Bezier patches, over its own `[0, 1]^2`.
+    Patch(u32),
 }
 
 impl Part {

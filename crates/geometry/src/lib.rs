@@ -66,9 +66,10 @@ pub use error::GeometryError;
 pub use hit::{Hit, Part, SurfacePoint};
 pub use numeric::{gamma, solve_quadratic};
 pub use ray::Ray;
-pub use shape::{BasicHit, Shape};
+pub use shape::{BasicHit, Shape, parts_of};
 pub use shapes::{
-    BezierPatch, Caps, Cone, Cylinder, Plane, Sphere, ThetaRange, Transformed, TriangleMesh,
+    BezierPatch, BezierSurface, Caps, Cone, Cylinder, Plane, Sphere, ThetaRange, Transformed,
+    TriangleMesh,
 };
 pub use transform::Transform;
 

@@ -52,6 +52,47 @@ pub trait Shape: Send + Sync + std::fmt::Debug {
     }
 }
 
+/// Every part of a shape, with whether its `(u, v)` domain is a triangle: what a renderer
+/// that subdivides surfaces (rather than tracing rays) walks over.
+pub fn parts_of(shape: &dyn Shape, limit: usize) -> Vec<Part> {
+    let mut parts: Vec<Part> = [Part::Body, Part::BottomCap, Part::TopCap]
+        .into_iter()
+        .filter(|&p| shape.surface(p, DVec2::splat(0.5)).is_some())
+        .collect();
+    for kind in [Part::Face as fn(u32) -> Part, Part::Patch] {
+        let mut i = 0u32;
+        while (i as usize) < limit && shape.surface(kind(i), DVec2::splat(0.25)).is_some() {
+            parts.push(kind(i));
+            i += 1;
+        }
+    }
+    parts
+}
+
+impl<S: Shape + ?Sized> Shape for std::sync::Arc<S> {
+    fn bounds(&self) -> Aabb {
+        (**self).bounds()
+    }
+    fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
+        (**self).basic_intersect(ray, t_max)
+    }
+    fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit {
+        (**self).hit_record(ray, basic)
+    }
+    fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
+        (**self).surface(part, uv)
+    }
+    fn is_closed(&self) -> bool {
+        (**self).is_closed()
+    }
+    fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
+        (**self).intersect(ray, t_max)
+    }
+    fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
+        (**self).occluded(ray, t_max)
+    }
+}
+
 impl<S: Shape + ?Sized> Shape for Box<S> {
     fn bounds(&self) -> Aabb {
         (**self).bounds()

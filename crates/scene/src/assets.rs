@@ -1,6 +1,8 @@
-//! Images compiled into the library, named `builtin:NAME` in scene files, so the built-in
-//! figures (and scenes copied from them with `texfrac scene`) render from any directory.
-//! They are drawn by `crates/texture/examples/make_bricks.rs`.
+//! Images and patch files compiled into the library, named `builtin:NAME` in scene files,
+//! so the built-in figures (and scenes copied from them with `texfrac scene`) render from
+//! any directory.
+//! The brick images are drawn by `crates/texture/examples/make_bricks.rs`, the wavy
+//! sheet's patches by `tools/make-wavy-sheet.py`.
 
 const ASSETS: &[(&str, &[u8])] = &[
     (
@@ -10,6 +12,10 @@ const ASSETS: &[(&str, &[u8])] = &[
     (
         "bricks-height.png",
         include_bytes!("../figures/textures/bricks-height.png"),
+    ),
+    (
+        "wavy-sheet.patches",
+        include_bytes!("../figures/textures/wavy-sheet.patches"),
     ),
 ];
 

@@ -34,6 +34,11 @@ pub const FIGURES: &[Figure] = &[
         toml: include_str!("../figures/bump-sphere.toml"),
     },
     Figure {
+        name: "bezier",
+        caption: "a Bezier surface of 6 patches shown by the paper's visible-priority method (2)",
+        toml: include_str!("../figures/bezier.toml"),
+    },
+    Figure {
         name: "textured",
         caption: "image texture and height-map bump on a cone, fractal-noise bump on a sphere",
         toml: include_str!("../figures/textured.toml"),

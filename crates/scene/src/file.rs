@@ -17,7 +17,8 @@ use toml::de::{DeTable, DeValue};
 
 use crate::error::line_col;
 use crate::scene::{
-    CameraSpec, MappingSpec, Object, RenderSettings, Scene, SceneMaterial, ShapeSpec, SurfaceMap,
+    CameraSpec, MappingSpec, Object, RenderSettings, Renderer, Scene, SceneMaterial, ShapeSpec,
+    SurfaceMap,
 };
 use crate::{SceneError, limits};
 use std::path::PathBuf;
@@ -60,6 +61,7 @@ struct FileRender {
     max_depth: Option<u32>,
     seed: Option<u64>,
     shadows: Option<bool>,
+    renderer: Option<String>,
     background: Option<[f64; 3]>,
     ambient: Option<[f64; 3]>,
 }
@@ -158,6 +160,8 @@ struct FileObject {
     point: Option<[f64; 3]>,
     normal: Option<[f64; 3]>,
     size: Option<[f64; 2]>,
+    patches: Option<Vec<Vec<[f64; 3]>>>,
+    path: Option<String>,
 }
 
 impl FileObject {
@@ -175,13 +179,17 @@ impl FileObject {
             ("point", self.point.is_some()),
             ("normal", self.normal.is_some()),
             ("size", self.size.is_some()),
+            ("patches", self.patches.is_some()),
+            ("path", self.path.is_some()),
         ];
         pairs.iter().filter(|p| p.1).map(|p| p.0).collect()
     }
 }
 
 /// Keys each shape accepts, beyond `shape`, `name`, `material` and `transform`.
-const SHAPE_KEYS: [(&str, &[&str]); 4] = [
+const SHAPE_KEYS: [(&str, &[&str]); 6] = [
+    ("bezier", &["patches", "path"]),
+    ("mesh", &["path"]),
     ("sphere", &["center", "radius", "theta_deg"]),
     ("cylinder", &["base", "axis", "radius", "caps", "theta_deg"]),
     (
@@ -505,6 +513,16 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
         max_depth: r.max_depth.unwrap_or(d.max_depth),
         seed: r.seed.unwrap_or(d.seed),
         shadows: r.shadows.unwrap_or(d.shadows),
+        renderer: match r.renderer.as_deref() {
+            None | Some("raytrace") => Renderer::Raytrace,
+            Some("priority") => Renderer::Priority,
+            Some(other) => {
+                return Err(ctx.err(
+                    &rp.key("renderer"),
+                    format!("unknown renderer `{other}`, expected `raytrace` or `priority`"),
+                ));
+            }
+        },
     };
     settings
         .check()
@@ -636,8 +654,9 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
         } else {
             None
         };
+        let kind = spec.kind();
         let obj = Object::new(name, spec, transform, material, surface)
-            .map_err(|e| ctx.err(&op, format!("invalid {}: {e}", spec.kind())))?;
+            .map_err(|e| ctx.err(&op, format!("invalid {kind}: {e}")))?;
         objects.push(obj);
     }
 
@@ -696,12 +715,24 @@ fn wrap_mode(
     })
 }
 
-/// Reads the bytes of image `name`: a built-in asset (`builtin:NAME`) or a file relative to
-/// the scene's directory. Errors name the resolved path.
+/// Reads the bytes of image `name` (see [`file_bytes`]).
 fn image_bytes(
     ctx: &Ctx<'_>,
     path: &FieldPath,
     name: &str,
+) -> Result<(Vec<u8>, PathBuf), SceneError> {
+    file_bytes(ctx, path, name, limits::MAX_IMAGE_BYTES, "image")
+}
+
+/// Reads the bytes of `name`: a built-in asset (`builtin:NAME`) or a file relative to the
+/// scene's directory, of at most `cap` bytes. Errors name the resolved path and call it
+/// `what`.
+fn file_bytes(
+    ctx: &Ctx<'_>,
+    path: &FieldPath,
+    name: &str,
+    cap: u64,
+    what: &str,
 ) -> Result<(Vec<u8>, PathBuf), SceneError> {
     if let Some(asset) = name.strip_prefix("builtin:") {
         return match crate::assets::asset(asset) {
@@ -709,7 +740,7 @@ fn image_bytes(
             None => Err(ctx.err(
                 path,
                 format!(
-                    "no built-in image `{asset}` (built in: {})",
+                    "no built-in {what} `{asset}` (built in: {})",
                     crate::assets::names().join(", ")
                 ),
             )),
@@ -717,20 +748,19 @@ fn image_bytes(
     }
     let full = ctx.base_dir.join(name);
     let meta = std::fs::metadata(&full)
-        .map_err(|e| ctx.err(path, format!("cannot read image {}: {e}", full.display())))?;
-    if meta.len() > limits::MAX_IMAGE_BYTES {
+        .map_err(|e| ctx.err(path, format!("cannot read {what} {}: {e}", full.display())))?;
+    if meta.len() > cap {
         return Err(ctx.err(
             path,
             format!(
-                "image {} is {} bytes, over the cap of {}",
+                "{what} {} is {} bytes, over the cap of {cap}",
                 full.display(),
-                meta.len(),
-                limits::MAX_IMAGE_BYTES
+                meta.len()
             ),
         ));
     }
     let bytes = std::fs::read(&full)
-        .map_err(|e| ctx.err(path, format!("cannot read image {}: {e}", full.display())))?;
+        .map_err(|e| ctx.err(path, format!("cannot read {what} {}: {e}", full.display())))?;
     Ok((bytes, full))
 }
 
@@ -953,6 +983,57 @@ fn caps(ctx: &Ctx<'_>, path: &FieldPath, c: &Option<String>) -> Result<Caps, Sce
     })
 }
 
+/// Bezier patches given inline (`patches`, 16 points each) or in a patch file (`path`).
+fn bezier_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec, SceneError> {
+    let patches = match (&o.patches, &o.path) {
+        (Some(_), Some(_)) | (None, None) => {
+            return Err(ctx.err(op, "a bezier needs exactly one of `patches` and `path`"));
+        }
+        (Some(list), None) => {
+            let pp = op.key("patches");
+            if list.is_empty() || list.len() > limits::MAX_OBJECTS {
+                return Err(ctx.err(
+                    &pp,
+                    format!(
+                        "needs 1 to {} patches, got {}",
+                        limits::MAX_OBJECTS,
+                        list.len()
+                    ),
+                ));
+            }
+            let mut out = Vec::with_capacity(list.len());
+            for (k, points) in list.iter().enumerate() {
+                let kp = pp.index(k);
+                if points.len() != 16 {
+                    return Err(ctx.err(
+                        &kp,
+                        format!("a patch needs 16 control points, got {}", points.len()),
+                    ));
+                }
+                let pts: Vec<DVec3> = points
+                    .iter()
+                    .map(|&p| ctx.finite3(&kp, p))
+                    .collect::<Result<_, _>>()?;
+                out.push(std::array::from_fn(|i| {
+                    std::array::from_fn(|j| pts[4 * i + j])
+                }));
+            }
+            out
+        }
+        (None, Some(name)) => {
+            let pp = op.key("path");
+            let (bytes, full) = file_bytes(ctx, &pp, name, limits::MAX_MESH_BYTES, "patch file")?;
+            let text = String::from_utf8(bytes)
+                .map_err(|_| ctx.err(&pp, format!("{}: not UTF-8 text", full.display())))?;
+            crate::meshio::read_patches(&text)
+                .map_err(|e| ctx.err(&pp, format!("{}: {e}", full.display())))?
+        }
+    };
+    Ok(ShapeSpec::Bezier {
+        patches: Arc::new(patches),
+    })
+}
+
 fn shape_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec, SceneError> {
     let Some(&(kind, allowed)) = SHAPE_KEYS.iter().find(|(k, _)| *k == o.shape) else {
         let kinds: Vec<&str> = SHAPE_KEYS.iter().map(|(k, _)| *k).collect();
@@ -973,6 +1054,25 @@ fn shape_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec
                 allowed.join(", ")
             ),
         ));
+    }
+    match kind {
+        "bezier" => return bezier_spec(ctx, op, o),
+        "mesh" => {
+            let pp = op.key("path");
+            let name = ctx.required(op, o.path.as_deref(), "path")?;
+            let (bytes, full) = file_bytes(ctx, &pp, name, limits::MAX_MESH_BYTES, "mesh")?;
+            let ext = full
+                .extension()
+                .map(|e| e.to_string_lossy().to_ascii_lowercase())
+                .unwrap_or_default();
+            let mesh = crate::meshio::read_mesh(&bytes, &ext)
+                .map_err(|e| ctx.err(&pp, format!("{}: {e}", full.display())))?;
+            return Ok(ShapeSpec::Mesh {
+                path: name.to_owned(),
+                mesh: Arc::new(mesh),
+            });
+        }
+        _ => {}
     }
     let zero = [0.0; 3];
     let theta = theta_range(ctx, &op.key("theta_deg"), o.theta_deg)?;

@@ -68,14 +68,28 @@ mod error;
 mod figures;
 mod file;
 pub mod limits;
+mod meshio;
+mod priority;
 mod render;
 mod scene;
 
 pub use error::SceneError;
 pub use figures::{FIGURES, Figure, figure};
 pub use file::{load_scene, parse_scene, parse_scene_in};
+pub use priority::render_priority;
+
+/// Renders `scene` with the renderer its settings name ([`Renderer`]).
+pub fn render_scene(
+    scene: &Scene,
+    progress: &(dyn Fn(u32, u32) + Sync),
+) -> Result<(texfrac_framebuffer::Framebuffer, RenderStats), RenderError> {
+    match scene.settings.renderer {
+        Renderer::Raytrace => render(scene, progress),
+        Renderer::Priority => render_priority(scene, progress),
+    }
+}
 pub use render::{RenderError, RenderStats, render, strata};
 pub use scene::{
-    CameraSpec, MappingSpec, Object, RenderSettings, Scene, SceneMaterial, ShapeSpec, SurfaceMap,
-    SurfaceParams,
+    CameraSpec, MappingSpec, Object, RenderSettings, Renderer, Scene, SceneMaterial, ShapeSpec,
+    SurfaceMap, SurfaceParams,
 };

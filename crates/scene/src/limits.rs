@@ -19,3 +19,5 @@ pub const MAX_LIGHTS: usize = 1_000;
 pub const MAX_FILE_BYTES: u64 = 64 << 20;
 /// Largest image file (texture or height map), bytes.
 pub const MAX_IMAGE_BYTES: u64 = 64 << 20;
+/// Largest mesh or patch file, bytes.
+pub const MAX_MESH_BYTES: u64 = 1 << 30;

@@ -36,6 +36,9 @@ pub enum RenderError {
     /// The camera could not be built.
     #[error("camera: {0}")]
     Camera(#[from] GeometryError),
+    /// The scene holds something this renderer cannot draw.
+    #[error("{0}")]
+    Unsupported(String),
 }
 
 /// Splits `spp` samples into an `nx x ny` grid of strata with `nx * ny = spp`, as close to

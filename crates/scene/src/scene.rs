@@ -1,10 +1,12 @@
 //! The validated scene model and its ray queries.
 
 use glam::{DVec2, DVec3};
+use std::sync::Arc;
 use texfrac_geometry::{
     Aabb, Camera, Caps, Cone, Cylinder, GeometryError, Hit, Part, Plane, Ray, Shape, Sphere,
     ThetaRange, Transform, Transformed,
 };
+use texfrac_geometry::{BezierSurface, TriangleMesh};
 use texfrac_shading::{Light, Material, World};
 use texfrac_texture::{Bump, LinearMap, TextureLayer, blinn_normal};
 
@@ -38,6 +40,19 @@ pub struct RenderSettings {
     pub seed: u64,
     /// Whether lights cast shadows.
     pub shadows: bool,
+    /// Which renderer draws the scene.
+    pub renderer: Renderer,
+}
+
+/// The two ways texfrac draws a scene.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Renderer {
+    /// Ray tracing: a ray (or several) through every pixel ([`crate::render`]).
+    #[default]
+    Raytrace,
+    /// The paper's visible-priority sort of sub-pixel surface pieces
+    /// ([`crate::render_priority`]).
+    Priority,
 }
 
 impl Default for RenderSettings {
@@ -49,6 +64,7 @@ impl Default for RenderSettings {
             max_depth: 5,
             seed: 0,
             shadows: true,
+            renderer: Renderer::Raytrace,
         }
     }
 }
@@ -106,7 +122,7 @@ impl RenderSettings {
 }
 
 /// A shape as the scene file describes it, in world terms.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub enum ShapeSpec {
     /// Sphere of `radius` about `center`, poles along world +y (before `transform`).
     Sphere {
@@ -144,6 +160,18 @@ pub enum ShapeSpec {
         caps: Caps,
         /// Azimuths kept.
         theta: ThetaRange,
+    },
+    /// A surface of bicubic Bezier patches (control points `[i][j]`, `i` along `u`).
+    Bezier {
+        /// Each patch's 16 control points.
+        patches: Arc<Vec<[[DVec3; 4]; 4]>>,
+    },
+    /// A triangle mesh read from a file.
+    Mesh {
+        /// The file it came from (for exporters and messages).
+        path: String,
+        /// The mesh.
+        mesh: Arc<TriangleMesh>,
     },
     /// Plane through `point` with normal `normal`; a `size.x` by `size.y` rectangle when
     /// `size` is given.
@@ -214,6 +242,10 @@ impl ShapeSpec {
                     *user * Transform::frame_y_to(point, normal)?,
                 ))
             }
+            ShapeSpec::Bezier { ref patches } => {
+                Box::new(Transformed::new(BezierSurface::new(patches)?, *user))
+            }
+            ShapeSpec::Mesh { ref mesh, .. } => Box::new(Transformed::new(mesh.clone(), *user)),
         })
     }
 
@@ -234,10 +266,12 @@ impl ShapeSpec {
                     scale: DVec2::new(theta.span(), axis.length()),
                 }
             }
-            ShapeSpec::Plane { .. } => SurfaceParams {
-                origin: DVec2::ZERO,
-                scale: DVec2::ONE,
-            },
+            ShapeSpec::Plane { .. } | ShapeSpec::Bezier { .. } | ShapeSpec::Mesh { .. } => {
+                SurfaceParams {
+                    origin: DVec2::ZERO,
+                    scale: DVec2::ONE,
+                }
+            }
         }
     }
 
@@ -248,6 +282,8 @@ impl ShapeSpec {
             ShapeSpec::Cylinder { .. } => "cylinder",
             ShapeSpec::Cone { .. } => "cone",
             ShapeSpec::Plane { .. } => "plane",
+            ShapeSpec::Bezier { .. } => "bezier",
+            ShapeSpec::Mesh { .. } => "mesh",
         }
     }
 }
@@ -360,7 +396,7 @@ impl MappingSpec {
                     self.h.unwrap_or([axis.length(), 0.0]),
                 )
             }
-            ShapeSpec::Plane { .. } => {
+            ShapeSpec::Plane { .. } | ShapeSpec::Bezier { .. } | ShapeSpec::Mesh { .. } => {
                 forbid("theta_deg", self.theta.is_some())?;
                 forbid("phi_deg", self.phi.is_some())?;
                 forbid("h", self.h.is_some())?;
@@ -449,6 +485,21 @@ impl Scene {
     }
 }
 
+impl Scene {
+    /// Perturbs `hit.ns` by its object's bump function, if any (Blinn's formula, with
+    /// `F`'s parameter gradient carried to `(u, v)`); `hit.object_id` must be set.
+    pub fn apply_bump(&self, hit: &mut Hit) {
+        let o = &self.objects[hit.object_id as usize];
+        if let (Some(bump), Some(s), Part::Body | Part::Patch(_)) =
+            (&self.materials[o.material].bump, &o.surface, hit.part)
+        {
+            let (_, grad) = bump.eval(s.params.at(hit.uv), &s.map);
+            let g = grad * s.params.scale;
+            hit.ns = blinn_normal(hit.dpdu, hit.dpdv, hit.ng, g.x, g.y);
+        }
+    }
+}
+
 impl World for Scene {
     fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
         let mut best: Option<(usize, texfrac_geometry::BasicHit)> = None;
@@ -463,17 +514,9 @@ impl World for Scene {
             }
         }
         best.map(|(i, b)| {
-            let o = &self.objects[i];
-            let mut h = o.shape.hit_record(ray, &b);
+            let mut h = self.objects[i].shape.hit_record(ray, &b);
             h.object_id = i as u32;
-            if let (Some(bump), Some(s), Part::Body) =
-                (&self.materials[o.material].bump, &o.surface, h.part)
-            {
-                // Blinn's perturbation, with F's parameter gradient carried to (u, v).
-                let (_, grad) = bump.eval(s.params.at(h.uv), &s.map);
-                let g = grad * s.params.scale;
-                h.ns = blinn_normal(h.dpdu, h.dpdv, h.ng, g.x, g.y);
-            }
+            self.apply_bump(&mut h);
             h
         })
     }
@@ -492,7 +535,7 @@ impl World for Scene {
         let o = &self.objects[hit.object_id as usize];
         let m = &self.materials[o.material];
         match (&m.texture, &o.surface, hit.part) {
-            (Some(layer), Some(s), Part::Body) => {
+            (Some(layer), Some(s), Part::Body | Part::Patch(_)) => {
                 layer.blend(m.phong.color, s.map.to_texture(s.params.at(hit.uv)))
             }
             _ => m.phong.color,

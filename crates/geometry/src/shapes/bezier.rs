@@ -435,3 +435,82 @@ mod tests {
         }
     }
 }
+
+/// A surface of several bicubic Bezier patches (the Utah teapot has 32), each
+/// [`Part::Patch`]`(i)` with its own `(u, v)`, found through a BVH over the patches.
+#[derive(Clone, Debug)]
+pub struct BezierSurface {
+    patches: Vec<BezierPatch>,
+    bvh: Bvh,
+}
+
+impl BezierSurface {
+    /// A surface from patches' control points; fails on an empty list or a non-finite point.
+    pub fn new(patches: &[[[DVec3; 4]; 4]]) -> Result<Self, GeometryError> {
+        if patches.is_empty() {
+            return Err(GeometryError::EmptyMesh);
+        }
+        let patches = patches
+            .iter()
+            .map(|cp| BezierPatch::new(*cp))
+            .collect::<Result<Vec<_>, _>>()?;
+        let bounds: Vec<Aabb> = patches.iter().map(Shape::bounds).collect();
+        Ok(Self {
+            bvh: Bvh::build(&bounds),
+            patches,
+        })
+    }
+
+    /// The patches.
+    pub fn patches(&self) -> &[BezierPatch] {
+        &self.patches
+    }
+}
+
+impl Shape for BezierSurface {
+    fn bounds(&self) -> Aabb {
+        self.bvh.bounds()
+    }
+
+    fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
+        let (i, t) = self.bvh.closest(ray, t_max, |i, tm| {
+            self.patches[i as usize]
+                .basic_intersect(ray, tm)
+                .map(|b| b.t)
+        })?;
+        Some(BasicHit {
+            t,
+            p: ray.at(t),
+            part: Part::Patch(i),
+        })
+    }
+
+    fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit {
+        let Part::Patch(i) = basic.part else {
+            unreachable!("a Bezier surface hit is a patch")
+        };
+        let mut h = self.patches[i as usize].hit_record(
+            ray,
+            &BasicHit {
+                part: Part::Body,
+                ..*basic
+            },
+        );
+        h.part = basic.part;
+        h
+    }
+
+    fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
+        match part {
+            Part::Patch(i) => self
+                .patches
+                .get(i as usize)
+                .and_then(|p| p.surface(Part::Body, uv)),
+            _ => None,
+        }
+    }
+
+    fn is_closed(&self) -> bool {
+        false
+    }
+}

@@ -7,7 +7,7 @@ mod revolved;
 mod sphere;
 mod transformed;
 
-pub use bezier::BezierPatch;
+pub use bezier::{BezierPatch, BezierSurface};
 pub use mesh::TriangleMesh;
 pub use plane::Plane;
 pub use revolved::{Caps, Cone, Cylinder};

@@ -1,0 +1,240 @@
+//! Reading meshes (OBJ, PLY) and Bezier patch files.
+
+use glam::DVec3;
+use texfrac_geometry::TriangleMesh;
+
+/// Largest number of triangles in one mesh (a level-12 terrain has 33.5 M).
+pub const MAX_TRIANGLES: usize = 40_000_000;
+
+/// Reads an OBJ (`v`, `vn`, `f`; polygons fanned into triangles) or PLY (ASCII or binary;
+/// `vertex` with `x y z` and optional `nx ny nz`, `face` with `vertex_indices` or
+/// `vertex_index`) from `bytes`, chosen by `ext`. Materials and texture coordinates in the
+/// files are ignored.
+pub(crate) fn read_mesh(bytes: &[u8], ext: &str) -> Result<TriangleMesh, String> {
+    let (positions, triangles, normals) = match ext {
+        "obj" => read_obj(bytes)?,
+        "ply" => read_ply(bytes)?,
+        other => {
+            return Err(format!(
+                "unknown mesh format `.{other}`, expected .obj or .ply"
+            ));
+        }
+    };
+    if triangles.len() > MAX_TRIANGLES {
+        return Err(format!(
+            "{} triangles is over the cap of {MAX_TRIANGLES}",
+            triangles.len()
+        ));
+    }
+    TriangleMesh::new(positions, triangles, normals).map_err(|e| e.to_string())
+}
+
+type MeshData = (Vec<DVec3>, Vec<[u32; 3]>, Option<Vec<DVec3>>);
+
+fn read_obj(bytes: &[u8]) -> Result<MeshData, String> {
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ..Default::default()
+    };
+    let (models, _) = tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &options, |_| {
+        Err(tobj::LoadError::OpenFileFailed)
+    })
+    .map_err(|e| format!("OBJ: {e}"))?;
+    let (mut positions, mut triangles, mut normals) = (Vec::new(), Vec::new(), Vec::new());
+    let mut all_have_normals = true;
+    for m in models {
+        let mesh = m.mesh;
+        let base = positions.len() as u32;
+        positions.extend(
+            mesh.positions
+                .chunks_exact(3)
+                .map(|p| DVec3::new(p[0].into(), p[1].into(), p[2].into())),
+        );
+        if mesh.normals.len() == mesh.positions.len() {
+            normals.extend(
+                mesh.normals
+                    .chunks_exact(3)
+                    .map(|n| DVec3::new(n[0].into(), n[1].into(), n[2].into())),
+            );
+        } else {
+            all_have_normals = false;
+        }
+        triangles.extend(
+            mesh.indices
+                .chunks_exact(3)
+                .map(|t| [base + t[0], base + t[1], base + t[2]]),
+        );
+    }
+    Ok((
+        positions,
+        triangles,
+        (all_have_normals && !normals.is_empty()).then_some(normals),
+    ))
+}
+
+fn read_ply(bytes: &[u8]) -> Result<MeshData, String> {
+    use ply_rs_bw::parser::Parser;
+    use ply_rs_bw::ply::{DefaultElement, Property};
+    let ply = Parser::<DefaultElement>::new()
+        .read_ply(&mut std::io::Cursor::new(bytes))
+        .map_err(|e| format!("PLY: {e}"))?;
+    let num = |p: Option<&Property>| -> Option<f64> {
+        Some(match p? {
+            Property::Float(v) => f64::from(*v),
+            Property::Double(v) => *v,
+            Property::Int(v) => f64::from(*v),
+            Property::UInt(v) => f64::from(*v),
+            Property::Short(v) => f64::from(*v),
+            Property::UShort(v) => f64::from(*v),
+            Property::Char(v) => f64::from(*v),
+            Property::UChar(v) => f64::from(*v),
+            _ => return None,
+        })
+    };
+    let verts = ply
+        .payload
+        .get("vertex")
+        .ok_or("PLY: no `vertex` element")?;
+    let mut positions = Vec::with_capacity(verts.len());
+    let mut normals = Vec::with_capacity(verts.len());
+    for (k, v) in verts.iter().enumerate() {
+        let p = (num(v.get("x")), num(v.get("y")), num(v.get("z")));
+        let (Some(x), Some(y), Some(z)) = p else {
+            return Err(format!("PLY: vertex {k} lacks numeric x, y, z"));
+        };
+        positions.push(DVec3::new(x, y, z));
+        if let (Some(a), Some(b), Some(c)) = (num(v.get("nx")), num(v.get("ny")), num(v.get("nz")))
+        {
+            normals.push(DVec3::new(a, b, c));
+        }
+    }
+    let faces = ply.payload.get("face").ok_or("PLY: no `face` element")?;
+    let mut triangles = Vec::with_capacity(faces.len());
+    for (k, f) in faces.iter().enumerate() {
+        let list = f.get("vertex_indices").or_else(|| f.get("vertex_index"));
+        let idx: Vec<i64> = match list {
+            Some(Property::ListInt(v)) => v.iter().map(|&i| i64::from(i)).collect(),
+            Some(Property::ListUInt(v)) => v.iter().map(|&i| i64::from(i)).collect(),
+            Some(Property::ListShort(v)) => v.iter().map(|&i| i64::from(i)).collect(),
+            Some(Property::ListUShort(v)) => v.iter().map(|&i| i64::from(i)).collect(),
+            Some(Property::ListUChar(v)) => v.iter().map(|&i| i64::from(i)).collect(),
+            Some(Property::ListChar(v)) => v.iter().map(|&i| i64::from(i)).collect(),
+            _ => {
+                return Err(format!(
+                    "PLY: face {k} lacks an integer `vertex_indices` list"
+                ));
+            }
+        };
+        if idx.len() < 3 || idx.iter().any(|&i| i < 0 || i > u32::MAX as i64) {
+            return Err(format!("PLY: face {k} has bad indices {idx:?}"));
+        }
+        for w in 1..idx.len() - 1 {
+            triangles.push([idx[0] as u32, idx[w] as u32, idx[w + 1] as u32]);
+        }
+    }
+    let normals = (normals.len() == positions.len() && !normals.is_empty()).then_some(normals);
+    Ok((positions, triangles, normals))
+}
+
+/// Reads Bezier patches in the classic text format of the Utah teapot data: the number
+/// of patches; one line of 16 comma-separated 1-based vertex indices per patch (index
+/// `4 i + j` is control point `[i][j]`, `i` along `u`); the number of vertices; one line
+/// `x, y, z` per vertex.
+pub(crate) fn read_patches(text: &str) -> Result<Vec<[[DVec3; 4]; 4]>, String> {
+    let mut lines = text
+        .lines()
+        .map(str::trim)
+        .enumerate()
+        .filter(|(_, l)| !l.is_empty());
+    let mut next = |what: &str| lines.next().ok_or_else(|| format!("ended before {what}"));
+    let count = |(n, l): (usize, &str), what: &str| -> Result<usize, String> {
+        l.parse::<usize>()
+            .map_err(|_| format!("line {}: expected the number of {what}, got `{l}`", n + 1))
+    };
+    let n_patches = count(next("the patch count")?, "patches")?;
+    if n_patches == 0 || n_patches > 100_000 {
+        return Err(format!("{n_patches} patches: expected 1 to 100000"));
+    }
+    let mut index_lines = Vec::with_capacity(n_patches);
+    for _ in 0..n_patches {
+        let (n, l) = next("all patches were read")?;
+        let idx: Result<Vec<usize>, _> = l.split(',').map(|s| s.trim().parse::<usize>()).collect();
+        match idx {
+            Ok(v) if v.len() == 16 && v.iter().all(|&i| i >= 1) => index_lines.push((n, v)),
+            _ => {
+                return Err(format!(
+                    "line {}: expected 16 comma-separated indices from 1, got `{l}`",
+                    n + 1
+                ));
+            }
+        }
+    }
+    let n_verts = count(next("the vertex count")?, "vertices")?;
+    let mut verts = Vec::with_capacity(n_verts.min(1 << 20));
+    for _ in 0..n_verts {
+        let (n, l) = next("all vertices were read")?;
+        let c: Result<Vec<f64>, _> = l.split(',').map(|s| s.trim().parse::<f64>()).collect();
+        match c {
+            Ok(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => {
+                verts.push(DVec3::new(v[0], v[1], v[2]))
+            }
+            _ => return Err(format!("line {}: expected `x, y, z`, got `{l}`", n + 1)),
+        }
+    }
+    index_lines
+        .into_iter()
+        .map(|(n, idx)| {
+            if let Some(&bad) = idx.iter().find(|&&i| i > verts.len()) {
+                return Err(format!(
+                    "line {}: index {bad} beyond the {} vertices",
+                    n + 1,
+                    verts.len()
+                ));
+            }
+            Ok(std::array::from_fn(|i| {
+                std::array::from_fn(|j| verts[idx[4 * i + j] - 1])
+            }))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use texfrac_geometry::Shape;
+
+    #[test]
+    fn obj_and_ply_give_the_same_mesh() {
+        let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+        let ply = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n";
+        let a = read_mesh(obj.as_bytes(), "obj").unwrap();
+        let b = read_mesh(ply.as_bytes(), "ply").unwrap();
+        assert_eq!(a.triangles().len(), 2);
+        assert_eq!(a.positions(), b.positions());
+        assert_eq!(a.bounds(), b.bounds());
+        assert!(read_mesh(b"f 1 2 3\n", "obj").is_err());
+        assert!(read_mesh(b"garbage", "ply").is_err());
+        assert!(read_mesh(b"", "stl").unwrap_err().contains(".stl"));
+    }
+
+    #[test]
+    fn patch_files_parse_and_errors_name_lines() {
+        let mut text = String::from("1\n");
+        text.push_str(
+            &(1..=16)
+                .map(|i| i.to_string())
+                .collect::<Vec<_>>()
+                .join(","),
+        );
+        text.push_str("\n16\n");
+        for i in 0..16 {
+            text.push_str(&format!("{}, {}, 0.5\n", i / 4, i % 4));
+        }
+        let p = read_patches(&text).unwrap();
+        assert_eq!(p[0][2][3], DVec3::new(2.0, 3.0, 0.5));
+        let bad = text.replace("1,2,3", "1,2,99");
+        assert!(read_patches(&bad).unwrap_err().contains("index 99"));
+        assert!(read_patches("2\n1,2\n").unwrap_err().contains("line 2"));
+    }
+}

@@ -1,0 +1,330 @@
+//! The paper's visible-priority renderer: surfaces subdivided into sub-pixel pieces, each
+//! piece shaded at one point, visibility resolved per pixel by depth.
+
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+use texfrac_framebuffer::{DepthBuffer, Framebuffer, Pixel};
+use texfrac_geometry::{Camera, Hit, Part, Ray, Shape, parts_of};
+use texfrac_shading::{Whitted, World};
+
+use crate::render::{RenderError, RenderStats};
+use crate::{Scene, ShapeSpec};
+
+/// Deepest subdivision of a part's domain (each level halves both sides).
+const MAX_LEVEL: u32 = 20;
+/// Deepest subdivision of pieces that reach behind the eye: beyond it they are dropped
+/// (they are at most `2^-12` of their part across, at the edge of the view).
+const NEAR_LEVEL: u32 = 12;
+/// A piece is small enough when its projection spans at most this many pixels...
+const PIECE_PIXELS: f64 = 1.0;
+/// ...and its projected centre is within this many pixels of its corners' mean: the
+/// bound on how far a piece's flat quad is from the surface, by which the rasterisation
+/// of each piece is widened so neighbouring pieces of different sizes leave no cracks.
+const BULGE_PIXELS: f64 = 0.05;
+
+/// One pixel's candidate from one piece.
+struct Fragment {
+    index: u32,
+    depth: f64,
+    pixel: Pixel,
+}
+
+/// A part of an object and a rectangle (or, for mesh faces, triangle) of its domain.
+#[derive(Clone, Copy)]
+struct Task {
+    object: u32,
+    part: Part,
+    lo: DVec2,
+    size: f64,
+}
+
+/// Renders `scene` by the paper's visible-priority method.
+///
+/// Every surface (quadric bodies and caps, finite planes, Bezier patches, mesh triangles)
+/// is split through its own `(u, v)` parameterisation until the projection of each piece
+/// is smaller than a pixel; each piece is shaded once, at its centre, with the full
+/// pipeline (Phong, shadow rays against the scene, texture, bump, mirror and refraction
+/// rays), and written to the pixels whose centres its projected quad covers, nearest
+/// first by depth. Pixels covered by nothing show the background. The AOVs are the shaded
+/// point's. The result is deterministic: pieces are merged in a fixed order.
+pub fn render_priority(
+    scene: &Scene,
+    progress: &(dyn Fn(u32, u32) + Sync),
+) -> Result<(Framebuffer, RenderStats), RenderError> {
+    let s = scene.settings;
+    s.check()
+        .map_err(|(field, reason)| RenderError::Settings { field, reason })?;
+    let camera = scene.build_camera()?;
+    for o in &scene.objects {
+        if let ShapeSpec::Plane { size: None, .. } = o.spec {
+            return Err(RenderError::Unsupported(format!(
+                "{}: the priority renderer needs finite planes (give the plane a `size`)",
+                o.name
+            )));
+        }
+    }
+    let tasks = tasks(scene);
+    let tracer = Whitted {
+        max_depth: s.max_depth,
+        shadows: s.shadows,
+    };
+    let done = AtomicUsize::new(0);
+    let pieces = AtomicU64::new(0);
+    let total = tasks.len() as u32;
+    let fragments: Vec<Vec<Fragment>> = tasks
+        .par_iter()
+        .map(|task| {
+            let mut out = Vec::new();
+            let obj = &scene.objects[task.object as usize];
+            let mut walker = Walker {
+                scene,
+                camera: &camera,
+                tracer: &tracer,
+                shape: obj.shape(),
+                task,
+                out: &mut out,
+                pieces: 0,
+            };
+            walker.split(task.lo, task.size, 0);
+            pieces.fetch_add(walker.pieces, Ordering::Relaxed);
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress(n as u32, total);
+            out
+        })
+        .collect();
+    let mut zbuffer = DepthBuffer::new(s.width, s.height);
+    for f in fragments.into_iter().flatten() {
+        zbuffer.offer(f.index as usize, f.depth, f.pixel);
+    }
+    let fb = zbuffer.finish(|x, y| {
+        scene
+            .background(camera.primary_ray(x, y).dir)
+            .as_vec3()
+            .to_array()
+    });
+    let stats = RenderStats {
+        camera_rays: pieces.into_inner(),
+        non_finite: 0,
+    };
+    Ok((fb, stats))
+}
+
+/// The work units: every part of every object, square domains cut 4 x 4 so the two
+/// threads share even a single large surface; mesh faces in batches.
+fn tasks(scene: &Scene) -> Vec<Task> {
+    let mut out = Vec::new();
+    for (i, o) in scene.objects.iter().enumerate() {
+        for part in parts_of(o.shape(), usize::MAX) {
+            if part.is_triangle() {
+                out.push(Task {
+                    object: i as u32,
+                    part,
+                    lo: DVec2::ZERO,
+                    size: 1.0,
+                });
+                continue;
+            }
+            for a in 0..4 {
+                for b in 0..4 {
+                    let lo = DVec2::new(f64::from(a), f64::from(b)) * 0.25;
+                    out.push(Task {
+                        object: i as u32,
+                        part,
+                        lo,
+                        size: 0.25,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+struct Walker<'a> {
+    scene: &'a Scene,
+    camera: &'a Camera,
+    tracer: &'a Whitted,
+    shape: &'a dyn Shape,
+    task: &'a Task,
+    out: &'a mut Vec<Fragment>,
+    pieces: u64,
+}
+
+impl Walker<'_> {
+    fn point(&self, uv: DVec2) -> Option<DVec3> {
+        self.shape.surface(self.task.part, uv).map(|s| s.p)
+    }
+
+    /// Subdivides the piece with lower corner `lo` and side `size` (for triangle domains:
+    /// the triangle `lo, lo + (size, 0), lo + (0, size)` when `size > 0`, mirrored when
+    /// `size < 0`).
+    fn split(&mut self, lo: DVec2, size: f64, level: u32) {
+        let tri = self.task.part.is_triangle();
+        let corners_uv: Vec<DVec2> = if tri {
+            vec![lo, lo + DVec2::new(size, 0.0), lo + DVec2::new(0.0, size)]
+        } else {
+            vec![
+                lo,
+                lo + DVec2::new(size, 0.0),
+                lo + DVec2::splat(size),
+                lo + DVec2::new(0.0, size),
+            ]
+        };
+        let centre_uv = corners_uv.iter().copied().sum::<DVec2>() / corners_uv.len() as f64;
+        let Some(corners) = corners_uv
+            .iter()
+            .map(|&uv| self.point(uv))
+            .collect::<Option<Vec<_>>>()
+        else {
+            return;
+        };
+        let Some(centre) = self.point(centre_uv) else {
+            return;
+        };
+        let (eye, forward) = (self.camera.eye(), self.camera.forward());
+        if corners
+            .iter()
+            .chain([&centre])
+            .all(|&p| (p - eye).dot(forward) <= 0.0)
+        {
+            return; // wholly behind the eye
+        }
+        let projected: Option<Vec<DVec2>> = corners
+            .iter()
+            .map(|&p| self.camera.project(p).map(|x| x.0))
+            .collect();
+        let centre_px = self.camera.project(centre).map(|x| x.0);
+        let (Some(px), Some(cpx)) = (projected, centre_px) else {
+            // Partly behind the eye: split to find the part in front, up to a limit.
+            if level < NEAR_LEVEL {
+                self.children(lo, size, level, tri);
+            }
+            return;
+        };
+        // Off screen entirely: nothing to draw.
+        let (min, max) = px
+            .iter()
+            .fold((cpx, cpx), |(a, b), &p| (a.min(p), b.max(p)));
+        let (w, h) = (
+            f64::from(self.camera.width()),
+            f64::from(self.camera.height()),
+        );
+        if max.x < -1.0 || max.y < -1.0 || min.x > w + 1.0 || min.y > h + 1.0 {
+            return;
+        }
+        let extent = (max - min).max_element();
+        let mean = px.iter().copied().sum::<DVec2>() / px.len() as f64;
+        let bulge = (cpx - mean).length();
+        if (extent > PIECE_PIXELS || bulge > BULGE_PIXELS) && level < MAX_LEVEL {
+            self.children(lo, size, level, tri);
+            return;
+        }
+        self.emit(&px, centre_uv, centre);
+    }
+
+    fn children(&mut self, lo: DVec2, size: f64, level: u32, tri: bool) {
+        let h = 0.5 * size;
+        if tri {
+            // Midpoint subdivision into four triangles (the middle one mirrored).
+            self.split(lo, h, level + 1);
+            self.split(lo + DVec2::new(h, 0.0), h, level + 1);
+            self.split(lo + DVec2::new(0.0, h), h, level + 1);
+            self.split(lo + DVec2::new(h, h), -h, level + 1);
+        } else {
+            for (a, b) in [(0.0, 0.0), (h, 0.0), (0.0, h), (h, h)] {
+                self.split(lo + DVec2::new(a, b), h, level + 1);
+            }
+        }
+    }
+
+    /// Shades the piece at its centre and writes every pixel whose centre its projected
+    /// polygon covers (widened by the bulge tolerance).
+    fn emit(&mut self, px: &[DVec2], centre_uv: DVec2, centre: DVec3) {
+        self.pieces += 1;
+        let (w, h) = (self.camera.width() as i64, self.camera.height() as i64);
+        let (min, max) = px
+            .iter()
+            .fold((px[0], px[0]), |(a, b), &p| (a.min(p), b.max(p)));
+        let x0 = ((min.x - 0.5 - BULGE_PIXELS).ceil() as i64).max(0);
+        let x1 = ((max.x - 0.5 + BULGE_PIXELS).floor() as i64).min(w - 1);
+        let y0 = ((min.y - 0.5 - BULGE_PIXELS).ceil() as i64).max(0);
+        let y1 = ((max.y - 0.5 + BULGE_PIXELS).floor() as i64).min(h - 1);
+        if x0 > x1 || y0 > y1 {
+            return;
+        }
+        let mut shaded: Option<Pixel> = None;
+        let mut depth = 0.0;
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+                if !covers(px, c, BULGE_PIXELS) {
+                    continue;
+                }
+                let p = match shaded {
+                    Some(p) => p,
+                    None => {
+                        let (p, d) = self.shade(centre_uv, centre);
+                        shaded = Some(p);
+                        depth = d;
+                        p
+                    }
+                };
+                self.out.push(Fragment {
+                    index: (y * w + x) as u32,
+                    depth,
+                    pixel: p,
+                });
+            }
+        }
+    }
+
+    fn shade(&self, uv: DVec2, p: DVec3) -> (Pixel, f64) {
+        let s = self.shape.surface(self.task.part, uv).expect("part exists");
+        let eye = self.camera.eye();
+        let ray = Ray::new(eye, p - eye);
+        let dist = (p - eye).length();
+        let scale = self.shape.bounds().max_extent_abs().min(f64::MAX);
+        let mut hit = Hit::on_surface(
+            1.0,
+            self.task.part,
+            uv,
+            s,
+            texfrac_geometry::gamma(64) * (p.abs().max_element() + scale),
+        );
+        hit.object_id = self.task.object;
+        self.scene.apply_bump(&mut hit);
+        let c = self.tracer.shade(self.scene, &ray, &hit);
+        let color = if c.is_finite() {
+            c.as_vec3().to_array()
+        } else {
+            [0.0; 3]
+        };
+        let pixel = Pixel {
+            color,
+            depth: dist as f32,
+            normal: hit.ns.as_vec3().to_array(),
+            uv: uv.as_vec2().to_array(),
+            id: self.task.object + 1,
+        };
+        (pixel, dist)
+    }
+}
+
+/// `true` when point `c` lies inside the convex polygon `poly` (either winding) or within
+/// `tol` of it.
+fn covers(poly: &[DVec2], c: DVec2, tol: f64) -> bool {
+    let n = poly.len();
+    let area: f64 = (0..n).map(|i| poly[i].perp_dot(poly[(i + 1) % n])).sum();
+    let sign = if area >= 0.0 { 1.0 } else { -1.0 };
+    (0..n).all(|i| {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        let e = b - a;
+        let len = e.length();
+        if len == 0.0 {
+            return true;
+        }
+        sign * e.perp_dot(c - a) / len >= -tol
+    })
+}
