@@ -69,50 +69,34 @@ pub fn parts_of(shape: &dyn Shape, limit: usize) -> Vec<Part> {
     parts
 }
 
-impl<S: Shape + ?Sized> Shape for std::sync::Arc<S> {
-    fn bounds(&self) -> Aabb {
-        (**self).bounds()
-    }
-    fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
-        (**self).basic_intersect(ray, t_max)
-    }
-    fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit {
-        (**self).hit_record(ray, basic)
-    }
-    fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
-        (**self).surface(part, uv)
-    }
-    fn is_closed(&self) -> bool {
-        (**self).is_closed()
-    }
-    fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
-        (**self).intersect(ray, t_max)
-    }
-    fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
-        (**self).occluded(ray, t_max)
-    }
+/// Shapes behind a pointer are shapes: every method forwards.
+macro_rules! forward_shape {
+    ($($ptr:ident)::+) => {
+        impl<S: Shape + ?Sized> Shape for $($ptr)::+<S> {
+            fn bounds(&self) -> Aabb {
+                (**self).bounds()
+            }
+            fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
+                (**self).basic_intersect(ray, t_max)
+            }
+            fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit {
+                (**self).hit_record(ray, basic)
+            }
+            fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
+                (**self).surface(part, uv)
+            }
+            fn is_closed(&self) -> bool {
+                (**self).is_closed()
+            }
+            fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
+                (**self).intersect(ray, t_max)
+            }
+            fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
+                (**self).occluded(ray, t_max)
+            }
+        }
+    };
 }
 
-impl<S: Shape + ?Sized> Shape for Box<S> {
-    fn bounds(&self) -> Aabb {
-        (**self).bounds()
-    }
-    fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
-        (**self).basic_intersect(ray, t_max)
-    }
-    fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit {
-        (**self).hit_record(ray, basic)
-    }
-    fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
-        (**self).surface(part, uv)
-    }
-    fn is_closed(&self) -> bool {
-        (**self).is_closed()
-    }
-    fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
-        (**self).intersect(ray, t_max)
-    }
-    fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
-        (**self).occluded(ray, t_max)
-    }
-}
+forward_shape!(Box);
+forward_shape!(std::sync::Arc);

@@ -9,7 +9,7 @@ use texfrac_framebuffer::{DepthBuffer, Framebuffer, Pixel};
 use texfrac_geometry::{Camera, Hit, Part, Ray, Shape, parts_of};
 use texfrac_shading::{Whitted, World};
 
-use crate::render::{RenderError, RenderStats};
+use crate::render::{RenderError, RenderStats, prepare};
 use crate::{Scene, ShapeSpec};
 
 /// Deepest subdivision of a part's domain (each level halves both sides).
@@ -54,9 +54,7 @@ pub fn render_priority(
     progress: &(dyn Fn(u32, u32) + Sync),
 ) -> Result<(Framebuffer, RenderStats), RenderError> {
     let s = scene.settings;
-    s.check()
-        .map_err(|(field, reason)| RenderError::Settings { field, reason })?;
-    let camera = scene.build_camera()?;
+    let (camera, tracer) = prepare(scene)?;
     for o in &scene.objects {
         if let ShapeSpec::Plane { size: None, .. } = o.spec {
             return Err(RenderError::Unsupported(format!(
@@ -66,10 +64,7 @@ pub fn render_priority(
         }
     }
     let tasks = tasks(scene);
-    let tracer = Whitted {
-        max_depth: s.max_depth,
-        shadows: s.shadows,
-    };
+
     let done = AtomicUsize::new(0);
     let pieces = AtomicU64::new(0);
     let total = tasks.len() as u32;

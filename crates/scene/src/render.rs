@@ -41,6 +41,18 @@ pub enum RenderError {
     Unsupported(String),
 }
 
+/// Checks the settings and builds the camera and the tracer both renderers use.
+pub(crate) fn prepare(scene: &Scene) -> Result<(Camera, Whitted), RenderError> {
+    let s = scene.settings;
+    s.check()
+        .map_err(|(field, reason)| RenderError::Settings { field, reason })?;
+    let tracer = Whitted {
+        max_depth: s.max_depth,
+        shadows: s.shadows,
+    };
+    Ok((scene.build_camera()?, tracer))
+}
+
 /// Splits `spp` samples into an `nx x ny` grid of strata with `nx * ny = spp`, as close to
 /// square as the factors of `spp` allow (16 -> 4 x 4, 8 -> 2 x 4, 7 -> 1 x 7).
 pub fn strata(spp: u32) -> (u32, u32) {
@@ -70,13 +82,7 @@ pub fn render(
     progress: &(dyn Fn(u32, u32) + Sync),
 ) -> Result<(Framebuffer, RenderStats), RenderError> {
     let s = scene.settings;
-    s.check()
-        .map_err(|(field, reason)| RenderError::Settings { field, reason })?;
-    let camera = scene.build_camera()?;
-    let tracer = Whitted {
-        max_depth: s.max_depth,
-        shadows: s.shadows,
-    };
+    let (camera, tracer) = prepare(scene)?;
     let done = AtomicU32::new(0);
     let non_finite = AtomicU64::new(0);
     let rows: Vec<Vec<Pixel>> = (0..s.height)
