@@ -14,6 +14,10 @@ pub struct BasicHit {
     pub p: glam::DVec3,
     /// Which surface of the shape was hit.
     pub part: Part,
+    /// The surface parameters of the hit, when the intersection test already solved for
+    /// them (Newton on a patch, barycentrics on a triangle), so the full record need not
+    /// solve again; `None` for shapes that recover them from the point.
+    pub uv: Option<DVec2>,
 }
 
 /// A surface that rays can hit and that can be evaluated as `P(u, v)`.

@@ -294,33 +294,29 @@ impl Shape for BezierPatch {
     }
 
     fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
+        let mut uv = DVec2::ZERO;
         let (_, t) = self.bvh.closest(ray, t_max, |i, tm| {
-            self.hit_in_leaf(ray, &self.leaves[i as usize], tm)
-                .map(|h| h.1)
+            // Every hit returned is nearer than the best so far, so it becomes the best.
+            let (hit_uv, t, _) = self.hit_in_leaf(ray, &self.leaves[i as usize], tm)?;
+            uv = hit_uv;
+            Some(t)
         })?;
         Some(BasicHit {
             t,
             p: ray.at(t),
             part: Part::Body,
+            uv: Some(uv),
         })
     }
 
     fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit {
-        // Find the (u, v) again: the leaf whose converged hit has this t.
-        let mut best: Option<(DVec2, f64, f64)> = None;
-        self.bvh
-            .any(ray, basic.t * (1.0 + 1e-12) + f64::MIN_POSITIVE, |i, tm| {
-                if let Some(h) = self.hit_in_leaf(ray, &self.leaves[i as usize], tm) {
-                    if best.is_none_or(|b| (h.1 - basic.t).abs() < (b.1 - basic.t).abs()) {
-                        best = Some(h);
-                    }
-                }
-                false
-            });
-        let (uv, t, resid) = best.unwrap_or((DVec2::splat(0.5), basic.t, 0.0));
+        // Newton's (u, v) from the search; a record built from a bare BasicHit falls back
+        // to the centre.
+        let uv = basic.uv.unwrap_or(DVec2::splat(0.5));
         let s = self.eval(uv);
+        let resid = (s.p - ray.at(basic.t)).length();
         let p_error = crate::gamma(16) * self.scale.max(s.p.abs().max_element()) + 2.0 * resid;
-        Hit::on_surface(t, Part::Body, uv, s, p_error)
+        Hit::on_surface(basic.t, Part::Body, uv, s, p_error)
     }
 
     fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
@@ -473,15 +469,17 @@ impl Shape for BezierSurface {
     }
 
     fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
+        let mut uv = None;
         let (i, t) = self.bvh.closest(ray, t_max, |i, tm| {
-            self.patches[i as usize]
-                .basic_intersect(ray, tm)
-                .map(|b| b.t)
+            let b = self.patches[i as usize].basic_intersect(ray, tm)?;
+            uv = b.uv;
+            Some(b.t)
         })?;
         Some(BasicHit {
             t,
             p: ray.at(t),
             part: Part::Patch(i),
+            uv,
         })
     }
 

@@ -152,13 +152,18 @@ impl Shape for TriangleMesh {
     }
 
     fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
+        let mut weights = [0.0; 3];
         let (i, t) = self.bvh.closest(ray, t_max, |i, tm| {
-            self.hit_triangle(ray, i, tm).map(|h| h.0)
+            // Every hit returned is nearer than the best so far, so it becomes the best.
+            let (t, w) = self.hit_triangle(ray, i, tm)?;
+            weights = w;
+            Some(t)
         })?;
         Some(BasicHit {
             t,
             p: ray.at(t),
             part: Part::Face(i),
+            uv: Some(DVec2::new(weights[1], weights[2])),
         })
     }
 
@@ -172,10 +177,12 @@ impl Shape for TriangleMesh {
             unreachable!("a mesh hit is a face")
         };
         let [p0, p1, p2] = self.corners(i);
-        // Recompute the weights (cheap) rather than carry them through BasicHit.
-        let b = self
-            .hit_triangle(ray, i, f64::INFINITY)
-            .map_or([1.0 / 3.0; 3], |h| h.1);
+        let b = match basic.uv {
+            Some(uv) => [1.0 - uv.x - uv.y, uv.x, uv.y],
+            None => self
+                .hit_triangle(ray, i, f64::INFINITY)
+                .map_or([1.0 / 3.0; 3], |h| h.1),
+        };
         let p = b[0] * p0 + b[1] * p1 + b[2] * p2;
         let uv = DVec2::new(b[1], b[2]);
         let s = SurfacePoint {

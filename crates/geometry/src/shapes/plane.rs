@@ -82,6 +82,7 @@ impl Shape for Plane {
             t,
             p,
             part: Part::Body,
+            uv: None,
         })
     }
 

@@ -94,7 +94,12 @@ impl Frustum {
         let mut best: Option<BasicHit> = None;
         let mut accept = |t: f64, p: DVec3, part: Part| {
             if t > 0.0 && t < t_max && best.is_none_or(|b| t < b.t) {
-                best = Some(BasicHit { t, p, part });
+                best = Some(BasicHit {
+                    t,
+                    p,
+                    part,
+                    uv: None,
+                });
             }
         };
         let d = ray.dir;

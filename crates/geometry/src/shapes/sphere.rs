@@ -89,6 +89,7 @@ impl Shape for Sphere {
                         t,
                         p,
                         part: Part::Body,
+                        uv: None,
                     });
                 }
             }
