@@ -99,7 +99,12 @@ fn both_renderers_agree_on_every_figure() {
         scene.settings.spp = 1;
         scene.settings.renderer = Renderer::Raytrace;
         let (rt, _) = render(&scene, &|_, _| {}).unwrap();
-        let (pr, _) = render_priority(&scene, &|_, _| {}).unwrap();
+        let (pr, stats) = render_priority(&scene, &|_, _| {}).unwrap();
+        assert_eq!(
+            stats.non_finite, 0,
+            "{}: NaN or infinity reached the framebuffer",
+            f.name
+        );
         let a = compare(&rt, &pr);
         let frac = a.over as f64 / a.compared.max(1) as f64;
         println!(

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 use texfrac_framebuffer::{DepthBuffer, Framebuffer, Pixel};
-use texfrac_geometry::{Camera, Hit, Part, Ray, Shape, parts_of};
+use texfrac_geometry::{Camera, Hit, Part, Ray, Shape, SurfacePoint, parts_of};
 use texfrac_shading::{Whitted, World};
 
 use crate::render::{RenderError, RenderStats, prepare};
@@ -67,6 +67,7 @@ pub fn render_priority(
 
     let done = AtomicUsize::new(0);
     let pieces = AtomicU64::new(0);
+    let non_finite = AtomicU64::new(0);
     let total = tasks.len() as u32;
     let fragments: Vec<Vec<Fragment>> = tasks
         .par_iter()
@@ -78,12 +79,15 @@ pub fn render_priority(
                 camera: &camera,
                 tracer: &tracer,
                 shape: obj.shape(),
+                scale: obj.shape().bounds().max_extent_abs().min(f64::MAX),
                 task,
                 out: &mut out,
                 pieces: 0,
+                non_finite: 0,
             };
             walker.split(task.lo, task.size, 0);
             pieces.fetch_add(walker.pieces, Ordering::Relaxed);
+            non_finite.fetch_add(walker.non_finite, Ordering::Relaxed);
             let n = done.fetch_add(1, Ordering::Relaxed) + 1;
             progress(n as u32, total);
             out
@@ -101,13 +105,13 @@ pub fn render_priority(
     });
     let stats = RenderStats {
         camera_rays: pieces.into_inner(),
-        non_finite: 0,
+        non_finite: non_finite.into_inner(),
     };
     Ok((fb, stats))
 }
 
 /// The work units: every part of every object, square domains cut 4 x 4 so the two
-/// threads share even a single large surface; mesh faces in batches.
+/// threads share even a single large surface; each mesh face one task.
 fn tasks(scene: &Scene) -> Vec<Task> {
     let mut out = Vec::new();
     for (i, o) in scene.objects.iter().enumerate() {
@@ -142,9 +146,12 @@ struct Walker<'a> {
     camera: &'a Camera,
     tracer: &'a Whitted,
     shape: &'a dyn Shape,
+    /// Largest coordinate of the shape's bounds, for shaded points' error bounds.
+    scale: f64,
     task: &'a Task,
     out: &'a mut Vec<Fragment>,
     pieces: u64,
+    non_finite: u64,
 }
 
 impl Walker<'_> {
@@ -175,9 +182,10 @@ impl Walker<'_> {
         else {
             return;
         };
-        let Some(centre) = self.point(centre_uv) else {
+        let Some(centre_sp) = self.shape.surface(self.task.part, centre_uv) else {
             return;
         };
+        let centre = centre_sp.p;
         let (eye, forward) = (self.camera.eye(), self.camera.forward());
         if corners
             .iter()
@@ -216,7 +224,7 @@ impl Walker<'_> {
             self.children(lo, size, level, tri);
             return;
         }
-        self.emit(&px, centre_uv, centre);
+        self.emit(&px, centre_uv, centre_sp);
     }
 
     fn children(&mut self, lo: DVec2, size: f64, level: u32, tri: bool) {
@@ -236,7 +244,7 @@ impl Walker<'_> {
 
     /// Shades the piece at its centre and writes every pixel whose centre its projected
     /// polygon covers (widened by the bulge tolerance).
-    fn emit(&mut self, px: &[DVec2], centre_uv: DVec2, centre: DVec3) {
+    fn emit(&mut self, px: &[DVec2], centre_uv: DVec2, centre: SurfacePoint) {
         self.pieces += 1;
         let (w, h) = (self.camera.width() as i64, self.camera.height() as i64);
         let (min, max) = px
@@ -275,18 +283,17 @@ impl Walker<'_> {
         }
     }
 
-    fn shade(&self, uv: DVec2, p: DVec3) -> (Pixel, f64) {
-        let s = self.shape.surface(self.task.part, uv).expect("part exists");
+    fn shade(&mut self, uv: DVec2, s: SurfacePoint) -> (Pixel, f64) {
+        let p = s.p;
         let eye = self.camera.eye();
         let ray = Ray::new(eye, p - eye);
         let dist = (p - eye).length();
-        let scale = self.shape.bounds().max_extent_abs().min(f64::MAX);
         let mut hit = Hit::on_surface(
             1.0,
             self.task.part,
             uv,
             s,
-            texfrac_geometry::gamma(64) * (p.abs().max_element() + scale),
+            texfrac_geometry::gamma(64) * (p.abs().max_element() + self.scale),
         );
         hit.object_id = self.task.object;
         self.scene.apply_bump(&mut hit);
@@ -294,6 +301,7 @@ impl Walker<'_> {
         let color = if c.is_finite() {
             c.as_vec3().to_array()
         } else {
+            self.non_finite += 1;
             [0.0; 3]
         };
         let pixel = Pixel {
