@@ -1,25 +1,65 @@
 //! Fractals (section 4 of the paper).
 //!
-//! `texfrac-fractal` owns fractional Brownian motion by recursive midpoint displacement,
-//! and, as later work lands, an exact fBm generator used as an oracle, Hurst-exponent and
-//! fractal-dimension estimators, the self-similar dimension `D = log N / log(1/r)`,
-//! fractal terrain by the paper's triangle midpoint subdivision, and escape-time fractals
-//! of iterated algebraic functions. It returns numbers and meshes and knows nothing of
-//! rendering. Every generator is a pure function of its parameters and a seed (PCG64 from
-//! `rand_pcg`, Gaussians from `rand_distr::Normal`): the same seed gives the same bits.
+//! `texfrac-fractal` owns fractional Brownian motion (fBm) and fractal terrain. It returns
+//! numbers and meshes and knows nothing of rendering. Every generator is a pure function
+//! of its parameters and a seed (PCG generators from `rand_pcg`, Gaussians from
+//! `rand_distr`'s ziggurat sampler, never sums of uniforms): the same seed gives the same
+//! bits on every run and every thread count.
 //!
-//! So far: [`periodic_midpoint_2d`], a seamless (toroidal) 2-D fBm-like height field,
-//! used as a random bump function by the texture crate's lookup tables.
+//! - **1-D fBm**: [`midpoint_1d`], the paper's recursive midpoint displacement with a
+//!   choice of [`Schedule`] (the paper's reading or Saupe's exact-increment one), and
+//!   [`exact_fbm_1d`], exact fBm by circulant embedding (Davies-Harte), the oracle that
+//!   the estimators and the midpoint generator are measured against.
+//! - **2-D fBm**: [`midpoint_2d`] (diamond-square), [`spectral_2d`] (spectral synthesis,
+//!   crease-free) and [`periodic_midpoint_2d`] (seamless, for bump tables).
+//! - **Terrain**: [`Terrain`], the paper's triangle midpoint subdivision with vertical
+//!   displacements, crack-free by construction, as an indexed [`TerrainMesh`].
+//! - **Dimension**: [`similarity_dimension`] (`D = log N / log(1/r)`), [`box_counting`],
+//!   and Hurst estimators ([`hurst_variogram`], [`hurst_fit`], [`hurst_grid`]) with
+//!   `D = 2 - h` for a graph and `3 - h` for a surface.
+//! - **Iterated algebraic functions**: [`smooth_escape`] and [`escape_image`] for the
+//!   Mandelbrot and Julia sets.
+//!
+//! How close midpoint displacement comes to fBm is measured, not assumed (the
+//! `statistics` tests print these figures). The variogram estimate `1/2 log2(V2/V1)` of
+//! `h`, mean over 32 seeds of 4097-sample traces:
+//!
+//! | requested h | midpoint, exact schedule: bias (sd) | exact generator: bias (sd) |
+//! |---|---|---|
+//! | 0.2 | +0.135 (0.012) | -0.000 (0.014) |
+//! | 0.5 | -0.000 (0.011) | +0.001 (0.011) |
+//! | 0.8 | -0.046 (0.020) | +0.006 (0.016) |
+//!
+//! Midpoint displacement gets every increment over one of its own cells right (exactly
+//! `sigma^2 2^(-2nh)` with the exact schedule) but not increments that straddle cell
+//! boundaries, except at `h = 1/2`, where it is Levy's construction of Brownian motion.
 //!
 //! ```
-//! let a = texfrac_fractal::periodic_midpoint_2d(6, 0.7, 42).unwrap();
-//! let b = texfrac_fractal::periodic_midpoint_2d(6, 0.7, 42).unwrap();
-//! assert_eq!(a, b); // same seed, same bits
-//! assert_eq!(a.len(), 64 * 64);
+//! use texfrac_fractal::{Schedule, exact_fbm_1d, hurst_variogram, midpoint_1d};
+//! let a = midpoint_1d(12, 0.5, 1.0, Schedule::Exact, 3).unwrap();
+//! assert_eq!(a, midpoint_1d(12, 0.5, 1.0, Schedule::Exact, 3).unwrap()); // same bits
+//! let x = exact_fbm_1d(12, 0.3, 1.0, 5).unwrap();
+//! assert!((hurst_variogram(&x) - 0.3).abs() < 0.06);
 //! ```
 
 #![warn(missing_docs)]
 
+mod error;
+mod escape;
+mod estimate;
+mod exact;
 mod midpoint;
+mod schedule;
+mod terrain;
 
-pub use midpoint::{FractalError, MAX_GRID_LEVELS, periodic_midpoint_2d};
+pub use error::{FractalError, MAX_GRID_LEVELS, MAX_TERRAIN_LEVELS, MAX_TRACE_LEVELS};
+pub use escape::{EscapeSet, escape_image, smooth_escape};
+pub use estimate::{
+    BoxCount, Moment, box_counting, box_counting_sizes, graph_dimension, hurst_fit, hurst_grid,
+    hurst_variogram, mean_absolute_increment, mean_squared_increment, similarity_dimension,
+    similarity_dimension_of, surface_dimension,
+};
+pub use exact::{exact_fbm_1d, fgn_autocovariance, spectral_2d};
+pub use midpoint::{midpoint_1d, midpoint_2d, periodic_midpoint_2d};
+pub use schedule::{Schedule, keyed_gaussian};
+pub use terrain::{GridVertex, Terrain, TerrainMesh, TerrainParams};

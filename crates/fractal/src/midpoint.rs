@@ -4,26 +4,8 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64;
 
-/// Largest `levels` accepted by [`periodic_midpoint_2d`] (a 4096 x 4096 grid, 128 MiB).
-pub const MAX_GRID_LEVELS: u32 = 12;
-
-/// Bad parameters of a fractal generator.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum FractalError {
-    /// The Hurst exponent must lie strictly between 0 and 1.
-    #[error("h (Hurst exponent) must lie strictly between 0 and 1, got {0}")]
-    Hurst(f64),
-    /// Too many levels.
-    #[error(
-        "levels must be between 1 and {max}, got {got} (a cap on memory: raise MAX_GRID_LEVELS)"
-    )]
-    Levels {
-        /// Requested.
-        got: u32,
-        /// Cap.
-        max: u32,
-    },
-}
+use crate::schedule::{Gaussians, check_common, check_levels};
+use crate::{FractalError, MAX_GRID_LEVELS, MAX_TRACE_LEVELS, Schedule};
 
 /// A seamless `2^levels x 2^levels` height field by midpoint displacement on a torus
 /// (the diamond-square scheme of Fournier, Fussell and Carpenter, with indices wrapped so
@@ -37,15 +19,8 @@ pub enum FractalError {
 /// grow roughly as `d^H` (not exactly: midpoint displacement is not stationary; the
 /// exact generator of the fractal work is the oracle for that).
 pub fn periodic_midpoint_2d(levels: u32, h: f64, seed: u64) -> Result<Vec<f64>, FractalError> {
-    if !(h > 0.0 && h < 1.0) {
-        return Err(FractalError::Hurst(h));
-    }
-    if levels == 0 || levels > MAX_GRID_LEVELS {
-        return Err(FractalError::Levels {
-            got: levels,
-            max: MAX_GRID_LEVELS,
-        });
-    }
+    check_common(h, 1.0)?;
+    check_levels(levels, MAX_GRID_LEVELS)?;
     let n = 1usize << levels;
     let mut z = vec![0.0f64; n * n];
     let mut rng = Pcg64::seed_from_u64(seed);
@@ -78,6 +53,133 @@ pub fn periodic_midpoint_2d(levels: u32, h: f64, seed: u64) -> Result<Vec<f64>, 
                         + z[at(x, y + n - half)]
                         + z[at(x, y + half)]);
                 z[at(x, y)] = mean + sd * normal.sample(&mut rng);
+            }
+        }
+        step = half;
+        level += 1;
+    }
+    Ok(z)
+}
+
+/// `2^levels + 1` samples of 1-D fBm on `u = k / 2^levels`, `k = 0..=2^levels`, by the
+/// paper's recursive midpoint displacement.
+///
+/// The two end values are independent Gaussians: of variance `sigma^2` under
+/// [`Schedule::Paper`] (the paper's `f1 = N(0, sigma)`, `f2 = N(0, sigma)`), of variance
+/// `sigma^2 / 2` under [`Schedule::Exact`] (so that `X(1) - X(0)` has variance `sigma^2`,
+/// as fBm's increment over the whole interval must). Then, level by level, each cell's
+/// midpoint gets the mean of its two ends plus a Gaussian of the schedule's spread at
+/// distance `r = 2^-n` (see [`Schedule`]). Draws come from one PCG64 stream seeded by
+/// `seed`, ends first, then each level left to right.
+///
+/// With [`Schedule::Exact`] the increment over every level-`n` cell has variance exactly
+/// `sigma^2 2^(-2nh)`; increments that straddle cells do not, unless `h = 1/2` (then this
+/// is Levy's construction of Brownian motion). The exact generator is
+/// [`exact_fbm_1d`](crate::exact_fbm_1d).
+///
+/// ```
+/// use texfrac_fractal::{Schedule, midpoint_1d};
+/// let x = midpoint_1d(10, 0.7, 1.0, Schedule::Exact, 3).unwrap();
+/// assert_eq!(x.len(), 1025);
+/// assert_eq!(x, midpoint_1d(10, 0.7, 1.0, Schedule::Exact, 3).unwrap());
+/// ```
+pub fn midpoint_1d(
+    levels: u32,
+    h: f64,
+    sigma: f64,
+    schedule: Schedule,
+    seed: u64,
+) -> Result<Vec<f64>, FractalError> {
+    check_common(h, sigma)?;
+    check_levels(levels, MAX_TRACE_LEVELS)?;
+    let n = 1usize << levels;
+    let mut x = vec![0.0f64; n + 1];
+    let mut g = Gaussians::new(seed);
+    let end_sd = match schedule {
+        Schedule::Paper => sigma,
+        Schedule::Exact => sigma * std::f64::consts::FRAC_1_SQRT_2,
+    };
+    x[0] = end_sd * g.next();
+    x[n] = end_sd * g.next();
+    let mut step = n;
+    let mut level = 1i32;
+    while step > 1 {
+        let half = step / 2;
+        let sd = schedule.spread(sigma, h, 2f64.powi(-level));
+        for m in (half..n).step_by(step) {
+            x[m] = 0.5 * (x[m - half] + x[m + half]) + sd * g.next();
+        }
+        step = half;
+        level += 1;
+    }
+    Ok(x)
+}
+
+/// A `(2^levels + 1) x (2^levels + 1)` grid of 2-D fBm over the unit square by midpoint
+/// displacement (the diamond-square scheme), row-major: `z[j * (2^levels + 1) + i]` is the
+/// height at `(i, j) / 2^levels`.
+///
+/// The four corners are independent Gaussians (variance `sigma^2`, or `sigma^2 / 2` under
+/// [`Schedule::Exact`], as in [`midpoint_1d`]). At level `n` the centre of every square of
+/// side `2^(1-n)` gets the mean of its 4 corners plus a Gaussian of the schedule's spread at
+/// `r = 2^-n sqrt 2` (diamond step), then the midpoint of every edge gets the mean of its 4
+/// neighbours at `r = 2^-n` (square step). On the border an edge midpoint takes the mean of
+/// its 2 neighbours along the border only, so each border is exactly a 1-D midpoint trace
+/// of the same schedule. Draws come from one PCG64 stream seeded by `seed`.
+///
+/// Midpoint displacement leaves creases along the coarse grid lines (its increments are
+/// not stationary); [`spectral_2d`](crate::spectral_2d) is the crease-free alternative.
+pub fn midpoint_2d(
+    levels: u32,
+    h: f64,
+    sigma: f64,
+    schedule: Schedule,
+    seed: u64,
+) -> Result<Vec<f64>, FractalError> {
+    check_common(h, sigma)?;
+    check_levels(levels, MAX_GRID_LEVELS)?;
+    let n = 1usize << levels;
+    let w = n + 1;
+    let mut z = vec![0.0f64; w * w];
+    let mut g = Gaussians::new(seed);
+    let end_sd = match schedule {
+        Schedule::Paper => sigma,
+        Schedule::Exact => sigma * std::f64::consts::FRAC_1_SQRT_2,
+    };
+    for k in [0, n, n * w, n * w + n] {
+        z[k] = end_sd * g.next();
+    }
+    let mut step = n;
+    let mut level = 1i32;
+    while step > 1 {
+        let half = step / 2;
+        let r = 2f64.powi(-level);
+        let sd = schedule.spread(sigma, h, r * std::f64::consts::SQRT_2);
+        for j in (half..n).step_by(step) {
+            for i in (half..n).step_by(step) {
+                let mean = 0.25
+                    * (z[(j - half) * w + i - half]
+                        + z[(j - half) * w + i + half]
+                        + z[(j + half) * w + i - half]
+                        + z[(j + half) * w + i + half]);
+                z[j * w + i] = mean + sd * g.next();
+            }
+        }
+        let sd = schedule.spread(sigma, h, r);
+        for j in (0..=n).step_by(half) {
+            let i0 = if (j / half) % 2 == 0 { half } else { 0 };
+            for i in (i0..=n).step_by(step) {
+                let mean = if j == 0 || j == n {
+                    0.5 * (z[j * w + i - half] + z[j * w + i + half])
+                } else if i == 0 || i == n {
+                    0.5 * (z[(j - half) * w + i] + z[(j + half) * w + i])
+                } else {
+                    0.25 * (z[j * w + i - half]
+                        + z[j * w + i + half]
+                        + z[(j - half) * w + i]
+                        + z[(j + half) * w + i])
+                };
+                z[j * w + i] = mean + sd * g.next();
             }
         }
         step = half;

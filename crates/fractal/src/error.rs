@@ -1,0 +1,46 @@
+//! Errors and size caps.
+
+/// Largest `levels` of a 2-D grid generator (a 4097 x 4097 grid of f64, 128 MiB).
+pub const MAX_GRID_LEVELS: u32 = 12;
+
+/// Largest `levels` of a 1-D trace (2^24 + 1 samples, 128 MiB).
+pub const MAX_TRACE_LEVELS: u32 = 24;
+
+/// Largest `levels` of a terrain (2 x 4^12 = 33.5 million triangles, about 0.9 GiB).
+pub const MAX_TERRAIN_LEVELS: u32 = 12;
+
+/// Bad parameters of a fractal generator.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FractalError {
+    /// The Hurst exponent must lie strictly between 0 and 1.
+    #[error("h (Hurst exponent) must lie strictly between 0 and 1, got {0}")]
+    Hurst(f64),
+    /// The scale must be finite and not negative.
+    #[error("sigma must be finite and not negative, got {0}")]
+    Sigma(f64),
+    /// Too many levels.
+    #[error(
+        "levels must be between 1 and {max}, got {got} (a cap on memory, checked before allocating; the cap is a constant of texfrac-fractal)"
+    )]
+    Levels {
+        /// Requested.
+        got: u32,
+        /// Cap.
+        max: u32,
+    },
+    /// A parameter outside its domain.
+    #[error("{name} {reason}, got {value}")]
+    Parameter {
+        /// The parameter.
+        name: &'static str,
+        /// What is wrong.
+        reason: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// The circulant embedding of the exact generator has a negative eigenvalue.
+    #[error(
+        "the circulant embedding is not positive semi-definite (eigenvalue {0}); the exact generator cannot be used at this h and size"
+    )]
+    Embedding(f64),
+}

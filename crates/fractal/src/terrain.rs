@@ -1,0 +1,423 @@
+//! Fractal terrain by triangle midpoint subdivision (the paper's Figure 1).
+
+use std::collections::HashMap;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::schedule::{check_common, check_levels, keyed_gaussian};
+use crate::{FractalError, MAX_TERRAIN_LEVELS, Schedule};
+
+/// Resolution of the coordinates that key each edge's random number: `2^KEY_BITS` units a
+/// side, finer than any terrain's grid, so the keys of a level-`L` terrain's edges do not
+/// depend on `L` and a deeper terrain refines a shallower one with the same seed.
+const KEY_BITS: u32 = 16;
+
+/// A vertex of a terrain's grid, `(i, j)`.
+pub type GridVertex = (usize, usize);
+
+/// Parameters of a fractal terrain.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TerrainParams {
+    /// Subdivision levels `L`: the square's two triangles become `2 * 4^L`.
+    pub levels: u32,
+    /// Hurst exponent, in `(0, 1)`; the surface's dimension is `3 - h`.
+    pub h: f64,
+    /// Height scale (world units): displacements are `sigma` times those of a unit square.
+    pub sigma: f64,
+    /// Variance schedule.
+    pub schedule: Schedule,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// A terrain: heights on the `(2^L + 1) x (2^L + 1)` vertex grid of the unit square,
+/// row-major (`j * (2^L + 1) + i` is the vertex at `(i, j) / 2^L`).
+///
+/// It is made by the paper's subdivision (Fournier, Fussell and Carpenter): the square is
+/// cut into two triangles along the diagonal from `(0, 0)` to `(1, 1)`; every level splits
+/// each triangle ABC at its edge midpoints R (on AB), S (on BC) and T (on CA) into ART,
+/// TSC, RSB and RTS, and moves each new midpoint vertically (along gravity, so neighbours
+/// agree) to the mean of its edge's two ends plus a Gaussian of standard deviation
+/// `sigma (l/2)^h c`, `l` the edge's length in units of the square's side and `c` the
+/// schedule's constant ([`Schedule::Paper`]: variance `(l/2)^(2h)`, the paper's;
+/// [`Schedule::Exact`]: times `1 - 2^(2h-2)`, fBm's conditional variance). The four
+/// corners are independent Gaussians (sd `sigma`, or `sigma / sqrt 2` under `Exact`).
+///
+/// **Crack-free by construction**: each midpoint's Gaussian is
+/// [`keyed_gaussian`]`(seed, [level, end_a, end_b])` with the edge's two ends (sorted)
+/// as quantised coordinates, so both triangles that share an edge compute the same
+/// midpoint, in any order and on any number of threads. Since every triangle's edges are
+/// parallel to the first two triangles' edges, the level-`L` mesh is the regular grid with
+/// every cell cut along its `(0, 0)-(1, 1)` diagonal; [`Terrain::generate`] fills it level
+/// by level in parallel and [`Terrain::by_recursion`] walks the triangles literally as in
+/// Figure 1. Both give identical bits.
+///
+/// ```
+/// use texfrac_fractal::{Schedule, Terrain, TerrainParams};
+/// let p = TerrainParams { levels: 4, h: 0.8, sigma: 0.3, schedule: Schedule::Paper, seed: 1 };
+/// let t = Terrain::generate(&p).unwrap();
+/// assert_eq!(t.heights().len(), 17 * 17);
+/// assert_eq!(t.heights(), Terrain::by_recursion(&p).unwrap().heights());
+/// let mesh = t.mesh(10.0);
+/// assert_eq!(mesh.triangles.len(), 2 * 4usize.pow(4));
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Terrain {
+    levels: u32,
+    heights: Vec<f64>,
+}
+
+/// An indexed triangle mesh of a terrain, in f32 (about 48 bytes a vertex): y is up,
+/// triangles wind counter-clockwise seen from above, so their normals point up.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TerrainMesh {
+    /// Vertex positions `(x, y, z)`.
+    pub positions: Vec<[f32; 3]>,
+    /// Unit vertex normals: the normalised sum of the incident triangles' area vectors.
+    pub normals: Vec<[f32; 3]>,
+    /// Triangles as indices into `positions`.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl TerrainMesh {
+    /// Bytes held by the mesh's buffers.
+    pub fn heap_bytes(&self) -> usize {
+        self.positions.capacity() * 12
+            + self.normals.capacity() * 12
+            + self.triangles.capacity() * 12
+    }
+}
+
+fn check(p: &TerrainParams) -> Result<(), FractalError> {
+    check_common(p.h, p.sigma)?;
+    check_levels(p.levels, MAX_TERRAIN_LEVELS)
+}
+
+/// Packs a vertex's key coordinates.
+fn key_of(levels: u32, i: usize, j: usize) -> u64 {
+    let shift = KEY_BITS - levels;
+    ((i as u64) << shift << 32) | ((j as u64) << shift)
+}
+
+/// The Gaussian of the midpoint created at `level` on the edge between grid vertices `a`
+/// and `b`.
+fn edge_gaussian(p: &TerrainParams, level: u32, a: (usize, usize), b: (usize, usize)) -> f64 {
+    let ka = key_of(p.levels, a.0, a.1);
+    let kb = key_of(p.levels, b.0, b.1);
+    keyed_gaussian(p.seed, &[u64::from(level), ka.min(kb), ka.max(kb)])
+}
+
+fn corner_sd(p: &TerrainParams) -> f64 {
+    match p.schedule {
+        Schedule::Paper => p.sigma,
+        Schedule::Exact => p.sigma * std::f64::consts::FRAC_1_SQRT_2,
+    }
+}
+
+impl Terrain {
+    /// Generates the terrain, in parallel, level by level (see [`Terrain`]).
+    pub fn generate(p: &TerrainParams) -> Result<Self, FractalError> {
+        check(p)?;
+        let n = 1usize << p.levels;
+        let w = n + 1;
+        let mut z = vec![0.0f64; w * w];
+        for (i, j) in [(0, 0), (n, 0), (0, n), (n, n)] {
+            z[j * w + i] = corner_sd(p) * edge_gaussian(p, 0, (i, j), (i, j));
+        }
+        for level in 1..=p.levels {
+            let step = n >> level;
+            let big = 2 * step;
+            let r = step as f64 / n as f64;
+            let sd_axis = p.schedule.spread(p.sigma, p.h, r);
+            let sd_diag = p
+                .schedule
+                .spread(p.sigma, p.h, r * std::f64::consts::SQRT_2);
+            // Rows of the coarse grid: midpoints of horizontal edges, from the same row.
+            z.par_chunks_mut(w)
+                .enumerate()
+                .filter(|(j, _)| j % big == 0)
+                .for_each(|(j, row)| {
+                    for i in (step..n).step_by(big) {
+                        let g = edge_gaussian(p, level, (i - step, j), (i + step, j));
+                        row[i] = 0.5 * (row[i - step] + row[i + step]) + sd_axis * g;
+                    }
+                });
+            // New rows: midpoints of vertical and diagonal edges, from the coarse rows.
+            let rows: Vec<usize> = (step..n).step_by(big).collect();
+            let zr = &z;
+            let fresh: Vec<f64> = rows
+                .par_iter()
+                .flat_map_iter(|&j| {
+                    (0..=n).step_by(step).map(move |i| {
+                        if i % big == 0 {
+                            let g = edge_gaussian(p, level, (i, j - step), (i, j + step));
+                            0.5 * (zr[(j - step) * w + i] + zr[(j + step) * w + i]) + sd_axis * g
+                        } else {
+                            let (a, b) = ((i - step, j - step), (i + step, j + step));
+                            let g = edge_gaussian(p, level, a, b);
+                            0.5 * (zr[a.1 * w + a.0] + zr[b.1 * w + b.0]) + sd_diag * g
+                        }
+                    })
+                })
+                .collect();
+            let per_row = n / step + 1;
+            for (k, &j) in rows.iter().enumerate() {
+                for (m, &v) in fresh[k * per_row..(k + 1) * per_row].iter().enumerate() {
+                    z[j * w + m * step] = v;
+                }
+            }
+        }
+        Ok(Terrain {
+            levels: p.levels,
+            heights: z,
+        })
+    }
+
+    /// The same terrain by walking the triangles as the paper's Figure 1 draws them
+    /// (depth first, ART, TSC, RSB, RTS), each midpoint computed on every visit and
+    /// checked against the first visit's value. Slow (a hash map of vertices); it exists
+    /// to show that [`Terrain::generate`] is that subdivision.
+    ///
+    /// # Panics
+    /// If a shared edge ever received two different midpoints (it cannot, by
+    /// construction; the check is the point).
+    pub fn by_recursion(p: &TerrainParams) -> Result<Self, FractalError> {
+        check(p)?;
+        let n = 1usize << p.levels;
+        let mut z: HashMap<(usize, usize), f64> = HashMap::new();
+        for c in [(0, 0), (n, 0), (0, n), (n, n)] {
+            z.insert(c, corner_sd(p) * edge_gaussian(p, 0, c, c));
+        }
+        fn walk(
+            p: &TerrainParams,
+            z: &mut HashMap<(usize, usize), f64>,
+            level: u32,
+            [a, b, c]: [(usize, usize); 3],
+        ) {
+            if level > p.levels {
+                return;
+            }
+            let n = (1usize << p.levels) as f64;
+            let mut mid = |u: (usize, usize), v: (usize, usize)| {
+                let m = ((u.0 + v.0) / 2, (u.1 + v.1) / 2);
+                let half = 0.5 * ((u.0 as f64 - v.0 as f64).hypot(u.1 as f64 - v.1 as f64)) / n;
+                let value = 0.5 * (z[&u] + z[&v])
+                    + p.schedule.spread(p.sigma, p.h, half) * edge_gaussian(p, level, u, v);
+                let first = *z.entry(m).or_insert(value);
+                assert_eq!(first.to_bits(), value.to_bits(), "crack at {m:?}");
+                m
+            };
+            let r = mid(a, b);
+            let s = mid(b, c);
+            let t = mid(c, a);
+            for tri in [[a, r, t], [t, s, c], [r, s, b], [r, t, s]] {
+                walk(p, z, level + 1, tri);
+            }
+        }
+        walk(p, &mut z, 1, [(0, 0), (n, 0), (n, n)]);
+        walk(p, &mut z, 1, [(0, 0), (n, n), (0, n)]);
+        let w = n + 1;
+        let mut heights = vec![0.0; w * w];
+        for ((i, j), v) in z {
+            heights[j * w + i] = v;
+        }
+        Ok(Terrain {
+            levels: p.levels,
+            heights,
+        })
+    }
+
+    /// Subdivision levels.
+    pub fn levels(&self) -> u32 {
+        self.levels
+    }
+
+    /// Vertices along a side: `2^L + 1`.
+    pub fn side(&self) -> usize {
+        (1usize << self.levels) + 1
+    }
+
+    /// Heights, row-major.
+    pub fn heights(&self) -> &[f64] {
+        &self.heights
+    }
+
+    /// Lowest and highest height.
+    pub fn range(&self) -> (f64, f64) {
+        self.heights
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
+    }
+
+    /// Raises every height below `sea_level` to it, so the sea is flat and coastlines show.
+    pub fn flood(&mut self, sea_level: f64) {
+        self.heights
+            .par_iter_mut()
+            .for_each(|v| *v = v.max(sea_level));
+    }
+
+    /// The level that created grid vertex `(i, j)` and the two ends of the edge it is the
+    /// midpoint of (`None` for the four corners): `(level, end_a, end_b)`.
+    pub fn parents(&self, i: usize, j: usize) -> Option<(u32, GridVertex, GridVertex)> {
+        let n = 1usize << self.levels;
+        if (i == 0 || i == n) && (j == 0 || j == n) {
+            return None;
+        }
+        // The level is set by the coarsest grid the vertex is not on.
+        let tz = (i | j | (1 << self.levels)).trailing_zeros();
+        let level = self.levels - tz;
+        let step = 1usize << tz;
+        let (odd_i, odd_j) = ((i >> tz) & 1 == 1, (j >> tz) & 1 == 1);
+        Some(match (odd_i, odd_j) {
+            (true, false) => (level, (i - step, j), (i + step, j)),
+            (false, true) => (level, (i, j - step), (i, j + step)),
+            _ => (level, (i - step, j - step), (i + step, j + step)),
+        })
+    }
+
+    /// The indexed mesh of the terrain over a `size x size` square centred on the origin
+    /// in the `xz` plane (`x` along `i`, `z` along `j`), heights along `y`. Each grid cell
+    /// gives two triangles split along its `(i, j)-(i+1, j+1)` diagonal.
+    pub fn mesh(&self, size: f64) -> TerrainMesh {
+        let w = self.side();
+        let n = w - 1;
+        let z = &self.heights;
+        let pos = |i: usize, j: usize| {
+            DVec3::new(
+                (i as f64 / n as f64 - 0.5) * size,
+                z[j * w + i],
+                (j as f64 / n as f64 - 0.5) * size,
+            )
+        };
+        let positions: Vec<[f32; 3]> = (0..w * w)
+            .into_par_iter()
+            .map(|k| pos(k % w, k / w).as_vec3().to_array())
+            .collect();
+        let normals: Vec<[f32; 3]> = (0..w * w)
+            .into_par_iter()
+            .map(|k| {
+                let (i, j) = (k % w, k / w);
+                let mut sum = DVec3::ZERO;
+                // The cells around the vertex; cell (ci, cj) has corners a = (ci, cj),
+                // b = (ci+1, cj), c = (ci+1, cj+1), d = (ci, cj+1) and triangles acb, adc.
+                for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                    if i < di || j < dj || i - di >= n || j - dj >= n {
+                        continue;
+                    }
+                    let (ci, cj) = (i - di, j - dj);
+                    let a = pos(ci, cj);
+                    let b = pos(ci + 1, cj);
+                    let c = pos(ci + 1, cj + 1);
+                    let d = pos(ci, cj + 1);
+                    let corner = (di, dj);
+                    if corner != (0, 1) {
+                        sum += (c - a).cross(b - a); // acb holds a, b, c
+                    }
+                    if corner != (1, 0) {
+                        sum += (d - a).cross(c - a); // adc holds a, c, d
+                    }
+                }
+                sum.normalize_or(DVec3::Y).as_vec3().to_array()
+            })
+            .collect();
+        let mut triangles = vec![[0u32; 3]; 2 * n * n];
+        triangles
+            .par_chunks_mut(2 * n)
+            .enumerate()
+            .for_each(|(cj, row)| {
+                for ci in 0..n {
+                    let a = (cj * w + ci) as u32;
+                    let b = a + 1;
+                    let d = a + w as u32;
+                    let c = d + 1;
+                    row[2 * ci] = [a, c, b];
+                    row[2 * ci + 1] = [a, d, c];
+                }
+            });
+        TerrainMesh {
+            positions,
+            normals,
+            triangles,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params(levels: u32, schedule: Schedule) -> TerrainParams {
+        TerrainParams {
+            levels,
+            h: 0.7,
+            sigma: 0.5,
+            schedule,
+            seed: 9,
+        }
+    }
+
+    #[test]
+    fn grid_fill_is_the_triangle_recursion() {
+        for s in [Schedule::Paper, Schedule::Exact] {
+            for levels in 1..=6 {
+                let p = params(levels, s);
+                assert_eq!(
+                    Terrain::generate(&p).unwrap(),
+                    Terrain::by_recursion(&p).unwrap()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn deeper_terrain_refines_the_shallower_one() {
+        let a = Terrain::generate(&params(4, Schedule::Paper)).unwrap();
+        let b = Terrain::generate(&params(6, Schedule::Paper)).unwrap();
+        for j in 0..17 {
+            for i in 0..17 {
+                assert_eq!(a.heights()[j * 17 + i], b.heights()[(4 * j) * 65 + 4 * i]);
+            }
+        }
+    }
+
+    #[test]
+    fn parents_name_the_edge() {
+        let t = Terrain::generate(&params(3, Schedule::Paper)).unwrap();
+        assert_eq!(t.parents(0, 0), None);
+        assert_eq!(t.parents(4, 0), Some((1, (0, 0), (8, 0))));
+        assert_eq!(t.parents(4, 4), Some((1, (0, 0), (8, 8))));
+        assert_eq!(t.parents(8, 4), Some((1, (8, 0), (8, 8))));
+        assert_eq!(t.parents(1, 2), Some((3, (0, 2), (2, 2))));
+        assert_eq!(t.parents(2, 1), Some((3, (2, 0), (2, 2))));
+        assert_eq!(t.parents(1, 1), Some((3, (0, 0), (2, 2))));
+        assert_eq!(t.parents(6, 2), Some((2, (4, 0), (8, 4))));
+    }
+
+    #[test]
+    fn mesh_is_indexed_wound_up_and_flood_flattens() {
+        let mut t = Terrain::generate(&params(3, Schedule::Exact)).unwrap();
+        let m = t.mesh(2.0);
+        assert_eq!((m.positions.len(), m.triangles.len()), (81, 128));
+        for tri in &m.triangles {
+            let [a, b, c] = tri.map(|k| DVec3::from(m.positions[k as usize].map(f64::from)));
+            assert!((b - a).cross(c - a).y > 0.0, "triangle faces down");
+        }
+        for nrm in &m.normals {
+            assert!(nrm[1] > 0.0);
+        }
+        let (lo, hi) = t.range();
+        t.flood(0.5 * (lo + hi));
+        let m = t.mesh(2.0);
+        assert!(m.normals.iter().any(|n| n == &[0.0, 1.0, 0.0]));
+        assert!(
+            Terrain::generate(&TerrainParams {
+                levels: 13,
+                ..params(1, Schedule::Paper)
+            })
+            .is_err()
+        );
+    }
+}
