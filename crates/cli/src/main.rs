@@ -11,8 +11,13 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use texfrac_framebuffer::{Framebuffer, PngEncoding};
-use texfrac_scene::{FIGURES, Renderer, Scene, figure, load_scene, render_scene};
+use texfrac_fractal::{
+    FractalError, MAX_GRID_LEVELS, MAX_TRACE_LEVELS, Schedule, Terrain, TerrainParams,
+};
+use texfrac_framebuffer::{Framebuffer, PngEncoding, write_atomically};
+use texfrac_scene::{
+    FIGURES, MeshFormat, Renderer, Scene, figure, load_scene, render_scene, write_mesh,
+};
 
 #[derive(Parser)]
 #[command(
@@ -74,6 +79,91 @@ enum Command {
         #[arg(long, value_enum)]
         renderer: Option<RendererArg>,
     },
+    /// Write fractional Brownian motion samples as CSV (1-D: one value per line, u evenly
+    /// spaced over [0, 1]; 2-D: one grid row per line).
+    Fbm {
+        /// Hurst exponent, in (0, 1): smaller is rougher (graph dimension 2 - h).
+        #[arg(long, allow_negative_numbers = true)]
+        h: f64,
+        /// Subdivision levels L: 2^L + 1 samples (a side, in 2-D).
+        #[arg(long)]
+        levels: u32,
+        /// Seed of the random generator: the same seed gives the same bits.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Scale: the standard deviation of the increment over the whole interval.
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        sigma: f64,
+        /// Variance schedule of midpoint displacement (default exact).
+        #[arg(long, value_enum)]
+        schedule: Option<ScheduleArg>,
+        /// Generator.
+        #[arg(long, value_enum, default_value = "midpoint")]
+        method: MethodArg,
+        /// Dimension of the domain: 1 (a trace) or 2 (a height grid).
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=2))]
+        dim: u8,
+        /// Output CSV file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Write a fractal terrain (the paper's triangle midpoint subdivision) as an indexed
+    /// mesh with vertex normals: OBJ (text) or PLY (binary), by the file's extension.
+    Terrain {
+        /// Hurst exponent, in (0, 1): smaller is rougher (surface dimension 3 - h).
+        #[arg(long, allow_negative_numbers = true)]
+        h: f64,
+        /// Subdivision levels L: 2 x 4^L triangles, (2^L + 1)^2 vertices.
+        #[arg(long)]
+        levels: u32,
+        /// Seed: the same seed gives the same mesh, bit for bit, on any thread count.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Height scale, world units.
+        #[arg(long, default_value_t = 0.25, allow_negative_numbers = true)]
+        sigma: f64,
+        /// Side of the square the terrain covers, world units (centred on the origin).
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        size: f64,
+        /// Variance schedule: the paper's (l/2)^(2h), or the exact conditional variance.
+        #[arg(long, value_enum, default_value = "paper")]
+        schedule: ScheduleArg,
+        /// Raise everything below this height to it (a flat sea, so coastlines show).
+        #[arg(long, allow_negative_numbers = true)]
+        sea_level: Option<f64>,
+        /// Output mesh, .obj or .ply.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// `--schedule` values.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum ScheduleArg {
+    /// The paper's reading: displacement sd sigma r^h (r = distance to the parents).
+    Paper,
+    /// Saupe's: sd sigma r^h sqrt(1 - 2^(2h-2)), exact increments over each cell.
+    Exact,
+}
+
+impl From<ScheduleArg> for Schedule {
+    fn from(s: ScheduleArg) -> Self {
+        match s {
+            ScheduleArg::Paper => Schedule::Paper,
+            ScheduleArg::Exact => Schedule::Exact,
+        }
+    }
+}
+
+/// `--method` values of `texfrac fbm`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum MethodArg {
+    /// Recursive midpoint displacement (1-D, or diamond-square in 2-D).
+    Midpoint,
+    /// Exact fBm by circulant embedding (1-D only).
+    Exact,
+    /// Spectral synthesis (2-D only; crease-free, periodic).
+    Spectral,
 }
 
 /// `--renderer` values.
@@ -137,6 +227,48 @@ fn main() -> ExitCode {
             };
             render_file(&scene, &out, exr.as_deref(), opts, encoding(linear))
         }
+        Command::Fbm {
+            h,
+            levels,
+            seed,
+            sigma,
+            schedule,
+            method,
+            dim,
+            out,
+        } => fbm(
+            FbmArgs {
+                h,
+                levels,
+                seed,
+                sigma,
+                schedule,
+                method,
+                dim,
+            },
+            &out,
+        ),
+        Command::Terrain {
+            h,
+            levels,
+            seed,
+            sigma,
+            size,
+            schedule,
+            sea_level,
+            out,
+        } => terrain(
+            TerrainParams {
+                levels,
+                h,
+                sigma,
+                schedule: schedule.into(),
+                seed,
+            },
+            size,
+            sea_level,
+            &out,
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -318,5 +450,157 @@ fn write_outputs(
         fb.write_exr(e).map_err(|e| failed(e.to_string()))?;
         eprintln!("wrote {}", e.display());
     }
+    Ok(())
+}
+
+/// A generator's parameter error, named by its command-line flag.
+fn flag_error(e: &FractalError) -> Failure {
+    bad_input(format!("--{}: {e}", e.field()))
+}
+
+/// `texfrac fbm` arguments.
+struct FbmArgs {
+    h: f64,
+    levels: u32,
+    seed: u64,
+    sigma: f64,
+    schedule: Option<ScheduleArg>,
+    method: MethodArg,
+    dim: u8,
+}
+
+fn fbm(a: FbmArgs, out: &Path) -> Result<(), Failure> {
+    check_output(out, "csv", "--out")?;
+    if a.schedule.is_some() && a.method != MethodArg::Midpoint {
+        return Err(bad_input(
+            "--schedule applies to --method midpoint only (the other generators are exact)",
+        ));
+    }
+    let schedule = a.schedule.map_or(Schedule::Exact, Schedule::from);
+    // Sizes are checked here, before anything is allocated, with the cap in the message.
+    let cap = if a.dim == 1 {
+        MAX_TRACE_LEVELS
+    } else {
+        MAX_GRID_LEVELS
+    };
+    if a.levels == 0 || a.levels > cap {
+        return Err(flag_error(&FractalError::Levels {
+            got: a.levels,
+            max: cap,
+        }));
+    }
+    let start = Instant::now();
+    let values = match (a.dim, a.method) {
+        (1, MethodArg::Midpoint) => {
+            texfrac_fractal::midpoint_1d(a.levels, a.h, a.sigma, schedule, a.seed)
+        }
+        (1, MethodArg::Exact) => texfrac_fractal::exact_fbm_1d(a.levels, a.h, a.sigma, a.seed),
+        (1, MethodArg::Spectral) => {
+            return Err(bad_input(
+                "--method spectral makes 2-D grids: add --dim 2, or use --method exact for an exact 1-D trace",
+            ));
+        }
+        (_, MethodArg::Midpoint) => {
+            texfrac_fractal::midpoint_2d(a.levels, a.h, a.sigma, schedule, a.seed)
+        }
+        (_, MethodArg::Spectral) => texfrac_fractal::spectral_2d(a.levels, a.h, a.sigma, a.seed),
+        (_, MethodArg::Exact) => {
+            return Err(bad_input(
+                "--method exact is 1-D only: use --method spectral for a crease-free 2-D grid",
+            ));
+        }
+    }
+    .map_err(|e| flag_error(&e))?;
+    let width = if a.dim == 1 {
+        1
+    } else {
+        (1usize << a.levels) + 1
+    };
+    write_atomically(out, |file| {
+        use std::io::Write;
+        let io = |source| texfrac_framebuffer::FramebufferError::Io {
+            path: out.to_path_buf(),
+            source,
+        };
+        let mut w = std::io::BufWriter::with_capacity(1 << 20, file);
+        for row in values.chunks(width) {
+            for (k, v) in row.iter().enumerate() {
+                if k > 0 {
+                    w.write_all(b",").map_err(io)?;
+                }
+                write!(w, "{v}").map_err(io)?;
+            }
+            w.write_all(b"\n").map_err(io)?;
+        }
+        w.flush().map_err(io)
+    })
+    .map_err(|e| failed(e.to_string()))?;
+    eprintln!(
+        "wrote {}: {} samples of {}-D fBm (h = {}, {}) in {:.2} s",
+        out.display(),
+        values.len(),
+        a.dim,
+        a.h,
+        match a.method {
+            MethodArg::Midpoint => format!("midpoint displacement, {} schedule", schedule.name()),
+            MethodArg::Exact => "exact, circulant embedding".to_owned(),
+            MethodArg::Spectral => "spectral synthesis".to_owned(),
+        },
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn terrain(p: TerrainParams, size: f64, sea_level: Option<f64>, out: &Path) -> Result<(), Failure> {
+    let format = MeshFormat::from_path(out).map_err(bad_input)?;
+    let ext = out
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    check_output(out, &ext, "--out")?;
+    if !(size.is_finite() && size > 0.0) {
+        return Err(bad_input(format!(
+            "--size: must be positive and finite, got {size}"
+        )));
+    }
+    if let Some(sea) = sea_level.filter(|s| !s.is_finite()) {
+        return Err(bad_input(format!("--sea-level: must be finite, got {sea}")));
+    }
+    let start = Instant::now();
+    let mut t = Terrain::generate(&p).map_err(|e| flag_error(&e))?;
+    let (lo, hi) = t.range();
+    if let Some(sea) = sea_level {
+        t.flood(sea);
+    }
+    let mesh = t.mesh(size);
+    drop(t);
+    let generated = start.elapsed().as_secs_f64();
+    let comment = format!(
+        "texfrac terrain h={} levels={} seed={} sigma={} size={size} schedule={}{}",
+        p.h,
+        p.levels,
+        p.seed,
+        p.sigma,
+        p.schedule.name(),
+        sea_level
+            .map(|s| format!(" sea_level={s}"))
+            .unwrap_or_default()
+    );
+    write_mesh(
+        out,
+        format,
+        &comment,
+        &mesh.positions,
+        &mesh.normals,
+        &mesh.triangles,
+    )
+    .map_err(|e| failed(e.to_string()))?;
+    eprintln!(
+        "wrote {}: {} triangles, {} vertices, heights {lo:.4} to {hi:.4}; generated in {generated:.2} s, written in {:.2} s",
+        out.display(),
+        mesh.triangles.len(),
+        mesh.positions.len(),
+        start.elapsed().as_secs_f64() - generated
+    );
     Ok(())
 }

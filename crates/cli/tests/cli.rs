@@ -178,3 +178,192 @@ fn bad_input_exits_2_and_writes_nothing() {
         );
     }
 }
+
+#[test]
+fn fbm_writes_the_samples_the_library_makes() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = texfrac(
+        &[
+            "fbm", "--h", "0.7", "--levels", "12", "--seed", "3", "--out", "f.csv",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.path().join("f.csv")).unwrap();
+    let values: Vec<f64> = text.lines().map(|l| l.parse().unwrap()).collect();
+    let want =
+        texfrac_fractal::midpoint_1d(12, 0.7, 1.0, texfrac_fractal::Schedule::Exact, 3).unwrap();
+    assert_eq!(
+        values, want,
+        "CSV must round-trip the library's values bit for bit"
+    );
+
+    let o = texfrac(
+        &[
+            "fbm", "--h", "0.4", "--levels", "5", "--dim", "2", "--method", "spectral", "--out",
+            "g.csv",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.path().join("g.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 33);
+    assert!(rows.iter().all(|r| r.len() == 33));
+    let want = texfrac_fractal::spectral_2d(5, 0.4, 1.0, 0).unwrap();
+    assert_eq!(rows.concat(), want);
+
+    let o = texfrac(
+        &[
+            "fbm", "--h", "0.3", "--levels", "6", "--method", "exact", "--out", "e.csv",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("e.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        65
+    );
+}
+
+#[test]
+fn terrain_writes_obj_and_ply_deterministically() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |out: &str, threads: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_texfrac"))
+            .args([
+                "terrain", "--h", "0.8", "--levels", "6", "--seed", "1", "--out", out,
+            ])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read(dir.path().join(out)).unwrap()
+    };
+    let a = run("a.obj", "1");
+    assert_eq!(a, run("b.obj", "2"), "OBJ differs between 1 and 2 threads");
+    assert_eq!(run("a.ply", "1"), run("b.ply", "2"));
+    let text = String::from_utf8(a).unwrap();
+    let count = |p: &str| text.lines().filter(|l| l.starts_with(p)).count();
+    assert_eq!(
+        (count("v "), count("vn "), count("f ")),
+        (65 * 65, 65 * 65, 2 * 64 * 64)
+    );
+}
+
+#[test]
+fn fbm_and_terrain_bad_input_exit_2_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["fbm", "--h", "1.0", "--levels", "4", "--out", "x.csv"],
+            "--h",
+        ),
+        (
+            &["fbm", "--h", "0.5", "--levels", "25", "--out", "x.csv"],
+            "24",
+        ),
+        (
+            &[
+                "fbm", "--h", "0.5", "--levels", "13", "--dim", "2", "--out", "x.csv",
+            ],
+            "12",
+        ),
+        (
+            &[
+                "fbm", "--h", "0.5", "--levels", "4", "--sigma", "-1", "--out", "x.csv",
+            ],
+            "--sigma",
+        ),
+        (
+            &["fbm", "--h", "0.5", "--levels", "4", "--out", "x.txt"],
+            ".csv",
+        ),
+        (
+            &[
+                "fbm", "--h", "0.5", "--levels", "4", "--dim", "2", "--method", "exact", "--out",
+                "x.csv",
+            ],
+            "spectral",
+        ),
+        (
+            &[
+                "fbm",
+                "--h",
+                "0.5",
+                "--levels",
+                "4",
+                "--method",
+                "exact",
+                "--schedule",
+                "paper",
+                "--out",
+                "x.csv",
+            ],
+            "--schedule",
+        ),
+        (
+            &[
+                "fbm", "--h", "0.5", "--levels", "4", "--method", "spectral", "--out", "x.csv",
+            ],
+            "--dim 2",
+        ),
+        (
+            &["terrain", "--h", "0.5", "--levels", "13", "--out", "x.obj"],
+            "12",
+        ),
+        (
+            &["terrain", "--h", "0", "--levels", "4", "--out", "x.obj"],
+            "--h",
+        ),
+        (
+            &["terrain", "--h", "0.5", "--levels", "4", "--out", "x.stl"],
+            ".obj or .ply",
+        ),
+        (
+            &[
+                "terrain", "--h", "0.5", "--levels", "4", "--size", "-2", "--out", "x.ply",
+            ],
+            "--size",
+        ),
+        (
+            &[
+                "terrain",
+                "--h",
+                "0.5",
+                "--levels",
+                "4",
+                "--sea-level",
+                "inf",
+                "--out",
+                "x.ply",
+            ],
+            "--sea-level",
+        ),
+        (
+            &[
+                "terrain",
+                "--h",
+                "0.5",
+                "--levels",
+                "4",
+                "--out",
+                "missing/x.ply",
+            ],
+            "does not exist",
+        ),
+    ];
+    for (args, needle) in cases {
+        let o = texfrac(args, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+        assert!(files_in(dir.path()).is_empty(), "{args:?} left a file");
+    }
+}

@@ -28,19 +28,21 @@ pub enum FractalError {
         /// Cap.
         max: u32,
     },
-    /// A parameter outside its domain.
-    #[error("{name} {reason}, got {value}")]
-    Parameter {
-        /// The parameter.
-        name: &'static str,
-        /// What is wrong.
-        reason: &'static str,
-        /// The value given.
-        value: f64,
-    },
     /// The circulant embedding of the exact generator has a negative eigenvalue.
     #[error(
         "the circulant embedding is not positive semi-definite (eigenvalue {0}); the exact generator cannot be used at this h and size"
     )]
     Embedding(f64),
+}
+
+impl FractalError {
+    /// The name of the parameter the error is about (`h`, `sigma` or `levels`), for
+    /// messages that point at a field or flag.
+    pub fn field(&self) -> &'static str {
+        match self {
+            FractalError::Hurst(_) | FractalError::Embedding(_) => "h",
+            FractalError::Sigma(_) => "sigma",
+            FractalError::Levels { .. } => "levels",
+        }
+    }
 }

@@ -904,13 +904,7 @@ fn bump_fn(ctx: &Ctx<'_>, bp: &FieldPath, b: &FileBump) -> Result<Bump, SceneErr
                 let levels = b.levels.unwrap_or(8);
                 let h = b.h.unwrap_or(0.7);
                 let z = texfrac_fractal::periodic_midpoint_2d(levels, h, b.seed.unwrap_or(0))
-                    .map_err(|e| {
-                        let key = match e {
-                            texfrac_fractal::FractalError::Hurst(_) => "h",
-                            texfrac_fractal::FractalError::Levels { .. } => "levels",
-                        };
-                        ctx.err(&bp.key(key), e.to_string())
-                    })?;
+                    .map_err(|e| ctx.err(&bp.key(e.field()), e.to_string()))?;
                 let n = 1usize << levels;
                 HeightTable::new(n, n, z).map_err(|e| ctx.err(bp, e.to_string()))?
             };

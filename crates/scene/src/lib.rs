@@ -76,6 +76,7 @@ mod scene;
 pub use error::SceneError;
 pub use figures::{FIGURES, Figure, figure};
 pub use file::{load_scene, parse_scene, parse_scene_in};
+pub use meshio::{MeshFormat, write_mesh};
 pub use priority::render_priority;
 
 /// Renders `scene` with the renderer its settings name ([`Renderer`]).

@@ -1,7 +1,104 @@
-//! Reading meshes (OBJ, PLY) and Bezier patch files.
+//! Reading meshes (OBJ, PLY) and Bezier patch files; writing meshes.
+
+use std::io::{BufWriter, Write};
+use std::path::Path;
 
 use glam::DVec3;
+use texfrac_framebuffer::{FramebufferError, write_atomically};
 use texfrac_geometry::TriangleMesh;
+
+/// A mesh file format to write.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshFormat {
+    /// Wavefront OBJ, text: `v`, `vn` and `f a//a b//b c//c` lines (1-based indices).
+    Obj,
+    /// Stanford PLY, binary little-endian: float `x y z nx ny nz` vertices and
+    /// `uchar`-counted `uint` index lists.
+    Ply,
+}
+
+impl MeshFormat {
+    /// The format named by `path`'s extension (`.obj` or `.ply`, any case).
+    pub fn from_path(path: &Path) -> Result<Self, String> {
+        match path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .as_deref()
+        {
+            Some("obj") => Ok(MeshFormat::Obj),
+            Some("ply") => Ok(MeshFormat::Ply),
+            _ => Err(format!(
+                "{}: unknown mesh format, expected a .obj or .ply file name",
+                path.display()
+            )),
+        }
+    }
+}
+
+/// Writes an indexed triangle mesh with per-vertex normals to `path`, atomically (a
+/// temporary file renamed into place, so a failure leaves no partial file). `comment`
+/// goes into the file's header.
+pub fn write_mesh(
+    path: &Path,
+    format: MeshFormat,
+    comment: &str,
+    positions: &[[f32; 3]],
+    normals: &[[f32; 3]],
+    triangles: &[[u32; 3]],
+) -> Result<(), FramebufferError> {
+    assert_eq!(positions.len(), normals.len(), "one normal a vertex");
+    let io = |source| FramebufferError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    write_atomically(path, |file| {
+        let mut w = BufWriter::with_capacity(1 << 20, file);
+        let comment = comment.replace(['\n', '\r'], " ");
+        match format {
+            MeshFormat::Obj => {
+                writeln!(w, "# {comment}").map_err(io)?;
+                for p in positions {
+                    writeln!(w, "v {} {} {}", p[0], p[1], p[2]).map_err(io)?;
+                }
+                for n in normals {
+                    writeln!(w, "vn {} {} {}", n[0], n[1], n[2]).map_err(io)?;
+                }
+                for t in triangles {
+                    let [a, b, c] = t.map(|k| u64::from(k) + 1);
+                    writeln!(w, "f {a}//{a} {b}//{b} {c}//{c}").map_err(io)?;
+                }
+            }
+            MeshFormat::Ply => {
+                write!(
+                    w,
+                    "ply\nformat binary_little_endian 1.0\ncomment {comment}\n\
+                     element vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
+                     property float nx\nproperty float ny\nproperty float nz\n\
+                     element face {}\nproperty list uchar uint vertex_indices\nend_header\n",
+                    positions.len(),
+                    triangles.len()
+                )
+                .map_err(io)?;
+                let mut buf = [0u8; 24];
+                for (p, n) in positions.iter().zip(normals) {
+                    for (k, v) in p.iter().chain(n).enumerate() {
+                        buf[4 * k..4 * k + 4].copy_from_slice(&v.to_le_bytes());
+                    }
+                    w.write_all(&buf).map_err(io)?;
+                }
+                let mut tb = [3u8; 13];
+                for t in triangles {
+                    for (k, v) in t.iter().enumerate() {
+                        tb[1 + 4 * k..5 + 4 * k].copy_from_slice(&v.to_le_bytes());
+                    }
+                    w.write_all(&tb).map_err(io)?;
+                }
+            }
+        }
+        w.flush().map_err(io)?;
+        Ok(())
+    })
+}
 
 /// Largest number of triangles in one mesh (a level-12 terrain has 33.5 M).
 pub const MAX_TRIANGLES: usize = 40_000_000;
@@ -216,6 +313,59 @@ mod tests {
         assert!(read_mesh(b"f 1 2 3\n", "obj").is_err());
         assert!(read_mesh(b"garbage", "ply").is_err());
         assert!(read_mesh(b"", "stl").unwrap_err().contains(".stl"));
+    }
+
+    #[test]
+    fn written_meshes_read_back_the_same() {
+        let p = texfrac_fractal::TerrainParams {
+            levels: 3,
+            h: 0.7,
+            sigma: 0.3,
+            schedule: texfrac_fractal::Schedule::Paper,
+            seed: 4,
+        };
+        let m = texfrac_fractal::Terrain::generate(&p).unwrap().mesh(2.0);
+        let dir = tempfile::tempdir().unwrap();
+        for name in ["t.obj", "t.PLY"] {
+            let path = dir.path().join(name);
+            let format = MeshFormat::from_path(&path).unwrap();
+            write_mesh(
+                &path,
+                format,
+                "test\nmesh",
+                &m.positions,
+                &m.normals,
+                &m.triangles,
+            )
+            .unwrap();
+            let bytes = std::fs::read(&path).unwrap();
+            let ext = name.rsplit('.').next().unwrap().to_ascii_lowercase();
+            let back = read_mesh(&bytes, &ext).unwrap();
+            // tobj renumbers vertices in the order faces first use them, so compare each
+            // triangle's corners (positions and normals) rather than indices.
+            let corners = |pos: &[DVec3], nrm: &[DVec3], tris: &[[u32; 3]]| -> Vec<[DVec3; 6]> {
+                tris.iter()
+                    .map(|t| {
+                        let [a, b, c] = t.map(|k| k as usize);
+                        [pos[a], pos[b], pos[c], nrm[a], nrm[b], nrm[c]]
+                    })
+                    .collect()
+            };
+            let f64s = |v: &[[f32; 3]]| -> Vec<DVec3> {
+                v.iter().map(|p| DVec3::from(p.map(f64::from))).collect()
+            };
+            assert_eq!(
+                corners(back.positions(), back.normals().unwrap(), back.triangles()),
+                corners(&f64s(&m.positions), &f64s(&m.normals), &m.triangles),
+                "{name}"
+            );
+            assert_eq!(
+                back.positions().len(),
+                m.positions.len(),
+                "{name}: no duplicates"
+            );
+        }
+        assert!(MeshFormat::from_path(Path::new("t.stl")).is_err());
     }
 
     #[test]
