@@ -1,4 +1,5 @@
-//! Golden-image regression test of every built-in figure at its full 512 x 512 size.
+//! Golden-image regression test of every built-in figure at its full 512 x 512 size, drawn
+//! by the renderer its scene names (ray tracing or visible priority).
 //!
 //! The renderer is deterministic `f64` code, so on the same kind of machine the image is
 //! expected to be bit-identical. The comparison still leaves room for what can
@@ -17,7 +18,7 @@
 //! --test golden`, look at them, and commit them.
 
 use texfrac_framebuffer::{PngEncoding, Rgb8Image};
-use texfrac_scene::{FIGURES, render};
+use texfrac_scene::{FIGURES, render_scene};
 use texfrac_tests::{blessing, failure_dir, reference_dir};
 
 #[test]
@@ -25,7 +26,8 @@ fn figures_match_their_golden_images() {
     let mut failures = Vec::new();
     for f in FIGURES {
         let scene = f.scene().unwrap();
-        let (fb, stats) = render(&scene, &|_, _| {}).unwrap();
+        // With the renderer the figure names, as `texfrac figures` draws it.
+        let (fb, stats) = render_scene(&scene, &|_, _| {}).unwrap();
         assert_eq!(stats.non_finite, 0);
         let actual = fb.to_rgb8(PngEncoding::Srgb);
         let path = reference_dir()

@@ -16,7 +16,7 @@ use texfrac_fractal::{
 };
 use texfrac_framebuffer::{Framebuffer, PngEncoding, write_atomically};
 use texfrac_scene::{
-    FIGURES, MeshFormat, Renderer, Scene, figure, load_scene, render_scene, write_mesh,
+    FIGURES, MeshFormat, PLOTS, Renderer, Scene, figure, load_scene, render_scene, write_mesh,
 };
 
 #[derive(Parser)]
@@ -389,6 +389,22 @@ fn figures(dir: &Path, exr: bool, spp: Option<u32>, enc: PngEncoding) -> Result<
         let exr_path = exr.then(|| dir.join(format!("{}.exr", f.name)));
         let fb = render_with_progress(scene, f.name)?;
         write_outputs(&fb, &png, exr_path.as_deref(), enc)?;
+    }
+    // Plots are pictures, not scenes: always sRGB PNG, no AOVs.
+    for p in PLOTS {
+        let start = Instant::now();
+        let fb = (p.draw)(512);
+        eprintln!(
+            "{}: 512x512 plot in {:.2} s",
+            p.name,
+            start.elapsed().as_secs_f64()
+        );
+        write_outputs(
+            &fb,
+            &dir.join(format!("{}.png", p.name)),
+            None,
+            PngEncoding::Srgb,
+        )?;
     }
     Ok(())
 }

@@ -40,8 +40,22 @@ fn figures_writes_every_figure_at_512() {
         want.push(format!("{}.exr", f.name));
         want.push(format!("{}.png", f.name));
     }
+    for p in texfrac_scene::PLOTS {
+        let img =
+            Rgb8Image::load_png(&dir.path().join("figs").join(format!("{}.png", p.name))).unwrap();
+        assert_eq!((img.width(), img.height()), (512, 512), "{}", p.name);
+        want.push(format!("{}.png", p.name));
+    }
     want.sort();
-    for name in ["quadrics", "texture-cylinder", "bump-sphere"] {
+    for name in [
+        "quadrics",
+        "texture-cylinder",
+        "bump-sphere",
+        "bezier",
+        "terrain",
+        "fbm",
+        "mandelbrot",
+    ] {
         assert!(
             want.contains(&format!("{name}.png")),
             "the paper's {name} figure is missing"

@@ -1,6 +1,6 @@
 //! The shape interface.
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 
 use crate::{Aabb, Hit, Part, Ray, SurfacePoint};
 
@@ -39,6 +39,15 @@ pub trait Shape: Send + Sync + std::fmt::Debug {
     /// Evaluates part `part` of the surface at `(u, v)`; `None` when the shape has no such
     /// part (a cylinder without caps, a sphere's caps).
     fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint>;
+
+    /// The shading normal at `(part, uv)` when it is not the geometric one (a mesh with
+    /// vertex normals interpolates them), unit length but not yet turned to the
+    /// geometric normal's side; `None` means the shading normal is [`SurfacePoint::n`].
+    /// Renderers that evaluate surfaces directly (the visible-priority renderer) use it so
+    /// that they shade what a ray's [`Shape::hit_record`] would.
+    fn shading_normal(&self, _part: Part, _uv: DVec2) -> Option<DVec3> {
+        None
+    }
 
     /// `true` when the surface bounds a solid, so that every ray from inside leaves it
     /// exactly once.
@@ -88,6 +97,9 @@ macro_rules! forward_shape {
             }
             fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
                 (**self).surface(part, uv)
+            }
+            fn shading_normal(&self, part: Part, uv: DVec2) -> Option<DVec3> {
+                (**self).shading_normal(part, uv)
             }
             fn is_closed(&self) -> bool {
                 (**self).is_closed()

@@ -39,6 +39,16 @@ pub const FIGURES: &[Figure] = &[
         toml: include_str!("../figures/bezier.toml"),
     },
     Figure {
+        name: "terrain",
+        caption: "fractal terrain by triangle midpoint subdivision, coloured by height with a sea level, by visible priority (4.3)",
+        toml: include_str!("../figures/terrain.toml"),
+    },
+    Figure {
+        name: "terrain-raytrace",
+        caption: "the same fractal terrain ray traced, with shadows (4.3)",
+        toml: include_str!("../figures/terrain-raytrace.toml"),
+    },
+    Figure {
         name: "textured",
         caption: "image texture and height-map bump on a cone, fractal-noise bump on a sphere",
         toml: include_str!("../figures/textured.toml"),

@@ -24,7 +24,7 @@ use crate::{SceneError, limits};
 use std::path::PathBuf;
 use std::sync::Arc;
 use texfrac_texture::{
-    Bump, Filter, HeightTable, ImageTexture, Texture, TextureError, TextureLayer, Wrap,
+    Bump, ColorRamp, Filter, HeightTable, ImageTexture, Texture, TextureError, TextureLayer, Wrap,
 };
 
 // ---- the file model -----------------------------------------------------------------
@@ -91,6 +91,7 @@ struct FileMaterial {
     texture: Option<FileTexture>,
     bump: Option<FileBump>,
     mapping: Option<FileMapping>,
+    ramp: Option<Vec<[f64; 4]>>,
 }
 
 #[derive(Deserialize)]
@@ -162,6 +163,12 @@ struct FileObject {
     size: Option<[f64; 2]>,
     patches: Option<Vec<Vec<[f64; 3]>>>,
     path: Option<String>,
+    h: Option<f64>,
+    levels: Option<u32>,
+    seed: Option<u64>,
+    sigma: Option<f64>,
+    schedule: Option<String>,
+    sea_level: Option<f64>,
 }
 
 impl FileObject {
@@ -181,13 +188,19 @@ impl FileObject {
             ("size", self.size.is_some()),
             ("patches", self.patches.is_some()),
             ("path", self.path.is_some()),
+            ("h", self.h.is_some()),
+            ("levels", self.levels.is_some()),
+            ("seed", self.seed.is_some()),
+            ("sigma", self.sigma.is_some()),
+            ("schedule", self.schedule.is_some()),
+            ("sea_level", self.sea_level.is_some()),
         ];
         pairs.iter().filter(|p| p.1).map(|p| p.0).collect()
     }
 }
 
 /// Keys each shape accepts, beyond `shape`, `name`, `material` and `transform`.
-const SHAPE_KEYS: [(&str, &[&str]); 6] = [
+const SHAPE_KEYS: [(&str, &[&str]); 7] = [
     ("bezier", &["patches", "path"]),
     ("mesh", &["path"]),
     ("sphere", &["center", "radius", "theta_deg"]),
@@ -204,6 +217,19 @@ const SHAPE_KEYS: [(&str, &[&str]); 6] = [
         ],
     ),
     ("plane", &["point", "normal", "size"]),
+    (
+        "terrain",
+        &[
+            "center",
+            "size",
+            "h",
+            "levels",
+            "seed",
+            "sigma",
+            "schedule",
+            "sea_level",
+        ],
+    ),
 ];
 
 // ---- locating fields in the text ------------------------------------------------------
@@ -598,12 +624,41 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
             Some(mm) => mapping_spec(ctx, &mp.key("mapping"), mm)?,
             None => MappingSpec::default(),
         };
+        let ramp = match &m.ramp {
+            Some(stops) => {
+                let rp = mp.key("ramp");
+                if m.texture.is_some() {
+                    return Err(ctx.err(&rp, "a material takes a texture or a ramp, not both"));
+                }
+                let mut v = Vec::with_capacity(stops.len());
+                for (k, st) in stops.iter().enumerate() {
+                    let sp = rp.index(k);
+                    if !st[0].is_finite() {
+                        return Err(ctx.err(&sp, format!("height must be finite, got {}", st[0])));
+                    }
+                    if k > 0 && st[0] <= stops[k - 1][0] {
+                        return Err(ctx.err(
+                            &sp,
+                            format!(
+                                "heights must increase: {} follows {}",
+                                st[0],
+                                stops[k - 1][0]
+                            ),
+                        ));
+                    }
+                    v.push((st[0], ctx.color(&sp, [st[1], st[2], st[3]])?));
+                }
+                Some(ColorRamp::new(v).map_err(|e| ctx.err(&rp, e.to_string()))?)
+            }
+            None => None,
+        };
         materials.push(SceneMaterial {
             name: name.clone(),
             phong: mat,
             texture,
             bump,
             mapping,
+            ramp,
         });
     }
 
@@ -691,6 +746,7 @@ fn default_material(materials: &mut Vec<SceneMaterial>) -> usize {
         texture: None,
         bump: None,
         mapping: MappingSpec::default(),
+        ramp: None,
     });
     materials.len() - 1
 }
@@ -1051,6 +1107,7 @@ fn shape_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec
     }
     match kind {
         "bezier" => return bezier_spec(ctx, op, o),
+        "terrain" => return terrain_spec(ctx, op, o),
         "mesh" => {
             let pp = op.key("path");
             let name = ctx.required(op, o.path.as_deref(), "path")?;
@@ -1115,6 +1172,92 @@ fn shape_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec
                 }
             },
         },
+    })
+}
+
+/// A fractal terrain object: generated here, so its errors point at its keys.
+fn terrain_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec, SceneError> {
+    let levels = ctx.required(op, o.levels, "levels")?;
+    if levels > limits::MAX_TERRAIN_LEVELS {
+        return Err(ctx.err(
+            &op.key("levels"),
+            format!(
+                "{levels} is over the cap of {} for terrain in scenes (2 x 4^levels triangles; \
+                 raise MAX_TERRAIN_LEVELS in crates/scene/src/limits.rs)",
+                limits::MAX_TERRAIN_LEVELS
+            ),
+        ));
+    }
+    if levels == 0 {
+        return Err(ctx.err(&op.key("levels"), "must be at least 1"));
+    }
+    let schedule = match o.schedule.as_deref() {
+        None => texfrac_fractal::Schedule::Paper,
+        Some(name) => name
+            .parse()
+            .map_err(|e: String| ctx.err(&op.key("schedule"), e))?,
+    };
+    let params = texfrac_fractal::TerrainParams {
+        levels,
+        h: ctx.required(op, o.h, "h")?,
+        sigma: o.sigma.unwrap_or(0.25),
+        schedule,
+        seed: o.seed.unwrap_or(0),
+    };
+    let center = ctx.finite3(&op.key("center"), o.center.unwrap_or([0.0; 3]))?;
+    let size = match o.size {
+        None => DVec2::ONE,
+        Some([w, d]) => {
+            let sp = op.key("size");
+            DVec2::new(ctx.positive(&sp, w)?, ctx.positive(&sp, d)?)
+        }
+    };
+    let sea_level = match o.sea_level {
+        Some(v) if !v.is_finite() => {
+            return Err(ctx.err(&op.key("sea_level"), format!("must be finite, got {v}")));
+        }
+        v => v,
+    };
+    let mut t = texfrac_fractal::Terrain::generate(&params)
+        .map_err(|e| ctx.err(&op.key(e.field()), e.to_string()))?;
+    if let Some(sea) = sea_level {
+        t.flood(sea);
+    }
+    let m = t.mesh(1.0);
+    let positions = m
+        .positions
+        .iter()
+        .map(|p| {
+            center
+                + DVec3::new(
+                    f64::from(p[0]) * size.x,
+                    f64::from(p[1]),
+                    f64::from(p[2]) * size.y,
+                )
+        })
+        .collect();
+    // Normals of the scaled surface: scaling x and z by (a, b) maps a normal (nx, ny, nz)
+    // to (nx / a, ny, nz / b), renormalised.
+    let normals = m
+        .normals
+        .iter()
+        .map(|n| {
+            DVec3::new(
+                f64::from(n[0]) / size.x,
+                f64::from(n[1]),
+                f64::from(n[2]) / size.y,
+            )
+            .normalize()
+        })
+        .collect();
+    let mesh = texfrac_geometry::TriangleMesh::new(positions, m.triangles, Some(normals))
+        .map_err(|e| ctx.err(op, e.to_string()))?;
+    Ok(ShapeSpec::Terrain {
+        params,
+        center,
+        size,
+        sea_level,
+        mesh: Arc::new(mesh),
     })
 }
 

@@ -69,6 +69,7 @@ mod figures;
 mod file;
 pub mod limits;
 mod meshio;
+mod plots;
 mod priority;
 mod render;
 mod scene;
@@ -77,6 +78,7 @@ pub use error::SceneError;
 pub use figures::{FIGURES, Figure, figure};
 pub use file::{load_scene, parse_scene, parse_scene_in};
 pub use meshio::{MeshFormat, write_mesh};
+pub use plots::{PLOTS, Plot, fbm_traces, mandelbrot, plot};
 pub use priority::render_priority;
 
 /// Renders `scene` with the renderer its settings name ([`Renderer`]).

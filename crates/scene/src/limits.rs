@@ -21,3 +21,7 @@ pub const MAX_FILE_BYTES: u64 = 64 << 20;
 pub const MAX_IMAGE_BYTES: u64 = 64 << 20;
 /// Largest mesh or patch file, bytes.
 pub const MAX_MESH_BYTES: u64 = 1 << 30;
+
+/// Largest `levels` of a terrain in a scene (2 x 4^10 = 2.1 million triangles, about 250
+/// MiB with its BVH); `texfrac terrain` writes files up to the fractal crate's own cap.
+pub const MAX_TERRAIN_LEVELS: u32 = 10;

@@ -296,6 +296,10 @@ impl Walker<'_> {
             texfrac_geometry::gamma(64) * (p.abs().max_element() + self.scale),
         );
         hit.object_id = self.task.object;
+        // Shade what a ray would: meshes with vertex normals interpolate them.
+        if let Some(n) = self.shape.shading_normal(self.task.part, uv) {
+            hit.ns = if n.dot(hit.ng) < 0.0 { -n } else { n };
+        }
         self.scene.apply_bump(&mut hit);
         let c = self.tracer.shade(self.scene, &ray, &hit);
         let color = if c.is_finite() {

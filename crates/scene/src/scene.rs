@@ -8,7 +8,7 @@ use texfrac_geometry::{
 };
 use texfrac_geometry::{BezierSurface, TriangleMesh};
 use texfrac_shading::{Light, Material, World};
-use texfrac_texture::{Bump, LinearMap, TextureLayer, blinn_normal};
+use texfrac_texture::{Bump, ColorRamp, LinearMap, TextureLayer, blinn_normal};
 
 use crate::limits;
 
@@ -173,6 +173,21 @@ pub enum ShapeSpec {
         /// The mesh.
         mesh: Arc<TriangleMesh>,
     },
+    /// A fractal terrain by the paper's triangle subdivision: the unit-square terrain of
+    /// `params`, stretched to `size.x` (along x) by `size.y` (along z), centred on `center`,
+    /// heights along y (plus `center.y`).
+    Terrain {
+        /// Generator parameters.
+        params: texfrac_fractal::TerrainParams,
+        /// Centre of the square.
+        center: DVec3,
+        /// Extents along x and z.
+        size: DVec2,
+        /// Height below which the terrain was flooded flat, if any.
+        sea_level: Option<f64>,
+        /// The generated mesh, in world units.
+        mesh: Arc<TriangleMesh>,
+    },
     /// Plane through `point` with normal `normal`; a `size.x` by `size.y` rectangle when
     /// `size` is given.
     Plane {
@@ -245,7 +260,9 @@ impl ShapeSpec {
             ShapeSpec::Bezier { ref patches } => {
                 Box::new(Transformed::new(BezierSurface::new(patches)?, *user))
             }
-            ShapeSpec::Mesh { ref mesh, .. } => Box::new(Transformed::new(mesh.clone(), *user)),
+            ShapeSpec::Mesh { ref mesh, .. } | ShapeSpec::Terrain { ref mesh, .. } => {
+                Box::new(Transformed::new(mesh.clone(), *user))
+            }
         })
     }
 
@@ -266,12 +283,13 @@ impl ShapeSpec {
                     scale: DVec2::new(theta.span(), axis.length()),
                 }
             }
-            ShapeSpec::Plane { .. } | ShapeSpec::Bezier { .. } | ShapeSpec::Mesh { .. } => {
-                SurfaceParams {
-                    origin: DVec2::ZERO,
-                    scale: DVec2::ONE,
-                }
-            }
+            ShapeSpec::Plane { .. }
+            | ShapeSpec::Bezier { .. }
+            | ShapeSpec::Mesh { .. }
+            | ShapeSpec::Terrain { .. } => SurfaceParams {
+                origin: DVec2::ZERO,
+                scale: DVec2::ONE,
+            },
         }
     }
 
@@ -284,6 +302,7 @@ impl ShapeSpec {
             ShapeSpec::Plane { .. } => "plane",
             ShapeSpec::Bezier { .. } => "bezier",
             ShapeSpec::Mesh { .. } => "mesh",
+            ShapeSpec::Terrain { .. } => "terrain",
         }
     }
 }
@@ -346,6 +365,8 @@ pub struct SceneMaterial {
     pub bump: Option<Bump>,
     /// Where the texture square goes on each shape.
     pub mapping: MappingSpec,
+    /// Colour by world height (`y` of the hit point) instead of `phong.color`.
+    pub ramp: Option<ColorRamp>,
 }
 
 /// Which natural-parameter values the texture square's edges land on (the paper's corner
@@ -396,7 +417,10 @@ impl MappingSpec {
                     self.h.unwrap_or([axis.length(), 0.0]),
                 )
             }
-            ShapeSpec::Plane { .. } | ShapeSpec::Bezier { .. } | ShapeSpec::Mesh { .. } => {
+            ShapeSpec::Plane { .. }
+            | ShapeSpec::Bezier { .. }
+            | ShapeSpec::Mesh { .. }
+            | ShapeSpec::Terrain { .. } => {
                 forbid("theta_deg", self.theta.is_some())?;
                 forbid("phi_deg", self.phi.is_some())?;
                 forbid("h", self.h.is_some())?;
@@ -534,6 +558,9 @@ impl World for Scene {
     fn albedo(&self, hit: &Hit) -> DVec3 {
         let o = &self.objects[hit.object_id as usize];
         let m = &self.materials[o.material];
+        if let Some(r) = &m.ramp {
+            return r.at(hit.p.y);
+        }
         match (&m.texture, &o.surface, hit.part) {
             (Some(layer), Some(s), Part::Body | Part::Patch(_)) => {
                 layer.blend(m.phong.color, s.map.to_texture(s.params.at(hit.uv)))

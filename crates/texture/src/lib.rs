@@ -42,12 +42,14 @@ mod bump;
 mod error;
 mod grid;
 mod mapping;
+mod ramp;
 mod sample;
 mod table;
 
 pub use bump::{Bump, blinn_normal, paper_sphere_d};
 pub use error::TextureError;
 pub use mapping::{LinearMap, Wrap};
+pub use ramp::ColorRamp;
 pub use sample::{Filter, ImageTexture, Texture};
 pub use table::HeightTable;
 

@@ -129,6 +129,14 @@ impl TriangleMesh {
         Some((t, [u / det, v / det, w / det]))
     }
 
+    /// The vertex normals of face `i` interpolated at barycentric `(u, v)`, normalised.
+    fn interpolated_normal(&self, i: u32, uv: DVec2) -> Option<DVec3> {
+        let normals = self.normals.as_ref()?;
+        let [n0, n1, n2] = self.triangles[i as usize].map(|k| normals[k as usize]);
+        let n = (1.0 - uv.x - uv.y) * n0 + uv.x * n1 + uv.y * n2;
+        (n.length_squared() > 0.0).then(|| n.normalize())
+    }
+
     fn eval(&self, i: u32, uv: DVec2) -> SurfacePoint {
         let [p0, p1, p2] = self.corners(i);
         let (e1, e2) = (p1 - p0, p2 - p0);
@@ -197,15 +205,17 @@ impl Shape for TriangleMesh {
             s,
             crate::gamma(7) * err.max_element(),
         );
-        if let Some(normals) = &self.normals {
-            let [n0, n1, n2] = self.triangles[i as usize].map(|k| normals[k as usize]);
-            let n = b[0] * n0 + b[1] * n1 + b[2] * n2;
-            if n.length_squared() > 0.0 {
-                let n = n.normalize();
-                hit.ns = if n.dot(hit.ng) < 0.0 { -n } else { n };
-            }
+        if let Some(n) = self.interpolated_normal(i, uv) {
+            hit.ns = if n.dot(hit.ng) < 0.0 { -n } else { n };
         }
         hit
+    }
+
+    fn shading_normal(&self, part: Part, uv: DVec2) -> Option<DVec3> {
+        match part {
+            Part::Face(i) if (i as usize) < self.triangles.len() => self.interpolated_normal(i, uv),
+            _ => None,
+        }
     }
 
     fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
@@ -239,6 +249,44 @@ fn is_closed_manifold(triangles: &[[u32; 3]]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The shading normal a surface evaluation reports is the one a ray's hit record
+    /// shades with, directly and through a transform (the priority renderer relies on it).
+    #[test]
+    fn shading_normal_matches_the_hit_record() {
+        let p = vec![DVec3::ZERO, DVec3::X, DVec3::Z];
+        let n = vec![
+            DVec3::Y,
+            DVec3::new(0.5, 1.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.5),
+        ];
+        let m = TriangleMesh::new(p, vec![[0, 2, 1]], Some(n)).unwrap();
+        let shapes: Vec<Box<dyn Shape>> = vec![
+            Box::new(m.clone()),
+            Box::new(crate::Transformed::new(
+                m.clone(),
+                crate::Transform::rotate(DVec3::X, 0.3).unwrap()
+                    * crate::Transform::scale(DVec3::new(2.0, 1.0, 0.5)).unwrap(),
+            )),
+        ];
+        for s in &shapes {
+            let uv = DVec2::new(0.2, 0.3);
+            let target = s.surface(Part::Face(0), uv).unwrap();
+            let eye = target.p + 2.0 * target.n + DVec3::new(0.01, 0.0, 0.02);
+            let hit = s.intersect(&Ray::new(eye, target.p - eye), 10.0).unwrap();
+            let sn = s.shading_normal(Part::Face(0), hit.uv).unwrap();
+            let sn = if sn.dot(hit.ng) < 0.0 { -sn } else { sn };
+            assert!((sn - hit.ns).length() < 1e-9, "{sn} vs {}", hit.ns);
+            assert!(
+                (hit.ns - hit.ng).length() > 0.05,
+                "the normals are not interpolated"
+            );
+        }
+        assert_eq!(
+            octahedron().shading_normal(Part::Face(0), DVec2::ZERO),
+            None
+        );
+    }
 
     /// A closed octahedron, counter-clockwise seen from outside.
     fn octahedron() -> TriangleMesh {

@@ -1,6 +1,6 @@
 //! A shape placed in the world by an affine transform.
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 
 use crate::{Aabb, BasicHit, Hit, Part, Ray, Shape, SurfacePoint, Transform};
 
@@ -77,6 +77,13 @@ impl<S: Shape> Shape for Transformed<S> {
             dpdv: m.vector(s.dpdv),
             n: m.normal(s.n),
         })
+    }
+
+    fn shading_normal(&self, part: Part, uv: DVec2) -> Option<DVec3> {
+        let n = self
+            .world_from_object
+            .normal(self.shape.shading_normal(part, uv)?);
+        (n.length_squared() > 0.0).then(|| n.normalize())
     }
 
     fn is_closed(&self) -> bool {
