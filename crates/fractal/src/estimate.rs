@@ -70,13 +70,29 @@ pub fn hurst_fit(x: &[f64], lags: &[usize], moment: Moment) -> f64 {
 }
 
 /// The Hurst exponent of a row-major `width`-wide grid: the variogram estimate from lags
-/// 1 and 2 taken along rows and columns together.
+/// 1 and 2 taken along rows and columns together ([`hurst_grid_at`] with `lag = 1`).
 ///
 /// # Panics
 /// When the grid is narrower or shorter than 3 samples or `width` does not divide its length.
 pub fn hurst_grid(z: &[f64], width: usize) -> f64 {
-    assert!(width >= 3 && z.len() % width == 0 && z.len() / width >= 3);
+    hurst_grid_at(z, width, 1)
+}
+
+/// The variogram estimate of the Hurst exponent of a grid from lags `lag` and `2 lag`:
+/// `1/2 log2(V(2 lag) / V(lag))`, with `V` the mean squared difference between samples
+/// `lag` apart along rows and along columns. Coarser lags see past band-limiting at the
+/// grid's scale (spectral synthesis) or creases of midpoint displacement.
+///
+/// # Panics
+/// When `lag` is 0, `2 lag` is not shorter than both sides, or `width` does not divide
+/// the grid's length.
+pub fn hurst_grid_at(z: &[f64], width: usize, lag: usize) -> f64 {
+    assert!(width > 0 && z.len() % width == 0);
     let rows = z.len() / width;
+    assert!(
+        lag > 0 && 2 * lag < width.min(rows),
+        "lag {lag} too large for the grid"
+    );
     let v = |lag: usize| {
         let mut s = 0.0;
         let mut count = 0usize;
@@ -95,7 +111,7 @@ pub fn hurst_grid(z: &[f64], width: usize) -> f64 {
         }
         s / count as f64
     };
-    0.5 * (v(2) / v(1)).log2()
+    0.5 * (v(2 * lag) / v(lag)).log2()
 }
 
 /// Fractal dimension of the graph of a 1-D fBm trace with Hurst exponent `h`: `2 - h`.

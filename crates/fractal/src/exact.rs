@@ -79,6 +79,11 @@ pub fn exact_fbm_1d(levels: u32, h: f64, sigma: f64, seed: u64) -> Result<Vec<f6
 /// the inverse FFT is scaled so that every point has variance `sigma^2`. The field is
 /// periodic: the last row and column repeat the first. Draws come from one PCG64 stream
 /// seeded by `seed`, in row-major frequency order.
+///
+/// The field is band-limited at the grid's Nyquist frequency, so at the finest lags it is
+/// smoother than fBm: on 513 x 513 grids (4 seeds) the variogram estimate of `h` from lags
+/// 1 and 2 is 0.505 / 0.649 / 0.805 for `h` = 0.25 / 0.5 / 0.75, and from lags 8 and 16
+/// ([`hurst_grid_at`](crate::hurst_grid_at)) 0.300 / 0.508 / 0.718.
 pub fn spectral_2d(levels: u32, h: f64, sigma: f64, seed: u64) -> Result<Vec<f64>, FractalError> {
     check_common(h, sigma)?;
     check_levels(levels, MAX_GRID_LEVELS)?;

@@ -56,8 +56,8 @@ pub use error::{FractalError, MAX_GRID_LEVELS, MAX_TERRAIN_LEVELS, MAX_TRACE_LEV
 pub use escape::{EscapeSet, escape_image, smooth_escape};
 pub use estimate::{
     BoxCount, Moment, box_counting, box_counting_sizes, graph_dimension, hurst_fit, hurst_grid,
-    hurst_variogram, mean_absolute_increment, mean_squared_increment, similarity_dimension,
-    similarity_dimension_of, surface_dimension,
+    hurst_grid_at, hurst_variogram, mean_absolute_increment, mean_squared_increment,
+    similarity_dimension, similarity_dimension_of, surface_dimension,
 };
 pub use exact::{exact_fbm_1d, fgn_autocovariance, spectral_2d};
 pub use midpoint::{midpoint_1d, midpoint_2d, periodic_midpoint_2d};

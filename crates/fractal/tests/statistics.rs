@@ -287,3 +287,55 @@ fn displacements_are_gaussian() {
     );
     assert!(ks_statistic(z) < ks_critical_001(4000));
 }
+
+/// 2-D midpoint displacement with the exact schedule keeps each border an exact 1-D
+/// midpoint trace: the increment over one aligned level-n cell of the bottom border has
+/// variance sigma^2 2^(-2nh) (chi-squared over 1500 seeds, two-sided at 0.001).
+#[test]
+fn midpoint_2d_borders_are_exact_traces() {
+    let levels = 5u32;
+    let n = 1usize << levels;
+    let h = 0.3;
+    let seeds = 1500u64;
+    let grids: Vec<Vec<f64>> = (0..seeds)
+        .map(|s| texfrac_fractal::midpoint_2d(levels, h, 1.0, Schedule::Exact, s).unwrap())
+        .collect();
+    for level in 0..=levels {
+        let width = n >> level;
+        let cells = 1usize << level;
+        let var = 2f64.powf(-2.0 * f64::from(level) * h);
+        let sum_sq: f64 = grids
+            .iter()
+            .enumerate()
+            .map(|(s, z)| {
+                let k = (s * 31) % cells;
+                (z[(k + 1) * width] - z[k * width]).powi(2) / var
+            })
+            .sum();
+        let (ok, lo, hi) = chi2_accepts(sum_sq, seeds as usize, 1e-3);
+        assert!(ok, "level {level}: {sum_sq:.1} outside [{lo:.1}, {hi:.1}]");
+    }
+}
+
+/// Spectral synthesis has the spectrum of an fBm surface, so its roughness follows h.
+/// It is band-limited at the grid's Nyquist frequency, which makes it smoother than fBm at
+/// the finest lags (measured on 513 x 513, 4 seeds: lags 1-2 give 0.505 / 0.649 / 0.805 for
+/// h = 0.25 / 0.5 / 0.75), so h is estimated from lags 8 and 16, where the measured
+/// estimates are 0.300 / 0.508 / 0.718: within 0.06 of h and increasing is asserted.
+#[test]
+fn spectral_synthesis_follows_h() {
+    let mut last = 0.0;
+    for h in [0.25, 0.5, 0.75] {
+        let est = (0..4u64)
+            .map(|s| {
+                let z = texfrac_fractal::spectral_2d(9, h, 1.0, s).unwrap();
+                texfrac_fractal::hurst_grid_at(&z, 513, 8)
+            })
+            .sum::<f64>()
+            / 4.0;
+        println!("spectral h = {h}: grid estimate at lags 8-16 {est:.3}");
+        assert!((est - h).abs() < 0.06, "h = {h}: {est}");
+        assert!(est > last);
+        last = est;
+    }
+}
