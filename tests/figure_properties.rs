@@ -1,5 +1,5 @@
-//! Whole-scene properties of the quadrics figure, each checked against an oracle that
-//! does not go through the renderer's own intersection code where that matters.
+//! Whole-scene properties of the figures (quadrics, texture, terrain), each checked against
+//! an oracle that does not go through the renderer's own intersection code where that matters.
 
 use glam::DVec3;
 use texfrac_framebuffer::Framebuffer;
@@ -283,4 +283,64 @@ fn texture_grid_lines_lie_where_the_paper_map_puts_them() {
         disagree, 0,
         "{disagree} pixels disagree with the map ({agree} agree)"
     );
+}
+
+/// The terrain figure shows a coastline: the flooded sea (flat at sea level, so its
+/// shading normal is exactly +y) covers a good part of the terrain, the land the rest, the
+/// two meet along a long shore, and the sea is drawn in the ramp's blue. The oracle for
+/// "sea" is the terrain's own heights: the fraction of flooded vertices bounds the
+/// fraction of sea pixels loosely (perspective weights near ground more).
+#[test]
+fn terrain_figure_has_sea_land_and_a_coastline() {
+    let scene = figure("terrain-raytrace").unwrap().scene().unwrap();
+    let ShapeSpec::Terrain {
+        mesh, sea_level, ..
+    } = &scene.objects[0].spec
+    else {
+        panic!("the terrain figure's first object is the terrain")
+    };
+    let sea = sea_level.unwrap();
+    let flooded = mesh.positions().iter().filter(|p| p.y == sea).count() as f64
+        / mesh.positions().len() as f64;
+    let fb = render_fb(&scene);
+    let (w, h) = (fb.width(), fb.height());
+    let is_sea = |x: u32, y: u32| {
+        let p = fb.get(x, y);
+        p.id == 1 && p.normal == [0.0, 1.0, 0.0]
+    };
+    let (mut sea_px, mut land_px, mut shore) = (0u32, 0u32, 0u32);
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            let p = fb.get(x, y);
+            if p.id != 1 {
+                continue;
+            }
+            if is_sea(x, y) {
+                sea_px += 1;
+                assert!(
+                    p.color[2] > p.color[0] && p.color[2] > p.color[1],
+                    "sea not blue at ({x}, {y})"
+                );
+                if [(1i32, 0i32), (-1, 0), (0, 1), (0, -1)]
+                    .iter()
+                    .any(|&(dx, dy)| {
+                        let (nx, ny) = ((x as i32 + dx) as u32, (y as i32 + dy) as u32);
+                        fb.get(nx, ny).id == 1 && !is_sea(nx, ny)
+                    })
+                {
+                    shore += 1;
+                }
+            } else {
+                land_px += 1;
+            }
+        }
+    }
+    let frac = f64::from(sea_px) / f64::from(sea_px + land_px);
+    println!("flooded vertices {flooded:.3}, sea pixels {frac:.3}, shore pixels {shore}");
+    assert!(flooded > 0.2 && flooded < 0.6, "flooded fraction {flooded}");
+    assert!(
+        (frac - flooded).abs() < 0.2,
+        "sea pixels {frac} vs flooded vertices {flooded}"
+    );
+    assert!(shore > 300, "coastline too short: {shore} pixels");
 }
