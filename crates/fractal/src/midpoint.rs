@@ -95,10 +95,7 @@ pub fn midpoint_1d(
     let n = 1usize << levels;
     let mut x = vec![0.0f64; n + 1];
     let mut g = Gaussians::new(seed);
-    let end_sd = match schedule {
-        Schedule::Paper => sigma,
-        Schedule::Exact => sigma * std::f64::consts::FRAC_1_SQRT_2,
-    };
+    let end_sd = schedule.end_spread(sigma);
     x[0] = end_sd * g.next();
     x[n] = end_sd * g.next();
     let mut step = n;
@@ -142,10 +139,7 @@ pub fn midpoint_2d(
     let w = n + 1;
     let mut z = vec![0.0f64; w * w];
     let mut g = Gaussians::new(seed);
-    let end_sd = match schedule {
-        Schedule::Paper => sigma,
-        Schedule::Exact => sigma * std::f64::consts::FRAC_1_SQRT_2,
-    };
+    let end_sd = schedule.end_spread(sigma);
     for k in [0, n, n * w, n * w + n] {
         z[k] = end_sd * g.next();
     }

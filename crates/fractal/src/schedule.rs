@@ -43,6 +43,17 @@ impl Schedule {
         sigma * r.powf(h) * self.factor(h)
     }
 
+    /// Standard deviation of the independent end values (1-D) or corners (2-D, terrain)
+    /// that the subdivision starts from: `sigma` for the paper (its `N(0, sigma)`), and
+    /// `sigma / sqrt 2` for the exact schedule, so that the difference of two ends has
+    /// variance `sigma^2`, as fBm's increment over the whole domain's side must.
+    pub fn end_spread(self, sigma: f64) -> f64 {
+        match self {
+            Schedule::Paper => sigma,
+            Schedule::Exact => sigma * std::f64::consts::FRAC_1_SQRT_2,
+        }
+    }
+
     /// The name used on the command line and in scene files.
     pub fn name(self) -> &'static str {
         match self {

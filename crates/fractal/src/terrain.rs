@@ -109,10 +109,7 @@ fn edge_gaussian(p: &TerrainParams, level: u32, a: (usize, usize), b: (usize, us
 }
 
 fn corner_sd(p: &TerrainParams) -> f64 {
-    match p.schedule {
-        Schedule::Paper => p.sigma,
-        Schedule::Exact => p.sigma * std::f64::consts::FRAC_1_SQRT_2,
-    }
+    p.schedule.end_spread(p.sigma)
 }
 
 impl Terrain {
