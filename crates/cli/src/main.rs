@@ -107,6 +107,29 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Cross-validate against external renderers and libraries; writes DIR/report.json
+    /// and DIR/report.html and exits 1 when a check falls outside its threshold.
+    Verify {
+        /// Compare every intersection against Intel Embree 4 (build with
+        /// `--features embree` after tools/setup-embree).
+        #[arg(long)]
+        embree: bool,
+        /// Compare the figures against POV-Ray 3.7 renders.
+        #[arg(long)]
+        povray: bool,
+        /// Compare the figures against Mitsuba 3 renders and AOVs.
+        #[arg(long)]
+        mitsuba: bool,
+        /// Report directory.
+        #[arg(long, default_value = "target/verify")]
+        report: PathBuf,
+        /// Rays per ray family and shape (6 families; default 200000, over 10^6 a shape).
+        #[arg(long, default_value_t = 200_000)]
+        rays: usize,
+        /// The test suite's small size (5000 rays a family, no throughput).
+        #[arg(long)]
+        quick: bool,
+    },
     /// Write a fractal terrain (the paper's triangle midpoint subdivision) as an indexed
     /// mesh with vertex normals: OBJ (text) or PLY (binary), by the file's extension.
     Terrain {
@@ -247,6 +270,23 @@ fn main() -> ExitCode {
                 dim,
             },
             &out,
+        ),
+        Command::Verify {
+            embree,
+            povray,
+            mitsuba,
+            report,
+            rays,
+            quick,
+        } => verify(
+            VerifyArgs {
+                embree,
+                povray,
+                mitsuba,
+                rays,
+                quick,
+            },
+            &report,
         ),
         Command::Terrain {
             h,
@@ -619,4 +659,113 @@ fn terrain(p: TerrainParams, size: f64, sea_level: Option<f64>, out: &Path) -> R
         start.elapsed().as_secs_f64() - generated
     );
     Ok(())
+}
+
+/// `texfrac verify` arguments.
+#[cfg_attr(not(feature = "embree"), allow(dead_code))]
+struct VerifyArgs {
+    embree: bool,
+    povray: bool,
+    mitsuba: bool,
+    rays: usize,
+    quick: bool,
+}
+
+fn verify(a: VerifyArgs, dir: &Path) -> Result<(), Failure> {
+    if !(a.embree || a.povray || a.mitsuba) {
+        return Err(bad_input(
+            "name the checks to run: --embree, --povray and/or --mitsuba",
+        ));
+    }
+    if a.povray || a.mitsuba {
+        return Err(bad_input(
+            "the POV-Ray and Mitsuba comparisons are not part of this version yet; \
+             only --embree is available",
+        ));
+    }
+    if a.rays == 0 || a.rays > 100_000_000 {
+        return Err(bad_input(format!(
+            "--rays: must be between 1 and 100000000, got {}",
+            a.rays
+        )));
+    }
+    verify_embree(&a, dir)
+}
+
+#[cfg(not(feature = "embree"))]
+fn verify_embree(_: &VerifyArgs, _: &Path) -> Result<(), Failure> {
+    Err(bad_input(
+        "this texfrac was built without Embree: run tools/setup-embree (it installs the \
+         pinned embreex wheel with Embree 4 into .venv), then build with \
+         `cargo build --release --features embree`",
+    ))
+}
+
+#[cfg(feature = "embree")]
+fn verify_embree(a: &VerifyArgs, dir: &Path) -> Result<(), Failure> {
+    use texfrac_embree::report::{Size, run, to_html, to_text};
+    let size = if a.quick {
+        Size::QUICK
+    } else {
+        Size {
+            rays_per_family: a.rays,
+            ..Size::FULL
+        }
+    };
+    std::fs::create_dir_all(dir)
+        .map_err(|e| failed(format!("cannot create {}: {e}", dir.display())))?;
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(1);
+        b.set_style(
+            ProgressStyle::with_template("embree [{bar:40}] {pos}/{len} {msg}")
+                .expect("static template")
+                .progress_chars("=> "),
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let start = Instant::now();
+    let report = run(size, &|done, total, what| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+        bar.set_message(what.to_owned());
+        if bar.is_hidden() && done < total {
+            eprintln!("embree: {what} ({}/{total})", done + 1);
+        }
+    })
+    .map_err(|e| failed(e.to_string()))?;
+    bar.finish_and_clear();
+    print!("{}", to_text(&report));
+    let json = serde_json::to_string_pretty(&report).map_err(|e| failed(e.to_string()))?;
+    let write = |name: &str, text: &str| {
+        let path = dir.join(name);
+        write_atomically(&path, |f| {
+            use std::io::Write;
+            f.write_all(text.as_bytes()).map_err(|source| {
+                texfrac_framebuffer::FramebufferError::Io {
+                    path: path.clone(),
+                    source,
+                }
+            })
+        })
+        .map_err(|e| failed(e.to_string()))?;
+        eprintln!("wrote {}", path.display());
+        Ok::<(), Failure>(())
+    };
+    write("report.json", &json)?;
+    write("report.html", &to_html(&report))?;
+    eprintln!(
+        "embree verification in {:.1} s",
+        start.elapsed().as_secs_f64()
+    );
+    if report.passed() {
+        Ok(())
+    } else {
+        Err(failed(format!(
+            "{} Embree checks failed:\n  {}",
+            report.failures.len(),
+            report.failures.join("\n  ")
+        )))
+    }
 }

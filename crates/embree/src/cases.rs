@@ -1,0 +1,395 @@
+//! The shapes compared with Embree, each with Embree's stand-in.
+
+use glam::{DVec2, DVec3};
+use texfrac_fractal::{Schedule, Terrain, TerrainParams};
+use texfrac_geometry::{
+    BezierSurface, Caps, Cone, Cylinder, Part, Shape, Sphere, Transform, Transformed, TriangleMesh,
+};
+
+use crate::verify::{Case, EmbreeGeometry, Representation};
+
+/// f32 positions as f64 (exactly), for building our mesh from Embree's very vertices.
+fn widen(p: &[[f32; 3]]) -> Vec<DVec3> {
+    p.iter().map(|v| DVec3::from(v.map(f64::from))).collect()
+}
+
+/// A sphere of radius 1.3 about `(0.4, -0.2, 0.7)` against `SPHERE_POINT`.
+pub fn sphere() -> Case {
+    let (c, r) = (DVec3::new(0.4, -0.2, 0.7), 1.3);
+    let c32 = c.as_vec3();
+    let s = Sphere::new(r).unwrap();
+    Case {
+        name: "sphere".into(),
+        description: "sphere r = 1.3 vs Embree SPHERE_POINT".into(),
+        // Our sphere sits at the f32-rounded centre, so both have the same geometry.
+        ours: Box::new(Transformed::new(
+            s,
+            Transform::translate(c32.as_dvec3()).unwrap(),
+        )),
+        embree: EmbreeGeometry::Spheres(vec![[c32.x, c32.y, c32.z, r as f32]]),
+        representation: Representation::Analytic,
+        center: c32.as_dvec3(),
+        scale: r,
+        min_radius: r,
+        radius_at: None,
+        boundary: Vec::new(),
+        rims: Vec::new(),
+        grid: None,
+        implicit: Some(Box::new(move |p: DVec3| (p - c32.as_dvec3()).length() - r)),
+        closed: true,
+        robust: false,
+    }
+}
+
+/// A capped cylinder or frustum from `base` along `axis` with radii `r0`, `r1`, against
+/// Embree's `CONE_LINEAR_CURVE` (whose segments are capped at both ends).
+pub fn capped_cone(name: &str, base: DVec3, axis: DVec3, r0: f64, r1: f64) -> Case {
+    let (b32, a32) = (base.as_vec3().as_dvec3(), axis.as_vec3().as_dvec3());
+    let top = (b32 + a32).as_vec3();
+    let h = a32.length();
+    let shape: Box<dyn Shape> = if r0 == r1 {
+        Box::new(Transformed::new(
+            Cylinder::new(r0, h).unwrap().with_caps(Caps::Both),
+            Transform::frame_y_to(b32, a32).unwrap(),
+        ))
+    } else {
+        Box::new(Transformed::new(
+            Cone::new(r0, r1, h).unwrap().with_caps(Caps::Both),
+            Transform::frame_y_to(b32, a32).unwrap(),
+        ))
+    };
+    let b = b32.as_vec3();
+    let scale = (0.5 * h).hypot(r0.max(r1));
+    Case {
+        name: name.into(),
+        description: format!(
+            "capped {} r = {r0}..{r1}, height {h:.3} vs Embree CONE_LINEAR_CURVE",
+            if r0 == r1 { "cylinder" } else { "cone" }
+        ),
+        ours: shape,
+        embree: EmbreeGeometry::Cones(vec![[
+            [b.x, b.y, b.z, r0 as f32],
+            [top.x, top.y, top.z, r1 as f32],
+        ]]),
+        representation: Representation::Analytic,
+        center: b32 + 0.5 * a32,
+        scale,
+        min_radius: r0.min(r1).max(0.05 * r0.max(r1)),
+        radius_at: None,
+        boundary: Vec::new(),
+        rims: vec![(b32, a32 / h, r0), (b32 + a32, a32 / h, r1)],
+        grid: None,
+        implicit: Some(Box::new(move |p: DVec3| {
+            frustum_distance(b32, a32, r0, r1, p)
+        })),
+        closed: true,
+        robust: false,
+    }
+}
+
+/// A triangle tessellation of `shape`'s parts on an `n x n` grid of `(u, v)` each, the
+/// vertices on the surface; returns f32 positions and triangles.
+fn tessellate(shape: &dyn Shape, parts: &[Part], n: usize) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
+    let mut pos = Vec::new();
+    let mut tris = Vec::new();
+    for &part in parts {
+        let base = pos.len() as u32;
+        for j in 0..=n {
+            for i in 0..=n {
+                let uv = DVec2::new(i as f64 / n as f64, j as f64 / n as f64);
+                let p = shape.surface(part, uv).expect("part exists").p;
+                pos.push(p.as_vec3().to_array());
+            }
+        }
+        let w = (n + 1) as u32;
+        for j in 0..n as u32 {
+            for i in 0..n as u32 {
+                let a = base + j * w + i;
+                tris.push([a, a + 1, a + w + 1]);
+                tris.push([a, a + w + 1, a + w]);
+            }
+        }
+    }
+    (pos, tris)
+}
+
+/// The largest distance from the tessellation's triangles to the surface, measured at
+/// 16 x 16 points of every triangle pair of a (u, v) cell against the surface at the same
+/// (u, v) (the bilinear lift), times 1.25 for the points between the samples. For the
+/// smooth shapes here this converges quickly; it is a measured bound, stated as such.
+fn sagitta(shape: &dyn Shape, parts: &[Part], n: usize) -> (f64, f64) {
+    let mut worst = 0.0f64;
+    let mut dev = 0.0f64;
+    for &part in parts {
+        let at = |u: f64, v: f64| shape.surface(part, DVec2::new(u, v)).unwrap().p;
+        for j in 0..n {
+            for i in 0..n {
+                let (u0, v0, d) = (i as f64 / n as f64, j as f64 / n as f64, 1.0 / n as f64);
+                let (a, b, c, e) = (
+                    at(u0, v0),
+                    at(u0 + d, v0),
+                    at(u0 + d, v0 + d),
+                    at(u0, v0 + d),
+                );
+                for sj in 0..=16 {
+                    for si in 0..=16 {
+                        let (s, t) = (f64::from(si) / 16.0, f64::from(sj) / 16.0);
+                        // The two triangles (a, b, c) and (a, c, e) of the cell.
+                        let flat = if s >= t {
+                            a + s * (b - a) + t * (c - b)
+                        } else {
+                            a + t * (e - a) + s * (c - e)
+                        };
+                        let p = at(u0 + s * d, v0 + t * d);
+                        worst = worst.max((p - flat).length());
+                        let face = if s >= t {
+                            (b - a).cross(c - a)
+                        } else {
+                            (c - a).cross(e - a)
+                        };
+                        let sn = shape
+                            .surface(part, DVec2::new(u0 + s * d, v0 + t * d))
+                            .unwrap()
+                            .n;
+                        if face.length_squared() > 0.0 {
+                            dev = dev.max(face.normalize().dot(sn).abs().min(1.0).acos());
+                        }
+                    }
+                }
+            }
+        }
+    }
+    (1.25 * worst, 1.25 * dev)
+}
+
+/// Distance-like implicit function of a capped frustum from `base` along `axis`: the
+/// largest of the signed distances to the side (measured across the axis) and to the two
+/// end planes; zero exactly on the surface.
+fn frustum_distance(base: DVec3, axis: DVec3, r0: f64, r1: f64, p: DVec3) -> f64 {
+    let h = axis.length();
+    let a = axis / h;
+    let q = p - base;
+    let y = q.dot(a);
+    let radial = (q - y * a).length();
+    let r = r0 + (r1 - r0) * (y / h);
+    // Distance to the slanted side along its normal.
+    let slope = (r1 - r0) / h;
+    let side = (radial - r) / (1.0 + slope * slope).sqrt();
+    side.max(-y).max(y - h)
+}
+
+/// `shape` against an `n x n`-per-part tessellation of it.
+/// Where a case sits: bounding centre and radius, and its smallest curvature radius.
+struct Extent {
+    center: DVec3,
+    scale: f64,
+    min_radius: f64,
+}
+
+fn tessellated_case(
+    name: &str,
+    description: &str,
+    shape: Box<dyn Shape>,
+    n: usize,
+    extent: Extent,
+    radius_at: Option<fn(&Case, DVec3) -> f64>,
+) -> Case {
+    let Extent {
+        center,
+        scale,
+        min_radius,
+    } = extent;
+    let parts = texfrac_geometry::parts_of(shape.as_ref(), usize::MAX);
+    let (positions, triangles) = tessellate(shape.as_ref(), &parts, n);
+    let (sag, dev) = sagitta(shape.as_ref(), &parts, n);
+    // Edges used by one triangle (by index): the open rim and the seams between parts.
+    let mut uses = std::collections::HashMap::new();
+    for t in &triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *uses.entry((a.min(b), a.max(b))).or_insert(0u32) += 1;
+        }
+    }
+    let at = |i: u32| DVec3::from(positions[i as usize].map(f64::from));
+    // The shortest non-degenerate triangle edge (apex rings collapse to points).
+    let cell = triangles
+        .iter()
+        .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+        .map(|(a, b)| (at(a) - at(b)).length())
+        .filter(|&l| l > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let boundary = uses
+        .iter()
+        .filter(|(_, c)| **c == 1)
+        .map(|(&(a, b), _)| (at(a), at(b)))
+        .filter(|(a, b)| a != b)
+        .collect();
+    Case {
+        name: name.into(),
+        description: format!(
+            "{description}, {} triangles, sagitta {sag:.2e}",
+            triangles.len()
+        ),
+        ours: shape,
+        embree: EmbreeGeometry::Triangles {
+            positions,
+            triangles,
+        },
+        representation: Representation::Tessellated {
+            sagitta: sag,
+            normal_dev: dev,
+        },
+        center,
+        scale,
+        min_radius,
+        radius_at,
+        boundary,
+        rims: Vec::new(),
+        grid: Some((n, cell)),
+        implicit: None,
+        closed: false,
+        robust: true,
+    }
+}
+
+/// The tessellated cone's local radius: the distance from its axis (base at
+/// `(0.1, -0.9, -0.2)`, along `(0, 1.8, 0.3)`), which shrinks to 0 at the apex, floored
+/// at a thousandth of the base radius.
+fn cone_radius_at(_: &Case, p: DVec3) -> f64 {
+    let (b, a) = (
+        DVec3::new(0.1, -0.9, -0.2),
+        DVec3::new(0.0, 1.8, 0.3).normalize(),
+    );
+    (p - b).reject_from(a).length().max(1e-3)
+}
+
+/// An open cylinder (no caps: Embree's cone curves are always capped) and a pointed
+/// cone with its base cap, against fine tessellations.
+pub fn tessellated_quadrics(n: usize) -> Vec<Case> {
+    let cyl = Transformed::new(
+        Cylinder::new(0.8, 2.0).unwrap().with_caps(Caps::None),
+        Transform::frame_y_to(DVec3::new(-0.3, -1.0, 0.2), DVec3::new(0.2, 2.0, 0.1)).unwrap(),
+    );
+    let cone = Transformed::new(
+        Cone::new(1.0, 0.0, 1.8).unwrap().with_caps(Caps::Bottom),
+        Transform::frame_y_to(DVec3::new(0.1, -0.9, -0.2), DVec3::new(0.0, 1.8, 0.3)).unwrap(),
+    );
+    vec![
+        tessellated_case(
+            "cylinder-open-mesh",
+            "open cylinder r = 0.8 vs a tessellation",
+            Box::new(cyl),
+            n,
+            Extent {
+                center: DVec3::new(-0.2, 0.0, 0.25),
+                scale: 1.3,
+                min_radius: 0.8,
+            },
+            None,
+        ),
+        tessellated_case(
+            "cone-mesh",
+            "pointed cone r = 1 with its base vs a tessellation",
+            Box::new(cone),
+            n,
+            Extent {
+                center: DVec3::new(0.1, 0.0, -0.05),
+                scale: 1.35,
+                min_radius: 1.0,
+            },
+            Some(cone_radius_at),
+        ),
+    ]
+}
+
+/// Two wavy bicubic patches (tangent-continuous across their shared edge) against a
+/// tessellation.
+pub fn bezier(n: usize) -> Case {
+    let cp = |i0: usize| -> [[DVec3; 4]; 4] {
+        std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                let (x, z) = ((i0 + i) as f64 / 3.0 - 1.0, j as f64 / 3.0 * 2.0 - 1.0);
+                let y = 0.35 * ((2.0 * x).sin() + (1.5 * z + 0.3).cos());
+                DVec3::new(x, y, z)
+            })
+        })
+    };
+    let surface = BezierSurface::new(&[cp(0), cp(3)]).unwrap();
+    tessellated_case(
+        "bezier-mesh",
+        "two bicubic Bezier patches vs a tessellation",
+        Box::new(surface),
+        n,
+        Extent {
+            center: DVec3::new(0.0, 0.1, 0.0),
+            scale: 1.6,
+            min_radius: 0.5,
+        },
+        None,
+    )
+}
+
+/// A fractal terrain (levels `levels`) against the very same triangles, with
+/// `RTC_SCENE_FLAG_ROBUST` off or on.
+pub fn terrain(levels: u32, robust: bool) -> Case {
+    let p = TerrainParams {
+        levels,
+        h: 0.8,
+        sigma: 0.3,
+        schedule: Schedule::Paper,
+        seed: 1,
+    };
+    let m = Terrain::generate(&p).unwrap().mesh(2.0);
+    let mesh = TriangleMesh::new(widen(&m.positions), m.triangles.clone(), None).unwrap();
+    Case {
+        name: format!("terrain-{levels}{}", if robust { "-robust" } else { "" }),
+        description: format!(
+            "fractal terrain level {levels} ({} triangles), the same f32 triangles, robust flag {}",
+            m.triangles.len(),
+            if robust { "on" } else { "off" }
+        ),
+        ours: Box::new(mesh),
+        embree: EmbreeGeometry::Triangles {
+            positions: m.positions,
+            triangles: m.triangles,
+        },
+        representation: Representation::SameTriangles,
+        center: DVec3::ZERO,
+        scale: 1.5,
+        // For meshes: the grid spacing, against which the edge band is measured.
+        min_radius: 2.0 / f64::from(1u32 << levels),
+        radius_at: None,
+        boundary: Vec::new(),
+        rims: Vec::new(),
+        grid: None,
+        implicit: None,
+        closed: false,
+        robust,
+    }
+}
+
+/// Every case of the verification, at a tessellation fineness `n` and terrain level.
+pub fn all(n: usize, terrain_levels: u32) -> Vec<Case> {
+    let mut v = vec![
+        sphere(),
+        capped_cone(
+            "cylinder-capped",
+            DVec3::new(0.2, -1.1, -0.3),
+            DVec3::new(0.3, 2.2, 0.2),
+            0.7,
+            0.7,
+        ),
+        capped_cone(
+            "cone-frustum",
+            DVec3::new(-0.1, -0.9, 0.1),
+            DVec3::new(0.0, 1.9, -0.2),
+            1.0,
+            0.35,
+        ),
+    ];
+    v.extend(tessellated_quadrics(n));
+    v.push(bezier(n));
+    v.push(terrain(terrain_levels, false));
+    v.push(terrain(terrain_levels, true));
+    v
+}

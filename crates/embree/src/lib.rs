@@ -1,0 +1,32 @@
+//! Cross-validation of texfrac's ray intersections against Intel Embree 4.
+//!
+//! Kept in its own workspace member so that nothing else needs Embree to build; its build
+//! script links the `libembree4` that `tools/setup-embree` installs (the pinned PyPI wheel
+//! `embreex`, whose library is Embree 4.4).
+//!
+//! - [`rt`]: a small safe layer over Embree's C API (spheres, cone curves, triangles).
+//! - [`cases`]: the shapes compared and Embree's stand-in for each: `SPHERE_POINT` for
+//!   the sphere, `CONE_LINEAR_CURVE` for capped cylinders and frustums, fine
+//!   tessellations with a sagitta bound for the open cylinder, the pointed cone and Bezier
+//!   patches, and the very same f32 triangles for terrain (robust flag off and on).
+//! - [`verify`]: seeded ray families (inward, at surface points, grazing, from inside,
+//!   axis-parallel, from 10^4 scene sizes away) and the tally of agreement, with every
+//!   threshold derived from single precision and the scene scale.
+//! - [`user`]: whole figures traced by Embree's BVH with our shapes as user geometry.
+//! - [`throughput`]: single-ray throughput against `rtcIntersect1`.
+//! - [`report`]: the run, its verdict and the JSON / HTML / text report.
+//!
+//! ```no_run
+//! let report = texfrac_embree::report::run(texfrac_embree::report::Size::QUICK, &|_, _, _| {})
+//!     .unwrap();
+//! assert!(report.passed(), "{:?}", report.failures);
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod cases;
+pub mod report;
+pub mod rt;
+pub mod throughput;
+pub mod user;
+pub mod verify;

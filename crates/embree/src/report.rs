@@ -1,0 +1,445 @@
+//! The whole Embree verification: every case, the mixed scenes, throughput, the verdict,
+//! and the report (`report.json` and a readable `report.html`).
+
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use crate::cases;
+use crate::rt::{Device, EmbreeError};
+use crate::throughput::{self, Throughput};
+use crate::user::{self, MixedAgreement};
+use crate::verify::{self, RayFamily, Representation, Tally};
+
+/// How big a run is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Size {
+    /// Rays per ray family per case (6 families, 5 for open shapes).
+    pub rays_per_family: usize,
+    /// Seed of the rays.
+    pub seed: u64,
+    /// Tessellation grid per part for the meshed quadrics and patches.
+    pub tessellation: usize,
+    /// Terrain level of the identical-triangle cases.
+    pub terrain_levels: u32,
+    /// Pixels a side of the mixed user-geometry scenes.
+    pub mixed_pixels: u32,
+    /// Rays of the throughput measurement (0 to skip it).
+    pub throughput_rays: usize,
+}
+
+impl Size {
+    /// The full verification: 200,000 rays per family (1.0 to 1.2 million per case).
+    pub const FULL: Size = Size {
+        rays_per_family: 200_000,
+        seed: 20261213,
+        tessellation: 48,
+        terrain_levels: 8,
+        mixed_pixels: 256,
+        throughput_rays: 200_000,
+    };
+    /// The quick size the test suite runs.
+    pub const QUICK: Size = Size {
+        rays_per_family: 5_000,
+        seed: 20261213,
+        tessellation: 32,
+        terrain_levels: 5,
+        mixed_pixels: 64,
+        throughput_rays: 0,
+    };
+}
+
+/// One ray family's tally.
+#[derive(Clone, Debug, Serialize)]
+pub struct FamilyRow {
+    /// The family.
+    pub family: RayFamily,
+    /// Its tally.
+    #[serde(flatten)]
+    pub tally: Tally,
+}
+
+/// One case's results.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseReport {
+    /// Name.
+    pub name: String,
+    /// What was compared.
+    pub description: String,
+    /// `analytic`, `tessellated` or `same-triangles`.
+    pub representation: &'static str,
+    /// The tessellation's sagitta bound relative to the scene scale, if tessellated.
+    pub sagitta_rel: Option<f64>,
+    /// Scene scale `S` (bounding radius).
+    pub scale: f64,
+    /// Whether `RTC_SCENE_FLAG_ROBUST` was on.
+    pub robust: bool,
+    /// Per ray family.
+    pub families: Vec<FamilyRow>,
+    /// What failed its threshold (empty when the case passed).
+    pub failures: Vec<String>,
+}
+
+/// The verification's results.
+#[derive(Clone, Debug, Serialize)]
+pub struct EmbreeReport {
+    /// Embree's version as the loaded library reports it.
+    pub embree_version: String,
+    /// The run's size.
+    pub size: Size,
+    /// Per case.
+    pub cases: Vec<CaseReport>,
+    /// Figures traced through Embree's BVH with our shapes as user geometry.
+    pub mixed: Vec<MixedAgreement>,
+    /// Ray throughput against Embree's (not a pass/fail check).
+    pub throughput: Vec<Throughput>,
+    /// Every failure, for the exit status.
+    pub failures: Vec<String>,
+}
+
+impl EmbreeReport {
+    /// Whether every check passed.
+    pub fn passed(&self) -> bool {
+        self.failures.is_empty()
+    }
+}
+
+/// The thresholds, per case and ray family:
+///
+/// * no mismatch (one side hits, the other not) outside the silhouette / edge band;
+/// * no pair of hits farther apart than [`verify::threshold`] unless the implicit oracle
+///   shows that Embree left the surface (counted apart, reported);
+/// * no ray aimed through a surface point that we miss or overshoot (`slips_ours`);
+///   Embree's own slips are reported, not failed;
+/// * Embree off the surface (by the implicit oracle) on at most 0.1% of the hits: its
+///   cone-curve intersector does leave the surface, by up to 3.3e-4 S on about 0.005% of
+///   hits near a segment's ends (measured, 1.2 million rays a case), but a stand-in that
+///   is simply wrong (another radius) is off the surface everywhere;
+/// * normals of identical triangles within 0.01 degree at the 99th percentile (a hit
+///   within single precision of an edge may report the neighbour's normal, so the
+///   maximum is reported only); of analytic shapes within 0.01 degree at the 99th
+///   percentile for rays from within 3 S (far rays see f32-rounded hit points).
+pub fn judge(case: &verify::Case, families: &[(RayFamily, Tally)]) -> Vec<String> {
+    let mut f = Vec::new();
+    for (family, t) in families {
+        let at = format!("{} {family:?}", case.name);
+        if t.mismatches() > 0 {
+            f.push(format!(
+                "{at}: {} hit/miss mismatches outside the band ({} only ours, {} only Embree)",
+                t.mismatches(),
+                t.ours_only,
+                t.embree_only
+            ));
+        }
+        if t.t_over > 0 {
+            f.push(format!(
+                "{at}: {} hits farther apart than the threshold",
+                t.t_over
+            ));
+        }
+        if t.embree_off_surface * 1000 > t.both_hit {
+            f.push(format!(
+                "{at}: Embree's hit is off the surface on {} of {} hits (more than 0.1%: is the stand-in right?)",
+                t.embree_off_surface, t.both_hit
+            ));
+        }
+        if t.slips_ours > 0 {
+            f.push(format!(
+                "{at}: {} rays aimed at the surface that texfrac missed or overshot",
+                t.slips_ours
+            ));
+        }
+        let exact = !matches!(case.representation, Representation::Tessellated { .. });
+        if exact && *family != RayFamily::Far && t.normal_error_deg.p99 > 0.01 {
+            f.push(format!(
+                "{at}: normals differ by {:.4} degrees at the 99th percentile",
+                t.normal_error_deg.p99
+            ));
+        }
+    }
+    f
+}
+
+/// Runs the whole verification at `size`, reporting progress through `progress(done,
+/// total, what)`.
+pub fn run(size: Size, progress: &dyn Fn(usize, usize, &str)) -> Result<EmbreeReport, EmbreeError> {
+    let device = Device::new()?;
+    let all = cases::all(size.tessellation, size.terrain_levels);
+    let total = all.len() + 3 + usize::from(size.throughput_rays > 0);
+    let mut reports = Vec::new();
+    let mut failures = Vec::new();
+    for (k, case) in all.iter().enumerate() {
+        progress(k, total, &case.name);
+        let families = verify::compare(&device, case, size.rays_per_family, size.seed)?;
+        let fails = judge(case, &families);
+        failures.extend(fails.iter().cloned());
+        reports.push(CaseReport {
+            name: case.name.clone(),
+            description: case.description.clone(),
+            representation: match case.representation {
+                Representation::Analytic => "analytic",
+                Representation::Tessellated { .. } => "tessellated",
+                Representation::SameTriangles => "same-triangles",
+            },
+            sagitta_rel: match case.representation {
+                Representation::Tessellated { sagitta, .. } => Some(sagitta / case.scale),
+                _ => None,
+            },
+            scale: case.scale,
+            robust: case.robust,
+            families: families
+                .into_iter()
+                .map(|(family, tally)| FamilyRow { family, tally })
+                .collect(),
+            failures: fails,
+        });
+    }
+    let mut mixed = Vec::new();
+    for (k, fig) in ["quadrics", "bezier", "terrain-raytrace"]
+        .iter()
+        .enumerate()
+    {
+        progress(all.len() + k, total, fig);
+        let m = user::mixed_scene(fig, size.mixed_pixels, size.mixed_pixels).map_err(|_| {
+            EmbreeError {
+                what: "user-geometry scene",
+                code: embree4_sys::RTCError::UNKNOWN,
+            }
+        })?;
+        if m.object_mismatches > m.ties {
+            failures.push(format!(
+                "mixed scene {fig}: {} pixels see a different object through Embree's traversal ({} are f32 ties)",
+                m.object_mismatches, m.ties
+            ));
+        }
+        if m.t_rel_max > 2.0 * f64::from(f32::EPSILON) {
+            failures.push(format!(
+                "mixed scene {fig}: distances differ by {:.2e} relative (more than f32 rounding)",
+                m.t_rel_max
+            ));
+        }
+        mixed.push(m);
+    }
+    let throughput = if size.throughput_rays > 0 {
+        progress(total - 1, total, "throughput");
+        throughput::measure(10, 10_000, size.throughput_rays)?
+    } else {
+        Vec::new()
+    };
+    progress(total, total, "done");
+    Ok(EmbreeReport {
+        embree_version: device.version(),
+        size,
+        cases: reports,
+        mixed,
+        throughput,
+        failures,
+    })
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// A readable HTML page of the report.
+pub fn to_html(r: &EmbreeReport) -> String {
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        "<!doctype html><html lang=en><meta charset=utf-8><title>texfrac vs Embree</title>\
+         <style>body{{font:14px/1.4 system-ui,sans-serif;margin:2em;max-width:1200px}}\
+         table{{border-collapse:collapse;margin:.5em 0 1.5em}}td,th{{border:1px solid #ccc;white-space:nowrap;\
+         padding:3px 7px;text-align:right}}th{{background:#f2f2f2}}td:first-child,th:first-child\
+         {{text-align:left}}.bad{{background:#fdd}}.ok{{color:#070}}.fail{{color:#b00}}\
+         h2{{margin-top:1.5em}}</style>\
+         <h1>texfrac intersections against Intel Embree {}</h1>\
+         <p class={}>{}</p><p>{} rays per family and case, seed {}; distances and points are \
+         relative to each case's scene scale S; one \"ulp\" is 2<sup>-24</sup> of the \
+         coordinates' magnitude over the cosine (see <code>texfrac_embree::verify::threshold</code>). \
+         Band: mismatches within single-precision (or tessellation) reach of a silhouette, rim or \
+         mesh edge, counted apart. Slips: rays aimed through a surface point that a side missed \
+         or overshot. Off-surface: distance disagreements where the implicit-surface oracle puts \
+         Embree's point off the surface and ours on it.</p>",
+        esc(&r.embree_version),
+        if r.passed() { "ok" } else { "fail" },
+        if r.passed() {
+            "All checks passed.".to_owned()
+        } else {
+            format!("{} checks failed.", r.failures.len())
+        },
+        r.size.rays_per_family,
+        r.size.seed
+    );
+    for c in &r.cases {
+        let _ = write!(
+            h,
+            "<h2>{} <small>({}{})</small></h2><p>{}</p><table><tr><th>rays</th><th>count</th>\
+             <th>both hit</th><th>both miss</th><th>only ours</th><th>only Embree</th>\
+             <th>band</th><th>slips ours / Embree</th><th>t over</th><th>Embree off surface</th>\
+             <th>|&Delta;t|/S median</th><th>p99</th><th>max</th><th>ulps p99</th>\
+             <th>normal &deg; p99</th><th>max</th></tr>",
+            esc(&c.name),
+            c.representation,
+            c.sagitta_rel
+                .map(|s| format!(", sagitta {s:.2e} S"))
+                .unwrap_or_default(),
+            esc(&c.description)
+        );
+        for FamilyRow {
+            family: f,
+            tally: t,
+        } in &c.families
+        {
+            let bad = t.mismatches() > 0 || t.t_over > 0 || t.slips_ours > 0;
+            let _ = write!(
+                h,
+                "<tr{}><td>{f:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+                 <td>{}</td><td>{} / {}</td><td>{}</td><td>{}</td><td>{:.1e}</td><td>{:.1e}</td>\
+                 <td>{:.1e}</td><td>{:.1}</td><td>{:.1e}</td><td>{:.1e}</td></tr>",
+                if bad { " class=bad" } else { "" },
+                t.rays,
+                t.both_hit,
+                t.both_miss,
+                t.ours_only,
+                t.embree_only,
+                t.band_mismatches,
+                t.slips_ours,
+                t.slips_embree,
+                t.t_over,
+                t.embree_off_surface,
+                t.t_error.median,
+                t.t_error.p99,
+                t.t_error.max,
+                t.t_error_ulps.p99,
+                t.normal_error_deg.p99,
+                t.normal_error_deg.max
+            );
+        }
+        h.push_str("</table>");
+        for fail in &c.failures {
+            let _ = write!(h, "<p class=fail>{}</p>", esc(fail));
+        }
+    }
+    h.push_str(
+        "<h2>Our shapes as Embree user geometry</h2><p>Primary rays of each figure traced by \
+         Embree's BVH calling texfrac's intersectors, against texfrac's own traversal.</p>\
+         <table><tr><th>figure</th><th>pixels</th><th>different object</th><th>of which f32 ties</th>\
+         <th>max relative |&Delta;t|</th></tr>",
+    );
+    for m in &r.mixed {
+        let _ = write!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.2e}</td></tr>",
+            esc(&m.figure),
+            m.pixels,
+            m.object_mismatches,
+            m.ties,
+            m.t_rel_max
+        );
+    }
+    h.push_str("</table>");
+    if !r.throughput.is_empty() {
+        h.push_str(
+            "<h2>Throughput (one thread, single rays; a measurement, not a check)</h2><table>\
+             <tr><th>scene</th><th>rays</th><th>texfrac M rays/s</th><th>Embree M rays/s</th>\
+             <th>ratio</th><th>hits texfrac / Embree</th></tr>",
+        );
+        for t in &r.throughput {
+            let _ = write!(
+                h,
+                "<tr><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:.3}</td><td>{} / {}</td></tr>",
+                esc(&t.scene),
+                t.rays,
+                t.ours_per_s / 1e6,
+                t.embree_per_s / 1e6,
+                t.ratio,
+                t.hits.0,
+                t.hits.1
+            );
+        }
+        h.push_str("</table>");
+    }
+    if !r.failures.is_empty() {
+        h.push_str("<h2>Failures</h2><ul>");
+        for f in &r.failures {
+            let _ = write!(h, "<li>{}</li>", esc(f));
+        }
+        h.push_str("</ul>");
+    }
+    h.push_str("</html>\n");
+    h
+}
+
+/// A plain-text table of the report for the terminal.
+pub fn to_text(r: &EmbreeReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Embree {}: {} rays per family and case",
+        r.embree_version, r.size.rays_per_family
+    );
+    let _ = writeln!(
+        s,
+        "{:<22} {:>8} {:>9} {:>7} {:>6} {:>9} {:>7} {:>10} {:>10} {:>10} {:>9}",
+        "case",
+        "rays",
+        "mismatch",
+        "band",
+        "t over",
+        "slips o/e",
+        "off",
+        "dt/S p50",
+        "dt/S p99",
+        "dt/S max",
+        "n deg p99"
+    );
+    for c in &r.cases {
+        let sum = |f: &dyn Fn(&Tally) -> u64| c.families.iter().map(|r| f(&r.tally)).sum::<u64>();
+        let worst = |f: &dyn Fn(&Tally) -> f64| {
+            c.families
+                .iter()
+                .filter(|r| r.family != RayFamily::Far)
+                .map(|r| f(&r.tally))
+                .fold(0.0, f64::max)
+        };
+        let _ = writeln!(
+            s,
+            "{:<22} {:>8} {:>9} {:>7} {:>6} {:>9} {:>7} {:>10.1e} {:>10.1e} {:>10.1e} {:>9.1e}",
+            c.name,
+            sum(&|t| t.rays),
+            sum(&|t| t.mismatches()),
+            sum(&|t| t.band_mismatches),
+            sum(&|t| t.t_over),
+            format!("{}/{}", sum(&|t| t.slips_ours), sum(&|t| t.slips_embree)),
+            sum(&|t| t.embree_off_surface),
+            worst(&|t| t.t_error.median),
+            worst(&|t| t.t_error.p99),
+            worst(&|t| t.t_error.max),
+            worst(&|t| t.normal_error_deg.p99),
+        );
+    }
+    let _ = writeln!(
+        s,
+        "(distance and normal columns: worst family within 3 S; far rays in the report)"
+    );
+    for m in &r.mixed {
+        let _ = writeln!(
+            s,
+            "user geometry {}: {} pixels, {} see another object ({} f32 ties), max relative dt {:.2e}",
+            m.figure, m.pixels, m.object_mismatches, m.ties, m.t_rel_max
+        );
+    }
+    for t in &r.throughput {
+        let _ = writeln!(
+            s,
+            "throughput {}: texfrac {:.2} M rays/s, Embree {:.2} M rays/s, ratio {:.3}",
+            t.scene,
+            t.ours_per_s / 1e6,
+            t.embree_per_s / 1e6,
+            t.ratio
+        );
+    }
+    s
+}

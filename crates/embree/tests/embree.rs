@@ -1,0 +1,83 @@
+//! The Embree comparison at the quick size (the full size is `texfrac verify --embree`).
+
+use texfrac_embree::report::{Size, run, to_html, to_text};
+use texfrac_embree::rt::{Device, SceneBuilder};
+use texfrac_embree::verify::RayFamily;
+
+/// Every case agrees with Embree within its stated thresholds, and the mixed scenes give
+/// the same picture; prints the table.
+#[test]
+fn quick_verification_passes() {
+    let r = run(Size::QUICK, &|_, _, _| {}).unwrap();
+    println!("{}", to_text(&r));
+    assert!(r.passed(), "{}", r.failures.join("\n"));
+    assert!(r.embree_version.starts_with("4."), "{}", r.embree_version);
+    assert_eq!(r.cases.len(), 8);
+    for c in &r.cases {
+        let families = c.families.len();
+        assert!(families == 6 || families == 5, "{}", c.name);
+        // Most rays of every family are decided (agreement is not vacuous).
+        for row in &c.families {
+            let (f, t) = (row.family, &row.tally);
+            assert!(
+                t.both_hit > t.rays / 5,
+                "{} {f:?}: only {} hits",
+                c.name,
+                t.both_hit
+            );
+        }
+    }
+    for m in &r.mixed {
+        assert_eq!(m.object_mismatches, 0, "{}", m.figure);
+        assert!(m.ours.iter().any(|&i| i > 0));
+    }
+    let html = to_html(&r);
+    assert!(html.contains("<table>") && html.contains("sphere"));
+    let json = serde_json::to_string(&r).unwrap();
+    assert!(json.contains("\"embree_version\""));
+}
+
+/// The comparison can fail: a sphere whose Embree radius is 0.1% larger than ours is
+/// caught (its every hit is off our surface, which no tolerance excuses).
+#[test]
+fn a_wrong_stand_in_is_caught() {
+    let d = Device::new().unwrap();
+    let mut case = texfrac_embree::cases::sphere();
+    if let texfrac_embree::verify::EmbreeGeometry::Spheres(s) = &mut case.embree {
+        s[0][3] *= 1.001;
+    }
+    let t = texfrac_embree::verify::compare(&d, &case, 2000, 1).unwrap();
+    let (_, inward) = t.iter().find(|(f, _)| *f == RayFamily::Inward).unwrap();
+    assert!(inward.embree_off_surface > 1000, "{inward:?}");
+    let failures = texfrac_embree::report::judge(&case, &t);
+    assert!(failures.len() >= 5, "{failures:?}");
+    // And the right stand-in passes on the same rays.
+    let good = texfrac_embree::cases::sphere();
+    let t = texfrac_embree::verify::compare(&d, &good, 2000, 1).unwrap();
+    assert!(texfrac_embree::report::judge(&good, &t).is_empty());
+}
+
+/// The safe layer reports hits where Embree's geometry is.
+#[test]
+fn embree_primitives_answer() {
+    let d = Device::new().unwrap();
+    let mut b = SceneBuilder::new(&d, true).unwrap();
+    b.spheres(&[[0.0, 0.0, 0.0, 1.0]]).unwrap();
+    b.cones(&[[[3.0, -1.0, 0.0, 0.5], [3.0, 1.0, 0.0, 0.5]]])
+        .unwrap();
+    b.triangles(
+        &[[6.0, -1.0, 0.0], [7.0, -1.0, 0.0], [6.0, 1.0, 0.0]],
+        &[[0, 1, 2]],
+    )
+    .unwrap();
+    let s = b.commit().unwrap();
+    let hit = |o: [f64; 3], d: [f64; 3]| s.intersect(o.into(), d.into(), f32::INFINITY);
+    assert_eq!(hit([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]).unwrap().t, 4.0);
+    assert_eq!(hit([3.0, 0.0, 5.0], [0.0, 0.0, -1.0]).unwrap().t, 4.5);
+    assert_eq!(hit([3.1, 5.0, 0.0], [0.0, -1.0, 0.0]).unwrap().t, 4.0); // the cap
+    let tri = hit([6.2, 0.0, 5.0], [0.0, 0.0, -1.0]).unwrap();
+    assert_eq!((tri.t, tri.geom), (5.0, 2));
+    assert!(hit([10.0, 10.0, 10.0], [1.0, 0.0, 0.0]).is_none());
+    s.check().unwrap();
+    assert!(d.version().starts_with("4."));
+}
