@@ -368,6 +368,44 @@ pub fn terrain(levels: u32, robust: bool) -> Case {
     }
 }
 
+/// The capped cylinder and frustum of [`all`] again, against tessellations instead of
+/// Embree's cone curves: an independent second stand-in for the same shapes.
+pub fn tessellated_capped(n: usize) -> Vec<Case> {
+    [
+        capped_cone(
+            "cylinder-capped-mesh",
+            DVec3::new(0.2, -1.1, -0.3),
+            DVec3::new(0.3, 2.2, 0.2),
+            0.7,
+            0.7,
+        ),
+        capped_cone(
+            "cone-frustum-mesh",
+            DVec3::new(-0.1, -0.9, 0.1),
+            DVec3::new(0.0, 1.9, -0.2),
+            1.0,
+            0.35,
+        ),
+    ]
+    .into_iter()
+    .map(|c| {
+        let what = c.description.replace(" vs Embree CONE_LINEAR_CURVE", " vs a tessellation");
+        tessellated_case(
+            &c.name,
+            &what,
+            c.ours,
+            n,
+            Extent {
+                center: c.center,
+                scale: c.scale,
+                min_radius: c.min_radius,
+            },
+            None,
+        )
+    })
+    .collect()
+}
+
 /// Every case of the verification, at a tessellation fineness `n` and terrain level.
 pub fn all(n: usize, terrain_levels: u32) -> Vec<Case> {
     let mut v = vec![
@@ -387,6 +425,7 @@ pub fn all(n: usize, terrain_levels: u32) -> Vec<Case> {
             0.35,
         ),
     ];
+    v.extend(tessellated_capped(n));
     v.extend(tessellated_quadrics(n));
     v.push(bezier(n));
     v.push(terrain(terrain_levels, false));
