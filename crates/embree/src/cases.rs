@@ -389,7 +389,9 @@ pub fn tessellated_capped(n: usize) -> Vec<Case> {
     ]
     .into_iter()
     .map(|c| {
-        let what = c.description.replace(" vs Embree CONE_LINEAR_CURVE", " vs a tessellation");
+        let what = c
+            .description
+            .replace(" vs Embree CONE_LINEAR_CURVE", " vs a tessellation");
         tessellated_case(
             &c.name,
             &what,
