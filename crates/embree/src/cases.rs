@@ -37,6 +37,7 @@ pub fn sphere() -> Case {
         grid: None,
         implicit: Some(Box::new(move |p: DVec3| (p - c32.as_dvec3()).length() - r)),
         closed: true,
+        embree_trusted: true,
         robust: false,
     }
 }
@@ -83,6 +84,7 @@ pub fn capped_cone(name: &str, base: DVec3, axis: DVec3, r0: f64, r1: f64) -> Ca
             frustum_distance(b32, a32, r0, r1, p)
         })),
         closed: true,
+        embree_trusted: true,
         robust: false,
     }
 }
@@ -248,6 +250,7 @@ fn tessellated_case(
         grid: Some((n, cell)),
         implicit: None,
         closed: false,
+        embree_trusted: true,
         robust: true,
     }
 }
@@ -364,6 +367,7 @@ pub fn terrain(levels: u32, robust: bool) -> Case {
         grid: None,
         implicit: None,
         closed: false,
+        embree_trusted: true,
         robust,
     }
 }
@@ -408,6 +412,24 @@ pub fn tessellated_capped(n: usize) -> Vec<Case> {
     .collect()
 }
 
+/// A pointed cone (zero top radius) against a cone curve whose end radius is 0. Embree
+/// accepts it but is inexact near the tip (it misses rays aimed at points of the true
+/// cone there and leaves the surface by up to 1e-3 S), so only our side is judged.
+pub fn pointed_cone() -> Case {
+    let mut c = capped_cone(
+        "cone-pointed",
+        DVec3::new(0.1, -0.9, -0.2),
+        DVec3::new(0.0, 1.8, 0.3),
+        1.0,
+        0.0,
+    );
+    c.description = "pointed cone r = 1..0 with its base vs Embree CONE_LINEAR_CURVE with a \
+                     zero end radius (informational: Embree is inexact at the tip)"
+        .into();
+    c.embree_trusted = false;
+    c
+}
+
 /// Every case of the verification, at a tessellation fineness `n` and terrain level.
 pub fn all(n: usize, terrain_levels: u32) -> Vec<Case> {
     let mut v = vec![
@@ -427,6 +449,7 @@ pub fn all(n: usize, terrain_levels: u32) -> Vec<Case> {
             0.35,
         ),
     ];
+    v.push(pointed_cone());
     v.extend(tessellated_capped(n));
     v.extend(tessellated_quadrics(n));
     v.push(bezier(n));

@@ -74,6 +74,8 @@ pub struct CaseReport {
     pub scale: f64,
     /// Whether `RTC_SCENE_FLAG_ROBUST` was on.
     pub robust: bool,
+    /// Whether Embree's stand-in was judged (`false`: only our side, against the oracle).
+    pub embree_trusted: bool,
     /// Per ray family.
     pub families: Vec<FamilyRow>,
     /// What failed its threshold (empty when the case passed).
@@ -123,6 +125,23 @@ pub fn judge(case: &verify::Case, families: &[(RayFamily, Tally)]) -> Vec<String
     let mut f = Vec::new();
     for (family, t) in families {
         let at = format!("{} {family:?}", case.name);
+        if !case.embree_trusted {
+            // Only our side: every ray aimed at the surface hit it, and every hit of ours
+            // is on the surface by the implicit oracle (1e-12 S).
+            if t.slips_ours > 0 {
+                f.push(format!(
+                    "{at}: {} rays aimed at the surface that texfrac missed",
+                    t.slips_ours
+                ));
+            }
+            if t.ours_residual_max > 1e-12 {
+                f.push(format!(
+                    "{at}: a texfrac hit is {:.2e} S off the surface",
+                    t.ours_residual_max
+                ));
+            }
+            continue;
+        }
         if t.mismatches() > 0 {
             f.push(format!(
                 "{at}: {} hit/miss mismatches outside the band ({} only ours, {} only Embree)",
@@ -187,6 +206,7 @@ pub fn run(size: Size, progress: &dyn Fn(usize, usize, &str)) -> Result<EmbreeRe
             },
             scale: case.scale,
             robust: case.robust,
+            embree_trusted: case.embree_trusted,
             families: families
                 .into_iter()
                 .map(|(family, tally)| FamilyRow { family, tally })
@@ -275,7 +295,7 @@ pub fn to_html(r: &EmbreeReport) -> String {
     for c in &r.cases {
         let _ = write!(
             h,
-            "<h2>{} <small>({}{})</small></h2><p>{}</p><table><tr><th>rays</th><th>count</th>\
+            "<h2>{} <small>({}{}{})</small></h2><p>{}</p><table><tr><th>rays</th><th>count</th>\
              <th>both hit</th><th>both miss</th><th>only ours</th><th>only Embree</th>\
              <th>band</th><th>slips ours / Embree</th><th>t over</th><th>Embree off surface</th>\
              <th>|&Delta;t|/S median</th><th>p99</th><th>max</th><th>ulps p99</th>\
@@ -285,6 +305,11 @@ pub fn to_html(r: &EmbreeReport) -> String {
             c.sagitta_rel
                 .map(|s| format!(", sagitta {s:.2e} S"))
                 .unwrap_or_default(),
+            if c.embree_trusted {
+                ""
+            } else {
+                "; informational: only texfrac's side is judged"
+            },
             esc(&c.description)
         );
         for FamilyRow {
@@ -292,7 +317,7 @@ pub fn to_html(r: &EmbreeReport) -> String {
             tally: t,
         } in &c.families
         {
-            let bad = t.mismatches() > 0 || t.t_over > 0 || t.slips_ours > 0;
+            let bad = c.embree_trusted && (t.mismatches() > 0 || t.t_over > 0) || t.slips_ours > 0;
             let _ = write!(
                 h,
                 "<tr{}><td>{f:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
@@ -407,7 +432,11 @@ pub fn to_text(r: &EmbreeReport) -> String {
         let _ = writeln!(
             s,
             "{:<22} {:>8} {:>9} {:>7} {:>6} {:>9} {:>7} {:>10.1e} {:>10.1e} {:>10.1e} {:>9.1e}",
-            c.name,
+            if c.embree_trusted {
+                c.name.clone()
+            } else {
+                format!("{} (info)", c.name)
+            },
             sum(&|t| t.rays),
             sum(&|t| t.mismatches()),
             sum(&|t| t.band_mismatches),

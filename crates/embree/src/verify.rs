@@ -86,6 +86,10 @@ pub struct Case {
     pub implicit: Option<Box<dyn Fn(DVec3) -> f64 + Send + Sync>>,
     /// Whether rays from inside make sense (a closed convex solid).
     pub closed: bool,
+    /// `false` when Embree's stand-in is known to be inexact here (a cone curve with a
+    /// zero radius): then only our side is judged, by the implicit oracle and the slips,
+    /// and the comparison is reported for information.
+    pub embree_trusted: bool,
     /// Whether the scene is built with `RTC_SCENE_FLAG_ROBUST`.
     pub robust: bool,
 }

@@ -12,7 +12,7 @@ fn quick_verification_passes() {
     println!("{}", to_text(&r));
     assert!(r.passed(), "{}", r.failures.join("\n"));
     assert!(r.embree_version.starts_with("4."), "{}", r.embree_version);
-    assert_eq!(r.cases.len(), 10);
+    assert_eq!(r.cases.len(), 11);
     for c in &r.cases {
         let families = c.families.len();
         assert!(families == 6 || families == 5, "{}", c.name);
