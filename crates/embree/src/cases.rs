@@ -1,7 +1,7 @@
 //! The shapes compared with Embree, each with Embree's stand-in.
 
 use glam::{DVec2, DVec3};
-use texfrac_fractal::{Schedule, Terrain, TerrainParams};
+use texfrac_fractal::{Terrain, TerrainParams};
 use texfrac_geometry::{
     BezierSurface, Caps, Cone, Cylinder, Part, Shape, Sphere, Transform, Transformed, TriangleMesh,
 };
@@ -335,13 +335,7 @@ pub fn bezier(n: usize) -> Case {
 /// A fractal terrain (levels `levels`) against the very same triangles, with
 /// `RTC_SCENE_FLAG_ROBUST` off or on.
 pub fn terrain(levels: u32, robust: bool) -> Case {
-    let p = TerrainParams {
-        levels,
-        h: 0.8,
-        sigma: 0.3,
-        schedule: Schedule::Paper,
-        seed: 1,
-    };
+    let p = TerrainParams::reference(levels);
     let m = Terrain::generate(&p).unwrap().mesh(2.0);
     let mesh = TriangleMesh::new(widen(&m.positions), m.triangles.clone(), None).unwrap();
     Case {

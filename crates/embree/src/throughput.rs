@@ -6,7 +6,7 @@ use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use serde::Serialize;
-use texfrac_fractal::{Schedule, Terrain, TerrainParams};
+use texfrac_fractal::{Terrain, TerrainParams};
 use texfrac_geometry::{Aabb, Bvh, Ray, Shape, Sphere, Transform, Transformed, TriangleMesh};
 
 use crate::rt::{Device, EmbreeError, SceneBuilder};
@@ -39,6 +39,18 @@ fn best_of_three(mut f: impl FnMut() -> usize) -> (f64, usize) {
     (best, hits)
 }
 
+/// Times Embree and us on the same rays (best of three each): `(embree s, embree hits,
+/// ours s, our hits)`.
+fn race(
+    rays: &[Ray],
+    embree: impl Fn(&Ray) -> bool,
+    ours: impl Fn(&Ray) -> bool,
+) -> (f64, usize, f64, usize) {
+    let (te, he) = best_of_three(|| rays.iter().filter(|r| embree(r)).count());
+    let (to, ho) = best_of_three(|| rays.iter().filter(|r| ours(r)).count());
+    (te, he, to, ho)
+}
+
 fn rays_at(center: DVec3, radius: f64, n: usize, seed: u64) -> Vec<Ray> {
     let mut rng = Pcg64::seed_from_u64(seed);
     (0..n)
@@ -66,13 +78,7 @@ fn rays_at(center: DVec3, radius: f64, n: usize, seed: u64) -> Vec<Ray> {
 pub fn measure(levels: u32, spheres: usize, n: usize) -> Result<Vec<Throughput>, EmbreeError> {
     let device = Device::new()?;
     let mut out = Vec::new();
-    let p = TerrainParams {
-        levels,
-        h: 0.8,
-        sigma: 0.3,
-        schedule: Schedule::Paper,
-        seed: 1,
-    };
+    let p = TerrainParams::reference(levels);
     let m = Terrain::generate(&p).expect("valid terrain").mesh(2.0);
     let positions = m
         .positions
@@ -85,16 +91,11 @@ pub fn measure(levels: u32, spheres: usize, n: usize) -> Result<Vec<Throughput>,
         let mut b = SceneBuilder::new(&device, robust)?;
         b.triangles(&m.positions, &m.triangles)?;
         let scene = b.commit()?;
-        let (te, he) = best_of_three(|| {
-            rays.iter()
-                .filter(|r| scene.intersect(r.origin, r.dir, f32::INFINITY).is_some())
-                .count()
-        });
-        let (to, ho) = best_of_three(|| {
-            rays.iter()
-                .filter(|r| ours.intersect(r, f64::INFINITY).is_some())
-                .count()
-        });
+        let (te, he, to, ho) = race(
+            &rays,
+            |r| scene.intersect(r.origin, r.dir, f32::INFINITY).is_some(),
+            |r| ours.intersect(r, f64::INFINITY).is_some(),
+        );
         scene.check()?;
         out.push(Throughput {
             scene: format!(
@@ -137,21 +138,16 @@ pub fn measure(levels: u32, spheres: usize, n: usize) -> Result<Vec<Throughput>,
     b.spheres(&set)?;
     let scene = b.commit()?;
     let rays = rays_at(DVec3::ZERO, 1.0, n, 4);
-    let (te, he) = best_of_three(|| {
-        rays.iter()
-            .filter(|r| scene.intersect(r.origin, r.dir, f32::INFINITY).is_some())
-            .count()
-    });
-    let (to, ho) = best_of_three(|| {
-        rays.iter()
-            .filter(|r| {
-                bvh.closest(r, f64::INFINITY, |i, tm| {
-                    shapes[i as usize].basic_intersect(r, tm).map(|h| h.t)
-                })
-                .is_some()
+    let (te, he, to, ho) = race(
+        &rays,
+        |r| scene.intersect(r.origin, r.dir, f32::INFINITY).is_some(),
+        |r| {
+            bvh.closest(r, f64::INFINITY, |i, tm| {
+                shapes[i as usize].basic_intersect(r, tm).map(|h| h.t)
             })
-            .count()
-    });
+            .is_some()
+        },
+    );
     out.push(Throughput {
         scene: format!("{spheres} spheres"),
         rays: n,

@@ -42,13 +42,7 @@ fn terrain(c: &mut Criterion) {
     let mut g = c.benchmark_group("terrain");
     g.sample_size(10);
     for levels in [6u32, 8, 10, 12] {
-        let p = TerrainParams {
-            levels,
-            h: 0.8,
-            sigma: 0.3,
-            schedule: Schedule::Paper,
-            seed: 1,
-        };
+        let p = TerrainParams::reference(levels);
         g.throughput(Throughput::Elements(2 << (2 * levels)));
         g.bench_with_input(BenchmarkId::new("heights+mesh", levels), &p, |b, p| {
             b.iter(|| Terrain::generate(black_box(p)).unwrap().mesh(1.0))

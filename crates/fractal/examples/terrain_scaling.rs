@@ -8,7 +8,7 @@
 //! against log triangles.
 
 use std::time::Instant;
-use texfrac_fractal::{Schedule, Terrain, TerrainParams};
+use texfrac_fractal::{Terrain, TerrainParams};
 
 fn peak_rss_bytes() -> Option<u64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -27,13 +27,7 @@ fn main() {
     println!("level  triangles    vertices   best s   Mtri/s  mesh B/vertex");
     let mut pts = Vec::new();
     for levels in (max.saturating_sub(4).max(1))..=max {
-        let p = TerrainParams {
-            levels,
-            h: 0.8,
-            sigma: 0.3,
-            schedule: Schedule::Paper,
-            seed: 1,
-        };
+        let p = TerrainParams::reference(levels);
         let mut best = f64::INFINITY;
         let mut bytes = 0.0;
         let mut counts = (0, 0);

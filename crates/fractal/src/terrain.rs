@@ -31,6 +31,20 @@ pub struct TerrainParams {
     pub seed: u64,
 }
 
+impl TerrainParams {
+    /// The terrain the project's benchmarks and cross-checks use at every size: `h =
+    /// 0.8`, `sigma = 0.3`, the paper's schedule, seed 1.
+    pub fn reference(levels: u32) -> Self {
+        TerrainParams {
+            levels,
+            h: 0.8,
+            sigma: 0.3,
+            schedule: Schedule::Paper,
+            seed: 1,
+        }
+    }
+}
+
 /// A terrain: heights on the `(2^L + 1) x (2^L + 1)` vertex grid of the unit square,
 /// row-major (`j * (2^L + 1) + i` is the vertex at `(i, j) / 2^L`).
 ///
