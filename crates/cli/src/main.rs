@@ -2,7 +2,8 @@
 //!
 //! Argument parsing, progress bars and reporting only; every computation lives in the
 //! library crates. Exit status: 0 on success, 2 for bad input (arguments, scene files),
-//! 1 when an output cannot be written.
+//! 1 when an output cannot be written, 130 when interrupted (Ctrl-C: the render stops at
+//! once and nothing is written; outputs are only ever replaced whole).
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -16,8 +17,19 @@ use texfrac_fractal::{
 };
 use texfrac_framebuffer::{Framebuffer, PngEncoding, write_atomically};
 use texfrac_scene::{
-    FIGURES, MeshFormat, PLOTS, Renderer, Scene, figure, load_scene, render_scene, write_mesh,
+    Cancel, FIGURES, MeshFormat, PLOTS, RenderError, Renderer, Scene, figure, load_scene,
+    render_scene_cancellable, write_mesh,
 };
+
+/// Set by the first Ctrl-C (SIGINT/SIGTERM); a second one exits at once.
+static INTERRUPTED: Cancel = Cancel::new();
+
+fn interrupted() -> Failure {
+    Failure {
+        code: 130,
+        message: "interrupted: nothing written".into(),
+    }
+}
 
 #[derive(Parser)]
 #[command(
@@ -220,6 +232,16 @@ fn failed(message: impl Into<String>) -> Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let handler = ctrlc::set_handler(|| {
+        if INTERRUPTED.is_cancelled() {
+            // A second Ctrl-C: stop now (an output being renamed into place is whole).
+            std::process::exit(130);
+        }
+        INTERRUPTED.cancel();
+    });
+    if let Err(e) = handler {
+        eprintln!("texfrac: warning: Ctrl-C will not stop renders cleanly: {e}");
+    }
     let result = match cli.command {
         Command::Figures {
             out,
@@ -463,12 +485,22 @@ fn render_with_progress(scene: &Scene, label: &str) -> Result<Framebuffer, Failu
     } else {
         ProgressBar::hidden()
     };
+    if bar.is_hidden() {
+        eprintln!("{label}: rendering {}x{} ...", s.width, s.height);
+    }
     let start = Instant::now();
-    let (fb, stats) = render_scene(scene, &|done, total| {
-        bar.set_length(u64::from(total));
-        bar.set_position(u64::from(done));
-    })
-    .map_err(|e| bad_input(format!("{label}: {e}")))?;
+    let (fb, stats) = render_scene_cancellable(
+        scene,
+        &|done, total| {
+            bar.set_length(u64::from(total));
+            bar.set_position(u64::from(done));
+        },
+        &INTERRUPTED,
+    )
+    .map_err(|e| match e {
+        RenderError::Cancelled => interrupted(),
+        e => bad_input(format!("{label}: {e}")),
+    })?;
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     eprintln!(
@@ -567,6 +599,9 @@ fn fbm(a: FbmArgs, out: &Path) -> Result<(), Failure> {
         }
     }
     .map_err(|e| flag_error(&e))?;
+    if INTERRUPTED.is_cancelled() {
+        return Err(interrupted());
+    }
     let width = if a.dim == 1 {
         1
     } else {
@@ -630,6 +665,9 @@ fn terrain(p: TerrainParams, size: f64, sea_level: Option<f64>, out: &Path) -> R
     }
     let mesh = t.mesh(size);
     drop(t);
+    if INTERRUPTED.is_cancelled() {
+        return Err(interrupted());
+    }
     let generated = start.elapsed().as_secs_f64();
     let comment = format!(
         "texfrac terrain h={} levels={} seed={} sigma={} size={size} schedule={}{}",

@@ -78,20 +78,44 @@ pub use error::SceneError;
 pub use figures::{FIGURES, Figure, figure};
 pub use file::{load_scene, parse_scene, parse_scene_in};
 pub use meshio::{MeshFormat, write_mesh};
+
+/// Entry points for the fuzz targets (`fuzz/`) and their corpus replay test: the
+/// loaders that take untrusted bytes, with the same caps the scene loader applies.
+#[doc(hidden)]
+pub mod fuzzing {
+    /// Parses a mesh file's bytes as `ext` (`obj` or `ply`).
+    pub fn mesh(bytes: &[u8], ext: &str) -> Result<usize, String> {
+        crate::meshio::read_mesh(bytes, ext).map(|m| m.triangles().len())
+    }
+    /// Parses a Bezier patch file.
+    pub fn patches(text: &str) -> Result<usize, String> {
+        crate::meshio::read_patches(text).map(|p| p.len())
+    }
+}
 pub use plots::{PLOTS, Plot, fbm_traces, mandelbrot, plot};
-pub use priority::render_priority;
+pub use priority::{render_priority, render_priority_cancellable};
 
 /// Renders `scene` with the renderer its settings name ([`Renderer`]).
 pub fn render_scene(
     scene: &Scene,
     progress: &(dyn Fn(u32, u32) + Sync),
 ) -> Result<(texfrac_framebuffer::Framebuffer, RenderStats), RenderError> {
+    render_scene_cancellable(scene, progress, &Cancel::new())
+}
+
+/// [`render_scene`] that stops early, with [`RenderError::Cancelled`], once `cancel` is
+/// set (the CLI sets it on Ctrl-C).
+pub fn render_scene_cancellable(
+    scene: &Scene,
+    progress: &(dyn Fn(u32, u32) + Sync),
+    cancel: &Cancel,
+) -> Result<(texfrac_framebuffer::Framebuffer, RenderStats), RenderError> {
     match scene.settings.renderer {
-        Renderer::Raytrace => render(scene, progress),
-        Renderer::Priority => render_priority(scene, progress),
+        Renderer::Raytrace => render_cancellable(scene, progress, cancel),
+        Renderer::Priority => render_priority_cancellable(scene, progress, cancel),
     }
 }
-pub use render::{RenderError, RenderStats, render, strata};
+pub use render::{Cancel, RenderError, RenderStats, render, render_cancellable, strata};
 pub use scene::{
     CameraSpec, MappingSpec, Object, RenderSettings, Renderer, Scene, SceneMaterial, ShapeSpec,
     SurfaceMap, SurfaceParams,

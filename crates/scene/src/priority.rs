@@ -9,7 +9,7 @@ use texfrac_framebuffer::{DepthBuffer, Framebuffer, Pixel};
 use texfrac_geometry::{Camera, Hit, Part, Ray, Shape, SurfacePoint, parts_of};
 use texfrac_shading::{Whitted, World};
 
-use crate::render::{RenderError, RenderStats, prepare};
+use crate::render::{Cancel, RenderError, RenderStats, prepare};
 use crate::{Scene, ShapeSpec};
 
 /// Deepest subdivision of a part's domain (each level halves both sides).
@@ -53,6 +53,16 @@ pub fn render_priority(
     scene: &Scene,
     progress: &(dyn Fn(u32, u32) + Sync),
 ) -> Result<(Framebuffer, RenderStats), RenderError> {
+    render_priority_cancellable(scene, progress, &Cancel::new())
+}
+
+/// [`render_priority`] that stops early, with [`RenderError::Cancelled`], once `cancel`
+/// is set (checked before each task of surface pieces).
+pub fn render_priority_cancellable(
+    scene: &Scene,
+    progress: &(dyn Fn(u32, u32) + Sync),
+    cancel: &Cancel,
+) -> Result<(Framebuffer, RenderStats), RenderError> {
     let s = scene.settings;
     let (camera, tracer) = prepare(scene)?;
     for o in &scene.objects {
@@ -73,6 +83,9 @@ pub fn render_priority(
         .par_iter()
         .map(|task| {
             let mut out = Vec::new();
+            if cancel.is_cancelled() {
+                return out;
+            }
             let obj = &scene.objects[task.object as usize];
             let mut walker = Walker {
                 scene,
@@ -93,6 +106,9 @@ pub fn render_priority(
             out
         })
         .collect();
+    if cancel.is_cancelled() {
+        return Err(RenderError::Cancelled);
+    }
     let mut zbuffer = DepthBuffer::new(s.width, s.height);
     for f in fragments.into_iter().flatten() {
         zbuffer.offer(f.index as usize, f.depth, f.pixel);

@@ -39,6 +39,32 @@ pub enum RenderError {
     /// The scene holds something this renderer cannot draw.
     #[error("{0}")]
     Unsupported(String),
+    /// [`Cancel::cancel`] was called while rendering.
+    #[error("interrupted")]
+    Cancelled,
+}
+
+/// A flag that asks a running render to stop (set it from a signal handler or another
+/// thread); renderers check it before every pixel (ray tracing) or piece of surface work
+/// (visible priority) and return [`RenderError::Cancelled`].
+#[derive(Debug, Default)]
+pub struct Cancel(std::sync::atomic::AtomicBool);
+
+impl Cancel {
+    /// A flag not yet set.
+    pub const fn new() -> Self {
+        Cancel(std::sync::atomic::AtomicBool::new(false))
+    }
+
+    /// Asks the render to stop.
+    pub fn cancel(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether [`Cancel::cancel`] was called.
+    pub fn is_cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
 }
 
 /// Checks the settings and builds the camera and the tracer both renderers use.
@@ -81,6 +107,15 @@ pub fn render(
     scene: &Scene,
     progress: &(dyn Fn(u32, u32) + Sync),
 ) -> Result<(Framebuffer, RenderStats), RenderError> {
+    render_cancellable(scene, progress, &Cancel::new())
+}
+
+/// [`render`] that stops early, with [`RenderError::Cancelled`], once `cancel` is set.
+pub fn render_cancellable(
+    scene: &Scene,
+    progress: &(dyn Fn(u32, u32) + Sync),
+    cancel: &Cancel,
+) -> Result<(Framebuffer, RenderStats), RenderError> {
     let s = scene.settings;
     let (camera, tracer) = prepare(scene)?;
     let done = AtomicU32::new(0);
@@ -89,12 +124,21 @@ pub fn render(
         .into_par_iter()
         .map(|y| {
             let row = (0..s.width)
-                .map(|x| pixel(scene, &camera, &tracer, x, y, &non_finite))
+                .map(|x| {
+                    if cancel.is_cancelled() {
+                        Pixel::BACKGROUND
+                    } else {
+                        pixel(scene, &camera, &tracer, x, y, &non_finite)
+                    }
+                })
                 .collect();
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, s.height);
             row
         })
         .collect();
+    if cancel.is_cancelled() {
+        return Err(RenderError::Cancelled);
+    }
     let fb = Framebuffer::from_pixels(s.width, s.height, rows.into_iter().flatten().collect());
     let extra = if s.spp > 1 { u64::from(s.spp) } else { 0 };
     let stats = RenderStats {
