@@ -381,3 +381,66 @@ fn fbm_and_terrain_bad_input_exit_2_and_write_nothing() {
         assert!(files_in(dir.path()).is_empty(), "{args:?} left a file");
     }
 }
+
+/// The same scene gives the same PNG and EXR bytes on one thread and on two, for both
+/// renderers (ray tracing at 4 jittered samples, visible priority).
+#[test]
+fn renders_are_identical_whatever_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    for fig in ["textured", "bezier"] {
+        let toml = texfrac_scene::figure(fig).unwrap().toml;
+        std::fs::write(dir.path().join("s.toml"), toml).unwrap();
+        let run = |threads: &str| {
+            let o = Command::new(env!("CARGO_BIN_EXE_texfrac"))
+                .args([
+                    "render", "s.toml", "--out", "a.png", "--exr", "a.exr", "--width", "160",
+                    "--height", "120", "--spp", "4",
+                ])
+                .env("RAYON_NUM_THREADS", threads)
+                .current_dir(dir.path())
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{}", stderr(&o));
+            (
+                std::fs::read(dir.path().join("a.png")).unwrap(),
+                std::fs::read(dir.path().join("a.exr")).unwrap(),
+            )
+        };
+        let one = run("1");
+        assert!(
+            one == run("2"),
+            "{fig}: output differs between 1 and 2 threads"
+        );
+        assert!(one == run("2"), "{fig}: output differs between runs");
+    }
+}
+
+/// A check that was asked for is never skipped silently: without Embree in the build,
+/// with checks this version lacks, or with none named, `verify` says so and fails.
+#[test]
+fn verify_refuses_what_it_cannot_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = texfrac(&["verify"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--embree"), "{}", stderr(&o));
+    let o = texfrac(&["verify", "--povray"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("POV-Ray"), "{}", stderr(&o));
+    let o = texfrac(&["verify", "--embree", "--mitsuba"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(files_in(dir.path()).is_empty());
+    // Built without the `embree` feature (as `cargo test` builds it), --embree explains
+    // how to get it; built with it, the quick check runs and writes its report.
+    let o = texfrac(
+        &["verify", "--embree", "--quick", "--report", "r"],
+        dir.path(),
+    );
+    match o.status.code() {
+        Some(2) => {
+            assert!(stderr(&o).contains("tools/setup-embree"), "{}", stderr(&o));
+            assert!(files_in(dir.path()).is_empty());
+        }
+        Some(0) => assert!(dir.path().join("r/report.json").exists()),
+        other => panic!("exit {other:?}: {}", stderr(&o)),
+    }
+}

@@ -20,7 +20,7 @@ pub enum FractalError {
     Sigma(f64),
     /// Too many levels.
     #[error(
-        "levels must be between 1 and {max}, got {got} (a cap on memory, checked before allocating; the cap is a constant of texfrac-fractal)"
+        "levels must be between 1 and {max}, got {got} (a cap on memory, checked before allocating: raise MAX_TRACE_LEVELS, MAX_GRID_LEVELS or MAX_TERRAIN_LEVELS in crates/fractal/src/error.rs)"
     )]
     Levels {
         /// Requested.

@@ -423,7 +423,10 @@ impl Ctx<'_> {
         cap: usize,
     ) -> Result<(), SceneError> {
         if n > cap {
-            return Err(self.err(path, format!("{n} {what} is over the cap of {cap}")));
+            return Err(self.err(
+                path,
+                format!("{n} {what} is over the cap of {cap} {}", limits::RAISE),
+            ));
         }
         Ok(())
     }
@@ -472,9 +475,10 @@ pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
     let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
     if meta.len() > limits::MAX_FILE_BYTES {
         return Err(fail(format!(
-            "file is {} bytes, over the cap of {} bytes for scene files",
+            "file is {} bytes, over the cap of {} bytes for scene files {}",
             meta.len(),
-            limits::MAX_FILE_BYTES
+            limits::MAX_FILE_BYTES,
+            limits::RAISE
         )));
     }
     let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
@@ -809,9 +813,10 @@ fn file_bytes(
         return Err(ctx.err(
             path,
             format!(
-                "{what} {} is {} bytes, over the cap of {cap}",
+                "{what} {} is {} bytes, over the cap of {cap} {}",
                 full.display(),
-                meta.len()
+                meta.len(),
+                limits::RAISE
             ),
         ));
     }

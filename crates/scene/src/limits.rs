@@ -3,6 +3,9 @@
 //! Each cap protects the machine from a typo (an extra zero in a width) rather than
 //! limiting real use; raise one by editing the constant here and rebuilding.
 
+/// What every over-cap message ends with: how to raise the cap.
+pub const RAISE: &str = "(a cap against typos: raise it in crates/scene/src/limits.rs)";
+
 /// Largest image width or height, pixels.
 pub const MAX_DIMENSION: u32 = 16_384;
 /// Largest number of pixels in one image (an 8192 x 8192 image).

@@ -119,7 +119,8 @@ pub(crate) fn read_mesh(bytes: &[u8], ext: &str) -> Result<TriangleMesh, String>
     };
     if triangles.len() > MAX_TRIANGLES {
         return Err(format!(
-            "{} triangles is over the cap of {MAX_TRIANGLES}",
+            "{} triangles is over the cap of {MAX_TRIANGLES} (a cap against runaway files: \
+             raise MAX_TRIANGLES in crates/scene/src/meshio.rs)",
             triangles.len()
         ));
     }

@@ -73,7 +73,7 @@ impl RenderSettings {
     /// Checks the settings against the [`limits`]; on failure returns the offending field
     /// and the reason, including the cap and how to raise it.
     pub fn check(&self) -> Result<(), (&'static str, String)> {
-        let raise = "(a cap against typos: raise it in crates/scene/src/limits.rs)";
+        let raise = limits::RAISE;
         for (field, v) in [("width", self.width), ("height", self.height)] {
             if v == 0 || v > limits::MAX_DIMENSION {
                 return Err((

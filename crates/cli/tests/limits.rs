@@ -1,0 +1,110 @@
+//! Every documented cap refuses an over-cap request before any work or allocation, with a
+//! message that states the cap and where to raise it; exit 2 and no output.
+
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+// The time to refusal is printed, not asserted (a refusal before the work is quick).
+
+fn texfrac(args: &[&str], dir: &std::path::Path) -> (Option<i32>, String, Duration) {
+    let t0 = Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_texfrac"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        t0.elapsed(),
+    )
+}
+
+#[test]
+fn over_cap_requests_are_refused_up_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = texfrac_scene::figure("quadrics").unwrap().toml;
+    std::fs::write(dir.path().join("q.toml"), scene).unwrap();
+    let many_objects: String = (0..100_001)
+        .map(|_| "[[object]]\nshape = \"sphere\"\nradius = 1.0\n")
+        .collect();
+    std::fs::write(
+        dir.path().join("many.toml"),
+        format!("{scene}\n{many_objects}"),
+    )
+    .unwrap();
+    let deep = scene.replace("max_depth = 5", "max_depth = 65");
+    std::fs::write(dir.path().join("deep.toml"), deep).unwrap();
+    let terrain = texfrac_scene::figure("terrain")
+        .unwrap()
+        .toml
+        .replace("levels = 8", "levels = 11");
+    std::fs::write(dir.path().join("terrain.toml"), terrain).unwrap();
+    let cases: &[(&[&str], &str, &str)] = &[
+        (
+            &["render", "q.toml", "--out", "o.png", "--width", "16385"],
+            "16384",
+            "limits.rs",
+        ),
+        (
+            &[
+                "render", "q.toml", "--out", "o.png", "--width", "16384", "--height", "16384",
+            ],
+            "67108864",
+            "limits.rs",
+        ),
+        (
+            &["render", "q.toml", "--out", "o.png", "--spp", "4097"],
+            "4096",
+            "limits.rs",
+        ),
+        (
+            &["render", "deep.toml", "--out", "o.png"],
+            "64",
+            "limits.rs",
+        ),
+        (
+            &["render", "many.toml", "--out", "o.png"],
+            "100000",
+            "limits.rs",
+        ),
+        (
+            &["render", "terrain.toml", "--out", "o.png"],
+            "cap of 10",
+            "limits.rs",
+        ),
+        (
+            &["terrain", "--h", "0.5", "--levels", "13", "--out", "t.obj"],
+            "12",
+            "error.rs",
+        ),
+        (
+            &["fbm", "--h", "0.5", "--levels", "25", "--out", "f.csv"],
+            "24",
+            "error.rs",
+        ),
+        (
+            &[
+                "fbm", "--h", "0.5", "--levels", "13", "--dim", "2", "--out", "f.csv",
+            ],
+            "12",
+            "error.rs",
+        ),
+    ];
+    for (args, cap, raise) in cases {
+        let (code, err, took) = texfrac(args, dir.path());
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(cap),
+            "{args:?} does not state the cap {cap}: {err}"
+        );
+        assert!(
+            err.contains(raise),
+            "{args:?} does not say where to raise it: {err}"
+        );
+        println!("{args:?}: refused in {took:?}");
+        for out in ["o.png", "t.obj", "f.csv"] {
+            assert!(!dir.path().join(out).exists(), "{args:?} wrote {out}");
+        }
+    }
+}
