@@ -78,10 +78,19 @@ fn mesh_sphere() -> TriangleMesh {
 /// rays from within 1e-3 of the size of it may leave by the same body at once, the
 /// other side being right there, so they are not counted as acne.
 fn check(name: &str, shape: &dyn Shape, closed: bool, seed: u64) {
-    check_thin(name, shape, closed, seed, None)
+    check_thin(name, shape, closed, seed, None, false)
 }
 
-fn check_thin(name: &str, shape: &dyn Shape, closed: bool, seed: u64, thin: Option<DVec3>) {
+/// `wavy`: the surface is not convex, so an outward ray may legitimately meet another
+/// crest; only re-hits at the spawn point (within 1e-6 of the size) count as acne.
+fn check_thin(
+    name: &str,
+    shape: &dyn Shape,
+    closed: bool,
+    seed: u64,
+    thin: Option<DVec3>,
+    wavy: bool,
+) {
     let parts = parts_of(shape, usize::MAX);
     let b = shape.bounds();
     let (center, size) = (0.5 * (b.min + b.max), (b.max - b.min).length());
@@ -118,10 +127,11 @@ fn check_thin(name: &str, shape: &dyn Shape, closed: bool, seed: u64, thin: Opti
             dir = -dir;
         }
         let out = hit.spawn_ray(dir);
-        if shape.intersect(&out, f64::INFINITY).is_some() {
+        let reach = if wavy { 1e-6 * size } else { f64::INFINITY };
+        if shape.intersect(&out, reach).is_some() {
             acne_out += 1;
         }
-        if shape.occluded(&out, f64::INFINITY) {
+        if shape.occluded(&out, reach) {
             acne_occluded += 1;
         }
         let near_thin = thin.is_some_and(|a| (hit.p - a).length() < 1e-3 * size);
@@ -187,7 +197,7 @@ fn pointed_cone_has_no_acne() {
     let c = Cone::new(1.0, 0.0, 1.8).unwrap().with_caps(Caps::Bottom);
     let shape = placed(c);
     let apex = shape.surface(Part::Body, DVec2::new(0.5, 1.0)).unwrap().p;
-    check_thin("cone", shape.as_ref(), true, 3, Some(apex));
+    check_thin("cone", shape.as_ref(), true, 3, Some(apex), false);
 }
 
 #[test]
@@ -209,4 +219,19 @@ fn rectangle_has_no_acne() {
 #[test]
 fn mesh_sphere_has_no_acne() {
     check("mesh sphere", placed(mesh_sphere()).as_ref(), true, 6);
+}
+
+#[test]
+fn bezier_patches_have_no_acne() {
+    // Two wavy bicubic patches: not convex, so only re-hits at the spawn point count.
+    let cp = |i0: usize| -> [[DVec3; 4]; 4] {
+        std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                let (x, z) = ((i0 + i) as f64 / 3.0 - 1.0, j as f64 / 1.5 - 1.0);
+                DVec3::new(x, 0.35 * ((2.0 * x).sin() + (1.5 * z + 0.3).cos()), z)
+            })
+        })
+    };
+    let s = texfrac_geometry::BezierSurface::new(&[cp(0), cp(3)]).unwrap();
+    check_thin("bezier", placed(s).as_ref(), false, 7, None, true);
 }
