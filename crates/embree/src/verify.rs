@@ -436,6 +436,8 @@ pub fn compare(
         } => b.triangles(positions, triangles)?,
     };
     let scene = b.commit()?;
+    // Set TEXFRAC_EMBREE_DEBUG to print every disagreement outside the bands.
+    let debug = std::env::var_os("TEXFRAC_EMBREE_DEBUG").is_some();
     let mut out = Vec::new();
     for family in RayFamily::ALL {
         if family == RayFamily::Inside && !case.closed {
@@ -443,9 +445,8 @@ pub fn compare(
         }
         let rays = rays(case, family, n, seed);
         let exact_target = !matches!(case.representation, Representation::Tessellated { .. });
-        // Per ray: None (agree on a miss) or the outcome.
+        // Per ray: what the two sides found (and, beside it, who slipped).
         enum Outcome {
-            Slip(bool, bool, Box<Outcome>),
             BothMiss,
             OursOnly(bool),
             EmbreeOnly(bool),
@@ -459,7 +460,7 @@ pub fn compare(
                 dn: f64,
             },
         }
-        let outcomes: Vec<Outcome> = rays
+        let outcomes: Vec<(Outcome, bool, bool)> = rays
             .par_iter()
             .map(|tr| {
                 let ray = &tr.ray;
@@ -511,7 +512,7 @@ pub fn compare(
                 let outcome = match (ours, theirs) {
                     (None, None) => Outcome::BothMiss,
                     (Some(h), None) => {
-                        if !ours_grazes && std::env::var_os("TEXFRAC_EMBREE_DEBUG").is_some() {
+                        if !ours_grazes && debug {
                             eprintln!(
                                 "{} {family:?}: only ours hit, t {} {:?} uv {} ng {} cos {} band {band_cos} o {} d {}",
                                 case.name, h.t, h.part, h.uv, h.ng, h.ng.dot(unit_dir), ray.origin, ray.dir
@@ -520,7 +521,7 @@ pub fn compare(
                         Outcome::OursOnly(ours_grazes)
                     }
                     (None, Some(e)) => {
-                        if !theirs_grazes && std::env::var_os("TEXFRAC_EMBREE_DEBUG").is_some() {
+                        if !theirs_grazes && debug {
                             let pe = ray.at(f64::from(e.t));
                             let res = case.implicit.as_ref().map(|f| f(pe));
                             eprintln!(
@@ -538,10 +539,7 @@ pub fn compare(
                             threshold(&case.representation, ray.origin, h.t, cos, case.scale);
                         let ne = e.ng.as_dvec3().normalize_or_zero();
                         let dn = h.ng.dot(ne).abs().min(1.0).acos().to_degrees();
-                        if dt > limit
-                            && !(ours_grazes || theirs_grazes)
-                            && std::env::var_os("TEXFRAC_EMBREE_DEBUG").is_some()
-                        {
+                        if dt > limit && !(ours_grazes || theirs_grazes) && debug {
                             eprintln!(
                                 "{} {family:?}: t ours {} ({:?}, ng {}, cos {cos:.3e}) embree {} (ng {}) o {} d {}",
                                 case.name, h.t, h.part, h.ng, te, ne, ray.origin, ray.dir
@@ -571,11 +569,7 @@ pub fn compare(
                         }
                     }
                 };
-                if slip_ours || slip_theirs {
-                    Outcome::Slip(slip_ours, slip_theirs, Box::new(outcome))
-                } else {
-                    outcome
-                }
+                (outcome, slip_ours, slip_theirs)
             })
             .collect();
         scene.check()?;
@@ -584,17 +578,10 @@ pub fn compare(
             ..Tally::default()
         };
         let (mut dts, mut ulps, mut dps, mut dns) = (vec![], vec![], vec![], vec![]);
-        for o in outcomes {
-            let o = match o {
-                Outcome::Slip(a, b, inner) => {
-                    t.slips_ours += u64::from(a);
-                    t.slips_embree += u64::from(b);
-                    *inner
-                }
-                o => o,
-            };
+        for (o, slip_ours, slip_theirs) in outcomes {
+            t.slips_ours += u64::from(slip_ours);
+            t.slips_embree += u64::from(slip_theirs);
             match o {
-                Outcome::Slip(..) => unreachable!("slips are unwrapped above"),
                 Outcome::BothMiss => t.both_miss += 1,
                 Outcome::OursOnly(in_band) | Outcome::EmbreeOnly(in_band) if in_band => {
                     t.band_mismatches += 1
