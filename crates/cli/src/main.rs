@@ -12,9 +12,7 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use texfrac_fractal::{
-    FractalError, MAX_GRID_LEVELS, MAX_TRACE_LEVELS, Schedule, Terrain, TerrainParams,
-};
+use texfrac_fractal::{FractalError, Schedule, Terrain, TerrainParams};
 use texfrac_framebuffer::{Framebuffer, PngEncoding, write_atomically};
 use texfrac_scene::{
     Cancel, FIGURES, MeshFormat, PLOTS, RenderError, Renderer, Scene, figure, load_scene,
@@ -564,19 +562,8 @@ fn fbm(a: FbmArgs, out: &Path) -> Result<(), Failure> {
             "--schedule applies to --method midpoint only (the other generators are exact)",
         ));
     }
+    // Sizes are checked by the generators themselves, before they allocate.
     let schedule = a.schedule.map_or(Schedule::Exact, Schedule::from);
-    // Sizes are checked here, before anything is allocated, with the cap in the message.
-    let cap = if a.dim == 1 {
-        MAX_TRACE_LEVELS
-    } else {
-        MAX_GRID_LEVELS
-    };
-    if a.levels == 0 || a.levels > cap {
-        return Err(flag_error(&FractalError::Levels {
-            got: a.levels,
-            max: cap,
-        }));
-    }
     let start = Instant::now();
     let values = match (a.dim, a.method) {
         (1, MethodArg::Midpoint) => {
