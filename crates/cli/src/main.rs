@@ -117,6 +117,15 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Write a scene for POV-Ray 3.7 (one source of truth: the exporter reads texfrac's
+    /// scene model). Work in progress: no textures or bumps yet.
+    Export {
+        /// The scene, a TOML file.
+        scene: PathBuf,
+        /// POV-Ray scene file to write.
+        #[arg(long)]
+        pov: PathBuf,
+    },
     /// Cross-validate against external renderers and libraries; writes DIR/report.json
     /// and DIR/report.html and exits 1 when a check falls outside its threshold.
     Verify {
@@ -291,6 +300,7 @@ fn main() -> ExitCode {
             },
             &out,
         ),
+        Command::Export { scene, pov } => export(&scene, &pov),
         Command::Verify {
             embree,
             povray,
@@ -793,4 +803,21 @@ fn verify_embree(a: &VerifyArgs, dir: &Path) -> Result<(), Failure> {
             report.failures.join("\n  ")
         )))
     }
+}
+
+fn export(scene_path: &Path, pov: &Path) -> Result<(), Failure> {
+    check_output(pov, "pov", "--pov")?;
+    let scene = load_scene(scene_path).map_err(|e| bad_input(e.to_string()))?;
+    let text = texfrac_scene::to_povray(&scene).map_err(|e| bad_input(e.to_string()))?;
+    write_atomically(pov, |f| {
+        use std::io::Write;
+        f.write_all(text.as_bytes())
+            .map_err(|source| texfrac_framebuffer::FramebufferError::Io {
+                path: pov.to_path_buf(),
+                source,
+            })
+    })
+    .map_err(|e| failed(e.to_string()))?;
+    eprintln!("wrote {}", pov.display());
+    Ok(())
 }

@@ -65,6 +65,7 @@
 
 mod assets;
 mod error;
+mod export;
 mod figures;
 mod file;
 pub mod limits;
@@ -75,6 +76,7 @@ mod render;
 mod scene;
 
 pub use error::SceneError;
+pub use export::{ExportError, to_povray};
 pub use figures::{FIGURES, Figure, figure};
 pub use file::{load_scene, parse_scene, parse_scene_in};
 pub use meshio::{MeshFormat, write_mesh};

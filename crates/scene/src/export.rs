@@ -1,0 +1,263 @@
+//! Writing a scene for POV-Ray 3.7 (work in progress: geometry, Phong finishes, lights and
+//! camera; textures and bumps are not exported yet).
+//!
+//! Conventions: POV-Ray's world is left-handed, ours right-handed; the exporter mirrors
+//! the z axis (every point, direction and placement `M` becomes `S M S`, `S = diag(1, 1,
+//! -1)`), which leaves the rendered image unmirrored. POV-Ray's `angle` is the horizontal
+//! field of view; ours is vertical, so `angle = 2 atan(tan(fov / 2) * width / height)`
+//! with `right x * width / height`. Output is linear (`assumed_gamma 1.0`; render with
+//! `File_Gamma=1.0`).
+
+use std::fmt::Write as _;
+
+use glam::{DAffine3, DMat3, DVec2, DVec3};
+use texfrac_geometry::{Caps, Part, Transform};
+use texfrac_shading::Light;
+
+use crate::{Scene, ShapeSpec};
+
+/// Mirrors a point or direction across z = 0.
+fn m(v: DVec3) -> DVec3 {
+    DVec3::new(v.x, v.y, -v.z)
+}
+
+fn v3(v: DVec3) -> String {
+    format!("<{}, {}, {}>", v.x, v.y, v.z)
+}
+
+/// POV-Ray's `matrix` for placement `a` conjugated by the mirror (row-vector convention:
+/// the rows are the images of x, y, z, then the translation).
+fn matrix(a: DAffine3) -> String {
+    let s = DMat3::from_diagonal(DVec3::new(1.0, 1.0, -1.0));
+    let l = s * a.matrix3 * s;
+    let t = m(a.translation);
+    let (x, y, z) = (l.x_axis, l.y_axis, l.z_axis);
+    format!(
+        "matrix <{}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}>",
+        x.x, x.y, x.z, y.x, y.y, y.z, z.x, z.y, z.z, t.x, t.y, t.z
+    )
+}
+
+/// An error: what cannot be exported.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{object}: {what} cannot be exported to POV-Ray yet")]
+pub struct ExportError {
+    /// The object.
+    pub object: String,
+    /// What it has.
+    pub what: String,
+}
+
+/// The scene as a POV-Ray 3.7 file.
+pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
+    let mut s = String::new();
+    let st = scene.settings;
+    let c = scene.camera;
+    let aspect = f64::from(st.width) / f64::from(st.height);
+    let hfov = 2.0 * ((0.5 * c.fov_deg.to_radians()).tan() * aspect).atan();
+    let _ = writeln!(
+        s,
+        "// Exported by texfrac from its scene model (z mirrored: POV-Ray is left-handed).\n\
+         #version 3.7;\n\
+         global_settings {{ assumed_gamma 1.0 ambient_light rgb {} max_trace_level {} }}\n\
+         background {{ rgb {} }}\n\
+         camera {{ perspective location {} look_at {} sky {} right x*{aspect} up y angle {} }}",
+        v3(scene.ambient),
+        st.max_depth + 1,
+        v3(scene.background),
+        v3(m(c.eye)),
+        v3(m(c.look_at)),
+        v3(m(c.up)),
+        hfov.to_degrees()
+    );
+    let shadowless = if st.shadows { "" } else { " shadowless" };
+    for l in &scene.lights {
+        match *l {
+            Light::Point {
+                position,
+                intensity,
+            } => {
+                let _ = writeln!(
+                    s,
+                    "light_source {{ {} color rgb {}{shadowless} }}",
+                    v3(m(position)),
+                    v3(intensity)
+                );
+            }
+            Light::Directional {
+                direction,
+                intensity,
+            } => {
+                let from = m(-direction.normalize() * 1e6);
+                let _ = writeln!(
+                    s,
+                    "light_source {{ {} color rgb {} parallel point_at <0, 0, 0>{shadowless} }}",
+                    v3(from),
+                    v3(intensity)
+                );
+            }
+        }
+    }
+    for o in &scene.objects {
+        let mat = &scene.materials[o.material];
+        if mat.texture.is_some() || mat.bump.is_some() || mat.ramp.is_some() {
+            return Err(ExportError {
+                object: o.name.clone(),
+                what: "a texture, bump or ramp".into(),
+            });
+        }
+        let p = &mat.phong;
+        let finish = format!(
+            "pigment {{ rgb {} }} finish {{ ambient {} diffuse {} brilliance 1 phong {} phong_size {} reflection {} }}",
+            v3(p.color),
+            p.ka,
+            p.kd,
+            p.ks,
+            p.shininess,
+            p.reflect
+        );
+        let user = o.transform.affine();
+        let open = |caps: Caps| if caps == Caps::Both { "" } else { " open" };
+        let body = match &o.spec {
+            ShapeSpec::Sphere {
+                center,
+                radius,
+                theta,
+            } => {
+                if theta.span() < std::f64::consts::TAU - 1e-12 {
+                    return Err(ExportError {
+                        object: o.name.clone(),
+                        what: "a partial sphere".into(),
+                    });
+                }
+                let a = user * DAffine3::from_translation(*center);
+                format!("sphere {{ <0, 0, 0>, {radius} {} ", matrix(a))
+            }
+            ShapeSpec::Cylinder {
+                base,
+                axis,
+                radius,
+                caps,
+                ..
+            } => {
+                partial_caps(o, *caps)?;
+                let a = user * frame(*base, *axis);
+                format!(
+                    "cylinder {{ <0, 0, 0>, <0, {}, 0>, {radius}{} {} ",
+                    axis.length(),
+                    open(*caps),
+                    matrix(a)
+                )
+            }
+            ShapeSpec::Cone {
+                base,
+                axis,
+                radius_base,
+                radius_top,
+                caps,
+                ..
+            } => {
+                // A pointed cone has no top cap: only the base counts.
+                let caps = if *radius_top == 0.0 && *caps == Caps::Bottom {
+                    Caps::Both
+                } else {
+                    *caps
+                };
+                partial_caps(o, caps)?;
+                let a = user * frame(*base, *axis);
+                format!(
+                    "cone {{ <0, 0, 0>, {radius_base}, <0, {}, 0>, {radius_top}{} {} ",
+                    axis.length(),
+                    open(caps),
+                    matrix(a)
+                )
+            }
+            ShapeSpec::Plane {
+                point,
+                normal,
+                size: None,
+            } => {
+                let n = (o.transform.normal(*normal)).normalize();
+                let q = o.transform.point(*point);
+                let (n, q) = (m(n), m(q));
+                format!("plane {{ {}, {} ", v3(n), n.dot(q))
+            }
+            ShapeSpec::Plane { size: Some(_), .. } => {
+                // The rectangle's corners, evaluated by the shape itself.
+                let corner = |u: f64, v: f64| {
+                    m(o.shape()
+                        .surface(Part::Body, DVec2::new(u, v))
+                        .expect("a rectangle has a body")
+                        .p)
+                };
+                let (a, b, cc, d) = (
+                    corner(0.0, 0.0),
+                    corner(1.0, 0.0),
+                    corner(1.0, 1.0),
+                    corner(0.0, 1.0),
+                );
+                format!(
+                    "mesh2 {{ vertex_vectors {{ 4, {}, {}, {}, {} }} face_indices {{ 2, <0, 1, 2>, <0, 2, 3> }} ",
+                    v3(a),
+                    v3(b),
+                    v3(cc),
+                    v3(d)
+                )
+            }
+            ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } => {
+                let mut b = format!("mesh2 {{ vertex_vectors {{ {}", mesh.positions().len());
+                for &q in mesh.positions() {
+                    let _ = write!(b, ", {}", v3(m(o.transform.point(q))));
+                }
+                b.push_str(" }");
+                if let Some(ns) = mesh.normals() {
+                    let _ = write!(b, " normal_vectors {{ {}", ns.len());
+                    for &n in ns {
+                        let _ = write!(b, ", {}", v3(m(o.transform.normal(n).normalize())));
+                    }
+                    b.push_str(" }");
+                }
+                let _ = write!(b, " face_indices {{ {}", mesh.triangles().len());
+                for t in mesh.triangles() {
+                    let _ = write!(b, ", <{}, {}, {}>", t[0], t[1], t[2]);
+                }
+                b.push_str(" } ");
+                b
+            }
+            ShapeSpec::Bezier { patches } => {
+                let mut b = String::from("union { ");
+                for cp in patches.iter() {
+                    b.push_str("bicubic_patch { type 1 flatness 0 u_steps 5 v_steps 5");
+                    // POV-Ray's 16 points run along u fastest within each row of v: our
+                    // [i][j] has i along u, so row j lists i = 0..3.
+                    for j in 0..4 {
+                        for row in cp {
+                            let _ = write!(b, ", {}", v3(m(o.transform.point(row[j]))));
+                        }
+                    }
+                    b.push_str(" } ");
+                }
+                b
+            }
+        };
+        let _ = writeln!(s, "{body}{finish} }} // {}", o.name);
+    }
+    Ok(s)
+}
+
+fn frame(base: DVec3, axis: DVec3) -> DAffine3 {
+    Transform::frame_y_to(base, axis)
+        .expect("validated shapes have non-zero axes")
+        .affine()
+}
+
+fn partial_caps(o: &crate::Object, caps: Caps) -> Result<(), ExportError> {
+    if matches!(caps, Caps::Both | Caps::None) {
+        Ok(())
+    } else {
+        Err(ExportError {
+            object: o.name.clone(),
+            what: "a single end cap".into(),
+        })
+    }
+}
