@@ -100,21 +100,37 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
     }
     for o in &scene.objects {
         let mat = &scene.materials[o.material];
-        if mat.texture.is_some() || mat.bump.is_some() || mat.ramp.is_some() {
+        if mat.texture.is_some() || mat.bump.is_some() {
             return Err(ExportError {
                 object: o.name.clone(),
-                what: "a texture, bump or ramp".into(),
+                what: "a texture or bump".into(),
             });
         }
         let p = &mat.phong;
+        let pigment = match &mat.ramp {
+            None => format!("pigment {{ rgb {} }}", v3(p.color)),
+            Some(r) => {
+                // POV-Ray's `gradient y` repeats with period 1: scale it over a height
+                // range covering both the stops and the object, so nothing wraps, and
+                // hold the end colours beyond the stops as the ramp does.
+                let b = o.shape().bounds();
+                let stops = r.stops();
+                let lo = stops[0].0.min(b.min.y) - 1e-3;
+                let hi = stops[stops.len() - 1].0.max(b.max.y) + 1e-3;
+                let span = hi - lo;
+                let mut map = format!("[0 rgb {}]", v3(stops[0].1));
+                for (h, c) in stops {
+                    let _ = write!(map, " [{} rgb {}]", (h - lo) / span, v3(*c));
+                }
+                let _ = write!(map, " [1 rgb {}]", v3(stops[stops.len() - 1].1));
+                format!(
+                    "pigment {{ gradient y color_map {{ {map} }} scale <1, {span}, 1> translate <0, {lo}, 0> }}"
+                )
+            }
+        };
         let finish = format!(
-            "pigment {{ rgb {} }} finish {{ ambient {} diffuse {} brilliance 1 phong {} phong_size {} reflection {} }}",
-            v3(p.color),
-            p.ka,
-            p.kd,
-            p.ks,
-            p.shininess,
-            p.reflect
+            "{pigment} finish {{ ambient {} diffuse {} brilliance 1 phong {} phong_size {} reflection {} }}",
+            p.ka, p.kd, p.ks, p.shininess, p.reflect
         );
         let user = o.transform.affine();
         let open = |caps: Caps| if caps == Caps::Both { "" } else { " open" };
