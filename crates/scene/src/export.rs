@@ -100,14 +100,69 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
     }
     for o in &scene.objects {
         let mat = &scene.materials[o.material];
-        if mat.texture.is_some() || mat.bump.is_some() {
+        if mat.bump.is_some() {
             return Err(ExportError {
                 object: o.name.clone(),
-                what: "a texture or bump".into(),
+                what: "a bump function".into(),
             });
         }
         let p = &mat.phong;
+        // A grid texture on a cylinder or cone body: a function pigment evaluated in the
+        // object's own (mirrored) frame, declared before the placement so it moves with
+        // the object. Our azimuth is atan2(x, z) = atan2(x', -z'); h = y'.
+        let local_pigment = match (&mat.texture, &o.surface, &o.spec) {
+            (None, _, _) => None,
+            (Some(layer), Some(sm), ShapeSpec::Cylinder { .. } | ShapeSpec::Cone { .. }) => {
+                let texfrac_texture::Texture::Grid {
+                    cells,
+                    line_width,
+                    line,
+                    fill,
+                } = layer.texture
+                else {
+                    return Err(ExportError {
+                        object: o.name.clone(),
+                        what: "a texture other than a grid".into(),
+                    });
+                };
+                if layer.wrap != texfrac_texture::Wrap::Clamp {
+                    return Err(ExportError {
+                        object: o.name.clone(),
+                        what: "a texture wrap other than clamp".into(),
+                    });
+                }
+                let t0 = sm.map.to_texture(DVec2::ZERO);
+                let tx = sm.map.to_texture(DVec2::X) - t0;
+                let ty = sm.map.to_texture(DVec2::Y) - t0;
+                let clamp = |e: String| format!("min(max({e}, 0), 1)");
+                let xi = clamp(format!("{} + {} * atan2(x, -z)", t0.x, tx.x));
+                let yi = clamp(format!("{} + {} * y", t0.y, ty.y));
+                let dist = |v: String, n: f64| format!("abs({v} * {n} - floor({v} * {n} + 0.5))");
+                let f = format!(
+                    "select(min({}, {}) - {}, 1, 0)",
+                    dist(xi, cells.x),
+                    dist(yi, cells.y),
+                    0.5 * line_width
+                );
+                let (lc, fc) = (
+                    p.color.lerp(line, layer.weight),
+                    p.color.lerp(fill, layer.weight),
+                );
+                Some(format!(
+                    "pigment {{ function {{ {f} }} color_map {{ [0 rgb {}] [1 rgb {}] }} }}",
+                    v3(fc),
+                    v3(lc)
+                ))
+            }
+            (Some(_), _, _) => {
+                return Err(ExportError {
+                    object: o.name.clone(),
+                    what: "a texture on this shape".into(),
+                });
+            }
+        };
         let pigment = match &mat.ramp {
+            _ if local_pigment.is_some() => String::new(),
             None => format!("pigment {{ rgb {} }}", v3(p.color)),
             Some(r) => {
                 // POV-Ray's `gradient y` repeats with period 1: scale it over a height
@@ -140,28 +195,25 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
                 radius,
                 theta,
             } => {
-                if theta.span() < std::f64::consts::TAU - 1e-12 {
-                    return Err(ExportError {
-                        object: o.name.clone(),
-                        what: "a partial sphere".into(),
-                    });
-                }
+                let clip = theta_clip(o, *theta)?;
                 let a = user * DAffine3::from_translation(*center);
-                format!("sphere {{ <0, 0, 0>, {radius} {} ", matrix(a))
+                format!("sphere {{ <0, 0, 0>, {radius} {clip} {} ", matrix(a))
             }
             ShapeSpec::Cylinder {
                 base,
                 axis,
                 radius,
                 caps,
-                ..
+                theta,
             } => {
                 partial_caps(o, *caps)?;
+                let clip = theta_clip(o, *theta)?;
                 let a = user * frame(*base, *axis);
                 format!(
-                    "cylinder {{ <0, 0, 0>, <0, {}, 0>, {radius}{} {} ",
+                    "cylinder {{ <0, 0, 0>, <0, {}, 0>, {radius}{} {clip} {} {} ",
                     axis.length(),
                     open(*caps),
+                    local_pigment.clone().unwrap_or_default(),
                     matrix(a)
                 )
             }
@@ -171,8 +223,9 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
                 radius_base,
                 radius_top,
                 caps,
-                ..
+                theta,
             } => {
+                let clip = theta_clip(o, *theta)?;
                 // A pointed cone has no top cap: only the base counts.
                 let caps = if *radius_top == 0.0 && *caps == Caps::Bottom {
                     Caps::Both
@@ -182,9 +235,10 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
                 partial_caps(o, caps)?;
                 let a = user * frame(*base, *axis);
                 format!(
-                    "cone {{ <0, 0, 0>, {radius_base}, <0, {}, 0>, {radius_top}{} {} ",
+                    "cone {{ <0, 0, 0>, {radius_base}, <0, {}, 0>, {radius_top}{} {clip} {} {} ",
                     axis.length(),
                     open(caps),
+                    local_pigment.clone().unwrap_or_default(),
                     matrix(a)
                 )
             }
@@ -259,6 +313,35 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
         let _ = writeln!(s, "{body}{finish} }} // {}", o.name);
     }
     Ok(s)
+}
+
+/// `clipped_by` keeping the azimuths `theta` (ours: from +z toward +x about local +y) of
+/// a shape in its local, mirrored frame; empty for a full turn. A point at azimuth phi
+/// is kept when sin(phi - theta0) >= 0 and sin(theta1 - phi) >= 0, which for a span up to
+/// a half turn is the wedge; in POV-Ray's local frame (z' = -z) those are the half-spaces
+/// `n . p <= 0` below.
+fn theta_clip(
+    o: &crate::Object,
+    theta: texfrac_geometry::ThetaRange,
+) -> Result<String, ExportError> {
+    let span = theta.span();
+    if span >= std::f64::consts::TAU - 1e-12 {
+        return Ok(String::new());
+    }
+    if span > std::f64::consts::PI + 1e-12 {
+        return Err(ExportError {
+            object: o.name.clone(),
+            what: "an azimuth range over a half turn".into(),
+        });
+    }
+    let (t0, t1) = (theta.min(), theta.max());
+    let n1 = DVec3::new(-t0.cos(), 0.0, -t0.sin());
+    let n2 = DVec3::new(t1.cos(), 0.0, t1.sin());
+    Ok(format!(
+        "clipped_by {{ intersection {{ plane {{ {}, 0 }} plane {{ {}, 0 }} }} }}",
+        v3(n1),
+        v3(n2)
+    ))
 }
 
 fn frame(base: DVec3, axis: DVec3) -> DAffine3 {
