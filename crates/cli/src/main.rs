@@ -124,7 +124,16 @@ enum Command {
         scene: PathBuf,
         /// POV-Ray scene file to write.
         #[arg(long)]
-        pov: PathBuf,
+        pov: Option<PathBuf>,
+        /// Mitsuba 3 scene file to write (meshes go beside it as PLY).
+        #[arg(long)]
+        mitsuba: Option<PathBuf>,
+        /// Tessellation grid per part for the Mitsuba meshes.
+        #[arg(long, default_value_t = 128)]
+        grid: usize,
+        /// Samples per pixel of the Mitsuba AOV render (box filter).
+        #[arg(long, default_value_t = 64)]
+        mitsuba_spp: u32,
     },
     /// Cross-validate against external renderers and libraries; writes DIR/report.json
     /// and DIR/report.html and exits 1 when a check falls outside its threshold.
@@ -300,7 +309,13 @@ fn main() -> ExitCode {
             },
             &out,
         ),
-        Command::Export { scene, pov } => export(&scene, &pov),
+        Command::Export {
+            scene,
+            pov,
+            mitsuba,
+            grid,
+            mitsuba_spp,
+        } => export(&scene, pov.as_deref(), mitsuba.as_deref(), grid, mitsuba_spp),
         Command::Verify {
             embree,
             povray,
@@ -805,19 +820,58 @@ fn verify_embree(a: &VerifyArgs, dir: &Path) -> Result<(), Failure> {
     }
 }
 
-fn export(scene_path: &Path, pov: &Path) -> Result<(), Failure> {
-    check_output(pov, "pov", "--pov")?;
-    let scene = load_scene(scene_path).map_err(|e| bad_input(e.to_string()))?;
-    let text = texfrac_scene::to_povray(&scene).map_err(|e| bad_input(e.to_string()))?;
-    write_atomically(pov, |f| {
+fn write_text(path: &Path, text: &str) -> Result<(), Failure> {
+    write_atomically(path, |f| {
         use std::io::Write;
         f.write_all(text.as_bytes())
             .map_err(|source| texfrac_framebuffer::FramebufferError::Io {
-                path: pov.to_path_buf(),
+                path: path.to_path_buf(),
                 source,
             })
     })
     .map_err(|e| failed(e.to_string()))?;
-    eprintln!("wrote {}", pov.display());
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}
+
+fn export(
+    scene_path: &Path,
+    pov: Option<&Path>,
+    mitsuba: Option<&Path>,
+    grid: usize,
+    spp: u32,
+) -> Result<(), Failure> {
+    if pov.is_none() && mitsuba.is_none() {
+        return Err(bad_input("name an output: --pov FILE.pov and/or --mitsuba FILE.xml"));
+    }
+    if let Some(p) = pov {
+        check_output(p, "pov", "--pov")?;
+    }
+    if let Some(m) = mitsuba {
+        check_output(m, "xml", "--mitsuba")?;
+    }
+    if !(2..=4096).contains(&grid) {
+        return Err(bad_input(format!("--grid: must be between 2 and 4096, got {grid}")));
+    }
+    let scene = load_scene(scene_path).map_err(|e| bad_input(e.to_string()))?;
+    if let Some(p) = pov {
+        let text = texfrac_scene::to_povray(&scene).map_err(|e| bad_input(e.to_string()))?;
+        write_text(p, &text)?;
+    }
+    if let Some(m) = mitsuba {
+        let (xml, meshes) = texfrac_scene::to_mitsuba(&scene, grid, spp.max(1));
+        let dir = m.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        for mesh in &meshes {
+            let normals = if mesh.normals.len() == mesh.positions.len() {
+                mesh.normals.clone()
+            } else {
+                vec![[0.0, 0.0, 0.0]; mesh.positions.len()]
+            };
+            let path = dir.join(&mesh.file);
+            write_mesh(&path, MeshFormat::Ply, "texfrac export", &mesh.positions, &normals, &mesh.triangles)
+                .map_err(|e| failed(e.to_string()))?;
+        }
+        write_text(m, &xml)?;
+    }
     Ok(())
 }

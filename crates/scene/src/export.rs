@@ -360,3 +360,119 @@ fn partial_caps(o: &crate::Object, caps: Caps) -> Result<(), ExportError> {
         })
     }
 }
+
+/// A mesh the Mitsuba scene refers to, to be written as PLY beside the XML.
+#[derive(Clone, Debug)]
+pub struct ExportMesh {
+    /// File name (relative to the XML).
+    pub file: String,
+    /// Vertex positions, world space.
+    pub positions: Vec<[f32; 3]>,
+    /// Vertex normals, world space.
+    pub normals: Vec<[f32; 3]>,
+    /// Triangles.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// The scene for Mitsuba 3 (work in progress: geometry and camera for the `aov`
+/// integrator). Mitsuba's world is right-handed with the same camera convention, so no
+/// mirroring. Full spheres are Mitsuba's analytic `sphere`; every other shape is
+/// tessellated from its own `P(u, v)` on an `n x n` grid per part (meshes as they are),
+/// written as PLY. Pixels are sampled with a box filter, so Mitsuba's AOVs are pixel
+/// averages, which equal the pixel-centre value wherever the field is linear across the
+/// pixel.
+pub fn to_mitsuba(scene: &Scene, n: usize, spp: u32) -> (String, Vec<ExportMesh>) {
+    let st = scene.settings;
+    let c = scene.camera;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "<scene version=\"3.0.0\">\n  <integrator type=\"aov\"><string name=\"aovs\" \
+         value=\"dd.y:depth,nn:sh_normal,gn:geo_normal,pp:position,uv:uv\"/></integrator>\n  \
+         <sensor type=\"perspective\"><float name=\"near_clip\" value=\"1e-5\"/>\
+         <float name=\"fov\" value=\"{}\"/>\
+         <string name=\"fov_axis\" value=\"y\"/>\
+         <transform name=\"to_world\"><lookat origin=\"{}\" target=\"{}\" up=\"{}\"/></transform>\
+         <sampler type=\"independent\"><integer name=\"sample_count\" value=\"{spp}\"/></sampler>\
+         <film type=\"hdrfilm\"><integer name=\"width\" value=\"{}\"/>\
+         <integer name=\"height\" value=\"{}\"/><rfilter type=\"box\"/></film></sensor>",
+        c.fov_deg,
+        xyz(c.eye),
+        xyz(c.look_at),
+        xyz(c.up),
+        st.width,
+        st.height
+    );
+    let mut meshes = Vec::new();
+    for (k, o) in scene.objects.iter().enumerate() {
+        if let ShapeSpec::Sphere { center, radius, theta } = &o.spec {
+            if theta.span() >= std::f64::consts::TAU - 1e-12 && o.transform.affine() == DAffine3::IDENTITY {
+                let _ = writeln!(
+                    s,
+                    "  <shape type=\"sphere\" id=\"o{k}\"><point name=\"center\" value=\"{}\"/>\
+                     <float name=\"radius\" value=\"{radius}\"/></shape>",
+                    xyz(*center)
+                );
+                continue;
+            }
+        }
+        let file = format!("o{k}.ply");
+        let mesh = tessellate(o, n);
+        let _ = writeln!(
+            s,
+            "  <shape type=\"ply\" id=\"o{k}\"><string name=\"filename\" value=\"{file}\"/></shape>"
+        );
+        meshes.push(ExportMesh { file, ..mesh });
+    }
+    s.push_str("</scene>\n");
+    (s, meshes)
+}
+
+fn xyz(v: DVec3) -> String {
+    format!("{}, {}, {}", v.x, v.y, v.z)
+}
+
+/// `o` as triangles: meshes as they are, every other shape sampled at its own `P(u, v)`.
+fn tessellate(o: &crate::Object, n: usize) -> ExportMesh {
+    let f = |v: DVec3| v.as_vec3().to_array();
+    if let ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } = &o.spec {
+        let pos: Vec<[f32; 3]> = mesh.positions().iter().map(|&p| f(o.transform.point(p))).collect();
+        let nrm = match mesh.normals() {
+            Some(ns) => ns.iter().map(|&v| f(o.transform.normal(v).normalize())).collect(),
+            None => Vec::new(),
+        };
+        return ExportMesh {
+            file: String::new(),
+            positions: pos,
+            normals: nrm,
+            triangles: mesh.triangles().to_vec(),
+        };
+    }
+    let shape = o.shape();
+    let mut out = ExportMesh {
+        file: String::new(),
+        positions: Vec::new(),
+        normals: Vec::new(),
+        triangles: Vec::new(),
+    };
+    for part in texfrac_geometry::parts_of(shape, usize::MAX) {
+        let base = out.positions.len() as u32;
+        for j in 0..=n {
+            for i in 0..=n {
+                let uv = DVec2::new(i as f64 / n as f64, j as f64 / n as f64);
+                let sp = shape.surface(part, uv).expect("the part exists");
+                out.positions.push(f(sp.p));
+                out.normals.push(f(sp.n));
+            }
+        }
+        let w = (n + 1) as u32;
+        for j in 0..n as u32 {
+            for i in 0..n as u32 {
+                let a = base + j * w + i;
+                out.triangles.push([a, a + 1, a + w + 1]);
+                out.triangles.push([a, a + w + 1, a + w]);
+            }
+        }
+    }
+    out
+}

@@ -76,7 +76,7 @@ mod render;
 mod scene;
 
 pub use error::SceneError;
-pub use export::{ExportError, to_povray};
+pub use export::{ExportError, ExportMesh, to_mitsuba, to_povray};
 pub use figures::{FIGURES, Figure, figure};
 pub use file::{load_scene, parse_scene, parse_scene_in};
 pub use meshio::{MeshFormat, write_mesh};
