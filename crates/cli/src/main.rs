@@ -315,7 +315,13 @@ fn main() -> ExitCode {
             mitsuba,
             grid,
             mitsuba_spp,
-        } => export(&scene, pov.as_deref(), mitsuba.as_deref(), grid, mitsuba_spp),
+        } => export(
+            &scene,
+            pov.as_deref(),
+            mitsuba.as_deref(),
+            grid,
+            mitsuba_spp,
+        ),
         Command::Verify {
             embree,
             povray,
@@ -727,11 +733,17 @@ fn verify(a: VerifyArgs, dir: &Path) -> Result<(), Failure> {
             "name the checks to run: --embree, --povray and/or --mitsuba",
         ));
     }
-    if a.povray || a.mitsuba {
+    if a.mitsuba {
         return Err(bad_input(
-            "the POV-Ray and Mitsuba comparisons are not part of this version yet; \
-             only --embree is available",
+            "the Mitsuba comparison is not part of this version yet; --embree and \
+             --povray (work in progress) are available",
         ));
+    }
+    if a.povray {
+        verify_povray(dir, a.quick)?;
+        if !a.embree {
+            return Ok(());
+        }
     }
     if a.rays == 0 || a.rays > 100_000_000 {
         return Err(bad_input(format!(
@@ -842,7 +854,9 @@ fn export(
     spp: u32,
 ) -> Result<(), Failure> {
     if pov.is_none() && mitsuba.is_none() {
-        return Err(bad_input("name an output: --pov FILE.pov and/or --mitsuba FILE.xml"));
+        return Err(bad_input(
+            "name an output: --pov FILE.pov and/or --mitsuba FILE.xml",
+        ));
     }
     if let Some(p) = pov {
         check_output(p, "pov", "--pov")?;
@@ -851,7 +865,9 @@ fn export(
         check_output(m, "xml", "--mitsuba")?;
     }
     if !(2..=4096).contains(&grid) {
-        return Err(bad_input(format!("--grid: must be between 2 and 4096, got {grid}")));
+        return Err(bad_input(format!(
+            "--grid: must be between 2 and 4096, got {grid}"
+        )));
     }
     let scene = load_scene(scene_path).map_err(|e| bad_input(e.to_string()))?;
     if let Some(p) = pov {
@@ -860,7 +876,10 @@ fn export(
     }
     if let Some(m) = mitsuba {
         let (xml, meshes) = texfrac_scene::to_mitsuba(&scene, grid, spp.max(1));
-        let dir = m.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let dir = m
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
         for mesh in &meshes {
             let normals = if mesh.normals.len() == mesh.positions.len() {
                 mesh.normals.clone()
@@ -868,10 +887,122 @@ fn export(
                 vec![[0.0, 0.0, 0.0]; mesh.positions.len()]
             };
             let path = dir.join(&mesh.file);
-            write_mesh(&path, MeshFormat::Ply, "texfrac export", &mesh.positions, &normals, &mesh.triangles)
-                .map_err(|e| failed(e.to_string()))?;
+            write_mesh(
+                &path,
+                MeshFormat::Ply,
+                "texfrac export",
+                &mesh.positions,
+                &normals,
+                &mesh.triangles,
+            )
+            .map_err(|e| failed(e.to_string()))?;
         }
         write_text(m, &xml)?;
     }
+    Ok(())
+}
+
+/// Work in progress (issue 7): each exportable figure rendered by texfrac and by POV-Ray
+/// 3.7 (linear output), compared with silhouette pixels (an object-id change in the 3 x 3
+/// neighbourhood, from texfrac's id AOV) counted apart.
+fn verify_povray(dir: &Path, quick: bool) -> Result<(), Failure> {
+    use texfrac_framebuffer::Rgb8Image;
+    let found = std::process::Command::new("povray")
+        .arg("--version")
+        .output();
+    if found.is_err() {
+        return Err(failed(
+            "POV-Ray is not installed: apt-get install povray (Debian's 3.7.0.10)",
+        ));
+    }
+    std::fs::create_dir_all(dir)
+        .map_err(|e| failed(format!("cannot create {}: {e}", dir.display())))?;
+    let size = if quick { 128 } else { 512 };
+    let mut rows = Vec::new();
+    for f in FIGURES {
+        let mut scene = f
+            .scene()
+            .map_err(|e| failed(format!("built-in figure {}: {e}", f.name)))?;
+        scene
+            .override_settings(Some(size), Some(size), Some(1))
+            .map_err(|(field, reason)| failed(format!("{field}: {reason}")))?;
+        scene.settings.renderer = Renderer::Raytrace;
+        let pov_text = match texfrac_scene::to_povray(&scene) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("povray: {}: skipped for now: {e}", f.name);
+                rows.push(format!("{}: not exported yet ({e})", f.name));
+                continue;
+            }
+        };
+        let pov = dir.join(format!("{}.pov", f.name));
+        write_text(&pov, &pov_text)?;
+        let pov_png = dir.join(format!("{}-povray.png", f.name));
+        let status = std::process::Command::new("povray")
+            .arg(format!("+I{}", pov.display()))
+            .arg(format!("+O{}", pov_png.display()))
+            .args([
+                &format!("+W{size}"),
+                &format!("+H{size}"),
+                "-D",
+                "+FN8",
+                "-A",
+                "File_Gamma=1.0",
+                "-GA",
+            ])
+            .output()
+            .map_err(|e| failed(format!("povray: {e}")))?;
+        if !status.status.success() {
+            return Err(failed(format!(
+                "povray failed on {}: {}",
+                f.name,
+                String::from_utf8_lossy(&status.stderr)
+            )));
+        }
+        let (fb, _) = texfrac_scene::render(&scene, &|_, _| {})
+            .map_err(|e| failed(format!("{}: {e}", f.name)))?;
+        let ours = fb.to_rgb8(PngEncoding::Linear);
+        ours.write_png(&dir.join(format!("{}-texfrac.png", f.name)))
+            .map_err(|e| failed(e.to_string()))?;
+        let theirs = Rgb8Image::load_png(&pov_png).map_err(|e| failed(e.to_string()))?;
+        let (w, h) = (fb.width(), fb.height());
+        let id = |x: u32, y: u32| fb.get(x, y).id;
+        let (mut se, mut n, mut over, mut sil) = (0.0f64, 0u64, 0u64, 0u64);
+        for y in 0..h {
+            for x in 0..w {
+                let edge = (y.saturating_sub(1)..=(y + 1).min(h - 1)).any(|yy| {
+                    (x.saturating_sub(1)..=(x + 1).min(w - 1)).any(|xx| id(xx, yy) != id(x, y))
+                });
+                if edge {
+                    sil += 1;
+                    continue;
+                }
+                let (a, b) = (ours.pixel(x, y), theirs.pixel(x, y));
+                let d = (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap_or(0);
+                se += (0..3)
+                    .map(|c| (f64::from(a[c]) - f64::from(b[c])).powi(2))
+                    .sum::<f64>()
+                    / 3.0;
+                n += 1;
+                over += u64::from(d > 8);
+            }
+        }
+        let psnr = if se == 0.0 {
+            f64::INFINITY
+        } else {
+            10.0 * (255.0f64 * 255.0 / (se / n.max(1) as f64)).log10()
+        };
+        let all = ours.diff(&theirs).map_err(|e| failed(e.to_string()))?;
+        let row = format!(
+            "{}: PSNR {:.1} dB away from silhouettes ({n} pixels, {:.3}% over 8 codes), {:.1} dB overall, {sil} silhouette pixels apart",
+            f.name,
+            psnr,
+            100.0 * over as f64 / n.max(1) as f64,
+            all.psnr()
+        );
+        println!("{row}");
+        rows.push(row);
+    }
+    write_text(&dir.join("povray.txt"), &(rows.join("\n") + "\n"))?;
     Ok(())
 }

@@ -405,8 +405,15 @@ pub fn to_mitsuba(scene: &Scene, n: usize, spp: u32) -> (String, Vec<ExportMesh>
     );
     let mut meshes = Vec::new();
     for (k, o) in scene.objects.iter().enumerate() {
-        if let ShapeSpec::Sphere { center, radius, theta } = &o.spec {
-            if theta.span() >= std::f64::consts::TAU - 1e-12 && o.transform.affine() == DAffine3::IDENTITY {
+        if let ShapeSpec::Sphere {
+            center,
+            radius,
+            theta,
+        } = &o.spec
+        {
+            if theta.span() >= std::f64::consts::TAU - 1e-12
+                && o.transform.affine() == DAffine3::IDENTITY
+            {
                 let _ = writeln!(
                     s,
                     "  <shape type=\"sphere\" id=\"o{k}\"><point name=\"center\" value=\"{}\"/>\
@@ -436,9 +443,16 @@ fn xyz(v: DVec3) -> String {
 fn tessellate(o: &crate::Object, n: usize) -> ExportMesh {
     let f = |v: DVec3| v.as_vec3().to_array();
     if let ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } = &o.spec {
-        let pos: Vec<[f32; 3]> = mesh.positions().iter().map(|&p| f(o.transform.point(p))).collect();
+        let pos: Vec<[f32; 3]> = mesh
+            .positions()
+            .iter()
+            .map(|&p| f(o.transform.point(p)))
+            .collect();
         let nrm = match mesh.normals() {
-            Some(ns) => ns.iter().map(|&v| f(o.transform.normal(v).normalize())).collect(),
+            Some(ns) => ns
+                .iter()
+                .map(|&v| f(o.transform.normal(v).normalize()))
+                .collect(),
             None => Vec::new(),
         };
         return ExportMesh {
