@@ -100,12 +100,28 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
     }
     for o in &scene.objects {
         let mat = &scene.materials[o.material];
-        if mat.bump.is_some() {
-            return Err(ExportError {
-                object: o.name.clone(),
-                what: "a bump function".into(),
-            });
-        }
+        // The sine bump on a full sphere: a function normal over the sphere's own
+        // (theta, phi), evaluated in its local mirrored frame (theta = atan2(x', -z'),
+        // phi the latitude). POV-Ray perturbs by the numerical 3-D gradient of the
+        // pattern (`accuracy` is its finite-difference step), not by Blinn's formula.
+        let local_normal = match (&mat.bump, &o.spec) {
+            (None, _) => String::new(),
+            (Some(texfrac_texture::Bump::Sine { k1, k2 }), ShapeSpec::Sphere { .. }) => {
+                let amount: f64 = std::env::var("TEXFRAC_POV_BUMP_AMOUNT")
+                    .ok()
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(1.0);
+                format!(
+                    "normal {{ function {{ {k1} * sin({k2} * atan2(x, -z)) * sin({k2} * atan2(y, sqrt(x*x + z*z))) }} {amount} accuracy 0.001 }}"
+                )
+            }
+            (Some(_), _) => {
+                return Err(ExportError {
+                    object: o.name.clone(),
+                    what: "this bump function".into(),
+                });
+            }
+        };
         let p = &mat.phong;
         // A grid texture on a cylinder or cone body: a function pigment evaluated in the
         // object's own (mirrored) frame, declared before the placement so it moves with
@@ -197,7 +213,10 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
             } => {
                 let clip = theta_clip(o, *theta)?;
                 let a = user * DAffine3::from_translation(*center);
-                format!("sphere {{ <0, 0, 0>, {radius} {clip} {} ", matrix(a))
+                format!(
+                    "sphere {{ <0, 0, 0>, {radius} {clip} {local_normal} {} ",
+                    matrix(a)
+                )
             }
             ShapeSpec::Cylinder {
                 base,
