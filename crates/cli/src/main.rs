@@ -734,10 +734,10 @@ fn verify(a: VerifyArgs, dir: &Path) -> Result<(), Failure> {
         ));
     }
     if a.mitsuba {
-        return Err(bad_input(
-            "the Mitsuba comparison is not part of this version yet; --embree and \
-             --povray (work in progress) are available",
-        ));
+        verify_mitsuba(dir, a.quick)?;
+        if !a.embree && !a.povray {
+            return Ok(());
+        }
     }
     if a.povray {
         verify_povray(dir, a.quick)?;
@@ -1004,5 +1004,117 @@ fn verify_povray(dir: &Path, quick: bool) -> Result<(), Failure> {
         rows.push(row);
     }
     write_text(&dir.join("povray.txt"), &(rows.join("\n") + "\n"))?;
+    Ok(())
+}
+
+/// Work in progress (issue 7): each figure's AOVs from Mitsuba 3 (`aov` integrator, via
+/// tools/mitsuba-aov.py in .venv) against texfrac's, away from silhouettes: depth (ray
+/// distance), shading normal angle, world position.
+fn verify_mitsuba(dir: &Path, quick: bool) -> Result<(), Failure> {
+    let python = Path::new(".venv/bin/python");
+    if !python.exists() {
+        return Err(failed(
+            "Mitsuba is not installed: run tools/setup-python (mitsuba==3.9.1 in .venv)",
+        ));
+    }
+    std::fs::create_dir_all(dir)
+        .map_err(|e| failed(format!("cannot create {}: {e}", dir.display())))?;
+    let size = if quick { 128 } else { 512 };
+    let mut rows = Vec::new();
+    for f in FIGURES {
+        let mut scene = f
+            .scene()
+            .map_err(|e| failed(format!("built-in figure {}: {e}", f.name)))?;
+        scene
+            .override_settings(Some(size), Some(size), Some(1))
+            .map_err(|(field, reason)| failed(format!("{field}: {reason}")))?;
+        scene.settings.renderer = Renderer::Raytrace;
+        let (xml, meshes) = texfrac_scene::to_mitsuba(&scene, 128, 64);
+        let sub = dir.join(format!("{}-mitsuba", f.name));
+        std::fs::create_dir_all(&sub).map_err(|e| failed(e.to_string()))?;
+        for mesh in &meshes {
+            let normals = if mesh.normals.len() == mesh.positions.len() {
+                mesh.normals.clone()
+            } else {
+                vec![[0.0, 0.0, 0.0]; mesh.positions.len()]
+            };
+            write_mesh(
+                &sub.join(&mesh.file),
+                MeshFormat::Ply,
+                "texfrac export",
+                &mesh.positions,
+                &normals,
+                &mesh.triangles,
+            )
+            .map_err(|e| failed(e.to_string()))?;
+        }
+        let xml_path = sub.join("scene.xml");
+        write_text(&xml_path, &xml)?;
+        let exr = sub.join("aov.exr");
+        let out = std::process::Command::new(python)
+            .arg("tools/mitsuba-aov.py")
+            .arg(&xml_path)
+            .arg(&exr)
+            .output()
+            .map_err(|e| failed(format!("mitsuba: {e}")))?;
+        if !out.status.success() {
+            return Err(failed(format!(
+                "Mitsuba failed on {}: {}",
+                f.name,
+                String::from_utf8_lossy(&out.stderr)
+            )));
+        }
+        let (w, h, ch) =
+            texfrac_framebuffer::read_exr_channels(&exr).map_err(|e| failed(e.to_string()))?;
+        let (fb, _) = texfrac_scene::render(&scene, &|_, _| {})
+            .map_err(|e| failed(format!("{}: {e}", f.name)))?;
+        if (w, h) != (fb.width(), fb.height()) {
+            return Err(failed(format!("{}: Mitsuba image is {w}x{h}", f.name)));
+        }
+        let get = |name: &str| {
+            ch.get(name)
+                .ok_or_else(|| failed(format!("no channel {name}")))
+        };
+        let (depth, sx, sy, sz) = (get("depth")?, get("sn.x")?, get("sn.y")?, get("sn.z")?);
+        let id = |x: u32, y: u32| fb.get(x, y).id;
+        let (mut dz, mut dn) = (Vec::new(), Vec::new());
+        for y in 0..h {
+            for x in 0..w {
+                let edge = (y.saturating_sub(1)..=(y + 1).min(h - 1)).any(|yy| {
+                    (x.saturating_sub(1)..=(x + 1).min(w - 1)).any(|xx| id(xx, yy) != id(x, y))
+                });
+                let k = (y * w + x) as usize;
+                if edge || id(x, y) == 0 || depth[k] <= 0.0 {
+                    continue;
+                }
+                let p = fb.get(x, y);
+                dz.push(((depth[k] - p.depth).abs() / p.depth) as f64);
+                let nm = [sx[k], sy[k], sz[k]];
+                let len = (nm[0] * nm[0] + nm[1] * nm[1] + nm[2] * nm[2])
+                    .sqrt()
+                    .max(1e-12);
+                let cos = (0..3).map(|c| nm[c] * p.normal[c]).sum::<f32>().abs() / len;
+                dn.push(f64::from(cos.min(1.0).acos().to_degrees()));
+            }
+        }
+        let pct = |v: &mut Vec<f64>, q: f64| {
+            v.sort_by(f64::total_cmp);
+            v.get(((v.len().max(1) - 1) as f64 * q) as usize)
+                .copied()
+                .unwrap_or(f64::NAN)
+        };
+        let row = format!(
+            "{}: {} pixels; depth relative error median {:.2e} p99 {:.2e}; shading normal median {:.3} p99 {:.3} degrees (|cos|: Mitsuba's meshes' normals may face either way)",
+            f.name,
+            dz.len(),
+            pct(&mut dz, 0.5),
+            pct(&mut dz, 0.99),
+            pct(&mut dn, 0.5),
+            pct(&mut dn, 0.99)
+        );
+        println!("{row}");
+        rows.push(row);
+    }
+    write_text(&dir.join("mitsuba.txt"), &(rows.join("\n") + "\n"))?;
     Ok(())
 }
