@@ -102,19 +102,19 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
         let mat = &scene.materials[o.material];
         // The sine bump on a full sphere: a function normal over the sphere's own
         // (theta, phi), evaluated in its local mirrored frame (theta = atan2(x', -z'),
-        // phi the latitude). POV-Ray perturbs by the numerical 3-D gradient of the
-        // pattern (`accuracy` is its finite-difference step), not by Blinn's formula.
+        // phi the latitude). POV-Ray 3.7 perturbs a normal by a pattern by sampling it at
+        // four tetrahedral offsets `accuracy` away and adding `Amount * -5 * 0.02 /
+        // accuracy` times the values along those directions (its normal.cpp), which for
+        // a smooth pattern is `-(2/15) Amount grad f`. Blinn's normal is, to first order,
+        // `n - grad_s F`; so `Amount = 7.5` is the same perturbation, not a fitted value.
+        // Pattern values wrap into [0, 1), so F is offset by 0.5 (a constant does not
+        // change the gradient); `accuracy 0.001` keeps the finite difference close to
+        // the derivative (F's wavelength is 2 pi R / K2 = 0.55 here).
         let local_normal = match (&mat.bump, &o.spec) {
             (None, _) => String::new(),
-            (Some(texfrac_texture::Bump::Sine { k1, k2 }), ShapeSpec::Sphere { .. }) => {
-                let amount: f64 = std::env::var("TEXFRAC_POV_BUMP_AMOUNT")
-                    .ok()
-                    .and_then(|v| v.parse().ok())
-                    .unwrap_or(1.0);
-                format!(
-                    "normal {{ function {{ {k1} * sin({k2} * atan2(x, -z)) * sin({k2} * atan2(y, sqrt(x*x + z*z))) }} {amount} accuracy 0.001 }}"
-                )
-            }
+            (Some(texfrac_texture::Bump::Sine { k1, k2 }), ShapeSpec::Sphere { .. }) => format!(
+                "normal {{ function {{ 0.5 + {k1} * sin({k2} * atan2(x, -z)) * sin({k2} * atan2(y, sqrt(x*x + z*z))) }} 7.5 accuracy 0.001 }}"
+            ),
             (Some(_), _) => {
                 return Err(ExportError {
                     object: o.name.clone(),
