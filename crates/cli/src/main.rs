@@ -919,6 +919,12 @@ fn verify_povray(dir: &Path, quick: bool) -> Result<(), Failure> {
         .map_err(|e| failed(format!("cannot create {}: {e}", dir.display())))?;
     let size = if quick { 128 } else { 512 };
     let mut rows = Vec::new();
+    let mut html = String::from(
+        "<!doctype html><html lang=en><meta charset=utf-8><title>texfrac vs POV-Ray</title>\
+         <style>body{font:14px/1.4 system-ui,sans-serif;margin:2em}.row{display:flex;gap:8px}\
+         figure{margin:0}img{width:256px;image-rendering:pixelated}figcaption{text-align:center}</style>\
+         <h1>texfrac against POV-Ray 3.7 (linear images; work in progress)</h1>",
+    );
     for f in FIGURES {
         let mut scene = f
             .scene()
@@ -993,17 +999,55 @@ fn verify_povray(dir: &Path, quick: bool) -> Result<(), Failure> {
             10.0 * (255.0f64 * 255.0 / (se / n.max(1) as f64)).log10()
         };
         let all = ours.diff(&theirs).map_err(|e| failed(e.to_string()))?;
+        // FLIP (NVIDIA's perceptual difference) on the sRGB-encoded images.
+        let srgb = |img: &Rgb8Image| -> Vec<u8> {
+            let mut v = Vec::with_capacity((w * h * 3) as usize);
+            for y in 0..h {
+                for x in 0..w {
+                    for c in img.pixel(x, y) {
+                        let lin = f32::from(c) / 255.0;
+                        v.push((texfrac_framebuffer::srgb_encode(lin) * 255.0).round() as u8);
+                    }
+                }
+            }
+            v
+        };
+        let (sa, sb) = (srgb(&ours), srgb(&theirs));
+        let map = nv_flip::flip(
+            nv_flip::FlipImageRgb8::with_data(w, h, &sb),
+            nv_flip::FlipImageRgb8::with_data(w, h, &sa),
+            nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+        );
+        let errs = map.to_vec();
+        let flip_mean = errs.iter().map(|&e| f64::from(e)).sum::<f64>() / errs.len().max(1) as f64;
+        let lut = map.apply_color_lut(&nv_flip::magma_lut()).to_vec();
+        Rgb8Image::new(w, h, lut)
+            .write_png(&dir.join(format!("{}-flip.png", f.name)))
+            .map_err(|e| failed(e.to_string()))?;
+        ours.diff_image(&theirs, 8.0)
+            .map_err(|e| failed(e.to_string()))?
+            .write_png(&dir.join(format!("{}-diff.png", f.name)))
+            .map_err(|e| failed(e.to_string()))?;
         let row = format!(
-            "{}: PSNR {:.1} dB away from silhouettes ({n} pixels, {:.3}% over 8 codes), {:.1} dB overall, {sil} silhouette pixels apart",
+            "{}: PSNR {:.1} dB away from silhouettes ({n} pixels, {:.3}% over 8 codes), {:.1} dB overall, FLIP mean {flip_mean:.4}, {sil} silhouette pixels apart",
             f.name,
             psnr,
             100.0 * over as f64 / n.max(1) as f64,
             all.psnr()
         );
+        html.push_str(&format!(
+            "<h2>{0}</h2><p>{1}</p><div class=row><figure><img src=\"{0}-texfrac.png\"><figcaption>texfrac</figcaption></figure>\
+             <figure><img src=\"{0}-povray.png\"><figcaption>POV-Ray 3.7</figcaption></figure>\
+             <figure><img src=\"{0}-diff.png\"><figcaption>|difference| x 8</figcaption></figure>\
+             <figure><img src=\"{0}-flip.png\"><figcaption>FLIP</figcaption></figure></div>",
+            f.name, row
+        ));
         println!("{row}");
         rows.push(row);
     }
     write_text(&dir.join("povray.txt"), &(rows.join("\n") + "\n"))?;
+    html.push_str("</html>\n");
+    write_text(&dir.join("povray.html"), &html)?;
     Ok(())
 }
 
