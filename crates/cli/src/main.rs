@@ -131,9 +131,13 @@ enum Command {
         /// Tessellation grid per part for the Mitsuba meshes.
         #[arg(long, default_value_t = 128)]
         grid: usize,
-        /// Samples per pixel of the Mitsuba AOV render (box filter).
+        /// Samples per pixel of the Mitsuba render (box filter).
         #[arg(long, default_value_t = 64)]
         mitsuba_spp: u32,
+        /// Write Mitsuba's diffuse-only scene (white Lambertian surfaces, lights falling off
+        /// as 1/r^2, bumps as `bumpmap`) instead of the AOV scene.
+        #[arg(long)]
+        mitsuba_diffuse: bool,
     },
     /// Cross-validate against external renderers and libraries; writes DIR/report.json
     /// and DIR/report.html and exits 1 when a check falls outside its threshold.
@@ -154,9 +158,13 @@ enum Command {
         /// Rays per ray family and shape (6 families; default 200000, over 10^6 a shape).
         #[arg(long, default_value_t = 200_000)]
         rays: usize,
-        /// The test suite's small size (5000 rays a family, no throughput).
+        /// The test suite's small size (Embree: 5000 rays a family, no throughput;
+        /// images: 128 x 128 instead of 512 x 512).
         #[arg(long)]
         quick: bool,
+        /// Only this figure in the image checks (repeatable; default all).
+        #[arg(long)]
+        figure: Vec<String>,
     },
     /// Write a fractal terrain (the paper's triangle midpoint subdivision) as an indexed
     /// mesh with vertex normals: OBJ (text) or PLY (binary), by the file's extension.
@@ -315,14 +323,17 @@ fn main() -> ExitCode {
             mitsuba,
             grid,
             mitsuba_spp,
+            mitsuba_diffuse,
         } => export(
             &scene,
             pov.as_deref(),
             mitsuba.as_deref(),
             grid,
             mitsuba_spp,
+            mitsuba_diffuse,
         ),
         Command::Verify {
+            figure,
             embree,
             povray,
             mitsuba,
@@ -331,6 +342,7 @@ fn main() -> ExitCode {
             quick,
         } => verify(
             VerifyArgs {
+                figures: figure,
                 embree,
                 povray,
                 mitsuba,
@@ -720,6 +732,7 @@ fn terrain(p: TerrainParams, size: f64, sea_level: Option<f64>, out: &Path) -> R
 /// `texfrac verify` arguments.
 #[cfg_attr(not(feature = "embree"), allow(dead_code))]
 struct VerifyArgs {
+    figures: Vec<String>,
     embree: bool,
     povray: bool,
     mitsuba: bool,
@@ -733,25 +746,33 @@ fn verify(a: VerifyArgs, dir: &Path) -> Result<(), Failure> {
             "name the checks to run: --embree, --povray and/or --mitsuba",
         ));
     }
-    if a.mitsuba {
-        verify_mitsuba(dir, a.quick)?;
-        if !a.embree && !a.povray {
-            return Ok(());
-        }
-    }
-    if a.povray {
-        verify_povray(dir, a.quick)?;
-        if !a.embree {
-            return Ok(());
-        }
-    }
-    if a.rays == 0 || a.rays > 100_000_000 {
+    if a.embree && (a.rays == 0 || a.rays > 100_000_000) {
         return Err(bad_input(format!(
             "--rays: must be between 1 and 100000000, got {}",
             a.rays
         )));
     }
-    verify_embree(&a, dir)
+    let images = a.povray || a.mitsuba;
+    // Run everything asked for, then report every failure: the image checks own
+    // DIR/report.*, so with them Embree's report goes to DIR/embree/.
+    let first = if images {
+        verify_images(&a, dir)
+    } else {
+        Ok(())
+    };
+    let second = if a.embree {
+        verify_embree(
+            &a,
+            &if images {
+                dir.join("embree")
+            } else {
+                dir.to_path_buf()
+            },
+        )
+    } else {
+        Ok(())
+    };
+    first.and(second)
 }
 
 #[cfg(not(feature = "embree"))]
@@ -832,26 +853,13 @@ fn verify_embree(a: &VerifyArgs, dir: &Path) -> Result<(), Failure> {
     }
 }
 
-fn write_text(path: &Path, text: &str) -> Result<(), Failure> {
-    write_atomically(path, |f| {
-        use std::io::Write;
-        f.write_all(text.as_bytes())
-            .map_err(|source| texfrac_framebuffer::FramebufferError::Io {
-                path: path.to_path_buf(),
-                source,
-            })
-    })
-    .map_err(|e| failed(e.to_string()))?;
-    eprintln!("wrote {}", path.display());
-    Ok(())
-}
-
 fn export(
     scene_path: &Path,
     pov: Option<&Path>,
     mitsuba: Option<&Path>,
     grid: usize,
     spp: u32,
+    diffuse: bool,
 ) -> Result<(), Failure> {
     if pov.is_none() && mitsuba.is_none() {
         return Err(bad_input(
@@ -871,294 +879,102 @@ fn export(
     }
     let scene = load_scene(scene_path).map_err(|e| bad_input(e.to_string()))?;
     if let Some(p) = pov {
-        let text = texfrac_scene::to_povray(&scene).map_err(|e| bad_input(e.to_string()))?;
-        write_text(p, &text)?;
+        let stem = p
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "scene".into());
+        let export =
+            texfrac_scene::to_povray(&scene, &stem).map_err(|e| bad_input(e.to_string()))?;
+        for path in export.write(p).map_err(|e| failed(e.to_string()))? {
+            eprintln!("wrote {}", path.display());
+        }
     }
     if let Some(m) = mitsuba {
-        let (xml, meshes) = texfrac_scene::to_mitsuba(&scene, grid, spp.max(1));
-        let dir = m
-            .parent()
-            .filter(|d| !d.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        for mesh in &meshes {
-            let normals = if mesh.normals.len() == mesh.positions.len() {
-                mesh.normals.clone()
+        let opt = texfrac_scene::MitsubaOptions {
+            grid,
+            spp: spp.max(1),
+            mode: if diffuse {
+                texfrac_scene::MitsubaMode::Diffuse
             } else {
-                vec![[0.0, 0.0, 0.0]; mesh.positions.len()]
-            };
-            let path = dir.join(&mesh.file);
-            write_mesh(
-                &path,
-                MeshFormat::Ply,
-                "texfrac export",
-                &mesh.positions,
-                &normals,
-                &mesh.triangles,
-            )
-            .map_err(|e| failed(e.to_string()))?;
-        }
-        write_text(m, &xml)?;
-    }
-    Ok(())
-}
-
-/// Work in progress (issue 7): each exportable figure rendered by texfrac and by POV-Ray
-/// 3.7 (linear output), compared with silhouette pixels (an object-id change in the 3 x 3
-/// neighbourhood, from texfrac's id AOV) counted apart.
-fn verify_povray(dir: &Path, quick: bool) -> Result<(), Failure> {
-    use texfrac_framebuffer::Rgb8Image;
-    let found = std::process::Command::new("povray")
-        .arg("--version")
-        .output();
-    if found.is_err() {
-        return Err(failed(
-            "POV-Ray is not installed: apt-get install povray (Debian's 3.7.0.10)",
-        ));
-    }
-    std::fs::create_dir_all(dir)
-        .map_err(|e| failed(format!("cannot create {}: {e}", dir.display())))?;
-    let size = if quick { 128 } else { 512 };
-    let mut rows = Vec::new();
-    let mut html = String::from(
-        "<!doctype html><html lang=en><meta charset=utf-8><title>texfrac vs POV-Ray</title>\
-         <style>body{font:14px/1.4 system-ui,sans-serif;margin:2em}.row{display:flex;gap:8px}\
-         figure{margin:0}img{width:256px;image-rendering:pixelated}figcaption{text-align:center}</style>\
-         <h1>texfrac against POV-Ray 3.7 (linear images; work in progress)</h1>",
-    );
-    for f in FIGURES {
-        let mut scene = f
-            .scene()
-            .map_err(|e| failed(format!("built-in figure {}: {e}", f.name)))?;
-        scene
-            .override_settings(Some(size), Some(size), Some(1))
-            .map_err(|(field, reason)| failed(format!("{field}: {reason}")))?;
-        scene.settings.renderer = Renderer::Raytrace;
-        let pov_text = match texfrac_scene::to_povray(&scene) {
-            Ok(t) => t,
-            Err(e) => {
-                eprintln!("povray: {}: skipped for now: {e}", f.name);
-                rows.push(format!("{}: not exported yet ({e})", f.name));
-                continue;
-            }
+                texfrac_scene::MitsubaMode::Aov
+            },
+            ..Default::default()
         };
-        let pov = dir.join(format!("{}.pov", f.name));
-        write_text(&pov, &pov_text)?;
-        let pov_png = dir.join(format!("{}-povray.png", f.name));
-        let status = std::process::Command::new("povray")
-            .arg(format!("+I{}", pov.display()))
-            .arg(format!("+O{}", pov_png.display()))
-            .args([
-                &format!("+W{size}"),
-                &format!("+H{size}"),
-                "-D",
-                "+FN8",
-                "-A",
-                "File_Gamma=1.0",
-                "-GA",
-            ])
-            .output()
-            .map_err(|e| failed(format!("povray: {e}")))?;
-        if !status.status.success() {
-            return Err(failed(format!(
-                "povray failed on {}: {}",
-                f.name,
-                String::from_utf8_lossy(&status.stderr)
-            )));
-        }
-        let (fb, _) = texfrac_scene::render(&scene, &|_, _| {})
-            .map_err(|e| failed(format!("{}: {e}", f.name)))?;
-        let ours = fb.to_rgb8(PngEncoding::Linear);
-        ours.write_png(&dir.join(format!("{}-texfrac.png", f.name)))
-            .map_err(|e| failed(e.to_string()))?;
-        let theirs = Rgb8Image::load_png(&pov_png).map_err(|e| failed(e.to_string()))?;
-        let (w, h) = (fb.width(), fb.height());
-        let id = |x: u32, y: u32| fb.get(x, y).id;
-        let (mut se, mut n, mut over, mut sil) = (0.0f64, 0u64, 0u64, 0u64);
-        for y in 0..h {
-            for x in 0..w {
-                let edge = (y.saturating_sub(1)..=(y + 1).min(h - 1)).any(|yy| {
-                    (x.saturating_sub(1)..=(x + 1).min(w - 1)).any(|xx| id(xx, yy) != id(x, y))
-                });
-                if edge {
-                    sil += 1;
-                    continue;
-                }
-                let (a, b) = (ours.pixel(x, y), theirs.pixel(x, y));
-                let d = (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap_or(0);
-                se += (0..3)
-                    .map(|c| (f64::from(a[c]) - f64::from(b[c])).powi(2))
-                    .sum::<f64>()
-                    / 3.0;
-                n += 1;
-                over += u64::from(d > 8);
-            }
-        }
-        let psnr = if se == 0.0 {
-            f64::INFINITY
-        } else {
-            10.0 * (255.0f64 * 255.0 / (se / n.max(1) as f64)).log10()
-        };
-        let all = ours.diff(&theirs).map_err(|e| failed(e.to_string()))?;
-        // FLIP (NVIDIA's perceptual difference) on the sRGB-encoded images.
-        let srgb = |img: &Rgb8Image| -> Vec<u8> {
-            let mut v = Vec::with_capacity((w * h * 3) as usize);
-            for y in 0..h {
-                for x in 0..w {
-                    for c in img.pixel(x, y) {
-                        let lin = f32::from(c) / 255.0;
-                        v.push((texfrac_framebuffer::srgb_encode(lin) * 255.0).round() as u8);
-                    }
-                }
-            }
-            v
-        };
-        let (sa, sb) = (srgb(&ours), srgb(&theirs));
-        let map = nv_flip::flip(
-            nv_flip::FlipImageRgb8::with_data(w, h, &sb),
-            nv_flip::FlipImageRgb8::with_data(w, h, &sa),
-            nv_flip::DEFAULT_PIXELS_PER_DEGREE,
-        );
-        let errs = map.to_vec();
-        let flip_mean = errs.iter().map(|&e| f64::from(e)).sum::<f64>() / errs.len().max(1) as f64;
-        let lut = map.apply_color_lut(&nv_flip::magma_lut()).to_vec();
-        Rgb8Image::new(w, h, lut)
-            .write_png(&dir.join(format!("{}-flip.png", f.name)))
-            .map_err(|e| failed(e.to_string()))?;
-        ours.diff_image(&theirs, 8.0)
+        for path in texfrac_scene::to_mitsuba(&scene, &opt)
+            .write(m)
             .map_err(|e| failed(e.to_string()))?
-            .write_png(&dir.join(format!("{}-diff.png", f.name)))
-            .map_err(|e| failed(e.to_string()))?;
-        let row = format!(
-            "{}: PSNR {:.1} dB away from silhouettes ({n} pixels, {:.3}% over 8 codes), {:.1} dB overall, FLIP mean {flip_mean:.4}, {sil} silhouette pixels apart",
-            f.name,
-            psnr,
-            100.0 * over as f64 / n.max(1) as f64,
-            all.psnr()
-        );
-        html.push_str(&format!(
-            "<h2>{0}</h2><p>{1}</p><div class=row><figure><img src=\"{0}-texfrac.png\"><figcaption>texfrac</figcaption></figure>\
-             <figure><img src=\"{0}-povray.png\"><figcaption>POV-Ray 3.7</figcaption></figure>\
-             <figure><img src=\"{0}-diff.png\"><figcaption>|difference| x 8</figcaption></figure>\
-             <figure><img src=\"{0}-flip.png\"><figcaption>FLIP</figcaption></figure></div>",
-            f.name, row
-        ));
-        println!("{row}");
-        rows.push(row);
+        {
+            eprintln!("wrote {}", path.display());
+        }
     }
-    write_text(&dir.join("povray.txt"), &(rows.join("\n") + "\n"))?;
-    html.push_str("</html>\n");
-    write_text(&dir.join("povray.html"), &html)?;
     Ok(())
 }
 
-/// Work in progress (issue 7): each figure's AOVs from Mitsuba 3 (`aov` integrator, via
-/// tools/mitsuba-aov.py in .venv) against texfrac's, away from silhouettes: depth (ray
-/// distance), shading normal angle, world position.
-fn verify_mitsuba(dir: &Path, quick: bool) -> Result<(), Failure> {
-    let python = Path::new(".venv/bin/python");
-    if !python.exists() {
-        return Err(failed(
-            "Mitsuba is not installed: run tools/setup-python (mitsuba==3.9.1 in .venv)",
-        ));
+/// `texfrac verify --povray/--mitsuba`: every figure against POV-Ray 3.7 and/or Mitsuba 3
+/// (crates/crossval), `DIR/report.json` and `DIR/report.html`; exit 1 when a figure falls
+/// outside its thresholds.
+fn verify_images(a: &VerifyArgs, dir: &Path) -> Result<(), Failure> {
+    use texfrac_crossval::{Error, Options, run};
+    let mut o = if a.quick {
+        Options::quick()
+    } else {
+        Options::full()
+    };
+    o.povray = a.povray;
+    o.mitsuba = a.mitsuba;
+    o.only = a.figures.clone();
+    if let Some(bad) = o.only.iter().find(|n| texfrac_scene::figure(n).is_none()) {
+        return Err(bad_input(format!(
+            "--figure: no figure named `{bad}` (figures: {})",
+            FIGURES
+                .iter()
+                .map(|f| f.name)
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
     }
-    std::fs::create_dir_all(dir)
-        .map_err(|e| failed(format!("cannot create {}: {e}", dir.display())))?;
-    let size = if quick { 128 } else { 512 };
-    let mut rows = Vec::new();
-    for f in FIGURES {
-        let mut scene = f
-            .scene()
-            .map_err(|e| failed(format!("built-in figure {}: {e}", f.name)))?;
-        scene
-            .override_settings(Some(size), Some(size), Some(1))
-            .map_err(|(field, reason)| failed(format!("{field}: {reason}")))?;
-        scene.settings.renderer = Renderer::Raytrace;
-        let (xml, meshes) = texfrac_scene::to_mitsuba(&scene, 128, 64);
-        let sub = dir.join(format!("{}-mitsuba", f.name));
-        std::fs::create_dir_all(&sub).map_err(|e| failed(e.to_string()))?;
-        for mesh in &meshes {
-            let normals = if mesh.normals.len() == mesh.positions.len() {
-                mesh.normals.clone()
-            } else {
-                vec![[0.0, 0.0, 0.0]; mesh.positions.len()]
-            };
-            write_mesh(
-                &sub.join(&mesh.file),
-                MeshFormat::Ply,
-                "texfrac export",
-                &mesh.positions,
-                &normals,
-                &mesh.triangles,
-            )
-            .map_err(|e| failed(e.to_string()))?;
+    let start = Instant::now();
+    let report = run(&o, dir, &|step| eprintln!("verify: {step}")).map_err(|e| match e {
+        Error::Missing(m) => bad_input(m),
+        e => failed(e.to_string()),
+    })?;
+    for f in &report.figures {
+        let mut line = format!("{:<17}", f.name);
+        if let Some(p) = &f.povray {
+            line += &format!(
+                " POV-Ray {:>9} {:>6.3}% over 8, FLIP {:.4}",
+                p.stats
+                    .psnr_db
+                    .map_or("identical".into(), |v| format!("{v:.1} dB")),
+                100.0 * p.stats.over_fraction,
+                p.stats.flip_mean
+            );
         }
-        let xml_path = sub.join("scene.xml");
-        write_text(&xml_path, &xml)?;
-        let exr = sub.join("aov.exr");
-        let out = std::process::Command::new(python)
-            .arg("tools/mitsuba-aov.py")
-            .arg(&xml_path)
-            .arg(&exr)
-            .output()
-            .map_err(|e| failed(format!("mitsuba: {e}")))?;
-        if !out.status.success() {
-            return Err(failed(format!(
-                "Mitsuba failed on {}: {}",
-                f.name,
-                String::from_utf8_lossy(&out.stderr)
-            )));
+        if let Some(m) = &f.mitsuba {
+            line += &format!(
+                " | Mitsuba depth p50/p99 {:.1e}/{:.1e}, normal p99 {:.3} deg, uv p99 {:.1e}, diffuse {:.2}% over 3%",
+                m.depth_rel.p50,
+                m.depth_rel.p99,
+                m.normal_deg.p99,
+                m.uv.p99,
+                100.0 * m.diffuse.over_fraction
+            );
         }
-        let (w, h, ch) =
-            texfrac_framebuffer::read_exr_channels(&exr).map_err(|e| failed(e.to_string()))?;
-        let (fb, _) = texfrac_scene::render(&scene, &|_, _| {})
-            .map_err(|e| failed(format!("{}: {e}", f.name)))?;
-        if (w, h) != (fb.width(), fb.height()) {
-            return Err(failed(format!("{}: Mitsuba image is {w}x{h}", f.name)));
-        }
-        let get = |name: &str| {
-            ch.get(name)
-                .ok_or_else(|| failed(format!("no channel {name}")))
-        };
-        let (depth, sx, sy, sz) = (get("depth")?, get("sn.x")?, get("sn.y")?, get("sn.z")?);
-        let id = |x: u32, y: u32| fb.get(x, y).id;
-        let (mut dz, mut dn) = (Vec::new(), Vec::new());
-        for y in 0..h {
-            for x in 0..w {
-                let edge = (y.saturating_sub(1)..=(y + 1).min(h - 1)).any(|yy| {
-                    (x.saturating_sub(1)..=(x + 1).min(w - 1)).any(|xx| id(xx, yy) != id(x, y))
-                });
-                let k = (y * w + x) as usize;
-                if edge || id(x, y) == 0 || depth[k] <= 0.0 {
-                    continue;
-                }
-                let p = fb.get(x, y);
-                dz.push(((depth[k] - p.depth).abs() / p.depth) as f64);
-                let nm = [sx[k], sy[k], sz[k]];
-                let len = (nm[0] * nm[0] + nm[1] * nm[1] + nm[2] * nm[2])
-                    .sqrt()
-                    .max(1e-12);
-                let cos = (0..3).map(|c| nm[c] * p.normal[c]).sum::<f32>().abs() / len;
-                dn.push(f64::from(cos.min(1.0).acos().to_degrees()));
-            }
-        }
-        let pct = |v: &mut Vec<f64>, q: f64| {
-            v.sort_by(f64::total_cmp);
-            v.get(((v.len().max(1) - 1) as f64 * q) as usize)
-                .copied()
-                .unwrap_or(f64::NAN)
-        };
-        let row = format!(
-            "{}: {} pixels; depth relative error median {:.2e} p99 {:.2e}; shading normal median {:.3} p99 {:.3} degrees (|cos|: Mitsuba's meshes' normals may face either way)",
-            f.name,
-            dz.len(),
-            pct(&mut dz, 0.5),
-            pct(&mut dz, 0.99),
-            pct(&mut dn, 0.5),
-            pct(&mut dn, 0.99)
-        );
-        println!("{row}");
-        rows.push(row);
+        println!("{line}");
     }
-    write_text(&dir.join("mitsuba.txt"), &(rows.join("\n") + "\n"))?;
-    Ok(())
+    eprintln!(
+        "wrote {} and {} in {:.1} s",
+        dir.join("report.json").display(),
+        dir.join("report.html").display(),
+        start.elapsed().as_secs_f64()
+    );
+    if report.passed() {
+        Ok(())
+    } else {
+        Err(failed(format!(
+            "{} image checks failed:\n  {}",
+            report.failures.len(),
+            report.failures.join("\n  ")
+        )))
+    }
 }

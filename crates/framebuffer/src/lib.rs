@@ -23,12 +23,14 @@
 
 mod atomic;
 mod error;
+mod exrio;
 mod metrics;
 
 use std::path::Path;
 
 pub use atomic::write_atomically;
 pub use error::FramebufferError;
+pub use exrio::{ExrChannels, read_exr_channels, write_exr_channels};
 pub use metrics::{ImageDiff, Rgb8Image};
 
 /// One pixel's colour and arbitrary output variables.
@@ -380,32 +382,4 @@ mod tests {
         assert!(!path.exists());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     }
-}
-
-/// Every channel of the first layer of an OpenEXR file as f32 planes (row-major), with
-/// the image size: for reading other renderers' AOVs.
-pub fn read_exr_channels(
-    path: &Path,
-) -> Result<(u32, u32, std::collections::BTreeMap<String, Vec<f32>>), FramebufferError> {
-    use exr::prelude::*;
-    let bad = |reason: String| FramebufferError::Exr {
-        path: path.to_path_buf(),
-        reason,
-    };
-    let image = read_all_flat_layers_from_file(path).map_err(|e| bad(e.to_string()))?;
-    let layer = image
-        .layer_data
-        .first()
-        .ok_or_else(|| bad("no layer".into()))?;
-    let size = layer.size;
-    let mut out = std::collections::BTreeMap::new();
-    for ch in &layer.channel_data.list {
-        let v: Vec<f32> = match &ch.sample_data {
-            FlatSamples::F16(s) => s.iter().map(|x| x.to_f32()).collect(),
-            FlatSamples::F32(s) => s.clone(),
-            FlatSamples::U32(s) => s.iter().map(|&x| x as f32).collect(),
-        };
-        out.insert(ch.name.to_string(), v);
-    }
-    Ok((size.0 as u32, size.1 as u32, out))
 }

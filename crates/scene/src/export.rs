@@ -11,6 +11,7 @@
 use std::fmt::Write as _;
 
 use glam::{DAffine3, DMat3, DVec2, DVec3};
+use texfrac_framebuffer::{FramebufferError, write_atomically};
 use texfrac_geometry::{Caps, Part, Transform};
 use texfrac_shading::Light;
 
@@ -48,8 +49,9 @@ pub struct ExportError {
     pub what: String,
 }
 
-/// The scene as a POV-Ray 3.7 file.
-pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
+/// The scene as a POV-Ray 3.7 file plus the images it reads; `prefix` starts their file
+/// names.
+pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> {
     let mut s = String::new();
     let st = scene.settings;
     let c = scene.camera;
@@ -98,87 +100,13 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
             }
         }
     }
-    for o in &scene.objects {
+    let mut images = Vec::new();
+    for (k, o) in scene.objects.iter().enumerate() {
         let mat = &scene.materials[o.material];
-        // The sine bump on a full sphere: a function normal over the sphere's own
-        // (theta, phi), evaluated in its local mirrored frame (theta = atan2(x', -z'),
-        // phi the latitude). POV-Ray 3.7 perturbs a normal by a pattern by sampling it at
-        // four tetrahedral offsets `accuracy` away and adding `Amount * -5 * 0.02 /
-        // accuracy` times the values along those directions (its normal.cpp), which for
-        // a smooth pattern is `-(2/15) Amount grad f`. Blinn's normal is, to first order,
-        // `n - grad_s F`; so `Amount = 7.5` is the same perturbation, not a fitted value.
-        // Pattern values wrap into [0, 1), so F is offset by 0.5 (a constant does not
-        // change the gradient); `accuracy 0.001` keeps the finite difference close to
-        // the derivative (F's wavelength is 2 pi R / K2 = 0.55 here).
-        let local_normal = match (&mat.bump, &o.spec) {
-            (None, _) => String::new(),
-            (Some(texfrac_texture::Bump::Sine { k1, k2 }), ShapeSpec::Sphere { .. }) => format!(
-                "normal {{ function {{ 0.5 + {k1} * sin({k2} * atan2(x, -z)) * sin({k2} * atan2(y, sqrt(x*x + z*z))) }} 7.5 accuracy 0.001 }}"
-            ),
-            (Some(_), _) => {
-                return Err(ExportError {
-                    object: o.name.clone(),
-                    what: "this bump function".into(),
-                });
-            }
-        };
         let p = &mat.phong;
-        // A grid texture on a cylinder or cone body: a function pigment evaluated in the
-        // object's own (mirrored) frame, declared before the placement so it moves with
-        // the object. Our azimuth is atan2(x, z) = atan2(x', -z'); h = y'.
-        let local_pigment = match (&mat.texture, &o.surface, &o.spec) {
-            (None, _, _) => None,
-            (Some(layer), Some(sm), ShapeSpec::Cylinder { .. } | ShapeSpec::Cone { .. }) => {
-                let texfrac_texture::Texture::Grid {
-                    cells,
-                    line_width,
-                    line,
-                    fill,
-                } = layer.texture
-                else {
-                    return Err(ExportError {
-                        object: o.name.clone(),
-                        what: "a texture other than a grid".into(),
-                    });
-                };
-                if layer.wrap != texfrac_texture::Wrap::Clamp {
-                    return Err(ExportError {
-                        object: o.name.clone(),
-                        what: "a texture wrap other than clamp".into(),
-                    });
-                }
-                let t0 = sm.map.to_texture(DVec2::ZERO);
-                let tx = sm.map.to_texture(DVec2::X) - t0;
-                let ty = sm.map.to_texture(DVec2::Y) - t0;
-                let clamp = |e: String| format!("min(max({e}, 0), 1)");
-                let xi = clamp(format!("{} + {} * atan2(x, -z)", t0.x, tx.x));
-                let yi = clamp(format!("{} + {} * y", t0.y, ty.y));
-                let dist = |v: String, n: f64| format!("abs({v} * {n} - floor({v} * {n} + 0.5))");
-                let f = format!(
-                    "select(min({}, {}) - {}, 1, 0)",
-                    dist(xi, cells.x),
-                    dist(yi, cells.y),
-                    0.5 * line_width
-                );
-                let (lc, fc) = (
-                    p.color.lerp(line, layer.weight),
-                    p.color.lerp(fill, layer.weight),
-                );
-                Some(format!(
-                    "pigment {{ function {{ {f} }} color_map {{ [0 rgb {}] [1 rgb {}] }} }}",
-                    v3(fc),
-                    v3(lc)
-                ))
-            }
-            (Some(_), _, _) => {
-                return Err(ExportError {
-                    object: o.name.clone(),
-                    what: "a texture on this shape".into(),
-                });
-            }
-        };
+        let (local_pigment, local_normal) = body_pattern(o, k, mat, prefix, &mut s, &mut images)?;
+        let local_pigment = local_pigment.map(|lp| format!("{lp} "));
         let pigment = match &mat.ramp {
-            _ if local_pigment.is_some() => String::new(),
             None => format!("pigment {{ rgb {} }}", v3(p.color)),
             Some(r) => {
                 // POV-Ray's `gradient y` repeats with period 1: scale it over a height
@@ -200,11 +128,17 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
             }
         };
         let finish = format!(
-            "{pigment} finish {{ ambient {} diffuse {} brilliance 1 phong {} phong_size {} reflection {} }}",
+            "finish {{ ambient {} diffuse {} brilliance 1 phong {} phong_size {} reflection {} }}",
             p.ka, p.kd, p.ks, p.shininess, p.reflect
         );
+        // What the body (not the caps) wears, in the frame the pattern expressions use.
+        let body_look = format!(
+            "{} {local_normal} {finish}",
+            local_pigment.as_deref().unwrap_or(&pigment)
+        );
+        let plain_look = format!("{pigment} {finish}");
+        let patterned = local_pigment.is_some() || !local_normal.is_empty();
         let user = o.transform.affine();
-        let open = |caps: Caps| if caps == Caps::Both { "" } else { " open" };
         let body = match &o.spec {
             ShapeSpec::Sphere {
                 center,
@@ -214,7 +148,7 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
                 let clip = theta_clip(o, *theta)?;
                 let a = user * DAffine3::from_translation(*center);
                 format!(
-                    "sphere {{ <0, 0, 0>, {radius} {clip} {local_normal} {} ",
+                    "sphere {{ <0, 0, 0>, {radius} {clip} {body_look} {} }}",
                     matrix(a)
                 )
             }
@@ -228,12 +162,19 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
                 partial_caps(o, *caps)?;
                 let clip = theta_clip(o, *theta)?;
                 let a = user * frame(*base, *axis);
-                format!(
-                    "cylinder {{ <0, 0, 0>, <0, {}, 0>, {radius}{} {clip} {} {} ",
-                    axis.length(),
-                    open(*caps),
-                    local_pigment.clone().unwrap_or_default(),
-                    matrix(a)
+                let l = axis.length();
+                let body = format!("cylinder {{ <0, 0, 0>, <0, {l}, 0>, {radius}");
+                solid(
+                    &body,
+                    *caps,
+                    *radius,
+                    *radius,
+                    l,
+                    patterned,
+                    &clip,
+                    &body_look,
+                    &plain_look,
+                    &matrix(a),
                 )
             }
             ShapeSpec::Cone {
@@ -253,12 +194,19 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
                 };
                 partial_caps(o, caps)?;
                 let a = user * frame(*base, *axis);
-                format!(
-                    "cone {{ <0, 0, 0>, {radius_base}, <0, {}, 0>, {radius_top}{} {clip} {} {} ",
-                    axis.length(),
-                    open(caps),
-                    local_pigment.clone().unwrap_or_default(),
-                    matrix(a)
+                let l = axis.length();
+                let body = format!("cone {{ <0, 0, 0>, {radius_base}, <0, {l}, 0>, {radius_top}");
+                solid(
+                    &body,
+                    caps,
+                    *radius_base,
+                    *radius_top,
+                    l,
+                    patterned,
+                    &clip,
+                    &body_look,
+                    &plain_look,
+                    &matrix(a),
                 )
             }
             ShapeSpec::Plane {
@@ -266,27 +214,21 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
                 normal,
                 size: None,
             } => {
+                if patterned {
+                    return Err(ExportError {
+                        object: o.name.clone(),
+                        what: "a texture or bump on an unbounded plane".into(),
+                    });
+                }
                 let n = (o.transform.normal(*normal)).normalize();
                 let q = o.transform.point(*point);
                 let (n, q) = (m(n), m(q));
-                format!("plane {{ {}, {} ", v3(n), n.dot(q))
+                format!("plane {{ {}, {} {plain_look} }}", v3(n), n.dot(q))
             }
             ShapeSpec::Plane { size: Some(_), .. } => {
-                // The rectangle's corners, evaluated by the shape itself.
-                let corner = |u: f64, v: f64| {
-                    m(o.shape()
-                        .surface(Part::Body, DVec2::new(u, v))
-                        .expect("a rectangle has a body")
-                        .p)
-                };
-                let (a, b, cc, d) = (
-                    corner(0.0, 0.0),
-                    corner(1.0, 0.0),
-                    corner(1.0, 1.0),
-                    corner(0.0, 1.0),
-                );
+                let [a, b, cc, d] = rectangle_corners(o);
                 format!(
-                    "mesh2 {{ vertex_vectors {{ 4, {}, {}, {}, {} }} face_indices {{ 2, <0, 1, 2>, <0, 2, 3> }} ",
+                    "mesh2 {{ vertex_vectors {{ 4, {}, {}, {}, {} }} face_indices {{ 2, <0, 1, 2>, <0, 2, 3> }} {body_look} }}",
                     v3(a),
                     v3(b),
                     v3(cc),
@@ -310,7 +252,7 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
                 for t in mesh.triangles() {
                     let _ = write!(b, ", <{}, {}, {}>", t[0], t[1], t[2]);
                 }
-                b.push_str(" } ");
+                let _ = write!(b, " }} {plain_look} }}");
                 b
             }
             ShapeSpec::Bezier { patches } => {
@@ -326,13 +268,309 @@ pub fn to_povray(scene: &Scene) -> Result<String, ExportError> {
                     }
                     b.push_str(" } ");
                 }
+                let _ = write!(b, "{plain_look} }}");
                 b
             }
         };
-        let _ = writeln!(s, "{body}{finish} }} // {}", o.name);
+        let _ = writeln!(s, "{body} // {}", o.name);
     }
-    Ok(s)
+    Ok(PovExport { text: s, images })
 }
+
+/// A capped or open cylinder or cone in its local frame (`head` is its opening up to the
+/// radius). Textures and bumps belong to the body only, so a patterned solid with caps is
+/// the open body plus two discs in plain colour.
+#[allow(clippy::too_many_arguments)]
+fn solid(
+    head: &str,
+    caps: Caps,
+    r0: f64,
+    r1: f64,
+    l: f64,
+    patterned: bool,
+    clip: &str,
+    body_look: &str,
+    plain_look: &str,
+    place: &str,
+) -> String {
+    if caps == Caps::None {
+        return format!("{head} open {clip} {body_look} {place} }}");
+    }
+    if !patterned {
+        return format!("{head} {clip} {plain_look} {place} }}");
+    }
+    let mut u = format!("union {{ {head} open {body_look} }} ");
+    if r0 > 0.0 {
+        let _ = write!(u, "disc {{ <0, 0, 0>, <0, -1, 0>, {r0} {plain_look} }} ");
+    }
+    if r1 > 0.0 {
+        let _ = write!(u, "disc {{ <0, {l}, 0>, <0, 1, 0>, {r1} {plain_look} }} ");
+    }
+    let _ = write!(u, "{clip} {place} }}");
+    u
+}
+
+/// The rectangle's corners at `(u, v) = (0,0), (1,0), (1,1), (0,1)`, evaluated by the
+/// shape itself, mirrored.
+fn rectangle_corners(o: &crate::Object) -> [DVec3; 4] {
+    let corner = |u: f64, v: f64| {
+        m(o.shape()
+            .surface(Part::Body, DVec2::new(u, v))
+            .expect("a rectangle has a body")
+            .p)
+    };
+    [
+        corner(0.0, 0.0),
+        corner(1.0, 0.0),
+        corner(1.0, 1.0),
+        corner(0.0, 1.0),
+    ]
+}
+
+/// POV-Ray expressions of an object's natural parameters (`theta, phi` on a sphere,
+/// `theta, h` on a cylinder or cone, `u, v` on a rectangle) in the frame where its
+/// patterns are declared: the local, mirrored frame of quadrics (our azimuth `atan2(x, z)`
+/// is `atan2(x', -z')` there, brought into `[theta_min, theta_min + 2 pi)`), world space
+/// for rectangles (written as meshes without a placement).
+fn param_exprs(o: &crate::Object) -> Option<(String, String)> {
+    let azimuth = |t0: f64| {
+        format!("({t0} + (atan2(x, -z) - {t0} - 2 * pi * floor((atan2(x, -z) - {t0}) / (2 * pi))))")
+    };
+    match &o.spec {
+        ShapeSpec::Sphere { theta, .. } => {
+            Some((azimuth(theta.min()), "atan2(y, sqrt(x * x + z * z))".into()))
+        }
+        ShapeSpec::Cylinder { theta, .. } | ShapeSpec::Cone { theta, .. } => {
+            Some((azimuth(theta.min()), "y".into()))
+        }
+        ShapeSpec::Plane { size: Some(_), .. } => {
+            let [c, b, _, d] = rectangle_corners(o);
+            let (eu, ev) = (b - c, d - c);
+            let coord = |e: DVec3| {
+                let e = e / e.length_squared();
+                format!(
+                    "((x - {}) * {} + (y - {}) * {} + (z - {}) * {})",
+                    c.x, e.x, c.y, e.y, c.z, e.z
+                )
+            };
+            Some((coord(eu), coord(ev)))
+        }
+        _ => None,
+    }
+}
+
+/// An image for POV-Ray to read beside the exported scene: 16-bit PNG data, linear.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PovImage {
+    /// File name, relative to the scene file.
+    pub file: String,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// 1 (grey) or 3 (RGB) channels.
+    pub channels: u8,
+    /// Row-major samples, top row first, `channels` per pixel.
+    pub data: Vec<u16>,
+}
+
+/// A scene exported for POV-Ray: the scene text and the images it reads.
+#[derive(Clone, Debug)]
+pub struct PovExport {
+    /// The `.pov` file's text.
+    pub text: String,
+    /// Images to write beside it (textures and height tables), named in `text`.
+    pub images: Vec<PovImage>,
+}
+
+fn u16_of(v: f64) -> u16 {
+    (v.clamp(0.0, 1.0) * 65535.0).round() as u16
+}
+
+/// Pattern values just under 1: POV-Ray wraps a pattern's value into `[0, 1)`, so an
+/// image value of exactly 1 would read as 0. Colour maps end at this value instead.
+const TOP: f64 = 0.999_999;
+
+/// The body's texture pigment and bump normal (empty when none), as POV-Ray patterns over
+/// [`param_exprs`]. Images and height tables are written as 16-bit linear PNGs read through
+/// `function { pigment { image_map { ... gamma 1.0 } } }`, so POV-Ray reads the texels
+/// we interpolate; declarations are appended to `s`.
+fn body_pattern(
+    o: &crate::Object,
+    k: usize,
+    mat: &crate::SceneMaterial,
+    prefix: &str,
+    s: &mut String,
+    images: &mut Vec<PovImage>,
+) -> Result<(Option<String>, String), ExportError> {
+    use texfrac_texture::{Bump, Texture, Wrap};
+    if mat.texture.is_none() && mat.bump.is_none() {
+        return Ok((None, String::new()));
+    }
+    let err = |what: &str| ExportError {
+        object: o.name.clone(),
+        what: what.into(),
+    };
+    let (Some(sm), Some((p1, p2))) = (&o.surface, param_exprs(o)) else {
+        return Err(err("a texture or bump on this shape"));
+    };
+    let lm = sm.map;
+    let xi = format!("(({p1} - {}) / {})", lm.b, lm.a);
+    let yi = format!("(({p2} - {}) / {})", lm.d, lm.c);
+    let wrap = |e: &str, w: Wrap| match w {
+        Wrap::Repeat => Ok(format!("({e} - floor({e}))")),
+        Wrap::Clamp => Ok(format!("min(max({e}, 0), 1)")),
+        Wrap::Mirror => Err(err("mirror wrapping")),
+    };
+    // POV-Ray's planar image map puts the image's bottom row at y = 0: ours has row 0 at
+    // the top, so the lookup is at (x_i, 1 - y_i). Its bilinear interpolation centres
+    // texel i on (i + 1/2) / width, as ours does (imageutil.cpp: Interp).
+    let declare = |name: &str, file: &str, interpolate: bool, once: bool| {
+        format!(
+            "#declare {name} = function {{ pigment {{ image_map {{ png \"{file}\" gamma 1.0{}{} }} }} }}\n",
+            if interpolate { " interpolate 2" } else { "" },
+            if once { " once" } else { "" }
+        )
+    };
+    let mut pigment = None;
+    if let Some(layer) = &mat.texture {
+        let (sx, sy) = (wrap(&xi, layer.wrap)?, wrap(&yi, layer.wrap)?);
+        let base = mat.phong.color;
+        let w = layer.weight;
+        let two = |f: String, a: DVec3, b: DVec3| {
+            format!(
+                "pigment {{ function {{ {f} }} color_map {{ [0 rgb {}] [1 rgb {}] }} }}",
+                v3(base.lerp(a, w)),
+                v3(base.lerp(b, w))
+            )
+        };
+        pigment = Some(match &layer.texture {
+            Texture::Grid {
+                cells,
+                line_width,
+                line,
+                fill,
+            } => {
+                let dist = |v: &str, n: f64| format!("abs({v} * {n} - floor({v} * {n} + 0.5))");
+                let f = format!(
+                    "select(min({}, {}) - {}, 1, 0)",
+                    dist(&sx, cells.x),
+                    dist(&sy, cells.y),
+                    0.5 * line_width
+                );
+                two(f, *fill, *line)
+            }
+            Texture::Checker { cells, a, b } => {
+                let f = format!(
+                    "mod(floor({sx} * {0}) + floor({sy} * {1}), 2)",
+                    cells.x, cells.y
+                );
+                two(f, *a, *b)
+            }
+            Texture::Image { image, filter } => {
+                let file = format!("{prefix}-o{k}-texture.png");
+                let name = format!("TEX{k}");
+                let (iw, ih) = (image.width(), image.height());
+                let mut data = Vec::with_capacity(iw * ih * 3);
+                for j in 0..ih {
+                    for i in 0..iw {
+                        data.extend(image.texel(i, j).to_array().map(u16_of));
+                    }
+                }
+                images.push(PovImage {
+                    file: file.clone(),
+                    width: iw as u32,
+                    height: ih as u32,
+                    channels: 3,
+                    data,
+                });
+                s.push_str(&declare(
+                    &name,
+                    &file,
+                    *filter == texfrac_texture::Filter::Bilinear,
+                    layer.wrap == Wrap::Clamp,
+                ));
+                // Three function pigments, one a channel, averaged: each maps its channel
+                // to (1 - w) base + 3 w c e_channel, so the average is (1 - w) base + w c.
+                let mut map = String::new();
+                for (c, unit) in ["red", "green", "blue"]
+                    .iter()
+                    .zip([DVec3::X, DVec3::Y, DVec3::Z])
+                {
+                    let _ = write!(
+                        map,
+                        " [1 function {{ {TOP} * {name}({sx}, 1 - {sy}, 0).{c} }} color_map {{ [0 rgb {}] [{TOP} rgb {}] }}]",
+                        v3(base * (1.0 - w)),
+                        v3(base * (1.0 - w) + unit * (3.0 * w))
+                    );
+                }
+                format!("pigment {{ average pigment_map {{{map} }} }}")
+            }
+        });
+    }
+    // POV-Ray 3.7 perturbs a normal by a pattern by sampling it at four tetrahedral
+    // offsets `accuracy` away and adding `Amount * -5 * 0.02 / accuracy` times the values
+    // along those directions (its normal.cpp), which for a smooth pattern is
+    // `-(2/15) Amount grad f`. Blinn's normal is, to first order, `n - grad_s F`; so
+    // `Amount = 7.5` is the same perturbation, not a fitted value. Pattern values wrap
+    // into [0, 1), so F is offset by 0.5 (a constant does not change the gradient).
+    let normal = match &mat.bump {
+        None => String::new(),
+        Some(Bump::Sine { k1, k2 }) => {
+            if k1.abs() >= 0.45 {
+                return Err(err(
+                    "a sine bump with |k1| >= 0.45 (POV-Ray patterns wrap at 1)",
+                ));
+            }
+            // `accuracy 0.001` keeps the finite difference close to the derivative.
+            format!(
+                "normal {{ function {{ 0.5 + {k1} * sin({k2} * {p1}) * sin({k2} * {p2}) }} 7.5 accuracy 0.001 }}"
+            )
+        }
+        Some(Bump::Table {
+            table,
+            amplitude,
+            wrap: w,
+        }) => {
+            let (tw, th) = (table.width(), table.height());
+            let mut vals = Vec::with_capacity(tw * th);
+            for j in 0..th {
+                for i in 0..tw {
+                    vals.push(table.texel(i, j));
+                }
+            }
+            let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let span = (hi - lo).max(f64::MIN_POSITIVE);
+            let scale = amplitude * span;
+            if scale.abs() >= 0.45 {
+                return Err(err(
+                    "a bump table whose heights span 0.45 or more (POV-Ray patterns wrap at 1)",
+                ));
+            }
+            let file = format!("{prefix}-o{k}-height.png");
+            let name = format!("HGT{k}");
+            images.push(PovImage {
+                file: file.clone(),
+                width: tw as u32,
+                height: th as u32,
+                channels: 1,
+                data: vals.iter().map(|v| u16_of((v - lo) / span)).collect(),
+            });
+            s.push_str(&declare(&name, &file, true, *w == Wrap::Clamp));
+            let (sx, sy) = (wrap(&xi, *w)?, wrap(&yi, *w)?);
+            // The height table's texel in the parameters' units sets the finite
+            // difference's reach (see the module notes on table bumps).
+            format!(
+                "normal {{ function {{ 0.5 + {scale} * {name}({sx}, 1 - {sy}, 0).red }} 7.5 accuracy {TABLE_ACCURACY} }}"
+            )
+        }
+    };
+    Ok((pigment, normal))
+}
+
+/// `accuracy` of table bumps' function normals.
+const TABLE_ACCURACY: f64 = 0.001;
 
 /// `clipped_by` keeping the azimuths `theta` (ours: from +z toward +x about local +y) of
 /// a shape in its local, mirrored frame; empty for a full turn. A point at azimuth phi
@@ -380,132 +618,63 @@ fn partial_caps(o: &crate::Object, caps: Caps) -> Result<(), ExportError> {
     }
 }
 
-/// A mesh the Mitsuba scene refers to, to be written as PLY beside the XML.
-#[derive(Clone, Debug)]
-pub struct ExportMesh {
-    /// File name (relative to the XML).
-    pub file: String,
-    /// Vertex positions, world space.
-    pub positions: Vec<[f32; 3]>,
-    /// Vertex normals, world space.
-    pub normals: Vec<[f32; 3]>,
-    /// Triangles.
-    pub triangles: Vec<[u32; 3]>,
-}
-
-/// The scene for Mitsuba 3 (work in progress: geometry and camera for the `aov`
-/// integrator). Mitsuba's world is right-handed with the same camera convention, so no
-/// mirroring. Full spheres are Mitsuba's analytic `sphere`; every other shape is
-/// tessellated from its own `P(u, v)` on an `n x n` grid per part (meshes as they are),
-/// written as PLY. Pixels are sampled with a box filter, so Mitsuba's AOVs are pixel
-/// averages, which equal the pixel-centre value wherever the field is linear across the
-/// pixel.
-pub fn to_mitsuba(scene: &Scene, n: usize, spp: u32) -> (String, Vec<ExportMesh>) {
-    let st = scene.settings;
-    let c = scene.camera;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "<scene version=\"3.0.0\">\n  <integrator type=\"aov\"><string name=\"aovs\" \
-         value=\"dd.y:depth,nn:sh_normal,gn:geo_normal,pp:position,uv:uv\"/></integrator>\n  \
-         <sensor type=\"perspective\"><float name=\"near_clip\" value=\"1e-5\"/>\
-         <float name=\"fov\" value=\"{}\"/>\
-         <string name=\"fov_axis\" value=\"y\"/>\
-         <transform name=\"to_world\"><lookat origin=\"{}\" target=\"{}\" up=\"{}\"/></transform>\
-         <sampler type=\"independent\"><integer name=\"sample_count\" value=\"{spp}\"/></sampler>\
-         <film type=\"hdrfilm\"><integer name=\"width\" value=\"{}\"/>\
-         <integer name=\"height\" value=\"{}\"/><rfilter type=\"box\"/></film></sensor>",
-        c.fov_deg,
-        xyz(c.eye),
-        xyz(c.look_at),
-        xyz(c.up),
-        st.width,
-        st.height
-    );
-    let mut meshes = Vec::new();
-    for (k, o) in scene.objects.iter().enumerate() {
-        if let ShapeSpec::Sphere {
-            center,
-            radius,
-            theta,
-        } = &o.spec
-        {
-            if theta.span() >= std::f64::consts::TAU - 1e-12
-                && o.transform.affine() == DAffine3::IDENTITY
-            {
-                let _ = writeln!(
-                    s,
-                    "  <shape type=\"sphere\" id=\"o{k}\"><point name=\"center\" value=\"{}\"/>\
-                     <float name=\"radius\" value=\"{radius}\"/></shape>",
-                    xyz(*center)
-                );
-                continue;
-            }
-        }
-        let file = format!("o{k}.ply");
-        let mesh = tessellate(o, n);
-        let _ = writeln!(
-            s,
-            "  <shape type=\"ply\" id=\"o{k}\"><string name=\"filename\" value=\"{file}\"/></shape>"
-        );
-        meshes.push(ExportMesh { file, ..mesh });
-    }
-    s.push_str("</scene>\n");
-    (s, meshes)
-}
-
-fn xyz(v: DVec3) -> String {
-    format!("{}, {}, {}", v.x, v.y, v.z)
-}
-
-/// `o` as triangles: meshes as they are, every other shape sampled at its own `P(u, v)`.
-fn tessellate(o: &crate::Object, n: usize) -> ExportMesh {
-    let f = |v: DVec3| v.as_vec3().to_array();
-    if let ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } = &o.spec {
-        let pos: Vec<[f32; 3]> = mesh
-            .positions()
-            .iter()
-            .map(|&p| f(o.transform.point(p)))
-            .collect();
-        let nrm = match mesh.normals() {
-            Some(ns) => ns
-                .iter()
-                .map(|&v| f(o.transform.normal(v).normalize()))
-                .collect(),
-            None => Vec::new(),
+impl PovImage {
+    /// Writes the image as a 16-bit PNG (grey or RGB), atomically.
+    pub fn write_png(&self, path: &std::path::Path) -> Result<(), FramebufferError> {
+        use image::{ImageBuffer, ImageFormat, Luma, Rgb};
+        let png = |e: image::ImageError| FramebufferError::Png {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
         };
-        return ExportMesh {
-            file: String::new(),
-            positions: pos,
-            normals: nrm,
-            triangles: mesh.triangles().to_vec(),
-        };
-    }
-    let shape = o.shape();
-    let mut out = ExportMesh {
-        file: String::new(),
-        positions: Vec::new(),
-        normals: Vec::new(),
-        triangles: Vec::new(),
-    };
-    for part in texfrac_geometry::parts_of(shape, usize::MAX) {
-        let base = out.positions.len() as u32;
-        for j in 0..=n {
-            for i in 0..=n {
-                let uv = DVec2::new(i as f64 / n as f64, j as f64 / n as f64);
-                let sp = shape.surface(part, uv).expect("the part exists");
-                out.positions.push(f(sp.p));
-                out.normals.push(f(sp.n));
-            }
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        if self.channels == 1 {
+            ImageBuffer::<Luma<u16>, _>::from_raw(self.width, self.height, self.data.clone())
+                .expect("width x height samples")
+                .write_to(&mut bytes, ImageFormat::Png)
+                .map_err(png)?;
+        } else {
+            ImageBuffer::<Rgb<u16>, _>::from_raw(self.width, self.height, self.data.clone())
+                .expect("width x height x 3 samples")
+                .write_to(&mut bytes, ImageFormat::Png)
+                .map_err(png)?;
         }
-        let w = (n + 1) as u32;
-        for j in 0..n as u32 {
-            for i in 0..n as u32 {
-                let a = base + j * w + i;
-                out.triangles.push([a, a + 1, a + w + 1]);
-                out.triangles.push([a, a + w + 1, a + w]);
-            }
-        }
+        write_atomically(path, |f| {
+            use std::io::Write;
+            f.write_all(bytes.get_ref())
+                .map_err(|source| FramebufferError::Io {
+                    path: path.to_path_buf(),
+                    source,
+                })
+        })
     }
-    out
+}
+
+impl PovExport {
+    /// Writes the scene to `pov` and its images beside it (each atomically); returns the
+    /// paths written.
+    pub fn write(
+        &self,
+        pov: &std::path::Path,
+    ) -> Result<Vec<std::path::PathBuf>, FramebufferError> {
+        let dir = pov
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(std::path::Path::new("."));
+        let mut written = Vec::new();
+        for img in &self.images {
+            let p = dir.join(&img.file);
+            img.write_png(&p)?;
+            written.push(p);
+        }
+        write_atomically(pov, |f| {
+            use std::io::Write;
+            f.write_all(self.text.as_bytes())
+                .map_err(|source| FramebufferError::Io {
+                    path: pov.to_path_buf(),
+                    source,
+                })
+        })?;
+        written.push(pov.to_path_buf());
+        Ok(written)
+    }
 }

@@ -70,16 +70,21 @@ mod figures;
 mod file;
 pub mod limits;
 mod meshio;
+mod mitsuba;
 mod plots;
 mod priority;
 mod render;
 mod scene;
 
 pub use error::SceneError;
-pub use export::{ExportError, ExportMesh, to_mitsuba, to_povray};
+pub use export::{ExportError, PovExport, PovImage, to_povray};
 pub use figures::{FIGURES, Figure, figure};
 pub use file::{load_scene, parse_scene, parse_scene_in};
 pub use meshio::{MeshFormat, write_mesh};
+pub use mitsuba::{
+    ExportBitmap, ExportMesh, MITSUBA_NEAR_CLIP, MitsubaExport, MitsubaMode, MitsubaOptions,
+    to_mitsuba,
+};
 
 /// Entry points for the fuzz targets (`fuzz/`) and their corpus replay test: the
 /// loaders that take untrusted bytes, with the same caps the scene loader applies.

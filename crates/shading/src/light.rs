@@ -22,11 +22,9 @@ pub enum Light {
 }
 
 impl Light {
-    /// Unit direction from `p` toward the light, the light's intensity and how far the
-    /// shadow ray must reach (`t` in units of the returned ray direction, which for a point
-    /// light is `position - origin` so the light sits at `t = 1`). `None` when `p` is at
-    /// the light.
-    pub(crate) fn toward(&self, p: DVec3) -> Option<(DVec3, DVec3)> {
+    /// Unit direction from `p` toward the light and the light's intensity (no fall-off);
+    /// `None` when `p` is at the light or the direction is zero.
+    pub fn toward(&self, p: DVec3) -> Option<(DVec3, DVec3)> {
         match *self {
             Light::Point {
                 position,

@@ -56,6 +56,11 @@ impl ImageTexture {
         self.texels.width
     }
 
+    /// Texel `(i, j)` (column, row from the top), linear RGB; indices wrap as `Repeat`.
+    pub fn texel(&self, i: usize, j: usize) -> DVec3 {
+        self.texels.at(i as i64, j as i64, Wrap::Repeat)
+    }
+
     /// Height in texels.
     pub fn height(&self) -> usize {
         self.texels.height

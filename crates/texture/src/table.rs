@@ -51,6 +51,11 @@ impl HeightTable {
         self.texels.width
     }
 
+    /// Texel `(i, j)` (column, row from the top); indices wrap as `Repeat`.
+    pub fn texel(&self, i: usize, j: usize) -> f64 {
+        self.texels.at(i as i64, j as i64, Wrap::Repeat)
+    }
+
     /// Height in texels.
     pub fn height(&self) -> usize {
         self.texels.height

@@ -1,0 +1,178 @@
+//! The HTML report: per figure, the images side by side and the table of figures.
+
+use std::fmt::Write as _;
+
+use crate::compare::Percentiles;
+use crate::{Check, FigureReport, Report};
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn db(v: Option<f64>) -> String {
+    v.map_or("infinite (identical pixels)".into(), |v| {
+        format!("{v:.1} dB")
+    })
+}
+
+fn pct(p: &Percentiles, scale: f64, unit: &str) -> String {
+    if p.n == 0 {
+        return "-".into();
+    }
+    format!(
+        "{:.2e} / {:.2e} / {:.2e}{unit}",
+        p.p50 * scale,
+        p.p99 * scale,
+        p.max * scale
+    )
+}
+
+/// A measured value or limit, readable at any magnitude.
+fn num(v: f64) -> String {
+    if v.is_infinite() {
+        "identical".into()
+    } else if v == 0.0 {
+        "0".into()
+    } else if (0.01..10_000.0).contains(&v.abs()) {
+        format!("{v:.4}")
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
+fn check_row(c: &Check) -> String {
+    format!(
+        "<tr class={}><td>{}</td><td>{}</td><td>{} {}</td><td>{}</td></tr>",
+        if c.passed { "ok" } else { "bad" },
+        esc(&c.what),
+        num(c.value),
+        if c.at_least { "&ge;" } else { "&le;" },
+        num(c.limit),
+        if c.passed { "pass" } else { "FAIL" }
+    )
+}
+
+fn img(fig: &str, file: &str, caption: &str) -> String {
+    format!(
+        "<figure><img src=\"{fig}/{file}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>"
+    )
+}
+
+fn figure(f: &FigureReport) -> String {
+    let mut s = format!(
+        "<section><h2>{} <small>({} renderer)</small></h2><p class=cap>{}</p>",
+        esc(&f.name),
+        esc(&f.renderer),
+        esc(&f.caption)
+    );
+    if let Some(p) = &f.povray {
+        let st = &p.stats;
+        let _ = write!(
+            s,
+            "<h3>against POV-Ray</h3><div class=row>{}{}{}{}</div>\
+             <p>PSNR {} away from silhouettes ({} pixels; {} overall), {:.3}% of pixels over 8 \
+             codes (largest {}), FLIP mean {:.4}; {} silhouette pixels apart ({:.1}% of them over \
+             8 codes). POV-Ray took {:.1} s.</p><p class=why>{}</p>",
+            img(&f.name, "texfrac.png", "texfrac"),
+            img(&f.name, "povray.png", "POV-Ray 3.7"),
+            img(&f.name, "povray-diff.png", "|difference| &times; 8"),
+            img(&f.name, "povray-flip.png", "FLIP error"),
+            db(st.psnr_db),
+            st.pixels,
+            db(st.psnr_all_db),
+            100.0 * st.over_fraction,
+            st.max_codes,
+            st.flip_mean,
+            st.silhouette_pixels,
+            100.0 * st.silhouette_over_fraction,
+            p.seconds,
+            esc(f.threshold.pov_why)
+        );
+    }
+    if let Some(m) = &f.mitsuba {
+        let _ = write!(
+            s,
+            "<h3>against Mitsuba 3</h3><div class=row>{}{}{}</div>\
+             <table><tr><th>AOV (median / p99 / max)</th><th></th></tr>\
+             <tr><td>depth, relative</td><td>{}</td></tr>\
+             <tr><td>position, relative to depth</td><td>{}</td></tr>\
+             <tr><td>shading normal (unbumped), degrees</td><td>{}</td></tr>\
+             <tr><td>uv (our units)</td><td>{}</td></tr>\
+             <tr><td>diffuse render, |difference| / peak</td><td>{} (PSNR {}, {:.3}% over 3%)</td></tr></table>\
+             <p>Mitsuba took {:.1} s for both renders.</p><p class=why>{}</p>",
+            img(&f.name, "texfrac-diffuse.png", "texfrac, diffuse 1/r&sup2;"),
+            img(&f.name, "mitsuba-diffuse.png", "Mitsuba 3, diffuse"),
+            img(
+                &f.name,
+                "mitsuba-diffuse-diff.png",
+                "|difference| &times; 8"
+            ),
+            pct(&m.depth_rel, 1.0, ""),
+            pct(&m.position_rel, 1.0, ""),
+            pct(&m.normal_deg, 1.0, ""),
+            pct(&m.uv, 1.0, ""),
+            pct(&m.diffuse.error, 1.0, ""),
+            db(m.diffuse.psnr_db),
+            100.0 * m.diffuse.over_fraction,
+            m.seconds,
+            esc(f.threshold.mitsuba_why)
+        );
+    }
+    s.push_str(
+        "<table class=checks><tr><th>check</th><th>measured</th><th>limit</th><th></th></tr>",
+    );
+    for c in &f.checks {
+        s.push_str(&check_row(c));
+    }
+    s.push_str("</table></section>");
+    s
+}
+
+/// The report as a self-contained HTML page (images by relative path).
+pub fn to_html(r: &Report) -> String {
+    let mut s = String::from(
+        "<!doctype html><html lang=en><meta charset=utf-8><title>texfrac cross-validation</title>\
+         <style>body{font:14px/1.45 system-ui,sans-serif;margin:2em;max-width:1100px;color:#222}\
+         .row{display:flex;gap:10px;flex-wrap:wrap}figure{margin:0}\
+         img{width:256px;height:256px;image-rendering:pixelated;background:#000}\
+         figcaption{text-align:center;font-size:12px;color:#555}\
+         table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #ccc;padding:2px 8px;text-align:left}\
+         tr.ok td:last-child{color:#070}tr.bad td{background:#fdd}tr.bad td:last-child{color:#a00;font-weight:bold}\
+         .why{color:#555;font-size:13px}.cap{color:#444}h2{margin-top:1.6em;border-top:1px solid #ddd;padding-top:.8em}\
+         .summary{font-size:16px}</style>\
+         <h1>texfrac against POV-Ray and Mitsuba</h1>",
+    );
+    let checks: usize = r.figures.iter().map(|f| f.checks.len()).sum();
+    let _ = write!(
+        s,
+        "<p class=summary>{} figures at {}&times;{}; {} of {} checks passed{}.</p><p>{} {}. \
+         Images are shown sRGB-encoded; all comparisons are of the linear renders. Silhouette \
+         pixels (an object change in the 3&times;3 neighbourhood) are counted apart.</p>",
+        r.figures.len(),
+        r.size,
+        r.size,
+        checks - r.failures.len(),
+        checks,
+        if r.passed() {
+            ""
+        } else {
+            " &mdash; <b>FAILED</b>"
+        },
+        esc(r.povray_version.as_deref().unwrap_or("POV-Ray not run")),
+        esc(r.mitsuba_version.as_deref().unwrap_or("Mitsuba not run"))
+    );
+    if !r.failures.is_empty() {
+        s.push_str("<ul>");
+        for f in &r.failures {
+            let _ = write!(s, "<li>{}</li>", esc(f));
+        }
+        s.push_str("</ul>");
+    }
+    for f in &r.figures {
+        s.push_str(&figure(f));
+    }
+    s.push_str("</html>\n");
+    s
+}

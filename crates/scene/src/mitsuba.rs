@@ -1,0 +1,452 @@
+//! Writing a scene for Mitsuba 3.
+//!
+//! Mitsuba's world is right-handed with our camera convention (`lookat` with the same eye,
+//! target and up, vertical field of view), so nothing is mirrored. A full, untransformed
+//! sphere becomes Mitsuba's analytic `sphere`, turned so that its local `z` is our `y` and
+//! its `(u, v) = (phi / 2 pi, theta / pi)` is our `(theta / 2 pi, (pi/2 - phi) / pi)`;
+//! every other shape is tessellated from its own `P(u, v)` on an `n x n` grid per part
+//! (meshes as they are), written as binary PLY with normals and our `(u, v)`.
+//!
+//! Two kinds of scene:
+//! - [`MitsubaMode::Aov`]: the `aov` integrator (depth, shading and geometric normals,
+//!   position, uv). Mitsuba measures `depth` from the near clip plane, so `near_clip` is
+//!   1e-5.
+//! - [`MitsubaMode::Diffuse`]: what Mitsuba can say about light: every surface white and
+//!   Lambertian (`twosided` `diffuse`, reflectance 1), direct light only (`path`,
+//!   `max_depth` 2), point lights that fall off as `1 / r^2`. Mitsuba's Lambertian BRDF is
+//!   `rho / pi`, so its intensities are ours times pi. A bump function becomes Mitsuba's
+//!   `bumpmap` over a float bitmap of `F` sampled on the surface's `(u, v)`: its normal
+//!   `(P_u + F_u n) x (P_v + F_v n)` is Blinn's first-order formula, which makes it an
+//!   oracle for ours.
+//!
+//! At one sample a pixel the sample sits at the pixel centre (see [`sampler`]), as
+//! texfrac's primary rays do; with more, a box filter makes Mitsuba's values pixel
+//! averages.
+
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use glam::{DAffine3, DVec2, DVec3};
+use texfrac_framebuffer::{FramebufferError, write_atomically};
+use texfrac_geometry::Part;
+use texfrac_shading::Light;
+
+use crate::{Object, Scene, ShapeSpec};
+
+/// The sensor's `near_clip`: Mitsuba's `depth` AOV is the distance from the near clip
+/// plane, `t - near_clip / cos(angle to the view axis)`.
+pub const MITSUBA_NEAR_CLIP: f64 = 1e-5;
+
+/// Which Mitsuba scene to write.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MitsubaMode {
+    /// Geometry AOVs.
+    Aov,
+    /// White Lambertian surfaces under the scene's lights with `1 / r^2` fall-off, bumps
+    /// as `bumpmap`.
+    Diffuse,
+}
+
+/// How to write a Mitsuba scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MitsubaOptions {
+    /// Grid cells along each parameter of a tessellated part.
+    pub grid: usize,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Which scene.
+    pub mode: MitsubaMode,
+    /// Width of bump bitmaps (height is half of it on spheres, equal on other shapes).
+    pub bitmap: u32,
+}
+
+impl Default for MitsubaOptions {
+    fn default() -> Self {
+        Self {
+            grid: 128,
+            spp: 64,
+            mode: MitsubaMode::Aov,
+            bitmap: 2048,
+        }
+    }
+}
+
+/// A mesh the Mitsuba scene refers to, to be written as PLY beside the XML.
+#[derive(Clone, Debug, Default)]
+pub struct ExportMesh {
+    /// File name (relative to the XML).
+    pub file: String,
+    /// Vertex positions, world space.
+    pub positions: Vec<[f32; 3]>,
+    /// Vertex normals, world space (empty: flat shading).
+    pub normals: Vec<[f32; 3]>,
+    /// Our surface parameters `(u, v)` at the vertices (empty for meshes, which have none).
+    pub uvs: Vec<[f32; 2]>,
+    /// Triangles.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// A one-channel float bitmap (a bump function's values), row `j` at `v = (j + 1/2) / h`.
+#[derive(Clone, Debug)]
+pub struct ExportBitmap {
+    /// File name (relative to the XML), OpenEXR.
+    pub file: String,
+    /// Width.
+    pub width: u32,
+    /// Height.
+    pub height: u32,
+    /// Row-major values.
+    pub data: Vec<f32>,
+}
+
+/// A scene for Mitsuba 3 and the files it reads.
+#[derive(Clone, Debug)]
+pub struct MitsubaExport {
+    /// The XML text.
+    pub xml: String,
+    /// Meshes to write beside it.
+    pub meshes: Vec<ExportMesh>,
+    /// Bump bitmaps to write beside it.
+    pub bitmaps: Vec<ExportBitmap>,
+}
+
+/// One sample a pixel: the `stratified` sampler without jitter puts it at the pixel
+/// centre, where texfrac's primary ray goes, so AOVs compare point for point; more: the
+/// `independent` sampler, whose box-filtered result is the pixel average.
+fn sampler(spp: u32) -> String {
+    if spp <= 1 {
+        "<sampler type=\"stratified\"><integer name=\"sample_count\" value=\"1\"/>\
+         <boolean name=\"jitter\" value=\"false\"/></sampler>"
+            .into()
+    } else {
+        format!(
+            "<sampler type=\"independent\"><integer name=\"sample_count\" value=\"{spp}\"/></sampler>"
+        )
+    }
+}
+
+fn xyz(v: DVec3) -> String {
+    format!("{}, {}, {}", v.x, v.y, v.z)
+}
+
+/// The scene for Mitsuba 3 (see the module notes).
+pub fn to_mitsuba(scene: &Scene, opt: &MitsubaOptions) -> MitsubaExport {
+    let st = scene.settings;
+    let c = scene.camera;
+    let mut s = String::from("<scene version=\"3.0.0\">\n");
+    match opt.mode {
+        MitsubaMode::Aov => s.push_str(
+            "  <integrator type=\"aov\"><string name=\"aovs\" \
+             value=\"dd.y:depth,nn:sh_normal,gn:geo_normal,pp:position,uv:uv\"/></integrator>\n",
+        ),
+        MitsubaMode::Diffuse => s.push_str(
+            "  <integrator type=\"path\"><integer name=\"max_depth\" value=\"2\"/>\
+             <boolean name=\"hide_emitters\" value=\"true\"/></integrator>\n",
+        ),
+    }
+    let _ = writeln!(
+        s,
+        "  <sensor type=\"perspective\"><float name=\"near_clip\" value=\"{MITSUBA_NEAR_CLIP}\"/>\
+         <float name=\"fov\" value=\"{}\"/>\
+         <string name=\"fov_axis\" value=\"y\"/>\
+         <transform name=\"to_world\"><lookat origin=\"{}\" target=\"{}\" up=\"{}\"/></transform>\
+         {}\
+         <film type=\"hdrfilm\"><integer name=\"width\" value=\"{}\"/>\
+         <integer name=\"height\" value=\"{}\"/><string name=\"pixel_format\" value=\"rgb\"/>\
+         <rfilter type=\"box\"/></film></sensor>",
+        c.fov_deg,
+        xyz(c.eye),
+        xyz(c.look_at),
+        xyz(c.up),
+        sampler(opt.spp),
+        st.width,
+        st.height
+    );
+    if opt.mode == MitsubaMode::Diffuse {
+        for l in &scene.lights {
+            match *l {
+                Light::Point {
+                    position,
+                    intensity,
+                } => {
+                    let _ = writeln!(
+                        s,
+                        "  <emitter type=\"point\"><point name=\"position\" value=\"{}\"/>\
+                         <rgb name=\"intensity\" value=\"{}\"/></emitter>",
+                        xyz(position),
+                        xyz(intensity * PI)
+                    );
+                }
+                Light::Directional {
+                    direction,
+                    intensity,
+                } => {
+                    let _ = writeln!(
+                        s,
+                        "  <emitter type=\"directional\"><vector name=\"direction\" value=\"{}\"/>\
+                         <rgb name=\"irradiance\" value=\"{}\"/></emitter>",
+                        xyz(direction),
+                        xyz(intensity * PI)
+                    );
+                }
+            }
+        }
+    }
+    let mut meshes = Vec::new();
+    let mut bitmaps = Vec::new();
+    for (k, o) in scene.objects.iter().enumerate() {
+        let bump = scene.materials[o.material].bump.as_ref();
+        let bsdf = |bitmap: Option<&str>| -> String {
+            let diffuse =
+                "<bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"1, 1, 1\"/></bsdf>";
+            match (opt.mode, bitmap) {
+                (MitsubaMode::Aov, _) => String::new(),
+                (MitsubaMode::Diffuse, None) => format!("<bsdf type=\"twosided\">{diffuse}</bsdf>"),
+                (MitsubaMode::Diffuse, Some(f)) => format!(
+                    "<bsdf type=\"twosided\"><bsdf type=\"bumpmap\"><texture type=\"bitmap\">\
+                     <string name=\"filename\" value=\"{f}\"/><boolean name=\"raw\" value=\"true\"/>\
+                     <string name=\"filter_type\" value=\"bilinear\"/>\
+                     <string name=\"wrap_mode\" value=\"repeat\"/></texture>{diffuse}</bsdf></bsdf>"
+                ),
+            }
+        };
+        let with_bump = opt.mode == MitsubaMode::Diffuse && bump.is_some() && o.surface.is_some();
+        if let Some((center, radius)) = analytic_sphere(o) {
+            let bitmap = with_bump.then(|| {
+                let file = format!("o{k}-bump.exr");
+                let (w, h) = (opt.bitmap.max(2), (opt.bitmap / 2).max(2));
+                bitmaps.push(sample_bitmap(
+                    &file,
+                    w,
+                    h,
+                    |uv| {
+                        // Mitsuba's (u, v) to our (theta, phi).
+                        DVec2::new(TAU * uv.x, FRAC_PI_2 - PI * uv.y)
+                    },
+                    o,
+                    scene,
+                ));
+                file
+            });
+            let (r, cc) = (radius, center);
+            let _ = writeln!(
+                s,
+                "  <shape type=\"sphere\" id=\"o{k}\"><transform name=\"to_world\"><matrix value=\"\
+                 0 {r} 0 {} 0 0 {r} {} {r} 0 0 {} 0 0 0 1\"/></transform>{}</shape>",
+                cc.x,
+                cc.y,
+                cc.z,
+                bsdf(bitmap.as_deref())
+            );
+            continue;
+        }
+        for (i, mut mesh) in tessellate(o, opt.grid).into_iter().enumerate() {
+            let file = format!("o{k}-{i}.ply");
+            let bitmap = (with_bump && !mesh.uvs.is_empty() && mesh_is_body(o, i)).then(|| {
+                let f = format!("o{k}-{i}-bump.exr");
+                let w = opt.bitmap.max(2);
+                bitmaps.push(sample_bitmap(&f, w, w, |uv| uv, o, scene));
+                f
+            });
+            let _ = writeln!(
+                s,
+                "  <shape type=\"ply\" id=\"o{k}-{i}\"><string name=\"filename\" value=\"{file}\"/>{}</shape>",
+                bsdf(bitmap.as_deref())
+            );
+            mesh.file = file;
+            meshes.push(mesh);
+        }
+    }
+    s.push_str("</scene>\n");
+    MitsubaExport {
+        xml: s,
+        meshes,
+        bitmaps,
+    }
+}
+
+/// `Some((center, radius))` for a full sphere with no transform of its own.
+fn analytic_sphere(o: &Object) -> Option<(DVec3, f64)> {
+    match &o.spec {
+        ShapeSpec::Sphere {
+            center,
+            radius,
+            theta,
+        } if theta.span() >= TAU - 1e-12 && o.transform.affine() == DAffine3::IDENTITY => {
+            Some((*center, *radius))
+        }
+        _ => None,
+    }
+}
+
+/// Whether tessellated part `i` of `o` is a body or patch (where bumps apply).
+fn mesh_is_body(o: &Object, i: usize) -> bool {
+    texfrac_geometry::parts_of(o.shape(), usize::MAX)
+        .get(i)
+        .is_some_and(|p| matches!(p, Part::Body | Part::Patch(_)))
+}
+
+/// `F` of `o`'s bump function over a `w x h` bitmap; `params_of` takes the bitmap's
+/// `(u, v)` to the surface's natural parameters (identity: our `(u, v)`, then
+/// [`crate::SurfaceParams::at`]).
+fn sample_bitmap(
+    file: &str,
+    w: u32,
+    h: u32,
+    params_of: impl Fn(DVec2) -> DVec2,
+    o: &Object,
+    scene: &Scene,
+) -> ExportBitmap {
+    let m = &scene.materials[o.material];
+    let (bump, sm) = (
+        m.bump.as_ref().expect("a bumped material"),
+        o.surface.expect("a placed texture square"),
+    );
+    let sphere = analytic_sphere(o).is_some();
+    let mut data = Vec::with_capacity((w * h) as usize);
+    for j in 0..h {
+        for i in 0..w {
+            let uv = DVec2::new(
+                (f64::from(i) + 0.5) / f64::from(w),
+                (f64::from(j) + 0.5) / f64::from(h),
+            );
+            let params = if sphere {
+                params_of(uv)
+            } else {
+                sm.params.at(params_of(uv))
+            };
+            data.push(bump.eval(params, &sm.map).0 as f32);
+        }
+    }
+    ExportBitmap {
+        file: file.into(),
+        width: w,
+        height: h,
+        data,
+    }
+}
+
+/// `o` as triangle meshes, one a part: meshes as they are, every other shape sampled at
+/// its own `P(u, v)` on an `n x n` grid.
+fn tessellate(o: &Object, n: usize) -> Vec<ExportMesh> {
+    let f = |v: DVec3| v.as_vec3().to_array();
+    if let ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } = &o.spec {
+        let nrm = match mesh.normals() {
+            Some(ns) => ns
+                .iter()
+                .map(|&v| f(o.transform.normal(v).normalize()))
+                .collect(),
+            None => Vec::new(),
+        };
+        return vec![ExportMesh {
+            positions: mesh
+                .positions()
+                .iter()
+                .map(|&p| f(o.transform.point(p)))
+                .collect(),
+            normals: nrm,
+            triangles: mesh.triangles().to_vec(),
+            ..ExportMesh::default()
+        }];
+    }
+    let shape = o.shape();
+    let mut out = Vec::new();
+    for part in texfrac_geometry::parts_of(shape, usize::MAX) {
+        let mut m = ExportMesh::default();
+        for j in 0..=n {
+            for i in 0..=n {
+                let uv = DVec2::new(i as f64 / n as f64, j as f64 / n as f64);
+                let sp = shape.surface(part, uv).expect("the part exists");
+                m.positions.push(f(sp.p));
+                m.normals.push(f(sp.n));
+                m.uvs.push([uv.x as f32, uv.y as f32]);
+            }
+        }
+        let w = (n + 1) as u32;
+        for j in 0..n as u32 {
+            for i in 0..n as u32 {
+                let a = j * w + i;
+                m.triangles.push([a, a + 1, a + w + 1]);
+                m.triangles.push([a, a + w + 1, a + w]);
+            }
+        }
+        out.push(m);
+    }
+    out
+}
+
+impl ExportMesh {
+    /// The mesh as binary little-endian PLY (positions, normals and `u, v` when present).
+    pub fn to_ply(&self) -> Vec<u8> {
+        let has_n = self.normals.len() == self.positions.len();
+        let has_uv = self.uvs.len() == self.positions.len();
+        let mut h = format!(
+            "ply\nformat binary_little_endian 1.0\ncomment texfrac export\nelement vertex {}\n\
+             property float x\nproperty float y\nproperty float z\n",
+            self.positions.len()
+        );
+        if has_n {
+            h.push_str("property float nx\nproperty float ny\nproperty float nz\n");
+        }
+        if has_uv {
+            h.push_str("property float u\nproperty float v\n");
+        }
+        let _ = write!(
+            h,
+            "element face {}\nproperty list uchar uint vertex_indices\nend_header\n",
+            self.triangles.len()
+        );
+        let mut b = h.into_bytes();
+        for (k, p) in self.positions.iter().enumerate() {
+            let mut put = |v: &[f32]| v.iter().for_each(|x| b.extend(x.to_le_bytes()));
+            put(p);
+            if has_n {
+                put(&self.normals[k]);
+            }
+            if has_uv {
+                put(&self.uvs[k]);
+            }
+        }
+        for t in &self.triangles {
+            b.push(3);
+            t.iter().for_each(|i| b.extend(i.to_le_bytes()));
+        }
+        b
+    }
+}
+
+fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), FramebufferError> {
+    write_atomically(path, |f| {
+        use std::io::Write;
+        f.write_all(bytes).map_err(|source| FramebufferError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    })
+}
+
+impl MitsubaExport {
+    /// Writes the XML to `xml` and its meshes and bitmaps beside it (each atomically);
+    /// returns the paths written.
+    pub fn write(&self, xml: &Path) -> Result<Vec<PathBuf>, FramebufferError> {
+        let dir = xml
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let mut written = Vec::new();
+        for m in &self.meshes {
+            let p = dir.join(&m.file);
+            write_bytes(&p, &m.to_ply())?;
+            written.push(p);
+        }
+        for b in &self.bitmaps {
+            let p = dir.join(&b.file);
+            texfrac_framebuffer::write_exr_channels(&p, b.width, b.height, &[("Y", &b.data)])?;
+            written.push(p);
+        }
+        write_bytes(xml, self.xml.as_bytes())?;
+        written.push(xml.to_path_buf());
+        Ok(written)
+    }
+}
