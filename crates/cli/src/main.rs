@@ -956,7 +956,7 @@ fn verify_images(a: &VerifyArgs, dir: &Path) -> Result<(), Failure> {
                 m.depth_rel.p50,
                 m.depth_rel.p99,
                 m.normal_deg.p99,
-                m.uv.p99,
+                m.uv.p99, // NaN where no object has a parameterisation (meshes)
                 100.0 * m.diffuse.over_fraction
             );
         }

@@ -417,12 +417,51 @@ fn verify_refuses_what_it_cannot_check() {
     let o = texfrac(&["verify"], dir.path());
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--embree"), "{}", stderr(&o));
-    let o = texfrac(&["verify", "--povray"], dir.path());
+    // Mitsuba lives in the project venv, which a bare directory does not have: exit 2 with
+    // the set-up step, before anything runs or is written (Embree included).
+    for args in [
+        &["verify", "--mitsuba"][..],
+        &["verify", "--embree", "--mitsuba"],
+    ] {
+        let o = texfrac(args, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains("tools/setup-python"), "{}", stderr(&o));
+        assert!(files_in(dir.path()).is_empty());
+    }
+    let o = texfrac(&["verify", "--povray", "--figure", "nosuch"], dir.path());
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("POV-Ray"), "{}", stderr(&o));
-    let o = texfrac(&["verify", "--embree", "--mitsuba"], dir.path());
-    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("no figure named `nosuch`"),
+        "{}",
+        stderr(&o)
+    );
     assert!(files_in(dir.path()).is_empty());
+    // POV-Ray: where it is installed (tools/test installs it) the check runs and writes its
+    // report; where not, exit 2 says how to install it.
+    let o = texfrac(
+        &[
+            "verify", "--povray", "--quick", "--figure", "quadrics", "--report", "p",
+        ],
+        dir.path(),
+    );
+    match o.status.code() {
+        Some(2) => {
+            assert!(
+                stderr(&o).contains("apt-get install povray"),
+                "{}",
+                stderr(&o)
+            );
+            assert!(files_in(dir.path()).is_empty());
+        }
+        Some(0) => {
+            let report = std::fs::read_to_string(dir.path().join("p/report.json")).unwrap();
+            assert!(report.contains("\"quadrics\""), "{report}");
+            assert!(dir.path().join("p/report.html").exists());
+            assert!(dir.path().join("p/quadrics/povray-flip.png").exists());
+            std::fs::remove_dir_all(dir.path().join("p")).unwrap();
+        }
+        other => panic!("exit {other:?}: {}", stderr(&o)),
+    }
     // Built without the `embree` feature (as `cargo test` builds it), --embree explains
     // how to get it; built with it, the quick check runs and writes its report.
     let o = texfrac(
@@ -437,4 +476,65 @@ fn verify_refuses_what_it_cannot_check() {
         Some(0) => assert!(dir.path().join("r/report.json").exists()),
         other => panic!("exit {other:?}: {}", stderr(&o)),
     }
+}
+
+#[test]
+fn export_writes_both_renderers_scenes_with_their_files() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("m")).unwrap();
+    let scene = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scene/figures/textured.toml"
+    );
+    let o = texfrac(
+        &["export", scene, "--pov", "t.pov", "--mitsuba", "m/t.xml"][..],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let pov = std::fs::read_to_string(dir.path().join("t.pov")).unwrap();
+    // The brick image and both height tables travel as 16-bit PNGs beside the scene.
+    for img in ["t-o0-texture.png", "t-o0-height.png", "t-o1-height.png"] {
+        assert!(pov.contains(img), "{img} not named in the scene");
+        assert!(dir.path().join(img).exists(), "{img} not written");
+    }
+    assert!(
+        pov.contains("disc {"),
+        "the textured cone's caps are plain discs"
+    );
+    let xml = std::fs::read_to_string(dir.path().join("m/t.xml")).unwrap();
+    assert!(xml.contains("type=\"aov\""));
+    assert!(dir.path().join("m/o0-0.ply").exists());
+    let o = texfrac(
+        &["export", scene, "--mitsuba", "d.xml", "--mitsuba-diffuse"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let xml = std::fs::read_to_string(dir.path().join("d.xml")).unwrap();
+    assert!(xml.contains("type=\"bumpmap\"") && xml.contains("type=\"point\""));
+    assert!(
+        dir.path().join("o1-bump.exr").exists(),
+        "the sphere's bump bitmap"
+    );
+}
+
+#[test]
+fn export_refuses_what_povray_cannot_show() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("s.toml"),
+        "[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_deg = 40.0\n\
+         [material.m.texture]\ntype = \"checker\"\ncells = [4.0, 4.0]\n\
+         colors = [[1.0, 1.0, 1.0], [0.0, 0.0, 0.0]]\nwrap = \"mirror\"\n\
+         [[object]]\nname = \"ball\"\nshape = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\n\
+         radius = 1.0\nmaterial = \"m\"\n",
+    )
+    .unwrap();
+    let o = texfrac(&["export", "s.toml", "--pov", "s.pov"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("ball") && stderr(&o).contains("mirror"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.path().join("s.pov").exists());
 }

@@ -263,3 +263,66 @@ pub fn diff_view(
         .collect();
     Rgb8Image::new(w, h, data)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn img(w: u32, h: u32, f: impl Fn(u32, u32) -> [u8; 3]) -> Rgb8Image {
+        let mut d = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                d.extend(f(x, y));
+            }
+        }
+        Rgb8Image::new(w, h, d)
+    }
+
+    #[test]
+    fn identical_images_have_no_psnr_and_no_pixels_over() {
+        let a = img(16, 16, |x, y| [(x * 16) as u8, (y * 16) as u8, 7]);
+        let (s, _) = compare_images(&a, &a, &vec![false; 256]);
+        assert_eq!(s.psnr_db, None);
+        assert_eq!((s.over_fraction, s.max_codes, s.pixels), (0.0, 0, 256));
+        assert!(s.flip_mean < 1e-6);
+    }
+
+    #[test]
+    fn silhouette_pixels_are_counted_apart() {
+        let a = img(8, 8, |_, _| [100, 100, 100]);
+        let b = img(8, 8, |x, _| {
+            if x == 3 {
+                [200, 100, 100]
+            } else {
+                [100, 100, 100]
+            }
+        });
+        let mut mask = vec![false; 64];
+        for y in 0..8 {
+            mask[y * 8 + 3] = true;
+        }
+        let (s, _) = compare_images(&a, &b, &mask);
+        assert_eq!((s.pixels, s.silhouette_pixels, s.max_codes), (56, 8, 0));
+        assert_eq!(s.psnr_db, None);
+        assert_eq!(s.silhouette_over_fraction, 1.0);
+        // 8 pixels of 64 off by 100 codes in one channel: MSE 100^2 / 3 / 8.
+        let want = 10.0 * (255.0f64.powi(2) / (1e4 / 3.0 / 8.0)).log10();
+        assert!((s.psnr_all_db.unwrap() - want).abs() < 1e-9);
+    }
+
+    #[test]
+    fn percentiles_and_diffuse_over_fraction() {
+        let mut v: Vec<f64> = (0..=100).map(f64::from).collect();
+        let p = Percentiles::of(&mut v);
+        assert_eq!((p.p50, p.p99, p.max, p.n), (50.0, 99.0, 100.0, 101));
+        let ours = vec![[1.0f32; 3]; 100];
+        let mut theirs = ours.clone();
+        theirs[0] = [0.5; 3];
+        theirs[1] = [0.9; 3];
+        let model = (0..100).map(|k| k == 1).collect::<Vec<_>>();
+        let s = compare_diffuse(&ours, &theirs, &[false; 100], &model);
+        assert_eq!((s.pixels, s.model_pixels), (99, 1));
+        assert!((s.over_fraction - 1.0 / 99.0).abs() < 1e-12);
+        assert_eq!(s.model_over_fraction, 1.0);
+    }
+}

@@ -30,6 +30,8 @@ pub mod report;
 mod run;
 
 pub use run::{
-    BUMP_GRAZING_COS, Check, Error, FigureReport, MitsubaResult, Options, PovLimits, PovResult,
-    Report, THRESHOLDS, Threshold, bump_model_mask, diffuse_oracle, primary_hits, run, threshold,
+    BUMP_GRAZING_COS, Check, Error, FigureReport, MitsubaResult, Options, PixelConvention,
+    PovLimits, PovResult, Report, THRESHOLDS, Threshold, bump_model_mask, compare_mitsuba,
+    compare_povray, diffuse_oracle, figure_scene, judge, povray_pixel_centres, primary_hits, run,
+    threshold,
 };

@@ -163,6 +163,22 @@ pub fn to_html(r: &Report) -> String {
         esc(r.povray_version.as_deref().unwrap_or("POV-Ray not run")),
         esc(r.mitsuba_version.as_deref().unwrap_or("Mitsuba not run"))
     );
+    if let Some(c) = &r.povray_pixels {
+        let _ = write!(
+            s,
+            "<p>POV-Ray's pixel convention, from a sphere on the view axis at 64&times;64: \
+             {} ({} pixels differ from the left-right mirror image, {} from the top-bottom \
+             one, {} by more than one code from texfrac's render).</p>",
+            if c.centres {
+                "rays through pixel centres, as texfrac's"
+            } else {
+                "<b>not</b> pixel centres"
+            },
+            c.asymmetric_x,
+            c.asymmetric_y,
+            c.differ_from_texfrac
+        );
+    }
     if !r.failures.is_empty() {
         s.push_str("<ul>");
         for f in &r.failures {

@@ -344,10 +344,77 @@ pub struct Report {
     pub povray_version: Option<String>,
     /// Mitsuba's version.
     pub mitsuba_version: Option<String>,
+    /// POV-Ray's pixel convention, found empirically (see [`povray_pixel_centres`]).
+    pub povray_pixels: Option<PixelConvention>,
     /// Per figure.
     pub figures: Vec<FigureReport>,
     /// Every failed check, as text.
     pub failures: Vec<String>,
+}
+
+/// What a symmetric scene says about POV-Ray's primary rays.
+#[derive(Clone, Debug, Serialize)]
+pub struct PixelConvention {
+    /// Whether its image of a scene symmetric about the view axis, at an even size, is
+    /// mirror-symmetric in every pixel (rays through pixel centres, as texfrac's) rather
+    /// than one pixel off (rays through corners).
+    pub centres: bool,
+    /// Pixels (of all) differing from their left-right mirror image.
+    pub asymmetric_x: u32,
+    /// Pixels differing from their top-bottom mirror image.
+    pub asymmetric_y: u32,
+    /// Pixels differing from texfrac's render of the same scene by more than one code.
+    pub differ_from_texfrac: u32,
+}
+
+/// A sphere on the view axis lit from the eye, 64 x 64: symmetric about both image axes.
+const SYMMETRIC: &str = "[camera]\neye = [0.0, 0.0, 6.0]\nlook_at = [0.0, 0.0, 0.0]\n\
+    fov_deg = 30.0\n[render]\nwidth = 64\nheight = 64\n[[light]]\ntype = \"point\"\n\
+    position = [0.0, 0.0, 10.0]\nintensity = 1.0\n[material.m]\ncolor = [1.0, 1.0, 1.0]\n\
+    ka = 0.1\nkd = 0.8\nks = 0.3\nshininess = 20.0\n[[object]]\nname = \"ball\"\n\
+    shape = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\nmaterial = \"m\"\n";
+
+/// Renders a sphere on the view axis, lit from the eye, at 64 x 64 with POV-Ray through the exporter into `dir` and reports its
+/// pixel convention: with rays through pixel centres an even-sized image of it is
+/// mirror-symmetric in every pixel; through corners it is one pixel off.
+pub fn povray_pixel_centres(dir: &Path) -> Result<PixelConvention, Error> {
+    let scene = texfrac_scene::parse_scene(SYMMETRIC, "symmetric.toml")
+        .map_err(|e| Error::Figure(e.to_string()))?;
+    std::fs::create_dir_all(dir).map_err(io)?;
+    let pov = dir.join("symmetric.pov");
+    to_povray(&scene, "symmetric")
+        .map_err(|e| Error::Figure(e.to_string()))?
+        .write(&pov)
+        .map_err(io)?;
+    let png = dir.join("symmetric-povray.png");
+    let out = povray_command(&pov, &png, 64).output().map_err(io)?;
+    if !out.status.success() || !png.exists() {
+        return Err(Error::Renderer {
+            renderer: "POV-Ray",
+            figure: "symmetric".into(),
+            reason: String::from_utf8_lossy(&out.stderr).into_owned(),
+        });
+    }
+    let img = Rgb8Image::load_png(&png).map_err(io)?;
+    let (w, h) = (img.width(), img.height());
+    let (fb, _) = render_scene(&scene, &|_, _| {}).map_err(|e| Error::Figure(e.to_string()))?;
+    let ours = fb.to_rgb8(PngEncoding::Linear);
+    let (mut ax, mut ay, mut dt) = (0, 0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let p = img.pixel(x, y);
+            ax += u32::from(p != img.pixel(w - 1 - x, y));
+            ay += u32::from(p != img.pixel(x, h - 1 - y));
+            let q = ours.pixel(x, y);
+            dt += u32::from((0..3).any(|c| p[c].abs_diff(q[c]) > 1));
+        }
+    }
+    Ok(PixelConvention {
+        centres: ax == 0 && ay == 0,
+        asymmetric_x: ax,
+        asymmetric_y: ay,
+        differ_from_texfrac: dt,
+    })
 }
 
 impl Report {
@@ -548,6 +615,20 @@ pub fn run(o: &Options, dir: &Path, progress: &dyn Fn(&str)) -> Result<Report, E
     std::fs::create_dir_all(dir).map_err(|e| Error::Io(format!("{}: {e}", dir.display())))?;
     let mut figures = Vec::new();
     let mut failures = Vec::new();
+    let povray_pixels = if o.povray {
+        progress("POV-Ray's pixel convention (a symmetric scene)");
+        let c = povray_pixel_centres(&dir.join("conventions"))?;
+        if !c.centres || c.differ_from_texfrac > 0 {
+            failures.push(format!(
+                "POV-Ray's image of a symmetric scene: {} / {} pixels differ from their mirror \
+                 images, {} from texfrac's (texfrac's rays go through pixel centres)",
+                c.asymmetric_x, c.asymmetric_y, c.differ_from_texfrac
+            ));
+        }
+        Some(c)
+    } else {
+        None
+    };
     for f in FIGURES {
         if !o.only.is_empty() && !o.only.iter().any(|n| n == f.name) {
             continue;
@@ -556,12 +637,7 @@ pub fn run(o: &Options, dir: &Path, progress: &dyn Fn(&str)) -> Result<Report, E
             .ok_or_else(|| Error::Figure(format!("{}: no thresholds in THRESHOLDS", f.name)))?;
         let fig_dir = dir.join(f.name);
         std::fs::create_dir_all(&fig_dir).map_err(io)?;
-        let mut scene = f
-            .scene()
-            .map_err(|e| Error::Figure(format!("built-in figure {}: {e}", f.name)))?;
-        scene
-            .override_settings(Some(o.size), Some(o.size), Some(1))
-            .map_err(|(field, reason)| Error::Figure(format!("{field}: {reason}")))?;
+        let scene = figure_scene(f.name, o.size)?;
         progress(&format!("{}: texfrac", f.name));
         let (fb, _) = render_scene(&scene, &|_, _| {})
             .map_err(|e| Error::Figure(format!("{}: {e}", f.name)))?;
@@ -569,58 +645,19 @@ pub fn run(o: &Options, dir: &Path, progress: &dyn Fn(&str)) -> Result<Report, E
         write_png(&ours, &fig_dir.join("texfrac-linear.png"))?;
         write_png(&to_srgb(&ours), &fig_dir.join("texfrac.png"))?;
         let mask = silhouettes(&fb);
-        let mut checks = Vec::new();
         let povray = if o.povray {
             progress(&format!("{}: POV-Ray", f.name));
-            let r = run_povray(&scene, f.name, &fig_dir, o.size, &ours, &mask)?;
-            let lim = t.pov(o.size);
-            checks.push(Check::new(
-                "POV-Ray PSNR away from silhouettes (dB)",
-                r.stats.psnr_db.unwrap_or(f64::INFINITY),
-                lim.psnr_db,
-                true,
-            ));
-            checks.push(Check::new(
-                "POV-Ray fraction of pixels over 8 codes",
-                r.stats.over_fraction,
-                lim.over,
-                false,
-            ));
-            checks.push(Check::new(
-                "POV-Ray FLIP mean",
-                r.stats.flip_mean,
-                lim.flip,
-                false,
-            ));
-            Some(r)
+            Some(run_povray(&scene, f.name, &fig_dir, o.size, &ours, &mask)?)
         } else {
             None
         };
         let mitsuba = if o.mitsuba {
             progress(&format!("{}: Mitsuba", f.name));
-            let r = run_mitsuba(o, &scene, f.name, &fig_dir, &fb, &mask)?;
-            checks.push(Check::new(
-                "Mitsuba depth relative error p99",
-                r.depth_rel.p99,
-                t.depth_p99,
-                false,
-            ));
-            checks.push(Check::new(
-                "Mitsuba normal angle p99 (degrees)",
-                r.normal_deg.p99,
-                t.normal_p99_deg,
-                false,
-            ));
-            checks.push(Check::new(
-                "Mitsuba diffuse fraction of pixels over 3%",
-                r.diffuse.over_fraction,
-                t.diffuse_over,
-                false,
-            ));
-            Some(r)
+            Some(run_mitsuba(o, &scene, f.name, &fig_dir, &fb, &mask)?)
         } else {
             None
         };
+        let checks = judge(t, o.size, povray.as_ref(), mitsuba.as_ref());
         for c in checks.iter().filter(|c| !c.passed) {
             failures.push(format!(
                 "{}: {} = {:.4e}, limit {} {:.4e}",
@@ -645,6 +682,7 @@ pub fn run(o: &Options, dir: &Path, progress: &dyn Fn(&str)) -> Result<Report, E
         size: o.size,
         povray_version,
         mitsuba_version,
+        povray_pixels,
         figures,
         failures,
     };
@@ -652,6 +690,71 @@ pub fn run(o: &Options, dir: &Path, progress: &dyn Fn(&str)) -> Result<Report, E
     write_text(&dir.join("report.json"), &json)?;
     write_text(&dir.join("report.html"), &crate::report::to_html(&report))?;
     Ok(report)
+}
+
+/// Built-in figure `name` at `size` x `size`, one sample a pixel, its own renderer.
+pub fn figure_scene(name: &str, size: u32) -> Result<Scene, Error> {
+    let f = texfrac_scene::figure(name)
+        .ok_or_else(|| Error::Figure(format!("no built-in figure named {name}")))?;
+    let mut scene = f
+        .scene()
+        .map_err(|e| Error::Figure(format!("built-in figure {name}: {e}")))?;
+    scene
+        .override_settings(Some(size), Some(size), Some(1))
+        .map_err(|(field, reason)| Error::Figure(format!("{field}: {reason}")))?;
+    Ok(scene)
+}
+
+/// The checks of one figure at `size`: its [`Threshold`] applied to what was measured.
+pub fn judge(
+    t: &Threshold,
+    size: u32,
+    povray: Option<&PovResult>,
+    mitsuba: Option<&MitsubaResult>,
+) -> Vec<Check> {
+    let mut checks = Vec::new();
+    if let Some(r) = povray {
+        let lim = t.pov(size);
+        checks.push(Check::new(
+            "POV-Ray PSNR away from silhouettes (dB)",
+            r.stats.psnr_db.unwrap_or(f64::INFINITY),
+            lim.psnr_db,
+            true,
+        ));
+        checks.push(Check::new(
+            "POV-Ray fraction of pixels over 8 codes",
+            r.stats.over_fraction,
+            lim.over,
+            false,
+        ));
+        checks.push(Check::new(
+            "POV-Ray FLIP mean",
+            r.stats.flip_mean,
+            lim.flip,
+            false,
+        ));
+    }
+    if let Some(r) = mitsuba {
+        checks.push(Check::new(
+            "Mitsuba depth relative error p99",
+            r.depth_rel.p99,
+            t.depth_p99,
+            false,
+        ));
+        checks.push(Check::new(
+            "Mitsuba normal angle p99 (degrees)",
+            r.normal_deg.p99,
+            t.normal_p99_deg,
+            false,
+        ));
+        checks.push(Check::new(
+            "Mitsuba diffuse fraction of pixels over 3%",
+            r.diffuse.over_fraction,
+            t.diffuse_over,
+            false,
+        ));
+    }
+    checks
 }
 
 fn write_text(path: &Path, text: &str) -> Result<(), Error> {
@@ -724,14 +827,41 @@ fn run_povray(
             reason: format!("wrote a {}x{} image", theirs.width(), theirs.height()),
         });
     }
-    let (stats, flip) = compare_images(ours, &theirs, mask);
-    write_png(&to_srgb(&theirs), &dir.join("povray.png"))?;
-    write_png(&flip, &dir.join("povray-flip.png"))?;
-    write_png(
-        &ours.diff_image(&theirs, 8.0).map_err(io)?,
-        &dir.join("povray-diff.png"),
-    )?;
-    Ok(PovResult { stats, seconds })
+    let mut r = compare_povray(ours, &theirs, mask, Some(dir))?;
+    r.seconds = seconds;
+    Ok(r)
+}
+
+/// texfrac's linear render `ours` against POV-Ray's `theirs` (silhouettes `mask` apart);
+/// with `dir`, writes the sRGB view, the difference and the FLIP maps there.
+pub fn compare_povray(
+    ours: &Rgb8Image,
+    theirs: &Rgb8Image,
+    mask: &[bool],
+    dir: Option<&Path>,
+) -> Result<PovResult, Error> {
+    if (theirs.width(), theirs.height()) != (ours.width(), ours.height()) {
+        return Err(Error::Figure(format!(
+            "POV-Ray image is {}x{}, texfrac's {}x{}",
+            theirs.width(),
+            theirs.height(),
+            ours.width(),
+            ours.height()
+        )));
+    }
+    let (stats, flip) = compare_images(ours, theirs, mask);
+    if let Some(dir) = dir {
+        write_png(&to_srgb(theirs), &dir.join("povray.png"))?;
+        write_png(&flip, &dir.join("povray-flip.png"))?;
+        write_png(
+            &ours.diff_image(theirs, 8.0).map_err(io)?,
+            &dir.join("povray-diff.png"),
+        )?;
+    }
+    Ok(PovResult {
+        stats,
+        seconds: 0.0,
+    })
 }
 
 /// Renders a Mitsuba export with the driver script; returns the EXR's channels.
@@ -825,12 +955,37 @@ fn run_mitsuba(
     let aov = mitsuba_render(o, scene, name, dir, MitsubaMode::Aov)?;
     let diffuse = mitsuba_render(o, scene, name, dir, MitsubaMode::Diffuse)?;
     let seconds = start.elapsed().as_secs_f64();
+    let mut r = compare_mitsuba(scene, name, fb, mask, &aov, &diffuse, Some(dir))?;
+    r.seconds = seconds;
+    Ok(r)
+}
+
+/// Mitsuba's AOV and diffuse renders (EXR channels) of `scene` against texfrac's render
+/// `fb` (silhouettes `mask` apart); with `dir`, writes the diffuse images there.
+pub fn compare_mitsuba(
+    scene: &Scene,
+    name: &str,
+    fb: &texfrac_framebuffer::Framebuffer,
+    mask: &[bool],
+    aov: &texfrac_framebuffer::ExrChannels,
+    diffuse: &texfrac_framebuffer::ExrChannels,
+    dir: Option<&Path>,
+) -> Result<MitsubaResult, Error> {
+    let n = (fb.width() * fb.height()) as usize;
+    if let Some((c, v)) = aov.iter().chain(diffuse).find(|(_, v)| v.len() != n) {
+        return Err(Error::Figure(format!(
+            "{name}: Mitsuba channel {c} has {} values for a {}x{} image",
+            v.len(),
+            fb.width(),
+            fb.height()
+        )));
+    }
     let hits = primary_hits(scene)?;
     let cam = scene
         .build_camera()
         .map_err(|e| Error::Figure(e.to_string()))?;
     let (w, h) = (fb.width(), fb.height());
-    let get = |n: &str| channel(&aov, n, name);
+    let get = |n: &str| channel(aov, n, name);
     let depth = get("depth")?;
     let (sx, sy, sz) = (get("sn.x")?, get("sn.y")?, get("sn.z")?);
     let (px, py, pz) = (get("p.x")?, get("p.y")?, get("p.z")?);
@@ -875,39 +1030,41 @@ fn run_mitsuba(
             }
         }
     }
-    let mr = channel(&diffuse, "R", name)?;
-    let mg = channel(&diffuse, "G", name)?;
-    let mb = channel(&diffuse, "B", name)?;
+    let mr = channel(diffuse, "R", name)?;
+    let mg = channel(diffuse, "G", name)?;
+    let mb = channel(diffuse, "B", name)?;
     let theirs: Vec<[f32; 3]> = (0..mr.len()).map(|k| [mr[k], mg[k], mb[k]]).collect();
     let ours = diffuse_oracle(scene, &hits)?;
     let model = bump_model_mask(scene, &hits)?;
     let stats = compare_diffuse(&ours, &theirs, mask, &model);
-    let plane = |c: usize| ours.iter().map(|p| p[c]).collect::<Vec<f32>>();
-    texfrac_framebuffer::write_exr_channels(
-        &dir.join("texfrac-diffuse.exr"),
-        w,
-        h,
-        &[("R", &plane(0)), ("G", &plane(1)), ("B", &plane(2))],
-    )
-    .map_err(io)?;
-    write_png(
-        &view(&ours, w, h, stats.peak),
-        &dir.join("texfrac-diffuse.png"),
-    )?;
-    write_png(
-        &view(&theirs, w, h, stats.peak),
-        &dir.join("mitsuba-diffuse.png"),
-    )?;
-    write_png(
-        &diff_view(&ours, &theirs, w, h, stats.peak, 8.0),
-        &dir.join("mitsuba-diffuse-diff.png"),
-    )?;
+    if let Some(dir) = dir {
+        let plane = |c: usize| ours.iter().map(|p| p[c]).collect::<Vec<f32>>();
+        texfrac_framebuffer::write_exr_channels(
+            &dir.join("texfrac-diffuse.exr"),
+            w,
+            h,
+            &[("R", &plane(0)), ("G", &plane(1)), ("B", &plane(2))],
+        )
+        .map_err(io)?;
+        write_png(
+            &view(&ours, w, h, stats.peak),
+            &dir.join("texfrac-diffuse.png"),
+        )?;
+        write_png(
+            &view(&theirs, w, h, stats.peak),
+            &dir.join("mitsuba-diffuse.png"),
+        )?;
+        write_png(
+            &diff_view(&ours, &theirs, w, h, stats.peak, 8.0),
+            &dir.join("mitsuba-diffuse-diff.png"),
+        )?;
+    }
     Ok(MitsubaResult {
         depth_rel: Percentiles::of(&mut dz),
         position_rel: Percentiles::of(&mut dp),
         normal_deg: Percentiles::of(&mut dn),
         uv: Percentiles::of(&mut duv),
         diffuse: stats,
-        seconds,
+        seconds: 0.0,
     })
 }

@@ -1,0 +1,6 @@
+<scene version="3.0.0">
+  <integrator type="aov"><string name="aovs" value="dd.y:depth,nn:sh_normal,gn:geo_normal,pp:position,uv:uv"/></integrator>
+  <sensor type="perspective"><float name="near_clip" value="0.00001"/><float name="fov" value="30"/><string name="fov_axis" value="y"/><transform name="to_world"><lookat origin="0, 1.9, 7" target="0, 1.45, 0" up="0, 1, 0"/></transform><sampler type="stratified"><integer name="sample_count" value="1"/><boolean name="jitter" value="false"/></sampler><film type="hdrfilm"><integer name="width" value="128"/><integer name="height" value="128"/><string name="pixel_format" value="rgb"/><rfilter type="box"/></film></sensor>
+  <shape type="sphere" id="o0"><transform name="to_world"><matrix value="0 1.4 0 0 0 0 1.4 1.45 1.4 0 0 0 0 0 0 1"/></transform></shape>
+  <shape type="ply" id="o1-0"><string name="filename" value="o1-0.ply"/></shape>
+</scene>

@@ -1,0 +1,8 @@
+// Exported by texfrac from its scene model (z mirrored: POV-Ray is left-handed).
+#version 3.7;
+global_settings { assumed_gamma 1.0 ambient_light rgb <1, 1, 1> max_trace_level 6 }
+background { rgb <0.02, 0.025, 0.05> }
+camera { perspective location <0, 2.2, -7.5> look_at <0, 1.15, -0> sky <0, 1, -0> right x*1 up y angle 32 }
+light_source { <-4, 7, -8> color rgb <1, 1, 1> }
+cylinder { <0, 0, 0>, <0, 2.4, 0>, 1.2 open clipped_by { intersection { plane { <-0.00000000000000006123233995736766, 0, 1>, 0 } plane { <0.00000000000000006123233995736766, 0, 1>, 0 } } } pigment { function { select(min(abs(min(max((((-1.5707963267948966 + (atan2(x, -z) - -1.5707963267948966 - 2 * pi * floor((atan2(x, -z) - -1.5707963267948966) / (2 * pi)))) - -1.5707963267948966) / 3.141592653589793), 0), 1) * 8 - floor(min(max((((-1.5707963267948966 + (atan2(x, -z) - -1.5707963267948966 - 2 * pi * floor((atan2(x, -z) - -1.5707963267948966) / (2 * pi)))) - -1.5707963267948966) / 3.141592653589793), 0), 1) * 8 + 0.5)), abs(min(max(((y - 2.4) / -2.4), 0), 1) * 5 - floor(min(max(((y - 2.4) / -2.4), 0), 1) * 5 + 0.5))) - 0.08, 1, 0) } color_map { [0 rgb <0.9775, 0.9775, 0.973>] [1 rgb <0.8075000000000001, 0.153, 0.14850000000000002>] } }   finish { ambient 0.15 diffuse 0.75 brilliance 1 phong 0.35 phong_size 30 reflection 0 } matrix <1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -0> } // cylinder
+mesh2 { vertex_vectors { 4, <-20, 0, -20>, <20, 0, -20>, <20, 0, 20>, <-20, 0, 20> } face_indices { 2, <0, 1, 2>, <0, 2, 3> } pigment { rgb <0.55, 0.55, 0.52> }  finish { ambient 0.15 diffuse 0.8 brilliance 1 phong 0 phong_size 40 reflection 0 } } // ground
