@@ -62,21 +62,35 @@ fn img(fig: &str, file: &str, caption: &str) -> String {
 
 fn figure(f: &FigureReport) -> String {
     let mut s = format!(
-        "<section><h2>{} <small>({} renderer)</small></h2><p class=cap>{}</p>",
+        "<section id=\"{}\"><h2>{} <small>({} renderer)</small></h2><p class=cap>{}</p>",
+        esc(&f.name),
         esc(&f.name),
         esc(&f.renderer),
         esc(&f.caption)
+    );
+    let _ = write!(
+        s,
+        "<div class=row>{}{}{}</div>",
+        img(&f.name, "texfrac.png", "texfrac"),
+        if f.povray.is_some() {
+            img(&f.name, "povray.png", "POV-Ray 3.7")
+        } else {
+            String::new()
+        },
+        if f.mitsuba.is_some() {
+            img(&f.name, "mitsuba-diffuse.png", "Mitsuba 3 (diffuse only)")
+        } else {
+            String::new()
+        }
     );
     if let Some(p) = &f.povray {
         let st = &p.stats;
         let _ = write!(
             s,
-            "<h3>against POV-Ray</h3><div class=row>{}{}{}{}</div>\
+            "<h3>against POV-Ray</h3><div class=row>{}{}</div>\
              <p>PSNR {} away from silhouettes ({} pixels; {} overall), {:.3}% of pixels over 8 \
              codes (largest {}), FLIP mean {:.4}; {} silhouette pixels apart ({:.1}% of them over \
              8 codes). POV-Ray took {:.1} s.</p><p class=why>{}</p>",
-            img(&f.name, "texfrac.png", "texfrac"),
-            img(&f.name, "povray.png", "POV-Ray 3.7"),
             img(&f.name, "povray-diff.png", "|difference| &times; 8"),
             img(&f.name, "povray-flip.png", "FLIP error"),
             db(st.psnr_db),
@@ -99,6 +113,7 @@ fn figure(f: &FigureReport) -> String {
              <tr><td>depth, relative</td><td>{}</td></tr>\
              <tr><td>position, relative to depth</td><td>{}</td></tr>\
              <tr><td>shading normal (unbumped), degrees</td><td>{}</td></tr>\
+             <tr><td>geometric normal, degrees (facets on tessellations)</td><td>{}</td></tr>\
              <tr><td>uv (our units)</td><td>{}</td></tr>\
              <tr><td>diffuse render, |difference| / peak</td><td>{} (PSNR {}, {:.3}% over 3%)</td></tr></table>\
              <p>Mitsuba took {:.1} s for both renders.</p><p class=why>{}</p>",
@@ -112,6 +127,7 @@ fn figure(f: &FigureReport) -> String {
             pct(&m.depth_rel, 1.0, ""),
             pct(&m.position_rel, 1.0, ""),
             pct(&m.normal_deg, 1.0, ""),
+            pct(&m.geo_normal_deg, 1.0, ""),
             pct(&m.uv, 1.0, ""),
             pct(&m.diffuse.error, 1.0, ""),
             db(m.diffuse.psnr_db),
@@ -147,7 +163,7 @@ pub fn to_html(r: &Report) -> String {
     let checks: usize = r.figures.iter().map(|f| f.checks.len()).sum();
     let _ = write!(
         s,
-        "<p class=summary>{} figures at {}&times;{}; {} of {} checks passed{}.</p><p>{} {}. \
+        "<p class=summary>{} figures at {}&times;{}; {} of {} checks passed{}.</p><p>{}; {}. \
          Images are shown sRGB-encoded; all comparisons are of the linear renders. Silhouette \
          pixels (an object change in the 3&times;3 neighbourhood) are counted apart.</p>",
         r.figures.len(),
@@ -186,6 +202,46 @@ pub fn to_html(r: &Report) -> String {
         }
         s.push_str("</ul>");
     }
+    s.push_str(
+        "<table><tr><th>figure</th><th>POV-Ray PSNR</th><th>over 8 codes</th><th>FLIP</th>\
+         <th>Mitsuba depth p99</th><th>normal p99 (&deg;)</th><th>diffuse over 3%</th><th>checks</th></tr>",
+    );
+    for f in &r.figures {
+        let passed = f.checks.iter().filter(|c| c.passed).count();
+        let _ = write!(
+            s,
+            "<tr class={}><td><a href=\"#{}\">{}</a></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{passed} / {}</td></tr>",
+            if passed == f.checks.len() {
+                "ok"
+            } else {
+                "bad"
+            },
+            esc(&f.name),
+            esc(&f.name),
+            f.povray
+                .as_ref()
+                .map_or("-".into(), |p| db(p.stats.psnr_db)),
+            f.povray.as_ref().map_or("-".into(), |p| format!(
+                "{:.3}%",
+                100.0 * p.stats.over_fraction
+            )),
+            f.povray
+                .as_ref()
+                .map_or("-".into(), |p| format!("{:.4}", p.stats.flip_mean)),
+            f.mitsuba
+                .as_ref()
+                .map_or("-".into(), |m| format!("{:.1e}", m.depth_rel.p99)),
+            f.mitsuba
+                .as_ref()
+                .map_or("-".into(), |m| format!("{:.3}", m.normal_deg.p99)),
+            f.mitsuba.as_ref().map_or("-".into(), |m| format!(
+                "{:.2}%",
+                100.0 * m.diffuse.over_fraction
+            )),
+            f.checks.len()
+        );
+    }
+    s.push_str("</table>");
     for f in &r.figures {
         s.push_str(&figure(f));
     }

@@ -308,6 +308,9 @@ pub struct MitsubaResult {
     pub position_rel: Percentiles,
     /// Angle between Mitsuba's shading normal and texfrac's unbumped one, degrees.
     pub normal_deg: Percentiles,
+    /// Angle between Mitsuba's geometric normal and texfrac's, degrees (reported, not
+    /// judged: on tessellations Mitsuba's is the facet's, up to half a facet's angle off).
+    pub geo_normal_deg: Percentiles,
     /// |uv - ours| in our (u, v) units (objects with a parameterisation; seams apart).
     pub uv: Percentiles,
     /// Diffuse-only render against [`diffuse_oracle`].
@@ -990,7 +993,9 @@ pub fn compare_mitsuba(
     let (sx, sy, sz) = (get("sn.x")?, get("sn.y")?, get("sn.z")?);
     let (px, py, pz) = (get("p.x")?, get("p.y")?, get("p.z")?);
     let (uu, uv_v) = (get("uv.u")?, get("uv.v")?);
-    let (mut dz, mut dp, mut dn, mut duv) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (gx, gy, gz) = (get("gn.x")?, get("gn.y")?, get("gn.z")?);
+    let (mut dz, mut dp, mut dn, mut dg, mut duv) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for k in 0..(w * h) as usize {
         let Some(hit) = &hits[k] else { continue };
         if mask[k] || depth[k] <= 0.0 {
@@ -1013,6 +1018,11 @@ pub fn compare_mitsuba(
             // |cos|: which way a tessellation's normals face is the winding's business.
             let c = (nm.normalize().dot(reference)).abs().min(1.0);
             dn.push(c.acos().to_degrees());
+        }
+        let gm = DVec3::new(f64::from(gx[k]), f64::from(gy[k]), f64::from(gz[k]));
+        if gm.length() > 0.5 {
+            let c = (gm.normalize().dot(hit.ng)).abs().min(1.0);
+            dg.push(c.acos().to_degrees());
         }
         // uv where the parameterisation is smooth across the pixel's neighbourhood (no
         // seam or part change next to it).
@@ -1063,6 +1073,7 @@ pub fn compare_mitsuba(
         depth_rel: Percentiles::of(&mut dz),
         position_rel: Percentiles::of(&mut dp),
         normal_deg: Percentiles::of(&mut dn),
+        geo_normal_deg: Percentiles::of(&mut dg),
         uv: Percentiles::of(&mut duv),
         diffuse: stats,
         seconds: 0.0,
