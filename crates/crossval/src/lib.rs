@@ -25,6 +25,8 @@
 //! # Ok::<(), texfrac_crossval::Error>(())
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod compare;
 pub mod report;
 mod run;
