@@ -538,3 +538,30 @@ fn export_refuses_what_povray_cannot_show() {
     );
     assert!(!dir.path().join("s.pov").exists());
 }
+
+/// Found by the mutation test with a new seed: an infinite plane in a visible-priority
+/// scene was refused at render time without the file position.
+#[test]
+fn an_infinite_plane_in_a_priority_scene_is_refused_with_its_position() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("p.toml"),
+        "[camera]\neye = [0.0, 1.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_deg = 40.0\n\
+         [render]\nrenderer = \"priority\"\n\
+         [[object]]\nname = \"ground\"\nshape = \"plane\"\n",
+    )
+    .unwrap();
+    let o = texfrac(&["render", "p.toml", "--out", "p.png"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("p.toml:") && err.contains("finite planes"),
+        "{err}"
+    );
+    assert!(
+        err.trim_start_matches("texfrac: error: p.toml")
+            .starts_with(':'),
+        "FILE:LINE:COL expected: {err}"
+    );
+    assert!(!dir.path().join("p.png").exists());
+}

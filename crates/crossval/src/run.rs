@@ -203,7 +203,7 @@ pub const THRESHOLDS: &[Threshold] = &[
         pov_full: pov(42.0, 0.001, 0.005),
         pov_why: "texfrac's visible-priority renderer shades sub-pixel pieces of the patches \
                   and POV-Ray ray-traces bicubic_patch tessellated 32 x 32: isolated \
-                  shadow-edge pixels differ, fewer as pixels shrink (38.4 / 45.5 dB at 128 / \
+                  shadow-edge pixels differ, fewer as pixels shrink (38.3 / 45.6 dB at 128 / \
                   512; ray-traced by texfrac 65 dB at 512)",
         depth_p99: 2e-4,
         normal_p99_deg: 0.2,

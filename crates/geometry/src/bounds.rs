@@ -68,12 +68,18 @@ impl Aabb {
     /// Parametric interval `(t0, t1)` in which the ray is inside the box, clipped to
     /// `(0, t_max)`; `None` when it misses. Slab test, robust to zero direction components.
     pub fn hit_interval(&self, ray: &Ray, t_max: f64) -> Option<(f64, f64)> {
+        self.hit_interval_inv(ray.origin, DVec3::ONE / ray.dir, t_max)
+    }
+
+    /// [`Aabb::hit_interval`] for a ray from `origin` whose reciprocal direction `inv`
+    /// the caller computed once for many boxes.
+    #[inline]
+    pub fn hit_interval_inv(&self, origin: DVec3, inv: DVec3, t_max: f64) -> Option<(f64, f64)> {
         let mut t0 = 0.0f64;
         let mut t1 = t_max;
         for axis in 0..3 {
-            let inv = 1.0 / ray.dir[axis];
-            let mut near = (self.min[axis] - ray.origin[axis]) * inv;
-            let mut far = (self.max[axis] - ray.origin[axis]) * inv;
+            let mut near = (self.min[axis] - origin[axis]) * inv[axis];
+            let mut far = (self.max[axis] - origin[axis]) * inv[axis];
             if near > far {
                 std::mem::swap(&mut near, &mut far);
             }

@@ -40,6 +40,12 @@ pub trait Shape: Send + Sync + std::fmt::Debug {
     /// part (a cylinder without caps, a sphere's caps).
     fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint>;
 
+    /// Only the position of [`Shape::surface`] (the same bits), for callers that need no
+    /// derivatives: shapes whose derivatives cost extra work skip it.
+    fn point(&self, part: Part, uv: DVec2) -> Option<DVec3> {
+        self.surface(part, uv).map(|s| s.p)
+    }
+
     /// The shading normal at `(part, uv)` when it is not the geometric one (a mesh with
     /// vertex normals interpolates them), unit length but not yet turned to the
     /// geometric normal's side; `None` means the shading normal is [`SurfacePoint::n`].
@@ -97,6 +103,9 @@ macro_rules! forward_shape {
             }
             fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
                 (**self).surface(part, uv)
+            }
+            fn point(&self, part: Part, uv: DVec2) -> Option<DVec3> {
+                (**self).point(part, uv)
             }
             fn shading_normal(&self, part: Part, uv: DVec2) -> Option<DVec3> {
                 (**self).shading_normal(part, uv)

@@ -693,6 +693,15 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
             None => default_material(&mut materials),
         };
         let spec = shape_spec(ctx, &op, o)?;
+        if settings.renderer == Renderer::Priority {
+            if let ShapeSpec::Plane { size: None, .. } = spec {
+                return Err(ctx.err(
+                    &op.key("size"),
+                    "the priority renderer needs finite planes: give this plane a `size` \
+                     (or render with `renderer = \"raytrace\"`)",
+                ));
+            }
+        }
         let transform = match &o.transform {
             Some(t) => transform(ctx, &op.key("transform"), t)?,
             None => Transform::IDENTITY,

@@ -12,8 +12,8 @@ use texfrac_shading::{Whitted, World};
 use crate::render::{Cancel, RenderError, RenderStats, prepare};
 use crate::{Scene, ShapeSpec};
 
-/// Deepest subdivision of a part's domain (each level halves both sides).
-const MAX_LEVEL: u32 = 20;
+/// Deepest subdivision of a part's domain (each level halves one side or both).
+const MAX_LEVEL: u32 = 30;
 /// Deepest subdivision of pieces that reach behind the eye: beyond it they are dropped
 /// (they are at most `2^-12` of their part across, at the edge of the view).
 const NEAR_LEVEL: u32 = 12;
@@ -37,14 +37,15 @@ struct Task {
     object: u32,
     part: Part,
     lo: DVec2,
-    size: f64,
+    size: DVec2,
 }
 
 /// Renders `scene` by the paper's visible-priority method.
 ///
 /// Every surface (quadric bodies and caps, finite planes, Bezier patches, mesh triangles)
 /// is split through its own `(u, v)` parameterisation until the projection of each piece
-/// is smaller than a pixel; each piece is shaded once, at its centre, with the full
+/// is smaller than a pixel (a piece long in one direction and short in the other is halved
+/// across its long direction only); each piece is shaded once, at its centre, with the full
 /// pipeline (Phong, shadow rays against the scene, texture, bump, mirror and refraction
 /// rays), and written to the pixels whose centres its projected quad covers, nearest
 /// first by depth. Pixels covered by nothing show the background. The AOVs are the shaded
@@ -137,7 +138,7 @@ fn tasks(scene: &Scene) -> Vec<Task> {
                     object: i as u32,
                     part,
                     lo: DVec2::ZERO,
-                    size: 1.0,
+                    size: DVec2::ONE,
                 });
                 continue;
             }
@@ -148,7 +149,7 @@ fn tasks(scene: &Scene) -> Vec<Task> {
                         object: i as u32,
                         part,
                         lo,
-                        size: 0.25,
+                        size: DVec2::splat(0.25),
                     });
                 }
             }
@@ -172,36 +173,46 @@ struct Walker<'a> {
 
 impl Walker<'_> {
     fn point(&self, uv: DVec2) -> Option<DVec3> {
-        self.shape.surface(self.task.part, uv).map(|s| s.p)
+        self.shape.point(self.task.part, uv)
     }
 
-    /// Subdivides the piece with lower corner `lo` and side `size` (for triangle domains:
-    /// the triangle `lo, lo + (size, 0), lo + (0, size)` when `size > 0`, mirrored when
-    /// `size < 0`).
-    fn split(&mut self, lo: DVec2, size: f64, level: u32) {
+    /// Subdivides the piece with lower corner `lo` and sides `size` (for triangle domains,
+    /// where both sides are equal: the triangle `lo, lo + (s, 0), lo + (0, s)` when `s > 0`,
+    /// mirrored when `s < 0`).
+    fn split(&mut self, lo: DVec2, size: DVec2, level: u32) {
         let tri = self.task.part.is_triangle();
-        let corners_uv: Vec<DVec2> = if tri {
-            vec![lo, lo + DVec2::new(size, 0.0), lo + DVec2::new(0.0, size)]
-        } else {
-            vec![
+        // Fixed-size corner lists (3 for triangles, 4 for squares): no allocation a piece.
+        let n = if tri { 3 } else { 4 };
+        let corners_uv: [DVec2; 4] = if tri {
+            [
                 lo,
-                lo + DVec2::new(size, 0.0),
-                lo + DVec2::splat(size),
-                lo + DVec2::new(0.0, size),
+                lo + DVec2::new(size.x, 0.0),
+                lo + DVec2::new(0.0, size.y),
+                DVec2::ZERO,
+            ]
+        } else {
+            [
+                lo,
+                lo + DVec2::new(size.x, 0.0),
+                lo + size,
+                lo + DVec2::new(0.0, size.y),
             ]
         };
-        let centre_uv = corners_uv.iter().copied().sum::<DVec2>() / corners_uv.len() as f64;
-        let Some(corners) = corners_uv
-            .iter()
-            .map(|&uv| self.point(uv))
-            .collect::<Option<Vec<_>>>()
-        else {
+        let corners_uv = &corners_uv[..n];
+        let centre_uv = corners_uv.iter().copied().sum::<DVec2>() / n as f64;
+        let mut corners = [DVec3::ZERO; 4];
+        for (c, &uv) in corners.iter_mut().zip(corners_uv) {
+            let Some(p) = self.point(uv) else {
+                return;
+            };
+            *c = p;
+        }
+        let corners = &corners[..n];
+        // The centre's position decides the split; its derivatives are needed only if the
+        // piece is drawn (`emit`).
+        let Some(centre) = self.point(centre_uv) else {
             return;
         };
-        let Some(centre_sp) = self.shape.surface(self.task.part, centre_uv) else {
-            return;
-        };
-        let centre = centre_sp.p;
         let (eye, forward) = (self.camera.eye(), self.camera.forward());
         if corners
             .iter()
@@ -210,15 +221,20 @@ impl Walker<'_> {
         {
             return; // wholly behind the eye
         }
-        let projected: Option<Vec<DVec2>> = corners
-            .iter()
-            .map(|&p| self.camera.project(p).map(|x| x.0))
-            .collect();
+        let mut px = [DVec2::ZERO; 4];
+        let mut in_front = true;
+        for (q, &p) in px.iter_mut().zip(corners) {
+            match self.camera.project(p) {
+                Some(x) => *q = x.0,
+                None => in_front = false,
+            }
+        }
+        let px = &px[..n];
         let centre_px = self.camera.project(centre).map(|x| x.0);
-        let (Some(px), Some(cpx)) = (projected, centre_px) else {
+        let (true, Some(cpx)) = (in_front, centre_px) else {
             // Partly behind the eye: split to find the part in front, up to a limit.
             if level < NEAR_LEVEL {
-                self.children(lo, size, level, tri);
+                self.children(lo, size, level, tri, (true, true));
             }
             return;
         };
@@ -237,30 +253,60 @@ impl Walker<'_> {
         let mean = px.iter().copied().sum::<DVec2>() / px.len() as f64;
         let bulge = (cpx - mean).length();
         if (extent > PIECE_PIXELS || bulge > BULGE_PIXELS) && level < MAX_LEVEL {
-            self.children(lo, size, level, tri);
+            // A piece long in one direction of its domain and short in the other (a floor
+            // seen edge on) is halved across the long direction only: halving both would
+            // make pieces far thinner than a pixel.
+            let axes = if tri || bulge > BULGE_PIXELS {
+                (true, true)
+            } else {
+                let along_u = (px[1] - px[0]).length().max((px[2] - px[3]).length());
+                let along_v = (px[3] - px[0]).length().max((px[2] - px[1]).length());
+                if along_u > 2.0 * along_v {
+                    (true, false)
+                } else if along_v > 2.0 * along_u {
+                    (false, true)
+                } else {
+                    (true, true)
+                }
+            };
+            self.children(lo, size, level, tri, axes);
             return;
         }
-        self.emit(&px, centre_uv, centre_sp);
+        self.emit(px, centre_uv);
     }
 
-    fn children(&mut self, lo: DVec2, size: f64, level: u32, tri: bool) {
+    fn children(&mut self, lo: DVec2, size: DVec2, level: u32, tri: bool, axes: (bool, bool)) {
         let h = 0.5 * size;
         if tri {
             // Midpoint subdivision into four triangles (the middle one mirrored).
             self.split(lo, h, level + 1);
-            self.split(lo + DVec2::new(h, 0.0), h, level + 1);
-            self.split(lo + DVec2::new(0.0, h), h, level + 1);
-            self.split(lo + DVec2::new(h, h), -h, level + 1);
-        } else {
-            for (a, b) in [(0.0, 0.0), (h, 0.0), (0.0, h), (h, h)] {
-                self.split(lo + DVec2::new(a, b), h, level + 1);
+            self.split(lo + DVec2::new(h.x, 0.0), h, level + 1);
+            self.split(lo + DVec2::new(0.0, h.y), h, level + 1);
+            self.split(lo + h, -h, level + 1);
+            return;
+        }
+        match axes {
+            (true, false) => {
+                let s = DVec2::new(h.x, size.y);
+                self.split(lo, s, level + 1);
+                self.split(lo + DVec2::new(h.x, 0.0), s, level + 1);
+            }
+            (false, true) => {
+                let s = DVec2::new(size.x, h.y);
+                self.split(lo, s, level + 1);
+                self.split(lo + DVec2::new(0.0, h.y), s, level + 1);
+            }
+            _ => {
+                for (a, b) in [(0.0, 0.0), (h.x, 0.0), (0.0, h.y), (h.x, h.y)] {
+                    self.split(lo + DVec2::new(a, b), h, level + 1);
+                }
             }
         }
     }
 
     /// Shades the piece at its centre and writes every pixel whose centre its projected
     /// polygon covers (widened by the bulge tolerance).
-    fn emit(&mut self, px: &[DVec2], centre_uv: DVec2, centre: SurfacePoint) {
+    fn emit(&mut self, px: &[DVec2], centre_uv: DVec2) {
         self.pieces += 1;
         let (w, h) = (self.camera.width() as i64, self.camera.height() as i64);
         let (min, max) = px
@@ -284,6 +330,9 @@ impl Walker<'_> {
                 let p = match shaded {
                     Some(p) => p,
                     None => {
+                        let Some(centre) = self.shape.surface(self.task.part, centre_uv) else {
+                            return;
+                        };
                         let (p, d) = self.shade(centre_uv, centre);
                         shaded = Some(p);
                         depth = d;

@@ -135,6 +135,16 @@ impl BezierPatch {
         (p, pu, pv)
     }
 
+    /// The point at `uv` alone: the same arithmetic as [`BezierPatch::derivatives`]'s
+    /// first result.
+    fn position(&self, uv: DVec2) -> DVec3 {
+        let mut col = [DVec3::ZERO; 4];
+        for (c, row) in col.iter_mut().zip(&self.cp) {
+            *c = casteljau(*row, uv.y).0;
+        }
+        casteljau(col, uv.x).0
+    }
+
     fn eval(&self, uv: DVec2) -> SurfacePoint {
         let (p, dpdu, dpdv) = self.derivatives(uv);
         SurfacePoint {
@@ -323,6 +333,10 @@ impl Shape for BezierPatch {
         (part == Part::Body).then(|| self.eval(uv))
     }
 
+    fn point(&self, part: Part, uv: DVec2) -> Option<DVec3> {
+        (part == Part::Body).then(|| self.position(uv))
+    }
+
     fn is_closed(&self) -> bool {
         false
     }
@@ -504,6 +518,13 @@ impl Shape for BezierSurface {
                 .patches
                 .get(i as usize)
                 .and_then(|p| p.surface(Part::Body, uv)),
+            _ => None,
+        }
+    }
+
+    fn point(&self, part: Part, uv: DVec2) -> Option<DVec3> {
+        match part {
+            Part::Patch(i) => self.patches.get(i as usize).map(|p| p.position(uv)),
             _ => None,
         }
     }

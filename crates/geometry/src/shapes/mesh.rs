@@ -2,11 +2,16 @@
 
 use glam::{DVec2, DVec3};
 
+use super::heightfield::HeightGrid;
 use crate::error::finite_vec;
 use crate::{Aabb, BasicHit, Bvh, GeometryError, Hit, Part, Ray, Shape, SurfacePoint};
 
 /// An indexed triangle mesh, ray-traced through a [`Bvh`] with a watertight ray-triangle
-/// test (rays cannot slip between triangles that share an edge).
+/// test (rays cannot slip between triangles that share an edge). A mesh that is a height
+/// field on a grid (every vertex on one of a few `x` and `z` values, every triangle in one
+/// grid cell: a terrain) is walked instead through a min/max quadtree over the grid, with
+/// the same triangle test; the BVH stays as the reference path
+/// ([`TriangleMesh::intersect_reference`]).
 ///
 /// Triangle `i` is [`Part::Face`]`(i)`, parameterised by barycentric coordinates:
 /// `P(u, v) = p0 + u (p1 - p0) + v (p2 - p0)`; its geometric normal
@@ -20,6 +25,9 @@ pub struct TriangleMesh {
     normals: Option<Vec<DVec3>>,
     triangles: Vec<[u32; 3]>,
     bvh: Bvh,
+    /// Set when the mesh is a height field on a grid (a terrain): rays walk it instead of
+    /// the BVH, which stays as the reference path.
+    grid: Option<HeightGrid>,
     closed: bool,
 }
 
@@ -69,11 +77,13 @@ impl TriangleMesh {
             .collect();
         let bvh = Bvh::build(&bounds);
         let closed = is_closed_manifold(&triangles);
+        let grid = HeightGrid::build(&positions, &triangles);
         Ok(Self {
             positions,
             normals,
             triangles,
             bvh,
+            grid,
             closed,
         })
     }
@@ -91,6 +101,36 @@ impl TriangleMesh {
     /// Per-vertex normals, if given.
     pub fn normals(&self) -> Option<&[DVec3]> {
         self.normals.as_deref()
+    }
+
+    /// Whether rays walk a min/max quadtree over the mesh's grid (a height field, such as a
+    /// terrain) rather than its BVH.
+    pub fn is_height_field(&self) -> bool {
+        self.grid.is_some()
+    }
+
+    /// The nearest hit through the BVH, whatever the fast path: the reference the
+    /// height-field walk is checked against (same triangles, same exact test).
+    pub fn intersect_reference(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
+        let mut weights = [0.0; 3];
+        let (i, t) = self.bvh.closest(ray, t_max, |i, tm| {
+            // Every hit returned is nearer than the best so far, so it becomes the best.
+            let (t, w) = self.hit_triangle(ray, i, tm)?;
+            weights = w;
+            Some(t)
+        })?;
+        Some(BasicHit {
+            t,
+            p: ray.at(t),
+            part: Part::Face(i),
+            uv: Some(DVec2::new(weights[1], weights[2])),
+        })
+    }
+
+    /// Occlusion through the BVH (the reference path).
+    pub fn occluded_reference(&self, ray: &Ray, t_max: f64) -> bool {
+        self.bvh
+            .any(ray, t_max, |i, tm| self.hit_triangle(ray, i, tm).is_some())
     }
 
     fn corners(&self, i: u32) -> [DVec3; 3] {
@@ -160,24 +200,43 @@ impl Shape for TriangleMesh {
     }
 
     fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
-        let mut weights = [0.0; 3];
-        let (i, t) = self.bvh.closest(ray, t_max, |i, tm| {
-            // Every hit returned is nearer than the best so far, so it becomes the best.
-            let (t, w) = self.hit_triangle(ray, i, tm)?;
-            weights = w;
-            Some(t)
-        })?;
+        let Some(grid) = &self.grid else {
+            return self.intersect_reference(ray, t_max);
+        };
+        let mut best: Option<(u32, f64, [f64; 3])> = None;
+        let mut tm = t_max;
+        grid.walk(ray, &mut tm, |cell, tn| {
+            let mut hit = false;
+            for &i in cell {
+                if let Some((t, w)) = self.hit_triangle(ray, i, *tn) {
+                    *tn = t;
+                    best = Some((i, t, w));
+                    hit = true;
+                }
+            }
+            // The first cell along the ray with a hit holds the nearest one.
+            hit
+        });
+        let (i, t, w) = best?;
         Some(BasicHit {
             t,
             p: ray.at(t),
             part: Part::Face(i),
-            uv: Some(DVec2::new(weights[1], weights[2])),
+            uv: Some(DVec2::new(w[1], w[2])),
         })
     }
 
     fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
-        self.bvh
-            .any(ray, t_max, |i, tm| self.hit_triangle(ray, i, tm).is_some())
+        match &self.grid {
+            Some(grid) => {
+                let mut tm = t_max;
+                grid.walk(ray, &mut tm, |cell, tn| {
+                    cell.iter()
+                        .any(|&i| self.hit_triangle(ray, i, *tn).is_some())
+                })
+            }
+            None => self.occluded_reference(ray, t_max),
+        }
     }
 
     fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit {

@@ -1,6 +1,7 @@
 //! The shapes and what they share: the angular range and root selection.
 
 mod bezier;
+mod heightfield;
 mod mesh;
 mod plane;
 mod revolved;

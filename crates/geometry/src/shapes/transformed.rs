@@ -79,6 +79,10 @@ impl<S: Shape> Shape for Transformed<S> {
         })
     }
 
+    fn point(&self, part: Part, uv: DVec2) -> Option<DVec3> {
+        Some(self.world_from_object.point(self.shape.point(part, uv)?))
+    }
+
     fn shading_normal(&self, part: Part, uv: DVec2) -> Option<DVec3> {
         let n = self
             .world_from_object

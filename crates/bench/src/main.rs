@@ -1,0 +1,402 @@
+//! `tools/bench`: one table of ratios against peers measured in the same run (these
+//! machines are shared and noisy, so every time is the best of three and every verdict a
+//! ratio), also written as JSON (`target/bench/bench.json`).
+//!
+//! Rows:
+//! - each figure at 512 x 512: texfrac's whole process (`texfrac render`) against POV-Ray's
+//!   on the exported scene, at 1 sample a pixel (`-A`) and at 16 (`+A0.0 +AM1 +R4`: every
+//!   pixel supersampled 4 x 4; texfrac `--spp 16`, stratified 4 x 4);
+//! - at 16 samples, texfrac's render time in process against the trace time POV-Ray
+//!   reports (the engines without start-up);
+//! - the visible-priority renderer against the ray tracer on the Bezier figure;
+//! - single-ray throughput against Embree 4 (`rtcIntersect1`) on a level-10 terrain and
+//!   10,000 spheres;
+//! - terrain generation and 1-D fBm rates at several sizes, with the growth exponent (slope
+//!   of log time against log work);
+//! - render time against pixel count (128^2 to 1024^2), with its exponent;
+//! - parallel efficiency: 2 threads against 1 on every figure.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use serde::Serialize;
+use texfrac_scene::{FIGURES, Renderer, Scene, render_scene, to_povray};
+
+#[derive(Serialize)]
+struct Row {
+    group: &'static str,
+    what: String,
+    ours: f64,
+    peer: f64,
+    unit: &'static str,
+    /// `ours / peer` for times (lower is better), `ours / peer` for rates (higher).
+    ratio: f64,
+    target: String,
+    met: Option<bool>,
+}
+
+fn best_of(n: usize, mut f: impl FnMut() -> f64) -> f64 {
+    (0..n).map(|_| f()).fold(f64::INFINITY, f64::min)
+}
+
+fn timed(f: impl FnOnce()) -> f64 {
+    let t = Instant::now();
+    f();
+    t.elapsed().as_secs_f64()
+}
+
+fn fig_scene(name: &str, size: u32, spp: u32) -> Scene {
+    let mut s = texfrac_scene::figure(name)
+        .expect("a built-in figure")
+        .scene()
+        .expect("figures build");
+    s.override_settings(Some(size), Some(size), Some(spp))
+        .expect("within the caps");
+    s
+}
+
+/// POV-Ray's whole run and the trace time it reports, seconds.
+fn povray(pov: &Path, out: &Path, spp: u32) -> (f64, f64) {
+    let mut c = Command::new("povray");
+    c.arg(format!("+I{}", pov.display()))
+        .arg(format!("+O{}", out.display()))
+        .arg(format!("+L{}", pov.parent().unwrap().display()))
+        .args(["+W512", "+H512", "-D", "+FN8", "File_Gamma=1.0"]);
+    if spp > 1 {
+        c.args(["+A0.0", "+AM1", "+R4"]);
+    } else {
+        c.arg("-A");
+    }
+    let t = Instant::now();
+    let o = c.output().expect("povray runs (tools/setup-povray)");
+    let whole = t.elapsed().as_secs_f64();
+    assert!(
+        o.status.success(),
+        "povray failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    let trace = err
+        .lines()
+        .find(|l| l.contains("Trace Time:"))
+        .and_then(|l| l.split('(').nth(1))
+        .and_then(|s| s.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(f64::NAN);
+    (whole, trace)
+}
+
+/// A growth exponent `k` whose target is linear growth, `1.0 +- 0.1`.
+fn linear(group: &'static str, what: String, k: f64) -> Row {
+    Row {
+        group,
+        what,
+        ours: k,
+        peer: 1.0,
+        unit: "",
+        ratio: k,
+        target: "1.0 +- 0.1".into(),
+        met: Some((k - 1.0).abs() <= 0.1),
+    }
+}
+
+fn slope(pts: &[(f64, f64)]) -> f64 {
+    let n = pts.len() as f64;
+    let (lx, ly): (Vec<f64>, Vec<f64>) = pts.iter().map(|p| (p.0.ln(), p.1.ln())).unzip();
+    let mx = lx.iter().sum::<f64>() / n;
+    let my = ly.iter().sum::<f64>() / n;
+    lx.iter()
+        .zip(&ly)
+        .map(|(x, y)| (x - mx) * (y - my))
+        .sum::<f64>()
+        / lx.iter().map(|x| (x - mx).powi(2)).sum::<f64>()
+}
+
+fn main() {
+    let texfrac = PathBuf::from(
+        std::env::args()
+            .nth(1)
+            .unwrap_or("target/release/texfrac".into()),
+    );
+    let dir = PathBuf::from("target/bench");
+    std::fs::create_dir_all(&dir).expect("target/bench");
+    let mut rows: Vec<Row> = Vec::new();
+    let figures_dir = PathBuf::from("crates/scene/figures");
+
+    // Figures against POV-Ray.
+    for f in FIGURES {
+        let toml = figures_dir.join(format!("{}.toml", f.name));
+        for spp in [1u32, 16] {
+            let scene = fig_scene(f.name, 512, spp);
+            let pov = dir.join(format!("{}.pov", f.name));
+            to_povray(&scene, f.name)
+                .expect("every figure exports")
+                .write(&pov)
+                .expect("writable");
+            let out = dir.join("out.png");
+            let ours = best_of(3, || {
+                timed(|| {
+                    let o = Command::new(&texfrac)
+                        .arg("render")
+                        .arg(&toml)
+                        .args([
+                            "--out",
+                            out.to_str().unwrap(),
+                            "--width",
+                            "512",
+                            "--height",
+                            "512",
+                        ])
+                        .args(["--spp", &spp.to_string()])
+                        .output()
+                        .expect("texfrac runs");
+                    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+                })
+            });
+            let mut trace = f64::INFINITY;
+            let theirs = best_of(3, || {
+                let (w, t) = povray(&pov, &dir.join("pov.png"), spp);
+                trace = trace.min(t);
+                w
+            });
+            let note = if spp > 1 && scene.settings.renderer == Renderer::Priority {
+                " (visible priority: no supersampling)"
+            } else {
+                ""
+            };
+            rows.push(Row {
+                group: "figure, whole process",
+                what: format!("{} at {spp} spp{note}", f.name),
+                ours,
+                peer: theirs,
+                unit: "s",
+                ratio: ours / theirs,
+                target: "<= 0.5 x POV-Ray".into(),
+                met: Some(ours / theirs <= 0.5),
+            });
+            if spp == 16 {
+                let engine = best_of(3, || {
+                    timed(|| drop(render_scene(&scene, &|_, _| {}).unwrap()))
+                });
+                rows.push(Row {
+                    group: "figure, engine",
+                    what: format!("{} at 16 spp: render vs POV-Ray's trace time", f.name),
+                    ours: engine,
+                    peer: trace,
+                    unit: "s",
+                    ratio: engine / trace,
+                    target: "<= 0.5 x POV-Ray".into(),
+                    met: Some(engine / trace <= 0.5),
+                });
+            }
+        }
+        eprintln!("bench: {} done", f.name);
+    }
+
+    // Visible priority against ray tracing, Bezier figure.
+    {
+        let mut s = fig_scene("bezier", 512, 1);
+        s.settings.renderer = Renderer::Priority;
+        let pri = best_of(3, || timed(|| drop(render_scene(&s, &|_, _| {}).unwrap())));
+        s.settings.renderer = Renderer::Raytrace;
+        let ray = best_of(3, || timed(|| drop(render_scene(&s, &|_, _| {}).unwrap())));
+        rows.push(Row {
+            group: "renderers",
+            what: "bezier: visible priority vs ray tracing".into(),
+            ours: pri,
+            peer: ray,
+            unit: "s",
+            ratio: pri / ray,
+            target: "< 1.0 x ray tracing".into(),
+            met: Some(pri < ray),
+        });
+    }
+
+    // Rays against Embree.
+    match texfrac_embree::throughput::measure(10, 10_000, 200_000) {
+        Ok(t) => {
+            for r in t {
+                let terrain = r.scene.starts_with("terrain");
+                rows.push(Row {
+                    group: "rays, one thread",
+                    what: r.scene.clone(),
+                    ours: r.ours_per_s / 1e6,
+                    peer: r.embree_per_s / 1e6,
+                    unit: "M rays/s",
+                    ratio: r.ratio,
+                    target: if terrain {
+                        ">= 1.0 x Embree".into()
+                    } else {
+                        "(reported)".into()
+                    },
+                    met: terrain.then_some(r.ratio >= 1.0),
+                });
+            }
+        }
+        Err(e) => eprintln!("bench: Embree throughput not measured: {e}"),
+    }
+
+    // Terrain generation and fBm rates, growth exponents.
+    let mut pts = Vec::new();
+    for levels in 8..=12u32 {
+        let p = texfrac_fractal::TerrainParams::reference(levels);
+        let mut tris = 0usize;
+        let mut bytes = 0.0;
+        let t = best_of(3, || {
+            timed(|| {
+                let m = texfrac_fractal::Terrain::generate(&p).unwrap().mesh(1.0);
+                tris = m.triangles.len();
+                bytes = m.heap_bytes() as f64 / m.positions.len() as f64;
+            })
+        });
+        pts.push((tris as f64, t));
+        rows.push(Row {
+            group: "terrain",
+            what: format!("level {levels}: {tris} triangles, {bytes:.1} bytes a vertex"),
+            ours: tris as f64 / t / 1e6,
+            peer: f64::NAN,
+            unit: "M triangles/s",
+            ratio: f64::NAN,
+            target: if levels == 12 {
+                "< 2 s, < 64 bytes a vertex".into()
+            } else {
+                String::new()
+            },
+            met: (levels == 12).then_some(t < 2.0 && bytes < 64.0),
+        });
+    }
+    rows.push(linear(
+        "terrain",
+        "growth exponent, time against triangles (levels 8 to 12)".into(),
+        slope(&pts),
+    ));
+    let mut pts = Vec::new();
+    for levels in [14u32, 16, 18, 20] {
+        let t = best_of(3, || {
+            timed(|| {
+                drop(
+                    texfrac_fractal::midpoint_1d(
+                        levels,
+                        0.7,
+                        1.0,
+                        texfrac_fractal::Schedule::Exact,
+                        1,
+                    )
+                    .unwrap(),
+                )
+            })
+        });
+        let n = (1u64 << levels) as f64 + 1.0;
+        pts.push((n, t));
+        rows.push(Row {
+            group: "fBm",
+            what: format!("midpoint 1-D, 2^{levels} + 1 samples"),
+            ours: n / t / 1e6,
+            peer: f64::NAN,
+            unit: "M samples/s",
+            ratio: f64::NAN,
+            target: String::new(),
+            met: None,
+        });
+    }
+    let k = slope(&pts);
+    rows.push(Row {
+        group: "fBm",
+        what: "growth exponent, time against samples".into(),
+        ours: k,
+        peer: 1.0,
+        unit: "",
+        ratio: k,
+        target: "(reported)".into(),
+        met: None,
+    });
+
+    // Render time against pixels.
+    let mut pts = Vec::new();
+    for size in [128u32, 256, 512, 1024] {
+        let s = fig_scene("quadrics", size, 1);
+        // Small images take milliseconds: time enough renders to fill 0.2 s.
+        let once = timed(|| drop(render_scene(&s, &|_, _| {}).unwrap()));
+        let k = ((0.2 / once.max(1e-6)).ceil() as usize).clamp(1, 1000);
+        let t = best_of(3, || {
+            timed(|| {
+                for _ in 0..k {
+                    drop(render_scene(&s, &|_, _| {}).unwrap());
+                }
+            }) / k as f64
+        });
+        pts.push((f64::from(size * size), t));
+    }
+    rows.push(linear(
+        "scaling",
+        format!(
+            "quadrics render time against pixels, 128^2 to 1024^2 ({})",
+            pts.iter()
+                .map(|p| format!("{:.3} s", p.1))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        slope(&pts),
+    ));
+
+    // Threads.
+    for f in FIGURES {
+        let s = fig_scene(f.name, 512, 4);
+        let run = |n: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap();
+            best_of(3, || {
+                timed(|| pool.install(|| drop(render_scene(&s, &|_, _| {}).unwrap())))
+            })
+        };
+        let (one, two) = (run(1), run(2));
+        rows.push(Row {
+            group: "threads",
+            what: format!("{} at 4 spp: 1 thread vs 2", f.name),
+            ours: one / two,
+            peer: 2.0,
+            unit: "x speed-up",
+            ratio: one / two,
+            target: ">= 1.8 x".into(),
+            met: Some(one / two >= 1.8),
+        });
+    }
+
+    println!(
+        "{:<22} {:<62} {:>10} {:>10} {:>8}  target",
+        "group", "what", "texfrac", "peer", "ratio"
+    );
+    for r in &rows {
+        let num = |v: f64| {
+            if v.is_nan() {
+                "-".to_string()
+            } else {
+                format!("{v:.3}")
+            }
+        };
+        println!(
+            "{:<22} {:<62} {:>10} {:>10} {:>8}  {:<26} {}",
+            r.group,
+            r.what,
+            num(r.ours),
+            num(r.peer),
+            num(r.ratio),
+            r.target,
+            match r.met {
+                Some(true) => "met",
+                Some(false) => "MISSED",
+                None => "",
+            }
+        );
+    }
+    let json = serde_json::to_string_pretty(&serde_json::json!({
+        "threads": rayon::current_num_threads(),
+        "rows": rows,
+    }))
+    .unwrap();
+    std::fs::write(dir.join("bench.json"), json).expect("target/bench/bench.json");
+    eprintln!("wrote target/bench/bench.json");
+}

@@ -1,0 +1,125 @@
+//! The height-field walk of grid meshes against the BVH reference: the same hits (face
+//! and distance, bit for bit) and the same occlusion answers for every ray.
+
+use glam::DVec3;
+use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+use texfrac_geometry::{Part, Ray, Shape, TriangleMesh};
+
+/// An `nx x nz` grid with uneven spacing and rough random heights, each cell split along a
+/// random diagonal.
+fn grid(nx: usize, nz: usize, seed: u64) -> TriangleMesh {
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let mut axis = |n: usize| {
+        let mut v = vec![0.0f64];
+        for _ in 0..n {
+            let last = *v.last().unwrap();
+            v.push(last + rng.random_range(0.2..1.0));
+        }
+        v
+    };
+    let (xs, zs) = (axis(nx), axis(nz));
+    let mut positions = Vec::new();
+    for &z in &zs {
+        for &x in &xs {
+            positions.push(DVec3::new(x, rng.random_range(-0.5..0.5) * 2.0, z));
+        }
+    }
+    let w = (nx + 1) as u32;
+    let mut triangles = Vec::new();
+    for j in 0..nz as u32 {
+        for i in 0..nx as u32 {
+            let (a, b, c, d) = (
+                j * w + i,
+                j * w + i + 1,
+                (j + 1) * w + i + 1,
+                (j + 1) * w + i,
+            );
+            if rng.random_bool(0.5) {
+                triangles.push([a, c, b]);
+                triangles.push([a, d, c]);
+            } else {
+                triangles.push([a, d, b]);
+                triangles.push([b, d, c]);
+            }
+        }
+    }
+    TriangleMesh::new(positions, triangles, None).unwrap()
+}
+
+fn same(mesh: &TriangleMesh, ray: &Ray, t_max: f64) -> Result<(), TestCaseError> {
+    let fast = mesh.basic_intersect(ray, t_max);
+    let slow = mesh.intersect_reference(ray, t_max);
+    match (&fast, &slow) {
+        (None, None) => {}
+        (Some(a), Some(b)) => {
+            prop_assert_eq!(a.t.to_bits(), b.t.to_bits(), "{:?} vs {:?}", a, b);
+            // Two faces can share the nearest point (an edge): then either is right.
+            if a.part != b.part {
+                prop_assert!(matches!((a.part, b.part), (Part::Face(_), Part::Face(_))));
+            }
+        }
+        _ => prop_assert!(
+            false,
+            "fast {:?} vs reference {:?} for {:?}",
+            fast,
+            slow,
+            ray
+        ),
+    }
+    prop_assert_eq!(
+        mesh.occluded(ray, t_max),
+        mesh.occluded_reference(ray, t_max)
+    );
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn the_walk_finds_what_the_bvh_finds(
+        nx in 4usize..40, nz in 4usize..40, seed in 0u64..1000,
+        rays in prop::collection::vec(
+            (prop::array::uniform3(-5.0f64..45.0), prop::array::uniform3(-1.0f64..1.0),
+             0u8..6, 0.0f64..1.0),
+            64),
+    ) {
+        let mesh = grid(nx, nz, seed);
+        prop_assert!(mesh.is_height_field());
+        let b = mesh.bounds();
+        for (o, d, kind, f) in rays {
+            let mut o = DVec3::from(o);
+            let mut d = DVec3::from(d);
+            match kind {
+                // From above, downward.
+                0 => { o.y = b.max.y + 1.0 + 10.0 * f; d.y = -d.y.abs() - 0.05; }
+                // Grazing, inside the height range.
+                1 => { o.y = b.min.y + f * (b.max.y - b.min.y); d.y *= 0.02; }
+                // Straight down at a random point (dir x = z = 0).
+                2 => { o.y = b.max.y + 1.0; d = DVec3::NEG_Y; }
+                // From below, upward.
+                3 => { o.y = b.min.y - 1.0; d.y = d.y.abs() + 0.05; }
+                // Axis-parallel, horizontal.
+                4 => { o.y = b.min.y + f * (b.max.y - b.min.y); d = if f < 0.5 { DVec3::X } else { DVec3::NEG_Z }; }
+                _ => {}
+            }
+            if d.length_squared() == 0.0 { continue; }
+            let ray = Ray::new(o, d);
+            same(&mesh, &ray, f64::INFINITY)?;
+            same(&mesh, &ray, 1.0 + 30.0 * f)?;
+        }
+    }
+}
+
+#[test]
+fn a_mesh_that_is_not_a_grid_keeps_its_bvh() {
+    // A grid with one vertex nudged off its column is no longer a height field on a grid.
+    let m = grid(8, 8, 1);
+    let mut p = m.positions().to_vec();
+    p[10].x += 1e-3;
+    let nudged = TriangleMesh::new(p, m.triangles().to_vec(), None).unwrap();
+    assert!(m.is_height_field());
+    assert!(!nudged.is_height_field());
+}
