@@ -528,8 +528,9 @@ impl World for Scene {
     fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
         let mut best: Option<(usize, texfrac_geometry::BasicHit)> = None;
         let mut t_near = t_max;
+        let inv = DVec3::ONE / ray.dir;
         for (i, o) in self.objects.iter().enumerate() {
-            if o.bounds.hit_interval(ray, t_near).is_none() {
+            if o.bounds.hit_interval_inv(ray.origin, inv, t_near).is_none() {
                 continue;
             }
             if let Some(b) = o.shape.basic_intersect(ray, t_near) {
@@ -546,9 +547,11 @@ impl World for Scene {
     }
 
     fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
-        self.objects
-            .iter()
-            .any(|o| o.bounds.hit_interval(ray, t_max).is_some() && o.shape.occluded(ray, t_max))
+        let inv = DVec3::ONE / ray.dir;
+        self.objects.iter().any(|o| {
+            o.bounds.hit_interval_inv(ray.origin, inv, t_max).is_some()
+                && o.shape.occluded(ray, t_max)
+        })
     }
 
     fn material(&self, object_id: u32) -> &Material {

@@ -140,33 +140,7 @@ impl TriangleMesh {
     /// Watertight ray-triangle test (Woop, Benthin and Wald 2013): `t` and the barycentric
     /// weights of the three corners.
     fn hit_triangle(&self, ray: &Ray, i: u32, t_max: f64) -> Option<(f64, [f64; 3])> {
-        let [p0, p1, p2] = self.corners(i);
-        let d = ray.dir;
-        let kz = d.abs().max_position();
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
-        if d[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
-        let (sx, sy, sz) = (d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
-        let (a, b, c) = (p0 - ray.origin, p1 - ray.origin, p2 - ray.origin);
-        let shear = |p: DVec3| DVec2::new(p[kx] - sx * p[kz], p[ky] - sy * p[kz]);
-        let (a2, b2, c2) = (shear(a), shear(b), shear(c));
-        let u = c2.x * b2.y - c2.y * b2.x;
-        let v = a2.x * c2.y - a2.y * c2.x;
-        let w = b2.x * a2.y - b2.y * a2.x;
-        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
-            return None;
-        }
-        let det = u + v + w;
-        if det == 0.0 {
-            return None;
-        }
-        let t = (u * sz * a[kz] + v * sz * b[kz] + w * sz * c[kz]) / det;
-        if !(t > 0.0 && t < t_max) {
-            return None;
-        }
-        Some((t, [u / det, v / det, w / det]))
+        watertight(ray, self.corners(i), t_max)
     }
 
     /// The vertex normals of face `i` interpolated at barycentric `(u, v)`, normalised.
@@ -207,8 +181,8 @@ impl Shape for TriangleMesh {
         let mut tm = t_max;
         grid.walk(ray, &mut tm, |cell, tn| {
             let mut hit = false;
-            for &i in cell {
-                if let Some((t, w)) = self.hit_triangle(ray, i, *tn) {
+            for &(i, corners) in cell {
+                if let Some((t, w)) = watertight(ray, corners, *tn) {
                     *tn = t;
                     best = Some((i, t, w));
                     hit = true;
@@ -232,7 +206,7 @@ impl Shape for TriangleMesh {
                 let mut tm = t_max;
                 grid.walk(ray, &mut tm, |cell, tn| {
                     cell.iter()
-                        .any(|&i| self.hit_triangle(ray, i, *tn).is_some())
+                        .any(|&(_, corners)| watertight(ray, corners, *tn).is_some())
                 })
             }
             None => self.occluded_reference(ray, t_max),
@@ -303,6 +277,37 @@ fn is_closed_manifold(triangles: &[[u32; 3]]) -> bool {
         && edges
             .iter()
             .all(|&(a, b)| edges.binary_search(&(b, a)).is_ok())
+}
+
+/// Watertight ray-triangle test (Woop, Benthin and Wald 2013) of the triangle `p0, p1,
+/// p2`: `t` and the barycentric weights of the three corners.
+fn watertight(ray: &Ray, [p0, p1, p2]: [DVec3; 3], t_max: f64) -> Option<(f64, [f64; 3])> {
+    let d = ray.dir;
+    let kz = d.abs().max_position();
+    let mut kx = (kz + 1) % 3;
+    let mut ky = (kx + 1) % 3;
+    if d[kz] < 0.0 {
+        std::mem::swap(&mut kx, &mut ky);
+    }
+    let (sx, sy, sz) = (d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
+    let (a, b, c) = (p0 - ray.origin, p1 - ray.origin, p2 - ray.origin);
+    let shear = |p: DVec3| DVec2::new(p[kx] - sx * p[kz], p[ky] - sy * p[kz]);
+    let (a2, b2, c2) = (shear(a), shear(b), shear(c));
+    let u = c2.x * b2.y - c2.y * b2.x;
+    let v = a2.x * c2.y - a2.y * c2.x;
+    let w = b2.x * a2.y - b2.y * a2.x;
+    if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+        return None;
+    }
+    let det = u + v + w;
+    if det == 0.0 {
+        return None;
+    }
+    let t = (u * sz * a[kz] + v * sz * b[kz] + w * sz * c[kz]) / det;
+    if !(t > 0.0 && t < t_max) {
+        return None;
+    }
+    Some((t, [u / det, v / det, w / det]))
 }
 
 #[cfg(test)]
