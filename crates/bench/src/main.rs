@@ -47,27 +47,13 @@ fn timed(f: impl FnOnce()) -> f64 {
 }
 
 fn fig_scene(name: &str, size: u32, spp: u32) -> Scene {
-    let mut s = texfrac_scene::figure(name)
-        .expect("a built-in figure")
-        .scene()
-        .expect("figures build");
-    s.override_settings(Some(size), Some(size), Some(spp))
-        .expect("within the caps");
-    s
+    texfrac_crossval::figure_scene(name, size, spp).expect("built-in figures build")
 }
 
-/// POV-Ray's whole run and the trace time it reports, seconds.
+/// POV-Ray's whole run and the trace time it reports, seconds (the command line of the
+/// cross-validation, antialiased 4 x 4 for more than one sample a pixel).
 fn povray(pov: &Path, out: &Path, spp: u32) -> (f64, f64) {
-    let mut c = Command::new("povray");
-    c.arg(format!("+I{}", pov.display()))
-        .arg(format!("+O{}", out.display()))
-        .arg(format!("+L{}", pov.parent().unwrap().display()))
-        .args(["+W512", "+H512", "-D", "+FN8", "File_Gamma=1.0"]);
-    if spp > 1 {
-        c.args(["+A0.0", "+AM1", "+R4"]);
-    } else {
-        c.arg("-A");
-    }
+    let mut c = texfrac_crossval::povray_command(pov, out, 512, spp > 1);
     let t = Instant::now();
     let o = c.output().expect("povray runs (tools/setup-povray)");
     let whole = t.elapsed().as_secs_f64();

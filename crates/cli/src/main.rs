@@ -823,16 +823,8 @@ fn verify_embree(a: &VerifyArgs, dir: &Path) -> Result<(), Failure> {
     let json = serde_json::to_string_pretty(&report).map_err(|e| failed(e.to_string()))?;
     let write = |name: &str, text: &str| {
         let path = dir.join(name);
-        write_atomically(&path, |f| {
-            use std::io::Write;
-            f.write_all(text.as_bytes()).map_err(|source| {
-                texfrac_framebuffer::FramebufferError::Io {
-                    path: path.clone(),
-                    source,
-                }
-            })
-        })
-        .map_err(|e| failed(e.to_string()))?;
+        texfrac_framebuffer::write_bytes_atomically(&path, text.as_bytes())
+            .map_err(|e| failed(e.to_string()))?;
         eprintln!("wrote {}", path.display());
         Ok::<(), Failure>(())
     };
@@ -842,13 +834,18 @@ fn verify_embree(a: &VerifyArgs, dir: &Path) -> Result<(), Failure> {
         "embree verification in {:.1} s",
         start.elapsed().as_secs_f64()
     );
-    if report.passed() {
+    checks_failed("Embree", &report.failures)
+}
+
+/// Exit 1 listing `failures` (of the `kind` checks), if any.
+fn checks_failed(kind: &str, failures: &[String]) -> Result<(), Failure> {
+    if failures.is_empty() {
         Ok(())
     } else {
         Err(failed(format!(
-            "{} Embree checks failed:\n  {}",
-            report.failures.len(),
-            report.failures.join("\n  ")
+            "{} {kind} checks failed:\n  {}",
+            failures.len(),
+            failures.join("\n  ")
         )))
     }
 }
@@ -968,13 +965,5 @@ fn verify_images(a: &VerifyArgs, dir: &Path) -> Result<(), Failure> {
         dir.join("report.html").display(),
         start.elapsed().as_secs_f64()
     );
-    if report.passed() {
-        Ok(())
-    } else {
-        Err(failed(format!(
-            "{} image checks failed:\n  {}",
-            report.failures.len(),
-            report.failures.join("\n  ")
-        )))
-    }
+    checks_failed("image", &report.failures)
 }

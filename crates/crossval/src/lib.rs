@@ -34,6 +34,6 @@ mod run;
 pub use run::{
     BUMP_GRAZING_COS, Check, Error, FigureReport, MitsubaResult, Options, PixelConvention,
     PovLimits, PovResult, Report, THRESHOLDS, Threshold, bump_model_mask, compare_mitsuba,
-    compare_povray, diffuse_oracle, figure_scene, judge, povray_pixel_centres, primary_hits, run,
-    threshold,
+    compare_povray, diffuse_oracle, figure_scene, judge, povray_command, povray_pixel_centres,
+    primary_hits, run, threshold,
 };

@@ -390,7 +390,7 @@ pub fn povray_pixel_centres(dir: &Path) -> Result<PixelConvention, Error> {
         .write(&pov)
         .map_err(io)?;
     let png = dir.join("symmetric-povray.png");
-    let out = povray_command(&pov, &png, 64).output().map_err(io)?;
+    let out = povray_command(&pov, &png, 64, false).output().map_err(io)?;
     if !out.status.success() || !png.exists() {
         return Err(Error::Renderer {
             renderer: "POV-Ray",
@@ -640,7 +640,7 @@ pub fn run(o: &Options, dir: &Path, progress: &dyn Fn(&str)) -> Result<Report, E
             .ok_or_else(|| Error::Figure(format!("{}: no thresholds in THRESHOLDS", f.name)))?;
         let fig_dir = dir.join(f.name);
         std::fs::create_dir_all(&fig_dir).map_err(io)?;
-        let scene = figure_scene(f.name, o.size)?;
+        let scene = figure_scene(f.name, o.size, 1)?;
         progress(&format!("{}: texfrac", f.name));
         let (fb, _) = render_scene(&scene, &|_, _| {})
             .map_err(|e| Error::Figure(format!("{}: {e}", f.name)))?;
@@ -695,15 +695,15 @@ pub fn run(o: &Options, dir: &Path, progress: &dyn Fn(&str)) -> Result<Report, E
     Ok(report)
 }
 
-/// Built-in figure `name` at `size` x `size`, one sample a pixel, its own renderer.
-pub fn figure_scene(name: &str, size: u32) -> Result<Scene, Error> {
+/// Built-in figure `name` at `size` x `size`, `spp` samples a pixel, its own renderer.
+pub fn figure_scene(name: &str, size: u32, spp: u32) -> Result<Scene, Error> {
     let f = texfrac_scene::figure(name)
         .ok_or_else(|| Error::Figure(format!("no built-in figure named {name}")))?;
     let mut scene = f
         .scene()
         .map_err(|e| Error::Figure(format!("built-in figure {name}: {e}")))?;
     scene
-        .override_settings(Some(size), Some(size), Some(1))
+        .override_settings(Some(size), Some(size), Some(spp))
         .map_err(|(field, reason)| Error::Figure(format!("{field}: {reason}")))?;
     Ok(scene)
 }
@@ -761,20 +761,14 @@ pub fn judge(
 }
 
 fn write_text(path: &Path, text: &str) -> Result<(), Error> {
-    texfrac_framebuffer::write_atomically(path, |f| {
-        use std::io::Write;
-        f.write_all(text.as_bytes())
-            .map_err(|source| texfrac_framebuffer::FramebufferError::Io {
-                path: path.to_path_buf(),
-                source,
-            })
-    })
-    .map_err(io)
+    texfrac_framebuffer::write_bytes_atomically(path, text.as_bytes()).map_err(io)
 }
 
-/// The POV-Ray command line: linear 8-bit PNG, no antialiasing, no display, images read
-/// from the scene's folder.
-pub(crate) fn povray_command(pov: &Path, png: &Path, size: u32) -> Command {
+/// The POV-Ray command line: linear 8-bit PNG, no display, images read from the scene's
+/// folder, two threads; without antialiasing, or with `antialias` every pixel
+/// supersampled 4 x 4 (`+A0.0 +AM1 +R4`: 16 samples, as texfrac's `--spp 16`). Its
+/// statistics (render and trace times) go to stderr.
+pub fn povray_command(pov: &Path, png: &Path, size: u32, antialias: bool) -> Command {
     let mut c = Command::new("povray");
     c.arg(format!("+I{}", pov.display()))
         .arg(format!("+O{}", png.display()))
@@ -787,11 +781,14 @@ pub(crate) fn povray_command(pov: &Path, png: &Path, size: u32) -> Command {
             &format!("+H{size}"),
             "-D",
             "+FN8",
-            "-A",
             "File_Gamma=1.0",
-            "-GA",
             "+WT2",
         ]);
+    if antialias {
+        c.args(["+A0.0", "+AM1", "+R4"]);
+    } else {
+        c.arg("-A");
+    }
     c
 }
 
@@ -808,7 +805,9 @@ fn run_povray(
     export.write(&pov).map_err(io)?;
     let png = dir.join("povray-linear.png");
     let start = std::time::Instant::now();
-    let out = povray_command(&pov, &png, size).output().map_err(io)?;
+    let out = povray_command(&pov, &png, size, false)
+        .output()
+        .map_err(io)?;
     let seconds = start.elapsed().as_secs_f64();
     if !out.status.success() || !png.exists() {
         return Err(Error::Renderer {

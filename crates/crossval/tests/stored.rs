@@ -47,7 +47,7 @@ fn texfrac_stands_within_its_thresholds_of_the_stored_renders() {
     let mut failures = Vec::new();
     for f in FIGURES {
         let t = THRESHOLDS.iter().find(|t| t.figure == f.name).unwrap();
-        let scene = figure_scene(f.name, 128).unwrap();
+        let scene = figure_scene(f.name, 128, 1).unwrap();
         let (fb, _) = render_scene(&scene, &|_, _| {}).unwrap();
         let mask = texfrac_crossval::compare::silhouettes(&fb);
         let ours = fb.to_rgb8(PngEncoding::Linear);
@@ -80,7 +80,7 @@ fn texfrac_stands_within_its_thresholds_of_the_stored_renders() {
 /// another's, and texfrac's image shifted by one pixel, both fail.
 #[test]
 fn thresholds_catch_a_wrong_image_and_a_pixel_shift() {
-    let scene = figure_scene("quadrics", 128).unwrap();
+    let scene = figure_scene("quadrics", 128, 1).unwrap();
     let (fb, _) = render_scene(&scene, &|_, _| {}).unwrap();
     let mask = texfrac_crossval::compare::silhouettes(&fb);
     let ours = fb.to_rgb8(PngEncoding::Linear);

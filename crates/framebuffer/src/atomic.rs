@@ -41,3 +41,14 @@ where
     tmp.persist(path).map_err(|e| io(e.error))?;
     Ok(())
 }
+
+/// Writes `bytes` to `path` through [`write_atomically`].
+pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> Result<(), FramebufferError> {
+    write_atomically(path, |f| {
+        use std::io::Write;
+        f.write_all(bytes).map_err(|source| FramebufferError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    })
+}

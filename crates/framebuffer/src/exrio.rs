@@ -54,10 +54,21 @@ pub fn write_exr_channels(
             p.len()
         )));
     }
-    let channels: Vec<AnyChannel<FlatSamples>> = planes
+    let channels = planes
         .iter()
         .map(|(name, p)| AnyChannel::new(*name, FlatSamples::F32(p.to_vec())))
         .collect();
+    write_layer(path, width, height, channels)
+}
+
+/// Writes `channels` as one losslessly compressed OpenEXR layer, atomically.
+pub(crate) fn write_layer(
+    path: &Path,
+    width: u32,
+    height: u32,
+    channels: Vec<exr::prelude::AnyChannel<exr::prelude::FlatSamples>>,
+) -> Result<(), FramebufferError> {
+    use exr::prelude::*;
     let layer = Layer::new(
         (width as usize, height as usize),
         LayerAttributes::named("texfrac"),
@@ -69,6 +80,9 @@ pub fn write_exr_channels(
         image
             .write()
             .to_buffered(std::io::BufWriter::new(file))
-            .map_err(|e| bad(e.to_string()))
+            .map_err(|e| FramebufferError::Exr {
+                path: path.to_path_buf(),
+                reason: e.to_string(),
+            })
     })
 }

@@ -28,7 +28,7 @@ mod metrics;
 
 use std::path::Path;
 
-pub use atomic::write_atomically;
+pub use atomic::{write_atomically, write_bytes_atomically};
 pub use error::FramebufferError;
 pub use exrio::{ExrChannels, read_exr_channels, write_exr_channels};
 pub use metrics::{ImageDiff, Rgb8Image};
@@ -187,22 +187,7 @@ impl Framebuffer {
             AnyChannel::new("uv.v", plane(&|p| p.uv[1])),
             AnyChannel::new("id", FlatSamples::U32(px.iter().map(|p| p.id).collect())),
         ];
-        let layer = Layer::new(
-            (self.width as usize, self.height as usize),
-            LayerAttributes::named("texfrac"),
-            Encoding::SMALL_LOSSLESS,
-            AnyChannels::sort(SmallVec::from_vec(channels)),
-        );
-        let image = Image::from_layer(layer);
-        write_atomically(path, |file| {
-            image
-                .write()
-                .to_buffered(std::io::BufWriter::new(file))
-                .map_err(|e| FramebufferError::Exr {
-                    path: path.to_path_buf(),
-                    reason: e.to_string(),
-                })
-        })
+        exrio::write_layer(path, self.width, self.height, channels)
     }
 }
 

@@ -11,7 +11,7 @@
 use std::fmt::Write as _;
 
 use glam::{DAffine3, DMat3, DVec2, DVec3};
-use texfrac_framebuffer::{FramebufferError, write_atomically};
+use texfrac_framebuffer::{FramebufferError, write_bytes_atomically};
 use texfrac_geometry::{Caps, Part, Transform};
 use texfrac_shading::Light;
 
@@ -159,23 +159,19 @@ pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> 
                 caps,
                 theta,
             } => {
-                partial_caps(o, *caps)?;
-                let clip = theta_clip(o, *theta)?;
-                let a = user * frame(*base, *axis);
-                let l = axis.length();
-                let body = format!("cylinder {{ <0, 0, 0>, <0, {l}, 0>, {radius}");
-                solid(
-                    &body,
+                let placed = (user * frame(*base, *axis), axis.length());
+                let r = (*radius, *radius);
+                revolved(
+                    o,
+                    false,
+                    placed,
+                    r,
                     *caps,
-                    *radius,
-                    *radius,
-                    l,
+                    *theta,
                     patterned,
-                    &clip,
                     &body_look,
                     &plain_look,
-                    &matrix(a),
-                )
+                )?
             }
             ShapeSpec::Cone {
                 base,
@@ -185,29 +181,19 @@ pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> 
                 caps,
                 theta,
             } => {
-                let clip = theta_clip(o, *theta)?;
-                // A pointed cone has no top cap: only the base counts.
-                let caps = if *radius_top == 0.0 && *caps == Caps::Bottom {
-                    Caps::Both
-                } else {
-                    *caps
-                };
-                partial_caps(o, caps)?;
-                let a = user * frame(*base, *axis);
-                let l = axis.length();
-                let body = format!("cone {{ <0, 0, 0>, {radius_base}, <0, {l}, 0>, {radius_top}");
-                solid(
-                    &body,
-                    caps,
-                    *radius_base,
-                    *radius_top,
-                    l,
+                let placed = (user * frame(*base, *axis), axis.length());
+                let r = (*radius_base, *radius_top);
+                revolved(
+                    o,
+                    true,
+                    placed,
+                    r,
+                    *caps,
+                    *theta,
                     patterned,
-                    &clip,
                     &body_look,
                     &plain_look,
-                    &matrix(a),
-                )
+                )?
             }
             ShapeSpec::Plane {
                 point,
@@ -277,27 +263,40 @@ pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> 
     Ok(PovExport { text: s, images })
 }
 
-/// A capped or open cylinder or cone in its local frame (`head` is its opening up to the
-/// radius). Textures and bumps belong to the body only, so a patterned solid with caps is
-/// the open body plus two discs in plain colour.
+/// A capped or open cylinder (POV-Ray's `cylinder`) or cone (`cone`): `placed` is its local
+/// frame (axis along y) and length, `radii` its base and top radii. Textures and bumps belong to the body only, so a patterned solid with caps is
+/// the open body plus plain discs.
 #[allow(clippy::too_many_arguments)]
-fn solid(
-    head: &str,
+fn revolved(
+    o: &crate::Object,
+    cone: bool,
+    (place, l): (DAffine3, f64),
+    (r0, r1): (f64, f64),
     caps: Caps,
-    r0: f64,
-    r1: f64,
-    l: f64,
+    theta: texfrac_geometry::ThetaRange,
     patterned: bool,
-    clip: &str,
     body_look: &str,
     plain_look: &str,
-    place: &str,
-) -> String {
+) -> Result<String, ExportError> {
+    // A pointed cone has no top cap: only the base counts.
+    let caps = if r1 == 0.0 && caps == Caps::Bottom {
+        Caps::Both
+    } else {
+        caps
+    };
+    partial_caps(o, caps)?;
+    let clip = theta_clip(o, theta)?;
+    let head = if cone {
+        format!("cone {{ <0, 0, 0>, {r0}, <0, {l}, 0>, {r1}")
+    } else {
+        format!("cylinder {{ <0, 0, 0>, <0, {l}, 0>, {r0}")
+    };
+    let place = matrix(place);
     if caps == Caps::None {
-        return format!("{head} open {clip} {body_look} {place} }}");
+        return Ok(format!("{head} open {clip} {body_look} {place} }}"));
     }
     if !patterned {
-        return format!("{head} {clip} {plain_look} {place} }}");
+        return Ok(format!("{head} {clip} {plain_look} {place} }}"));
     }
     let mut u = format!("union {{ {head} open {body_look} }} ");
     if r0 > 0.0 {
@@ -307,7 +306,7 @@ fn solid(
         let _ = write!(u, "disc {{ <0, {l}, 0>, <0, 1, 0>, {r1} {plain_look} }} ");
     }
     let _ = write!(u, "{clip} {place} }}");
-    u
+    Ok(u)
 }
 
 /// The rectangle's corners at `(u, v) = (0,0), (1,0), (1,1), (0,1)`, evaluated by the
@@ -638,14 +637,7 @@ impl PovImage {
                 .write_to(&mut bytes, ImageFormat::Png)
                 .map_err(png)?;
         }
-        write_atomically(path, |f| {
-            use std::io::Write;
-            f.write_all(bytes.get_ref())
-                .map_err(|source| FramebufferError::Io {
-                    path: path.to_path_buf(),
-                    source,
-                })
-        })
+        write_bytes_atomically(path, bytes.get_ref())
     }
 }
 
@@ -666,14 +658,7 @@ impl PovExport {
             img.write_png(&p)?;
             written.push(p);
         }
-        write_atomically(pov, |f| {
-            use std::io::Write;
-            f.write_all(self.text.as_bytes())
-                .map_err(|source| FramebufferError::Io {
-                    path: pov.to_path_buf(),
-                    source,
-                })
-        })?;
+        write_bytes_atomically(pov, self.text.as_bytes())?;
         written.push(pov.to_path_buf());
         Ok(written)
     }

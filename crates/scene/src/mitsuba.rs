@@ -28,7 +28,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use glam::{DAffine3, DVec2, DVec3};
-use texfrac_framebuffer::{FramebufferError, write_atomically};
+use texfrac_framebuffer::{FramebufferError, write_bytes_atomically};
 use texfrac_geometry::Part;
 use texfrac_shading::Light;
 
@@ -416,16 +416,6 @@ impl ExportMesh {
     }
 }
 
-fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), FramebufferError> {
-    write_atomically(path, |f| {
-        use std::io::Write;
-        f.write_all(bytes).map_err(|source| FramebufferError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
-    })
-}
-
 impl MitsubaExport {
     /// Writes the XML to `xml` and its meshes and bitmaps beside it (each atomically);
     /// returns the paths written.
@@ -437,7 +427,7 @@ impl MitsubaExport {
         let mut written = Vec::new();
         for m in &self.meshes {
             let p = dir.join(&m.file);
-            write_bytes(&p, &m.to_ply())?;
+            write_bytes_atomically(&p, &m.to_ply())?;
             written.push(p);
         }
         for b in &self.bitmaps {
@@ -445,7 +435,7 @@ impl MitsubaExport {
             texfrac_framebuffer::write_exr_channels(&p, b.width, b.height, &[("Y", &b.data)])?;
             written.push(p);
         }
-        write_bytes(xml, self.xml.as_bytes())?;
+        write_bytes_atomically(xml, self.xml.as_bytes())?;
         written.push(xml.to_path_buf());
         Ok(written)
     }

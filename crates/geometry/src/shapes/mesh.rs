@@ -2,6 +2,8 @@
 
 use glam::{DVec2, DVec3};
 
+use std::sync::OnceLock;
+
 use super::heightfield::HeightGrid;
 use crate::error::finite_vec;
 use crate::{Aabb, BasicHit, Bvh, GeometryError, Hit, Part, Ray, Shape, SurfacePoint};
@@ -24,7 +26,10 @@ pub struct TriangleMesh {
     positions: Vec<DVec3>,
     normals: Option<Vec<DVec3>>,
     triangles: Vec<[u32; 3]>,
-    bvh: Bvh,
+    /// Built in `new`, except for height fields, whose rays walk `grid`: there it is the
+    /// reference path, built on first use.
+    bvh: OnceLock<Bvh>,
+    bounds: Aabb,
     /// Set when the mesh is a height field on a grid (a terrain): rays walk it instead of
     /// the BVH, which stays as the reference path.
     grid: Option<HeightGrid>,
@@ -68,24 +73,29 @@ impl TriangleMesh {
                 vertices: positions.len() as u64,
             });
         }
-        let bounds: Vec<Aabb> = triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| positions[i as usize]);
-                Aabb::new(a.min(b).min(c), a.max(b).max(c))
-            })
-            .collect();
-        let bvh = Bvh::build(&bounds);
         let closed = is_closed_manifold(&triangles);
         let grid = HeightGrid::build(&positions, &triangles);
+        let boxes = triangle_bounds(&positions, &triangles);
+        let bounds = boxes.iter().skip(1).fold(boxes[0], |u, b| u.union(b));
+        let bvh = OnceLock::new();
+        if grid.is_none() {
+            let _ = bvh.set(Bvh::build(&boxes));
+        }
         Ok(Self {
             positions,
             normals,
             triangles,
             bvh,
+            bounds,
             grid,
             closed,
         })
+    }
+
+    /// The BVH (built now if it was left for first use).
+    fn bvh(&self) -> &Bvh {
+        self.bvh
+            .get_or_init(|| Bvh::build(&triangle_bounds(&self.positions, &self.triangles)))
     }
 
     /// Vertex positions.
@@ -113,7 +123,7 @@ impl TriangleMesh {
     /// height-field walk is checked against (same triangles, same exact test).
     pub fn intersect_reference(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
         let mut weights = [0.0; 3];
-        let (i, t) = self.bvh.closest(ray, t_max, |i, tm| {
+        let (i, t) = self.bvh().closest(ray, t_max, |i, tm| {
             // Every hit returned is nearer than the best so far, so it becomes the best.
             let (t, w) = self.hit_triangle(ray, i, tm)?;
             weights = w;
@@ -129,7 +139,7 @@ impl TriangleMesh {
 
     /// Occlusion through the BVH (the reference path).
     pub fn occluded_reference(&self, ray: &Ray, t_max: f64) -> bool {
-        self.bvh
+        self.bvh()
             .any(ray, t_max, |i, tm| self.hit_triangle(ray, i, tm).is_some())
     }
 
@@ -170,7 +180,7 @@ impl TriangleMesh {
 
 impl Shape for TriangleMesh {
     fn bounds(&self) -> Aabb {
-        self.bvh.bounds()
+        self.bounds
     }
 
     fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
@@ -277,6 +287,17 @@ fn is_closed_manifold(triangles: &[[u32; 3]]) -> bool {
         && edges
             .iter()
             .all(|&(a, b)| edges.binary_search(&(b, a)).is_ok())
+}
+
+/// Each triangle's bounding box.
+fn triangle_bounds(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<Aabb> {
+    triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            Aabb::new(a.min(b).min(c), a.max(b).max(c))
+        })
+        .collect()
 }
 
 /// Watertight ray-triangle test (Woop, Benthin and Wald 2013) of the triangle `p0, p1,
