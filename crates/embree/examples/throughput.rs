@@ -10,9 +10,10 @@ fn main() {
         Ok(rows) => {
             for r in rows {
                 println!(
-                    "{}: texfrac {:.2} M rays/s, Embree {:.2} M rays/s, ratio {:.3}; hits {} / {}",
+                    "{}: texfrac {:.2} M rays/s ({:.2} with hit records), Embree {:.2} M rays/s, ratio {:.3}; hits {} / {}",
                     r.scene,
                     r.ours_per_s / 1e6,
+                    r.ours_full_per_s / 1e6,
                     r.embree_per_s / 1e6,
                     r.ratio,
                     r.hits.0,

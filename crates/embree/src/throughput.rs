@@ -18,8 +18,14 @@ pub struct Throughput {
     pub scene: String,
     /// Rays per run.
     pub rays: usize,
-    /// Our rays per second (one thread, best of three runs).
+    /// Our rays per second (one thread, best of three runs), answering what
+    /// `rtcIntersect1` answers: the distance, the primitive and its barycentric
+    /// coordinates ([`Shape::basic_intersect`]).
     pub ours_per_s: f64,
+    /// Our rays per second with the full hit record as well ([`Shape::intersect`]: unit
+    /// geometric and shading normals, surface derivatives, an error bound), which Embree
+    /// leaves to its caller.
+    pub ours_full_per_s: f64,
     /// Embree's `rtcIntersect1` rays per second (one thread, best of three).
     pub embree_per_s: f64,
     /// `ours / embree`.
@@ -39,16 +45,40 @@ fn best_of_three(mut f: impl FnMut() -> usize) -> (f64, usize) {
     (best, hits)
 }
 
-/// Times Embree and us on the same rays (best of three each): `(embree s, embree hits,
-/// ours s, our hits)`.
+/// Seconds and hits of Embree, of us and of us with full hit records on the same rays
+/// (best of three each).
+struct Race {
+    embree: (f64, usize),
+    ours: (f64, usize),
+    full: (f64, usize),
+}
+
 fn race(
     rays: &[Ray],
     embree: impl Fn(&Ray) -> bool,
     ours: impl Fn(&Ray) -> bool,
-) -> (f64, usize, f64, usize) {
-    let (te, he) = best_of_three(|| rays.iter().filter(|r| embree(r)).count());
-    let (to, ho) = best_of_three(|| rays.iter().filter(|r| ours(r)).count());
-    (te, he, to, ho)
+    full: impl Fn(&Ray) -> bool,
+) -> Race {
+    Race {
+        embree: best_of_three(|| rays.iter().filter(|r| embree(r)).count()),
+        ours: best_of_three(|| rays.iter().filter(|r| ours(r)).count()),
+        full: best_of_three(|| rays.iter().filter(|r| full(r)).count()),
+    }
+}
+
+impl Race {
+    fn row(&self, scene: String, rays: usize) -> Throughput {
+        let n = rays as f64;
+        Throughput {
+            scene,
+            rays,
+            ours_per_s: n / self.ours.0,
+            ours_full_per_s: n / self.full.0,
+            embree_per_s: n / self.embree.0,
+            ratio: self.embree.0 / self.ours.0,
+            hits: (self.ours.1, self.embree.1),
+        }
+    }
 }
 
 fn rays_at(center: DVec3, radius: f64, n: usize, seed: u64) -> Vec<Ray> {
@@ -91,24 +121,21 @@ pub fn measure(levels: u32, spheres: usize, n: usize) -> Result<Vec<Throughput>,
         let mut b = SceneBuilder::new(&device, robust)?;
         b.triangles(&m.positions, &m.triangles)?;
         let scene = b.commit()?;
-        let (te, he, to, ho) = race(
+        let r = race(
             &rays,
             |r| scene.intersect(r.origin, r.dir, f32::INFINITY).is_some(),
+            |r| ours.basic_intersect(r, f64::INFINITY).is_some(),
             |r| ours.intersect(r, f64::INFINITY).is_some(),
         );
         scene.check()?;
-        out.push(Throughput {
-            scene: format!(
+        out.push(r.row(
+            format!(
                 "terrain level {levels} ({} triangles), robust {}",
                 m.triangles.len(),
                 if robust { "on" } else { "off" }
             ),
-            rays: n,
-            ours_per_s: n as f64 / to,
-            embree_per_s: n as f64 / te,
-            ratio: te / to,
-            hits: (ho, he),
-        });
+            n,
+        ));
     }
     // Spheres: random centres and radii in a unit cube; ours in a BVH over the spheres.
     let mut rng = Pcg64::seed_from_u64(5);
@@ -138,23 +165,25 @@ pub fn measure(levels: u32, spheres: usize, n: usize) -> Result<Vec<Throughput>,
     b.spheres(&set)?;
     let scene = b.commit()?;
     let rays = rays_at(DVec3::ZERO, 1.0, n, 4);
-    let (te, he, to, ho) = race(
+    let nearest = |r: &Ray| {
+        let mut best = None;
+        bvh.closest(r, f64::INFINITY, |i, tm| {
+            let h = shapes[i as usize].basic_intersect(r, tm)?;
+            best = Some((i, h));
+            Some(h.t)
+        });
+        best
+    };
+    let r = race(
         &rays,
         |r| scene.intersect(r.origin, r.dir, f32::INFINITY).is_some(),
+        |r| nearest(r).is_some(),
         |r| {
-            bvh.closest(r, f64::INFINITY, |i, tm| {
-                shapes[i as usize].basic_intersect(r, tm).map(|h| h.t)
-            })
-            .is_some()
+            nearest(r)
+                .map(|(i, h)| shapes[i as usize].hit_record(r, &h))
+                .is_some()
         },
     );
-    out.push(Throughput {
-        scene: format!("{spheres} spheres"),
-        rays: n,
-        ours_per_s: n as f64 / to,
-        embree_per_s: n as f64 / te,
-        ratio: te / to,
-        hits: (ho, he),
-    });
+    out.push(r.row(format!("{spheres} spheres"), n));
     Ok(out)
 }

@@ -8,8 +8,9 @@ use rand_pcg::Pcg64;
 use texfrac_geometry::{Part, Ray, Shape, TriangleMesh};
 
 /// An `nx x nz` grid with uneven spacing and rough random heights, each cell split along a
-/// random diagonal.
-fn grid(nx: usize, nz: usize, seed: u64) -> TriangleMesh {
+/// random diagonal, each triangle left out with probability `holes` (cells with one
+/// triangle or none, grid points no triangle uses).
+fn grid(nx: usize, nz: usize, seed: u64, holes: f64) -> TriangleMesh {
     let mut rng = Pcg64::seed_from_u64(seed);
     let mut axis = |n: usize| {
         let mut v = vec![0.0f64];
@@ -36,12 +37,15 @@ fn grid(nx: usize, nz: usize, seed: u64) -> TriangleMesh {
                 (j + 1) * w + i + 1,
                 (j + 1) * w + i,
             );
-            if rng.random_bool(0.5) {
-                triangles.push([a, c, b]);
-                triangles.push([a, d, c]);
+            let pair = if rng.random_bool(0.5) {
+                [[a, c, b], [a, d, c]]
             } else {
-                triangles.push([a, d, b]);
-                triangles.push([b, d, c]);
+                [[a, d, b], [b, d, c]]
+            };
+            for t in pair {
+                if !rng.random_bool(holes) {
+                    triangles.push(t);
+                }
             }
         }
     }
@@ -80,13 +84,13 @@ proptest! {
 
     #[test]
     fn the_walk_finds_what_the_bvh_finds(
-        nx in 4usize..40, nz in 4usize..40, seed in 0u64..1000,
+        nx in 4usize..40, nz in 4usize..40, seed in 0u64..1000, holey in any::<bool>(),
         rays in prop::collection::vec(
             (prop::array::uniform3(-5.0f64..45.0), prop::array::uniform3(-1.0f64..1.0),
              0u8..6, 0.0f64..1.0),
             64),
     ) {
-        let mesh = grid(nx, nz, seed);
+        let mesh = grid(nx, nz, seed, if holey { 0.15 } else { 0.0 });
         prop_assert!(mesh.is_height_field());
         let b = mesh.bounds();
         for (o, d, kind, f) in rays {
@@ -116,7 +120,7 @@ proptest! {
 #[test]
 fn a_mesh_that_is_not_a_grid_keeps_its_bvh() {
     // A grid with one vertex nudged off its column is no longer a height field on a grid.
-    let m = grid(8, 8, 1);
+    let m = grid(8, 8, 1, 0.0);
     let mut p = m.positions().to_vec();
     p[10].x += 1e-3;
     let nudged = TriangleMesh::new(p, m.triangles().to_vec(), None).unwrap();

@@ -5,6 +5,8 @@
 //! test the triangles of the cells they reach with the mesh's own exact test, so the hits
 //! are the very ones the mesh's BVH finds (a property test checks this).
 
+use std::mem::MaybeUninit;
+
 use glam::DVec3;
 
 use crate::{Aabb, Ray};
@@ -12,28 +14,48 @@ use crate::{Aabb, Ray};
 /// No triangle.
 const NONE: u32 = u32::MAX;
 
-/// A grid cell with everything its (at most two) triangles need, in one record, so a ray
-/// reaching a cell touches one cache line or two: the heights of its corners `(i, j),
-/// (i + 1, j), (i, j + 1), (i + 1, j + 1)` and, per triangle, its index in the mesh and
-/// which corners are its vertices, in the mesh's order.
+/// A 2 x 2 block of grid cells with everything their triangles need, in one 128-byte
+/// record (two cache lines, fetched together), so a ray reaching a block touches one
+/// record: the heights of the block's 3 x 3 grid points (`NaN` where no triangle has a
+/// vertex), and per cell `k = 2 dj + di` its (at most two) triangles' indices in the mesh
+/// and which cell corners (`dx + 2 dz`, two bits each, six bits a triangle) are their
+/// vertices, in the mesh's order. A cell's height range is computed from its corners when
+/// a ray reaches it.
 #[derive(Clone, Copy, Debug)]
-struct Cell {
-    heights: [f64; 4],
-    tris: [u32; 2],
-    corners: [[u8; 3]; 2],
+#[repr(C, align(128))]
+struct Quad {
+    /// Grid point `(a, b)` of the block (`a` along x, `b` along z) at `3 b + a`.
+    heights: [f64; 9],
+    tris: [u32; 8],
+    corners: [u16; 4],
 }
 
-/// The quadtree. Cells are indexed `(i, j)` along `x` and `z`; the tree is padded to a
-/// power-of-two square, padding cells empty.
+/// A block of a level from 2 up: the height ranges `(min y, max y)` of its four children
+/// (child `2 dj + di`), rounded outward to f32, so a ray reaching a block decides which
+/// children to enter without loading them. Children outside the grid hold `(inf, -inf)`.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(32))]
+struct Node {
+    ranges: [(f32, f32); 4],
+}
+
+const EMPTY: (f32, f32) = (f32::INFINITY, f32::NEG_INFINITY);
+
+/// The quadtree. Cells are indexed `(i, j)` along `x` and `z`; a block of level `l` covers
+/// the cells `2^l i .. 2^l (i + 1)` (and so along `z`), and level `l` is `ceil(nx / 2^l)`
+/// blocks wide, up to the one root block.
 #[derive(Clone, Debug)]
 pub(crate) struct HeightGrid {
     xs: Vec<f64>,
     zs: Vec<f64>,
-    /// Cell `c = j * nx + i`.
-    cells: Vec<Cell>,
-    /// Per level from 1 (level 0 is the cells), `(min y, max y)` of each block, row-major,
-    /// rounded outward to f32; empty blocks hold `(inf, -inf)`.
-    levels: Vec<Vec<(f32, f32)>>,
+    /// Level 1, children of one parent together ([`grouped`]).
+    quads: Vec<Quad>,
+    /// `nodes[l - 2]`: level `l` from 2 to the root, laid out as `quads`.
+    nodes: Vec<Vec<Node>>,
+    /// The root block's height range.
+    root: (f32, f32),
+    /// Blocks across each level, from level 0 (the cells) to one above the root.
+    widths: Vec<usize>,
 }
 
 /// `v` as an f32 no greater (`down`) or no less than it.
@@ -58,6 +80,29 @@ fn step(f: f32, up: bool) -> f32 {
     f32::from_bits(if (f > 0.0) == up { b + 1 } else { b - 1 })
 }
 
+/// The range of the heights that are not `NaN` (`(inf, -inf)` when none is).
+fn range_of(heights: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    heights
+        .into_iter()
+        .filter(|h| !h.is_nan())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
+            (lo.min(h), hi.max(h))
+        })
+}
+
+/// Blocks across a level `l` of a grid `n` cells wide.
+fn width(n: usize, l: usize) -> usize {
+    n.div_ceil(1 << l)
+}
+
+/// Where block `(i, j)` of level `l` sits in its level's records: the four children of one
+/// parent are consecutive (parents row-major), so a ray's next records can be fetched
+/// together, before it needs them. `widths[l]` is level `l`'s width in blocks.
+#[inline]
+fn grouped(widths: &[usize], l: usize, i: usize, j: usize) -> usize {
+    ((j >> 1) * widths[l + 1] + (i >> 1)) * 4 + ((j & 1) << 1 | (i & 1))
+}
+
 impl HeightGrid {
     /// The quadtree of a mesh, or `None` when the mesh is not a height field on a grid (or
     /// too small to gain from one).
@@ -71,206 +116,153 @@ impl HeightGrid {
         let (xs, zs) = (axis(|p| p.x), axis(|p| p.z));
         let (nx, nz) = (xs.len().checked_sub(1)?, zs.len().checked_sub(1)?);
         // Worth it only for a real grid, and every cell should hold a triangle or two.
-        if nx < 4 || nz < 4 || triangles.len() < 2 * nx * nz / 2 {
+        if nx < 4 || nz < 4 || triangles.len() < 2 * nx * nz / 2 || nx.max(nz) > 1 << 24 {
             return None;
         }
         let index = |v: &[f64], x: f64| v.binary_search_by(|a| a.total_cmp(&x)).ok();
-        let mut cell_of = Vec::with_capacity(triangles.len());
-        for t in triangles {
-            let ix: Vec<usize> = t
-                .iter()
-                .map(|&k| index(&xs, positions[k as usize].x))
-                .collect::<Option<_>>()?;
-            let iz: Vec<usize> = t
-                .iter()
-                .map(|&k| index(&zs, positions[k as usize].z))
-                .collect::<Option<_>>()?;
+        // Levels up to the root (one block), and one more (width 1) for the layout.
+        let mut top = 1;
+        while width(nx, top) > 1 || width(nz, top) > 1 {
+            top += 1;
+        }
+        let widths: Vec<usize> = (0..=top + 1).map(|l| width(nx, l)).collect();
+        let groups = |l: usize| widths[l + 1] * width(nz, l + 1);
+        let empty = Quad {
+            heights: [f64::NAN; 9],
+            tris: [NONE; 8],
+            corners: [0; 4],
+        };
+        let mut quads = huge_vec(4 * groups(1), empty);
+        for (t, tri) in triangles.iter().enumerate() {
+            let mut ix = [0usize; 3];
+            let mut iz = [0usize; 3];
+            for (k, &v) in tri.iter().enumerate() {
+                let p = positions[v as usize];
+                ix[k] = index(&xs, p.x)?;
+                iz[k] = index(&zs, p.z)?;
+            }
             let (i0, i1) = (*ix.iter().min()?, *ix.iter().max()?);
             let (j0, j1) = (*iz.iter().min()?, *iz.iter().max()?);
             // One cell, and not a vertical sliver (which would belong to two).
             if i1 != i0 + 1 || j1 != j0 + 1 {
                 return None;
             }
-            cell_of.push(j0 * nx + i0);
-        }
-        // One record a cell; a corner's height must be the same for every triangle using
-        // it (two vertices at one grid point with different heights: not a height field).
-        let empty = Cell {
-            heights: [f64::NAN; 4],
-            tris: [NONE; 2],
-            corners: [[0; 3]; 2],
-        };
-        let mut cells = vec![empty; nx * nz];
-        for (t, &c) in cell_of.iter().enumerate() {
-            let (i, j) = (c % nx, c / nx);
-            let cell = &mut cells[c];
-            let slot = cell.tris.iter().position(|&x| x == NONE)?;
-            cell.tris[slot] = t as u32;
-            for (k, &v) in triangles[t].iter().enumerate() {
-                let p = positions[v as usize];
-                let corner = usize::from(p.x != xs[i]) + 2 * usize::from(p.z != zs[j]);
-                let h = &mut cell.heights[corner];
+            // A grid point's height must be the same for every triangle of the block
+            // using it (two vertices at one grid point with different heights: not a
+            // height field there).
+            let quad = &mut quads[grouped(&widths, 1, i0 / 2, j0 / 2)];
+            let (di, dj) = (i0 % 2, j0 % 2);
+            let k = 2 * dj + di;
+            let slot = quad.tris[2 * k..2 * k + 2]
+                .iter()
+                .position(|&x| x == NONE)?;
+            quad.tris[2 * k + slot] = t as u32;
+            for (m, &v) in tri.iter().enumerate() {
+                let (dx, dz) = (ix[m] - i0, iz[m] - j0);
+                let h = &mut quad.heights[3 * (dj + dz) + di + dx];
+                let y = positions[v as usize].y;
                 if h.is_nan() {
-                    *h = p.y;
-                } else if h.to_bits() != p.y.to_bits() {
+                    *h = y;
+                } else if h.to_bits() != y.to_bits() {
                     return None;
                 }
-                cell.corners[slot][k] = corner as u8;
+                quad.corners[k] |= ((dx + 2 * dz) as u16) << (6 * slot + 2 * m);
             }
         }
-        let side = nx.max(nz).next_power_of_two();
-        if side > 1 << 24 {
-            return None;
-        }
-        // Level 1 from the cells, then each level from the one below.
-        let range = |c: &Cell| {
-            c.heights
-                .iter()
-                .filter(|h| !h.is_nan())
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &h| {
-                    (lo.min(h), hi.max(h))
-                })
-        };
-        let mut levels: Vec<Vec<(f32, f32)>> = Vec::new();
-        let mut s = side / 2;
-        if s == 0 {
-            return None;
-        }
-        let mut first = vec![(f32::INFINITY, f32::NEG_INFINITY); s * s];
-        for (c, cell) in cells.iter().enumerate() {
-            let (i, j) = (c % nx, c / nx);
-            let (lo, hi) = range(cell);
+        // Each level's block ranges, from level 1 up; each level's nodes hold the ranges
+        // of the level below.
+        let outward = |(lo, hi): (f64, f64)| {
             if lo > hi {
-                continue;
+                EMPTY
+            } else {
+                (f32_outward(lo, true), f32_outward(hi, false))
             }
-            let e = &mut first[(j / 2) * s + i / 2];
-            e.0 = e.0.min(f32_outward(lo, true));
-            e.1 = e.1.max(f32_outward(hi, false));
-        }
-        levels.push(first);
-        while s > 1 {
-            let below = levels.last().expect("level 1");
-            let h = s / 2;
-            let mut up = vec![(f32::INFINITY, f32::NEG_INFINITY); h * h];
+        };
+        // Level 1's ranges row-major, then each level's nodes from the level below.
+        let (qw, qh) = (width(nx, 1), width(nz, 1));
+        let mut below: Vec<(f32, f32)> = (0..qw * qh)
+            .map(|b| outward(range_of(quads[grouped(&widths, 1, b % qw, b / qw)].heights)))
+            .collect();
+        let mut nodes = Vec::new();
+        for l in 2..=top {
+            let (bw, bh) = (width(nx, l - 1), width(nz, l - 1));
+            let (w, h) = (width(nx, l), width(nz, l));
+            let mut level = vec![Node { ranges: [EMPTY; 4] }; 4 * groups(l)];
+            let mut up = Vec::with_capacity(w * h);
             for j in 0..h {
-                for i in 0..h {
-                    let mut e = (f32::INFINITY, f32::NEG_INFINITY);
-                    for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                        let b = below[(2 * j + dj) * s + 2 * i + di];
-                        e = (e.0.min(b.0), e.1.max(b.1));
+                for i in 0..w {
+                    let node = &mut level[grouped(&widths, l, i, j)];
+                    let mut all = EMPTY;
+                    for (c, r) in node.ranges.iter_mut().enumerate() {
+                        let (ci, cj) = (2 * i + (c & 1), 2 * j + (c >> 1));
+                        if ci < bw && cj < bh {
+                            *r = below[cj * bw + ci];
+                            all = (all.0.min(r.0), all.1.max(r.1));
+                        }
                     }
-                    up[j * h + i] = e;
+                    up.push(all);
                 }
             }
-            levels.push(up);
-            s = h;
+            nodes.push(level);
+            below = up;
         }
         Some(Self {
             xs,
             zs,
-            cells,
-            levels,
+            quads,
+            nodes,
+            root: below[0],
+            widths,
         })
     }
 
     /// Visits every cell whose box the ray meets before `*t_max`, front to back: children
     /// in the order the ray's direction gives, which for the at most three of four
     /// quadrants a line crosses is the order it crosses them, so depth-first order is the
-    /// order along the ray. `visit(triangles, t_max)` gets a cell's triangles and may lower
-    /// `t_max`; it returns `true` to stop. Since a triangle lies inside its cell's prism,
-    /// the first cell holding a hit holds the nearest one.
+    /// order along the ray. `visit(triangle, vertices, t_max)` gets each triangle of a
+    /// cell and returns `true` when the ray hits it (lowering `t_max` to the hit as it
+    /// likes); the walk stops after the first cell with a hit and returns `true`. Since a
+    /// triangle lies inside its cell's prism, the first cell holding a hit holds the
+    /// nearest one.
     pub(crate) fn walk(
         &self,
         ray: &Ray,
         t_max: &mut f64,
-        mut visit: impl FnMut(&[(u32, [DVec3; 3])], &mut f64) -> bool,
+        mut visit: impl FnMut(u32, [DVec3; 3], &mut f64) -> bool,
     ) -> bool {
         let nx = self.xs.len() - 1;
         let nz = self.zs.len() - 1;
         let inv = DVec3::ONE / ray.dir;
         let (o, d) = (ray.origin, ray.dir);
-        // Levels 1..=top are stored; level 0 is the cells.
-        let top = self.levels.len();
-        // The ray's span over the whole grid (x and z slabs; heights are tested per block).
-        let (root_lo, root_hi) = self.levels[top - 1][0];
+        let (root_lo, root_hi) = self.root;
         if root_lo > root_hi {
             return false;
         }
+        // The ray's span over the whole grid (the root block's box).
         let min = DVec3::new(self.xs[0], f64::from(root_lo), self.zs[0]);
         let max = DVec3::new(self.xs[nx], f64::from(root_hi), self.zs[nz]);
         let Some((t0, t1)) = Aabb::new(min, max).hit_interval_inv(o, inv, *t_max) else {
             return false;
         };
         // Heights along the ray are linear in t; a block is entered when the ray's height
-        // range over its span meets the block's. The comparison is widened by a few units
-        // of rounding so that no grazing contact is lost (extra blocks cost time, not
+        // range over its span meets the block's. The comparison is widened by far more than
+        // the rounding of the ray's heights and of the ranges' magnitudes, bounded once for
+        // the whole ray, so that no grazing contact is lost (extra blocks cost time, not
         // correctness: the triangle test decides).
-        let slack = |y: f64, lo: f64, hi: f64| 1e-12 * (y.abs() + lo.abs() + hi.abs() + 1.0);
-        // Depth first, each level's crossed children (at most three) pushed far to near:
-        // no allocation per ray.
-        let mut stack = [(0u8, 0u32, 0u32, 0.0f64, 0.0f64); 3 * 32 + 1];
-        let mut sp = 1usize;
-        stack[0] = (top as u8, 0, 0, t0, t1);
-        while sp > 0 {
-            sp -= 1;
-            let (level, i, j, ta, tb) = stack[sp];
-            if ta > *t_max {
-                continue;
-            }
-            let tb = tb.min(*t_max);
-            let level = usize::from(level);
-            let size = 1usize << level;
-            let (i0, j0) = (i as usize * size, j as usize * size);
-            if i0 >= nx || j0 >= nz {
-                continue;
-            }
-            let cell = (level == 0).then(|| &self.cells[j0 * nx + i0]);
-            let (lo, hi) = match cell {
-                Some(c) => c
-                    .heights
-                    .iter()
-                    .filter(|h| !h.is_nan())
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &h| {
-                        (a.min(h), b.max(h))
-                    }),
-                None => {
-                    let width = 1usize << (top - level);
-                    let (lo, hi) = self.levels[level - 1][(j as usize) * width + i as usize];
-                    (f64::from(lo), f64::from(hi))
-                }
-            };
-            if lo > hi {
-                continue;
-            }
+        let e = 1e-12
+            * (o.y.abs()
+                + t1 * d.y.abs()
+                + 2.0 * f64::from(root_lo.abs().max(root_hi.abs()))
+                + 1.0);
+        let meets = |ta: f64, tb: f64, (lo, hi): (f64, f64)| {
             let (ya, yb) = (o.y + ta * d.y, o.y + tb * d.y);
-            let e = slack(ya.abs().max(yb.abs()), lo, hi);
-            if ya.max(yb) < lo - e || ya.min(yb) > hi + e {
-                continue;
-            }
-            if let Some(c) = cell {
-                // The cell's triangles with their vertices rebuilt from the grid: the very
-                // values of the mesh's positions (same bits), without touching them.
-                let corner = |k: u8| {
-                    let k = usize::from(k);
-                    DVec3::new(self.xs[i0 + (k & 1)], c.heights[k], self.zs[j0 + (k >> 1)])
-                };
-                let mut tris = [(0u32, [DVec3::ZERO; 3]); 2];
-                let mut n = 0;
-                for (t, ks) in c.tris.iter().zip(&c.corners) {
-                    if *t != NONE {
-                        tris[n] = (*t, ks.map(corner));
-                        n += 1;
-                    }
-                }
-                if visit(&tris[..n], t_max) {
-                    return true;
-                }
-                continue;
-            }
-            // Split at the children's shared x and z lines; the ray crosses them at tx and
-            // tz (if inside this span), which orders the children it passes through.
-            let h = size / 2;
-            let (im, jm) = (i0 + h, j0 + h);
+            ya.max(yb) >= lo - e && ya.min(yb) <= hi + e
+        };
+        // The at most three children of block (i, j) of level `level` that the span
+        // (ta, tb) crosses, near to far: split at the children's shared x and z lines,
+        // which the ray crosses at tx and tz (if inside the span).
+        let children = |level: usize, i: usize, j: usize, ta: f64, tb: f64| {
+            let (im, jm) = ((2 * i + 1) << (level - 1), (2 * j + 1) << (level - 1));
             let tx = if im < nx {
                 (self.xs[im] - o.x) * inv.x
             } else {
@@ -295,13 +287,13 @@ impl HeightGrid {
             if n == 2 && events[1].0 < events[0].0 {
                 events.swap(0, 1);
             }
-            // Which child the span starts in: the side of each split line at the middle of
-            // the first piece.
+            // Which child the span starts in: the side of each split line at the middle
+            // of the first piece.
             let first_end = if n > 0 { events[0].0 } else { tb };
             let tm = 0.5 * (ta + first_end);
-            let mut ci = u32::from(im < nx && o.x + tm * d.x >= self.xs[im]);
-            let mut cj = u32::from(jm < nz && o.z + tm * d.z >= self.zs[jm]);
-            let mut pieces = [(0u32, 0u32, 0.0f64, 0.0f64); 3];
+            let mut ci = usize::from(im < nx && o.x + tm * d.x >= self.xs[im]);
+            let mut cj = usize::from(jm < nz && o.z + tm * d.z >= self.zs[jm]);
+            let mut pieces = [(0usize, 0usize, 0.0f64, 0.0f64); 3];
             let mut start = ta;
             for (k, piece) in pieces.iter_mut().enumerate().take(n + 1) {
                 let end = if k < n { events[k].0 } else { tb };
@@ -315,28 +307,146 @@ impl HeightGrid {
                 }
                 start = end;
             }
-            for &(ci, cj, s0, s1) in pieces[..=n].iter().rev() {
+            (pieces, n + 1)
+        };
+        let f64_range = |(lo, hi): (f32, f32)| (f64::from(lo), f64::from(hi));
+        if !meets(t0, t1, f64_range(self.root)) {
+            return false;
+        }
+        let top = self.nodes.len() + 1;
+        let w = &self.widths;
+        // Depth first from the root: of the children the ray meets (by the height ranges
+        // in their parent's node), the nearest is taken next and the others pushed, far
+        // first, so the stack holds at most two a level. No allocation per ray; the stack
+        // is left uninitialised (zeroing it was a fifth of a ray's time).
+        let mut stack = [const { MaybeUninit::<(u8, u32, u32, f64, f64)>::uninit() }; 2 * 32];
+        let mut sp = 0usize;
+        let mut next = Some((top as u8, 0u32, 0u32, t0, t1));
+        loop {
+            let (level, i, j, ta, tb) = match next.take() {
+                Some(block) => block,
+                None if sp > 0 => {
+                    sp -= 1;
+                    // SAFETY: entries below `sp` were all written.
+                    unsafe { stack[sp].assume_init() }
+                }
+                None => break,
+            };
+            if ta > *t_max {
+                continue;
+            }
+            let tb = tb.min(*t_max);
+            let (level, i, j) = (usize::from(level), i as usize, j as usize);
+            let (pieces, n) = children(level, i, j, ta, tb);
+            if level == 1 {
+                // The block's cells, near to far, each tested against its own corners'
+                // height range first.
+                let q = &self.quads[grouped(w, 1, i, j)];
+                for &(ci, cj, s0, s1) in &pieces[..n] {
+                    if s0 > *t_max {
+                        break;
+                    }
+                    let k = 2 * cj + ci;
+                    if q.tris[2 * k] == NONE && q.tris[2 * k + 1] == NONE {
+                        continue;
+                    }
+                    let corner = |c: u16| {
+                        q.heights[3 * (cj + usize::from(c >> 1)) + ci + usize::from(c & 1)]
+                    };
+                    // `min` and `max` pass over NaN (a grid point no triangle uses); a cell
+                    // with a triangle has three corners at least.
+                    let (h0, h1, h2, h3) = (corner(0), corner(1), corner(2), corner(3));
+                    let range = (h0.min(h1).min(h2).min(h3), h0.max(h1).max(h2).max(h3));
+                    if !meets(s0, s1.min(*t_max), range) {
+                        continue;
+                    }
+                    // The cell's triangles with their vertices rebuilt from the grid: the
+                    // very values of the mesh's positions (same bits), without touching
+                    // them.
+                    let (gi, gj) = (2 * i + ci, 2 * j + cj);
+                    let point = |c: u16| {
+                        DVec3::new(
+                            self.xs[gi + usize::from(c & 1)],
+                            corner(c),
+                            self.zs[gj + usize::from(c >> 1)],
+                        )
+                    };
+                    let mut hit = false;
+                    for slot in 0..2 {
+                        let t = q.tris[2 * k + slot];
+                        if t != NONE {
+                            let code = q.corners[k] >> (6 * slot);
+                            let v = [
+                                point(code & 3),
+                                point((code >> 2) & 3),
+                                point((code >> 4) & 3),
+                            ];
+                            hit |= visit(t, v, t_max);
+                        }
+                    }
+                    if hit {
+                        return true;
+                    }
+                }
+                continue;
+            }
+            let node = &self.nodes[level - 2][grouped(w, level, i, j)];
+            for &(ci, cj, s0, s1) in pieces[..n].iter().rev() {
+                if !meets(s0, s1, f64_range(node.ranges[2 * cj + ci])) {
+                    continue;
+                }
                 let (ni, nj) = (2 * i + ci, 2 * j + cj);
-                stack[sp] = ((level - 1) as u8, ni, nj, s0, s1);
-                sp += 1;
-                // Ask for the children's records now: the walk is bound by memory latency
-                // (random rays, records far apart), and up to three loads can be in flight
-                // while the nearest child is examined.
-                if level == 1 {
-                    let (ci0, cj0) = (ni as usize, nj as usize);
-                    if ci0 < nx && cj0 < nz {
-                        prefetch(&self.cells[cj0 * nx + ci0]);
+                if let Some(farther) =
+                    next.replace(((level - 1) as u8, ni as u32, nj as u32, s0, s1))
+                {
+                    stack[sp].write(farther);
+                    sp += 1;
+                }
+                // Ask for the child's children's records now (consecutive, two lines for
+                // nodes, eight for quads), a level before they are needed: the walk is
+                // bound by memory latency (random rays, records far apart). The child's
+                // own record was asked for with its siblings a level ago.
+                let first = (nj * w[level - 1] + ni) * 4;
+                if level == 3 {
+                    for q in &self.quads[first..first + 4] {
+                        prefetch(q);
+                        prefetch(&q.tris);
                     }
-                } else {
-                    let width = 1usize << (top - (level - 1));
-                    if let Some(r) = self.levels[level - 2].get(nj as usize * width + ni as usize) {
-                        prefetch(r);
-                    }
+                } else if level > 3 {
+                    let group = &self.nodes[level - 4][first..first + 4];
+                    prefetch(&group[0]);
+                    prefetch(&group[2]);
                 }
             }
         }
         false
     }
+}
+
+/// `n` copies of `fill` in memory the kernel is asked to back with huge pages (on Linux,
+/// `madvise(MADV_HUGEPAGE)` before the first touch): random rays reach records all over a
+/// terrain's tens of megabytes, and with 4 KiB pages nearly every one also misses the TLB.
+/// Embree advises its own allocations the same way.
+fn huge_vec<T: Copy>(n: usize, fill: T) -> Vec<T> {
+    let mut v: Vec<T> = Vec::with_capacity(n);
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let start = v.as_ptr() as usize;
+        let bytes = n * std::mem::size_of::<T>();
+        let first = start.next_multiple_of(HUGE);
+        let end = (start + bytes) / HUGE * HUGE;
+        if end > first {
+            // SAFETY: advice about pages inside the vector's own allocation, which nothing
+            // has touched yet; it changes how they are backed, never their contents, and a
+            // refusal (an error return) is harmless.
+            unsafe {
+                libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
+    v.resize(n, fill);
+    v
 }
 
 /// Hints the processor to fetch `r`'s cache line (no effect on results).

@@ -189,17 +189,15 @@ impl Shape for TriangleMesh {
         };
         let mut best: Option<(u32, f64, [f64; 3])> = None;
         let mut tm = t_max;
-        grid.walk(ray, &mut tm, |cell, tn| {
-            let mut hit = false;
-            for &(i, corners) in cell {
-                if let Some((t, w)) = watertight(ray, corners, *tn) {
-                    *tn = t;
-                    best = Some((i, t, w));
-                    hit = true;
-                }
-            }
-            // The first cell along the ray with a hit holds the nearest one.
-            hit
+        // The walk stops after the first cell along the ray with a hit: it holds the
+        // nearest one.
+        grid.walk(ray, &mut tm, |i, corners, tn| {
+            let Some((t, w)) = watertight(ray, corners, *tn) else {
+                return false;
+            };
+            *tn = t;
+            best = Some((i, t, w));
+            true
         });
         let (i, t, w) = best?;
         Some(BasicHit {
@@ -214,9 +212,8 @@ impl Shape for TriangleMesh {
         match &self.grid {
             Some(grid) => {
                 let mut tm = t_max;
-                grid.walk(ray, &mut tm, |cell, tn| {
-                    cell.iter()
-                        .any(|&(_, corners)| watertight(ray, corners, *tn).is_some())
+                grid.walk(ray, &mut tm, |_, corners, tn| {
+                    watertight(ray, corners, *tn).is_some()
                 })
             }
             None => self.occluded_reference(ray, t_max),
