@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 use texfrac_framebuffer::{DepthBuffer, Framebuffer, Pixel};
-use texfrac_geometry::{Camera, Hit, Part, Ray, Shape, SurfacePoint, parts_of};
+use texfrac_geometry::{Camera, Hit, Part, Ray, Shape, parts_of};
 use texfrac_shading::{Whitted, World};
 
 use crate::render::{Cancel, RenderError, RenderStats, prepare};
@@ -23,12 +23,25 @@ const PIECE_PIXELS: f64 = 1.0;
 /// bound on how far a piece's flat quad is from the surface, by which the rasterisation
 /// of each piece is widened so neighbouring pieces of different sizes leave no cracks.
 const BULGE_PIXELS: f64 = 0.05;
+/// Pieces up to this many pixels across that come near no pixel centre are dropped with
+/// their descendants ([`covers_any`])...
+const CULL_PIXELS: f64 = 4.0;
+/// ...where "near" allows this many pixels beyond the emit tolerance and twice the bulge.
+const CULL_MARGIN: f64 = 0.02;
 
-/// One pixel's candidate from one piece.
+/// One pixel's candidate from one piece (the task's `piece`-th piece that covers a pixel
+/// centre, whose centre is at `uvs[piece]`).
 struct Fragment {
     index: u32,
     depth: f64,
-    pixel: Pixel,
+    piece: u32,
+}
+
+/// What one task left: the fragments of its pieces and each piece's centre `(u, v)`.
+#[derive(Default)]
+struct Pieces {
+    fragments: Vec<Fragment>,
+    uvs: Vec<DVec2>,
 }
 
 /// A part of an object and a rectangle (or, for mesh faces, triangle) of its domain.
@@ -45,11 +58,14 @@ struct Task {
 /// Every surface (quadric bodies and caps, finite planes, Bezier patches, mesh triangles)
 /// is split through its own `(u, v)` parameterisation until the projection of each piece
 /// is smaller than a pixel (a piece long in one direction and short in the other is halved
-/// across its long direction only); each piece is shaded once, at its centre, with the full
+/// across its long direction only); each piece covers the pixels whose centres its
+/// projected quad covers, at the depth of its centre, and each pixel keeps the nearest.
+/// Every piece that some pixel kept is then shaded once, at its centre, with the full
 /// pipeline (Phong, shadow rays against the scene, texture, bump, mirror and refraction
-/// rays), and written to the pixels whose centres its projected quad covers, nearest
-/// first by depth. Pixels covered by nothing show the background. The AOVs are the shaded
-/// point's. The result is deterministic: pieces are merged in a fixed order.
+/// rays): hidden pieces cost no shading, and the picture is the one shading every piece
+/// and painting nearest first would give. Pixels covered by nothing show the background.
+/// The AOVs are the shaded point's. The result is deterministic: pieces are merged in a
+/// fixed order.
 pub fn render_priority(
     scene: &Scene,
     progress: &(dyn Fn(u32, u32) + Sync),
@@ -77,31 +93,26 @@ pub fn render_priority_cancellable(
     let tasks = tasks(scene);
 
     let done = AtomicUsize::new(0);
-    let pieces = AtomicU64::new(0);
+    let emitted = AtomicU64::new(0);
     let non_finite = AtomicU64::new(0);
     let total = tasks.len() as u32;
-    let fragments: Vec<Vec<Fragment>> = tasks
+    let pieces: Vec<Pieces> = tasks
         .par_iter()
         .map(|task| {
-            let mut out = Vec::new();
+            let mut out = Pieces::default();
             if cancel.is_cancelled() {
                 return out;
             }
             let obj = &scene.objects[task.object as usize];
             let mut walker = Walker {
-                scene,
                 camera: &camera,
-                tracer: &tracer,
                 shape: obj.shape(),
-                scale: obj.shape().bounds().max_extent_abs().min(f64::MAX),
                 task,
                 out: &mut out,
                 pieces: 0,
-                non_finite: 0,
             };
-            walker.split(task.lo, task.size, 0);
-            pieces.fetch_add(walker.pieces, Ordering::Relaxed);
-            non_finite.fetch_add(walker.non_finite, Ordering::Relaxed);
+            walker.start();
+            emitted.fetch_add(walker.pieces, Ordering::Relaxed);
             let n = done.fetch_add(1, Ordering::Relaxed) + 1;
             progress(n as u32, total);
             out
@@ -110,9 +121,60 @@ pub fn render_priority_cancellable(
     if cancel.is_cancelled() {
         return Err(RenderError::Cancelled);
     }
+    // Visibility: each pixel keeps the nearest fragment (the first of equally near ones,
+    // in task order), then the pieces kept anywhere are shaded, each once.
+    let n = s.width as usize * s.height as usize;
+    let mut nearest = vec![(f64::INFINITY, u32::MAX, u32::MAX); n];
+    for (t, p) in pieces.iter().enumerate() {
+        for f in &p.fragments {
+            let e = &mut nearest[f.index as usize];
+            if f.depth < e.0 {
+                *e = (f.depth, t as u32, f.piece);
+            }
+        }
+    }
+    let mut visible: Vec<Vec<u32>> = pieces.iter().map(|_| Vec::new()).collect();
+    for &(_, t, piece) in &nearest {
+        if t != u32::MAX {
+            visible[t as usize].push(piece);
+        }
+    }
+    let shaded: Vec<Vec<Option<Pixel>>> = tasks
+        .par_iter()
+        .zip(&pieces)
+        .zip(&mut visible)
+        .map(|((task, p), vis)| {
+            let mut colours = vec![None; p.uvs.len()];
+            if cancel.is_cancelled() {
+                return colours;
+            }
+            vis.sort_unstable();
+            vis.dedup();
+            let obj = &scene.objects[task.object as usize];
+            let shader = Shader {
+                scene,
+                camera: &camera,
+                tracer: &tracer,
+                shape: obj.shape(),
+                scale: obj.shape().bounds().max_extent_abs().min(f64::MAX),
+                task,
+            };
+            let mut bad = 0;
+            for &i in vis.iter() {
+                colours[i as usize] = shader.shade(p.uvs[i as usize], &mut bad);
+            }
+            non_finite.fetch_add(bad, Ordering::Relaxed);
+            colours
+        })
+        .collect();
+    if cancel.is_cancelled() {
+        return Err(RenderError::Cancelled);
+    }
     let mut zbuffer = DepthBuffer::new(s.width, s.height);
-    for f in fragments.into_iter().flatten() {
-        zbuffer.offer(f.index as usize, f.depth, f.pixel);
+    for (i, &(depth, t, piece)) in nearest.iter().enumerate() {
+        if let Some(Some(p)) = shaded.get(t as usize).and_then(|c| c.get(piece as usize)) {
+            zbuffer.offer(i, depth, *p);
+        }
     }
     let fb = zbuffer.finish(|x, y| {
         scene
@@ -121,7 +183,7 @@ pub fn render_priority_cancellable(
             .to_array()
     });
     let stats = RenderStats {
-        camera_rays: pieces.into_inner(),
+        camera_rays: emitted.into_inner(),
         non_finite: non_finite.into_inner(),
     };
     Ok((fb, stats))
@@ -159,6 +221,15 @@ fn tasks(scene: &Scene) -> Vec<Task> {
 }
 
 struct Walker<'a> {
+    camera: &'a Camera,
+    shape: &'a dyn Shape,
+    task: &'a Task,
+    out: &'a mut Pieces,
+    pieces: u64,
+}
+
+/// Shades the pieces of one task.
+struct Shader<'a> {
     scene: &'a Scene,
     camera: &'a Camera,
     tracer: &'a Whitted,
@@ -166,9 +237,36 @@ struct Walker<'a> {
     /// Largest coordinate of the shape's bounds, for shaded points' error bounds.
     scale: f64,
     task: &'a Task,
-    out: &'a mut Vec<Fragment>,
-    pieces: u64,
-    non_finite: u64,
+}
+
+/// A corner of a piece: its point on the surface (`None` where the surface has none) and
+/// that point's projection (`None` behind the eye). Children get the corners they share
+/// with their parent and siblings instead of evaluating them again; a corner is a function
+/// of its `(u, v)` alone, and every `(u, v)` here is a dyadic fraction computed exactly,
+/// so a shared corner is the very value its own evaluation would give.
+#[derive(Clone, Copy)]
+struct Corner {
+    p: Option<DVec3>,
+    px: Option<DVec2>,
+}
+
+/// The corners' `(u, v)` of the piece `lo, size` (3 of them for a triangle domain).
+fn corner_uvs(lo: DVec2, size: DVec2, tri: bool) -> [DVec2; 4] {
+    if tri {
+        [
+            lo,
+            lo + DVec2::new(size.x, 0.0),
+            lo + DVec2::new(0.0, size.y),
+            DVec2::ZERO,
+        ]
+    } else {
+        [
+            lo,
+            lo + DVec2::new(size.x, 0.0),
+            lo + size,
+            lo + DVec2::new(0.0, size.y),
+        ]
+    }
 }
 
 impl Walker<'_> {
@@ -176,65 +274,107 @@ impl Walker<'_> {
         self.shape.point(self.task.part, uv)
     }
 
+    fn corner(&self, uv: DVec2) -> Corner {
+        let p = self.point(uv);
+        Corner {
+            p,
+            px: p.and_then(|p| self.camera.project(p)).map(|x| x.0),
+        }
+    }
+
+    /// Subdivides the task's domain from the top.
+    fn start(&mut self) {
+        let (lo, size) = (self.task.lo, self.task.size);
+        let uvs = corner_uvs(lo, size, self.task.part.is_triangle());
+        let corners = uvs.map(|uv| self.corner(uv));
+        self.split(lo, size, 0, corners, f64::INFINITY);
+    }
+
     /// Subdivides the piece with lower corner `lo` and sides `size` (for triangle domains,
     /// where both sides are equal: the triangle `lo, lo + (s, 0), lo + (0, s)` when `s > 0`,
-    /// mirrored when `s < 0`).
-    fn split(&mut self, lo: DVec2, size: DVec2, level: u32) {
+    /// mirrored when `s < 0`), whose corners (in [`corner_uvs`] order) are `corners`, and
+    /// whose parent's centre was `parent_bulge` pixels off its corners' mean (infinite for
+    /// none).
+    fn split(
+        &mut self,
+        lo: DVec2,
+        size: DVec2,
+        level: u32,
+        corners: [Corner; 4],
+        parent_bulge: f64,
+    ) {
         let tri = self.task.part.is_triangle();
         // Fixed-size corner lists (3 for triangles, 4 for squares): no allocation a piece.
         let n = if tri { 3 } else { 4 };
-        let corners_uv: [DVec2; 4] = if tri {
-            [
-                lo,
-                lo + DVec2::new(size.x, 0.0),
-                lo + DVec2::new(0.0, size.y),
-                DVec2::ZERO,
-            ]
-        } else {
-            [
-                lo,
-                lo + DVec2::new(size.x, 0.0),
-                lo + size,
-                lo + DVec2::new(0.0, size.y),
-            ]
-        };
+        let corners_uv = corner_uvs(lo, size, tri);
         let corners_uv = &corners_uv[..n];
         let centre_uv = corners_uv.iter().copied().sum::<DVec2>() / n as f64;
-        let mut corners = [DVec3::ZERO; 4];
-        for (c, &uv) in corners.iter_mut().zip(corners_uv) {
-            let Some(p) = self.point(uv) else {
+        let mut points = [DVec3::ZERO; 4];
+        for (q, c) in points.iter_mut().zip(&corners[..n]) {
+            let Some(p) = c.p else {
                 return;
             };
-            *c = p;
+            *q = p;
         }
-        let corners = &corners[..n];
+        let points = &points[..n];
+        // A small piece whose corners' polygon comes near no pixel centre would draw
+        // nothing and neither would its descendants (see the test before splitting below;
+        // a piece bulges about a quarter as much as its parent): done before its centre is
+        // evaluated, which is most of a piece's cost.
+        if parent_bulge <= BULGE_PIXELS {
+            let mut px = [DVec2::ZERO; 4];
+            let mut ok = true;
+            for (q, c) in px.iter_mut().zip(&corners[..n]) {
+                match c.px {
+                    Some(x) => *q = x,
+                    None => ok = false,
+                }
+            }
+            let px = &px[..n];
+            let (min, max) = px
+                .iter()
+                .fold((px[0], px[0]), |(a, b), &p| (a.min(p), b.max(p)));
+            if ok
+                && (max - min).max_element() <= CULL_PIXELS
+                && !covers_any(
+                    px,
+                    min,
+                    max,
+                    BULGE_PIXELS + 2.0 * parent_bulge + CULL_MARGIN,
+                    self.camera,
+                )
+            {
+                return;
+            }
+        }
         // The centre's position decides the split; its derivatives are needed only if the
         // piece is drawn (`emit`).
-        let Some(centre) = self.point(centre_uv) else {
+        let centre = self.corner(centre_uv);
+        let Some(centre_p) = centre.p else {
             return;
         };
         let (eye, forward) = (self.camera.eye(), self.camera.forward());
-        if corners
+        if points
             .iter()
-            .chain([&centre])
+            .chain([&centre_p])
             .all(|&p| (p - eye).dot(forward) <= 0.0)
         {
             return; // wholly behind the eye
         }
         let mut px = [DVec2::ZERO; 4];
         let mut in_front = true;
-        for (q, &p) in px.iter_mut().zip(corners) {
-            match self.camera.project(p) {
-                Some(x) => *q = x.0,
+        for (q, c) in px.iter_mut().zip(&corners[..n]) {
+            match c.px {
+                Some(x) => *q = x,
                 None => in_front = false,
             }
         }
         let px = &px[..n];
-        let centre_px = self.camera.project(centre).map(|x| x.0);
-        let (true, Some(cpx)) = (in_front, centre_px) else {
+        let (true, Some(cpx)) = (in_front, centre.px) else {
             // Partly behind the eye: split to find the part in front, up to a limit.
             if level < NEAR_LEVEL {
-                self.children(lo, size, level, tri, (true, true));
+                let domain = (lo, size, level);
+                self.children(domain, (true, true), corners, centre, f64::INFINITY);
             }
             return;
         };
@@ -253,6 +393,23 @@ impl Walker<'_> {
         let mean = px.iter().copied().sum::<DVec2>() / px.len() as f64;
         let bulge = (cpx - mean).length();
         if (extent > PIECE_PIXELS || bulge > BULGE_PIXELS) && level < MAX_LEVEL {
+            // A small, nearly flat piece whose quad comes near no pixel centre: its
+            // descendants lie inside it (exactly so on a plane or a triangle, where the
+            // projection of a sub-piece is inside the projection of the piece; within twice
+            // the centre's bulge on a curved surface, allowed for), so none would cover a
+            // pixel centre either. Most pieces of a floor seen at a grazing angle end so.
+            if extent <= CULL_PIXELS
+                && bulge <= BULGE_PIXELS
+                && !covers_any(
+                    px,
+                    min,
+                    max,
+                    BULGE_PIXELS + 2.0 * bulge + CULL_MARGIN,
+                    self.camera,
+                )
+            {
+                return;
+            }
             // A piece long in one direction of its domain and short in the other (a floor
             // seen edge on) is halved across the long direction only: halving both would
             // make pieces far thinner than a pixel.
@@ -269,86 +426,114 @@ impl Walker<'_> {
                     (true, true)
                 }
             };
-            self.children(lo, size, level, tri, axes);
+            self.children((lo, size, level), axes, corners, centre, bulge);
             return;
         }
-        self.emit(px, centre_uv);
+        self.emit(px, centre_uv, centre_p);
     }
 
-    fn children(&mut self, lo: DVec2, size: DVec2, level: u32, tri: bool, axes: (bool, bool)) {
+    /// Splits the piece `lo, size` at `level` (`domain`) with `corners` and centre `centre`
+    /// into halves along the chosen axes (triangles into four), evaluating only the new
+    /// corners; `bulge` is the piece's (see [`Walker::split`]).
+    fn children(
+        &mut self,
+        (lo, size, level): (DVec2, DVec2, u32),
+        axes: (bool, bool),
+        corners: [Corner; 4],
+        centre: Corner,
+        bulge: f64,
+    ) {
         let h = 0.5 * size;
-        if tri {
-            // Midpoint subdivision into four triangles (the middle one mirrored).
-            self.split(lo, h, level + 1);
-            self.split(lo + DVec2::new(h.x, 0.0), h, level + 1);
-            self.split(lo + DVec2::new(0.0, h.y), h, level + 1);
-            self.split(lo + h, -h, level + 1);
+        let l = level + 1;
+        let at = |a: f64, b: f64| lo + DVec2::new(a, b);
+        let [c0, c1, c2, c3] = corners;
+        if self.task.part.is_triangle() {
+            // Midpoint subdivision into four triangles (the middle one mirrored): corners
+            // a = c0, b = c1, c = c2 and the edges' midpoints.
+            let ab = self.corner(at(h.x, 0.0));
+            let ca = self.corner(at(0.0, h.y));
+            let bc = self.corner(at(h.x, h.y));
+            self.split(lo, h, l, [c0, ab, ca, c3], bulge);
+            self.split(at(h.x, 0.0), h, l, [ab, c1, bc, c3], bulge);
+            self.split(at(0.0, h.y), h, l, [ca, bc, c2, c3], bulge);
+            self.split(lo + h, -h, l, [bc, ca, ab, c3], bulge);
             return;
         }
+        // Corners run lo, lo + (su, 0), lo + size, lo + (0, sv).
         match axes {
             (true, false) => {
                 let s = DVec2::new(h.x, size.y);
-                self.split(lo, s, level + 1);
-                self.split(lo + DVec2::new(h.x, 0.0), s, level + 1);
+                let (bottom, top) = (self.corner(at(h.x, 0.0)), self.corner(at(h.x, size.y)));
+                self.split(lo, s, l, [c0, bottom, top, c3], bulge);
+                self.split(at(h.x, 0.0), s, l, [bottom, c1, c2, top], bulge);
             }
             (false, true) => {
                 let s = DVec2::new(size.x, h.y);
-                self.split(lo, s, level + 1);
-                self.split(lo + DVec2::new(0.0, h.y), s, level + 1);
+                let (left, right) = (self.corner(at(0.0, h.y)), self.corner(at(size.x, h.y)));
+                self.split(lo, s, l, [c0, c1, right, left], bulge);
+                self.split(at(0.0, h.y), s, l, [left, right, c2, c3], bulge);
             }
             _ => {
-                for (a, b) in [(0.0, 0.0), (h.x, 0.0), (0.0, h.y), (h.x, h.y)] {
-                    self.split(lo + DVec2::new(a, b), h, level + 1);
-                }
+                let bottom = self.corner(at(h.x, 0.0));
+                let right = self.corner(at(size.x, h.y));
+                let top = self.corner(at(h.x, size.y));
+                let left = self.corner(at(0.0, h.y));
+                self.split(lo, h, l, [c0, bottom, centre, left], bulge);
+                self.split(at(h.x, 0.0), h, l, [bottom, c1, right, centre], bulge);
+                self.split(at(0.0, h.y), h, l, [left, centre, top, c3], bulge);
+                self.split(at(h.x, h.y), h, l, [centre, right, c2, top], bulge);
             }
         }
     }
 
-    /// Shades the piece at its centre and writes every pixel whose centre its projected
-    /// polygon covers (widened by the bulge tolerance).
-    fn emit(&mut self, px: &[DVec2], centre_uv: DVec2) {
+    /// Writes a fragment, at the depth of the piece's centre `centre` (at `centre_uv`),
+    /// for every pixel whose centre its projected polygon covers (widened by the bulge
+    /// tolerance).
+    fn emit(&mut self, px: &[DVec2], centre_uv: DVec2, centre: DVec3) {
         self.pieces += 1;
         let (w, h) = (self.camera.width() as i64, self.camera.height() as i64);
         let (min, max) = px
             .iter()
             .fold((px[0], px[0]), |(a, b), &p| (a.min(p), b.max(p)));
-        let x0 = ((min.x - 0.5 - BULGE_PIXELS).ceil() as i64).max(0);
-        let x1 = ((max.x - 0.5 + BULGE_PIXELS).floor() as i64).min(w - 1);
-        let y0 = ((min.y - 0.5 - BULGE_PIXELS).ceil() as i64).max(0);
-        let y1 = ((max.y - 0.5 + BULGE_PIXELS).floor() as i64).min(h - 1);
+        let x0 = ceil_i(min.x - 0.5 - BULGE_PIXELS).max(0);
+        let x1 = floor_i(max.x - 0.5 + BULGE_PIXELS).min(w - 1);
+        let y0 = ceil_i(min.y - 0.5 - BULGE_PIXELS).max(0);
+        let y1 = floor_i(max.y - 0.5 + BULGE_PIXELS).min(h - 1);
         if x0 > x1 || y0 > y1 {
             return;
         }
-        let mut shaded: Option<Pixel> = None;
-        let mut depth = 0.0;
+        let mut depth = None;
+        let edges = Edges::new(px);
         for y in y0..=y1 {
             for x in x0..=x1 {
                 let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
-                if !covers(px, c, BULGE_PIXELS) {
+                if !edges.covers(c, BULGE_PIXELS) {
                     continue;
                 }
-                let p = match shaded {
-                    Some(p) => p,
+                let d = match depth {
+                    Some(d) => d,
                     None => {
-                        let Some(centre) = self.shape.surface(self.task.part, centre_uv) else {
-                            return;
-                        };
-                        let (p, d) = self.shade(centre_uv, centre);
-                        shaded = Some(p);
-                        depth = d;
-                        p
+                        let d = (centre - self.camera.eye()).length();
+                        depth = Some(d);
+                        self.out.uvs.push(centre_uv);
+                        d
                     }
                 };
-                self.out.push(Fragment {
+                self.out.fragments.push(Fragment {
                     index: (y * w + x) as u32,
-                    depth,
-                    pixel: p,
+                    depth: d,
+                    piece: (self.out.uvs.len() - 1) as u32,
                 });
             }
         }
     }
+}
 
-    fn shade(&mut self, uv: DVec2, s: SurfacePoint) -> (Pixel, f64) {
+impl Shader<'_> {
+    /// The piece with centre `uv`, shaded there; `None` where the surface has no point.
+    /// Counts a radiance that is not finite (written black) in `bad`.
+    fn shade(&self, uv: DVec2, bad: &mut u64) -> Option<Pixel> {
+        let s = self.shape.surface(self.task.part, uv)?;
         let p = s.p;
         let eye = self.camera.eye();
         let ray = Ray::new(eye, p - eye);
@@ -370,33 +555,87 @@ impl Walker<'_> {
         let color = if c.is_finite() {
             c.as_vec3().to_array()
         } else {
-            self.non_finite += 1;
+            *bad += 1;
             [0.0; 3]
         };
-        let pixel = Pixel {
+        Some(Pixel {
             color,
             depth: dist as f32,
             normal: hit.ns.as_vec3().to_array(),
             uv: uv.as_vec2().to_array(),
             id: self.task.object + 1,
-        };
-        (pixel, dist)
+        })
     }
 }
 
-/// `true` when point `c` lies inside the convex polygon `poly` (either winding) or within
-/// `tol` of it.
-fn covers(poly: &[DVec2], c: DVec2, tol: f64) -> bool {
-    let n = poly.len();
-    let area: f64 = (0..n).map(|i| poly[i].perp_dot(poly[(i + 1) % n])).sum();
-    let sign = if area >= 0.0 { 1.0 } else { -1.0 };
-    (0..n).all(|i| {
-        let (a, b) = (poly[i], poly[(i + 1) % n]);
-        let e = b - a;
-        let len = e.length();
-        if len == 0.0 {
-            return true;
+/// Whether some pixel centre of the image lies inside the polygon `px` (with bounds `min`,
+/// `max`) or within `tol` of it.
+fn covers_any(px: &[DVec2], min: DVec2, max: DVec2, tol: f64, camera: &Camera) -> bool {
+    let (w, h) = (i64::from(camera.width()), i64::from(camera.height()));
+    let x0 = ceil_i(min.x - 0.5 - tol).max(0);
+    let x1 = floor_i(max.x - 0.5 + tol).min(w - 1);
+    let y0 = ceil_i(min.y - 0.5 - tol).max(0);
+    let y1 = floor_i(max.y - 0.5 + tol).min(h - 1);
+    if x0 > x1 || y0 > y1 {
+        return false;
+    }
+    let edges = Edges::new(px);
+    (y0..=y1)
+        .any(|y| (x0..=x1).any(|x| edges.covers(DVec2::new(x as f64 + 0.5, y as f64 + 0.5), tol)))
+}
+
+/// `v.ceil() as i64` without a library call (x86-64's baseline has no rounding
+/// instruction, and this runs for every piece).
+#[inline]
+fn ceil_i(v: f64) -> i64 {
+    let t = v as i64;
+    if (t as f64) < v { t + 1 } else { t }
+}
+
+/// `v.floor() as i64`, as [`ceil_i`].
+#[inline]
+fn floor_i(v: f64) -> i64 {
+    let t = v as i64;
+    if (t as f64) > v { t - 1 } else { t }
+}
+
+/// A convex polygon (3 or 4 corners, either winding) prepared for many point tests: its
+/// edges, their lengths and its orientation, computed once.
+struct Edges {
+    a: [DVec2; 4],
+    e: [DVec2; 4],
+    len: [f64; 4],
+    n: usize,
+    sign: f64,
+}
+
+impl Edges {
+    fn new(poly: &[DVec2]) -> Self {
+        let n = poly.len();
+        let mut out = Edges {
+            a: [DVec2::ZERO; 4],
+            e: [DVec2::ZERO; 4],
+            len: [0.0; 4],
+            n,
+            sign: 1.0,
+        };
+        let mut area = 0.0;
+        for i in 0..n {
+            let b = poly[if i + 1 == n { 0 } else { i + 1 }];
+            area += poly[i].perp_dot(b);
+            out.a[i] = poly[i];
+            out.e[i] = b - poly[i];
+            out.len[i] = out.e[i].length();
         }
-        sign * e.perp_dot(c - a) / len >= -tol
-    })
+        out.sign = if area >= 0.0 { 1.0 } else { -1.0 };
+        out
+    }
+
+    /// `true` when point `c` lies inside the polygon or within `tol` of it.
+    fn covers(&self, c: DVec2, tol: f64) -> bool {
+        (0..self.n).all(|i| {
+            self.len[i] == 0.0
+                || self.sign * self.e[i].perp_dot(c - self.a[i]) / self.len[i] >= -tol
+        })
+    }
 }
