@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
-use texfrac_framebuffer::{DepthBuffer, Framebuffer, Pixel};
+use texfrac_framebuffer::{Framebuffer, Pixel};
 use texfrac_geometry::{Camera, Hit, Part, Ray, Shape, parts_of};
 use texfrac_shading::{Whitted, World};
 
@@ -29,19 +29,20 @@ const CULL_PIXELS: f64 = 4.0;
 /// ...where "near" allows this many pixels beyond the emit tolerance and twice the bulge.
 const CULL_MARGIN: f64 = 0.02;
 
-/// One pixel's candidate from one piece (the task's `piece`-th piece that covers a pixel
-/// centre, whose centre is at `uvs[piece]`).
+/// One pixel's candidate from one piece (the `piece`-th piece of its batch of tasks that
+/// covers a pixel centre).
 struct Fragment {
     index: u32,
     depth: f64,
     piece: u32,
 }
 
-/// What one task left: the fragments of its pieces and each piece's centre `(u, v)`.
+/// What one batch of consecutive tasks left: the fragments of its pieces, in task order,
+/// and each piece's task and centre `(u, v)`.
 #[derive(Default)]
 struct Pieces {
     fragments: Vec<Fragment>,
-    uvs: Vec<DVec2>,
+    uvs: Vec<(u32, DVec2)>,
 }
 
 /// A part of an object and a rectangle (or, for mesh faces, triangle) of its domain.
@@ -96,24 +97,33 @@ pub fn render_priority_cancellable(
     let emitted = AtomicU64::new(0);
     let non_finite = AtomicU64::new(0);
     let total = tasks.len() as u32;
+    // Tasks go in batches of consecutive ones (a terrain has a task a face): the
+    // batch's output is its tasks' in order, so the result is the same for any batch size.
+    let batch = (tasks.len() / 512).max(1);
     let pieces: Vec<Pieces> = tasks
-        .par_iter()
-        .map(|task| {
+        .par_chunks(batch)
+        .enumerate()
+        .map(|(b, chunk)| {
             let mut out = Pieces::default();
-            if cancel.is_cancelled() {
-                return out;
+            let mut count = 0;
+            for (k, task) in chunk.iter().enumerate() {
+                if cancel.is_cancelled() {
+                    return out;
+                }
+                let obj = &scene.objects[task.object as usize];
+                let mut walker = Walker {
+                    camera: &camera,
+                    shape: obj.shape(),
+                    task,
+                    index: (b * batch + k) as u32,
+                    out: &mut out,
+                    pieces: 0,
+                };
+                walker.start();
+                count += walker.pieces;
             }
-            let obj = &scene.objects[task.object as usize];
-            let mut walker = Walker {
-                camera: &camera,
-                shape: obj.shape(),
-                task,
-                out: &mut out,
-                pieces: 0,
-            };
-            walker.start();
-            emitted.fetch_add(walker.pieces, Ordering::Relaxed);
-            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            emitted.fetch_add(count, Ordering::Relaxed);
+            let n = done.fetch_add(chunk.len(), Ordering::Relaxed) + chunk.len();
             progress(n as u32, total);
             out
         })
@@ -125,63 +135,98 @@ pub fn render_priority_cancellable(
     // in task order), then the pieces kept anywhere are shaded, each once.
     let n = s.width as usize * s.height as usize;
     let mut nearest = vec![(f64::INFINITY, u32::MAX, u32::MAX); n];
-    for (t, p) in pieces.iter().enumerate() {
+    for (b, p) in pieces.iter().enumerate() {
         for f in &p.fragments {
             let e = &mut nearest[f.index as usize];
             if f.depth < e.0 {
-                *e = (f.depth, t as u32, f.piece);
+                *e = (f.depth, b as u32, f.piece);
             }
         }
     }
-    let mut visible: Vec<Vec<u32>> = pieces.iter().map(|_| Vec::new()).collect();
-    for &(_, t, piece) in &nearest {
-        if t != u32::MAX {
-            visible[t as usize].push(piece);
+    // Every piece gets a global number (batch by batch); the visible ones, in that order,
+    // are shaded in parallel, one item each, so a task with many visible pieces does not
+    // hold up the rest (a terrain's pieces come from 100,000 one-face tasks, a Bezier
+    // figure's from a few crowded ones).
+    let mut first = Vec::with_capacity(pieces.len());
+    let mut count = 0usize;
+    for p in &pieces {
+        first.push(count);
+        count += p.uvs.len();
+    }
+    const HIDDEN: u32 = u32::MAX;
+    const KEPT: u32 = u32::MAX - 1;
+    let mut slot = vec![HIDDEN; count];
+    for &(_, b, piece) in &nearest {
+        if b != u32::MAX {
+            slot[first[b as usize] + piece as usize] = KEPT;
         }
     }
-    let shaded: Vec<Vec<Option<Pixel>>> = tasks
+    let mut visible = Vec::new();
+    for (b, p) in pieces.iter().enumerate() {
+        for piece in 0..p.uvs.len() {
+            let g = &mut slot[first[b] + piece];
+            if *g == KEPT {
+                *g = visible.len() as u32;
+                visible.push((b as u32, piece as u32));
+            }
+        }
+    }
+    let scales: Vec<f64> = scene
+        .objects
+        .iter()
+        .map(|o| o.shape().bounds().max_extent_abs().min(f64::MAX))
+        .collect();
+    let shaded: Vec<Option<Pixel>> = visible
         .par_iter()
-        .zip(&pieces)
-        .zip(&mut visible)
-        .map(|((task, p), vis)| {
-            let mut colours = vec![None; p.uvs.len()];
+        .map(|&(b, piece)| {
             if cancel.is_cancelled() {
-                return colours;
+                return None;
             }
-            vis.sort_unstable();
-            vis.dedup();
+            let (t, uv) = pieces[b as usize].uvs[piece as usize];
+            let task = &tasks[t as usize];
             let obj = &scene.objects[task.object as usize];
             let shader = Shader {
                 scene,
                 camera: &camera,
                 tracer: &tracer,
                 shape: obj.shape(),
-                scale: obj.shape().bounds().max_extent_abs().min(f64::MAX),
+                scale: scales[task.object as usize],
                 task,
             };
             let mut bad = 0;
-            for &i in vis.iter() {
-                colours[i as usize] = shader.shade(p.uvs[i as usize], &mut bad);
+            let p = shader.shade(uv, &mut bad);
+            if bad > 0 {
+                non_finite.fetch_add(bad, Ordering::Relaxed);
             }
-            non_finite.fetch_add(bad, Ordering::Relaxed);
-            colours
+            p
         })
         .collect();
     if cancel.is_cancelled() {
         return Err(RenderError::Cancelled);
     }
-    let mut zbuffer = DepthBuffer::new(s.width, s.height);
-    for (i, &(depth, t, piece)) in nearest.iter().enumerate() {
-        if let Some(Some(p)) = shaded.get(t as usize).and_then(|c| c.get(piece as usize)) {
-            zbuffer.offer(i, depth, *p);
-        }
-    }
-    let fb = zbuffer.finish(|x, y| {
-        scene
-            .background(camera.primary_ray(x, y).dir)
-            .as_vec3()
-            .to_array()
-    });
+    // Each pixel its kept piece's shade, or the background (what compositing into a
+    // `DepthBuffer` gives), in parallel.
+    let width = s.width as usize;
+    let pixels: Vec<Pixel> = nearest
+        .par_iter()
+        .enumerate()
+        .map(|(i, &(_, b, piece))| {
+            let kept = (b != u32::MAX)
+                .then(|| shaded[slot[first[b as usize] + piece as usize] as usize])
+                .flatten();
+            kept.unwrap_or_else(|| {
+                let (x, y) = ((i % width) as u32, (i / width) as u32);
+                Pixel {
+                    color: scene
+                        .background(camera.primary_ray(x, y).dir)
+                        .as_vec3()
+                        .to_array(),
+                    ..Pixel::BACKGROUND
+                }
+            })
+        })
+        .collect();
+    let fb = Framebuffer::from_pixels(s.width, s.height, pixels);
     let stats = RenderStats {
         camera_rays: emitted.into_inner(),
         non_finite: non_finite.into_inner(),
@@ -224,6 +269,8 @@ struct Walker<'a> {
     camera: &'a Camera,
     shape: &'a dyn Shape,
     task: &'a Task,
+    /// The task's index in the list of tasks.
+    index: u32,
     out: &'a mut Pieces,
     pieces: u64,
 }
@@ -515,7 +562,7 @@ impl Walker<'_> {
                     None => {
                         let d = (centre - self.camera.eye()).length();
                         depth = Some(d);
-                        self.out.uvs.push(centre_uv);
+                        self.out.uvs.push((self.index, centre_uv));
                         d
                     }
                 };
