@@ -206,7 +206,11 @@ fn main() {
                 let terrain = r.scene.starts_with("terrain");
                 rows.push(Row {
                     group: "rays, one thread",
-                    what: r.scene.clone(),
+                    what: format!(
+                        "{} ({:.2} M rays/s with hit records)",
+                        r.scene,
+                        r.ours_full_per_s / 1e6
+                    ),
                     ours: r.ours_per_s / 1e6,
                     peer: r.embree_per_s / 1e6,
                     unit: "M rays/s",
