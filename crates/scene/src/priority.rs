@@ -297,6 +297,16 @@ struct Corner {
     px: Option<DVec2>,
 }
 
+/// The corners' projections (the first `corners.len()` entries), or `None` when one is
+/// behind the eye.
+fn projected(corners: &[Corner]) -> Option<[DVec2; 4]> {
+    let mut px = [DVec2::ZERO; 4];
+    for (q, c) in px.iter_mut().zip(corners) {
+        *q = c.px?;
+    }
+    Some(px)
+}
+
 /// The corners' `(u, v)` of the piece `lo, size` (3 of them for a triangle domain).
 fn corner_uvs(lo: DVec2, size: DVec2, tri: bool) -> [DVec2; 4] {
     if tri {
@@ -368,21 +378,12 @@ impl Walker<'_> {
         // nothing and neither would its descendants (see the test before splitting below;
         // a piece bulges about a quarter as much as its parent): done before its centre is
         // evaluated, which is most of a piece's cost.
-        if parent_bulge <= BULGE_PIXELS {
-            let mut px = [DVec2::ZERO; 4];
-            let mut ok = true;
-            for (q, c) in px.iter_mut().zip(&corners[..n]) {
-                match c.px {
-                    Some(x) => *q = x,
-                    None => ok = false,
-                }
-            }
+        if let (true, Some(px)) = (parent_bulge <= BULGE_PIXELS, projected(&corners[..n])) {
             let px = &px[..n];
             let (min, max) = px
                 .iter()
                 .fold((px[0], px[0]), |(a, b), &p| (a.min(p), b.max(p)));
-            if ok
-                && (max - min).max_element() <= CULL_PIXELS
+            if (max - min).max_element() <= CULL_PIXELS
                 && !covers_any(
                     px,
                     min,
@@ -408,16 +409,7 @@ impl Walker<'_> {
         {
             return; // wholly behind the eye
         }
-        let mut px = [DVec2::ZERO; 4];
-        let mut in_front = true;
-        for (q, c) in px.iter_mut().zip(&corners[..n]) {
-            match c.px {
-                Some(x) => *q = x,
-                None => in_front = false,
-            }
-        }
-        let px = &px[..n];
-        let (true, Some(cpx)) = (in_front, centre.px) else {
+        let (Some(px), Some(cpx)) = (projected(&corners[..n]), centre.px) else {
             // Partly behind the eye: split to find the part in front, up to a limit.
             if level < NEAR_LEVEL {
                 let domain = (lo, size, level);
@@ -425,6 +417,7 @@ impl Walker<'_> {
             }
             return;
         };
+        let px = &px[..n];
         // Off screen entirely: nothing to draw.
         let (min, max) = px
             .iter()

@@ -11,9 +11,9 @@ use crate::{Aabb, BasicHit, Bvh, GeometryError, Hit, Part, Ray, Shape, SurfacePo
 /// An indexed triangle mesh, ray-traced through a [`Bvh`] with a watertight ray-triangle
 /// test (rays cannot slip between triangles that share an edge). A mesh that is a height
 /// field on a grid (every vertex on one of a few `x` and `z` values, every triangle in one
-/// grid cell: a terrain) is walked instead through a min/max quadtree over the grid, with
-/// the same triangle test; the BVH stays as the reference path
-/// ([`TriangleMesh::intersect_reference`]).
+/// grid cell, one height at each grid point: a terrain) is walked instead through a
+/// min/max quadtree over the grid, with the same triangle test; the BVH stays as the
+/// reference path ([`TriangleMesh::intersect_reference`]).
 ///
 /// Triangle `i` is [`Part::Face`]`(i)`, parameterised by barycentric coordinates:
 /// `P(u, v) = p0 + u (p1 - p0) + v (p2 - p0)`; its geometric normal
