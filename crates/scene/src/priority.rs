@@ -640,11 +640,10 @@ fn floor_i(v: f64) -> i64 {
 }
 
 /// A convex polygon (3 or 4 corners, either winding) prepared for many point tests: its
-/// edges, their lengths and its orientation, computed once.
+/// edges and its orientation, computed once.
 struct Edges {
     a: [DVec2; 4],
     e: [DVec2; 4],
-    len: [f64; 4],
     n: usize,
     sign: f64,
 }
@@ -655,7 +654,6 @@ impl Edges {
         let mut out = Edges {
             a: [DVec2::ZERO; 4],
             e: [DVec2::ZERO; 4],
-            len: [0.0; 4],
             n,
             sign: 1.0,
         };
@@ -665,17 +663,23 @@ impl Edges {
             area += poly[i].perp_dot(b);
             out.a[i] = poly[i];
             out.e[i] = b - poly[i];
-            out.len[i] = out.e[i].length();
         }
         out.sign = if area >= 0.0 { 1.0 } else { -1.0 };
         out
     }
 
-    /// `true` when point `c` lies inside the polygon or within `tol` of it.
+    /// `true` when point `c` lies inside the polygon or within `tol` (>= 0) of it: on
+    /// the inner side of every edge, or less than `tol` outside it. The distance is
+    /// divided out only for a point outside an edge (inside, it is not negative, and a
+    /// degenerate edge, where it is 0, passes either way).
     fn covers(&self, c: DVec2, tol: f64) -> bool {
         (0..self.n).all(|i| {
-            self.len[i] == 0.0
-                || self.sign * self.e[i].perp_dot(c - self.a[i]) / self.len[i] >= -tol
+            let side = self.sign * self.e[i].perp_dot(c - self.a[i]);
+            if side >= 0.0 {
+                return true;
+            }
+            let len = self.e[i].length();
+            len == 0.0 || side / len >= -tol
         })
     }
 }
