@@ -127,3 +127,35 @@ fn a_mesh_that_is_not_a_grid_keeps_its_bvh() {
     assert!(m.is_height_field());
     assert!(!nudged.is_height_field());
 }
+
+#[test]
+fn a_grid_point_with_two_heights_is_not_a_height_field() {
+    // Every cell with its own four vertices (none shared): still one height at each grid
+    // point, so still a height field; then one cell's copy of a corner is raised, and the
+    // mesh keeps its BVH (the quadtree records one height per grid point).
+    let m = grid(6, 6, 2, 0.0);
+    let mut positions = Vec::new();
+    let mut triangles = Vec::new();
+    for t in m.triangles() {
+        let base = positions.len() as u32;
+        positions.extend(t.iter().map(|&k| m.positions()[k as usize]));
+        triangles.push([base, base + 1, base + 2]);
+    }
+    let split = TriangleMesh::new(positions.clone(), triangles.clone(), None).unwrap();
+    assert!(split.is_height_field());
+    // Grid point (1, 1) is a corner of four cells, so more than one copy of it exists.
+    let axis = |f: fn(&DVec3) -> f64| {
+        let mut v: Vec<f64> = m.positions().iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v[1]
+    };
+    let (x, z) = (axis(|p| p.x), axis(|p| p.z));
+    let copies: Vec<usize> = (0..positions.len())
+        .filter(|&k| positions[k].x == x && positions[k].z == z)
+        .collect();
+    assert!(copies.len() >= 2, "{copies:?}");
+    positions[copies[0]].y += 0.25;
+    let raised = TriangleMesh::new(positions, triangles, None).unwrap();
+    assert!(!raised.is_height_field());
+}
