@@ -80,11 +80,12 @@ fn step(f: f32, up: bool) -> f32 {
     f32::from_bits(if (f > 0.0) == up { b + 1 } else { b - 1 })
 }
 
-/// The range of the heights that are not `NaN` (`(inf, -inf)` when none is).
-fn range_of(heights: impl IntoIterator<Item = f64>) -> (f64, f64) {
+/// The range of the heights that are not `NaN` (a grid point no triangle uses; `min` and
+/// `max` pass over it), `(inf, -inf)` when none is.
+#[inline]
+fn range_of<const N: usize>(heights: [f64; N]) -> (f64, f64) {
     heights
         .into_iter()
-        .filter(|h| !h.is_nan())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
             (lo.min(h), hi.max(h))
         })
@@ -310,9 +311,6 @@ impl HeightGrid {
             (pieces, n + 1)
         };
         let f64_range = |(lo, hi): (f32, f32)| (f64::from(lo), f64::from(hi));
-        if !meets(t0, t1, f64_range(self.root)) {
-            return false;
-        }
         let top = self.nodes.len() + 1;
         let w = &self.widths;
         // Depth first from the root: of the children the ray meets (by the height ranges
@@ -353,10 +351,8 @@ impl HeightGrid {
                     let corner = |c: u16| {
                         q.heights[3 * (cj + usize::from(c >> 1)) + ci + usize::from(c & 1)]
                     };
-                    // `min` and `max` pass over NaN (a grid point no triangle uses); a cell
-                    // with a triangle has three corners at least.
-                    let (h0, h1, h2, h3) = (corner(0), corner(1), corner(2), corner(3));
-                    let range = (h0.min(h1).min(h2).min(h3), h0.max(h1).max(h2).max(h3));
+                    // A cell with a triangle has three corners at least.
+                    let range = range_of([corner(0), corner(1), corner(2), corner(3)]);
                     if !meets(s0, s1.min(*t_max), range) {
                         continue;
                     }
@@ -406,7 +402,7 @@ impl HeightGrid {
                 // nodes, eight for quads), a level before they are needed: the walk is
                 // bound by memory latency (random rays, records far apart). The child's
                 // own record was asked for with its siblings a level ago.
-                let first = (nj * w[level - 1] + ni) * 4;
+                let first = grouped(w, level - 2, 2 * ni, 2 * nj);
                 if level == 3 {
                     for q in &self.quads[first..first + 4] {
                         prefetch(q);
