@@ -143,8 +143,8 @@ pub fn render_priority_cancellable(
             }
         }
     }
-    // Every piece gets a global number (batch by batch); the visible ones, in that order,
-    // are shaded in parallel, one item each, so a task with many visible pieces does not
+    // Every piece gets a global number (batch by batch); the visible ones are listed and
+    // shaded in parallel, one item each, so a task with many visible pieces does not
     // hold up the rest (a terrain's pieces come from 100,000 one-face tasks, a Bezier
     // figure's from a few crowded ones).
     let mut first = Vec::with_capacity(pieces.len());
@@ -153,21 +153,15 @@ pub fn render_priority_cancellable(
         first.push(count);
         count += p.uvs.len();
     }
-    const HIDDEN: u32 = u32::MAX;
-    const KEPT: u32 = u32::MAX - 1;
-    let mut slot = vec![HIDDEN; count];
+    // `slot[g]`: where piece `g` is in the list of visible pieces (`u32::MAX`: hidden).
+    let mut slot = vec![u32::MAX; count];
+    let mut visible = Vec::new();
     for &(_, b, piece) in &nearest {
         if b != u32::MAX {
-            slot[first[b as usize] + piece as usize] = KEPT;
-        }
-    }
-    let mut visible = Vec::new();
-    for (b, p) in pieces.iter().enumerate() {
-        for piece in 0..p.uvs.len() {
-            let g = &mut slot[first[b] + piece];
-            if *g == KEPT {
+            let g = &mut slot[first[b as usize] + piece as usize];
+            if *g == u32::MAX {
                 *g = visible.len() as u32;
-                visible.push((b as u32, piece as u32));
+                visible.push((b, piece));
             }
         }
     }
@@ -374,23 +368,16 @@ impl Walker<'_> {
             *q = p;
         }
         let points = &points[..n];
+        // The corners' projections and their bounds, when all are in front of the eye.
+        let front = projected(&corners[..n]).map(|px| (px, bounds(&px[..n])));
         // A small piece whose corners' polygon comes near no pixel centre would draw
         // nothing and neither would its descendants (see the test before splitting below;
         // a piece bulges about a quarter as much as its parent): done before its centre is
         // evaluated, which is most of a piece's cost.
-        if let (true, Some(px)) = (parent_bulge <= BULGE_PIXELS, projected(&corners[..n])) {
-            let px = &px[..n];
-            let (min, max) = px
-                .iter()
-                .fold((px[0], px[0]), |(a, b), &p| (a.min(p), b.max(p)));
+        if let (true, Some((px, (min, max)))) = (parent_bulge <= BULGE_PIXELS, front) {
+            let tol = BULGE_PIXELS + 2.0 * parent_bulge + CULL_MARGIN;
             if (max - min).max_element() <= CULL_PIXELS
-                && !covers_any(
-                    px,
-                    min,
-                    max,
-                    BULGE_PIXELS + 2.0 * parent_bulge + CULL_MARGIN,
-                    self.camera,
-                )
+                && !covers_any(&px[..n], (min, max), tol, self.camera)
             {
                 return;
             }
@@ -409,7 +396,7 @@ impl Walker<'_> {
         {
             return; // wholly behind the eye
         }
-        let (Some(px), Some(cpx)) = (projected(&corners[..n]), centre.px) else {
+        let (Some((px, corner_bounds)), Some(cpx)) = (front, centre.px) else {
             // Partly behind the eye: split to find the part in front, up to a limit.
             if level < NEAR_LEVEL {
                 let domain = (lo, size, level);
@@ -419,9 +406,7 @@ impl Walker<'_> {
         };
         let px = &px[..n];
         // Off screen entirely: nothing to draw.
-        let (min, max) = px
-            .iter()
-            .fold((cpx, cpx), |(a, b), &p| (a.min(p), b.max(p)));
+        let (min, max) = (corner_bounds.0.min(cpx), corner_bounds.1.max(cpx));
         let (w, h) = (
             f64::from(self.camera.width()),
             f64::from(self.camera.height()),
@@ -438,15 +423,10 @@ impl Walker<'_> {
             // projection of a sub-piece is inside the projection of the piece; within twice
             // the centre's bulge on a curved surface, allowed for), so none would cover a
             // pixel centre either. Most pieces of a floor seen at a grazing angle end so.
+            let tol = BULGE_PIXELS + 2.0 * bulge + CULL_MARGIN;
             if extent <= CULL_PIXELS
                 && bulge <= BULGE_PIXELS
-                && !covers_any(
-                    px,
-                    min,
-                    max,
-                    BULGE_PIXELS + 2.0 * bulge + CULL_MARGIN,
-                    self.camera,
-                )
+                && !covers_any(px, (min, max), tol, self.camera)
             {
                 return;
             }
@@ -469,7 +449,7 @@ impl Walker<'_> {
             self.children((lo, size, level), axes, corners, centre, bulge);
             return;
         }
-        self.emit(px, centre_uv, centre_p);
+        self.emit(px, corner_bounds, centre_uv, centre_p);
     }
 
     /// Splits the piece `lo, size` at `level` (`domain`) with `corners` and centre `centre`
@@ -527,45 +507,25 @@ impl Walker<'_> {
     }
 
     /// Writes a fragment, at the depth of the piece's centre `centre` (at `centre_uv`),
-    /// for every pixel whose centre its projected polygon covers (widened by the bulge
-    /// tolerance).
-    fn emit(&mut self, px: &[DVec2], centre_uv: DVec2, centre: DVec3) {
+    /// for every pixel whose centre its projected polygon `px` (with bounds `px_bounds`)
+    /// covers, widened by the bulge tolerance.
+    fn emit(&mut self, px: &[DVec2], px_bounds: (DVec2, DVec2), centre_uv: DVec2, centre: DVec3) {
         self.pieces += 1;
-        let (w, h) = (self.camera.width() as i64, self.camera.height() as i64);
-        let (min, max) = px
-            .iter()
-            .fold((px[0], px[0]), |(a, b), &p| (a.min(p), b.max(p)));
-        let x0 = ceil_i(min.x - 0.5 - BULGE_PIXELS).max(0);
-        let x1 = floor_i(max.x - 0.5 + BULGE_PIXELS).min(w - 1);
-        let y0 = ceil_i(min.y - 0.5 - BULGE_PIXELS).max(0);
-        let y1 = floor_i(max.y - 0.5 + BULGE_PIXELS).min(h - 1);
-        if x0 > x1 || y0 > y1 {
-            return;
-        }
+        let w = i64::from(self.camera.width());
+        let (camera, out, index) = (self.camera, &mut *self.out, self.index);
         let mut depth = None;
-        let edges = Edges::new(px);
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
-                if !edges.covers(c, BULGE_PIXELS) {
-                    continue;
-                }
-                let d = match depth {
-                    Some(d) => d,
-                    None => {
-                        let d = (centre - self.camera.eye()).length();
-                        depth = Some(d);
-                        self.out.uvs.push((self.index, centre_uv));
-                        d
-                    }
-                };
-                self.out.fragments.push(Fragment {
-                    index: (y * w + x) as u32,
-                    depth: d,
-                    piece: (self.out.uvs.len() - 1) as u32,
-                });
-            }
-        }
+        find_covered(px, px_bounds, BULGE_PIXELS, camera, |x, y| {
+            let d = *depth.get_or_insert_with(|| {
+                out.uvs.push((index, centre_uv));
+                (centre - camera.eye()).length()
+            });
+            out.fragments.push(Fragment {
+                index: (y * w + x) as u32,
+                depth: d,
+                piece: (out.uvs.len() - 1) as u32,
+            });
+            false
+        });
     }
 }
 
@@ -608,9 +568,22 @@ impl Shader<'_> {
     }
 }
 
-/// Whether some pixel centre of the image lies inside the polygon `px` (with bounds `min`,
-/// `max`) or within `tol` of it.
-fn covers_any(px: &[DVec2], min: DVec2, max: DVec2, tol: f64, camera: &Camera) -> bool {
+/// The bounds `(min, max)` of the points `px`.
+fn bounds(px: &[DVec2]) -> (DVec2, DVec2) {
+    px.iter()
+        .fold((px[0], px[0]), |(a, b), &p| (a.min(p), b.max(p)))
+}
+
+/// Calls `f(x, y)` for the pixels of the image whose centres lie inside the polygon `px`
+/// (with bounds `(min, max)`) or within `tol` of it, row by row, until `f` returns `true`;
+/// returns whether it did.
+fn find_covered(
+    px: &[DVec2],
+    (min, max): (DVec2, DVec2),
+    tol: f64,
+    camera: &Camera,
+    mut f: impl FnMut(i64, i64) -> bool,
+) -> bool {
     let (w, h) = (i64::from(camera.width()), i64::from(camera.height()));
     let x0 = ceil_i(min.x - 0.5 - tol).max(0);
     let x1 = floor_i(max.x - 0.5 + tol).min(w - 1);
@@ -620,8 +593,20 @@ fn covers_any(px: &[DVec2], min: DVec2, max: DVec2, tol: f64, camera: &Camera) -
         return false;
     }
     let edges = Edges::new(px);
-    (y0..=y1)
-        .any(|y| (x0..=x1).any(|x| edges.covers(DVec2::new(x as f64 + 0.5, y as f64 + 0.5), tol)))
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            if edges.covers(DVec2::new(x as f64 + 0.5, y as f64 + 0.5), tol) && f(x, y) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Whether some pixel centre lies inside the polygon `px` (with bounds `bounds`) or within
+/// `tol` of it.
+fn covers_any(px: &[DVec2], bounds: (DVec2, DVec2), tol: f64, camera: &Camera) -> bool {
+    find_covered(px, bounds, tol, camera, |_, _| true)
 }
 
 /// `v.ceil() as i64` without a library call (x86-64's baseline has no rounding
