@@ -3,7 +3,8 @@
 
 use glam::DVec3;
 use texfrac_framebuffer::Framebuffer;
-use texfrac_scene::{Scene, ShapeSpec, figure, render};
+use texfrac_render::{Control, Renderer, SceneWorld, render};
+use texfrac_scene::{Scene, ShapeSpec, figure};
 use texfrac_shading::{Light, World, reflect};
 
 fn quadrics() -> Scene {
@@ -22,7 +23,7 @@ fn object_named(scene: &Scene, name: &str) -> usize {
 }
 
 fn render_fb(scene: &Scene) -> Framebuffer {
-    let (fb, stats) = render(scene, &|_, _| {}).unwrap();
+    let (fb, stats) = render(scene, &Control::new().renderer(Renderer::Raytrace)).unwrap();
     assert_eq!(
         stats.non_finite, 0,
         "NaN or infinity reached the framebuffer"
@@ -32,7 +33,7 @@ fn render_fb(scene: &Scene) -> Framebuffer {
 
 /// The ambient term `ka Ia Od` of an object: the least any of its pixels can show.
 fn ambient_of(scene: &Scene, object: usize) -> DVec3 {
-    let m = scene.material(object as u32);
+    let m = &scene.materials[scene.objects[object].material].phong;
     m.ka * scene.ambient * m.color
 }
 
@@ -54,7 +55,9 @@ fn sphere_highlight_is_where_light_reflects_toward_the_eye() {
         }
     }
     let ray = cam.primary_ray(at.0, at.1);
-    let hit = scene.intersect(&ray, f64::INFINITY).unwrap();
+    let hit = SceneWorld::new(&scene)
+        .shading_hit(&ray, f64::INFINITY)
+        .unwrap();
     let l = (light_position(&scene) - hit.p).normalize();
     let v = -ray.dir.normalize();
     let r = reflect(-l, hit.ns);
@@ -129,6 +132,7 @@ fn no_acne_and_no_speckles() {
     let scene = quadrics();
     let fb = render_fb(&scene);
     let cam = scene.build_camera().unwrap();
+    let world = SceneWorld::new(&scene);
     let light = light_position(&scene);
     let (mut tested, mut self_hits) = (0u64, 0u64);
     for y in 0..fb.height() {
@@ -144,13 +148,13 @@ fn no_acne_and_no_speckles() {
                     "pixel ({x}, {y}) darker than ambient"
                 );
             }
-            let hit = scene
-                .intersect(&cam.primary_ray(x, y), f64::INFINITY)
+            let hit = world
+                .shading_hit(&cam.primary_ray(x, y), f64::INFINITY)
                 .unwrap();
             if hit.ng.dot(light - hit.p) > 0.0 {
                 tested += 1;
                 let shadow = hit.spawn_ray_to(light);
-                if scene
+                if world
                     .intersect(&shadow, 1.0)
                     .is_some_and(|h| h.object_id == hit.object_id)
                 {
@@ -238,6 +242,7 @@ fn texture_grid_lines_lie_where_the_paper_map_puts_them() {
     let scene = figure("texture-cylinder").unwrap().scene().unwrap();
     let fb = render_fb(&scene);
     let cam = scene.build_camera().unwrap();
+    let world = SceneWorld::new(&scene);
     let cyl = object_named(&scene, "cylinder");
     let (cells_x, cells_y, lw, h_max) = (8.0, 5.0, 0.16, 2.4);
     let (mut agree, mut disagree, mut skipped) = (0u32, 0u32, 0u32);
@@ -248,7 +253,7 @@ fn texture_grid_lines_lie_where_the_paper_map_puts_them() {
                 continue;
             }
             let ray = cam.primary_ray(x, y);
-            let hit = scene.intersect(&ray, f64::INFINITY).unwrap();
+            let hit = world.shading_hit(&ray, f64::INFINITY).unwrap();
             // Texture coordinates from the hit point by the paper's formulas, mirrored
             // into our world: x_i = (theta + pi/2) / pi, y_i = (h_max - h) / h_max.
             let theta = hit.p.x.atan2(hit.p.z);
@@ -256,8 +261,8 @@ fn texture_grid_lines_lie_where_the_paper_map_puts_them() {
             // Distance, in cells, from the nearest line; and a pixel's size in cells.
             let dist = |t: f64, n: f64| ((t * n) - (t * n).round()).abs();
             let (dx, dy) = (dist(xi, cells_x), dist(yi, cells_y));
-            let next = scene.intersect(&cam.primary_ray(x + 1, y), f64::INFINITY);
-            let below = scene.intersect(&cam.primary_ray(x, y + 1), f64::INFINITY);
+            let next = world.shading_hit(&cam.primary_ray(x + 1, y), f64::INFINITY);
+            let below = world.shading_hit(&cam.primary_ray(x, y + 1), f64::INFINITY);
             let (Some(nx), Some(ny)) = (next, below) else {
                 continue;
             };

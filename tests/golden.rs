@@ -18,7 +18,8 @@
 //! --test golden`, look at them, and commit them.
 
 use texfrac_framebuffer::{PngEncoding, Rgb8Image};
-use texfrac_scene::{FIGURES, render_scene};
+use texfrac_render::{Control, render};
+use texfrac_scene::FIGURES;
 use texfrac_tests::{blessing, failure_dir, reference_dir};
 
 #[test]
@@ -27,7 +28,7 @@ fn figures_match_their_golden_images() {
     for f in FIGURES {
         let scene = f.scene().unwrap();
         // With the renderer the figure names, as `texfrac figures` draws it.
-        let (fb, stats) = render_scene(&scene, &|_, _| {}).unwrap();
+        let (fb, stats) = render(&scene, &Control::new()).unwrap();
         assert_eq!(stats.non_finite, 0);
         let actual = fb.to_rgb8(PngEncoding::Srgb);
         let path = reference_dir()

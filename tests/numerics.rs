@@ -8,7 +8,8 @@ use std::fmt::Write as _;
 use glam::{DVec2, DVec3};
 use proptest::prelude::*;
 use texfrac_geometry::{Part, Ray};
-use texfrac_scene::{Scene, ShapeSpec, parse_scene, render, render_priority};
+use texfrac_render::{Control, Renderer, SceneWorld, render};
+use texfrac_scene::{Scene, ShapeSpec, parse_scene};
 use texfrac_shading::{Whitted, World};
 
 /// One random object, written as scene-file TOML.
@@ -120,7 +121,7 @@ proptest! {
             // scene-error tests' business.
             Err(_) => return Ok(()),
         };
-        for (name, result) in [("raytrace", render(&scene, &|_, _| {})), ("priority", render_priority(&scene, &|_, _| {}))] {
+        for (name, result) in [("raytrace", render(&scene, &Control::new().renderer(Renderer::Raytrace))), ("priority", render(&scene, &Control::new().renderer(Renderer::Priority)))] {
             let (fb, stats) = result.unwrap();
             prop_assert_eq!(stats.non_finite, 0, "{}: {}", name, text);
             prop_assert!(fb.pixels().iter().all(|p| p.color.iter().all(|c| c.is_finite())
@@ -179,6 +180,7 @@ material = "mirror"
 #[test]
 fn awkward_points_shade_finite() {
     let scene = awkward_scene();
+    let world = SceneWorld::new(&scene);
     let tracer = Whitted {
         max_depth: 6,
         shadows: true,
@@ -224,9 +226,9 @@ fn awkward_points_shade_finite() {
             Ray::new(q - 3.0 * t, t),
             Ray::new(q + n * 1e-12 - 3.0 * t, t),
         ] {
-            let c = tracer.radiance(&scene, &ray);
+            let c = tracer.radiance(&world, &ray);
             assert!(c.is_finite(), "radiance {c} for {ray:?}");
-            if let Some(h) = scene.intersect(&ray, f64::INFINITY) {
+            if let Some(h) = world.shading_hit(&ray, f64::INFINITY) {
                 assert!(h.t.is_finite() && h.ns.is_finite() && h.ng.is_finite());
             }
             rays += 1;

@@ -19,7 +19,8 @@
 //! from silhouettes.
 
 use texfrac_framebuffer::{Framebuffer, PngEncoding};
-use texfrac_scene::{FIGURES, Renderer, render, render_priority};
+use texfrac_render::{Control, Renderer, render};
+use texfrac_scene::FIGURES;
 use texfrac_tests::failure_dir;
 
 struct Agreement {
@@ -98,8 +99,8 @@ fn both_renderers_agree_on_every_figure() {
         let mut scene = f.scene().unwrap();
         scene.settings.spp = 1;
         scene.settings.renderer = Renderer::Raytrace;
-        let (rt, _) = render(&scene, &|_, _| {}).unwrap();
-        let (pr, stats) = render_priority(&scene, &|_, _| {}).unwrap();
+        let (rt, _) = render(&scene, &Control::new().renderer(Renderer::Raytrace)).unwrap();
+        let (pr, stats) = render(&scene, &Control::new().renderer(Renderer::Priority)).unwrap();
         assert_eq!(
             stats.non_finite, 0,
             "{}: NaN or infinity reached the framebuffer",
@@ -155,8 +156,8 @@ fn grazing_views_of_the_patches_have_no_holes() {
     scene
         .override_settings(Some(384), Some(256), Some(1))
         .unwrap();
-    let (rt, _) = render(&scene, &|_, _| {}).unwrap();
-    let (pr, _) = render_priority(&scene, &|_, _| {}).unwrap();
+    let (rt, _) = render(&scene, &Control::new().renderer(Renderer::Raytrace)).unwrap();
+    let (pr, _) = render(&scene, &Control::new().renderer(Renderer::Priority)).unwrap();
     let a = compare(&rt, &pr);
     let sheet = scene
         .objects

@@ -14,7 +14,7 @@ fuzz_target!(|data: &[u8]| {
         scene
             .override_settings(Some(8), Some(8), Some(1))
             .expect("8x8 at 1 spp is valid");
-        let (fb, stats) = texfrac_scene::render_scene(&scene, &|_, _| {}).expect("renders");
+        let (fb, stats) = texfrac_render::render(&scene, &texfrac_render::Control::new()).expect("renders");
         assert_eq!(
             stats.non_finite, 0,
             "NaN or infinity reached the framebuffer"

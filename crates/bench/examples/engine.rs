@@ -16,7 +16,7 @@ fn main() {
     let mut best = f64::INFINITY;
     for _ in 0..7 {
         let t = std::time::Instant::now();
-        let rendered = texfrac_scene::render_scene(&scene, &|_, _| {});
+        let rendered = texfrac_render::render(&scene, &texfrac_render::Control::new());
         best = best.min(t.elapsed().as_secs_f64());
         if let Err(e) = rendered {
             eprintln!("engine: {e}");

@@ -9,6 +9,8 @@
 //! - at 16 samples, texfrac's render time in process against the trace time POV-Ray
 //!   reports (the engines without start-up);
 //! - the visible-priority renderer against the ray tracer on the Bezier figure;
+//! - 10,000 random spheres at 512 x 512, 1 spp: the object BVH against the linear scan
+//!   over the objects' bounds (same image, checked);
 //! - single-ray throughput against Embree 4 (`rtcIntersect1`) on a level-10 terrain and
 //!   10,000 spheres;
 //! - terrain generation and 1-D fBm rates at several sizes, with the growth exponent (slope
@@ -21,7 +23,9 @@ use std::process::Command;
 use std::time::Instant;
 
 use serde::Serialize;
-use texfrac_scene::{FIGURES, Renderer, Scene, render_scene, to_povray};
+use texfrac_export::to_povray;
+use texfrac_render::{Control, Renderer, render};
+use texfrac_scene::{FIGURES, Scene};
 
 #[derive(Serialize)]
 struct Row {
@@ -99,6 +103,59 @@ fn slope(pts: &[(f64, f64)]) -> f64 {
         / lx.iter().map(|x| (x - mx).powi(2)).sum::<f64>()
 }
 
+/// A scene of `n` random spheres (radii 0.05 to 0.25) in a 20 x 4 x 20 box seen from
+/// above at an angle, one light; deterministic (a fixed linear congruential sequence).
+fn spheres_scene(n: usize) -> Scene {
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut text = String::from(
+        "[camera]\neye = [0.0, 14.0, 22.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_deg = 50.0\n\
+         [render]\nwidth = 512\nheight = 512\n\
+         [[light]]\ntype = \"point\"\nposition = [5.0, 20.0, 10.0]\n",
+    );
+    for _ in 0..n {
+        let c = [20.0 * next() - 10.0, 4.0 * next(), 20.0 * next() - 10.0];
+        let r = 0.05 + 0.2 * next();
+        text.push_str(&format!(
+            "[[object]]\nshape = \"sphere\"\ncenter = [{}, {}, {}]\nradius = {r}\n",
+            c[0], c[1], c[2]
+        ));
+    }
+    texfrac_scene::parse_scene(&text, "spheres.toml").expect("a valid scene")
+}
+
+/// The object BVH against the linear scan on 10,000 spheres; panics if their images
+/// differ in any bit.
+fn object_bvh_row() -> Row {
+    let scene = spheres_scene(10_000);
+    let bvh_control = Control::new();
+    let linear_control = Control::new().linear_scan(true);
+    let (a, _) = render(&scene, &bvh_control).unwrap();
+    let (b, _) = render(&scene, &linear_control).unwrap();
+    assert!(
+        a == b,
+        "the BVH and the linear scan must give the same image"
+    );
+    let bvh = best_of(3, || timed(|| drop(render(&scene, &bvh_control).unwrap())));
+    let linear = timed(|| drop(render(&scene, &linear_control).unwrap()));
+    eprintln!("bench: 10,000 spheres done");
+    Row {
+        group: "objects",
+        what: "10,000 spheres, 512x512 at 1 spp: BVH vs linear scan".into(),
+        ours: linear / bvh,
+        peer: 1.0,
+        unit: "x faster",
+        ratio: linear / bvh,
+        target: ">= 20 x".into(),
+        met: Some(linear / bvh >= 20.0),
+    }
+}
+
 fn main() {
     let texfrac = PathBuf::from(
         std::env::args()
@@ -163,7 +220,7 @@ fn main() {
             });
             if spp == 16 {
                 let engine = best_of(3, || {
-                    timed(|| drop(render_scene(&scene, &|_, _| {}).unwrap()))
+                    timed(|| drop(render(&scene, &Control::new()).unwrap()))
                 });
                 rows.push(Row {
                     group: "figure, engine",
@@ -184,9 +241,9 @@ fn main() {
     {
         let mut s = fig_scene("bezier", 512, 1);
         s.settings.renderer = Renderer::Priority;
-        let pri = best_of(3, || timed(|| drop(render_scene(&s, &|_, _| {}).unwrap())));
+        let pri = best_of(3, || timed(|| drop(render(&s, &Control::new()).unwrap())));
         s.settings.renderer = Renderer::Raytrace;
-        let ray = best_of(3, || timed(|| drop(render_scene(&s, &|_, _| {}).unwrap())));
+        let ray = best_of(3, || timed(|| drop(render(&s, &Control::new()).unwrap())));
         rows.push(Row {
             group: "renderers",
             what: "bezier: visible priority vs ray tracing".into(),
@@ -198,6 +255,8 @@ fn main() {
             met: Some(pri < ray),
         });
     }
+
+    rows.push(object_bvh_row());
 
     // Rays against Embree.
     match texfrac_embree::throughput::measure(10, 10_000, 200_000) {
@@ -307,12 +366,12 @@ fn main() {
     for size in [128u32, 256, 512, 1024] {
         let s = fig_scene("quadrics", size, 1);
         // Small images take milliseconds: time enough renders to fill 0.2 s.
-        let once = timed(|| drop(render_scene(&s, &|_, _| {}).unwrap()));
+        let once = timed(|| drop(render(&s, &Control::new()).unwrap()));
         let k = ((0.2 / once.max(1e-6)).ceil() as usize).clamp(1, 1000);
         let t = best_of(3, || {
             timed(|| {
                 for _ in 0..k {
-                    drop(render_scene(&s, &|_, _| {}).unwrap());
+                    drop(render(&s, &Control::new()).unwrap());
                 }
             }) / k as f64
         });
@@ -339,7 +398,7 @@ fn main() {
                 .build()
                 .unwrap();
             best_of(3, || {
-                timed(|| pool.install(|| drop(render_scene(&s, &|_, _| {}).unwrap())))
+                timed(|| pool.install(|| drop(render(&s, &Control::new()).unwrap())))
             })
         };
         let (one, two) = (run(1), run(2));

@@ -14,10 +14,8 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use texfrac_fractal::{FractalError, Schedule, Terrain, TerrainParams};
 use texfrac_framebuffer::{Framebuffer, PngEncoding, write_atomically};
-use texfrac_scene::{
-    Cancel, FIGURES, MeshFormat, PLOTS, RenderError, Renderer, Scene, figure, load_scene,
-    render_scene_cancellable, write_mesh,
-};
+use texfrac_render::{Cancel, Control, RenderError, Renderer};
+use texfrac_scene::{FIGURES, MeshFormat, PLOTS, Scene, figure, load_scene, write_mesh};
 
 /// Set by the first Ctrl-C (SIGINT/SIGTERM); a second one exits at once.
 static INTERRUPTED: Cancel = Cancel::new();
@@ -117,8 +115,8 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Write a scene for POV-Ray 3.7 (one source of truth: the exporter reads texfrac's
-    /// scene model). Work in progress: no textures or bumps yet.
+    /// Write a scene for POV-Ray 3.7 and Mitsuba 3 (one source of truth: the exporters
+    /// read texfrac's scene model), textures, height tables and bumps included.
     Export {
         /// The scene, a TOML file.
         scene: PathBuf,
@@ -465,7 +463,7 @@ fn render_file(
     let mut scene = load_scene(scene_path).map_err(|e| bad_input(e.to_string()))?;
     scene
         .override_settings(opts.width, opts.height, opts.spp)
-        .map_err(|(field, reason)| bad_input(format!("--{field}: {reason}")))?;
+        .map_err(|e| bad_input(format!("--{}: {}", e.field, e.reason)))?;
     if let Some(r) = opts.renderer {
         scene.settings.renderer = r;
     }
@@ -482,7 +480,7 @@ fn figures(dir: &Path, exr: bool, spp: Option<u32>, enc: PngEncoding) -> Result<
             .map_err(|e| failed(format!("built-in figure {}: {e}", f.name)))?;
         scene
             .override_settings(None, None, spp)
-            .map_err(|(field, reason)| bad_input(format!("--{field}: {reason}")))?;
+            .map_err(|e| bad_input(format!("--{}: {}", e.field, e.reason)))?;
         scenes.push(scene);
     }
     std::fs::create_dir_all(dir)
@@ -530,15 +528,12 @@ fn render_with_progress(scene: &Scene, label: &str) -> Result<Framebuffer, Failu
         eprintln!("{label}: rendering {}x{} ...", s.width, s.height);
     }
     let start = Instant::now();
-    let (fb, stats) = render_scene_cancellable(
-        scene,
-        &|done, total| {
-            bar.set_length(u64::from(total));
-            bar.set_position(u64::from(done));
-        },
-        &INTERRUPTED,
-    )
-    .map_err(|e| match e {
+    let progress = |done: u64, total: u64| {
+        bar.set_length(total);
+        bar.set_position(done);
+    };
+    let control = Control::new().progress(&progress).cancel(&INTERRUPTED);
+    let (fb, stats) = texfrac_render::render(scene, &control).map_err(|e| match e {
         RenderError::Cancelled => interrupted(),
         e => bad_input(format!("{label}: {e}")),
     })?;
@@ -552,7 +547,7 @@ fn render_with_progress(scene: &Scene, label: &str) -> Result<Framebuffer, Failu
             Renderer::Raytrace => format!("ray traced at {} spp", s.spp),
             Renderer::Priority => "by visible priority".to_owned(),
         },
-        stats.camera_rays as f64 / secs.max(1e-9) / 1e6,
+        (stats.primary_rays + stats.pieces) as f64 / secs.max(1e-9) / 1e6,
         match s.renderer {
             Renderer::Raytrace => "camera rays",
             Renderer::Priority => "pieces",
@@ -673,7 +668,7 @@ fn fbm(a: FbmArgs, out: &Path) -> Result<(), Failure> {
 }
 
 fn terrain(p: TerrainParams, size: f64, sea_level: Option<f64>, out: &Path) -> Result<(), Failure> {
-    let format = MeshFormat::from_path(out).map_err(bad_input)?;
+    let format = MeshFormat::from_path(out).map_err(|e| bad_input(e.to_string()))?;
     let ext = out
         .extension()
         .map(|e| e.to_string_lossy().into_owned())
@@ -881,23 +876,23 @@ fn export(
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "scene".into());
         let export =
-            texfrac_scene::to_povray(&scene, &stem).map_err(|e| bad_input(e.to_string()))?;
+            texfrac_export::to_povray(&scene, &stem).map_err(|e| bad_input(e.to_string()))?;
         for path in export.write(p).map_err(|e| failed(e.to_string()))? {
             eprintln!("wrote {}", path.display());
         }
     }
     if let Some(m) = mitsuba {
-        let opt = texfrac_scene::MitsubaOptions {
+        let opt = texfrac_export::MitsubaOptions {
             grid,
             spp: spp.max(1),
             mode: if diffuse {
-                texfrac_scene::MitsubaMode::Diffuse
+                texfrac_export::MitsubaMode::Diffuse
             } else {
-                texfrac_scene::MitsubaMode::Aov
+                texfrac_export::MitsubaMode::Aov
             },
             ..Default::default()
         };
-        for path in texfrac_scene::to_mitsuba(&scene, &opt)
+        for path in texfrac_export::to_mitsuba(&scene, &opt)
             .write(m)
             .map_err(|e| failed(e.to_string()))?
         {

@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 use texfrac_framebuffer::{Framebuffer, Rgb8Image, srgb_encode};
+use texfrac_report::Percentiles;
 
 /// Pixels whose 3 x 3 neighbourhood holds more than one object id (texfrac's id AOV):
 /// there the two renderers' antialiasing and edge rules decide, not their shading.
@@ -113,41 +114,6 @@ pub fn compare_images(
         },
         Rgb8Image::new(w, h, lut),
     )
-}
-
-/// Median, 99th percentile and maximum of a sample.
-#[derive(Clone, Copy, Debug, Default, Serialize)]
-pub struct Percentiles {
-    /// Median.
-    pub p50: f64,
-    /// 99th percentile.
-    pub p99: f64,
-    /// Largest value.
-    pub max: f64,
-    /// Sample size.
-    pub n: usize,
-}
-
-impl Percentiles {
-    /// Of `v` (sorted in place); all NaN for an empty sample.
-    pub fn of(v: &mut [f64]) -> Self {
-        if v.is_empty() {
-            return Self {
-                p50: f64::NAN,
-                p99: f64::NAN,
-                max: f64::NAN,
-                n: 0,
-            };
-        }
-        v.sort_by(f64::total_cmp);
-        let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
-        Self {
-            p50: at(0.5),
-            p99: at(0.99),
-            max: v[v.len() - 1],
-            n: v.len(),
-        }
-    }
 }
 
 /// Linear float RGB images compared away from silhouettes, in units of `peak` (the 99.5th

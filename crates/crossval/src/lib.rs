@@ -1,7 +1,7 @@
 //! Cross-validation of texfrac's figures against POV-Ray 3.7 and Mitsuba 3.
 //!
 //! Each built-in figure is exported from the scene model (nobody writes `.pov` or `.xml`
-//! by hand: [`texfrac_scene::to_povray`], [`texfrac_scene::to_mitsuba`]), rendered by the
+//! by hand: [`texfrac_export::to_povray`], [`texfrac_export::to_mitsuba`]), rendered by the
 //! external renderer and by texfrac, and compared per pixel:
 //!
 //! - **POV-Ray** renders the same Phong model, so the images are compared directly (linear

@@ -2,14 +2,10 @@
 
 use std::fmt::Write as _;
 
-use crate::compare::Percentiles;
 use crate::{Check, FigureReport, Report};
+use texfrac_report::Percentiles;
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
+use texfrac_report::html_escape as esc;
 
 fn db(v: Option<f64>) -> String {
     v.map_or("infinite (identical pixels)".into(), |v| {

@@ -7,16 +7,18 @@ use std::process::Command;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 use serde::Serialize;
+use texfrac_export::{MitsubaMode, MitsubaOptions, to_mitsuba, to_povray};
 use texfrac_framebuffer::{PngEncoding, Rgb8Image};
 use texfrac_geometry::Hit;
-use texfrac_scene::{
-    FIGURES, MitsubaMode, MitsubaOptions, Scene, ShapeSpec, render_scene, to_mitsuba, to_povray,
-};
+use texfrac_render::{Control, SceneWorld};
+use texfrac_scene::{FIGURES, Scene, ShapeSpec};
 use texfrac_shading::{Light, Material, World, phong};
 
+use texfrac_report::Percentiles;
+
 use crate::compare::{
-    DiffuseStats, ImageStats, Percentiles, compare_diffuse, compare_images, diff_view, silhouettes,
-    to_srgb, view,
+    DiffuseStats, ImageStats, compare_diffuse, compare_images, diff_view, silhouettes, to_srgb,
+    view,
 };
 
 /// Why a run could not finish (a failed comparison is not an error: see
@@ -400,7 +402,8 @@ pub fn povray_pixel_centres(dir: &Path) -> Result<PixelConvention, Error> {
     }
     let img = Rgb8Image::load_png(&png).map_err(io)?;
     let (w, h) = (img.width(), img.height());
-    let (fb, _) = render_scene(&scene, &|_, _| {}).map_err(|e| Error::Figure(e.to_string()))?;
+    let (fb, _) = texfrac_render::render(&scene, &Control::new())
+        .map_err(|e| Error::Figure(e.to_string()))?;
     let ours = fb.to_rgb8(PngEncoding::Linear);
     let (mut ax, mut ay, mut dt) = (0, 0, 0);
     for y in 0..h {
@@ -479,9 +482,10 @@ pub fn primary_hits(scene: &Scene) -> Result<Vec<Option<Hit>>, Error> {
         .build_camera()
         .map_err(|e| Error::Figure(e.to_string()))?;
     let (w, h) = (scene.settings.width, scene.settings.height);
+    let world = SceneWorld::new(scene);
     Ok((0..w * h)
         .into_par_iter()
-        .map(|k| scene.intersect(&cam.primary_ray(k % w, k / w), f64::INFINITY))
+        .map(|k| world.shading_hit(&cam.primary_ray(k % w, k / w), f64::INFINITY))
         .collect())
 }
 
@@ -494,6 +498,7 @@ pub fn diffuse_oracle(scene: &Scene, hits: &[Option<Hit>]) -> Result<Vec<[f32; 3
         .build_camera()
         .map_err(|e| Error::Figure(e.to_string()))?;
     let w = scene.settings.width;
+    let world = SceneWorld::new(scene);
     let white = Material {
         color: DVec3::ONE,
         ka: 0.0,
@@ -537,10 +542,10 @@ pub fn diffuse_oracle(scene: &Scene, hits: &[Option<Hit>]) -> Result<Vec<[f32; 3
                     !scene.settings.shadows
                         || !match lights[i] {
                             Light::Point { position, .. } => {
-                                scene.occluded(&h.spawn_ray_to(position), 1.0)
+                                world.occluded(&h.spawn_ray_to(position), 1.0)
                             }
                             Light::Directional { .. } => {
-                                scene.occluded(&h.spawn_ray(l), f64::INFINITY)
+                                world.occluded(&h.spawn_ray(l), f64::INFINITY)
                             }
                         }
                 },
@@ -642,7 +647,7 @@ pub fn run(o: &Options, dir: &Path, progress: &dyn Fn(&str)) -> Result<Report, E
         std::fs::create_dir_all(&fig_dir).map_err(io)?;
         let scene = figure_scene(f.name, o.size, 1)?;
         progress(&format!("{}: texfrac", f.name));
-        let (fb, _) = render_scene(&scene, &|_, _| {})
+        let (fb, _) = texfrac_render::render(&scene, &Control::new())
             .map_err(|e| Error::Figure(format!("{}: {e}", f.name)))?;
         let ours = fb.to_rgb8(PngEncoding::Linear);
         write_png(&ours, &fig_dir.join("texfrac-linear.png"))?;
@@ -704,7 +709,7 @@ pub fn figure_scene(name: &str, size: u32, spp: u32) -> Result<Scene, Error> {
         .map_err(|e| Error::Figure(format!("built-in figure {name}: {e}")))?;
     scene
         .override_settings(Some(size), Some(size), Some(spp))
-        .map_err(|(field, reason)| Error::Figure(format!("{field}: {reason}")))?;
+        .map_err(|e| Error::Figure(e.to_string()))?;
     Ok(scene)
 }
 
@@ -1004,7 +1009,7 @@ pub fn compare_mitsuba(
         // Mitsuba's depth starts at the near clip plane (near_clip along the view axis).
         let (x, y) = ((k as u32) % w, (k as u32) / w);
         let along = cam.primary_ray(x, y).dir.normalize().dot(cam.forward());
-        let tm = f64::from(depth[k]) + texfrac_scene::MITSUBA_NEAR_CLIP / along;
+        let tm = f64::from(depth[k]) + texfrac_export::MITSUBA_NEAR_CLIP / along;
         dz.push((tm - t).abs() / t);
         let pm = DVec3::new(f64::from(px[k]), f64::from(py[k]), f64::from(pz[k]));
         dp.push((pm - hit.p).length() / t);

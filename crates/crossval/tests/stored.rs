@@ -7,7 +7,8 @@ use std::path::PathBuf;
 
 use texfrac_crossval::{THRESHOLDS, compare_mitsuba, compare_povray, figure_scene, judge};
 use texfrac_framebuffer::{PngEncoding, Rgb8Image, read_exr_channels};
-use texfrac_scene::{FIGURES, render_scene};
+use texfrac_render::{Control, render};
+use texfrac_scene::FIGURES;
 
 fn reference(fig: &str, file: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -48,7 +49,7 @@ fn texfrac_stands_within_its_thresholds_of_the_stored_renders() {
     for f in FIGURES {
         let t = THRESHOLDS.iter().find(|t| t.figure == f.name).unwrap();
         let scene = figure_scene(f.name, 128, 1).unwrap();
-        let (fb, _) = render_scene(&scene, &|_, _| {}).unwrap();
+        let (fb, _) = render(&scene, &Control::new()).unwrap();
         let mask = texfrac_crossval::compare::silhouettes(&fb);
         let ours = fb.to_rgb8(PngEncoding::Linear);
         let theirs = Rgb8Image::load_png(&reference(f.name, "povray-128.png")).unwrap();
@@ -81,7 +82,7 @@ fn texfrac_stands_within_its_thresholds_of_the_stored_renders() {
 #[test]
 fn thresholds_catch_a_wrong_image_and_a_pixel_shift() {
     let scene = figure_scene("quadrics", 128, 1).unwrap();
-    let (fb, _) = render_scene(&scene, &|_, _| {}).unwrap();
+    let (fb, _) = render(&scene, &Control::new()).unwrap();
     let mask = texfrac_crossval::compare::silhouettes(&fb);
     let ours = fb.to_rgb8(PngEncoding::Linear);
     let t = THRESHOLDS.iter().find(|t| t.figure == "quadrics").unwrap();

@@ -201,7 +201,7 @@ fn tessellated_case(
         scale,
         min_radius,
     } = extent;
-    let parts = texfrac_geometry::parts_of(shape.as_ref(), usize::MAX);
+    let parts: Vec<Part> = shape.parts().iter().collect();
     let (positions, triangles) = tessellate(shape.as_ref(), &parts, n);
     let (sag, dev) = sagitta(shape.as_ref(), &parts, n);
     // Edges used by one triangle (by index): the open rim and the seams between parts.

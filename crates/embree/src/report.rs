@@ -257,11 +257,7 @@ pub fn run(size: Size, progress: &dyn Fn(usize, usize, &str)) -> Result<EmbreeRe
     })
 }
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
+use texfrac_report::html_escape as esc;
 
 /// A readable HTML page of the report.
 pub fn to_html(r: &EmbreeReport) -> String {
@@ -334,7 +330,7 @@ pub fn to_html(r: &EmbreeReport) -> String {
                 t.slips_embree,
                 t.t_over,
                 t.embree_off_surface,
-                t.t_error.median,
+                t.t_error.p50,
                 t.t_error.p99,
                 t.t_error.max,
                 t.t_error_ulps.p99,
@@ -444,7 +440,7 @@ pub fn to_text(r: &EmbreeReport) -> String {
             sum(&|t| t.t_over),
             format!("{}/{}", sum(&|t| t.slips_ours), sum(&|t| t.slips_embree)),
             sum(&|t| t.embree_off_surface),
-            worst(&|t| t.t_error.median),
+            worst(&|t| t.t_error.p50),
             worst(&|t| t.t_error.p99),
             worst(&|t| t.t_error.max),
             worst(&|t| t.normal_error_deg.p99),

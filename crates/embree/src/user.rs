@@ -8,6 +8,7 @@ use embree4_sys::{RTCBounds, RTCRay, RTCRayHit, RTCRayQueryContext};
 use glam::DVec3;
 use serde::Serialize;
 use texfrac_geometry::{Ray, Shape};
+use texfrac_render::SceneWorld;
 use texfrac_shading::World;
 
 /// One of our shapes as Embree user data. `embree4-rs` copies the user data bitwise on
@@ -96,6 +97,7 @@ pub fn mixed_scene(name: &str, width: u32, height: u32) -> Result<MixedAgreement
     scene.settings.width = width;
     scene.settings.height = height;
     let camera = scene.build_camera().map_err(|e| e.to_string())?;
+    let world = SceneWorld::new(&scene);
     let device = Device::try_new(None).map_err(|e| e.to_string())?;
     let es = Scene::try_new(device, SceneOptions::default()).map_err(|e| e.to_string())?;
     let data: Vec<OurShape<'_>> = scene
@@ -120,7 +122,7 @@ pub fn mixed_scene(name: &str, width: u32, height: u32) -> Result<MixedAgreement
             let r = camera.primary_ray(x, y);
             // Both traversals get the same f32-exact ray.
             let ray = Ray::new(r.origin.as_vec3().as_dvec3(), r.dir.as_vec3().as_dvec3());
-            let ours = scene.intersect(&ray, f64::INFINITY);
+            let ours = world.intersect(&ray, f64::INFINITY);
             let rt = RTCRay {
                 org_x: ray.origin.x as f32,
                 org_y: ray.origin.y as f32,

@@ -6,7 +6,8 @@ use rand::{Rng, RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
 use serde::Serialize;
-use texfrac_geometry::{Part, Ray, Shape, parts_of};
+use texfrac_geometry::{Part, Ray, Shape};
+use texfrac_report::Percentiles;
 
 use crate::rt::{Device, EmbreeError, SceneBuilder};
 
@@ -194,7 +195,7 @@ fn free(ray: Ray) -> TestRay {
 
 /// `n` seeded rays of `family` at `case`.
 pub fn rays(case: &Case, family: RayFamily, n: usize, seed: u64) -> Vec<TestRay> {
-    let parts = parts_of(case.ours.as_ref(), usize::MAX);
+    let parts: Vec<Part> = case.ours.parts().iter().collect();
     let mut rng = Pcg64::seed_from_u64(seed ^ (family as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
     let (c, s) = (case.center, case.scale);
     (0..n)
@@ -241,32 +242,6 @@ pub fn rays(case: &Case, family: RayFamily, n: usize, seed: u64) -> Vec<TestRay>
         .collect()
 }
 
-/// Percentiles of a sample.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-pub struct Spread {
-    /// Median.
-    pub median: f64,
-    /// 99th percentile.
-    pub p99: f64,
-    /// Largest.
-    pub max: f64,
-}
-
-impl Spread {
-    fn of(mut v: Vec<f64>) -> Spread {
-        if v.is_empty() {
-            return Spread::default();
-        }
-        v.sort_by(f64::total_cmp);
-        let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
-        Spread {
-            median: at(0.5),
-            p99: at(0.99),
-            max: v[v.len() - 1],
-        }
-    }
-}
-
 /// The tally of one ray family on one case.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Tally {
@@ -302,14 +277,14 @@ pub struct Tally {
     /// The same for our hit points.
     pub ours_residual_max: f64,
     /// `|t_ours - t_embree| / S`.
-    pub t_error: Spread,
+    pub t_error: Percentiles,
     /// `|t_ours - t_embree|` in units of the threshold's scale (see [`threshold`]).
-    pub t_error_ulps: Spread,
+    pub t_error_ulps: Percentiles,
     /// `|p_ours - p_embree| / S`.
-    pub point_error: Spread,
+    pub point_error: Percentiles,
     /// Angle between the geometric normals, degrees (unsigned: Embree's sign convention
     /// differs between primitive types).
-    pub normal_error_deg: Spread,
+    pub normal_error_deg: Percentiles,
 }
 
 impl Tally {
@@ -609,10 +584,10 @@ pub fn compare(
                 }
             }
         }
-        t.t_error = Spread::of(dts);
-        t.t_error_ulps = Spread::of(ulps);
-        t.point_error = Spread::of(dps);
-        t.normal_error_deg = Spread::of(dns);
+        t.t_error = Percentiles::of(&mut dts);
+        t.t_error_ulps = Percentiles::of(&mut ulps);
+        t.point_error = Percentiles::of(&mut dps);
+        t.normal_error_deg = Percentiles::of(&mut dns);
         out.push((family, t));
     }
     Ok(out)

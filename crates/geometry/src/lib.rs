@@ -66,7 +66,7 @@ pub use error::GeometryError;
 pub use hit::{Hit, Part, SurfacePoint};
 pub use numeric::{gamma, solve_quadratic};
 pub use ray::Ray;
-pub use shape::{BasicHit, Shape, parts_of};
+pub use shape::{BasicHit, Parts, Shape};
 pub use shapes::{
     BezierPatch, BezierSurface, Caps, Cone, Cylinder, Plane, Sphere, ThetaRange, Transformed,
     TriangleMesh,

@@ -55,6 +55,10 @@ pub trait Shape: Send + Sync + std::fmt::Debug {
         None
     }
 
+    /// The parts the shape is made of: what a renderer that subdivides surfaces (rather
+    /// than tracing rays) walks over, and what an exporter tessellates.
+    fn parts(&self) -> Parts;
+
     /// `true` when the surface bounds a solid, so that every ray from inside leaves it
     /// exactly once.
     fn is_closed(&self) -> bool;
@@ -71,21 +75,55 @@ pub trait Shape: Send + Sync + std::fmt::Debug {
     }
 }
 
-/// Every part of a shape, with whether its `(u, v)` domain is a triangle: what a renderer
-/// that subdivides surfaces (rather than tracing rays) walks over.
-pub fn parts_of(shape: &dyn Shape, limit: usize) -> Vec<Part> {
-    let mut parts: Vec<Part> = [Part::Body, Part::BottomCap, Part::TopCap]
-        .into_iter()
-        .filter(|&p| shape.surface(p, DVec2::splat(0.5)).is_some())
-        .collect();
-    for kind in [Part::Face as fn(u32) -> Part, Part::Patch] {
-        let mut i = 0u32;
-        while (i as usize) < limit && shape.surface(kind(i), DVec2::splat(0.25)).is_some() {
-            parts.push(kind(i));
-            i += 1;
-        }
+/// The parts a shape is made of, in the order renderers that subdivide surfaces walk
+/// them: the body, the bottom and top caps, then faces `0..faces`, then patches
+/// `0..patches`. A part is listed exactly when [`Shape::surface`] evaluates it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Parts {
+    /// Whether there is a [`Part::Body`].
+    pub body: bool,
+    /// Whether there is a [`Part::BottomCap`].
+    pub bottom_cap: bool,
+    /// Whether there is a [`Part::TopCap`].
+    pub top_cap: bool,
+    /// Number of mesh triangles ([`Part::Face`]).
+    pub faces: u32,
+    /// Number of Bezier patches ([`Part::Patch`]).
+    pub patches: u32,
+}
+
+impl Parts {
+    /// A shape that is one surface ([`Part::Body`] only).
+    pub const BODY: Parts = Parts {
+        body: true,
+        bottom_cap: false,
+        top_cap: false,
+        faces: 0,
+        patches: 0,
+    };
+
+    /// Every part, in walking order.
+    pub fn iter(&self) -> impl Iterator<Item = Part> + '_ {
+        let surfaces = [
+            (self.body, Part::Body),
+            (self.bottom_cap, Part::BottomCap),
+            (self.top_cap, Part::TopCap),
+        ];
+        surfaces
+            .into_iter()
+            .filter_map(|(present, part)| present.then_some(part))
+            .chain((0..self.faces).map(Part::Face))
+            .chain((0..self.patches).map(Part::Patch))
     }
-    parts
+
+    /// How many parts there are.
+    pub fn count(&self) -> u64 {
+        u64::from(self.body)
+            + u64::from(self.bottom_cap)
+            + u64::from(self.top_cap)
+            + u64::from(self.faces)
+            + u64::from(self.patches)
+    }
 }
 
 /// Shapes behind a pointer are shapes: every method forwards.
@@ -109,6 +147,9 @@ macro_rules! forward_shape {
             }
             fn shading_normal(&self, part: Part, uv: DVec2) -> Option<DVec3> {
                 (**self).shading_normal(part, uv)
+            }
+            fn parts(&self) -> Parts {
+                (**self).parts()
             }
             fn is_closed(&self) -> bool {
                 (**self).is_closed()

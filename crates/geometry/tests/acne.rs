@@ -15,7 +15,6 @@ use rand::{Rng, RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use texfrac_geometry::{
     Caps, Cone, Cylinder, Part, Plane, Ray, Shape, Sphere, Transform, Transformed, TriangleMesh,
-    parts_of,
 };
 
 const POINTS: usize = 1_000_000;
@@ -91,7 +90,7 @@ fn check_thin(
     thin: Option<DVec3>,
     wavy: bool,
 ) {
-    let parts = parts_of(shape, usize::MAX);
+    let parts: Vec<Part> = shape.parts().iter().collect();
     let b = shape.bounds();
     let (center, size) = (0.5 * (b.min + b.max), (b.max - b.min).length());
     let mut rng = Pcg64::seed_from_u64(seed);

@@ -26,8 +26,8 @@ trait Oracle: Shape {
     fn residual(&self, part: Part, p: DVec3) -> f64;
     /// A point strictly inside (closed shapes only).
     fn interior(&self) -> DVec3;
-    /// The parts that exist.
-    fn parts(&self) -> Vec<Part> {
+    /// The parts that exist, found independently of `Shape::parts`.
+    fn oracle_parts(&self) -> Vec<Part> {
         [Part::Body, Part::BottomCap, Part::TopCap]
             .into_iter()
             .filter(|&p| self.surface(p, DVec2::splat(0.5)).is_some())
@@ -127,7 +127,7 @@ impl Oracle for TriangleMesh {
     fn interior(&self) -> DVec3 {
         DVec3::ZERO
     }
-    fn parts(&self) -> Vec<Part> {
+    fn oracle_parts(&self) -> Vec<Part> {
         (0..self.triangles().len() as u32).map(Part::Face).collect()
     }
 }
@@ -178,8 +178,8 @@ impl<S: Oracle> Oracle for Transformed<S> {
     fn outward_orientation(&self) -> bool {
         self.world_from_object().determinant() > 0.0
     }
-    fn parts(&self) -> Vec<Part> {
-        self.inner().parts()
+    fn oracle_parts(&self) -> Vec<Part> {
+        self.inner().oracle_parts()
     }
     fn residual_noise(&self, p: DVec3) -> f64 {
         // Mapping `p` back rounds each object coordinate by about eps times
@@ -433,7 +433,12 @@ fn properties<S: Oracle>(
     dist: f64,
     dirs: &[DVec3],
 ) {
-    let parts = s.parts();
+    let parts = s.oracle_parts();
+    assert_eq!(
+        Shape::parts(s).iter().collect::<Vec<_>>(),
+        parts,
+        "Shape::parts"
+    );
     let part = parts[part_pick % parts.len()];
     // A mesh face's domain is the triangle u + v <= 1: fold the square onto it.
     let uv = if part.is_triangle() && uv.x + uv.y > 1.0 {

@@ -17,8 +17,8 @@ use toml::de::{DeTable, DeValue};
 
 use crate::error::line_col;
 use crate::scene::{
-    CameraSpec, MappingSpec, Object, RenderSettings, Renderer, Scene, SceneMaterial, ShapeSpec,
-    SurfaceMap,
+    CameraSpec, MappingSpec, Object, PRIORITY_NEEDS_BOUNDS, RenderSettings, Renderer, Scene,
+    SceneMaterial, ShapeSpec, SurfaceMap,
 };
 use crate::{SceneError, limits};
 use std::path::PathBuf;
@@ -556,7 +556,7 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
     };
     settings
         .check()
-        .map_err(|(field, reason)| ctx.err(&rp.key(field), reason))?;
+        .map_err(|e| ctx.err(&rp.key(e.field), e.reason))?;
     let background = ctx.color(&rp.key("background"), r.background.unwrap_or([0.0; 3]))?;
     let ambient = ctx.color(&rp.key("ambient"), r.ambient.unwrap_or([1.0; 3]))?;
 
@@ -693,14 +693,8 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
             None => default_material(&mut materials),
         };
         let spec = shape_spec(ctx, &op, o)?;
-        if settings.renderer == Renderer::Priority {
-            if let ShapeSpec::Plane { size: None, .. } = spec {
-                return Err(ctx.err(
-                    &op.key("size"),
-                    "the priority renderer needs finite planes: give this plane a `size` \
-                     (or render with `renderer = \"raytrace\"`)",
-                ));
-            }
+        if settings.renderer == Renderer::Priority && !spec.is_bounded() {
+            return Err(ctx.err(&op.key("size"), PRIORITY_NEEDS_BOUNDS));
         }
         let transform = match &o.transform {
             Some(t) => transform(ctx, &op.key("transform"), t)?,
@@ -709,10 +703,14 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
         let name = o.name.clone().unwrap_or_else(|| format!("object[{i}]"));
         let m = &materials[material];
         let surface = if m.texture.is_some() || m.bump.is_some() {
-            let map = m.mapping.resolve(&spec).map_err(|(key, reason)| {
+            let map = m.mapping.resolve(&spec).map_err(|e| {
                 ctx.err(
-                    &root.key("material").key(&m.name).key("mapping").key(key),
-                    format!("{reason} (used by {name})"),
+                    &root
+                        .key("material")
+                        .key(&m.name)
+                        .key("mapping")
+                        .key(e.field),
+                    format!("{} (used by {name})", e.reason),
                 )
             })?;
             Some(SurfaceMap {

@@ -1,37 +1,16 @@
-//! Scenes, the paper's figures as built-in scenes, and the renderer.
+//! What to draw: texfrac's scene model, its TOML format, and the paper's figures.
 //!
-//! `texfrac-scene` owns the scene description (a TOML file format with serde, validated
-//! into a [`Scene`] with errors that name the file, line, column, field and reason), the
-//! built-in figure scenes ([`FIGURES`]) and the ray-tracing renderer ([`render`]). It
-//! ties the other crates together but knows nothing of command lines or terminals: the
-//! renderer reports progress through a callback.
+//! `texfrac-scene` owns the validated scene model ([`Scene`]: camera, render settings,
+//! lights, materials with their textures, bumps and mappings, and objects of seven shape
+//! kinds: sphere, cylinder, cone, plane, Bezier surface, triangle mesh and fractal
+//! terrain), the TOML scene format that is parsed and validated into it (every error names
+//! the file, line, column, field and reason; `docs/scene-format.md` lists every key), mesh
+//! and patch file IO ([`write_mesh`] and the loaders behind `path` keys), the built-in
+//! assets (`builtin:` images and patch files), and the built-in figures and plots
+//! ([`FIGURES`], [`PLOTS`]).
 //!
-//! # Scene files
-//! ```toml
-//! [camera]
-//! eye = [0.0, 2.0, 8.0]
-//! look_at = [0.0, 1.0, 0.0]
-//! fov_deg = 40.0                 # vertical field of view, degrees
-//!
-//! [render]                       # all optional
-//! width = 320
-//! height = 240
-//! spp = 4
-//!
-//! [[light]]
-//! type = "point"                 # or "directional" with `direction`
-//! position = [-5.0, 8.0, 6.0]
-//!
-//! [material.red]
-//! color = [0.8, 0.1, 0.1]        # linear RGB; also ka kd ks shininess reflect transmit ior
-//!
-//! [[object]]
-//! shape = "sphere"               # sphere, cylinder, cone, plane
-//! center = [0.0, 1.0, 0.0]
-//! radius = 1.0
-//! material = "red"
-//! transform = { rotate_deg = [0.0, 30.0, 0.0] }   # also translate, scale
-//! ```
+//! It must not depend on the renderers (`texfrac-render`), the exporters
+//! (`texfrac-export`) or the command line: they read this model, never the other way.
 //!
 //! # Example
 //! ```
@@ -51,10 +30,8 @@
 //! radius = 1.0
 //! "#;
 //! let scene = texfrac_scene::parse_scene(text, "example.toml").unwrap();
-//! let (fb, stats) = texfrac_scene::render(&scene, &|_, _| {}).unwrap();
-//! assert_eq!(fb.get(8, 8).id, 1); // the sphere covers the centre
-//! assert_eq!(fb.get(0, 0).id, 0); // background in the corner
-//! assert_eq!(stats.non_finite, 0);
+//! assert_eq!(scene.objects[0].spec.kind(), "sphere");
+//! assert_eq!(scene.settings.width, 16);
 //!
 //! let err = texfrac_scene::parse_scene(&text.replace("radius = 1.0", "radius = -1.0"), "bad.toml")
 //!     .unwrap_err();
@@ -65,65 +42,33 @@
 
 mod assets;
 mod error;
-mod export;
 mod figures;
 mod file;
 pub mod limits;
 mod meshio;
-mod mitsuba;
 mod plots;
-mod priority;
-mod render;
 mod scene;
 
 pub use error::SceneError;
-pub use export::{ExportError, PovExport, PovImage, to_povray};
 pub use figures::{FIGURES, Figure, figure};
 pub use file::{load_scene, parse_scene, parse_scene_in};
-pub use meshio::{MeshFormat, write_mesh};
-pub use mitsuba::{
-    ExportBitmap, ExportMesh, MITSUBA_NEAR_CLIP, MitsubaExport, MitsubaMode, MitsubaOptions,
-    to_mitsuba,
-};
+pub use meshio::{MeshError, MeshFormat, PlyMesh, write_mesh, write_ply};
 
 /// Entry points for the fuzz targets (`fuzz/`) and their corpus replay test: the
 /// loaders that take untrusted bytes, with the same caps the scene loader applies.
 #[doc(hidden)]
 pub mod fuzzing {
     /// Parses a mesh file's bytes as `ext` (`obj` or `ply`).
-    pub fn mesh(bytes: &[u8], ext: &str) -> Result<usize, String> {
+    pub fn mesh(bytes: &[u8], ext: &str) -> Result<usize, crate::MeshError> {
         crate::meshio::read_mesh(bytes, ext).map(|m| m.triangles().len())
     }
     /// Parses a Bezier patch file.
-    pub fn patches(text: &str) -> Result<usize, String> {
+    pub fn patches(text: &str) -> Result<usize, crate::MeshError> {
         crate::meshio::read_patches(text).map(|p| p.len())
     }
 }
 pub use plots::{PLOTS, Plot, fbm_traces, mandelbrot, plot};
-pub use priority::{render_priority, render_priority_cancellable};
-
-/// Renders `scene` with the renderer its settings name ([`Renderer`]).
-pub fn render_scene(
-    scene: &Scene,
-    progress: &(dyn Fn(u32, u32) + Sync),
-) -> Result<(texfrac_framebuffer::Framebuffer, RenderStats), RenderError> {
-    render_scene_cancellable(scene, progress, &Cancel::new())
-}
-
-/// [`render_scene`] that stops early, with [`RenderError::Cancelled`], once `cancel` is
-/// set (the CLI sets it on Ctrl-C).
-pub fn render_scene_cancellable(
-    scene: &Scene,
-    progress: &(dyn Fn(u32, u32) + Sync),
-    cancel: &Cancel,
-) -> Result<(texfrac_framebuffer::Framebuffer, RenderStats), RenderError> {
-    match scene.settings.renderer {
-        Renderer::Raytrace => render_cancellable(scene, progress, cancel),
-        Renderer::Priority => render_priority_cancellable(scene, progress, cancel),
-    }
-}
-pub use render::{Cancel, RenderError, RenderStats, render, render_cancellable, strata};
 pub use scene::{
-    CameraSpec, MappingSpec, Object, RenderSettings, Renderer, Scene, SceneMaterial, ShapeSpec,
-    SurfaceMap, SurfaceParams,
+    CameraSpec, FieldError, MappingSpec, Object, PRIORITY_NEEDS_BOUNDS, RenderSettings, Renderer,
+    Scene, SceneMaterial, ShapeSpec, SurfaceMap, SurfaceParams,
 };

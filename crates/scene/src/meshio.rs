@@ -5,7 +5,51 @@ use std::path::Path;
 
 use glam::DVec3;
 use texfrac_framebuffer::{FramebufferError, write_atomically};
-use texfrac_geometry::TriangleMesh;
+use texfrac_geometry::{GeometryError, TriangleMesh};
+
+/// Why a mesh or patch file could not be read, or a mesh file name not be written.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    /// A file name whose extension names no mesh format.
+    #[error("{}: unknown mesh format, expected a .obj or .ply file name", path.display())]
+    UnknownFileName {
+        /// The file name.
+        path: std::path::PathBuf,
+    },
+    /// A mesh file of a format texfrac does not read.
+    #[error("unknown mesh format `.{0}`, expected .obj or .ply")]
+    UnknownFormat(String),
+    /// More triangles than [`MAX_TRIANGLES`].
+    #[error(
+        "{0} triangles is over the cap of {MAX_TRIANGLES} (a cap against runaway files: \
+         raise MAX_TRIANGLES in crates/scene/src/meshio.rs)"
+    )]
+    TooManyTriangles(usize),
+    /// The OBJ reader's complaint.
+    #[error("OBJ: {0}")]
+    Obj(String),
+    /// What is wrong in a PLY file.
+    #[error("PLY: {0}")]
+    Ply(String),
+    /// What is wrong in a Bezier patch file, at a line when one is to blame.
+    #[error("{}{reason}", line.map(|l| format!("line {l}: ")).unwrap_or_default())]
+    Patches {
+        /// 1-based line.
+        line: Option<usize>,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The triangles do not make a mesh (bad indices, non-finite vertices).
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+}
+
+fn patch_error(line: Option<usize>, reason: impl Into<String>) -> MeshError {
+    MeshError::Patches {
+        line,
+        reason: reason.into(),
+    }
+}
 
 /// A mesh file format to write.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -19,7 +63,7 @@ pub enum MeshFormat {
 
 impl MeshFormat {
     /// The format named by `path`'s extension (`.obj` or `.ply`, any case).
-    pub fn from_path(path: &Path) -> Result<Self, String> {
+    pub fn from_path(path: &Path) -> Result<Self, MeshError> {
         match path
             .extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase())
@@ -27,10 +71,9 @@ impl MeshFormat {
         {
             Some("obj") => Ok(MeshFormat::Obj),
             Some("ply") => Ok(MeshFormat::Ply),
-            _ => Err(format!(
-                "{}: unknown mesh format, expected a .obj or .ply file name",
-                path.display()
-            )),
+            _ => Err(MeshError::UnknownFileName {
+                path: path.to_path_buf(),
+            }),
         }
     }
 }
@@ -69,35 +112,79 @@ pub fn write_mesh(
                 }
             }
             MeshFormat::Ply => {
-                write!(
-                    w,
-                    "ply\nformat binary_little_endian 1.0\ncomment {comment}\n\
-                     element vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
-                     property float nx\nproperty float ny\nproperty float nz\n\
-                     element face {}\nproperty list uchar uint vertex_indices\nend_header\n",
-                    positions.len(),
-                    triangles.len()
-                )
-                .map_err(io)?;
-                let mut buf = [0u8; 24];
-                for (p, n) in positions.iter().zip(normals) {
-                    for (k, v) in p.iter().chain(n).enumerate() {
-                        buf[4 * k..4 * k + 4].copy_from_slice(&v.to_le_bytes());
-                    }
-                    w.write_all(&buf).map_err(io)?;
-                }
-                let mut tb = [3u8; 13];
-                for t in triangles {
-                    for (k, v) in t.iter().enumerate() {
-                        tb[1 + 4 * k..5 + 4 * k].copy_from_slice(&v.to_le_bytes());
-                    }
-                    w.write_all(&tb).map_err(io)?;
-                }
+                let mesh = PlyMesh {
+                    comment: &comment,
+                    positions,
+                    normals: Some(normals),
+                    uvs: None,
+                    triangles,
+                };
+                write_ply(&mut w, &mesh).map_err(io)?;
             }
         }
         w.flush().map_err(io)?;
         Ok(())
     })
+}
+
+/// An indexed triangle mesh as PLY writes it: `f32` positions with optional normals and
+/// `(u, v)` (one a vertex each when given).
+#[derive(Clone, Copy, Debug)]
+pub struct PlyMesh<'a> {
+    /// The header's comment line (no line breaks).
+    pub comment: &'a str,
+    /// Vertex positions.
+    pub positions: &'a [[f32; 3]],
+    /// Vertex normals, written as `nx ny nz`.
+    pub normals: Option<&'a [[f32; 3]]>,
+    /// Vertex texture coordinates, written as `u v`.
+    pub uvs: Option<&'a [[f32; 2]]>,
+    /// Triangles, counter-clockwise seen from outside.
+    pub triangles: &'a [[u32; 3]],
+}
+
+/// Writes `mesh` as binary little-endian PLY: float `x y z` (then `nx ny nz` and `u v`
+/// when given) vertices and `uchar`-counted `uint` index lists. The one PLY writer, for
+/// terrain meshes and the exporters' tessellations alike.
+pub fn write_ply(w: &mut impl Write, mesh: &PlyMesh<'_>) -> std::io::Result<()> {
+    let n = mesh.positions.len();
+    let normals = mesh.normals.filter(|v| v.len() == n);
+    let uvs = mesh.uvs.filter(|v| v.len() == n);
+    write!(
+        w,
+        "ply\nformat binary_little_endian 1.0\ncomment {}\nelement vertex {n}\n\
+         property float x\nproperty float y\nproperty float z\n",
+        mesh.comment
+    )?;
+    if normals.is_some() {
+        w.write_all(b"property float nx\nproperty float ny\nproperty float nz\n")?;
+    }
+    if uvs.is_some() {
+        w.write_all(b"property float u\nproperty float v\n")?;
+    }
+    write!(
+        w,
+        "element face {}\nproperty list uchar uint vertex_indices\nend_header\n",
+        mesh.triangles.len()
+    )?;
+    let mut vertex = Vec::with_capacity(32);
+    for (k, p) in mesh.positions.iter().enumerate() {
+        vertex.clear();
+        let normal = normals.map_or(&[][..], |v| &v[k][..]);
+        let uv = uvs.map_or(&[][..], |v| &v[k][..]);
+        for x in p.iter().chain(normal).chain(uv) {
+            vertex.extend_from_slice(&x.to_le_bytes());
+        }
+        w.write_all(&vertex)?;
+    }
+    let mut face = [3u8; 13];
+    for t in mesh.triangles {
+        for (k, v) in t.iter().enumerate() {
+            face[1 + 4 * k..5 + 4 * k].copy_from_slice(&v.to_le_bytes());
+        }
+        w.write_all(&face)?;
+    }
+    Ok(())
 }
 
 /// Largest number of triangles in one mesh (a level-12 terrain has 33.5 M).
@@ -107,29 +194,21 @@ pub const MAX_TRIANGLES: usize = 40_000_000;
 /// `vertex` with `x y z` and optional `nx ny nz`, `face` with `vertex_indices` or
 /// `vertex_index`) from `bytes`, chosen by `ext`. Materials and texture coordinates in the
 /// files are ignored.
-pub(crate) fn read_mesh(bytes: &[u8], ext: &str) -> Result<TriangleMesh, String> {
+pub(crate) fn read_mesh(bytes: &[u8], ext: &str) -> Result<TriangleMesh, MeshError> {
     let (positions, triangles, normals) = match ext {
         "obj" => read_obj(bytes)?,
         "ply" => read_ply(bytes)?,
-        other => {
-            return Err(format!(
-                "unknown mesh format `.{other}`, expected .obj or .ply"
-            ));
-        }
+        other => return Err(MeshError::UnknownFormat(other.to_owned())),
     };
     if triangles.len() > MAX_TRIANGLES {
-        return Err(format!(
-            "{} triangles is over the cap of {MAX_TRIANGLES} (a cap against runaway files: \
-             raise MAX_TRIANGLES in crates/scene/src/meshio.rs)",
-            triangles.len()
-        ));
+        return Err(MeshError::TooManyTriangles(triangles.len()));
     }
-    TriangleMesh::new(positions, triangles, normals).map_err(|e| e.to_string())
+    Ok(TriangleMesh::new(positions, triangles, normals)?)
 }
 
 type MeshData = (Vec<DVec3>, Vec<[u32; 3]>, Option<Vec<DVec3>>);
 
-fn read_obj(bytes: &[u8]) -> Result<MeshData, String> {
+fn read_obj(bytes: &[u8]) -> Result<MeshData, MeshError> {
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
@@ -138,7 +217,7 @@ fn read_obj(bytes: &[u8]) -> Result<MeshData, String> {
     let (models, _) = tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &options, |_| {
         Err(tobj::LoadError::OpenFileFailed)
     })
-    .map_err(|e| format!("OBJ: {e}"))?;
+    .map_err(|e| MeshError::Obj(e.to_string()))?;
     let (mut positions, mut triangles, mut normals) = (Vec::new(), Vec::new(), Vec::new());
     let mut all_have_normals = true;
     for m in models {
@@ -171,12 +250,12 @@ fn read_obj(bytes: &[u8]) -> Result<MeshData, String> {
     ))
 }
 
-fn read_ply(bytes: &[u8]) -> Result<MeshData, String> {
+fn read_ply(bytes: &[u8]) -> Result<MeshData, MeshError> {
     use ply_rs_bw::parser::Parser;
     use ply_rs_bw::ply::{DefaultElement, Property};
     let ply = Parser::<DefaultElement>::new()
         .read_ply(&mut std::io::Cursor::new(bytes))
-        .map_err(|e| format!("PLY: {e}"))?;
+        .map_err(|e| MeshError::Ply(e.to_string()))?;
     let num = |p: Option<&Property>| -> Option<f64> {
         Some(match p? {
             Property::Float(v) => f64::from(*v),
@@ -193,13 +272,13 @@ fn read_ply(bytes: &[u8]) -> Result<MeshData, String> {
     let verts = ply
         .payload
         .get("vertex")
-        .ok_or("PLY: no `vertex` element")?;
+        .ok_or_else(|| MeshError::Ply("no `vertex` element".into()))?;
     let mut positions = Vec::with_capacity(verts.len());
     let mut normals = Vec::with_capacity(verts.len());
     for (k, v) in verts.iter().enumerate() {
         let p = (num(v.get("x")), num(v.get("y")), num(v.get("z")));
         let (Some(x), Some(y), Some(z)) = p else {
-            return Err(format!("PLY: vertex {k} lacks numeric x, y, z"));
+            return Err(MeshError::Ply(format!("vertex {k} lacks numeric x, y, z")));
         };
         positions.push(DVec3::new(x, y, z));
         if let (Some(a), Some(b), Some(c)) = (num(v.get("nx")), num(v.get("ny")), num(v.get("nz")))
@@ -207,7 +286,8 @@ fn read_ply(bytes: &[u8]) -> Result<MeshData, String> {
             normals.push(DVec3::new(a, b, c));
         }
     }
-    let faces = ply.payload.get("face").ok_or("PLY: no `face` element")?;
+    let faces =
+        (ply.payload.get("face")).ok_or_else(|| MeshError::Ply("no `face` element".into()))?;
     let mut triangles = Vec::with_capacity(faces.len());
     for (k, f) in faces.iter().enumerate() {
         let list = f.get("vertex_indices").or_else(|| f.get("vertex_index"));
@@ -219,13 +299,13 @@ fn read_ply(bytes: &[u8]) -> Result<MeshData, String> {
             Some(Property::ListUChar(v)) => v.iter().map(|&i| i64::from(i)).collect(),
             Some(Property::ListChar(v)) => v.iter().map(|&i| i64::from(i)).collect(),
             _ => {
-                return Err(format!(
-                    "PLY: face {k} lacks an integer `vertex_indices` list"
-                ));
+                return Err(MeshError::Ply(format!(
+                    "face {k} lacks an integer `vertex_indices` list"
+                )));
             }
         };
         if idx.len() < 3 || idx.iter().any(|&i| i < 0 || i > u32::MAX as i64) {
-            return Err(format!("PLY: face {k} has bad indices {idx:?}"));
+            return Err(MeshError::Ply(format!("face {k} has bad indices {idx:?}")));
         }
         for w in 1..idx.len() - 1 {
             triangles.push([idx[0] as u32, idx[w] as u32, idx[w + 1] as u32]);
@@ -239,20 +319,29 @@ fn read_ply(bytes: &[u8]) -> Result<MeshData, String> {
 /// of patches; one line of 16 comma-separated 1-based vertex indices per patch (index
 /// `4 i + j` is control point `[i][j]`, `i` along `u`); the number of vertices; one line
 /// `x, y, z` per vertex.
-pub(crate) fn read_patches(text: &str) -> Result<Vec<[[DVec3; 4]; 4]>, String> {
+pub(crate) fn read_patches(text: &str) -> Result<Vec<[[DVec3; 4]; 4]>, MeshError> {
     let mut lines = text
         .lines()
         .map(str::trim)
         .enumerate()
         .filter(|(_, l)| !l.is_empty());
-    let mut next = |what: &str| lines.next().ok_or_else(|| format!("ended before {what}"));
-    let count = |(n, l): (usize, &str), what: &str| -> Result<usize, String> {
-        l.parse::<usize>()
-            .map_err(|_| format!("line {}: expected the number of {what}, got `{l}`", n + 1))
+    let mut next = |what: &str| {
+        (lines.next()).ok_or_else(|| patch_error(None, format!("ended before {what}")))
+    };
+    let count = |(n, l): (usize, &str), what: &str| -> Result<usize, MeshError> {
+        l.parse::<usize>().map_err(|_| {
+            patch_error(
+                Some(n + 1),
+                format!("expected the number of {what}, got `{l}`"),
+            )
+        })
     };
     let n_patches = count(next("the patch count")?, "patches")?;
     if n_patches == 0 || n_patches > 100_000 {
-        return Err(format!("{n_patches} patches: expected 1 to 100000"));
+        return Err(patch_error(
+            None,
+            format!("{n_patches} patches: expected 1 to 100000"),
+        ));
     }
     let mut index_lines = Vec::with_capacity(n_patches);
     for _ in 0..n_patches {
@@ -261,9 +350,9 @@ pub(crate) fn read_patches(text: &str) -> Result<Vec<[[DVec3; 4]; 4]>, String> {
         match idx {
             Ok(v) if v.len() == 16 && v.iter().all(|&i| i >= 1) => index_lines.push((n, v)),
             _ => {
-                return Err(format!(
-                    "line {}: expected 16 comma-separated indices from 1, got `{l}`",
-                    n + 1
+                return Err(patch_error(
+                    Some(n + 1),
+                    format!("expected 16 comma-separated indices from 1, got `{l}`"),
                 ));
             }
         }
@@ -277,17 +366,21 @@ pub(crate) fn read_patches(text: &str) -> Result<Vec<[[DVec3; 4]; 4]>, String> {
             Ok(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => {
                 verts.push(DVec3::new(v[0], v[1], v[2]))
             }
-            _ => return Err(format!("line {}: expected `x, y, z`, got `{l}`", n + 1)),
+            _ => {
+                return Err(patch_error(
+                    Some(n + 1),
+                    format!("expected `x, y, z`, got `{l}`"),
+                ));
+            }
         }
     }
     index_lines
         .into_iter()
         .map(|(n, idx)| {
             if let Some(&bad) = idx.iter().find(|&&i| i > verts.len()) {
-                return Err(format!(
-                    "line {}: index {bad} beyond the {} vertices",
-                    n + 1,
-                    verts.len()
+                return Err(patch_error(
+                    Some(n + 1),
+                    format!("index {bad} beyond the {} vertices", verts.len()),
                 ));
             }
             Ok(std::array::from_fn(|i| {
@@ -313,7 +406,12 @@ mod tests {
         assert_eq!(a.bounds(), b.bounds());
         assert!(read_mesh(b"f 1 2 3\n", "obj").is_err());
         assert!(read_mesh(b"garbage", "ply").is_err());
-        assert!(read_mesh(b"", "stl").unwrap_err().contains(".stl"));
+        assert!(
+            read_mesh(b"", "stl")
+                .unwrap_err()
+                .to_string()
+                .contains(".stl")
+        );
     }
 
     #[test]
@@ -385,7 +483,17 @@ mod tests {
         let p = read_patches(&text).unwrap();
         assert_eq!(p[0][2][3], DVec3::new(2.0, 3.0, 0.5));
         let bad = text.replace("1,2,3", "1,2,99");
-        assert!(read_patches(&bad).unwrap_err().contains("index 99"));
-        assert!(read_patches("2\n1,2\n").unwrap_err().contains("line 2"));
+        assert!(
+            read_patches(&bad)
+                .unwrap_err()
+                .to_string()
+                .contains("index 99")
+        );
+        assert!(
+            read_patches("2\n1,2\n")
+                .unwrap_err()
+                .to_string()
+                .contains("line 2")
+        );
     }
 }

@@ -3,14 +3,34 @@
 use glam::{DVec2, DVec3};
 use std::sync::Arc;
 use texfrac_geometry::{
-    Aabb, Camera, Caps, Cone, Cylinder, GeometryError, Hit, Part, Plane, Ray, Shape, Sphere,
-    ThetaRange, Transform, Transformed,
+    Aabb, Camera, Caps, Cone, Cylinder, GeometryError, Part, Plane, Shape, Sphere, ThetaRange,
+    Transform, Transformed,
 };
 use texfrac_geometry::{BezierSurface, TriangleMesh};
-use texfrac_shading::{Light, Material, World};
-use texfrac_texture::{Bump, ColorRamp, LinearMap, TextureLayer, blinn_normal};
+use texfrac_shading::{Light, Material};
+use texfrac_texture::{Bump, ColorRamp, LinearMap, TextureLayer};
 
 use crate::limits;
+
+/// A value of the model that breaks a rule: which field (its key in the scene file) and
+/// why. The file loader turns it into a [`crate::SceneError`] with the field's position.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{field}: {reason}")]
+pub struct FieldError {
+    /// The field's key, as written in scene files.
+    pub field: &'static str,
+    /// Why the value is refused.
+    pub reason: String,
+}
+
+impl FieldError {
+    fn new(field: &'static str, reason: impl Into<String>) -> Self {
+        Self {
+            field,
+            reason: reason.into(),
+        }
+    }
+}
 
 /// Where the camera is and what it sees.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,11 +67,11 @@ pub struct RenderSettings {
 /// The two ways texfrac draws a scene.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Renderer {
-    /// Ray tracing: a ray (or several) through every pixel ([`crate::render`]).
+    /// Ray tracing: a ray (or several) through every pixel (`texfrac-render`'s ray
+    /// tracer).
     #[default]
     Raytrace,
-    /// The paper's visible-priority sort of sub-pixel surface pieces
-    /// ([`crate::render_priority`]).
+    /// The paper's visible-priority sort of sub-pixel surface pieces.
     Priority,
 }
 
@@ -70,13 +90,13 @@ impl Default for RenderSettings {
 }
 
 impl RenderSettings {
-    /// Checks the settings against the [`limits`]; on failure returns the offending field
+    /// Checks the settings against the [`limits`]; on failure names the offending field
     /// and the reason, including the cap and how to raise it.
-    pub fn check(&self) -> Result<(), (&'static str, String)> {
+    pub fn check(&self) -> Result<(), FieldError> {
         let raise = limits::RAISE;
         for (field, v) in [("width", self.width), ("height", self.height)] {
             if v == 0 || v > limits::MAX_DIMENSION {
-                return Err((
+                return Err(FieldError::new(
                     field,
                     format!(
                         "must be between 1 and {} pixels {raise}, got {v}",
@@ -87,7 +107,7 @@ impl RenderSettings {
         }
         let pixels = u64::from(self.width) * u64::from(self.height);
         if pixels > limits::MAX_PIXELS {
-            return Err((
+            return Err(FieldError::new(
                 "width",
                 format!(
                     "{}x{} = {pixels} pixels is over the cap of {} {raise}",
@@ -98,7 +118,7 @@ impl RenderSettings {
             ));
         }
         if self.spp == 0 || self.spp > limits::MAX_SPP {
-            return Err((
+            return Err(FieldError::new(
                 "spp",
                 format!(
                     "must be between 1 and {} {raise}, got {}",
@@ -108,7 +128,7 @@ impl RenderSettings {
             ));
         }
         if self.max_depth > limits::MAX_DEPTH {
-            return Err((
+            return Err(FieldError::new(
                 "max_depth",
                 format!(
                     "must be at most {} {raise}, got {}",
@@ -293,6 +313,12 @@ impl ShapeSpec {
         }
     }
 
+    /// `false` for an infinite plane, the one shape without finite bounds (which the
+    /// visible-priority renderer cannot subdivide: see [`PRIORITY_NEEDS_BOUNDS`]).
+    pub fn is_bounded(&self) -> bool {
+        !matches!(self, ShapeSpec::Plane { size: None, .. })
+    }
+
     /// The shape's name as written in scene files.
     pub fn kind(&self) -> &'static str {
         match self {
@@ -389,11 +415,14 @@ pub struct MappingSpec {
 
 impl MappingSpec {
     /// The linear map for `spec`'s shape, or the name of a key that does not apply to it.
-    pub fn resolve(&self, spec: &ShapeSpec) -> Result<LinearMap, (&'static str, String)> {
+    pub fn resolve(&self, spec: &ShapeSpec) -> Result<LinearMap, FieldError> {
         use std::f64::consts::FRAC_PI_2;
         let forbid = |key: &'static str, present: bool| {
             if present {
-                Err((key, format!("does not apply to a {}", spec.kind())))
+                Err(FieldError::new(
+                    key,
+                    format!("does not apply to a {}", spec.kind()),
+                ))
             } else {
                 Ok(())
             }
@@ -427,7 +456,8 @@ impl MappingSpec {
                 (self.u.unwrap_or([0.0, 1.0]), self.v.unwrap_or([1.0, 0.0]))
             }
         };
-        LinearMap::from_corners(x0, x1, y0, y1).map_err(|e| ("mapping", e.to_string()))
+        LinearMap::from_corners(x0, x1, y0, y1)
+            .map_err(|e| FieldError::new("mapping", e.to_string()))
     }
 }
 
@@ -458,7 +488,27 @@ impl Object {
     pub fn shape(&self) -> &dyn Shape {
         self.shape.as_ref()
     }
+
+    /// World bounds of the placed shape (infinite for an infinite plane).
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// The texture placement that applies to `part`: textures and bumps cover bodies and
+    /// Bezier patches; caps (whose `(u, v)` have no counterpart in the paper's maps) and
+    /// mesh faces show the plain material.
+    pub fn surface_for(&self, part: Part) -> Option<&SurfaceMap> {
+        match part {
+            Part::Body | Part::Patch(_) => self.surface.as_ref(),
+            Part::BottomCap | Part::TopCap | Part::Face(_) => None,
+        }
+    }
 }
+
+/// Why the visible-priority renderer refuses an unbounded shape: it subdivides every
+/// surface into pieces smaller than a pixel, and an infinite plane has no end.
+pub const PRIORITY_NEEDS_BOUNDS: &str = "the priority renderer needs finite planes: give this plane a `size` \
+     (or render with `renderer = \"raytrace\"`)";
 
 /// A validated scene, ready to render.
 #[derive(Debug)]
@@ -498,7 +548,7 @@ impl Scene {
         width: Option<u32>,
         height: Option<u32>,
         spp: Option<u32>,
-    ) -> Result<(), (&'static str, String)> {
+    ) -> Result<(), FieldError> {
         let mut s = self.settings;
         s.width = width.unwrap_or(s.width);
         s.height = height.unwrap_or(s.height);
@@ -506,81 +556,5 @@ impl Scene {
         s.check()?;
         self.settings = s;
         Ok(())
-    }
-}
-
-impl Scene {
-    /// Perturbs `hit.ns` by its object's bump function, if any (Blinn's formula, with
-    /// `F`'s parameter gradient carried to `(u, v)`); `hit.object_id` must be set.
-    pub fn apply_bump(&self, hit: &mut Hit) {
-        let o = &self.objects[hit.object_id as usize];
-        if let (Some(bump), Some(s), Part::Body | Part::Patch(_)) =
-            (&self.materials[o.material].bump, &o.surface, hit.part)
-        {
-            let (_, grad) = bump.eval(s.params.at(hit.uv), &s.map);
-            let g = grad * s.params.scale;
-            hit.ns = blinn_normal(hit.dpdu, hit.dpdv, hit.ng, g.x, g.y);
-        }
-    }
-}
-
-impl World for Scene {
-    fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
-        let mut best: Option<(usize, texfrac_geometry::BasicHit)> = None;
-        let mut t_near = t_max;
-        let inv = DVec3::ONE / ray.dir;
-        for (i, o) in self.objects.iter().enumerate() {
-            if o.bounds.hit_interval_inv(ray.origin, inv, t_near).is_none() {
-                continue;
-            }
-            if let Some(b) = o.shape.basic_intersect(ray, t_near) {
-                t_near = b.t;
-                best = Some((i, b));
-            }
-        }
-        best.map(|(i, b)| {
-            let mut h = self.objects[i].shape.hit_record(ray, &b);
-            h.object_id = i as u32;
-            self.apply_bump(&mut h);
-            h
-        })
-    }
-
-    fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
-        let inv = DVec3::ONE / ray.dir;
-        self.objects.iter().any(|o| {
-            o.bounds.hit_interval_inv(ray.origin, inv, t_max).is_some()
-                && o.shape.occluded(ray, t_max)
-        })
-    }
-
-    fn material(&self, object_id: u32) -> &Material {
-        &self.materials[self.objects[object_id as usize].material].phong
-    }
-
-    fn albedo(&self, hit: &Hit) -> DVec3 {
-        let o = &self.objects[hit.object_id as usize];
-        let m = &self.materials[o.material];
-        if let Some(r) = &m.ramp {
-            return r.at(hit.p.y);
-        }
-        match (&m.texture, &o.surface, hit.part) {
-            (Some(layer), Some(s), Part::Body | Part::Patch(_)) => {
-                layer.blend(m.phong.color, s.map.to_texture(s.params.at(hit.uv)))
-            }
-            _ => m.phong.color,
-        }
-    }
-
-    fn lights(&self) -> &[Light] {
-        &self.lights
-    }
-
-    fn ambient(&self) -> DVec3 {
-        self.ambient
-    }
-
-    fn background(&self, _dir: DVec3) -> DVec3 {
-        self.background
     }
 }

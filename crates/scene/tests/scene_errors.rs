@@ -602,31 +602,6 @@ fn bezier_and_mesh_inputs_are_checked() {
 }
 
 #[test]
-fn meshes_load_from_obj_and_render_by_both_renderers() {
-    let dir = tempfile::tempdir().unwrap();
-    let obj = "v 1 0 0\nv -1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 0 0 -1\n\
-               f 1 3 5\nf 3 2 5\nf 2 4 5\nf 4 1 5\nf 3 1 6\nf 2 3 6\nf 4 2 6\nf 1 4 6\n";
-    std::fs::write(dir.path().join("octa.obj"), obj).unwrap();
-    let (base, _) = mutate_in(
-        "bezier",
-        "path = \"builtin:wavy-sheet.patches\"",
-        "path = \"octa.obj\"",
-    );
-    let text = base.replace("shape = \"bezier\"", "shape = \"mesh\"");
-    std::fs::write(dir.path().join("s.toml"), &text).unwrap();
-    let mut scene = load_scene(&dir.path().join("s.toml")).unwrap();
-    scene.override_settings(Some(96), Some(96), None).unwrap();
-    assert!(scene.objects[0].shape().is_closed());
-    let (a, _) = texfrac_scene::render(&scene, &|_, _| {}).unwrap();
-    let (b, _) = texfrac_scene::render_priority(&scene, &|_, _| {}).unwrap();
-    let count =
-        |fb: &texfrac_framebuffer::Framebuffer| fb.pixels().iter().filter(|p| p.id == 1).count();
-    assert!(count(&a) > 100, "the octahedron is visible: {}", count(&a));
-    let (ca, cb) = (count(&a) as f64, count(&b) as f64);
-    assert!((ca - cb).abs() <= 0.05 * ca, "coverage {ca} vs {cb}");
-}
-
-#[test]
 fn the_builtin_scene_round_trips_through_a_file() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("q.toml");

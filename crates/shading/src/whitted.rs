@@ -7,8 +7,20 @@ use crate::{Light, Material, phong, reflect, refract};
 
 /// What the tracer needs from a scene.
 pub trait World: Sync {
-    /// Nearest hit in `(0, t_max)`, with its `object_id` set.
+    /// Nearest hit in `(0, t_max)`, with its `object_id` set: the surface as its shape
+    /// gives it, before [`World::bump`].
     fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit>;
+    /// The shading step's surface detail: perturbs `hit.ns` where the hit's surface has a
+    /// bump function (the geometric normal `hit.ng` stays, so shadow rays, offsets and
+    /// side tests are unchanged). Every hit that is shaded goes through it once; the
+    /// default has no bumps.
+    fn bump(&self, _hit: &mut Hit) {}
+    /// [`World::intersect`] followed by [`World::bump`]: the hit as shading sees it.
+    fn shading_hit(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
+        let mut hit = self.intersect(ray, t_max)?;
+        self.bump(&mut hit);
+        Some(hit)
+    }
     /// `true` when anything blocks the ray in `(0, t_max)`.
     fn occluded(&self, ray: &Ray, t_max: f64) -> bool;
     /// Material of object `object_id`.
@@ -54,14 +66,15 @@ impl Whitted {
         self.trace(world, ray, 0)
     }
 
-    /// Radiance along `ray` when its first hit `hit` is already known (the renderer uses
-    /// this to record the AOVs of the same hit it shades).
+    /// Radiance along `ray` when its first hit `hit` is already known, as
+    /// [`World::shading_hit`] gives it (the renderers use this to record the AOVs of the
+    /// same hit they shade).
     pub fn shade<W: World + ?Sized>(&self, world: &W, ray: &Ray, hit: &Hit) -> DVec3 {
         self.shade_at(world, ray, hit, 0)
     }
 
     fn trace<W: World + ?Sized>(&self, world: &W, ray: &Ray, depth: u32) -> DVec3 {
-        match world.intersect(ray, f64::INFINITY) {
+        match world.shading_hit(ray, f64::INFINITY) {
             Some(hit) => self.shade_at(world, ray, &hit, depth),
             None => world.background(ray.dir),
         }

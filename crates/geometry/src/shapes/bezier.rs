@@ -3,7 +3,7 @@
 use glam::{DVec2, DVec3};
 
 use crate::error::finite_vec;
-use crate::{Aabb, BasicHit, Bvh, GeometryError, Hit, Part, Ray, Shape, SurfacePoint};
+use crate::{Aabb, BasicHit, Bvh, GeometryError, Hit, Part, Parts, Ray, Shape, SurfacePoint};
 
 /// A bicubic Bezier patch `P(u, v) = sum_ij B_i(u) B_j(v) P_ij` over `[0, 1]^2`, with
 /// control points `P_ij` (`i` along `u`, `j` along `v`) and Bernstein polynomials `B`.
@@ -337,6 +337,10 @@ impl Shape for BezierPatch {
         (part == Part::Body).then(|| self.position(uv))
     }
 
+    fn parts(&self) -> Parts {
+        Parts::BODY
+    }
+
     fn is_closed(&self) -> bool {
         false
     }
@@ -526,6 +530,13 @@ impl Shape for BezierSurface {
         match part {
             Part::Patch(i) => self.patches.get(i as usize).map(|p| p.position(uv)),
             _ => None,
+        }
+    }
+
+    fn parts(&self) -> Parts {
+        Parts {
+            patches: self.patches.len() as u32,
+            ..Parts::default()
         }
     }
 

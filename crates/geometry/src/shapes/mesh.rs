@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use super::heightfield::HeightGrid;
 use crate::error::finite_vec;
-use crate::{Aabb, BasicHit, Bvh, GeometryError, Hit, Part, Ray, Shape, SurfacePoint};
+use crate::{Aabb, BasicHit, Bvh, GeometryError, Hit, Part, Parts, Ray, Shape, SurfacePoint};
 
 /// An indexed triangle mesh, ray-traced through a [`Bvh`] with a watertight ray-triangle
 /// test (rays cannot slip between triangles that share an edge). A mesh that is a height
@@ -267,6 +267,13 @@ impl Shape for TriangleMesh {
 
     /// `true` when every edge is shared by exactly two triangles that run along it in
     /// opposite directions (a closed, consistently wound surface).
+    fn parts(&self) -> Parts {
+        Parts {
+            faces: self.triangles.len() as u32,
+            ..Parts::default()
+        }
+    }
+
     fn is_closed(&self) -> bool {
         self.closed
     }

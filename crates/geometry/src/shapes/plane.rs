@@ -3,7 +3,7 @@
 use glam::{DVec2, DVec3};
 
 use crate::error::positive;
-use crate::{Aabb, BasicHit, GeometryError, Hit, Part, Ray, Shape, SurfacePoint};
+use crate::{Aabb, BasicHit, GeometryError, Hit, Part, Parts, Ray, Shape, SurfacePoint};
 
 /// The plane `y = 0` with outward normal +y, infinite or cut to a rectangle.
 ///
@@ -100,6 +100,10 @@ impl Shape for Plane {
 
     fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
         (part == Part::Body).then(|| self.eval(uv))
+    }
+
+    fn parts(&self) -> Parts {
+        Parts::BODY
     }
 
     fn is_closed(&self) -> bool {

@@ -9,7 +9,7 @@ use glam::{DVec2, DVec3};
 use super::{ThetaRange, azimuth, rebase, reprojected_error};
 use crate::error::{non_negative, positive};
 use crate::numeric::solve_quadratic;
-use crate::{Aabb, BasicHit, GeometryError, Hit, Part, Ray, Shape, SurfacePoint};
+use crate::{Aabb, BasicHit, GeometryError, Hit, Part, Parts, Ray, Shape, SurfacePoint};
 
 /// Which flat end caps close a cylinder or cone.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -260,6 +260,14 @@ macro_rules! frustum_shape {
             }
             fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
                 self.0.has_cap(part).then(|| self.0.eval(part, uv))
+            }
+            fn parts(&self) -> Parts {
+                Parts {
+                    body: true,
+                    bottom_cap: self.0.has_cap(Part::BottomCap),
+                    top_cap: self.0.has_cap(Part::TopCap),
+                    ..Parts::default()
+                }
             }
             fn is_closed(&self) -> bool {
                 self.0.is_closed()

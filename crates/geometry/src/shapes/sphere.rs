@@ -7,7 +7,7 @@ use glam::{DVec2, DVec3};
 use super::{ThetaRange, azimuth, rebase, reprojected_error};
 use crate::error::positive;
 use crate::numeric::solve_quadratic;
-use crate::{Aabb, BasicHit, GeometryError, Hit, Part, Ray, Shape, SurfacePoint};
+use crate::{Aabb, BasicHit, GeometryError, Hit, Part, Parts, Ray, Shape, SurfacePoint};
 
 /// A sphere of radius `r` centred on the origin, optionally cut to an angular range.
 ///
@@ -119,6 +119,10 @@ impl Shape for Sphere {
 
     fn surface(&self, part: Part, uv: DVec2) -> Option<SurfacePoint> {
         (part == Part::Body).then(|| self.eval(uv))
+    }
+
+    fn parts(&self) -> Parts {
+        Parts::BODY
     }
 
     fn is_closed(&self) -> bool {

@@ -2,7 +2,7 @@
 
 use glam::{DVec2, DVec3};
 
-use crate::{Aabb, BasicHit, Hit, Part, Ray, Shape, SurfacePoint, Transform};
+use crate::{Aabb, BasicHit, Hit, Part, Parts, Ray, Shape, SurfacePoint, Transform};
 
 /// Shape `S`, defined in its own object space, placed in the world by
 /// `world_from_object`.
@@ -88,6 +88,10 @@ impl<S: Shape> Shape for Transformed<S> {
             .world_from_object
             .normal(self.shape.shading_normal(part, uv)?);
         (n.length_squared() > 0.0).then(|| n.normalize())
+    }
+
+    fn parts(&self) -> Parts {
+        self.shape.parts()
     }
 
     fn is_closed(&self) -> bool {

@@ -30,7 +30,7 @@ fn scene_corpus_parses_and_renders_without_panic() {
         if let Ok(mut scene) = texfrac_scene::parse_scene_in(text, "fuzz.toml", base) {
             valid += 1;
             scene.override_settings(Some(8), Some(8), Some(1)).unwrap();
-            let (fb, stats) = texfrac_scene::render_scene(&scene, &|_, _| {})
+            let (fb, stats) = texfrac_render::render(&scene, &texfrac_render::Control::new())
                 .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
             assert_eq!(stats.non_finite, 0, "{}", f.display());
             assert!(

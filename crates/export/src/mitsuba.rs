@@ -28,11 +28,11 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use glam::{DAffine3, DVec2, DVec3};
-use texfrac_framebuffer::{FramebufferError, write_bytes_atomically};
-use texfrac_geometry::Part;
+use texfrac_scene::{Object, PlyMesh, Scene, ShapeSpec, write_ply};
 use texfrac_shading::Light;
 
-use crate::{Object, Scene, ShapeSpec};
+use crate::ExportError;
+use crate::bundle::{SideFile, write_bundle};
 
 /// The sensor's `near_clip`: Mitsuba's `depth` AOV is the distance from the near clip
 /// plane, `t - near_clip / cos(angle to the view axis)`.
@@ -282,14 +282,12 @@ fn analytic_sphere(o: &Object) -> Option<(DVec3, f64)> {
 
 /// Whether tessellated part `i` of `o` is a body or patch (where bumps apply).
 fn mesh_is_body(o: &Object, i: usize) -> bool {
-    texfrac_geometry::parts_of(o.shape(), usize::MAX)
-        .get(i)
-        .is_some_and(|p| matches!(p, Part::Body | Part::Patch(_)))
+    (o.shape().parts().iter().nth(i)).is_some_and(|p| o.surface_for(p).is_some())
 }
 
 /// `F` of `o`'s bump function over a `w x h` bitmap; `params_of` takes the bitmap's
 /// `(u, v)` to the surface's natural parameters (identity: our `(u, v)`, then
-/// [`crate::SurfaceParams::at`]).
+/// [`texfrac_scene::SurfaceParams::at`]).
 fn sample_bitmap(
     file: &str,
     w: u32,
@@ -352,7 +350,7 @@ fn tessellate(o: &Object, n: usize) -> Vec<ExportMesh> {
     }
     let shape = o.shape();
     let mut out = Vec::new();
-    for part in texfrac_geometry::parts_of(shape, usize::MAX) {
+    for part in shape.parts().iter() {
         let mut m = ExportMesh::default();
         for j in 0..=n {
             for i in 0..=n {
@@ -379,64 +377,53 @@ fn tessellate(o: &Object, n: usize) -> Vec<ExportMesh> {
 impl ExportMesh {
     /// The mesh as binary little-endian PLY (positions, normals and `u, v` when present).
     pub fn to_ply(&self) -> Vec<u8> {
-        let has_n = self.normals.len() == self.positions.len();
-        let has_uv = self.uvs.len() == self.positions.len();
-        let mut h = format!(
-            "ply\nformat binary_little_endian 1.0\ncomment texfrac export\nelement vertex {}\n\
-             property float x\nproperty float y\nproperty float z\n",
-            self.positions.len()
-        );
-        if has_n {
-            h.push_str("property float nx\nproperty float ny\nproperty float nz\n");
-        }
-        if has_uv {
-            h.push_str("property float u\nproperty float v\n");
-        }
-        let _ = write!(
-            h,
-            "element face {}\nproperty list uchar uint vertex_indices\nend_header\n",
-            self.triangles.len()
-        );
-        let mut b = h.into_bytes();
-        for (k, p) in self.positions.iter().enumerate() {
-            let mut put = |v: &[f32]| v.iter().for_each(|x| b.extend(x.to_le_bytes()));
-            put(p);
-            if has_n {
-                put(&self.normals[k]);
-            }
-            if has_uv {
-                put(&self.uvs[k]);
-            }
-        }
-        for t in &self.triangles {
-            b.push(3);
-            t.iter().for_each(|i| b.extend(i.to_le_bytes()));
-        }
-        b
+        let mut bytes = Vec::new();
+        let mesh = PlyMesh {
+            comment: "texfrac export",
+            positions: &self.positions,
+            normals: Some(&self.normals),
+            uvs: Some(&self.uvs),
+            triangles: &self.triangles,
+        };
+        write_ply(&mut bytes, &mesh).expect("writing to memory cannot fail");
+        bytes
+    }
+}
+
+impl SideFile for ExportMesh {
+    fn name(&self) -> &str {
+        &self.file
+    }
+    fn write_to(&self, path: &Path) -> Result<(), ExportError> {
+        Ok(texfrac_framebuffer::write_bytes_atomically(
+            path,
+            &self.to_ply(),
+        )?)
+    }
+}
+
+impl SideFile for ExportBitmap {
+    fn name(&self) -> &str {
+        &self.file
+    }
+    fn write_to(&self, path: &Path) -> Result<(), ExportError> {
+        let channels = [("Y", &self.data[..])];
+        Ok(texfrac_framebuffer::write_exr_channels(
+            path,
+            self.width,
+            self.height,
+            &channels,
+        )?)
     }
 }
 
 impl MitsubaExport {
     /// Writes the XML to `xml` and its meshes and bitmaps beside it (each atomically);
     /// returns the paths written.
-    pub fn write(&self, xml: &Path) -> Result<Vec<PathBuf>, FramebufferError> {
-        let dir = xml
-            .parent()
-            .filter(|d| !d.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        let mut written = Vec::new();
-        for m in &self.meshes {
-            let p = dir.join(&m.file);
-            write_bytes_atomically(&p, &m.to_ply())?;
-            written.push(p);
-        }
-        for b in &self.bitmaps {
-            let p = dir.join(&b.file);
-            texfrac_framebuffer::write_exr_channels(&p, b.width, b.height, &[("Y", &b.data)])?;
-            written.push(p);
-        }
-        write_bytes_atomically(xml, self.xml.as_bytes())?;
-        written.push(xml.to_path_buf());
-        Ok(written)
+    pub fn write(&self, xml: &Path) -> Result<Vec<PathBuf>, ExportError> {
+        let meshes = self.meshes.iter().map(|m| m as &dyn SideFile);
+        let bitmaps = self.bitmaps.iter().map(|b| b as &dyn SideFile);
+        let sides: Vec<&dyn SideFile> = meshes.chain(bitmaps).collect();
+        write_bundle(xml, &self.xml, &sides)
     }
 }

@@ -1,83 +1,17 @@
 //! The ray-tracing renderer: one or more rays a pixel, rows in parallel.
 
-use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg32;
 use rayon::prelude::*;
 use texfrac_framebuffer::{Framebuffer, Pixel};
-use texfrac_geometry::{Camera, GeometryError};
+use texfrac_geometry::Camera;
+use texfrac_scene::Scene;
 use texfrac_shading::{Whitted, World};
 
-use crate::Scene;
-
-/// Counters of one render.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct RenderStats {
-    /// Camera rays traced (AOV rays included).
-    pub camera_rays: u64,
-    /// Samples whose radiance was NaN or infinite and was written as black. Always 0
-    /// unless there is a bug; tests assert it.
-    pub non_finite: u64,
-}
-
-/// Why a render could not start.
-#[derive(Debug, thiserror::Error)]
-pub enum RenderError {
-    /// The render settings broke a limit.
-    #[error("render.{field}: {reason}")]
-    Settings {
-        /// Offending setting.
-        field: &'static str,
-        /// Why.
-        reason: String,
-    },
-    /// The camera could not be built.
-    #[error("camera: {0}")]
-    Camera(#[from] GeometryError),
-    /// The scene holds something this renderer cannot draw.
-    #[error("{0}")]
-    Unsupported(String),
-    /// [`Cancel::cancel`] was called while rendering.
-    #[error("interrupted")]
-    Cancelled,
-}
-
-/// A flag that asks a running render to stop (set it from a signal handler or another
-/// thread); renderers check it before every pixel (ray tracing) or piece of surface work
-/// (visible priority) and return [`RenderError::Cancelled`].
-#[derive(Debug, Default)]
-pub struct Cancel(std::sync::atomic::AtomicBool);
-
-impl Cancel {
-    /// A flag not yet set.
-    pub const fn new() -> Self {
-        Cancel(std::sync::atomic::AtomicBool::new(false))
-    }
-
-    /// Asks the render to stop.
-    pub fn cancel(&self) {
-        self.0.store(true, Ordering::Relaxed);
-    }
-
-    /// Whether [`Cancel::cancel`] was called.
-    pub fn is_cancelled(&self) -> bool {
-        self.0.load(Ordering::Relaxed)
-    }
-}
-
-/// Checks the settings and builds the camera and the tracer both renderers use.
-pub(crate) fn prepare(scene: &Scene) -> Result<(Camera, Whitted), RenderError> {
-    let s = scene.settings;
-    s.check()
-        .map_err(|(field, reason)| RenderError::Settings { field, reason })?;
-    let tracer = Whitted {
-        max_depth: s.max_depth,
-        shadows: s.shadows,
-    };
-    Ok((scene.build_camera()?, tracer))
-}
+use crate::{Control, RenderError, RenderStats, SceneWorld, prepare};
 
 /// Splits `spp` samples into an `nx x ny` grid of strata with `nx * ny = spp`, as close to
 /// square as the factors of `spp` allow (16 -> 4 x 4, 8 -> 2 x 4, 7 -> 1 x 7).
@@ -101,64 +35,59 @@ fn mix(mut z: u64) -> u64 {
 /// `spp = 1` that ray's radiance is the colour; otherwise the colour is the mean of `spp`
 /// stratified jittered samples, the jitter drawn from a PCG32 stream seeded by the
 /// scene's seed and the pixel index, so the image is bit-identical on every run and for
-/// any number of threads. `progress(rows_done, rows)` is called after each row, from
-/// worker threads.
-pub fn render(
+/// any number of threads. Progress counts rows; cancelling is checked before each pixel.
+pub(crate) fn render(
     scene: &Scene,
-    progress: &(dyn Fn(u32, u32) + Sync),
-) -> Result<(Framebuffer, RenderStats), RenderError> {
-    render_cancellable(scene, progress, &Cancel::new())
-}
-
-/// [`render`] that stops early, with [`RenderError::Cancelled`], once `cancel` is set.
-pub fn render_cancellable(
-    scene: &Scene,
-    progress: &(dyn Fn(u32, u32) + Sync),
-    cancel: &Cancel,
+    control: &Control<'_>,
 ) -> Result<(Framebuffer, RenderStats), RenderError> {
     let s = scene.settings;
     let (camera, tracer) = prepare(scene)?;
-    let done = AtomicU32::new(0);
+    let world = control.world(scene);
+    let done = AtomicU64::new(0);
     let non_finite = AtomicU64::new(0);
     let rows: Vec<Vec<Pixel>> = (0..s.height)
         .into_par_iter()
         .map(|y| {
             let row = (0..s.width)
                 .map(|x| {
-                    if cancel.is_cancelled() {
+                    if control.cancelled() {
                         Pixel::BACKGROUND
                     } else {
-                        pixel(scene, &camera, &tracer, x, y, &non_finite)
+                        pixel(&world, &camera, &tracer, x, y, &non_finite)
                     }
                 })
                 .collect();
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1, s.height);
+            control.report(
+                done.fetch_add(1, Ordering::Relaxed) + 1,
+                u64::from(s.height),
+            );
             row
         })
         .collect();
-    if cancel.is_cancelled() {
+    if control.cancelled() {
         return Err(RenderError::Cancelled);
     }
     let fb = Framebuffer::from_pixels(s.width, s.height, rows.into_iter().flatten().collect());
     let extra = if s.spp > 1 { u64::from(s.spp) } else { 0 };
     let stats = RenderStats {
-        camera_rays: u64::from(s.width) * u64::from(s.height) * (1 + extra),
+        primary_rays: u64::from(s.width) * u64::from(s.height) * (1 + extra),
+        pieces: 0,
         non_finite: non_finite.into_inner(),
     };
     Ok((fb, stats))
 }
 
 fn pixel(
-    scene: &Scene,
+    world: &SceneWorld<'_>,
     camera: &Camera,
     tracer: &Whitted,
     x: u32,
     y: u32,
     non_finite: &AtomicU64,
 ) -> Pixel {
-    let s = scene.settings;
+    let s = world.scene().settings;
     let ray = camera.primary_ray(x, y);
-    let hit = scene.intersect(&ray, f64::INFINITY);
+    let hit = world.shading_hit(&ray, f64::INFINITY);
     let mut out = Pixel::BACKGROUND;
     if let Some(h) = &hit {
         out.depth = h.t as f32;
@@ -168,8 +97,8 @@ fn pixel(
     }
     let color = if s.spp == 1 {
         match &hit {
-            Some(h) => tracer.shade(scene, &ray, h),
-            None => scene.background(ray.dir),
+            Some(h) => tracer.shade(world, &ray, h),
+            None => world.background(ray.dir),
         }
     } else {
         let (nx, ny) = strata(s.spp);
@@ -180,7 +109,7 @@ fn pixel(
             for i in 0..nx {
                 let px = f64::from(x) + (f64::from(i) + rng.random::<f64>()) / f64::from(nx);
                 let py = f64::from(y) + (f64::from(j) + rng.random::<f64>()) / f64::from(ny);
-                sum += tracer.radiance(scene, &camera.ray_through(px, py));
+                sum += tracer.radiance(world, &camera.ray_through(px, py));
             }
         }
         sum / f64::from(s.spp)

@@ -1,5 +1,5 @@
-//! Writing a scene for POV-Ray 3.7 (work in progress: geometry, Phong finishes, lights and
-//! camera; textures and bumps are not exported yet).
+//! Writing a scene for POV-Ray 3.7: geometry, Phong finishes, lights, camera, textures
+//! and height tables (as 16-bit PNGs beside the scene) and Blinn bumps.
 //!
 //! Conventions: POV-Ray's world is left-handed, ours right-handed; the exporter mirrors
 //! the z axis (every point, direction and placement `M` becomes `S M S`, `S = diag(1, 1,
@@ -13,9 +13,11 @@ use std::fmt::Write as _;
 use glam::{DAffine3, DMat3, DVec2, DVec3};
 use texfrac_framebuffer::{FramebufferError, write_bytes_atomically};
 use texfrac_geometry::{Caps, Part, Transform};
+use texfrac_scene::{Object, Scene, SceneMaterial, ShapeSpec};
 use texfrac_shading::Light;
 
-use crate::{Scene, ShapeSpec};
+use crate::ExportError;
+use crate::bundle::{SideFile, write_bundle};
 
 /// Mirrors a point or direction across z = 0.
 fn m(v: DVec3) -> DVec3 {
@@ -39,14 +41,13 @@ fn matrix(a: DAffine3) -> String {
     )
 }
 
-/// An error: what cannot be exported.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{object}: {what} cannot be exported to POV-Ray yet")]
-pub struct ExportError {
-    /// The object.
-    pub object: String,
-    /// What it has.
-    pub what: String,
+/// The refusal of what POV-Ray cannot show of `o`.
+fn unsupported(o: &Object, what: &str) -> ExportError {
+    ExportError::Unsupported {
+        renderer: "POV-Ray",
+        object: o.name.clone(),
+        what: what.into(),
+    }
 }
 
 /// The scene as a POV-Ray 3.7 file plus the images it reads; `prefix` starts their file
@@ -201,10 +202,7 @@ pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> 
                 size: None,
             } => {
                 if patterned {
-                    return Err(ExportError {
-                        object: o.name.clone(),
-                        what: "a texture or bump on an unbounded plane".into(),
-                    });
+                    return Err(unsupported(o, "a texture or bump on an unbounded plane"));
                 }
                 let n = (o.transform.normal(*normal)).normalize();
                 let q = o.transform.point(*point);
@@ -268,7 +266,7 @@ pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> 
 /// the open body plus plain discs.
 #[allow(clippy::too_many_arguments)]
 fn revolved(
-    o: &crate::Object,
+    o: &Object,
     cone: bool,
     (place, l): (DAffine3, f64),
     (r0, r1): (f64, f64),
@@ -311,7 +309,7 @@ fn revolved(
 
 /// The rectangle's corners at `(u, v) = (0,0), (1,0), (1,1), (0,1)`, evaluated by the
 /// shape itself, mirrored.
-fn rectangle_corners(o: &crate::Object) -> [DVec3; 4] {
+fn rectangle_corners(o: &Object) -> [DVec3; 4] {
     let corner = |u: f64, v: f64| {
         m(o.shape()
             .surface(Part::Body, DVec2::new(u, v))
@@ -331,7 +329,7 @@ fn rectangle_corners(o: &crate::Object) -> [DVec3; 4] {
 /// patterns are declared: the local, mirrored frame of quadrics (our azimuth `atan2(x, z)`
 /// is `atan2(x', -z')` there, brought into `[theta_min, theta_min + 2 pi)`), world space
 /// for rectangles (written as meshes without a placement).
-fn param_exprs(o: &crate::Object) -> Option<(String, String)> {
+fn param_exprs(o: &Object) -> Option<(String, String)> {
     let azimuth = |t0: f64| {
         format!("({t0} + (atan2(x, -z) - {t0} - 2 * pi * floor((atan2(x, -z) - {t0}) / (2 * pi))))")
     };
@@ -395,9 +393,9 @@ const TOP: f64 = 0.999_999;
 /// `function { pigment { image_map { ... gamma 1.0 } } }`, so POV-Ray reads the texels
 /// we interpolate; declarations are appended to `s`.
 fn body_pattern(
-    o: &crate::Object,
+    o: &Object,
     k: usize,
-    mat: &crate::SceneMaterial,
+    mat: &SceneMaterial,
     prefix: &str,
     s: &mut String,
     images: &mut Vec<PovImage>,
@@ -406,10 +404,7 @@ fn body_pattern(
     if mat.texture.is_none() && mat.bump.is_none() {
         return Ok((None, String::new()));
     }
-    let err = |what: &str| ExportError {
-        object: o.name.clone(),
-        what: what.into(),
-    };
+    let err = |what: &str| unsupported(o, what);
     let (Some(sm), Some((p1, p2))) = (&o.surface, param_exprs(o)) else {
         return Err(err("a texture or bump on this shape"));
     };
@@ -576,19 +571,13 @@ const TABLE_ACCURACY: f64 = 0.001;
 /// is kept when sin(phi - theta0) >= 0 and sin(theta1 - phi) >= 0, which for a span up to
 /// a half turn is the wedge; in POV-Ray's local frame (z' = -z) those are the half-spaces
 /// `n . p <= 0` below.
-fn theta_clip(
-    o: &crate::Object,
-    theta: texfrac_geometry::ThetaRange,
-) -> Result<String, ExportError> {
+fn theta_clip(o: &Object, theta: texfrac_geometry::ThetaRange) -> Result<String, ExportError> {
     let span = theta.span();
     if span >= std::f64::consts::TAU - 1e-12 {
         return Ok(String::new());
     }
     if span > std::f64::consts::PI + 1e-12 {
-        return Err(ExportError {
-            object: o.name.clone(),
-            what: "an azimuth range over a half turn".into(),
-        });
+        return Err(unsupported(o, "an azimuth range over a half turn"));
     }
     let (t0, t1) = (theta.min(), theta.max());
     let n1 = DVec3::new(-t0.cos(), 0.0, -t0.sin());
@@ -606,14 +595,11 @@ fn frame(base: DVec3, axis: DVec3) -> DAffine3 {
         .affine()
 }
 
-fn partial_caps(o: &crate::Object, caps: Caps) -> Result<(), ExportError> {
+fn partial_caps(o: &Object, caps: Caps) -> Result<(), ExportError> {
     if matches!(caps, Caps::Both | Caps::None) {
         Ok(())
     } else {
-        Err(ExportError {
-            object: o.name.clone(),
-            what: "a single end cap".into(),
-        })
+        Err(unsupported(o, "a single end cap"))
     }
 }
 
@@ -641,25 +627,20 @@ impl PovImage {
     }
 }
 
+impl SideFile for PovImage {
+    fn name(&self) -> &str {
+        &self.file
+    }
+    fn write_to(&self, path: &std::path::Path) -> Result<(), ExportError> {
+        Ok(self.write_png(path)?)
+    }
+}
+
 impl PovExport {
     /// Writes the scene to `pov` and its images beside it (each atomically); returns the
     /// paths written.
-    pub fn write(
-        &self,
-        pov: &std::path::Path,
-    ) -> Result<Vec<std::path::PathBuf>, FramebufferError> {
-        let dir = pov
-            .parent()
-            .filter(|d| !d.as_os_str().is_empty())
-            .unwrap_or(std::path::Path::new("."));
-        let mut written = Vec::new();
-        for img in &self.images {
-            let p = dir.join(&img.file);
-            img.write_png(&p)?;
-            written.push(p);
-        }
-        write_bytes_atomically(pov, self.text.as_bytes())?;
-        written.push(pov.to_path_buf());
-        Ok(written)
+    pub fn write(&self, pov: &std::path::Path) -> Result<Vec<std::path::PathBuf>, ExportError> {
+        let sides: Vec<&dyn SideFile> = self.images.iter().map(|i| i as &dyn SideFile).collect();
+        write_bundle(pov, &self.text, &sides)
     }
 }

@@ -1,0 +1,58 @@
+//! Other renderers' scene files from texfrac's scene model: POV-Ray 3.7 and Mitsuba 3.
+//!
+//! `texfrac-export` writes what a [`texfrac_scene::Scene`] describes for two independent
+//! renderers, so that the cross-validation can compare their images with texfrac's:
+//! [`to_povray`] (POV-Ray's scene language: analytic quadrics clipped to their azimuth
+//! ranges, Bezier patches and meshes as `mesh2`, Phong finishes, textures and height
+//! tables as 16-bit linear PNGs read through function patterns, Blinn bumps as function
+//! normals) and [`to_mitsuba`] (Mitsuba's XML: an AOV scene and a diffuse-only scene with
+//! tessellated parts as PLY files carrying our `(u, v)`, bumps as `bumpmap` bitmaps).
+//! Each export is a main file plus side files, written together by one bundle writer
+//! (each file atomically). What a renderer cannot show faithfully is refused with an
+//! [`ExportError`] naming the object, never approximated.
+//!
+//! It reads the scene model only: it must not depend on the renderers or the command line.
+//!
+//! # Example
+//! ```
+//! let scene = texfrac_scene::figure("quadrics").unwrap().scene().unwrap();
+//! let pov = texfrac_export::to_povray(&scene, "quadrics").unwrap();
+//! assert!(pov.text.contains("sphere {"));
+//! let xml = texfrac_export::to_mitsuba(&scene, &texfrac_export::MitsubaOptions::default());
+//! assert!(xml.xml.contains("<integrator type=\"aov\""));
+//! let dir = tempfile::tempdir().unwrap();
+//! let written = pov.write(&dir.path().join("quadrics.pov")).unwrap();
+//! assert!(written.iter().all(|p| p.exists()));
+//! ```
+
+#![warn(missing_docs)]
+
+mod bundle;
+mod mitsuba;
+mod povray;
+
+pub use mitsuba::{
+    ExportBitmap, ExportMesh, MITSUBA_NEAR_CLIP, MitsubaExport, MitsubaMode, MitsubaOptions,
+    to_mitsuba,
+};
+pub use povray::{PovExport, PovImage, to_povray};
+
+use texfrac_framebuffer::FramebufferError;
+
+/// Why a scene could not be exported or written.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// Something in the scene that the renderer cannot show faithfully.
+    #[error("{object}: {what} cannot be exported to {renderer}")]
+    Unsupported {
+        /// The renderer (`POV-Ray`, `Mitsuba`).
+        renderer: &'static str,
+        /// The object's name.
+        object: String,
+        /// What it has.
+        what: String,
+    },
+    /// A file could not be written.
+    #[error(transparent)]
+    Write(#[from] FramebufferError),
+}

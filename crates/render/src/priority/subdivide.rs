@@ -1,0 +1,284 @@
+//! Subdivision: a task's domain split until every piece projects under a pixel, each
+//! drawn piece writing a fragment for every pixel centre it covers.
+
+use glam::{DVec2, DVec3};
+use texfrac_geometry::{Camera, Shape};
+
+use super::raster::{bounds, covers_any, find_covered};
+use super::{Fragment, Pieces, Task};
+
+/// Deepest subdivision of a part's domain (each level halves one side or both).
+const MAX_LEVEL: u32 = 30;
+/// Deepest subdivision of pieces that reach behind the eye: beyond it they are dropped
+/// (they are at most `2^-12` of their part across, at the edge of the view).
+const NEAR_LEVEL: u32 = 12;
+/// A piece is small enough when its projection spans at most this many pixels...
+const PIECE_PIXELS: f64 = 1.0;
+/// ...and its projected centre is within this many pixels of its corners' mean: the
+/// bound on how far a piece's flat quad is from the surface, by which the rasterisation
+/// of each piece is widened so neighbouring pieces of different sizes leave no cracks.
+const BULGE_PIXELS: f64 = 0.05;
+/// Pieces up to this many pixels across that come near no pixel centre are dropped with
+/// their descendants ([`covers_any`])...
+const CULL_PIXELS: f64 = 4.0;
+/// ...where "near" allows this many pixels beyond the emit tolerance and twice the bulge.
+const CULL_MARGIN: f64 = 0.02;
+
+pub(super) struct Walker<'a> {
+    pub(super) camera: &'a Camera,
+    pub(super) shape: &'a dyn Shape,
+    pub(super) task: &'a Task,
+    /// The task's index in the list of tasks.
+    pub(super) index: u32,
+    pub(super) out: &'a mut Pieces,
+    pub(super) pieces: u64,
+}
+
+/// A corner of a piece: its point on the surface (`None` where the surface has none) and
+/// that point's projection (`None` behind the eye). Children get the corners they share
+/// with their parent and siblings instead of evaluating them again; a corner is a function
+/// of its `(u, v)` alone, and every `(u, v)` here is a dyadic fraction computed exactly,
+/// so a shared corner is the very value its own evaluation would give.
+#[derive(Clone, Copy)]
+struct Corner {
+    p: Option<DVec3>,
+    px: Option<DVec2>,
+}
+
+/// The corners' projections (the first `corners.len()` entries), or `None` when one is
+/// behind the eye.
+fn projected(corners: &[Corner]) -> Option<[DVec2; 4]> {
+    let mut px = [DVec2::ZERO; 4];
+    for (q, c) in px.iter_mut().zip(corners) {
+        *q = c.px?;
+    }
+    Some(px)
+}
+
+/// The corners' `(u, v)` of the piece `lo, size` (3 of them for a triangle domain).
+fn corner_uvs(lo: DVec2, size: DVec2, tri: bool) -> [DVec2; 4] {
+    if tri {
+        [
+            lo,
+            lo + DVec2::new(size.x, 0.0),
+            lo + DVec2::new(0.0, size.y),
+            DVec2::ZERO,
+        ]
+    } else {
+        [
+            lo,
+            lo + DVec2::new(size.x, 0.0),
+            lo + size,
+            lo + DVec2::new(0.0, size.y),
+        ]
+    }
+}
+
+impl Walker<'_> {
+    fn point(&self, uv: DVec2) -> Option<DVec3> {
+        self.shape.point(self.task.part, uv)
+    }
+
+    fn corner(&self, uv: DVec2) -> Corner {
+        let p = self.point(uv);
+        Corner {
+            p,
+            px: p.and_then(|p| self.camera.project(p)).map(|x| x.0),
+        }
+    }
+
+    /// Subdivides the task's domain from the top.
+    pub(super) fn start(&mut self) {
+        let (lo, size) = (self.task.lo, self.task.size);
+        let uvs = corner_uvs(lo, size, self.task.part.is_triangle());
+        let corners = uvs.map(|uv| self.corner(uv));
+        self.split(lo, size, 0, corners, f64::INFINITY);
+    }
+
+    /// Subdivides the piece with lower corner `lo` and sides `size` (for triangle domains,
+    /// where both sides are equal: the triangle `lo, lo + (s, 0), lo + (0, s)` when `s > 0`,
+    /// mirrored when `s < 0`), whose corners (in [`corner_uvs`] order) are `corners`, and
+    /// whose parent's centre was `parent_bulge` pixels off its corners' mean (infinite for
+    /// none).
+    fn split(
+        &mut self,
+        lo: DVec2,
+        size: DVec2,
+        level: u32,
+        corners: [Corner; 4],
+        parent_bulge: f64,
+    ) {
+        let tri = self.task.part.is_triangle();
+        // Fixed-size corner lists (3 for triangles, 4 for squares): no allocation a piece.
+        let n = if tri { 3 } else { 4 };
+        let corners_uv = corner_uvs(lo, size, tri);
+        let corners_uv = &corners_uv[..n];
+        let centre_uv = corners_uv.iter().copied().sum::<DVec2>() / n as f64;
+        let mut points = [DVec3::ZERO; 4];
+        for (q, c) in points.iter_mut().zip(&corners[..n]) {
+            let Some(p) = c.p else {
+                return;
+            };
+            *q = p;
+        }
+        let points = &points[..n];
+        // The corners' projections and their bounds, when all are in front of the eye.
+        let front = projected(&corners[..n]).map(|px| (px, bounds(&px[..n])));
+        // A small piece whose corners' polygon comes near no pixel centre would draw
+        // nothing and neither would its descendants (see the test before splitting below;
+        // a piece bulges about a quarter as much as its parent): done before its centre is
+        // evaluated, which is most of a piece's cost.
+        if let (true, Some((px, (min, max)))) = (parent_bulge <= BULGE_PIXELS, front) {
+            let tol = BULGE_PIXELS + 2.0 * parent_bulge + CULL_MARGIN;
+            if (max - min).max_element() <= CULL_PIXELS
+                && !covers_any(&px[..n], (min, max), tol, self.camera)
+            {
+                return;
+            }
+        }
+        // The centre's position decides the split; its derivatives are needed only if the
+        // piece is drawn (`emit`).
+        let centre = self.corner(centre_uv);
+        let Some(centre_p) = centre.p else {
+            return;
+        };
+        let (eye, forward) = (self.camera.eye(), self.camera.forward());
+        if points
+            .iter()
+            .chain([&centre_p])
+            .all(|&p| (p - eye).dot(forward) <= 0.0)
+        {
+            return; // wholly behind the eye
+        }
+        let (Some((px, corner_bounds)), Some(cpx)) = (front, centre.px) else {
+            // Partly behind the eye: split to find the part in front, up to a limit.
+            if level < NEAR_LEVEL {
+                let domain = (lo, size, level);
+                self.children(domain, (true, true), corners, centre, f64::INFINITY);
+            }
+            return;
+        };
+        let px = &px[..n];
+        // Off screen entirely: nothing to draw.
+        let (min, max) = (corner_bounds.0.min(cpx), corner_bounds.1.max(cpx));
+        let (w, h) = (
+            f64::from(self.camera.width()),
+            f64::from(self.camera.height()),
+        );
+        if max.x < -1.0 || max.y < -1.0 || min.x > w + 1.0 || min.y > h + 1.0 {
+            return;
+        }
+        let extent = (max - min).max_element();
+        let mean = px.iter().copied().sum::<DVec2>() / px.len() as f64;
+        let bulge = (cpx - mean).length();
+        if (extent > PIECE_PIXELS || bulge > BULGE_PIXELS) && level < MAX_LEVEL {
+            // A small, nearly flat piece whose quad comes near no pixel centre: its
+            // descendants lie inside it (exactly so on a plane or a triangle, where the
+            // projection of a sub-piece is inside the projection of the piece; within twice
+            // the centre's bulge on a curved surface, allowed for), so none would cover a
+            // pixel centre either. Most pieces of a floor seen at a grazing angle end so.
+            let tol = BULGE_PIXELS + 2.0 * bulge + CULL_MARGIN;
+            if extent <= CULL_PIXELS
+                && bulge <= BULGE_PIXELS
+                && !covers_any(px, (min, max), tol, self.camera)
+            {
+                return;
+            }
+            // A piece long in one direction of its domain and short in the other (a floor
+            // seen edge on) is halved across the long direction only: halving both would
+            // make pieces far thinner than a pixel.
+            let axes = if tri || bulge > BULGE_PIXELS {
+                (true, true)
+            } else {
+                let along_u = (px[1] - px[0]).length().max((px[2] - px[3]).length());
+                let along_v = (px[3] - px[0]).length().max((px[2] - px[1]).length());
+                if along_u > 2.0 * along_v {
+                    (true, false)
+                } else if along_v > 2.0 * along_u {
+                    (false, true)
+                } else {
+                    (true, true)
+                }
+            };
+            self.children((lo, size, level), axes, corners, centre, bulge);
+            return;
+        }
+        self.emit(px, corner_bounds, centre_uv, centre_p);
+    }
+
+    /// Splits the piece `lo, size` at `level` (`domain`) with `corners` and centre `centre`
+    /// into halves along the chosen axes (triangles into four), evaluating only the new
+    /// corners; `bulge` is the piece's (see [`Walker::split`]).
+    fn children(
+        &mut self,
+        (lo, size, level): (DVec2, DVec2, u32),
+        axes: (bool, bool),
+        corners: [Corner; 4],
+        centre: Corner,
+        bulge: f64,
+    ) {
+        let h = 0.5 * size;
+        let l = level + 1;
+        let at = |a: f64, b: f64| lo + DVec2::new(a, b);
+        let [c0, c1, c2, c3] = corners;
+        if self.task.part.is_triangle() {
+            // Midpoint subdivision into four triangles (the middle one mirrored): corners
+            // a = c0, b = c1, c = c2 and the edges' midpoints.
+            let ab = self.corner(at(h.x, 0.0));
+            let ca = self.corner(at(0.0, h.y));
+            let bc = self.corner(at(h.x, h.y));
+            self.split(lo, h, l, [c0, ab, ca, c3], bulge);
+            self.split(at(h.x, 0.0), h, l, [ab, c1, bc, c3], bulge);
+            self.split(at(0.0, h.y), h, l, [ca, bc, c2, c3], bulge);
+            self.split(lo + h, -h, l, [bc, ca, ab, c3], bulge);
+            return;
+        }
+        // Corners run lo, lo + (su, 0), lo + size, lo + (0, sv).
+        match axes {
+            (true, false) => {
+                let s = DVec2::new(h.x, size.y);
+                let (bottom, top) = (self.corner(at(h.x, 0.0)), self.corner(at(h.x, size.y)));
+                self.split(lo, s, l, [c0, bottom, top, c3], bulge);
+                self.split(at(h.x, 0.0), s, l, [bottom, c1, c2, top], bulge);
+            }
+            (false, true) => {
+                let s = DVec2::new(size.x, h.y);
+                let (left, right) = (self.corner(at(0.0, h.y)), self.corner(at(size.x, h.y)));
+                self.split(lo, s, l, [c0, c1, right, left], bulge);
+                self.split(at(0.0, h.y), s, l, [left, right, c2, c3], bulge);
+            }
+            _ => {
+                let bottom = self.corner(at(h.x, 0.0));
+                let right = self.corner(at(size.x, h.y));
+                let top = self.corner(at(h.x, size.y));
+                let left = self.corner(at(0.0, h.y));
+                self.split(lo, h, l, [c0, bottom, centre, left], bulge);
+                self.split(at(h.x, 0.0), h, l, [bottom, c1, right, centre], bulge);
+                self.split(at(0.0, h.y), h, l, [left, centre, top, c3], bulge);
+                self.split(at(h.x, h.y), h, l, [centre, right, c2, top], bulge);
+            }
+        }
+    }
+
+    /// Writes a fragment, at the depth of the piece's centre `centre` (at `centre_uv`),
+    /// for every pixel whose centre its projected polygon `px` (with bounds `px_bounds`)
+    /// covers, widened by the bulge tolerance.
+    fn emit(&mut self, px: &[DVec2], px_bounds: (DVec2, DVec2), centre_uv: DVec2, centre: DVec3) {
+        self.pieces += 1;
+        let w = i64::from(self.camera.width());
+        let (camera, out, index) = (self.camera, &mut *self.out, self.index);
+        let mut depth = None;
+        find_covered(px, px_bounds, BULGE_PIXELS, camera, |x, y| {
+            let d = *depth.get_or_insert_with(|| {
+                out.uvs.push((index, centre_uv));
+                (centre - camera.eye()).length()
+            });
+            out.fragments.push(Fragment {
+                index: (y * w + x) as u32,
+                depth: d,
+                piece: (out.uvs.len() - 1) as u32,
+            });
+            false
+        });
+    }
+}
