@@ -63,7 +63,8 @@ fn scene_text(objs: &[Obj], eye: [f64; 3], materials: &[(f64, f64)]) -> String {
     for (k, (reflect, transmit)) in materials.iter().enumerate() {
         let _ = writeln!(
             t,
-            "[material.m{k}]\nreflect = {reflect}\ntransmit = {transmit}\nior = 1.5"
+            "[material.m{k}]\nreflect = {reflect}\ntransmit = {}\nior = 1.5",
+            transmit * (1.0 - reflect)
         );
     }
     for (i, o) in objs.iter().enumerate() {

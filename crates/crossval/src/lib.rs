@@ -18,6 +18,8 @@
 //! outside one fails the run. [`run`] drives it all and returns the [`Report`], which
 //! [`report::to_html`] turns into the page with the images side by side.
 //!
+//! # Example
+//!
 //! ```no_run
 //! use texfrac_crossval::{Options, run};
 //! let report = run(&Options::quick(), std::path::Path::new("target/crossval"), &|m| eprintln!("{m}"))?;

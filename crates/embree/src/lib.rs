@@ -16,6 +16,8 @@
 //! - [`throughput`]: single-ray throughput against `rtcIntersect1`.
 //! - [`report`]: the run, its verdict and the JSON / HTML / text report.
 //!
+//! # Example
+//!
 //! ```no_run
 //! let report = texfrac_embree::report::run(texfrac_embree::report::Size::QUICK, &|_, _, _| {})
 //!     .unwrap();

@@ -34,6 +34,8 @@
 //! `sigma^2 2^(-2nh)` with the exact schedule) but not increments that straddle cell
 //! boundaries, except at `h = 1/2`, where it is Levy's construction of Brownian motion.
 //!
+//! # Example
+//!
 //! ```
 //! use texfrac_fractal::{Schedule, exact_fbm_1d, hurst_variogram, midpoint_1d};
 //! let a = midpoint_1d(12, 0.5, 1.0, Schedule::Exact, 3).unwrap();

@@ -191,61 +191,6 @@ impl Framebuffer {
     }
 }
 
-/// Depth-priority compositing: candidates for each pixel arrive in any order and the one
-/// nearest the eye is kept (the z-buffer of the paper's visible-priority method). Ties keep
-/// the first candidate, so a fixed insertion order gives a deterministic image.
-#[derive(Clone, Debug)]
-pub struct DepthBuffer {
-    width: u32,
-    height: u32,
-    depth: Vec<f64>,
-    pixels: Vec<Pixel>,
-}
-
-impl DepthBuffer {
-    /// An empty buffer: every pixel background, infinitely far.
-    ///
-    /// # Panics
-    /// When `width * height` overflows `usize`.
-    pub fn new(width: u32, height: u32) -> Self {
-        let n = (width as usize)
-            .checked_mul(height as usize)
-            .expect("buffer size");
-        Self {
-            width,
-            height,
-            depth: vec![f64::INFINITY; n],
-            pixels: vec![Pixel::BACKGROUND; n],
-        }
-    }
-
-    /// Offers `pixel` at `depth` for pixel index `index` (row-major); kept when nearer
-    /// than what is there. Returns whether it was kept.
-    ///
-    /// # Panics
-    /// When `index` is out of range.
-    pub fn offer(&mut self, index: usize, depth: f64, pixel: Pixel) -> bool {
-        if depth < self.depth[index] {
-            self.depth[index] = depth;
-            self.pixels[index] = pixel;
-            true
-        } else {
-            false
-        }
-    }
-
-    /// The composited image; pixels nothing was offered to get `background(x, y)` as
-    /// colour.
-    pub fn finish(mut self, background: impl Fn(u32, u32) -> [f32; 3]) -> Framebuffer {
-        for (i, p) in self.pixels.iter_mut().enumerate() {
-            if !self.depth[i].is_finite() {
-                p.color = background(i as u32 % self.width, i as u32 / self.width);
-            }
-        }
-        Framebuffer::from_pixels(self.width, self.height, self.pixels)
-    }
-}
-
 /// Linear value to an 8-bit code with the given encoding (rounding to nearest; NaN and
 /// negatives to 0).
 pub fn quantize(c: f32, encoding: PngEncoding) -> u8 {
@@ -338,22 +283,6 @@ mod tests {
         );
         assert_eq!(find("id").sample_data.value_by_flat_index(last).to_u32(), 7);
         assert_eq!(find("id").sample_data.value_by_flat_index(0).to_u32(), 0);
-    }
-
-    #[test]
-    fn depth_buffer_keeps_the_nearest_and_the_first_of_ties() {
-        let mut d = DepthBuffer::new(2, 1);
-        let p = |id| Pixel {
-            id,
-            ..Pixel::BACKGROUND
-        };
-        assert!(d.offer(0, 5.0, p(1)));
-        assert!(!d.offer(0, 7.0, p(2)));
-        assert!(d.offer(0, 3.0, p(3)));
-        assert!(!d.offer(0, 3.0, p(4)), "ties keep the first");
-        let fb = d.finish(|x, _| [x as f32, 0.5, 0.25]);
-        assert_eq!(fb.get(0, 0).id, 3);
-        assert_eq!(fb.get(1, 0).color, [1.0, 0.5, 0.25]);
     }
 
     #[test]

@@ -1,9 +1,13 @@
 //! Rays, the camera, affine transforms and analytically intersected shapes.
 //!
 //! `texfrac-geometry` owns everything that is pure geometry: [`Ray`], the pinhole
-//! [`Camera`], [`Transform`], axis-aligned [`Aabb`] bounds, the [`Shape`] trait and the
-//! shapes themselves ([`Sphere`], [`Cylinder`], [`Cone`], [`Plane`]) together with the
-//! [`Hit`] record that texture and bump mapping are built on. It knows nothing of colour,
+//! [`Camera`], [`Transform`], axis-aligned [`Aabb`] bounds and the SAH [`Bvh`], the
+//! [`Shape`] trait with the [`Parts`] a shape is made of, and the shapes themselves:
+//! [`Sphere`], [`Cylinder`], [`Cone`] and [`Plane`] (analytic, with error-bounded
+//! intersections), bicubic Bezier patches ([`BezierPatch`], [`BezierSurface`]), triangle
+//! meshes ([`TriangleMesh`], watertight, with a height-field walk for grid meshes such as
+//! terrains) and any of them placed by a transform ([`Transformed`]); and the [`Hit`]
+//! record that texture and bump mapping are built on. It knows nothing of colour,
 //! materials or files, and must not depend on any other texfrac crate.
 //!
 //! # Conventions (the whole project follows these)

@@ -47,7 +47,7 @@ pub trait Shape: Send + Sync + std::fmt::Debug {
     }
 
     /// The shading normal at `(part, uv)` when it is not the geometric one (a mesh with
-    /// vertex normals interpolates them), unit length but not yet turned to the
+    /// vertex normals interpolates them), unit length and still to be turned to the
     /// geometric normal's side; `None` means the shading normal is [`SurfacePoint::n`].
     /// Renderers that evaluate surfaces directly (the visible-priority renderer) use it so
     /// that they shade what a ray's [`Shape::hit_record`] would.

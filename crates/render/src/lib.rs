@@ -101,7 +101,7 @@ pub enum RenderError {
 pub struct Cancel(AtomicBool);
 
 impl Cancel {
-    /// A flag not yet set.
+    /// A clear flag.
     pub const fn new() -> Self {
         Cancel(AtomicBool::new(false))
     }

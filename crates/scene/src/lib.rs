@@ -52,6 +52,12 @@ mod scene;
 pub use error::SceneError;
 pub use figures::{FIGURES, Figure, figure};
 pub use file::{load_scene, parse_scene, parse_scene_in};
+
+/// The scene format's schema: every table and key with its type, default, unit and range
+/// (what `docs/scene-format.md` is generated from).
+pub mod format {
+    pub use crate::file::schema::{Key, TABLES, Table, markdown};
+}
 pub use meshio::{MeshError, MeshFormat, PlyMesh, write_mesh, write_ply};
 
 /// Entry points for the fuzz targets (`fuzz/`) and their corpus replay test: the

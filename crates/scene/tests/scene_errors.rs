@@ -134,7 +134,7 @@ const CASES: &[Case] = &[
         from: "radius = 0.8",
         to: "radis = 0.8",
         field: "object[1].radis",
-        reason: "unknown field `radis`",
+        reason: "is not a key of a cylinder object (its keys: shape, name, material, transform, base, axis, radius, caps, theta_deg)",
     },
     Case {
         figure: "quadrics",
@@ -169,7 +169,7 @@ const CASES: &[Case] = &[
         from: "radius = 0.8",
         to: "radius = 0.8\ncenter = [0.0, 0.0, 0.0]",
         field: "object[1].center",
-        reason: "does not apply to a cylinder",
+        reason: "is not a key of a cylinder object",
     },
     Case {
         figure: "quadrics",
@@ -310,7 +310,7 @@ const CASES: &[Case] = &[
         from: "cells = [20.0, 20.0]",
         to: "cells = [20.0, 20.0]\nline_width = 0.1",
         field: "material.floor.texture.line_width",
-        reason: "does not apply to a checker texture",
+        reason: "is not a key of a checker texture",
     },
     Case {
         figure: "texture-cylinder",
@@ -401,7 +401,7 @@ const CASES: &[Case] = &[
         from: "sea_level = 0.0",
         to: "sea_level = 0.0\nradius = 2.0",
         field: "object[0].radius",
-        reason: "does not apply to a terrain",
+        reason: "is not a key of a terrain object",
     },
     Case {
         figure: "terrain",
@@ -430,6 +430,55 @@ const CASES: &[Case] = &[
         to: "texture = { type = \"checker\" }\nramp = [",
         field: "material.land.ramp",
         reason: "a texture or a ramp, not both",
+    },
+    Case {
+        figure: "quadrics",
+        from: "axis = [0.0, 2.3, 0.0]",
+        to: "axis = [0.0, 2.3, 0.0, 1.0]",
+        field: "object[2].axis",
+        reason: "invalid length 4, expected an array of exactly 3 elements",
+    },
+    Case {
+        figure: "bump-sphere",
+        from: "color = [0.78, 0.62, 0.30]",
+        to: "color = [0.78, 0.62, 0.30, 0.5, 0.5]",
+        field: "material.bumpy.color",
+        reason: "invalid length 5, expected an array of exactly 3 elements",
+    },
+    Case {
+        figure: "textured",
+        from: "cells = [20.0, 20.0]",
+        to: "cells = [20.0]",
+        field: "material.floor.texture.cells",
+        reason: "invalid length 1, expected an array of exactly 2 elements",
+    },
+    Case {
+        figure: "bump-sphere",
+        from: "ka = 0.12",
+        to: "ka = 0.12\nreflect = 1.5",
+        field: "material.bumpy.reflect",
+        reason: "must lie in [0, 1], got 1.5",
+    },
+    Case {
+        figure: "bump-sphere",
+        from: "ka = 0.12",
+        to: "ka = 0.12\nreflect = 0.6\ntransmit = 0.6",
+        field: "material.bumpy.transmit",
+        reason: "reflect + transmit must be at most 1",
+    },
+    Case {
+        figure: "bump-sphere",
+        from: "k2 = 16.0",
+        to: "k2 = 16.0\nh = \"x\"",
+        field: "material.bumpy.bump.h",
+        reason: "is not a key of a sine bump (its keys: type, k1, k2)",
+    },
+    Case {
+        figure: "quadrics",
+        from: "type = \"point\"",
+        to: "type = \"point\"\ndirection = [1.0, 1.0, 1.0]",
+        field: "light[0].direction",
+        reason: "is not a key of a point light",
     },
 ];
 
@@ -609,4 +658,23 @@ fn the_builtin_scene_round_trips_through_a_file() {
     let scene = load_scene(&path).unwrap();
     assert_eq!(scene.objects.len(), 4);
     assert_eq!(scene.settings.width, 512);
+}
+
+#[test]
+fn cylinders_and_cones_need_an_axis() {
+    // The axis is also the height: no default could be right, so leaving it out is an
+    // error at the object's table, not a unit cylinder pointing up.
+    for (shape, axis) in [
+        ("cone", "axis = [0.0, 2.3, 0.0]"),
+        ("cylinder", "axis = [0.0, 2.2, 0.0]"),
+    ] {
+        let (text, _) = mutate_in("quadrics", axis, "");
+        let err = parse_scene(&text, "q.toml").unwrap_err();
+        assert!(err.field.starts_with("object["), "{shape}: {err}");
+        assert!(
+            err.reason.contains("missing field `axis`"),
+            "{shape}: {err}"
+        );
+        assert!(err.position.is_some(), "{shape}: {err}");
+    }
 }

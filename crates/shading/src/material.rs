@@ -55,7 +55,8 @@ pub struct MaterialError {
 
 impl Material {
     /// Checks every field: coefficients and colour finite and non-negative, shininess
-    /// non-negative, index of refraction positive.
+    /// non-negative, `reflect` and `transmit` in `[0, 1]` with a sum of at most 1, index
+    /// of refraction positive.
     pub fn validate(&self) -> Result<(), MaterialError> {
         let non_neg = |field, value: f64| {
             if value.is_finite() && value >= 0.0 {
@@ -75,8 +76,24 @@ impl Material {
         non_neg("kd", self.kd)?;
         non_neg("ks", self.ks)?;
         non_neg("shininess", self.shininess)?;
-        non_neg("reflect", self.reflect)?;
-        non_neg("transmit", self.transmit)?;
+        // Mirror and transmitted weights are fractions of the light that arrives: each in
+        // [0, 1], and together at most 1, or a surface would give back more than it gets.
+        for (field, value) in [("reflect", self.reflect), ("transmit", self.transmit)] {
+            if !(0.0..=1.0).contains(&value) {
+                return Err(MaterialError {
+                    field,
+                    reason: "must lie in [0, 1]",
+                    value,
+                });
+            }
+        }
+        if self.reflect + self.transmit > 1.0 {
+            return Err(MaterialError {
+                field: "transmit",
+                reason: "reflect + transmit must be at most 1",
+                value: self.reflect + self.transmit,
+            });
+        }
         if !(self.ior.is_finite() && self.ior > 0.0) {
             return Err(MaterialError {
                 field: "ior",

@@ -92,9 +92,7 @@ pub(crate) fn render(
     let visible = number_visible(&pieces, &nearest);
     let non_finite = AtomicU64::new(0);
     let shaded = shade_visible(
-        &world,
-        &camera,
-        &tracer,
+        (&world, &camera, &tracer),
         &tasks,
         &pieces,
         &visible,
@@ -204,11 +202,8 @@ fn number_visible(pieces: &[Pieces], nearest: &Nearest) -> Visible {
 /// Phase 3: the visible pieces shaded in parallel, one item each, so a task with many
 /// visible pieces does not hold up the rest (a terrain's pieces come from 100,000
 /// one-face tasks, a Bezier figure's from a few crowded ones).
-#[allow(clippy::too_many_arguments)]
 fn shade_visible(
-    world: &SceneWorld<'_>,
-    camera: &Camera,
-    tracer: &Whitted,
+    (world, camera, tracer): (&SceneWorld<'_>, &Camera, &Whitted),
     tasks: &[Task],
     pieces: &[Pieces],
     visible: &Visible,

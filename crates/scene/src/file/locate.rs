@@ -1,0 +1,255 @@
+//! Locating fields in the text: field paths, the span-keeping syntax tree, and the
+//! checks every table shares, each failing with the field's file position.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+use crate::error::line_col;
+use crate::{SceneError, limits};
+
+/// One step of a field path.
+#[derive(Clone, Debug)]
+pub(super) enum Seg {
+    Key(String),
+    Index(usize),
+}
+
+/// A dotted field path such as `object[2].radius`.
+#[derive(Clone, Debug, Default)]
+pub(super) struct FieldPath(pub(super) Vec<Seg>);
+
+impl FieldPath {
+    pub(super) fn key(&self, k: &str) -> FieldPath {
+        let mut p = self.clone();
+        p.0.push(Seg::Key(k.to_owned()));
+        p
+    }
+    pub(super) fn index(&self, i: usize) -> FieldPath {
+        let mut p = self.clone();
+        p.0.push(Seg::Index(i));
+        p
+    }
+    pub(super) fn render(&self) -> String {
+        let mut s = String::new();
+        for seg in &self.0 {
+            match seg {
+                Seg::Key(k) if s.is_empty() => s.push_str(k),
+                Seg::Key(k) => {
+                    let _ = write!(s, ".{k}");
+                }
+                Seg::Index(i) => {
+                    let _ = write!(s, "[{i}]");
+                }
+            }
+        }
+        s
+    }
+}
+
+/// Error context: the file's name and text and its span-keeping syntax tree.
+pub(super) struct Ctx<'a> {
+    pub(super) file: &'a str,
+    pub(super) text: &'a str,
+    pub(super) root: &'a Spanned<DeTable<'a>>,
+    /// Directory that relative image paths are resolved against.
+    pub(super) base_dir: &'a Path,
+}
+
+fn table_get<'t, 'i>(t: &'t DeTable<'i>, key: &str) -> Option<&'t Spanned<DeValue<'i>>> {
+    t.iter()
+        .find(|(k, _)| k.get_ref().as_ref() == key)
+        .map(|(_, v)| v)
+}
+
+impl Ctx<'_> {
+    /// Span of the deepest existing prefix of `path`.
+    pub(super) fn span_of(&self, path: &FieldPath) -> std::ops::Range<usize> {
+        let mut span = self.root.span();
+        let mut cur: Option<&Spanned<DeValue<'_>>> = None;
+        for seg in &path.0 {
+            let next = match (seg, cur.map(|v| v.get_ref())) {
+                (Seg::Key(k), None) => table_get(self.root.get_ref(), k),
+                (Seg::Key(k), Some(DeValue::Table(t))) => table_get(t, k),
+                (Seg::Index(i), Some(DeValue::Array(a))) => a.get(*i),
+                _ => None,
+            };
+            match next {
+                Some(v) => {
+                    span = v.span();
+                    cur = Some(v);
+                }
+                None => break,
+            }
+        }
+        span
+    }
+
+    /// Field path of the deepest key (or array element) whose key or value text contains
+    /// byte `offset`. Every branch is searched: a `[table]` header's span does not cover
+    /// the keys under it.
+    pub(super) fn path_at(&self, offset: usize) -> FieldPath {
+        fn search_table(t: &DeTable<'_>, offset: usize, path: &mut FieldPath) -> bool {
+            t.iter().any(|(k, child)| {
+                path.0.push(Seg::Key(k.get_ref().to_string()));
+                let found = search(child.get_ref(), offset, path)
+                    || k.span().contains(&offset)
+                    || child.span().contains(&offset);
+                if !found {
+                    path.0.pop();
+                }
+                found
+            })
+        }
+        fn search(v: &DeValue<'_>, offset: usize, path: &mut FieldPath) -> bool {
+            match v {
+                DeValue::Table(t) => search_table(t, offset, path),
+                DeValue::Array(a) => a.iter().enumerate().any(|(i, child)| {
+                    path.0.push(Seg::Index(i));
+                    let found =
+                        search(child.get_ref(), offset, path) || child.span().contains(&offset);
+                    if !found {
+                        path.0.pop();
+                    }
+                    found
+                }),
+                _ => false,
+            }
+        }
+        let mut path = FieldPath::default();
+        search_table(self.root.get_ref(), offset, &mut path);
+        path
+    }
+
+    pub(super) fn err(&self, path: &FieldPath, reason: impl Into<String>) -> SceneError {
+        let span = self.span_of(path);
+        SceneError {
+            file: self.file.to_owned(),
+            position: Some(line_col(self.text, span.start)),
+            field: path.render(),
+            reason: reason.into(),
+        }
+    }
+
+    pub(super) fn finite3(&self, path: &FieldPath, v: [f64; 3]) -> Result<DVec3, SceneError> {
+        match v.iter().position(|c| !c.is_finite()) {
+            Some(i) => Err(self.err(path, format!("component {i} must be finite, got {}", v[i]))),
+            None => Ok(DVec3::from_array(v)),
+        }
+    }
+
+    pub(super) fn nonzero3(&self, path: &FieldPath, v: [f64; 3]) -> Result<DVec3, SceneError> {
+        let d = self.finite3(path, v)?;
+        if d.length_squared() == 0.0 || !d.length_squared().is_finite() {
+            return Err(self.err(path, "must be a non-zero vector"));
+        }
+        Ok(d)
+    }
+
+    pub(super) fn color(&self, path: &FieldPath, v: [f64; 3]) -> Result<DVec3, SceneError> {
+        match v.iter().position(|c| !(c.is_finite() && *c >= 0.0)) {
+            Some(i) => Err(self.err(
+                path,
+                format!(
+                    "component {i} must be finite and non-negative, got {}",
+                    v[i]
+                ),
+            )),
+            None => Ok(DVec3::from_array(v)),
+        }
+    }
+
+    pub(super) fn positive(&self, path: &FieldPath, v: f64) -> Result<f64, SceneError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(path, format!("must be positive and finite, got {v}")))
+        }
+    }
+
+    pub(super) fn non_negative(&self, path: &FieldPath, v: f64) -> Result<f64, SceneError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(path, format!("must be non-negative and finite, got {v}")))
+        }
+    }
+
+    pub(super) fn at_most(
+        &self,
+        path: &FieldPath,
+        what: &str,
+        n: usize,
+        cap: usize,
+    ) -> Result<(), SceneError> {
+        if n > cap {
+            return Err(self.err(
+                path,
+                format!("{n} {what} is over the cap of {cap} {}", limits::RAISE),
+            ));
+        }
+        Ok(())
+    }
+
+    pub(super) fn required<T: Copy>(
+        &self,
+        path: &FieldPath,
+        v: Option<T>,
+        what: &str,
+    ) -> Result<T, SceneError> {
+        v.ok_or_else(|| self.err(path, format!("missing field `{what}`")))
+    }
+}
+
+/// Reads the bytes of image `name` (see [`file_bytes`]).
+pub(super) fn image_bytes(
+    ctx: &Ctx<'_>,
+    path: &FieldPath,
+    name: &str,
+) -> Result<(Vec<u8>, PathBuf), SceneError> {
+    file_bytes(ctx, path, name, limits::MAX_IMAGE_BYTES, "image")
+}
+
+/// Reads the bytes of `name`: a built-in asset (`builtin:NAME`) or a file relative to the
+/// scene's directory, of at most `cap` bytes. Errors name the resolved path and call it
+/// `what`.
+pub(super) fn file_bytes(
+    ctx: &Ctx<'_>,
+    path: &FieldPath,
+    name: &str,
+    cap: u64,
+    what: &str,
+) -> Result<(Vec<u8>, PathBuf), SceneError> {
+    if let Some(asset) = name.strip_prefix("builtin:") {
+        return match crate::assets::asset(asset) {
+            Some(bytes) => Ok((bytes.to_vec(), PathBuf::from(name))),
+            None => Err(ctx.err(
+                path,
+                format!(
+                    "no built-in {what} `{asset}` (built in: {})",
+                    crate::assets::names().join(", ")
+                ),
+            )),
+        };
+    }
+    let full = ctx.base_dir.join(name);
+    let meta = std::fs::metadata(&full)
+        .map_err(|e| ctx.err(path, format!("cannot read {what} {}: {e}", full.display())))?;
+    if meta.len() > cap {
+        return Err(ctx.err(
+            path,
+            format!(
+                "{what} {} is {} bytes, over the cap of {cap} {}",
+                full.display(),
+                meta.len(),
+                limits::RAISE
+            ),
+        ));
+    }
+    let bytes = std::fs::read(&full)
+        .map_err(|e| ctx.err(path, format!("cannot read {what} {}: {e}", full.display())))?;
+    Ok((bytes, full))
+}

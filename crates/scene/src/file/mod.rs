@@ -1,0 +1,111 @@
+//! The TOML scene format: parsing, validation and precise error locations.
+//!
+//! Parsing runs in four steps: the TOML is read into a span-keeping syntax tree (so
+//! every later error can point at the text it is about), every tagged table is checked
+//! for keys its kind does not take ([`schema`]), the text is deserialised into the file
+//! model with serde ([`model`]: unknown keys and arrays of the wrong length are errors),
+//! and the model is validated table by table into a [`Scene`].
+
+mod locate;
+mod materials;
+mod model;
+mod objects;
+pub(crate) mod schema;
+mod tables;
+
+use std::path::Path;
+
+use toml::de::DeTable;
+
+use crate::error::line_col;
+use crate::scene::Scene;
+use crate::{SceneError, limits};
+use locate::{Ctx, FieldPath};
+use model::FileScene;
+
+/// Parses and validates a scene from TOML `text`; `file` names it in errors, and relative
+/// image paths are resolved against the current directory.
+pub fn parse_scene(text: &str, file: &str) -> Result<Scene, SceneError> {
+    parse_scene_in(text, file, Path::new("."))
+}
+
+/// As [`parse_scene`], resolving relative image paths against `base_dir`.
+pub fn parse_scene_in(text: &str, file: &str, base_dir: &Path) -> Result<Scene, SceneError> {
+    let root = DeTable::parse(text).map_err(|e| toml_error(text, file, &e, None))?;
+    let ctx = Ctx {
+        file,
+        text,
+        root: &root,
+        base_dir,
+    };
+    schema::check_kinds(root.get_ref()).map_err(|w| SceneError {
+        file: file.to_owned(),
+        position: Some(line_col(text, w.offset)),
+        field: w.path,
+        reason: w.reason,
+    })?;
+    let raw: FileScene =
+        toml::from_str(text).map_err(|e| toml_error(text, file, &e, Some(&ctx)))?;
+    validate(&ctx, raw)
+}
+
+/// Reads, parses and validates the scene file at `path`.
+pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
+    let file = path.display().to_string();
+    let fail = |reason: String| SceneError {
+        file: file.clone(),
+        position: None,
+        field: String::new(),
+        reason,
+    };
+    let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    if meta.len() > limits::MAX_FILE_BYTES {
+        return Err(fail(format!(
+            "file is {} bytes, over the cap of {} bytes for scene files {}",
+            meta.len(),
+            limits::MAX_FILE_BYTES,
+            limits::RAISE
+        )));
+    }
+    let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    let text = String::from_utf8(bytes).map_err(|e| fail(format!("not UTF-8 text: {e}")))?;
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    parse_scene_in(&text, &file, dir)
+}
+
+fn toml_error(text: &str, file: &str, e: &toml::de::Error, ctx: Option<&Ctx<'_>>) -> SceneError {
+    let span = e.span();
+    let field = match (ctx, &span) {
+        (Some(c), Some(s)) => c.path_at(s.start).render(),
+        _ => String::new(),
+    };
+    SceneError {
+        file: file.to_owned(),
+        position: span.map(|s| line_col(text, s.start)),
+        field,
+        reason: e.message().trim().to_owned(),
+    }
+}
+
+fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
+    let root = FieldPath::default();
+    let rp = root.key("render");
+    let camera = tables::camera(ctx, &root.key("camera"), &raw.camera)?;
+    let settings = tables::render_settings(ctx, &rp, &raw.render)?;
+    let (background, ambient) = tables::environment(ctx, &rp, &raw.render)?;
+    let lights = tables::lights(ctx, &root.key("light"), &raw.light)?;
+    let mut materials = materials::materials(ctx, &root.key("material"), &raw.material)?;
+    let objects = objects::objects(ctx, &root, &raw.object, &settings, &mut materials)?;
+    Ok(Scene {
+        camera,
+        settings,
+        background,
+        ambient,
+        lights,
+        materials,
+        objects,
+    })
+}

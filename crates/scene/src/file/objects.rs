@@ -1,0 +1,383 @@
+//! `[[object]]` tables: shapes, their files, terrains and transforms.
+
+use std::sync::Arc;
+
+use glam::{DVec2, DVec3};
+use texfrac_geometry::{Caps, ThetaRange, Transform};
+
+use super::locate::{Ctx, FieldPath, file_bytes};
+use super::materials::{default_material, list_or_none};
+use super::model::{FileObject, FileTransform};
+use super::schema::keys_of;
+use crate::scene::{
+    Object, PRIORITY_NEEDS_BOUNDS, RenderSettings, Renderer, SceneMaterial, ShapeSpec, SurfaceMap,
+};
+use crate::{SceneError, limits};
+
+/// Every object, in file order; objects that name no material get the default one,
+/// added to `materials` on first use.
+pub(super) fn objects(
+    ctx: &Ctx<'_>,
+    root: &FieldPath,
+    list: &[FileObject],
+    settings: &RenderSettings,
+    materials: &mut Vec<SceneMaterial>,
+) -> Result<Vec<Object>, SceneError> {
+    ctx.at_most(
+        &root.key("object"),
+        "objects",
+        list.len(),
+        limits::MAX_OBJECTS,
+    )?;
+    let mut objects = Vec::with_capacity(list.len());
+    for (i, o) in list.iter().enumerate() {
+        let op = root.key("object").index(i);
+        let material = material_index(ctx, &op, o, materials)?;
+        let spec = shape_spec(ctx, &op, o)?;
+        if settings.renderer == Renderer::Priority && !spec.is_bounded() {
+            return Err(ctx.err(&op.key("size"), PRIORITY_NEEDS_BOUNDS));
+        }
+        let transform = match &o.transform {
+            Some(t) => transform(ctx, &op.key("transform"), t)?,
+            None => Transform::IDENTITY,
+        };
+        let name = o.name.clone().unwrap_or_else(|| format!("object[{i}]"));
+        let surface = surface_map(ctx, root, &materials[material], &spec, &name)?;
+        let kind = spec.kind();
+        let obj = Object::new(name, spec, transform, material, surface)
+            .map_err(|e| ctx.err(&op, format!("invalid {kind}: {e}")))?;
+        objects.push(obj);
+    }
+
+    Ok(objects)
+}
+
+/// The index of the material object `o` names, or of the default material.
+fn material_index(
+    ctx: &Ctx<'_>,
+    op: &FieldPath,
+    o: &FileObject,
+    materials: &mut Vec<SceneMaterial>,
+) -> Result<usize, SceneError> {
+    let Some(name) = &o.material else {
+        return Ok(default_material(materials));
+    };
+    materials
+        .iter()
+        .position(|m| m.name == *name)
+        .ok_or_else(|| {
+            let known: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+            ctx.err(
+                &op.key("material"),
+                format!(
+                    "no material named `{name}` (defined: {})",
+                    list_or_none(&known)
+                ),
+            )
+        })
+}
+
+/// Where material `m`'s texture square lies on the object `name` of shape `spec`, when
+/// `m` has a texture or a bump function.
+fn surface_map(
+    ctx: &Ctx<'_>,
+    root: &FieldPath,
+    m: &SceneMaterial,
+    spec: &ShapeSpec,
+    name: &str,
+) -> Result<Option<SurfaceMap>, SceneError> {
+    if m.texture.is_none() && m.bump.is_none() {
+        return Ok(None);
+    }
+    let map = m.mapping.resolve(spec).map_err(|e| {
+        let path = root
+            .key("material")
+            .key(&m.name)
+            .key("mapping")
+            .key(e.field);
+        ctx.err(&path, format!("{} (used by {name})", e.reason))
+    })?;
+    Ok(Some(SurfaceMap {
+        params: spec.params(),
+        map,
+    }))
+}
+
+fn theta_range(
+    ctx: &Ctx<'_>,
+    path: &FieldPath,
+    t: Option<[f64; 2]>,
+) -> Result<ThetaRange, SceneError> {
+    match t {
+        None => Ok(ThetaRange::FULL),
+        Some([a, b]) => ThetaRange::new(a.to_radians(), b.to_radians()).map_err(|_| {
+            ctx.err(
+                path,
+                format!("must be [min, max] with min < max <= min + 360 degrees, got [{a}, {b}]"),
+            )
+        }),
+    }
+}
+
+fn caps(ctx: &Ctx<'_>, path: &FieldPath, c: &Option<String>) -> Result<Caps, SceneError> {
+    Ok(match c.as_deref() {
+        None | Some("both") => Caps::Both,
+        Some("none") => Caps::None,
+        Some("bottom") => Caps::Bottom,
+        Some("top") => Caps::Top,
+        Some(other) => {
+            return Err(ctx.err(
+                path,
+                format!("unknown caps `{other}`, expected `both`, `none`, `bottom` or `top`"),
+            ));
+        }
+    })
+}
+
+/// Bezier patches given inline (`patches`, 16 points each) or in a patch file (`path`).
+fn bezier_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec, SceneError> {
+    let patches = match (&o.patches, &o.path) {
+        (Some(_), Some(_)) | (None, None) => {
+            return Err(ctx.err(op, "a bezier needs exactly one of `patches` and `path`"));
+        }
+        (Some(list), None) => {
+            let pp = op.key("patches");
+            if list.is_empty() || list.len() > limits::MAX_OBJECTS {
+                return Err(ctx.err(
+                    &pp,
+                    format!(
+                        "needs 1 to {} patches, got {}",
+                        limits::MAX_OBJECTS,
+                        list.len()
+                    ),
+                ));
+            }
+            let mut out = Vec::with_capacity(list.len());
+            for (k, points) in list.iter().enumerate() {
+                let kp = pp.index(k);
+                if points.len() != 16 {
+                    return Err(ctx.err(
+                        &kp,
+                        format!("a patch needs 16 control points, got {}", points.len()),
+                    ));
+                }
+                let pts: Vec<DVec3> = points
+                    .iter()
+                    .map(|&p| ctx.finite3(&kp, p))
+                    .collect::<Result<_, _>>()?;
+                out.push(std::array::from_fn(|i| {
+                    std::array::from_fn(|j| pts[4 * i + j])
+                }));
+            }
+            out
+        }
+        (None, Some(name)) => {
+            let pp = op.key("path");
+            let (bytes, full) = file_bytes(ctx, &pp, name, limits::MAX_MESH_BYTES, "patch file")?;
+            let text = String::from_utf8(bytes)
+                .map_err(|_| ctx.err(&pp, format!("{}: not UTF-8 text", full.display())))?;
+            crate::meshio::read_patches(&text)
+                .map_err(|e| ctx.err(&pp, format!("{}: {e}", full.display())))?
+        }
+    };
+    Ok(ShapeSpec::Bezier {
+        patches: Arc::new(patches),
+    })
+}
+
+fn shape_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec, SceneError> {
+    let kind = o.shape.as_str();
+    if keys_of("object", kind).is_none() {
+        let kinds: Vec<&str> = super::schema::TABLES
+            .iter()
+            .filter(|t| t.path == "object")
+            .filter_map(|t| t.kind.map(|k| k.1))
+            .collect();
+        return Err(ctx.err(
+            &op.key("shape"),
+            format!(
+                "unknown shape `{kind}`, expected one of {}",
+                kinds.join(", ")
+            ),
+        ));
+    }
+    match kind {
+        "bezier" => return bezier_spec(ctx, op, o),
+        "terrain" => return terrain_spec(ctx, op, o),
+        "mesh" => {
+            let pp = op.key("path");
+            let name = ctx.required(op, o.path.as_deref(), "path")?;
+            let (bytes, full) = file_bytes(ctx, &pp, name, limits::MAX_MESH_BYTES, "mesh")?;
+            let ext = full
+                .extension()
+                .map(|e| e.to_string_lossy().to_ascii_lowercase())
+                .unwrap_or_default();
+            let mesh = crate::meshio::read_mesh(&bytes, &ext)
+                .map_err(|e| ctx.err(&pp, format!("{}: {e}", full.display())))?;
+            return Ok(ShapeSpec::Mesh {
+                path: name.to_owned(),
+                mesh: Arc::new(mesh),
+            });
+        }
+        _ => {}
+    }
+    let zero = [0.0; 3];
+    let theta = theta_range(ctx, &op.key("theta_deg"), o.theta_deg)?;
+    let caps = caps(ctx, &op.key("caps"), &o.caps)?;
+    Ok(match kind {
+        "sphere" => ShapeSpec::Sphere {
+            center: ctx.finite3(&op.key("center"), o.center.unwrap_or(zero))?,
+            radius: ctx.positive(&op.key("radius"), ctx.required(op, o.radius, "radius")?)?,
+            theta,
+        },
+        "cylinder" => ShapeSpec::Cylinder {
+            base: ctx.finite3(&op.key("base"), o.base.unwrap_or(zero))?,
+            axis: ctx.nonzero3(&op.key("axis"), ctx.required(op, o.axis, "axis")?)?,
+            radius: ctx.positive(&op.key("radius"), ctx.required(op, o.radius, "radius")?)?,
+            caps,
+            theta,
+        },
+        "cone" => {
+            let rb = ctx.required(op, o.radius_base, "radius_base")?;
+            let radius_base = ctx.non_negative(&op.key("radius_base"), rb)?;
+            let radius_top =
+                ctx.non_negative(&op.key("radius_top"), o.radius_top.unwrap_or(0.0))?;
+            if radius_base == 0.0 && radius_top == 0.0 {
+                return Err(ctx.err(
+                    &op.key("radius_base"),
+                    "radius_base and radius_top cannot both be 0",
+                ));
+            }
+            ShapeSpec::Cone {
+                base: ctx.finite3(&op.key("base"), o.base.unwrap_or(zero))?,
+                axis: ctx.nonzero3(&op.key("axis"), ctx.required(op, o.axis, "axis")?)?,
+                radius_base,
+                radius_top,
+                caps,
+                theta,
+            }
+        }
+        _ => ShapeSpec::Plane {
+            point: ctx.finite3(&op.key("point"), o.point.unwrap_or(zero))?,
+            normal: ctx.nonzero3(&op.key("normal"), o.normal.unwrap_or([0.0, 1.0, 0.0]))?,
+            size: match o.size {
+                None => None,
+                Some([w, d]) => {
+                    let sp = op.key("size");
+                    Some(DVec2::new(ctx.positive(&sp, w)?, ctx.positive(&sp, d)?))
+                }
+            },
+        },
+    })
+}
+
+/// A fractal terrain object: generated here, so its errors point at its keys.
+fn terrain_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec, SceneError> {
+    let levels = ctx.required(op, o.levels, "levels")?;
+    if levels > limits::MAX_TERRAIN_LEVELS {
+        return Err(ctx.err(
+            &op.key("levels"),
+            format!(
+                "{levels} is over the cap of {} for terrain in scenes (2 x 4^levels triangles; \
+                 raise MAX_TERRAIN_LEVELS in crates/scene/src/limits.rs)",
+                limits::MAX_TERRAIN_LEVELS
+            ),
+        ));
+    }
+    if levels == 0 {
+        return Err(ctx.err(&op.key("levels"), "must be at least 1"));
+    }
+    let schedule = match o.schedule.as_deref() {
+        None => texfrac_fractal::Schedule::Paper,
+        Some(name) => name
+            .parse()
+            .map_err(|e: String| ctx.err(&op.key("schedule"), e))?,
+    };
+    let params = texfrac_fractal::TerrainParams {
+        levels,
+        h: ctx.required(op, o.h, "h")?,
+        sigma: o.sigma.unwrap_or(0.25),
+        schedule,
+        seed: o.seed.unwrap_or(0),
+    };
+    let center = ctx.finite3(&op.key("center"), o.center.unwrap_or([0.0; 3]))?;
+    let size = match o.size {
+        None => DVec2::ONE,
+        Some([w, d]) => {
+            let sp = op.key("size");
+            DVec2::new(ctx.positive(&sp, w)?, ctx.positive(&sp, d)?)
+        }
+    };
+    let sea_level = match o.sea_level {
+        Some(v) if !v.is_finite() => {
+            return Err(ctx.err(&op.key("sea_level"), format!("must be finite, got {v}")));
+        }
+        v => v,
+    };
+    let mut t = texfrac_fractal::Terrain::generate(&params)
+        .map_err(|e| ctx.err(&op.key(e.field()), e.to_string()))?;
+    if let Some(sea) = sea_level {
+        t.flood(sea);
+    }
+    let m = t.mesh(1.0);
+    let positions = m
+        .positions
+        .iter()
+        .map(|p| {
+            center
+                + DVec3::new(
+                    f64::from(p[0]) * size.x,
+                    f64::from(p[1]),
+                    f64::from(p[2]) * size.y,
+                )
+        })
+        .collect();
+    // Normals of the scaled surface: scaling x and z by (a, b) maps a normal (nx, ny, nz)
+    // to (nx / a, ny, nz / b), renormalised.
+    let normals = m
+        .normals
+        .iter()
+        .map(|n| {
+            DVec3::new(
+                f64::from(n[0]) / size.x,
+                f64::from(n[1]),
+                f64::from(n[2]) / size.y,
+            )
+            .normalize()
+        })
+        .collect();
+    let mesh = texfrac_geometry::TriangleMesh::new(positions, m.triangles, Some(normals))
+        .map_err(|e| ctx.err(op, e.to_string()))?;
+    Ok(ShapeSpec::Terrain {
+        params,
+        center,
+        size,
+        sea_level,
+        mesh: Arc::new(mesh),
+    })
+}
+
+/// `translate * rotate_z * rotate_y * rotate_x * scale`: scale first, then the rotations
+/// about x, y and z in that order (angles in degrees), then the translation.
+fn transform(ctx: &Ctx<'_>, tp: &FieldPath, t: &FileTransform) -> Result<Transform, SceneError> {
+    let bad = |key: &str, e: texfrac_geometry::GeometryError| ctx.err(&tp.key(key), e.to_string());
+    let mut m = Transform::IDENTITY;
+    if let Some(s) = t.scale {
+        let s = ctx.finite3(&tp.key("scale"), s)?;
+        if s.x == 0.0 || s.y == 0.0 || s.z == 0.0 {
+            return Err(ctx.err(&tp.key("scale"), "scale factors must be non-zero"));
+        }
+        m = Transform::scale(s).map_err(|e| bad("scale", e))?;
+    }
+    if let Some(r) = t.rotate_deg {
+        let r = ctx.finite3(&tp.key("rotate_deg"), r)?;
+        for (axis, angle) in [(DVec3::X, r.x), (DVec3::Y, r.y), (DVec3::Z, r.z)] {
+            m = Transform::rotate(axis, angle.to_radians()).map_err(|e| bad("rotate_deg", e))? * m;
+        }
+    }
+    if let Some(tr) = t.translate {
+        let tr = ctx.finite3(&tp.key("translate"), tr)?;
+        m = Transform::translate(tr).map_err(|e| bad("translate", e))? * m;
+    }
+    Ok(m)
+}
