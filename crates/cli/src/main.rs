@@ -14,7 +14,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use texfrac_fractal::{FractalError, Schedule, Terrain, TerrainParams};
 use texfrac_framebuffer::{Framebuffer, PngEncoding, write_atomically};
-use texfrac_render::{Cancel, Control, RenderError, Renderer};
+use texfrac_render::{Cancel, Control, RenderError, Renderer, Step};
 use texfrac_scene::{FIGURES, MeshFormat, PLOTS, Scene, figure, load_scene, write_mesh};
 
 /// Set by the first Ctrl-C (SIGINT/SIGTERM); a second one exits at once.
@@ -528,9 +528,9 @@ fn render_with_progress(scene: &Scene, label: &str) -> Result<Framebuffer, Failu
         eprintln!("{label}: rendering {}x{} ...", s.width, s.height);
     }
     let start = Instant::now();
-    let progress = |done: u64, total: u64| {
-        bar.set_length(total);
-        bar.set_position(done);
+    let progress = |step: Step<'_>| {
+        bar.set_length(step.total);
+        bar.set_position(step.done);
     };
     let control = Control::new().progress(&progress).cancel(&INTERRUPTED);
     let (fb, stats) = texfrac_render::render(scene, &control).map_err(|e| match e {
@@ -804,12 +804,12 @@ fn verify_embree(a: &VerifyArgs, dir: &Path) -> Result<(), Failure> {
         ProgressBar::hidden()
     };
     let start = Instant::now();
-    let report = run(size, &|done, total, what| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-        bar.set_message(what.to_owned());
-        if bar.is_hidden() && done < total {
-            eprintln!("embree: {what} ({}/{total})", done + 1);
+    let report = run(size, &|step: Step<'_>| {
+        bar.set_length(step.total);
+        bar.set_position(step.done);
+        bar.set_message(step.what.to_owned());
+        if bar.is_hidden() && step.done < step.total {
+            eprintln!("embree: {} ({}/{})", step.what, step.done + 1, step.total);
         }
     })
     .map_err(|e| failed(e.to_string()))?;
@@ -926,7 +926,10 @@ fn verify_images(a: &VerifyArgs, dir: &Path) -> Result<(), Failure> {
         )));
     }
     let start = Instant::now();
-    let report = run(&o, dir, &|step| eprintln!("verify: {step}")).map_err(|e| match e {
+    let progress = |step: Step<'_>| {
+        eprintln!("verify: {} ({}/{})", step.what, step.done + 1, step.total);
+    };
+    let report = run(&o, dir, &progress).map_err(|e| match e {
         Error::Missing(m) => bad_input(m),
         e => failed(e.to_string()),
     })?;

@@ -22,7 +22,7 @@
 //!
 //! ```no_run
 //! use texfrac_crossval::{Options, run};
-//! let report = run(&Options::quick(), std::path::Path::new("target/crossval"), &|m| eprintln!("{m}"))?;
+//! let report = run(&Options::quick(), std::path::Path::new("target/crossval"), &|s| eprintln!("{}", s.what))?;
 //! assert!(report.passed());
 //! # Ok::<(), texfrac_crossval::Error>(())
 //! ```

@@ -10,7 +10,7 @@ use serde::Serialize;
 use texfrac_export::{MitsubaMode, MitsubaOptions, to_mitsuba, to_povray};
 use texfrac_framebuffer::{PngEncoding, Rgb8Image};
 use texfrac_geometry::Hit;
-use texfrac_render::{Control, SceneWorld};
+use texfrac_render::{Control, Progress, SceneWorld, Step};
 use texfrac_scene::{FIGURES, Scene, ShapeSpec};
 use texfrac_shading::{Light, Material, World, phong};
 
@@ -603,7 +603,7 @@ fn write_png(img: &Rgb8Image, path: &Path) -> Result<(), Error> {
 
 /// Runs the comparisons named in `o` for every figure, writing images into `dir/FIGURE/`
 /// and `dir/report.json`, `dir/report.html`; `progress` hears each step.
-pub fn run(o: &Options, dir: &Path, progress: &dyn Fn(&str)) -> Result<Report, Error> {
+pub fn run(o: &Options, dir: &Path, progress: Progress<'_>) -> Result<Report, Error> {
     if !(16..=2048).contains(&o.size) {
         return Err(Error::Figure(format!(
             "size: must be between 16 and 2048, got {}",
@@ -623,8 +623,23 @@ pub fn run(o: &Options, dir: &Path, progress: &dyn Fn(&str)) -> Result<Report, E
     std::fs::create_dir_all(dir).map_err(|e| Error::Io(format!("{}: {e}", dir.display())))?;
     let mut figures = Vec::new();
     let mut failures = Vec::new();
+    let chosen = FIGURES
+        .iter()
+        .filter(|f| o.only.is_empty() || o.only.iter().any(|n| n == f.name))
+        .count() as u64;
+    let per_figure = 1 + u64::from(o.povray) + u64::from(o.mitsuba);
+    let total = u64::from(o.povray) + chosen * per_figure;
+    let done = std::cell::Cell::new(0u64);
+    let step = |what: &str| {
+        progress(Step {
+            done: done.get(),
+            total,
+            what,
+        });
+        done.set(done.get() + 1);
+    };
     let povray_pixels = if o.povray {
-        progress("POV-Ray's pixel convention (a symmetric scene)");
+        step("POV-Ray's pixel convention (a symmetric scene)");
         let c = povray_pixel_centres(&dir.join("conventions"))?;
         if !c.centres || c.differ_from_texfrac > 0 {
             failures.push(format!(
@@ -646,7 +661,7 @@ pub fn run(o: &Options, dir: &Path, progress: &dyn Fn(&str)) -> Result<Report, E
         let fig_dir = dir.join(f.name);
         std::fs::create_dir_all(&fig_dir).map_err(io)?;
         let scene = figure_scene(f.name, o.size, 1)?;
-        progress(&format!("{}: texfrac", f.name));
+        step(&format!("{}: texfrac", f.name));
         let (fb, _) = texfrac_render::render(&scene, &Control::new())
             .map_err(|e| Error::Figure(format!("{}: {e}", f.name)))?;
         let ours = fb.to_rgb8(PngEncoding::Linear);
@@ -654,13 +669,13 @@ pub fn run(o: &Options, dir: &Path, progress: &dyn Fn(&str)) -> Result<Report, E
         write_png(&to_srgb(&ours), &fig_dir.join("texfrac.png"))?;
         let mask = silhouettes(&fb);
         let povray = if o.povray {
-            progress(&format!("{}: POV-Ray", f.name));
+            step(&format!("{}: POV-Ray", f.name));
             Some(run_povray(&scene, f.name, &fig_dir, o.size, &ours, &mask)?)
         } else {
             None
         };
         let mitsuba = if o.mitsuba {
-            progress(&format!("{}: Mitsuba", f.name));
+            step(&format!("{}: Mitsuba", f.name));
             Some(run_mitsuba(o, &scene, f.name, &fig_dir, &fb, &mask)?)
         } else {
             None

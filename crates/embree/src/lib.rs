@@ -19,7 +19,7 @@
 //! # Example
 //!
 //! ```no_run
-//! let report = texfrac_embree::report::run(texfrac_embree::report::Size::QUICK, &|_, _, _| {})
+//! let report = texfrac_embree::report::run(texfrac_embree::report::Size::QUICK, &|_| {})
 //!     .unwrap();
 //! assert!(report.passed(), "{:?}", report.failures);
 //! ```

@@ -179,9 +179,16 @@ pub fn judge(case: &verify::Case, families: &[(RayFamily, Tally)]) -> Vec<String
     f
 }
 
-/// Runs the whole verification at `size`, reporting progress through `progress(done,
-/// total, what)`.
-pub fn run(size: Size, progress: &dyn Fn(usize, usize, &str)) -> Result<EmbreeReport, EmbreeError> {
+/// Runs the whole verification at `size`, reporting each case, figure and the throughput
+/// run to `progress`.
+pub fn run(size: Size, progress: Progress<'_>) -> Result<EmbreeReport, EmbreeError> {
+    let progress = |done: usize, total: usize, what: &str| {
+        progress(Step {
+            done: done as u64,
+            total: total as u64,
+            what,
+        })
+    };
     let device = Device::new()?;
     let all = cases::all(size.tessellation, size.terrain_levels);
     let total = all.len() + 3 + usize::from(size.throughput_rays > 0);
@@ -257,6 +264,7 @@ pub fn run(size: Size, progress: &dyn Fn(usize, usize, &str)) -> Result<EmbreeRe
     })
 }
 
+use texfrac_render::{Progress, Step};
 use texfrac_report::html_escape as esc;
 
 /// A readable HTML page of the report.

@@ -8,7 +8,7 @@ use texfrac_embree::verify::RayFamily;
 /// the same picture; prints the table.
 #[test]
 fn quick_verification_passes() {
-    let r = run(Size::QUICK, &|_, _, _| {}).unwrap();
+    let r = run(Size::QUICK, &|_| {}).unwrap();
     println!("{}", to_text(&r));
     assert!(r.passed(), "{}", r.failures.join("\n"));
     assert!(r.embree_version.starts_with("4."), "{}", r.embree_version);

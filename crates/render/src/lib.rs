@@ -117,9 +117,22 @@ impl Cancel {
     }
 }
 
-/// A progress report: `done` of `total` units of work (rows for ray tracing, surface
-/// tasks for visible priority), called from worker threads.
-pub type Progress<'a> = &'a (dyn Fn(u64, u64) + Sync);
+/// How far long work has come: `done` of `total` steps, the current or last one named by
+/// `what`. Renders count rows (ray tracing) or surface tasks (visible priority); the
+/// cross-validations count their renders and cases.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Step<'a> {
+    /// Steps finished.
+    pub done: u64,
+    /// Steps in all.
+    pub total: u64,
+    /// What the steps are, or which one runs.
+    pub what: &'a str,
+}
+
+/// Where progress goes: one callback shape for renders and the cross-validations alike,
+/// called from worker threads.
+pub type Progress<'a> = &'a (dyn Fn(Step<'_>) + Sync);
 
 static NEVER: Cancel = Cancel::new();
 
@@ -150,7 +163,7 @@ impl<'a> Control<'a> {
         }
     }
 
-    /// Reports progress to `progress(done, total)`.
+    /// Reports progress to `progress`.
     pub fn progress(self, progress: Progress<'a>) -> Self {
         Control {
             progress: Some(progress),
@@ -180,9 +193,9 @@ impl<'a> Control<'a> {
         }
     }
 
-    fn report(&self, done: u64, total: u64) {
+    fn report(&self, done: u64, total: u64, what: &str) {
         if let Some(p) = self.progress {
-            p(done, total);
+            p(Step { done, total, what });
         }
     }
 

@@ -60,6 +60,7 @@ pub(crate) fn render(
             control.report(
                 done.fetch_add(1, Ordering::Relaxed) + 1,
                 u64::from(s.height),
+                "rows",
             );
             row
         })

@@ -149,7 +149,7 @@ fn subdivide(
             }
             emitted.fetch_add(count, Ordering::Relaxed);
             let n = done.fetch_add(chunk.len(), Ordering::Relaxed) + chunk.len();
-            control.report(n as u64, total);
+            control.report(n as u64, total, "surface tasks");
             out
         })
         .collect();
