@@ -2,6 +2,8 @@
 //! object BVH held to the linear scan's answers bit for bit on random scenes.
 
 use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg32;
 use texfrac_framebuffer::Framebuffer;
 use texfrac_render::{Control, Renderer, render};
 use texfrac_scene::{load_scene, parse_scene};

@@ -63,6 +63,47 @@ const VEC3: &str = "array of 3 floats";
 const PAIR: &str = "array of 2 floats";
 const RGB: &str = "linear RGB, each component finite and >= 0";
 
+const THETA: Key = key(
+    "theta_deg",
+    PAIR,
+    "[0.0, 360.0]",
+    "degrees, min < max <= min + 360",
+    "Azimuths kept (about the local +y axis, from +z toward +x).",
+    "[0.0, 180.0]",
+);
+const BASE: Key = key(
+    "base",
+    VEC3,
+    "[0.0, 0.0, 0.0]",
+    "finite",
+    "Centre of the bottom end.",
+    "[0.0, 0.0, 0.0]",
+);
+const AXIS: Key = key(
+    "axis",
+    VEC3,
+    "required",
+    "non-zero; its length is the height",
+    "From the bottom end's centre to the top's.",
+    "[0.0, 2.0, 0.0]",
+);
+const CAPS: Key = key(
+    "caps",
+    "string",
+    "\"both\"",
+    "`both`, `none`, `bottom` or `top`",
+    "End caps (a pointed end has none).",
+    "\"both\"",
+);
+const WRAP: Key = key(
+    "wrap",
+    "string",
+    "\"repeat\"",
+    "`repeat`, `clamp` or `mirror`",
+    "What lies outside the texture square.",
+    "\"repeat\"",
+);
+
 /// Every table, in the order the format documentation lists them.
 pub const TABLES: &[Table] = &[
     Table {
@@ -364,14 +405,7 @@ pub const TABLES: &[Table] = &[
                 "How much of the texture replaces the material colour.",
                 "1.0",
             ),
-            key(
-                "wrap",
-                "string",
-                "\"repeat\"",
-                "`repeat`, `clamp` or `mirror`",
-                "What lies outside the texture square.",
-                "\"repeat\"",
-            ),
+            WRAP,
         ],
     },
     Table {
@@ -516,14 +550,7 @@ pub const TABLES: &[Table] = &[
                 "The height image.",
                 "\"builtin:bricks-height.png\"",
             ),
-            key(
-                "wrap",
-                "string",
-                "\"repeat\"",
-                "`repeat`, `clamp` or `mirror`",
-                "What lies outside the texture square.",
-                "\"repeat\"",
-            ),
+            WRAP,
         ],
     },
     Table {
@@ -539,14 +566,7 @@ pub const TABLES: &[Table] = &[
                 "Height scale.",
                 "0.02",
             ),
-            key(
-                "wrap",
-                "string",
-                "\"repeat\"",
-                "`repeat`, `clamp` or `mirror`",
-                "What lies outside the texture square.",
-                "\"repeat\"",
-            ),
+            WRAP,
             key("seed", "integer", "0", ">= 0", "Seed of the noise.", "3"),
             key(
                 "h",
@@ -704,14 +724,7 @@ pub const TABLES: &[Table] = &[
                 "Radius.",
                 "1.0",
             ),
-            key(
-                "theta_deg",
-                PAIR,
-                "[0.0, 360.0]",
-                "degrees, min < max <= min + 360",
-                "Azimuths kept (about +y, from +z toward +x).",
-                "[0.0, 180.0]",
-            ),
+            THETA,
         ],
     },
     Table {
@@ -719,22 +732,8 @@ pub const TABLES: &[Table] = &[
         kind: Some(("shape", "cylinder")),
         doc: "A cylinder from `base` to `base + axis`.",
         keys: &[
-            key(
-                "base",
-                VEC3,
-                "[0.0, 0.0, 0.0]",
-                "finite",
-                "Centre of the bottom end.",
-                "[0.0, 0.0, 0.0]",
-            ),
-            key(
-                "axis",
-                VEC3,
-                "required",
-                "non-zero; its length is the height",
-                "From the bottom end's centre to the top's.",
-                "[0.0, 2.0, 0.0]",
-            ),
+            BASE,
+            AXIS,
             key(
                 "radius",
                 "float",
@@ -743,22 +742,8 @@ pub const TABLES: &[Table] = &[
                 "Radius.",
                 "0.5",
             ),
-            key(
-                "caps",
-                "string",
-                "\"both\"",
-                "`both`, `none`, `bottom` or `top`",
-                "End caps.",
-                "\"both\"",
-            ),
-            key(
-                "theta_deg",
-                PAIR,
-                "[0.0, 360.0]",
-                "degrees, min < max <= min + 360",
-                "Azimuths kept.",
-                "[-90.0, 90.0]",
-            ),
+            CAPS,
+            THETA,
         ],
     },
     Table {
@@ -766,22 +751,8 @@ pub const TABLES: &[Table] = &[
         kind: Some(("shape", "cone")),
         doc: "A cone or frustum from `base` (radius `radius_base`) to `base + axis` (`radius_top`).",
         keys: &[
-            key(
-                "base",
-                VEC3,
-                "[0.0, 0.0, 0.0]",
-                "finite",
-                "Centre of the bottom end.",
-                "[0.0, 0.0, 0.0]",
-            ),
-            key(
-                "axis",
-                VEC3,
-                "required",
-                "non-zero; its length is the height",
-                "From the bottom end's centre to the top's.",
-                "[0.0, 2.0, 0.0]",
-            ),
+            BASE,
+            AXIS,
             key(
                 "radius_base",
                 "float",
@@ -798,22 +769,8 @@ pub const TABLES: &[Table] = &[
                 "Radius at `base + axis` (0: pointed).",
                 "0.0",
             ),
-            key(
-                "caps",
-                "string",
-                "\"both\"",
-                "`both`, `none`, `bottom` or `top`",
-                "End caps (a pointed end has none).",
-                "\"bottom\"",
-            ),
-            key(
-                "theta_deg",
-                PAIR,
-                "[0.0, 360.0]",
-                "degrees, min < max <= min + 360",
-                "Azimuths kept.",
-                "[0.0, 360.0]",
-            ),
+            CAPS,
+            THETA,
         ],
     },
     Table {
