@@ -53,6 +53,48 @@ fn unsupported(o: &Object, what: &str) -> ExportError {
 /// The scene as a POV-Ray 3.7 file plus the images it reads; `prefix` starts their file
 /// names.
 pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> {
+    let mut s = header(scene);
+    lights(scene, &mut s);
+    let mut images = Vec::new();
+    for (k, o) in scene.objects.iter().enumerate() {
+        let mat = &scene.materials[o.material];
+        let p = &mat.phong;
+        let (local_pigment, local_normal) = body_pattern(o, k, mat, prefix, &mut s, &mut images)?;
+        let local_pigment = local_pigment.map(|lp| format!("{lp} "));
+        let pigment = match &mat.ramp {
+            None => format!("pigment {{ rgb {} }}", v3(p.color)),
+            Some(r) => ramp_pigment(o, r),
+        };
+        let finish = format!(
+            "finish {{ ambient {} diffuse {} brilliance 1 phong {} phong_size {} reflection {} }}",
+            p.ka, p.kd, p.ks, p.shininess, p.reflect
+        );
+        // What the body (not the caps) wears, in the frame the pattern expressions use.
+        let looks = Looks {
+            body: format!(
+                "{} {local_normal} {finish}",
+                local_pigment.as_deref().unwrap_or(&pigment)
+            ),
+            plain: format!("{pigment} {finish}"),
+            patterned: local_pigment.is_some() || !local_normal.is_empty(),
+        };
+        let body = object(o, &looks)?;
+        let _ = writeln!(s, "{body} // {}", o.name);
+    }
+    Ok(PovExport { text: s, images })
+}
+
+/// What an object wears: on its body (texture and bump patterns included) and where
+/// patterns do not go (caps, meshes, patches).
+struct Looks {
+    body: String,
+    plain: String,
+    /// Whether the body has a texture or bump pattern.
+    patterned: bool,
+}
+
+/// The version, global settings, background and camera.
+fn header(scene: &Scene) -> String {
     let mut s = String::new();
     let st = scene.settings;
     let c = scene.camera;
@@ -73,7 +115,16 @@ pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> 
         v3(m(c.up)),
         hfov.to_degrees()
     );
-    let shadowless = if st.shadows { "" } else { " shadowless" };
+    s
+}
+
+/// One `light_source` a light (a directional light as a parallel one far away).
+fn lights(scene: &Scene, s: &mut String) {
+    let shadowless = if scene.settings.shadows {
+        ""
+    } else {
+        " shadowless"
+    };
     for l in &scene.lights {
         match *l {
             Light::Point {
@@ -101,170 +152,139 @@ pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> 
             }
         }
     }
-    let mut images = Vec::new();
-    for (k, o) in scene.objects.iter().enumerate() {
-        let mat = &scene.materials[o.material];
-        let p = &mat.phong;
-        let (local_pigment, local_normal) = body_pattern(o, k, mat, prefix, &mut s, &mut images)?;
-        let local_pigment = local_pigment.map(|lp| format!("{lp} "));
-        let pigment = match &mat.ramp {
-            None => format!("pigment {{ rgb {} }}", v3(p.color)),
-            Some(r) => {
-                // POV-Ray's `gradient y` repeats with period 1: scale it over a height
-                // range covering both the stops and the object, so nothing wraps, and
-                // hold the end colours beyond the stops as the ramp does.
-                let b = o.shape().bounds();
-                let stops = r.stops();
-                let lo = stops[0].0.min(b.min.y) - 1e-3;
-                let hi = stops[stops.len() - 1].0.max(b.max.y) + 1e-3;
-                let span = hi - lo;
-                let mut map = format!("[0 rgb {}]", v3(stops[0].1));
-                for (h, c) in stops {
-                    let _ = write!(map, " [{} rgb {}]", (h - lo) / span, v3(*c));
-                }
-                let _ = write!(map, " [1 rgb {}]", v3(stops[stops.len() - 1].1));
-                format!(
-                    "pigment {{ gradient y color_map {{ {map} }} scale <1, {span}, 1> translate <0, {lo}, 0> }}"
-                )
-            }
-        };
-        let finish = format!(
-            "finish {{ ambient {} diffuse {} brilliance 1 phong {} phong_size {} reflection {} }}",
-            p.ka, p.kd, p.ks, p.shininess, p.reflect
-        );
-        // What the body (not the caps) wears, in the frame the pattern expressions use.
-        let body_look = format!(
-            "{} {local_normal} {finish}",
-            local_pigment.as_deref().unwrap_or(&pigment)
-        );
-        let plain_look = format!("{pigment} {finish}");
-        let patterned = local_pigment.is_some() || !local_normal.is_empty();
-        let user = o.transform.affine();
-        let body = match &o.spec {
-            ShapeSpec::Sphere {
-                center,
-                radius,
-                theta,
-            } => {
-                let clip = theta_clip(o, *theta)?;
-                let a = user * DAffine3::from_translation(*center);
-                format!(
-                    "sphere {{ <0, 0, 0>, {radius} {clip} {body_look} {} }}",
-                    matrix(a)
-                )
-            }
-            ShapeSpec::Cylinder {
-                base,
-                axis,
-                radius,
-                caps,
-                theta,
-            } => {
-                let placed = (user * frame(*base, *axis), axis.length());
-                let r = (*radius, *radius);
-                revolved(
-                    o,
-                    false,
-                    placed,
-                    r,
-                    *caps,
-                    *theta,
-                    patterned,
-                    &body_look,
-                    &plain_look,
-                )?
-            }
-            ShapeSpec::Cone {
-                base,
-                axis,
-                radius_base,
-                radius_top,
-                caps,
-                theta,
-            } => {
-                let placed = (user * frame(*base, *axis), axis.length());
-                let r = (*radius_base, *radius_top);
-                revolved(
-                    o,
-                    true,
-                    placed,
-                    r,
-                    *caps,
-                    *theta,
-                    patterned,
-                    &body_look,
-                    &plain_look,
-                )?
-            }
-            ShapeSpec::Plane {
-                point,
-                normal,
-                size: None,
-            } => {
-                if patterned {
-                    return Err(unsupported(o, "a texture or bump on an unbounded plane"));
-                }
-                let n = (o.transform.normal(*normal)).normalize();
-                let q = o.transform.point(*point);
-                let (n, q) = (m(n), m(q));
-                format!("plane {{ {}, {} {plain_look} }}", v3(n), n.dot(q))
-            }
-            ShapeSpec::Plane { size: Some(_), .. } => {
-                let [a, b, cc, d] = rectangle_corners(o);
-                format!(
-                    "mesh2 {{ vertex_vectors {{ 4, {}, {}, {}, {} }} face_indices {{ 2, <0, 1, 2>, <0, 2, 3> }} {body_look} }}",
-                    v3(a),
-                    v3(b),
-                    v3(cc),
-                    v3(d)
-                )
-            }
-            ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } => {
-                let mut b = format!("mesh2 {{ vertex_vectors {{ {}", mesh.positions().len());
-                for &q in mesh.positions() {
-                    let _ = write!(b, ", {}", v3(m(o.transform.point(q))));
-                }
-                b.push_str(" }");
-                if let Some(ns) = mesh.normals() {
-                    let _ = write!(b, " normal_vectors {{ {}", ns.len());
-                    for &n in ns {
-                        let _ = write!(b, ", {}", v3(m(o.transform.normal(n).normalize())));
-                    }
-                    b.push_str(" }");
-                }
-                let _ = write!(b, " face_indices {{ {}", mesh.triangles().len());
-                for t in mesh.triangles() {
-                    let _ = write!(b, ", <{}, {}, {}>", t[0], t[1], t[2]);
-                }
-                let _ = write!(b, " }} {plain_look} }}");
-                b
-            }
-            ShapeSpec::Bezier { patches } => {
-                let mut b = String::from("union { ");
-                for cp in patches.iter() {
-                    b.push_str("bicubic_patch { type 1 flatness 0 u_steps 5 v_steps 5");
-                    // POV-Ray's 16 points run along u fastest within each row of v: our
-                    // [i][j] has i along u, so row j lists i = 0..3.
-                    for j in 0..4 {
-                        for row in cp {
-                            let _ = write!(b, ", {}", v3(m(o.transform.point(row[j]))));
-                        }
-                    }
-                    b.push_str(" } ");
-                }
-                let _ = write!(b, "{plain_look} }}");
-                b
-            }
-        };
-        let _ = writeln!(s, "{body} // {}", o.name);
+}
+
+/// A height ramp as a `gradient y` pigment. POV-Ray's gradient repeats with period 1:
+/// it is scaled over a height range covering both the stops and the object, so nothing
+/// wraps, and the end colours hold beyond the stops as the ramp's do.
+fn ramp_pigment(o: &Object, r: &texfrac_texture::ColorRamp) -> String {
+    let b = o.shape().bounds();
+    let stops = r.stops();
+    let lo = stops[0].0.min(b.min.y) - 1e-3;
+    let hi = stops[stops.len() - 1].0.max(b.max.y) + 1e-3;
+    let span = hi - lo;
+    let mut map = format!("[0 rgb {}]", v3(stops[0].1));
+    for (h, c) in stops {
+        let _ = write!(map, " [{} rgb {}]", (h - lo) / span, v3(*c));
     }
-    Ok(PovExport { text: s, images })
+    let _ = write!(map, " [1 rgb {}]", v3(stops[stops.len() - 1].1));
+    format!(
+        "pigment {{ gradient y color_map {{ {map} }} scale <1, {span}, 1> translate <0, {lo}, 0> }}"
+    )
+}
+
+/// The object's POV-Ray statement, wearing `looks`.
+fn object(o: &Object, looks: &Looks) -> Result<String, ExportError> {
+    let user = o.transform.affine();
+    let (body_look, plain_look) = (&looks.body, &looks.plain);
+    Ok(match &o.spec {
+        ShapeSpec::Sphere {
+            center,
+            radius,
+            theta,
+        } => {
+            let clip = theta_clip(o, *theta)?;
+            let a = user * DAffine3::from_translation(*center);
+            format!(
+                "sphere {{ <0, 0, 0>, {radius} {clip} {body_look} {} }}",
+                matrix(a)
+            )
+        }
+        ShapeSpec::Cylinder {
+            base,
+            axis,
+            radius,
+            caps,
+            theta,
+        } => {
+            let placed = (user * frame(*base, *axis), axis.length());
+            revolved(o, false, placed, (*radius, *radius), *caps, *theta, looks)?
+        }
+        ShapeSpec::Cone {
+            base,
+            axis,
+            radius_base,
+            radius_top,
+            caps,
+            theta,
+        } => {
+            let placed = (user * frame(*base, *axis), axis.length());
+            let r = (*radius_base, *radius_top);
+            revolved(o, true, placed, r, *caps, *theta, looks)?
+        }
+        ShapeSpec::Plane {
+            point,
+            normal,
+            size: None,
+        } => {
+            if looks.patterned {
+                return Err(unsupported(o, "a texture or bump on an unbounded plane"));
+            }
+            let n = (o.transform.normal(*normal)).normalize();
+            let q = o.transform.point(*point);
+            let (n, q) = (m(n), m(q));
+            format!("plane {{ {}, {} {plain_look} }}", v3(n), n.dot(q))
+        }
+        ShapeSpec::Plane { size: Some(_), .. } => {
+            let [a, b, cc, d] = rectangle_corners(o);
+            format!(
+                "mesh2 {{ vertex_vectors {{ 4, {}, {}, {}, {} }} face_indices {{ 2, <0, 1, 2>, <0, 2, 3> }} {body_look} }}",
+                v3(a),
+                v3(b),
+                v3(cc),
+                v3(d)
+            )
+        }
+        ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } => {
+            mesh2(o, mesh, plain_look)
+        }
+        ShapeSpec::Bezier { patches } => bicubic_patches(o, patches, plain_look),
+    })
+}
+
+/// A triangle mesh as `mesh2`, with its vertex normals when it has them.
+fn mesh2(o: &Object, mesh: &texfrac_geometry::TriangleMesh, look: &str) -> String {
+    let mut b = format!("mesh2 {{ vertex_vectors {{ {}", mesh.positions().len());
+    for &q in mesh.positions() {
+        let _ = write!(b, ", {}", v3(m(o.transform.point(q))));
+    }
+    b.push_str(" }");
+    if let Some(ns) = mesh.normals() {
+        let _ = write!(b, " normal_vectors {{ {}", ns.len());
+        for &n in ns {
+            let _ = write!(b, ", {}", v3(m(o.transform.normal(n).normalize())));
+        }
+        b.push_str(" }");
+    }
+    let _ = write!(b, " face_indices {{ {}", mesh.triangles().len());
+    for t in mesh.triangles() {
+        let _ = write!(b, ", <{}, {}, {}>", t[0], t[1], t[2]);
+    }
+    let _ = write!(b, " }} {look} }}");
+    b
+}
+
+/// Bezier patches as a union of `bicubic_patch`es.
+fn bicubic_patches(o: &Object, patches: &[[[DVec3; 4]; 4]], look: &str) -> String {
+    let mut b = String::from("union { ");
+    for cp in patches {
+        b.push_str("bicubic_patch { type 1 flatness 0 u_steps 5 v_steps 5");
+        // POV-Ray's 16 points run along u fastest within each row of v: our [i][j] has i
+        // along u, so row j lists i = 0..3.
+        for j in 0..4 {
+            for row in cp {
+                let _ = write!(b, ", {}", v3(m(o.transform.point(row[j]))));
+            }
+        }
+        b.push_str(" } ");
+    }
+    let _ = write!(b, "{look} }}");
+    b
 }
 
 /// A capped or open cylinder (POV-Ray's `cylinder`) or cone (`cone`): `placed` is its local
 /// frame (axis along y) and length, `radii` its base and top radii. Textures and bumps belong to the body only, so a patterned solid with caps is
 /// the open body plus plain discs.
-#[allow(clippy::too_many_arguments)]
 fn revolved(
     o: &Object,
     cone: bool,
@@ -272,10 +292,9 @@ fn revolved(
     (r0, r1): (f64, f64),
     caps: Caps,
     theta: texfrac_geometry::ThetaRange,
-    patterned: bool,
-    body_look: &str,
-    plain_look: &str,
+    looks: &Looks,
 ) -> Result<String, ExportError> {
+    let (patterned, body_look, plain_look) = (looks.patterned, &looks.body, &looks.plain);
     // A pointed cone has no top cap: only the base counts.
     let caps = if r1 == 0.0 && caps == Caps::Bottom {
         Caps::Both
