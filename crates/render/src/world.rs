@@ -8,7 +8,9 @@ use texfrac_shading::{Light, Material, World};
 use texfrac_texture::blinn_normal;
 
 /// A [`Scene`] ready for rays: its bounded objects in a [`Bvh`] (SAH), unbounded ones
-/// (infinite planes) tested apart, both in object order on ties.
+/// (infinite planes) tested apart, both in object order on ties. Scenes of at most
+/// [`SceneWorld::LINEAR_UP_TO`] bounded objects are scanned instead: a tree over so few
+/// boxes prunes nothing a box test would not, and its walk costs more than the tests.
 ///
 /// Every query gives the answer a linear scan over the objects in file order would: the
 /// nearest hit, and of hits at the same distance the first object's.
@@ -19,26 +21,32 @@ pub struct SceneWorld<'s> {
     scene: &'s Scene,
     /// `None`: the linear scan.
     bvh: Option<Bvh>,
-    /// The BVH's primitive `k` is object `bounded[k]`.
-    bounded: Vec<u32>,
-    /// Objects without finite bounds, in order.
-    unbounded: Vec<u32>,
+    /// The BVH's primitive `k` is `bounded[k]`: an object and its index.
+    bounded: Vec<(u32, &'s Object)>,
+    /// The objects scanned in file order: all of them without a BVH, else those without
+    /// finite bounds.
+    scanned: Vec<(u32, &'s Object)>,
 }
 
 impl<'s> SceneWorld<'s> {
-    /// Builds the BVH over `scene`'s objects.
+    /// Most bounded objects that are scanned rather than put in a BVH: two of the BVH's
+    /// leaves (4 objects each). Measured on the quadrics figure (3 bounded objects, 16
+    /// samples a pixel): the scan is 12% faster than a one-leaf tree.
+    pub const LINEAR_UP_TO: usize = 8;
+
+    /// Builds the BVH over `scene`'s objects (or scans a scene of few objects).
     pub fn new(scene: &'s Scene) -> Self {
-        let (bounded, unbounded): (Vec<u32>, Vec<u32>) = (0..scene.objects.len() as u32)
-            .partition(|&i| scene.objects[i as usize].bounds().is_finite());
-        let boxes: Vec<_> = bounded
-            .iter()
-            .map(|&i| scene.objects[i as usize].bounds())
-            .collect();
+        let (bounded, scanned): (Vec<_>, Vec<_>) =
+            Self::numbered(scene).partition(|(_, o)| o.bounds().is_finite());
+        if bounded.len() <= Self::LINEAR_UP_TO {
+            return Self::linear(scene);
+        }
+        let boxes: Vec<_> = bounded.iter().map(|(_, o)| o.bounds()).collect();
         SceneWorld {
             scene,
             bvh: Some(Bvh::build(&boxes)),
             bounded,
-            unbounded,
+            scanned,
         }
     }
 
@@ -48,8 +56,12 @@ impl<'s> SceneWorld<'s> {
             scene,
             bvh: None,
             bounded: Vec::new(),
-            unbounded: (0..scene.objects.len() as u32).collect(),
+            scanned: Self::numbered(scene).collect(),
         }
+    }
+
+    fn numbered(scene: &'s Scene) -> impl Iterator<Item = (u32, &'s Object)> {
+        (0u32..).zip(&scene.objects)
     }
 
     /// The scene.
@@ -66,34 +78,53 @@ impl<'s> SceneWorld<'s> {
         let inv = DVec3::ONE / ray.dir;
         let mut best: Option<(u32, BasicHit)> = None;
         let mut t_near = t_max;
-        // A hit at exactly `t_near` still wins when its object comes first, so each
-        // object is asked for hits up to and including `t_near` (the first hit must be
-        // nearer than `t_max`).
-        let mut test = |i: u32, t_near: &mut f64| {
-            let o = self.object(i);
-            o.bounds().hit_interval_inv(ray.origin, inv, *t_near)?;
-            let b = o.shape().basic_intersect(ray, next_up(*t_near))?;
-            let wins = match best {
-                None => b.t < *t_near,
-                Some((j, ref bb)) => b.t < bb.t || (b.t == bb.t && i < j),
-            };
-            if wins {
-                *t_near = b.t;
+        // In file order, asking each object for a strictly nearer hit keeps the first of
+        // equally near ones.
+        for &(i, o) in &self.scanned {
+            if o.bounds()
+                .hit_interval_inv(ray.origin, inv, t_near)
+                .is_none()
+            {
+                continue;
+            }
+            if let Some(b) = o.shape().basic_intersect(ray, t_near) {
+                t_near = b.t;
                 best = Some((i, b));
             }
-            Some(b.t)
-        };
-        for &i in &self.unbounded {
-            test(i, &mut t_near);
         }
         if let Some(bvh) = &self.bvh {
+            // The tree visits objects out of file order: each is asked for hits up to and
+            // including the nearest so far, and wins a tie when it comes first in the file.
             bvh.closest(ray, t_near, |k, tn| {
-                let mut t = tn;
-                test(self.bounded[k as usize], &mut t);
-                (t < tn).then_some(t)
+                let (i, o) = self.bounded[k as usize];
+                o.bounds().hit_interval_inv(ray.origin, inv, tn)?;
+                let b = o.shape().basic_intersect(ray, next_up(tn))?;
+                let wins = match best {
+                    None => b.t < tn,
+                    Some((j, ref bb)) => b.t < bb.t || (b.t == bb.t && i < j),
+                };
+                if wins {
+                    best = Some((i, b));
+                }
+                (b.t < tn).then_some(b.t)
             });
         }
         best
+    }
+}
+
+impl SceneWorld<'_> {
+    /// The nearest hit's full record, with the shading step's bump when `bumped`: built
+    /// in place, since a record is large and every camera ray makes one.
+    #[inline]
+    fn hit(&self, ray: &Ray, t_max: f64, bumped: bool) -> Option<Hit> {
+        let (i, b) = self.nearest(ray, t_max)?;
+        let mut h = self.object(i).shape().hit_record(ray, &b);
+        h.object_id = i;
+        if bumped {
+            self.bump(&mut h);
+        }
+        Some(h)
     }
 }
 
@@ -108,32 +139,29 @@ fn next_up(t: f64) -> f64 {
 
 impl World for SceneWorld<'_> {
     fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
-        self.nearest(ray, t_max).map(|(i, b)| {
-            let mut h = self.object(i).shape().hit_record(ray, &b);
-            h.object_id = i;
-            h
-        })
+        self.hit(ray, t_max, false)
+    }
+
+    fn shading_hit(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
+        self.hit(ray, t_max, true)
     }
 
     fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
         let inv = DVec3::ONE / ray.dir;
-        let blocks = |i: u32| {
-            let o = self.object(i);
+        let blocks = |o: &Object| {
             o.bounds()
                 .hit_interval_inv(ray.origin, inv, t_max)
                 .is_some()
                 && o.shape().occluded(ray, t_max)
         };
-        self.unbounded.iter().any(|&i| blocks(i))
-            || self
-                .bvh
-                .as_ref()
-                .is_some_and(|bvh| bvh.any(ray, t_max, |k, _| blocks(self.bounded[k as usize])))
+        let tree = |bvh: &Bvh| bvh.any(ray, t_max, |k, _| blocks(self.bounded[k as usize].1));
+        self.scanned.iter().any(|&(_, o)| blocks(o)) || self.bvh.as_ref().is_some_and(tree)
     }
 
     /// Blinn's perturbed normal from the object's bump function, with `F`'s parameter
     /// gradient carried to `(u, v)` by the chain rule (the one bump step: the ray tracer's
     /// hits and the visible-priority renderer's pieces both come through here).
+    #[inline]
     fn bump(&self, hit: &mut Hit) {
         let o = self.object(hit.object_id);
         let bump = &self.scene.materials[o.material].bump;

@@ -55,15 +55,8 @@ fn bits(fb: &Framebuffer) -> Vec<u32> {
 /// A scene of spheres, boxes of cylinders and an infinite floor, with coincident
 /// duplicates (ties between objects) and a mirror, from `seed`.
 fn random_scene(seed: u64, n: usize) -> String {
-    let mut state = seed
-        .wrapping_mul(2_862_933_555_777_941_757)
-        .wrapping_add(3_037_000_493);
-    let mut next = || {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = Pcg32::seed_from_u64(seed);
+    let mut next = || rng.random::<f64>();
     let mut text = String::from(
         "[camera]\neye = [0.0, 6.0, 14.0]\nlook_at = [0.0, 0.5, 0.0]\nfov_deg = 45.0\n\
          [render]\nwidth = 48\nheight = 40\n\

@@ -413,34 +413,67 @@ pub struct MappingSpec {
     pub v: Option<[f64; 2]>,
 }
 
+/// One natural parameter a [`MappingSpec`] can place.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MappingParam {
+    /// The azimuth `theta`.
+    Theta,
+    /// A sphere's latitude `phi`.
+    Phi,
+    /// The height `h` along a cylinder's or cone's axis.
+    H,
+    /// A plane's, patch's or mesh's `u`.
+    U,
+    /// A plane's, patch's or mesh's `v`.
+    V,
+}
+
+/// Why a [`MappingSpec`] does not place a texture square on a shape.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MappingError {
+    /// The spec sets a parameter the shape does not have.
+    #[error("does not apply to a {shape}")]
+    NotAParameter {
+        /// The parameter.
+        param: MappingParam,
+        /// The shape's kind.
+        shape: &'static str,
+    },
+    /// The corners give no invertible map.
+    #[error("{0}")]
+    Degenerate(String),
+}
+
 impl MappingSpec {
-    /// The linear map for `spec`'s shape, or the name of a key that does not apply to it.
-    pub fn resolve(&self, spec: &ShapeSpec) -> Result<LinearMap, FieldError> {
+    /// The linear map for `spec`'s shape, or which parameter does not apply to it.
+    pub fn resolve(&self, spec: &ShapeSpec) -> Result<LinearMap, MappingError> {
+        use MappingParam::{H, Phi, Theta, U, V};
         use std::f64::consts::FRAC_PI_2;
-        let forbid = |key: &'static str, present: bool| {
-            if present {
-                Err(FieldError::new(
-                    key,
-                    format!("does not apply to a {}", spec.kind()),
-                ))
-            } else {
-                Ok(())
-            }
+        let forbid = |params: &[(MappingParam, bool)]| match params.iter().find(|p| p.1) {
+            Some(&(param, _)) => Err(MappingError::NotAParameter {
+                param,
+                shape: spec.kind(),
+            }),
+            None => Ok(()),
         };
         let ([x0, x1], [y0, y1]) = match *spec {
             ShapeSpec::Sphere { theta, .. } => {
-                forbid("h", self.h.is_some())?;
-                forbid("u", self.u.is_some())?;
-                forbid("v", self.v.is_some())?;
+                forbid(&[
+                    (H, self.h.is_some()),
+                    (U, self.u.is_some()),
+                    (V, self.v.is_some()),
+                ])?;
                 (
                     self.theta.unwrap_or([theta.min(), theta.max()]),
                     self.phi.unwrap_or([FRAC_PI_2, -FRAC_PI_2]),
                 )
             }
             ShapeSpec::Cylinder { theta, axis, .. } | ShapeSpec::Cone { theta, axis, .. } => {
-                forbid("phi_deg", self.phi.is_some())?;
-                forbid("u", self.u.is_some())?;
-                forbid("v", self.v.is_some())?;
+                forbid(&[
+                    (Phi, self.phi.is_some()),
+                    (U, self.u.is_some()),
+                    (V, self.v.is_some()),
+                ])?;
                 (
                     self.theta.unwrap_or([theta.min(), theta.max()]),
                     self.h.unwrap_or([axis.length(), 0.0]),
@@ -450,14 +483,15 @@ impl MappingSpec {
             | ShapeSpec::Bezier { .. }
             | ShapeSpec::Mesh { .. }
             | ShapeSpec::Terrain { .. } => {
-                forbid("theta_deg", self.theta.is_some())?;
-                forbid("phi_deg", self.phi.is_some())?;
-                forbid("h", self.h.is_some())?;
+                forbid(&[
+                    (Theta, self.theta.is_some()),
+                    (Phi, self.phi.is_some()),
+                    (H, self.h.is_some()),
+                ])?;
                 (self.u.unwrap_or([0.0, 1.0]), self.v.unwrap_or([1.0, 0.0]))
             }
         };
-        LinearMap::from_corners(x0, x1, y0, y1)
-            .map_err(|e| FieldError::new("mapping", e.to_string()))
+        LinearMap::from_corners(x0, x1, y0, y1).map_err(|e| MappingError::Degenerate(e.to_string()))
     }
 }
 

@@ -10,7 +10,8 @@ use super::materials::{default_material, list_or_none};
 use super::model::{FileObject, FileTransform};
 use super::schema::keys_of;
 use crate::scene::{
-    Object, PRIORITY_NEEDS_BOUNDS, RenderSettings, Renderer, SceneMaterial, ShapeSpec, SurfaceMap,
+    MappingError, MappingParam, Object, PRIORITY_NEEDS_BOUNDS, RenderSettings, Renderer,
+    SceneMaterial, ShapeSpec, SurfaceMap,
 };
 use crate::{SceneError, limits};
 
@@ -77,6 +78,17 @@ fn material_index(
         })
 }
 
+/// The key of a `[material.NAME.mapping]` table that sets `param`.
+fn mapping_key(param: MappingParam) -> &'static str {
+    match param {
+        MappingParam::Theta => "theta_deg",
+        MappingParam::Phi => "phi_deg",
+        MappingParam::H => "h",
+        MappingParam::U => "u",
+        MappingParam::V => "v",
+    }
+}
+
 /// Where material `m`'s texture square lies on the object `name` of shape `spec`, when
 /// `m` has a texture or a bump function.
 fn surface_map(
@@ -90,12 +102,12 @@ fn surface_map(
         return Ok(None);
     }
     let map = m.mapping.resolve(spec).map_err(|e| {
-        let path = root
-            .key("material")
-            .key(&m.name)
-            .key("mapping")
-            .key(e.field);
-        ctx.err(&path, format!("{} (used by {name})", e.reason))
+        let mapping = root.key("material").key(&m.name).key("mapping");
+        let path = match e {
+            MappingError::NotAParameter { param, .. } => mapping.key(mapping_key(param)),
+            MappingError::Degenerate(_) => mapping,
+        };
+        ctx.err(&path, format!("{e} (used by {name})"))
     })?;
     Ok(Some(SurfaceMap {
         params: spec.params(),
