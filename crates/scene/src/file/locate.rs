@@ -178,6 +178,30 @@ impl Ctx<'_> {
         }
     }
 
+    /// The value named `given` among `options`, or `default` when nothing is given; an
+    /// unknown name fails, listing the names (`what` says what they name).
+    pub(super) fn choice<T: Copy>(
+        &self,
+        path: &FieldPath,
+        what: &str,
+        given: Option<&str>,
+        options: &[(&str, T)],
+        default: T,
+    ) -> Result<T, SceneError> {
+        let Some(given) = given else {
+            return Ok(default);
+        };
+        if let Some(&(_, value)) = options.iter().find(|(name, _)| *name == given) {
+            return Ok(value);
+        }
+        let names: Vec<String> = options.iter().map(|(n, _)| format!("`{n}`")).collect();
+        let list = match names.split_last() {
+            Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+            _ => names.concat(),
+        };
+        Err(self.err(path, format!("unknown {what} `{given}`, expected {list}")))
+    }
+
     pub(super) fn at_most(
         &self,
         path: &FieldPath,

@@ -131,18 +131,12 @@ fn wrap_mode(
     w: &Option<String>,
     default: Wrap,
 ) -> Result<Wrap, SceneError> {
-    Ok(match w.as_deref() {
-        None => default,
-        Some("repeat") => Wrap::Repeat,
-        Some("clamp") => Wrap::Clamp,
-        Some("mirror") => Wrap::Mirror,
-        Some(other) => {
-            return Err(ctx.err(
-                path,
-                format!("unknown wrap `{other}`, expected `repeat`, `clamp` or `mirror`"),
-            ));
-        }
-    })
+    let options = [
+        ("repeat", Wrap::Repeat),
+        ("clamp", Wrap::Clamp),
+        ("mirror", Wrap::Mirror),
+    ];
+    ctx.choice(path, "wrap", w.as_deref(), &options, default)
 }
 
 fn texture_layer(
@@ -192,16 +186,14 @@ fn texture_layer(
             let (bytes, full) = image_bytes(ctx, &pp, name)?;
             let image =
                 ImageTexture::decode(&bytes, &full).map_err(|e| ctx.err(&pp, e.to_string()))?;
-            let filter = match t.filter.as_deref() {
-                None | Some("bilinear") => Filter::Bilinear,
-                Some("nearest") => Filter::Nearest,
-                Some(other) => {
-                    return Err(ctx.err(
-                        &tp.key("filter"),
-                        format!("unknown filter `{other}`, expected `bilinear` or `nearest`"),
-                    ));
-                }
-            };
+            let options = [("bilinear", Filter::Bilinear), ("nearest", Filter::Nearest)];
+            let filter = ctx.choice(
+                &tp.key("filter"),
+                "filter",
+                t.filter.as_deref(),
+                &options,
+                Filter::Bilinear,
+            )?;
             Texture::Image {
                 image: Arc::new(image),
                 filter,

@@ -132,18 +132,13 @@ fn theta_range(
 }
 
 fn caps(ctx: &Ctx<'_>, path: &FieldPath, c: &Option<String>) -> Result<Caps, SceneError> {
-    Ok(match c.as_deref() {
-        None | Some("both") => Caps::Both,
-        Some("none") => Caps::None,
-        Some("bottom") => Caps::Bottom,
-        Some("top") => Caps::Top,
-        Some(other) => {
-            return Err(ctx.err(
-                path,
-                format!("unknown caps `{other}`, expected `both`, `none`, `bottom` or `top`"),
-            ));
-        }
-    })
+    let options = [
+        ("both", Caps::Both),
+        ("none", Caps::None),
+        ("bottom", Caps::Bottom),
+        ("top", Caps::Top),
+    ];
+    ctx.choice(path, "caps", c.as_deref(), &options, Caps::Both)
 }
 
 /// Bezier patches given inline (`patches`, 16 points each) or in a patch file (`path`).

@@ -44,16 +44,12 @@ pub(super) fn render_settings(
     r: &FileRender,
 ) -> Result<RenderSettings, SceneError> {
     let d = RenderSettings::default();
-    let renderer = match r.renderer.as_deref() {
-        None | Some("raytrace") => Renderer::Raytrace,
-        Some("priority") => Renderer::Priority,
-        Some(other) => {
-            return Err(ctx.err(
-                &rp.key("renderer"),
-                format!("unknown renderer `{other}`, expected `raytrace` or `priority`"),
-            ));
-        }
-    };
+    let options = [
+        ("raytrace", Renderer::Raytrace),
+        ("priority", Renderer::Priority),
+    ];
+    let given = r.renderer.as_deref();
+    let renderer = ctx.choice(&rp.key("renderer"), "renderer", given, &options, d.renderer)?;
     let settings = RenderSettings {
         width: r.width.unwrap_or(d.width),
         height: r.height.unwrap_or(d.height),
