@@ -19,7 +19,7 @@ pub enum MeshError {
     /// A mesh file of a format texfrac does not read.
     #[error("unknown mesh format `.{0}`, expected .obj or .ply")]
     UnknownFormat(String),
-    /// More triangles than [`MAX_TRIANGLES`].
+    /// More triangles than the loader takes (40 million, `MAX_TRIANGLES` in meshio.rs).
     #[error(
         "{0} triangles is over the cap of {MAX_TRIANGLES} (a cap against runaway files: \
          raise MAX_TRIANGLES in crates/scene/src/meshio.rs)"
