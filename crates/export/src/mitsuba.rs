@@ -132,6 +132,23 @@ fn xyz(v: DVec3) -> String {
 
 /// The scene for Mitsuba 3 (see the module notes).
 pub fn to_mitsuba(scene: &Scene, opt: &MitsubaOptions) -> MitsubaExport {
+    let mut out = MitsubaExport {
+        xml: header(scene, opt),
+        meshes: Vec::new(),
+        bitmaps: Vec::new(),
+    };
+    if opt.mode == MitsubaMode::Diffuse {
+        emitters(scene, &mut out.xml);
+    }
+    for (k, o) in scene.objects.iter().enumerate() {
+        object(scene, opt, k, o, &mut out);
+    }
+    out.xml.push_str("</scene>\n");
+    out
+}
+
+/// The scene's opening, the integrator of `opt.mode` and the camera.
+fn header(scene: &Scene, opt: &MitsubaOptions) -> String {
     let st = scene.settings;
     let c = scene.camera;
     let mut s = String::from("<scene version=\"3.0.0\">\n");
@@ -163,106 +180,99 @@ pub fn to_mitsuba(scene: &Scene, opt: &MitsubaOptions) -> MitsubaExport {
         st.width,
         st.height
     );
-    if opt.mode == MitsubaMode::Diffuse {
-        for l in &scene.lights {
-            match *l {
-                Light::Point {
-                    position,
-                    intensity,
-                } => {
-                    let _ = writeln!(
-                        s,
-                        "  <emitter type=\"point\"><point name=\"position\" value=\"{}\"/>\
-                         <rgb name=\"intensity\" value=\"{}\"/></emitter>",
-                        xyz(position),
-                        xyz(intensity * PI)
-                    );
-                }
-                Light::Directional {
-                    direction,
-                    intensity,
-                } => {
-                    let _ = writeln!(
-                        s,
-                        "  <emitter type=\"directional\"><vector name=\"direction\" value=\"{}\"/>\
-                         <rgb name=\"irradiance\" value=\"{}\"/></emitter>",
-                        xyz(direction),
-                        xyz(intensity * PI)
-                    );
-                }
+    s
+}
+
+/// One emitter a light, in Mitsuba's units (Lambertian `rho / pi`, so intensities times pi).
+fn emitters(scene: &Scene, s: &mut String) {
+    for l in &scene.lights {
+        match *l {
+            Light::Point {
+                position,
+                intensity,
+            } => {
+                let _ = writeln!(
+                    s,
+                    "  <emitter type=\"point\"><point name=\"position\" value=\"{}\"/>\
+                     <rgb name=\"intensity\" value=\"{}\"/></emitter>",
+                    xyz(position),
+                    xyz(intensity * PI)
+                );
+            }
+            Light::Directional {
+                direction,
+                intensity,
+            } => {
+                let _ = writeln!(
+                    s,
+                    "  <emitter type=\"directional\"><vector name=\"direction\" value=\"{}\"/>\
+                     <rgb name=\"irradiance\" value=\"{}\"/></emitter>",
+                    xyz(direction),
+                    xyz(intensity * PI)
+                );
             }
         }
     }
-    let mut meshes = Vec::new();
-    let mut bitmaps = Vec::new();
-    for (k, o) in scene.objects.iter().enumerate() {
-        let bump = scene.materials[o.material].bump.as_ref();
-        let bsdf = |bitmap: Option<&str>| -> String {
-            let diffuse =
-                "<bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"1, 1, 1\"/></bsdf>";
-            match (opt.mode, bitmap) {
-                (MitsubaMode::Aov, _) => String::new(),
-                (MitsubaMode::Diffuse, None) => format!("<bsdf type=\"twosided\">{diffuse}</bsdf>"),
-                (MitsubaMode::Diffuse, Some(f)) => format!(
-                    "<bsdf type=\"twosided\"><bsdf type=\"bumpmap\"><texture type=\"bitmap\">\
-                     <string name=\"filename\" value=\"{f}\"/><boolean name=\"raw\" value=\"true\"/>\
-                     <string name=\"filter_type\" value=\"bilinear\"/>\
-                     <string name=\"wrap_mode\" value=\"repeat\"/></texture>{diffuse}</bsdf></bsdf>"
-                ),
-            }
-        };
-        let with_bump = opt.mode == MitsubaMode::Diffuse && bump.is_some() && o.surface.is_some();
-        if let Some((center, radius)) = analytic_sphere(o) {
-            let bitmap = with_bump.then(|| {
-                let file = format!("o{k}-bump.exr");
-                let (w, h) = (opt.bitmap.max(2), (opt.bitmap / 2).max(2));
-                bitmaps.push(sample_bitmap(
-                    &file,
-                    w,
-                    h,
-                    |uv| {
-                        // Mitsuba's (u, v) to our (theta, phi).
-                        DVec2::new(TAU * uv.x, FRAC_PI_2 - PI * uv.y)
-                    },
-                    o,
-                    scene,
-                ));
-                file
-            });
-            let (r, cc) = (radius, center);
-            let _ = writeln!(
-                s,
-                "  <shape type=\"sphere\" id=\"o{k}\"><transform name=\"to_world\"><matrix value=\"\
-                 0 {r} 0 {} 0 0 {r} {} {r} 0 0 {} 0 0 0 1\"/></transform>{}</shape>",
-                cc.x,
-                cc.y,
-                cc.z,
-                bsdf(bitmap.as_deref())
-            );
-            continue;
-        }
-        for (i, mut mesh) in tessellate(o, opt.grid).into_iter().enumerate() {
-            let file = format!("o{k}-{i}.ply");
-            let bitmap = (with_bump && !mesh.uvs.is_empty() && mesh_is_body(o, i)).then(|| {
-                let f = format!("o{k}-{i}-bump.exr");
-                let w = opt.bitmap.max(2);
-                bitmaps.push(sample_bitmap(&f, w, w, |uv| uv, o, scene));
-                f
-            });
-            let _ = writeln!(
-                s,
-                "  <shape type=\"ply\" id=\"o{k}-{i}\"><string name=\"filename\" value=\"{file}\"/>{}</shape>",
-                bsdf(bitmap.as_deref())
-            );
-            mesh.file = file;
-            meshes.push(mesh);
-        }
+}
+
+/// The BSDF of every surface in `mode`: none for AOVs; white two-sided Lambertian, bumped
+/// by the float bitmap `bitmap` when given, for the diffuse render.
+fn bsdf(mode: MitsubaMode, bitmap: Option<&str>) -> String {
+    let diffuse = "<bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"1, 1, 1\"/></bsdf>";
+    match (mode, bitmap) {
+        (MitsubaMode::Aov, _) => String::new(),
+        (MitsubaMode::Diffuse, None) => format!("<bsdf type=\"twosided\">{diffuse}</bsdf>"),
+        (MitsubaMode::Diffuse, Some(f)) => format!(
+            "<bsdf type=\"twosided\"><bsdf type=\"bumpmap\"><texture type=\"bitmap\">\
+             <string name=\"filename\" value=\"{f}\"/><boolean name=\"raw\" value=\"true\"/>\
+             <string name=\"filter_type\" value=\"bilinear\"/>\
+             <string name=\"wrap_mode\" value=\"repeat\"/></texture>{diffuse}</bsdf></bsdf>"
+        ),
     }
-    s.push_str("</scene>\n");
-    MitsubaExport {
-        xml: s,
-        meshes,
-        bitmaps,
+}
+
+/// Object `o` (the `k`-th): an analytic sphere, or its tessellated parts as PLY meshes,
+/// with the bump bitmaps the diffuse render needs.
+fn object(scene: &Scene, opt: &MitsubaOptions, k: usize, o: &Object, out: &mut MitsubaExport) {
+    let bump = scene.materials[o.material].bump.as_ref();
+    let with_bump = opt.mode == MitsubaMode::Diffuse && bump.is_some() && o.surface.is_some();
+    if let Some((center, radius)) = analytic_sphere(o) {
+        let bitmap = with_bump.then(|| {
+            let file = format!("o{k}-bump.exr");
+            let (w, h) = (opt.bitmap.max(2), (opt.bitmap / 2).max(2));
+            // Mitsuba's (u, v) to our (theta, phi).
+            let params = |uv: DVec2| DVec2::new(TAU * uv.x, FRAC_PI_2 - PI * uv.y);
+            out.bitmaps
+                .push(sample_bitmap(&file, w, h, params, o, scene));
+            file
+        });
+        let (r, cc) = (radius, center);
+        let _ = writeln!(
+            out.xml,
+            "  <shape type=\"sphere\" id=\"o{k}\"><transform name=\"to_world\"><matrix value=\"\
+             0 {r} 0 {} 0 0 {r} {} {r} 0 0 {} 0 0 0 1\"/></transform>{}</shape>",
+            cc.x,
+            cc.y,
+            cc.z,
+            bsdf(opt.mode, bitmap.as_deref())
+        );
+        return;
+    }
+    for (i, mut mesh) in tessellate(o, opt.grid).into_iter().enumerate() {
+        let file = format!("o{k}-{i}.ply");
+        let bitmap = (with_bump && !mesh.uvs.is_empty() && mesh_is_body(o, i)).then(|| {
+            let f = format!("o{k}-{i}-bump.exr");
+            let w = opt.bitmap.max(2);
+            out.bitmaps.push(sample_bitmap(&f, w, w, |uv| uv, o, scene));
+            f
+        });
+        let _ = writeln!(
+            out.xml,
+            "  <shape type=\"ply\" id=\"o{k}-{i}\"><string name=\"filename\" value=\"{file}\"/>{}</shape>",
+            bsdf(opt.mode, bitmap.as_deref())
+        );
+        mesh.file = file;
+        out.meshes.push(mesh);
     }
 }
 

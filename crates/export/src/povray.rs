@@ -419,36 +419,89 @@ fn body_pattern(
     s: &mut String,
     images: &mut Vec<PovImage>,
 ) -> Result<(Option<String>, String), ExportError> {
-    use texfrac_texture::{Bump, Texture, Wrap};
     if mat.texture.is_none() && mat.bump.is_none() {
         return Ok((None, String::new()));
     }
-    let err = |what: &str| unsupported(o, what);
     let (Some(sm), Some((p1, p2))) = (&o.surface, param_exprs(o)) else {
-        return Err(err("a texture or bump on this shape"));
+        return Err(unsupported(o, "a texture or bump on this shape"));
     };
     let lm = sm.map;
-    let xi = format!("(({p1} - {}) / {})", lm.b, lm.a);
-    let yi = format!("(({p2} - {}) / {})", lm.d, lm.c);
-    let wrap = |e: &str, w: Wrap| match w {
-        Wrap::Repeat => Ok(format!("({e} - floor({e}))")),
-        Wrap::Clamp => Ok(format!("min(max({e}, 0), 1)")),
-        Wrap::Mirror => Err(err("mirror wrapping")),
+    let mut patterns = Patterns {
+        o,
+        k,
+        prefix,
+        xi: format!("(({p1} - {}) / {})", lm.b, lm.a),
+        yi: format!("(({p2} - {}) / {})", lm.d, lm.c),
+        p1,
+        p2,
+        declarations: s,
+        images,
     };
-    // POV-Ray's planar image map puts the image's bottom row at y = 0: ours has row 0 at
-    // the top, so the lookup is at (x_i, 1 - y_i). Its bilinear interpolation centres
-    // texel i on (i + 1/2) / width, as ours does (imageutil.cpp: Interp).
-    let declare = |name: &str, file: &str, interpolate: bool, once: bool| {
-        format!(
-            "#declare {name} = function {{ pigment {{ image_map {{ png \"{file}\" gamma 1.0{}{} }} }} }}\n",
+    let pigment = match &mat.texture {
+        Some(layer) => Some(patterns.pigment(layer, mat.phong.color)?),
+        None => None,
+    };
+    let normal = match &mat.bump {
+        Some(bump) => patterns.normal(bump)?,
+        None => String::new(),
+    };
+    Ok((pigment, normal))
+}
+
+/// What the body patterns of object `o` (the `k`-th) are written with: the texture-space
+/// coordinates `x_i`, `y_i` and the natural parameters as POV-Ray expressions, and where
+/// declarations and images go.
+struct Patterns<'a> {
+    o: &'a Object,
+    k: usize,
+    prefix: &'a str,
+    xi: String,
+    yi: String,
+    p1: String,
+    p2: String,
+    declarations: &'a mut String,
+    images: &'a mut Vec<PovImage>,
+}
+
+impl Patterns<'_> {
+    /// Expression `e` wrapped into the texture square.
+    fn wrap(&self, e: &str, w: texfrac_texture::Wrap) -> Result<String, ExportError> {
+        use texfrac_texture::Wrap;
+        match w {
+            Wrap::Repeat => Ok(format!("({e} - floor({e}))")),
+            Wrap::Clamp => Ok(format!("min(max({e}, 0), 1)")),
+            Wrap::Mirror => Err(unsupported(self.o, "mirror wrapping")),
+        }
+    }
+
+    /// `(x_i, y_i)` wrapped by `w`.
+    fn square(&self, w: texfrac_texture::Wrap) -> Result<(String, String), ExportError> {
+        Ok((self.wrap(&self.xi, w)?, self.wrap(&self.yi, w)?))
+    }
+
+    /// Declares image `image` (16-bit PNG `file`) as the function `name`. POV-Ray's planar
+    /// image map puts the image's bottom row at y = 0: ours has row 0 at the top, so
+    /// lookups are at `(x_i, 1 - y_i)`. Its bilinear interpolation centres texel i on
+    /// `(i + 1/2) / width`, as ours does (imageutil.cpp: Interp).
+    fn declare(&mut self, name: &str, image: PovImage, interpolate: bool, once: bool) {
+        let _ = writeln!(
+            self.declarations,
+            "#declare {name} = function {{ pigment {{ image_map {{ png \"{}\" gamma 1.0{}{} }} }} }}",
+            image.file,
             if interpolate { " interpolate 2" } else { "" },
             if once { " once" } else { "" }
-        )
-    };
-    let mut pigment = None;
-    if let Some(layer) = &mat.texture {
-        let (sx, sy) = (wrap(&xi, layer.wrap)?, wrap(&yi, layer.wrap)?);
-        let base = mat.phong.color;
+        );
+        self.images.push(image);
+    }
+
+    /// The texture `layer` over `base` as a pigment.
+    fn pigment(
+        &mut self,
+        layer: &texfrac_texture::TextureLayer,
+        base: DVec3,
+    ) -> Result<String, ExportError> {
+        use texfrac_texture::{Texture, Wrap};
+        let (sx, sy) = self.square(layer.wrap)?;
         let w = layer.weight;
         let two = |f: String, a: DVec3, b: DVec3| {
             format!(
@@ -457,7 +510,7 @@ fn body_pattern(
                 v3(base.lerp(b, w))
             )
         };
-        pigment = Some(match &layer.texture {
+        Ok(match &layer.texture {
             Texture::Grid {
                 cells,
                 line_width,
@@ -481,8 +534,7 @@ fn body_pattern(
                 two(f, *a, *b)
             }
             Texture::Image { image, filter } => {
-                let file = format!("{prefix}-o{k}-texture.png");
-                let name = format!("TEX{k}");
+                let name = format!("TEX{}", self.k);
                 let (iw, ih) = (image.width(), image.height());
                 let mut data = Vec::with_capacity(iw * ih * 3);
                 for j in 0..ih {
@@ -490,19 +542,15 @@ fn body_pattern(
                         data.extend(image.texel(i, j).to_array().map(u16_of));
                     }
                 }
-                images.push(PovImage {
-                    file: file.clone(),
+                let png = PovImage {
+                    file: format!("{}-o{}-texture.png", self.prefix, self.k),
                     width: iw as u32,
                     height: ih as u32,
                     channels: 3,
                     data,
-                });
-                s.push_str(&declare(
-                    &name,
-                    &file,
-                    *filter == texfrac_texture::Filter::Bilinear,
-                    layer.wrap == Wrap::Clamp,
-                ));
+                };
+                let bilinear = *filter == texfrac_texture::Filter::Bilinear;
+                self.declare(&name, png, bilinear, layer.wrap == Wrap::Clamp);
                 // Three function pigments, one a channel, averaged: each maps its channel
                 // to (1 - w) base + 3 w c e_channel, so the average is (1 - w) base + w c.
                 let mut map = String::new();
@@ -519,67 +567,72 @@ fn body_pattern(
                 }
                 format!("pigment {{ average pigment_map {{{map} }} }}")
             }
-        });
+        })
     }
-    // POV-Ray 3.7 perturbs a normal by a pattern by sampling it at four tetrahedral
-    // offsets `accuracy` away and adding `Amount * -5 * 0.02 / accuracy` times the values
-    // along those directions (its normal.cpp), which for a smooth pattern is
-    // `-(2/15) Amount grad f`. Blinn's normal is, to first order, `n - grad_s F`; so
-    // `Amount = 7.5` is the same perturbation, not a fitted value. Pattern values wrap
-    // into [0, 1), so F is offset by 0.5 (a constant does not change the gradient).
-    let normal = match &mat.bump {
-        None => String::new(),
-        Some(Bump::Sine { k1, k2 }) => {
-            if k1.abs() >= 0.45 {
-                return Err(err(
-                    "a sine bump with |k1| >= 0.45 (POV-Ray patterns wrap at 1)",
-                ));
-            }
-            // `accuracy 0.001` keeps the finite difference close to the derivative.
-            format!(
-                "normal {{ function {{ 0.5 + {k1} * sin({k2} * {p1}) * sin({k2} * {p2}) }} 7.5 accuracy 0.001 }}"
-            )
-        }
-        Some(Bump::Table {
-            table,
-            amplitude,
-            wrap: w,
-        }) => {
-            let (tw, th) = (table.width(), table.height());
-            let mut vals = Vec::with_capacity(tw * th);
-            for j in 0..th {
-                for i in 0..tw {
-                    vals.push(table.texel(i, j));
+
+    /// The bump function as a `normal`. POV-Ray 3.7 perturbs a normal by a pattern by
+    /// sampling it at four tetrahedral offsets `accuracy` away and adding `Amount * -5 *
+    /// 0.02 / accuracy` times the values along those directions (its normal.cpp), which
+    /// for a smooth pattern is `-(2/15) Amount grad f`. Blinn's normal is, to first
+    /// order, `n - grad_s F`; so `Amount = 7.5` is the same perturbation, not a fitted
+    /// value. Pattern values wrap into [0, 1), so F is offset by 0.5 (a constant does not
+    /// change the gradient).
+    fn normal(&mut self, bump: &texfrac_texture::Bump) -> Result<String, ExportError> {
+        use texfrac_texture::{Bump, Wrap};
+        let (p1, p2) = (&self.p1, &self.p2);
+        Ok(match bump {
+            Bump::Sine { k1, k2 } => {
+                if k1.abs() >= 0.45 {
+                    return Err(unsupported(
+                        self.o,
+                        "a sine bump with |k1| >= 0.45 (POV-Ray patterns wrap at 1)",
+                    ));
                 }
+                // `accuracy 0.001` keeps the finite difference close to the derivative.
+                format!(
+                    "normal {{ function {{ 0.5 + {k1} * sin({k2} * {p1}) * sin({k2} * {p2}) }} 7.5 accuracy 0.001 }}"
+                )
             }
-            let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            let span = (hi - lo).max(f64::MIN_POSITIVE);
-            let scale = amplitude * span;
-            if scale.abs() >= 0.45 {
-                return Err(err(
-                    "a bump table whose heights span 0.45 or more (POV-Ray patterns wrap at 1)",
-                ));
+            Bump::Table {
+                table,
+                amplitude,
+                wrap: w,
+            } => {
+                let (tw, th) = (table.width(), table.height());
+                let mut vals = Vec::with_capacity(tw * th);
+                for j in 0..th {
+                    for i in 0..tw {
+                        vals.push(table.texel(i, j));
+                    }
+                }
+                let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let span = (hi - lo).max(f64::MIN_POSITIVE);
+                let scale = amplitude * span;
+                if scale.abs() >= 0.45 {
+                    return Err(unsupported(
+                        self.o,
+                        "a bump table whose heights span 0.45 or more (POV-Ray patterns wrap at 1)",
+                    ));
+                }
+                let name = format!("HGT{}", self.k);
+                let png = PovImage {
+                    file: format!("{}-o{}-height.png", self.prefix, self.k),
+                    width: tw as u32,
+                    height: th as u32,
+                    channels: 1,
+                    data: vals.iter().map(|v| u16_of((v - lo) / span)).collect(),
+                };
+                let (sx, sy) = self.square(*w)?;
+                self.declare(&name, png, true, *w == Wrap::Clamp);
+                // The height table's texel in the parameters' units sets the finite
+                // difference's reach (see the module notes on table bumps).
+                format!(
+                    "normal {{ function {{ 0.5 + {scale} * {name}({sx}, 1 - {sy}, 0).red }} 7.5 accuracy {TABLE_ACCURACY} }}"
+                )
             }
-            let file = format!("{prefix}-o{k}-height.png");
-            let name = format!("HGT{k}");
-            images.push(PovImage {
-                file: file.clone(),
-                width: tw as u32,
-                height: th as u32,
-                channels: 1,
-                data: vals.iter().map(|v| u16_of((v - lo) / span)).collect(),
-            });
-            s.push_str(&declare(&name, &file, true, *w == Wrap::Clamp));
-            let (sx, sy) = (wrap(&xi, *w)?, wrap(&yi, *w)?);
-            // The height table's texel in the parameters' units sets the finite
-            // difference's reach (see the module notes on table bumps).
-            format!(
-                "normal {{ function {{ 0.5 + {scale} * {name}({sx}, 1 - {sy}, 0).red }} 7.5 accuracy {TABLE_ACCURACY} }}"
-            )
-        }
-    };
-    Ok((pigment, normal))
+        })
+    }
 }
 
 /// `accuracy` of table bumps' function normals.
