@@ -623,12 +623,12 @@ pub fn run(o: &Options, dir: &Path, progress: Progress<'_>) -> Result<Report, Er
     std::fs::create_dir_all(dir).map_err(|e| Error::Io(format!("{}: {e}", dir.display())))?;
     let mut figures = Vec::new();
     let mut failures = Vec::new();
-    let chosen = FIGURES
+    let chosen: Vec<_> = FIGURES
         .iter()
         .filter(|f| o.only.is_empty() || o.only.iter().any(|n| n == f.name))
-        .count() as u64;
+        .collect();
     let per_figure = 1 + u64::from(o.povray) + u64::from(o.mitsuba);
-    let total = u64::from(o.povray) + chosen * per_figure;
+    let total = u64::from(o.povray) + chosen.len() as u64 * per_figure;
     let done = std::cell::Cell::new(0u64);
     let step = |what: &str| {
         progress(Step {
@@ -652,10 +652,7 @@ pub fn run(o: &Options, dir: &Path, progress: Progress<'_>) -> Result<Report, Er
     } else {
         None
     };
-    for f in FIGURES {
-        if !o.only.is_empty() && !o.only.iter().any(|n| n == f.name) {
-            continue;
-        }
+    for f in chosen {
         let t = threshold(f.name)
             .ok_or_else(|| Error::Figure(format!("{}: no thresholds in THRESHOLDS", f.name)))?;
         let fig_dir = dir.join(f.name);

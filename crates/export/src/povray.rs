@@ -158,7 +158,7 @@ fn lights(scene: &Scene, s: &mut String) {
 /// it is scaled over a height range covering both the stops and the object, so nothing
 /// wraps, and the end colours hold beyond the stops as the ramp's do.
 fn ramp_pigment(o: &Object, r: &texfrac_texture::ColorRamp) -> String {
-    let b = o.shape().bounds();
+    let b = o.bounds();
     let stops = r.stops();
     let lo = stops[0].0.min(b.min.y) - 1e-3;
     let hi = stops[stops.len() - 1].0.max(b.max.y) + 1e-3;

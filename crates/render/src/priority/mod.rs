@@ -214,7 +214,7 @@ fn shade_visible(
     let scales: Vec<f64> = scene
         .objects
         .iter()
-        .map(|o| o.shape().bounds().max_extent_abs().min(f64::MAX))
+        .map(|o| o.bounds().max_extent_abs().min(f64::MAX))
         .collect();
     visible
         .visible

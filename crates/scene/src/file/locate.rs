@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
@@ -168,6 +168,15 @@ impl Ctx<'_> {
         } else {
             Err(self.err(path, format!("must be positive and finite, got {v}")))
         }
+    }
+
+    /// Two positive finite extents, as `size` keys give them.
+    pub(super) fn positive2(
+        &self,
+        path: &FieldPath,
+        [w, d]: [f64; 2],
+    ) -> Result<DVec2, SceneError> {
+        Ok(DVec2::new(self.positive(path, w)?, self.positive(path, d)?))
     }
 
     pub(super) fn non_negative(&self, path: &FieldPath, v: f64) -> Result<f64, SceneError> {

@@ -267,13 +267,10 @@ fn shape_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec
         _ => ShapeSpec::Plane {
             point: ctx.finite3(&op.key("point"), o.point.unwrap_or(zero))?,
             normal: ctx.nonzero3(&op.key("normal"), o.normal.unwrap_or([0.0, 1.0, 0.0]))?,
-            size: match o.size {
-                None => None,
-                Some([w, d]) => {
-                    let sp = op.key("size");
-                    Some(DVec2::new(ctx.positive(&sp, w)?, ctx.positive(&sp, d)?))
-                }
-            },
+            size: o
+                .size
+                .map(|s| ctx.positive2(&op.key("size"), s))
+                .transpose()?,
         },
     })
 }
@@ -310,10 +307,7 @@ fn terrain_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSp
     let center = ctx.finite3(&op.key("center"), o.center.unwrap_or([0.0; 3]))?;
     let size = match o.size {
         None => DVec2::ONE,
-        Some([w, d]) => {
-            let sp = op.key("size");
-            DVec2::new(ctx.positive(&sp, w)?, ctx.positive(&sp, d)?)
-        }
+        Some(s) => ctx.positive2(&op.key("size"), s)?,
     };
     let sea_level = match o.sea_level {
         Some(v) if !v.is_finite() => {
