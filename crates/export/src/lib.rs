@@ -9,7 +9,8 @@
 //! tessellated parts as PLY files carrying our `(u, v)`, bumps as `bumpmap` bitmaps).
 //! Each export is a main file plus side files, written together by one bundle writer
 //! (each file atomically). What a renderer cannot show faithfully is refused with an
-//! [`ExportError`] naming the object, never approximated.
+//! [`ExportError::Unsupported`] listing every [`Refusal`] of the scene with the object's
+//! name and place in its file, never approximated.
 //!
 //! It reads the scene model only: it must not depend on the renderers or the command line.
 //!
@@ -39,19 +40,27 @@ pub use povray::{PovExport, PovImage, to_povray};
 
 use texfrac_framebuffer::FramebufferError;
 
+/// Something in a scene that a renderer cannot show faithfully, and where it is.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{}{object}: {what} cannot be exported to {renderer}", origin.as_ref().map(|o| format!("{o}: ")).unwrap_or_default())]
+pub struct Refusal {
+    /// The renderer (`POV-Ray`, `Mitsuba`).
+    pub renderer: &'static str,
+    /// The object's name.
+    pub object: String,
+    /// Where the scene file describes the object.
+    pub origin: Option<texfrac_scene::Origin>,
+    /// What it has.
+    pub what: String,
+}
+
 /// Why a scene could not be exported or written.
 #[derive(Debug, thiserror::Error)]
 pub enum ExportError {
-    /// Something in the scene that the renderer cannot show faithfully.
-    #[error("{object}: {what} cannot be exported to {renderer}")]
-    Unsupported {
-        /// The renderer (`POV-Ray`, `Mitsuba`).
-        renderer: &'static str,
-        /// The object's name.
-        object: String,
-        /// What it has.
-        what: String,
-    },
+    /// What the renderer cannot show faithfully: every refusal of the scene, in file
+    /// order, one a line.
+    #[error("{}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("\n"))]
+    Unsupported(Vec<Refusal>),
     /// A file could not be written.
     #[error(transparent)]
     Write(#[from] FramebufferError),

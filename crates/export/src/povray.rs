@@ -16,8 +16,8 @@ use texfrac_geometry::{Caps, Part, Transform};
 use texfrac_scene::{Object, Scene, SceneMaterial, ShapeSpec};
 use texfrac_shading::Light;
 
-use crate::ExportError;
 use crate::bundle::{SideFile, write_bundle};
+use crate::{ExportError, Refusal};
 
 /// Mirrors a point or direction across z = 0.
 fn m(v: DVec3) -> DVec3 {
@@ -42,24 +42,51 @@ fn matrix(a: DAffine3) -> String {
 }
 
 /// The refusal of what POV-Ray cannot show of `o`.
-fn unsupported(o: &Object, what: &str) -> ExportError {
-    ExportError::Unsupported {
+fn unsupported(o: &Object, what: &str) -> Refusal {
+    Refusal {
         renderer: "POV-Ray",
         object: o.name.clone(),
+        origin: o.origin.clone(),
         what: what.into(),
     }
 }
 
 /// The scene as a POV-Ray 3.7 file plus the images it reads; `prefix` starts their file
-/// names.
+/// names. Fails with every object's refusal at once.
 pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> {
     let mut s = header(scene);
     lights(scene, &mut s);
     let mut images = Vec::new();
+    let mut refusals = Vec::new();
     for (k, o) in scene.objects.iter().enumerate() {
+        match object_statement(scene, k, o, prefix, &mut s, &mut images) {
+            Ok(body) => {
+                let _ = writeln!(s, "{body} // {}", o.name);
+            }
+            Err(r) => refusals.push(r),
+        }
+    }
+    if refusals.is_empty() {
+        Ok(PovExport { text: s, images })
+    } else {
+        Err(ExportError::Unsupported(refusals))
+    }
+}
+
+/// Object `o` (the `k`-th) as a POV-Ray statement wearing its material; pattern
+/// declarations go to `s`, images to `images`.
+fn object_statement(
+    scene: &Scene,
+    k: usize,
+    o: &Object,
+    prefix: &str,
+    s: &mut String,
+    images: &mut Vec<PovImage>,
+) -> Result<String, Refusal> {
+    {
         let mat = &scene.materials[o.material];
         let p = &mat.phong;
-        let (local_pigment, local_normal) = body_pattern(o, k, mat, prefix, &mut s, &mut images)?;
+        let (local_pigment, local_normal) = body_pattern(o, k, mat, prefix, s, images)?;
         let local_pigment = local_pigment.map(|lp| format!("{lp} "));
         let pigment = match &mat.ramp {
             None => format!("pigment {{ rgb {} }}", v3(p.color)),
@@ -78,10 +105,8 @@ pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> 
             plain: format!("{pigment} {finish}"),
             patterned: local_pigment.is_some() || !local_normal.is_empty(),
         };
-        let body = object(o, &looks)?;
-        let _ = writeln!(s, "{body} // {}", o.name);
+        object(o, &looks)
     }
-    Ok(PovExport { text: s, images })
 }
 
 /// What an object wears: on its body (texture and bump patterns included) and where
@@ -174,7 +199,7 @@ fn ramp_pigment(o: &Object, r: &texfrac_texture::ColorRamp) -> String {
 }
 
 /// The object's POV-Ray statement, wearing `looks`.
-fn object(o: &Object, looks: &Looks) -> Result<String, ExportError> {
+fn object(o: &Object, looks: &Looks) -> Result<String, Refusal> {
     let user = o.transform.affine();
     let (body_look, plain_look) = (&looks.body, &looks.plain);
     Ok(match &o.spec {
@@ -183,7 +208,7 @@ fn object(o: &Object, looks: &Looks) -> Result<String, ExportError> {
             radius,
             theta,
         } => {
-            let clip = theta_clip(o, *theta)?;
+            let clip = theta_clip(*theta);
             let a = user * DAffine3::from_translation(*center);
             format!(
                 "sphere {{ <0, 0, 0>, {radius} {clip} {body_look} {} }}",
@@ -198,7 +223,7 @@ fn object(o: &Object, looks: &Looks) -> Result<String, ExportError> {
             theta,
         } => {
             let placed = (user * frame(*base, *axis), axis.length());
-            revolved(o, false, placed, (*radius, *radius), *caps, *theta, looks)?
+            revolved(false, placed, (*radius, *radius), *caps, *theta, looks)
         }
         ShapeSpec::Cone {
             base,
@@ -210,20 +235,18 @@ fn object(o: &Object, looks: &Looks) -> Result<String, ExportError> {
         } => {
             let placed = (user * frame(*base, *axis), axis.length());
             let r = (*radius_base, *radius_top);
-            revolved(o, true, placed, r, *caps, *theta, looks)?
+            revolved(true, placed, r, *caps, *theta, looks)
         }
         ShapeSpec::Plane {
             point,
             normal,
             size: None,
         } => {
-            if looks.patterned {
-                return Err(unsupported(o, "a texture or bump on an unbounded plane"));
-            }
+            // Written in world space, where its patterns' expressions are (param_exprs).
             let n = (o.transform.normal(*normal)).normalize();
             let q = o.transform.point(*point);
             let (n, q) = (m(n), m(q));
-            format!("plane {{ {}, {} {plain_look} }}", v3(n), n.dot(q))
+            format!("plane {{ {}, {} {body_look} }}", v3(n), n.dot(q))
         }
         ShapeSpec::Plane { size: Some(_), .. } => {
             let [a, b, cc, d] = rectangle_corners(o);
@@ -238,8 +261,49 @@ fn object(o: &Object, looks: &Looks) -> Result<String, ExportError> {
         ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } => {
             mesh2(o, mesh, plain_look)
         }
+        ShapeSpec::Bezier { .. } if looks.patterned => uv_patches(o, body_look),
         ShapeSpec::Bezier { patches } => bicubic_patches(o, patches, plain_look),
     })
+}
+
+/// Grid cells along each parameter of a patch written as a uv-mapped `mesh2`: as fine as
+/// the `bicubic_patch` tessellation (`u_steps 5`, 32 x 32) of unpatterned patches.
+const PATCH_GRID: u32 = 32;
+
+/// Textured Bezier patches as one `mesh2` sampled at the surface's own `P(u, v)` with its
+/// normals and `(u, v)`, wearing `look` through `uv_mapping`, so that the pattern
+/// expressions (`x`, `y` there: see [`param_exprs`]) read the patch's `(u, v)` as ours do.
+fn uv_patches(o: &Object, look: &str) -> String {
+    let shape = o.shape();
+    let n = PATCH_GRID;
+    let (mut pos, mut nrm, mut uvs, mut faces) = (String::new(), String::new(), String::new(), String::new());
+    let (mut count, mut tris) = (0u32, 0u32);
+    for part in shape.parts().iter() {
+        let first = count;
+        for j in 0..=n {
+            for i in 0..=n {
+                let uv = DVec2::new(f64::from(i) / f64::from(n), f64::from(j) / f64::from(n));
+                let sp = shape.surface(part, uv).expect("the part exists");
+                let _ = write!(pos, ", {}", v3(m(sp.p)));
+                let _ = write!(nrm, ", {}", v3(m(sp.n)));
+                let _ = write!(uvs, ", <{}, {}>", uv.x, uv.y);
+                count += 1;
+            }
+        }
+        let w = n + 1;
+        for j in 0..n {
+            for i in 0..n {
+                let a = first + j * w + i;
+                let _ = write!(faces, ", <{a}, {}, {}>, <{a}, {}, {}>", a + 1, a + w + 1, a + w + 1, a + w);
+                tris += 2;
+            }
+        }
+    }
+    format!(
+        "mesh2 {{ vertex_vectors {{ {count}{pos} }} normal_vectors {{ {count}{nrm} }} \
+         uv_vectors {{ {count}{uvs} }} face_indices {{ {tris}{faces} }} \
+         texture {{ uv_mapping {look} }} }}"
+    )
 }
 
 /// A triangle mesh as `mesh2`, with its vertex normals when it has them.
@@ -283,17 +347,17 @@ fn bicubic_patches(o: &Object, patches: &[[[DVec3; 4]; 4]], look: &str) -> Strin
 }
 
 /// A capped or open cylinder (POV-Ray's `cylinder`) or cone (`cone`): `placed` is its local
-/// frame (axis along y) and length, `radii` its base and top radii. Textures and bumps belong to the body only, so a patterned solid with caps is
+/// frame (axis along y) and length, `radii` its base and top radii. Textures and bumps
+/// belong to the body only, so a patterned solid with caps, or a solid with one cap, is
 /// the open body plus plain discs.
 fn revolved(
-    o: &Object,
     cone: bool,
     (place, l): (DAffine3, f64),
     (r0, r1): (f64, f64),
     caps: Caps,
     theta: texfrac_geometry::ThetaRange,
     looks: &Looks,
-) -> Result<String, ExportError> {
+) -> String {
     let (patterned, body_look, plain_look) = (looks.patterned, &looks.body, &looks.plain);
     // A pointed cone has no top cap: only the base counts.
     let caps = if r1 == 0.0 && caps == Caps::Bottom {
@@ -301,8 +365,7 @@ fn revolved(
     } else {
         caps
     };
-    partial_caps(o, caps)?;
-    let clip = theta_clip(o, theta)?;
+    let clip = theta_clip(theta);
     let head = if cone {
         format!("cone {{ <0, 0, 0>, {r0}, <0, {l}, 0>, {r1}")
     } else {
@@ -310,24 +373,26 @@ fn revolved(
     };
     let place = matrix(place);
     if caps == Caps::None {
-        return Ok(format!("{head} open {clip} {body_look} {place} }}"));
+        return format!("{head} open {clip} {body_look} {place} }}");
     }
-    if !patterned {
-        return Ok(format!("{head} {clip} {plain_look} {place} }}"));
+    if !patterned && caps == Caps::Both {
+        return format!("{head} {clip} {plain_look} {place} }}");
     }
+    // The open body plus a plain disc for each cap kept: POV-Ray's solids have both caps
+    // or none, and texture patterns belong to the body only.
     let mut u = format!("union {{ {head} open {body_look} }} ");
-    if r0 > 0.0 {
+    if r0 > 0.0 && matches!(caps, Caps::Both | Caps::Bottom) {
         let _ = write!(u, "disc {{ <0, 0, 0>, <0, -1, 0>, {r0} {plain_look} }} ");
     }
-    if r1 > 0.0 {
+    if r1 > 0.0 && matches!(caps, Caps::Both | Caps::Top) {
         let _ = write!(u, "disc {{ <0, {l}, 0>, <0, 1, 0>, {r1} {plain_look} }} ");
     }
     let _ = write!(u, "{clip} {place} }}");
-    Ok(u)
+    u
 }
 
-/// The rectangle's corners at `(u, v) = (0,0), (1,0), (1,1), (0,1)`, evaluated by the
-/// shape itself, mirrored.
+/// A plane's points at `(u, v) = (0,0), (1,0), (1,1), (0,1)` (a rectangle's corners),
+/// evaluated by the shape itself, mirrored.
 fn rectangle_corners(o: &Object) -> [DVec3; 4] {
     let corner = |u: f64, v: f64| {
         m(o.shape()
@@ -344,10 +409,12 @@ fn rectangle_corners(o: &Object) -> [DVec3; 4] {
 }
 
 /// POV-Ray expressions of an object's natural parameters (`theta, phi` on a sphere,
-/// `theta, h` on a cylinder or cone, `u, v` on a rectangle) in the frame where its
-/// patterns are declared: the local, mirrored frame of quadrics (our azimuth `atan2(x, z)`
-/// is `atan2(x', -z')` there, brought into `[theta_min, theta_min + 2 pi)`), world space
-/// for rectangles (written as meshes without a placement).
+/// `theta, h` on a cylinder or cone, `u, v` on a plane or Bezier patch) in the frame where
+/// its patterns are declared: the local, mirrored frame of quadrics (our azimuth
+/// `atan2(x, z)` is `atan2(x', -z')` there, brought into `[theta_min, theta_min + 2 pi)`),
+/// world space for planes (rectangles are written as meshes without a placement, infinite
+/// planes by their world normal and offset), and `uv_mapping`'s `(x, y) = (u, v)` for
+/// patches.
 fn param_exprs(o: &Object) -> Option<(String, String)> {
     let azimuth = |t0: f64| {
         format!("({t0} + (atan2(x, -z) - {t0} - 2 * pi * floor((atan2(x, -z) - {t0}) / (2 * pi))))")
@@ -359,7 +426,8 @@ fn param_exprs(o: &Object) -> Option<(String, String)> {
         ShapeSpec::Cylinder { theta, .. } | ShapeSpec::Cone { theta, .. } => {
             Some((azimuth(theta.min()), "y".into()))
         }
-        ShapeSpec::Plane { size: Some(_), .. } => {
+        ShapeSpec::Bezier { .. } => Some(("x".into(), "y".into())),
+        ShapeSpec::Plane { .. } => {
             let [c, b, _, d] = rectangle_corners(o);
             let (eu, ev) = (b - c, d - c);
             let coord = |e: DVec3| {
@@ -418,16 +486,26 @@ fn body_pattern(
     prefix: &str,
     s: &mut String,
     images: &mut Vec<PovImage>,
-) -> Result<(Option<String>, String), ExportError> {
+) -> Result<(Option<String>, String), Refusal> {
     if mat.texture.is_none() && mat.bump.is_none() {
         return Ok((None, String::new()));
+    }
+    if matches!(o.spec, ShapeSpec::Mesh { .. } | ShapeSpec::Terrain { .. }) {
+        // texfrac shows mesh faces in the plain material (Object::surface_for).
+        return Ok((None, String::new()));
+    }
+    if matches!(o.spec, ShapeSpec::Bezier { .. }) && mat.bump.is_some() {
+        return Err(unsupported(
+            o,
+            "a bump on a Bezier surface (POV-Ray perturbs uv-mapped normals in (u, v), \
+             not along the surface as Blinn's formula does)",
+        ));
     }
     let (Some(sm), Some((p1, p2))) = (&o.surface, param_exprs(o)) else {
         return Err(unsupported(o, "a texture or bump on this shape"));
     };
     let lm = sm.map;
     let mut patterns = Patterns {
-        o,
         k,
         prefix,
         xi: format!("(({p1} - {}) / {})", lm.b, lm.a),
@@ -438,11 +516,11 @@ fn body_pattern(
         images,
     };
     let pigment = match &mat.texture {
-        Some(layer) => Some(patterns.pigment(layer, mat.phong.color)?),
+        Some(layer) => Some(patterns.pigment(layer, mat.phong.color)),
         None => None,
     };
     let normal = match &mat.bump {
-        Some(bump) => patterns.normal(bump)?,
+        Some(bump) => patterns.normal(bump),
         None => String::new(),
     };
     Ok((pigment, normal))
@@ -452,7 +530,6 @@ fn body_pattern(
 /// coordinates `x_i`, `y_i` and the natural parameters as POV-Ray expressions, and where
 /// declarations and images go.
 struct Patterns<'a> {
-    o: &'a Object,
     k: usize,
     prefix: &'a str,
     xi: String,
@@ -465,18 +542,19 @@ struct Patterns<'a> {
 
 impl Patterns<'_> {
     /// Expression `e` wrapped into the texture square.
-    fn wrap(&self, e: &str, w: texfrac_texture::Wrap) -> Result<String, ExportError> {
+    fn wrap(e: &str, w: texfrac_texture::Wrap) -> String {
         use texfrac_texture::Wrap;
         match w {
-            Wrap::Repeat => Ok(format!("({e} - floor({e}))")),
-            Wrap::Clamp => Ok(format!("min(max({e}, 0), 1)")),
-            Wrap::Mirror => Err(unsupported(self.o, "mirror wrapping")),
+            Wrap::Repeat => format!("({e} - floor({e}))"),
+            Wrap::Clamp => format!("min(max({e}, 0), 1)"),
+            // Period 2, rising on [0, 1] and falling on [1, 2], as `Wrap::apply`.
+            Wrap::Mirror => format!("(1 - abs({e} - 2 * floor({e} / 2) - 1))"),
         }
     }
 
     /// `(x_i, y_i)` wrapped by `w`.
-    fn square(&self, w: texfrac_texture::Wrap) -> Result<(String, String), ExportError> {
-        Ok((self.wrap(&self.xi, w)?, self.wrap(&self.yi, w)?))
+    fn square(&self, w: texfrac_texture::Wrap) -> (String, String) {
+        (Self::wrap(&self.xi, w), Self::wrap(&self.yi, w))
     }
 
     /// Declares image `image` (16-bit PNG `file`) as the function `name`. POV-Ray's planar
@@ -499,9 +577,9 @@ impl Patterns<'_> {
         &mut self,
         layer: &texfrac_texture::TextureLayer,
         base: DVec3,
-    ) -> Result<String, ExportError> {
+    ) -> String {
         use texfrac_texture::{Texture, Wrap};
-        let (sx, sy) = self.square(layer.wrap)?;
+        let (sx, sy) = self.square(layer.wrap);
         let w = layer.weight;
         let two = |f: String, a: DVec3, b: DVec3| {
             format!(
@@ -510,7 +588,7 @@ impl Patterns<'_> {
                 v3(base.lerp(b, w))
             )
         };
-        Ok(match &layer.texture {
+        match &layer.texture {
             Texture::Grid {
                 cells,
                 line_width,
@@ -550,7 +628,7 @@ impl Patterns<'_> {
                     data,
                 };
                 let bilinear = *filter == texfrac_texture::Filter::Bilinear;
-                self.declare(&name, png, bilinear, layer.wrap == Wrap::Clamp);
+                self.declare(&name, png, bilinear, layer.wrap != Wrap::Repeat);
                 // Three function pigments, one a channel, averaged: each maps its channel
                 // to (1 - w) base + 3 w c e_channel, so the average is (1 - w) base + w c.
                 let mut map = String::new();
@@ -567,7 +645,7 @@ impl Patterns<'_> {
                 }
                 format!("pigment {{ average pigment_map {{{map} }} }}")
             }
-        })
+        }
     }
 
     /// The bump function as a `normal`. POV-Ray 3.7 perturbs a normal by a pattern by
@@ -577,20 +655,16 @@ impl Patterns<'_> {
     /// order, `n - grad_s F`; so `Amount = 7.5` is the same perturbation, not a fitted
     /// value. Pattern values wrap into [0, 1), so F is offset by 0.5 (a constant does not
     /// change the gradient).
-    fn normal(&mut self, bump: &texfrac_texture::Bump) -> Result<String, ExportError> {
+    fn normal(&mut self, bump: &texfrac_texture::Bump) -> String {
         use texfrac_texture::{Bump, Wrap};
         let (p1, p2) = (&self.p1, &self.p2);
-        Ok(match bump {
+        match bump {
             Bump::Sine { k1, k2 } => {
-                if k1.abs() >= 0.45 {
-                    return Err(unsupported(
-                        self.o,
-                        "a sine bump with |k1| >= 0.45 (POV-Ray patterns wrap at 1)",
-                    ));
-                }
+                let (shrink, amount) = wrap_safe(k1.abs());
                 // `accuracy 0.001` keeps the finite difference close to the derivative.
                 format!(
-                    "normal {{ function {{ 0.5 + {k1} * sin({k2} * {p1}) * sin({k2} * {p2}) }} 7.5 accuracy 0.001 }}"
+                    "normal {{ function {{ 0.5 + {} * sin({k2} * {p1}) * sin({k2} * {p2}) }} {amount} accuracy 0.001 }}",
+                    k1 * shrink
                 )
             }
             Bump::Table {
@@ -608,13 +682,8 @@ impl Patterns<'_> {
                 let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 let span = (hi - lo).max(f64::MIN_POSITIVE);
-                let scale = amplitude * span;
-                if scale.abs() >= 0.45 {
-                    return Err(unsupported(
-                        self.o,
-                        "a bump table whose heights span 0.45 or more (POV-Ray patterns wrap at 1)",
-                    ));
-                }
+                let (shrink, amount) = wrap_safe((amplitude * span).abs());
+                let scale = amplitude * span * shrink;
                 let name = format!("HGT{}", self.k);
                 let png = PovImage {
                     file: format!("{}-o{}-height.png", self.prefix, self.k),
@@ -623,15 +692,28 @@ impl Patterns<'_> {
                     channels: 1,
                     data: vals.iter().map(|v| u16_of((v - lo) / span)).collect(),
                 };
-                let (sx, sy) = self.square(*w)?;
-                self.declare(&name, png, true, *w == Wrap::Clamp);
+                let (sx, sy) = self.square(*w);
+                self.declare(&name, png, true, *w != Wrap::Repeat);
                 // The height table's texel in the parameters' units sets the finite
                 // difference's reach (see the module notes on table bumps).
                 format!(
-                    "normal {{ function {{ 0.5 + {scale} * {name}({sx}, 1 - {sy}, 0).red }} 7.5 accuracy {TABLE_ACCURACY} }}"
+                    "normal {{ function {{ 0.5 + {scale} * {name}({sx}, 1 - {sy}, 0).red }} {amount} accuracy {TABLE_ACCURACY} }}"
                 )
             }
-        })
+        }
+    }
+}
+
+/// The factor that keeps a bump function of largest magnitude `peak` inside POV-Ray's
+/// pattern range (values wrap at 1, and the function is offset by 0.5), and the normal
+/// `Amount` that undoes it: 7.5 (Blinn's first order, see `Patterns::normal`) divided by
+/// the factor. Functions already inside keep factor 1.
+fn wrap_safe(peak: f64) -> (f64, f64) {
+    if peak < 0.45 {
+        (1.0, 7.5)
+    } else {
+        let shrink = 0.4 / peak;
+        (shrink, 7.5 / shrink)
     }
 }
 
@@ -640,39 +722,34 @@ const TABLE_ACCURACY: f64 = 0.001;
 
 /// `clipped_by` keeping the azimuths `theta` (ours: from +z toward +x about local +y) of
 /// a shape in its local, mirrored frame; empty for a full turn. A point at azimuth phi
-/// is kept when sin(phi - theta0) >= 0 and sin(theta1 - phi) >= 0, which for a span up to
-/// a half turn is the wedge; in POV-Ray's local frame (z' = -z) those are the half-spaces
-/// `n . p <= 0` below.
-fn theta_clip(o: &Object, theta: texfrac_geometry::ThetaRange) -> Result<String, ExportError> {
+/// is kept when sin(phi - theta0) >= 0 and sin(theta1 - phi) >= 0 for a span up to a
+/// half turn (the wedge is the intersection of two half-spaces), and when either holds
+/// for a longer span (what is cut away is then a wedge under a half turn, where both
+/// fail). In POV-Ray's local frame (z' = -z) those are the half-spaces `n . p <= 0` below.
+fn theta_clip(theta: texfrac_geometry::ThetaRange) -> String {
     let span = theta.span();
     if span >= std::f64::consts::TAU - 1e-12 {
-        return Ok(String::new());
-    }
-    if span > std::f64::consts::PI + 1e-12 {
-        return Err(unsupported(o, "an azimuth range over a half turn"));
+        return String::new();
     }
     let (t0, t1) = (theta.min(), theta.max());
     let n1 = DVec3::new(-t0.cos(), 0.0, -t0.sin());
     let n2 = DVec3::new(t1.cos(), 0.0, t1.sin());
-    Ok(format!(
-        "clipped_by {{ intersection {{ plane {{ {}, 0 }} plane {{ {}, 0 }} }} }}",
+    let combine = if span > std::f64::consts::PI {
+        "union"
+    } else {
+        "intersection"
+    };
+    format!(
+        "clipped_by {{ {combine} {{ plane {{ {}, 0 }} plane {{ {}, 0 }} }} }}",
         v3(n1),
         v3(n2)
-    ))
+    )
 }
 
 fn frame(base: DVec3, axis: DVec3) -> DAffine3 {
     Transform::frame_y_to(base, axis)
         .expect("validated shapes have non-zero axes")
         .affine()
-}
-
-fn partial_caps(o: &Object, caps: Caps) -> Result<(), ExportError> {
-    if matches!(caps, Caps::Both | Caps::None) {
-        Ok(())
-    } else {
-        Err(unsupported(o, "a single end cap"))
-    }
 }
 
 impl PovImage {

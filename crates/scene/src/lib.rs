@@ -75,6 +75,7 @@ pub mod fuzzing {
 }
 pub use plots::{PLOTS, Plot, fbm_traces, mandelbrot, plot};
 pub use scene::{
-    CameraSpec, FieldError, MappingError, MappingParam, MappingSpec, Object, PRIORITY_NEEDS_BOUNDS,
-    RenderSettings, Renderer, Scene, SceneMaterial, ShapeSpec, SurfaceMap, SurfaceParams,
+    CameraSpec, FieldError, MappingError, MappingParam, MappingSpec, Object, Origin,
+    PRIORITY_NEEDS_BOUNDS, RenderSettings, Renderer, Scene, SceneMaterial, ShapeSpec, SurfaceMap,
+    SurfaceParams, VERIFY_LIMITS, VerifyLimit,
 };

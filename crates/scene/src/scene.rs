@@ -333,6 +333,47 @@ impl ShapeSpec {
     }
 }
 
+/// Where a table starts in its scene file, for messages about what it describes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Origin {
+    /// The scene file's name as given.
+    pub file: String,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column, in characters.
+    pub column: usize,
+}
+
+impl std::fmt::Display for Origin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}:{}", self.file, self.line, self.column)
+    }
+}
+
+/// The limits a scene's `[verify]` table may set for its cross-validation, each with what
+/// it bounds. `psnr_db` is a least value; the rest are largest values.
+pub const VERIFY_LIMITS: &[(&str, &str)] = &[
+    ("povray_psnr_db", "least PSNR against POV-Ray away from silhouettes, dB"),
+    ("povray_over", "largest fraction of pixels more than 8 codes from POV-Ray's"),
+    ("povray_flip", "largest mean FLIP against POV-Ray"),
+    ("mitsuba_depth_p99", "largest 99th percentile of Mitsuba's relative depth error"),
+    ("mitsuba_normal_p99_deg", "largest 99th percentile of the normal angle to Mitsuba's, degrees"),
+    ("mitsuba_diffuse_over", "largest fraction of pixels more than 3% from Mitsuba's diffuse render"),
+];
+
+/// A limit set by a scene's `[verify]` table, with the reason the file gives for it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VerifyLimit {
+    /// One of [`VERIFY_LIMITS`]' names.
+    pub name: &'static str,
+    /// The limit.
+    pub limit: f64,
+    /// Why this scene needs it.
+    pub reason: String,
+    /// Where the file sets it.
+    pub origin: Origin,
+}
+
 /// One object of a scene.
 #[derive(Debug)]
 pub struct Object {
@@ -347,6 +388,8 @@ pub struct Object {
     /// Where the material's texture square lies on this object, when the material has a
     /// texture or a bump function.
     pub surface: Option<SurfaceMap>,
+    /// Where the file describes it (`None` for objects built in code).
+    pub origin: Option<Origin>,
     shape: Box<dyn Shape>,
     bounds: Aabb,
 }
@@ -513,6 +556,7 @@ impl Object {
             transform,
             material,
             surface,
+            origin: None,
             shape,
             bounds,
         })
@@ -561,6 +605,8 @@ pub struct Scene {
     pub materials: Vec<SceneMaterial>,
     /// Objects; an object's index is its `object_id`.
     pub objects: Vec<Object>,
+    /// Cross-validation limits the file sets (its `[verify]` table).
+    pub verify: Vec<VerifyLimit>,
 }
 
 impl Scene {

@@ -79,6 +79,7 @@ fn scene(t: &Table, key: &Key, body: &str) -> String {
         "object.transform" => format!(
             "{CAMERA}[[object]]\nshape = \"sphere\"\nradius = 1.0\n[object.transform]\n{body}"
         ),
+        "verify" => format!("{CAMERA}[verify]\n{body}"),
         other => panic!("no scene template for `{other}`"),
     }
 }

@@ -124,6 +124,16 @@ impl Ctx<'_> {
         path
     }
 
+    /// Where the text of `path` starts.
+    pub(super) fn origin(&self, path: &FieldPath) -> crate::scene::Origin {
+        let (line, column) = line_col(self.text, self.span_of(path).start);
+        crate::scene::Origin {
+            file: self.file.to_owned(),
+            line,
+            column,
+        }
+    }
+
     pub(super) fn err(&self, path: &FieldPath, reason: impl Into<String>) -> SceneError {
         let span = self.span_of(path);
         SceneError {

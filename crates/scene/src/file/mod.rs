@@ -99,6 +99,7 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
     let lights = tables::lights(ctx, &root.key("light"), &raw.light)?;
     let mut materials = materials::materials(ctx, &root.key("material"), &raw.material)?;
     let objects = objects::objects(ctx, &root, &raw.object, &settings, &mut materials)?;
+    let verify = tables::verify(ctx, &root.key("verify"), &raw.verify)?;
     Ok(Scene {
         camera,
         settings,
@@ -107,5 +108,6 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
         lights,
         materials,
         objects,
+        verify,
     })
 }

@@ -75,6 +75,41 @@ pub(super) struct FileScene {
     pub material: BTreeMap<String, FileMaterial>,
     #[serde(default)]
     pub object: Vec<FileObject>,
+    #[serde(default)]
+    pub verify: FileVerify,
+}
+
+/// The `[verify]` table: one optional limit a name of `VERIFY_LIMITS`.
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(super) struct FileVerify {
+    pub povray_psnr_db: Option<FileLimit>,
+    pub povray_over: Option<FileLimit>,
+    pub povray_flip: Option<FileLimit>,
+    pub mitsuba_depth_p99: Option<FileLimit>,
+    pub mitsuba_normal_p99_deg: Option<FileLimit>,
+    pub mitsuba_diffuse_over: Option<FileLimit>,
+}
+
+impl FileVerify {
+    /// The limits given, by name, in `VERIFY_LIMITS` order.
+    pub fn given(&self) -> [(&'static str, Option<&FileLimit>); 6] {
+        [
+            ("povray_psnr_db", self.povray_psnr_db.as_ref()),
+            ("povray_over", self.povray_over.as_ref()),
+            ("povray_flip", self.povray_flip.as_ref()),
+            ("mitsuba_depth_p99", self.mitsuba_depth_p99.as_ref()),
+            ("mitsuba_normal_p99_deg", self.mitsuba_normal_p99_deg.as_ref()),
+            ("mitsuba_diffuse_over", self.mitsuba_diffuse_over.as_ref()),
+        ]
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct FileLimit {
+    pub limit: f64,
+    pub reason: String,
 }
 
 #[derive(Deserialize)]

@@ -45,8 +45,9 @@ pub(super) fn objects(
         let name = o.name.clone().unwrap_or_else(|| format!("object[{i}]"));
         let surface = surface_map(ctx, root, &materials[material], &spec, &name)?;
         let kind = spec.kind();
-        let obj = Object::new(name, spec, transform, material, surface)
+        let mut obj = Object::new(name, spec, transform, material, surface)
             .map_err(|e| ctx.err(&op, format!("invalid {kind}: {e}")))?;
+        obj.origin = Some(ctx.origin(&op));
         objects.push(obj);
     }
 

@@ -62,6 +62,7 @@ const fn key(
 const VEC3: &str = "array of 3 floats";
 const PAIR: &str = "array of 2 floats";
 const RGB: &str = "linear RGB, each component finite and >= 0";
+const LIMIT: &str = "inline table {limit, reason}";
 
 #[rustfmt::skip]
 const THETA: Key = key("theta_deg", PAIR, "[0.0, 360.0]", "degrees, min < max <= min + 360", "Azimuths kept (about the local +y axis, from +z toward +x).", "[0.0, 180.0]");
@@ -327,6 +328,19 @@ pub const TABLES: &[Table] = &[
             key("sigma", "float", "0.25", "finite, > 0", "Spread of the first displacement.", "0.25"),
             key("schedule", "string", "\"paper\"", "`paper` or `exact`", "Variance schedule of the displacements.", "\"paper\""),
             key("sea_level", "float", "none", "finite", "Height below which the terrain is flooded flat.", "0.0"),
+        ],
+    },
+    Table {
+        path: "verify",
+        kind: None,
+        doc: "Limits of this scene's cross-validation against POV-Ray and Mitsuba (`texfrac verify SCENE`), each replacing the default for scenes and each with the reason this scene needs it: `{ limit = L, reason = \"...\" }`.",
+        keys: &[
+            key("povray_psnr_db", LIMIT, "33.0", "dB, finite, >= 0", "Least PSNR against POV-Ray away from silhouettes.", "{ limit = 30.0, reason = \"a bump table: POV-Ray differentiates the interpolated heights\" }"),
+            key("povray_over", LIMIT, "0.03", "fraction, finite, >= 0", "Largest fraction of pixels more than 8 codes from POV-Ray's, away from silhouettes.", "{ limit = 0.05, reason = \"a rough surface at grazing light\" }"),
+            key("povray_flip", LIMIT, "0.025", "finite, >= 0", "Largest mean FLIP against POV-Ray.", "{ limit = 0.03, reason = \"fine texture detail\" }"),
+            key("mitsuba_depth_p99", LIMIT, "2e-4", "relative, finite, >= 0", "Largest 99th percentile of the relative depth error against Mitsuba.", "{ limit = 1e-5, reason = \"spheres and meshes only: no tessellation\" }"),
+            key("mitsuba_normal_p99_deg", LIMIT, "0.2", "degrees, finite, >= 0", "Largest 99th percentile of the angle between Mitsuba's shading normal and ours.", "{ limit = 0.05, reason = \"spheres only\" }"),
+            key("mitsuba_diffuse_over", LIMIT, "0.01", "fraction, finite, >= 0", "Largest fraction of pixels more than 3% of the peak from Mitsuba's diffuse render.", "{ limit = 0.08, reason = \"bump tables: Mitsuba differentiates the interpolated heights\" }"),
         ],
     },
 ];

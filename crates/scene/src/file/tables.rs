@@ -3,8 +3,8 @@
 use texfrac_shading::Light;
 
 use super::locate::{Ctx, FieldPath};
-use super::model::{FileCamera, FileLight, FileRender};
-use crate::scene::{CameraSpec, RenderSettings, Renderer};
+use super::model::{FileCamera, FileLight, FileRender, FileVerify};
+use crate::scene::{CameraSpec, RenderSettings, Renderer, VerifyLimit};
 use crate::{SceneError, limits};
 use glam::DVec3;
 
@@ -114,4 +114,36 @@ fn light(ctx: &Ctx<'_>, lp: &FieldPath, l: &FileLight) -> Result<Light, SceneErr
             ));
         }
     })
+}
+
+/// The `[verify]` table's limits: finite, not negative, each with a reason.
+pub(super) fn verify(
+    ctx: &Ctx<'_>,
+    vp: &FieldPath,
+    v: &FileVerify,
+) -> Result<Vec<VerifyLimit>, SceneError> {
+    let mut limits = Vec::new();
+    for (name, given) in v.given() {
+        let Some(l) = given else { continue };
+        let path = vp.key(name);
+        if !(l.limit.is_finite() && l.limit >= 0.0) {
+            return Err(ctx.err(
+                &path.key("limit"),
+                format!("must be finite and >= 0, got {}", l.limit),
+            ));
+        }
+        if l.reason.trim().is_empty() {
+            return Err(ctx.err(
+                &path.key("reason"),
+                "must say why this scene needs its own limit",
+            ));
+        }
+        limits.push(VerifyLimit {
+            name,
+            limit: l.limit,
+            reason: l.reason.trim().to_owned(),
+            origin: ctx.origin(&path),
+        });
+    }
+    Ok(limits)
 }
