@@ -1,5 +1,5 @@
 <scene version="3.0.0">
-  <integrator type="path"><integer name="max_depth" value="2"/><boolean name="hide_emitters" value="true"/></integrator>
+  <integrator type="path"><integer name="max_depth" value="2"/></integrator>
   <sensor type="perspective"><float name="near_clip" value="0.00001"/><float name="fov" value="30"/><string name="fov_axis" value="y"/><transform name="to_world"><lookat origin="0, 1.9, 7" target="0, 1.45, 0" up="0, 1, 0"/></transform><sampler type="stratified"><integer name="sample_count" value="1"/><boolean name="jitter" value="false"/></sampler><film type="hdrfilm"><integer name="width" value="128"/><integer name="height" value="128"/><string name="pixel_format" value="rgb"/><rfilter type="box"/></film></sensor>
   <emitter type="point"><point name="position" value="-5, 7, 6"/><rgb name="intensity" value="3.141592653589793, 3.141592653589793, 3.141592653589793"/></emitter>
   <shape type="sphere" id="o0"><transform name="to_world"><matrix value="0 1.4 0 0 0 0 1.4 1.45 1.4 0 0 0 0 0 0 1"/></transform><bsdf type="twosided"><bsdf type="bumpmap"><texture type="bitmap"><string name="filename" value="o0-bump.exr"/><boolean name="raw" value="true"/><string name="filter_type" value="bilinear"/><string name="wrap_mode" value="repeat"/></texture><bsdf type="diffuse"><rgb name="reflectance" value="1, 1, 1"/></bsdf></bsdf></bsdf></shape>

@@ -1,5 +1,5 @@
 <scene version="3.0.0">
-  <integrator type="path"><integer name="max_depth" value="2"/><boolean name="hide_emitters" value="true"/></integrator>
+  <integrator type="path"><integer name="max_depth" value="2"/></integrator>
   <sensor type="perspective"><float name="near_clip" value="0.00001"/><float name="fov" value="50"/><string name="fov_axis" value="y"/><transform name="to_world"><lookat origin="-1.2, 3.8, 5.6" target="-0.2, 0.3, -0.2" up="0, 1, 0"/></transform><sampler type="stratified"><integer name="sample_count" value="1"/><boolean name="jitter" value="false"/></sampler><film type="hdrfilm"><integer name="width" value="128"/><integer name="height" value="128"/><string name="pixel_format" value="rgb"/><rfilter type="box"/></film></sensor>
   <emitter type="directional"><vector name="direction" value="0.8, -0.45, -0.35"/><rgb name="irradiance" value="3.455751918948773, 3.455751918948773, 3.455751918948773"/></emitter>
   <shape type="ply" id="o0-0"><string name="filename" value="o0-0.ply"/><bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="1, 1, 1"/></bsdf></bsdf></shape>

@@ -57,7 +57,7 @@ fn fig_scene(name: &str, size: u32, spp: u32) -> Scene {
 /// POV-Ray's whole run and the trace time it reports, seconds (the command line of the
 /// cross-validation, antialiased 4 x 4 for more than one sample a pixel).
 fn povray(pov: &Path, out: &Path, spp: u32) -> (f64, f64) {
-    let mut c = texfrac_crossval::povray_command(pov, out, 512, spp > 1);
+    let mut c = texfrac_crossval::povray_command(pov, out, (512, 512), spp > 1);
     let t = Instant::now();
     let o = c.output().expect("povray runs (tools/setup-povray)");
     let whole = t.elapsed().as_secs_f64();

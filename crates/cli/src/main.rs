@@ -5,9 +5,13 @@
 //! 1 when an output cannot be written, 130 when interrupted (Ctrl-C: the render stops at
 //! once and nothing is written; outputs are only ever replaced whole).
 
-use std::io::IsTerminal;
+mod embree;
+mod verify;
+
+use std::io::{IsTerminal, Read as _, Write as _};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
@@ -15,10 +19,33 @@ use indicatif::{ProgressBar, ProgressStyle};
 use texfrac_fractal::{FractalError, Schedule, Terrain, TerrainParams};
 use texfrac_framebuffer::{Framebuffer, PngEncoding, write_atomically};
 use texfrac_render::{Cancel, Control, RenderError, Renderer, Step};
-use texfrac_scene::{FIGURES, MeshFormat, PLOTS, Scene, figure, load_scene, write_mesh};
+use texfrac_scene::{
+    FIGURES, MeshFormat, PLOTS, Scene, SceneError, figure, load_scene, parse_scene, write_mesh,
+};
 
 /// Set by the first Ctrl-C (SIGINT/SIGTERM); a second one exits at once.
 static INTERRUPTED: Cancel = Cancel::new();
+
+/// `--quiet`: no "wrote" and timing lines.
+static QUIET: AtomicBool = AtomicBool::new(false);
+
+/// A line for stderr about what was done (silenced by `--quiet`).
+fn note(line: &str) {
+    if !QUIET.load(Ordering::Relaxed) {
+        eprintln!("{line}");
+    }
+}
+
+/// Writes `text` to stdout. A reader that stopped reading (`texfrac scene x | head`) is
+/// not an error: the rest is dropped and the command ends quietly.
+fn print_out(text: &str) -> Result<(), Failure> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(failed(format!("cannot write to standard output: {e}"))),
+    }
+}
 
 fn interrupted() -> Failure {
     Failure {
@@ -34,6 +61,9 @@ fn interrupted() -> Failure {
     about = "Reference renderer for the techniques of Cai Linong's \"Textures and Fractals\""
 )]
 struct Cli {
+    /// Print no "wrote" and timing lines (errors and results still go out).
+    #[arg(long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -62,12 +92,14 @@ enum Command {
     },
     /// Render a scene file.
     Render {
-        /// The scene, a TOML file (see `texfrac scene quadrics` for an example).
+        /// The scene, a TOML file (see `texfrac scene quadrics` for an example), or `-` to
+        /// read it from standard input (relative paths in it then resolve against the
+        /// working directory).
         scene: PathBuf,
         /// Output PNG (24-bit).
         #[arg(long)]
-        out: PathBuf,
-        /// Also write an OpenEXR file with linear colour and the AOVs.
+        out: Option<PathBuf>,
+        /// OpenEXR file with linear colour and the AOVs (with --out, as well as the PNG).
         #[arg(long)]
         exr: Option<PathBuf>,
         /// Image width in pixels (overrides the scene's render.width).
@@ -136,18 +168,28 @@ enum Command {
         /// as 1/r^2, bumps as `bumpmap`) instead of the AOV scene.
         #[arg(long)]
         mitsuba_diffuse: bool,
+        /// Image width in pixels (overrides the scene's render.width).
+        #[arg(long)]
+        width: Option<u32>,
+        /// Image height in pixels (overrides the scene's render.height).
+        #[arg(long)]
+        height: Option<u32>,
     },
-    /// Cross-validate against external renderers and libraries; writes DIR/report.json
-    /// and DIR/report.html and exits 1 when a check falls outside its threshold.
+    /// Cross-validate the figures, or scene files, against external renderers and
+    /// libraries; writes DIR/report.json and DIR/report.html. Exit 0 when every check
+    /// holds, 1 when one falls outside its limit or got worse than the baseline, 2 for bad
+    /// input or a missing or wrong-version peer.
     Verify {
+        /// Scene files or folders of them (*.toml); default: every built-in figure.
+        scenes: Vec<PathBuf>,
         /// Compare every intersection against Intel Embree 4 (build with
         /// `--features embree` after tools/setup-embree).
         #[arg(long)]
         embree: bool,
-        /// Compare the figures against POV-Ray 3.7 renders.
+        /// Compare against POV-Ray 3.7 renders.
         #[arg(long)]
         povray: bool,
-        /// Compare the figures against Mitsuba 3 renders and AOVs.
+        /// Compare against Mitsuba 3 renders and AOVs.
         #[arg(long)]
         mitsuba: bool,
         /// Report directory.
@@ -157,12 +199,29 @@ enum Command {
         #[arg(long, default_value_t = 200_000)]
         rays: usize,
         /// The test suite's small size (Embree: 5000 rays a family, no throughput;
-        /// images: 128 x 128 instead of 512 x 512).
+        /// images: 128 pixels on the longer side).
         #[arg(long)]
         quick: bool,
+        /// Pixels on the longer side of every image, aspect kept (default: 512 for the
+        /// figures, each scene file's own size).
+        #[arg(long)]
+        size: Option<u32>,
         /// Only this figure in the image checks (repeatable; default all).
         #[arg(long)]
         figure: Vec<String>,
+        /// Fail when an exporter cannot express part of a scene (listed as not compared).
+        #[arg(long)]
+        strict: bool,
+        /// Hold the run against the baseline in DIR (its stored renders stand in for a
+        /// peer not run); fails where a check got worse than stored by its tolerance.
+        #[arg(long, value_name = "DIR")]
+        baseline: Option<PathBuf>,
+        /// Write this run as the baseline in --baseline DIR instead.
+        #[arg(long)]
+        update_baseline: bool,
+        /// Also write the checks as JUnit XML (one test case a scene and check).
+        #[arg(long, value_name = "FILE")]
+        junit: Option<PathBuf>,
     },
     /// Write a fractal terrain (the paper's triangle midpoint subdivision) as an indexed
     /// mesh with vertex normals: OBJ (text) or PLY (binary), by the file's extension.
@@ -254,6 +313,7 @@ fn failed(message: impl Into<String>) -> Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    QUIET.store(cli.quiet, Ordering::Relaxed);
     let handler = ctrlc::set_handler(|| {
         if INTERRUPTED.is_cancelled() {
             // A second Ctrl-C: stop now (an output being renamed into place is whole).
@@ -292,7 +352,12 @@ fn main() -> ExitCode {
                 spp,
                 renderer,
             };
-            render_file(&scene, &out, exr.as_deref(), opts, encoding(linear))
+            let outputs = Outputs {
+                png: out.as_deref(),
+                exr: exr.as_deref(),
+                enc: encoding(linear),
+            };
+            render_file(&scene, outputs, opts)
         }
         Command::Fbm {
             h,
@@ -322,15 +387,21 @@ fn main() -> ExitCode {
             grid,
             mitsuba_spp,
             mitsuba_diffuse,
+            width,
+            height,
         } => export(
             &scene,
-            pov.as_deref(),
-            mitsuba.as_deref(),
-            grid,
-            mitsuba_spp,
-            mitsuba_diffuse,
+            ExportArgs {
+                pov: pov.as_deref(),
+                mitsuba: mitsuba.as_deref(),
+                grid,
+                spp: mitsuba_spp,
+                diffuse: mitsuba_diffuse,
+                size: (width, height),
+            },
         ),
         Command::Verify {
+            scenes,
             figure,
             embree,
             povray,
@@ -338,14 +409,25 @@ fn main() -> ExitCode {
             report,
             rays,
             quick,
-        } => verify(
-            VerifyArgs {
+            size,
+            strict,
+            baseline,
+            update_baseline,
+            junit,
+        } => verify::verify(
+            verify::VerifyArgs {
+                scenes,
                 figures: figure,
                 embree,
                 povray,
                 mitsuba,
                 rays,
                 quick,
+                size,
+                strict,
+                baseline,
+                update_baseline,
+                junit,
             },
             &report,
         ),
@@ -398,16 +480,14 @@ fn print_scene(name: Option<&str>) -> Result<(), Failure> {
     };
     match name {
         None => {
-            for f in FIGURES {
-                println!("{:<12} {}", f.name, f.caption);
-            }
-            Ok(())
+            let list: String = FIGURES
+                .iter()
+                .map(|f| format!("{:<12} {}\n", f.name, f.caption))
+                .collect();
+            print_out(&list)
         }
         Some(n) => match figure(n) {
-            Some(f) => {
-                print!("{}", f.toml);
-                Ok(())
-            }
+            Some(f) => print_out(f.toml),
             None => Err(bad_input(format!(
                 "no figure named `{n}` (known: {})",
                 names()
@@ -449,26 +529,68 @@ struct RenderOpts {
     renderer: Option<Renderer>,
 }
 
-fn render_file(
-    scene_path: &Path,
-    out: &Path,
-    exr: Option<&Path>,
-    opts: RenderOpts,
+/// Where a render goes: a PNG, an EXR, or both.
+struct Outputs<'a> {
+    png: Option<&'a Path>,
+    exr: Option<&'a Path>,
     enc: PngEncoding,
-) -> Result<(), Failure> {
-    check_output(out, "png", "--out")?;
-    if let Some(e) = exr {
+}
+
+/// The scene file at `path`, or from standard input for `-` (relative paths in it then
+/// resolve against the working directory).
+fn read_scene(path: &Path) -> Result<Scene, SceneError> {
+    if path != Path::new("-") {
+        return load_scene(path);
+    }
+    let mut bytes = Vec::new();
+    let cap = texfrac_scene::limits::MAX_FILE_BYTES;
+    let read = std::io::stdin()
+        .lock()
+        .take(cap + 1)
+        .read_to_end(&mut bytes);
+    let fail = |reason: String| SceneError {
+        file: "<stdin>".into(),
+        position: None,
+        field: String::new(),
+        reason,
+    };
+    read.map_err(|e| fail(format!("cannot read standard input: {e}")))?;
+    if bytes.len() as u64 > cap {
+        return Err(fail(format!(
+            "over the cap of {cap} bytes for scene files {}",
+            texfrac_scene::limits::RAISE
+        )));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| fail(format!("not UTF-8 text: {e}")))?;
+    parse_scene(&text, "<stdin>")
+}
+
+fn render_file(scene_path: &Path, outputs: Outputs<'_>, opts: RenderOpts) -> Result<(), Failure> {
+    if outputs.png.is_none() && outputs.exr.is_none() {
+        return Err(bad_input(
+            "name an output: --out FILE.png and/or --exr FILE.exr",
+        ));
+    }
+    if let Some(p) = outputs.png {
+        check_output(p, "png", "--out")?;
+    }
+    if let Some(e) = outputs.exr {
         check_output(e, "exr", "--exr")?;
     }
-    let mut scene = load_scene(scene_path).map_err(|e| bad_input(e.to_string()))?;
+    let mut scene = read_scene(scene_path).map_err(|e| bad_input(e.to_string()))?;
     scene
         .override_settings(opts.width, opts.height, opts.spp)
         .map_err(|e| bad_input(format!("--{}: {}", e.field, e.reason)))?;
     if let Some(r) = opts.renderer {
         scene.settings.renderer = r;
     }
-    let fb = render_with_progress(&scene, &scene_path.display().to_string())?;
-    write_outputs(&fb, out, exr, enc)
+    let label = if scene_path == Path::new("-") {
+        "<stdin>".to_owned()
+    } else {
+        scene_path.display().to_string()
+    };
+    let fb = render_with_progress(&scene, &label)?;
+    write_outputs(&fb, &outputs)
 }
 
 fn figures(dir: &Path, exr: bool, spp: Option<u32>, enc: PngEncoding) -> Result<(), Failure> {
@@ -489,23 +611,29 @@ fn figures(dir: &Path, exr: bool, spp: Option<u32>, enc: PngEncoding) -> Result<
         let png = dir.join(format!("{}.png", f.name));
         let exr_path = exr.then(|| dir.join(format!("{}.exr", f.name)));
         let fb = render_with_progress(scene, f.name)?;
-        write_outputs(&fb, &png, exr_path.as_deref(), enc)?;
+        let outputs = Outputs {
+            png: Some(&png),
+            exr: exr_path.as_deref(),
+            enc,
+        };
+        write_outputs(&fb, &outputs)?;
     }
     // Plots are pictures, not scenes: always sRGB PNG, no AOVs.
     for p in PLOTS {
         let start = Instant::now();
         let fb = (p.draw)(512);
-        eprintln!(
+        note(&format!(
             "{}: 512x512 plot in {:.2} s",
             p.name,
             start.elapsed().as_secs_f64()
-        );
-        write_outputs(
-            &fb,
-            &dir.join(format!("{}.png", p.name)),
-            None,
-            PngEncoding::Srgb,
-        )?;
+        ));
+        let png = dir.join(format!("{}.png", p.name));
+        let outputs = Outputs {
+            png: Some(&png),
+            exr: None,
+            enc: PngEncoding::Srgb,
+        };
+        write_outputs(&fb, &outputs)?;
     }
     Ok(())
 }
@@ -525,7 +653,7 @@ fn render_with_progress(scene: &Scene, label: &str) -> Result<Framebuffer, Failu
         ProgressBar::hidden()
     };
     if bar.is_hidden() {
-        eprintln!("{label}: rendering {}x{} ...", s.width, s.height);
+        note(&format!("{label}: rendering {}x{} ...", s.width, s.height));
     }
     let start = Instant::now();
     let progress = |step: Step<'_>| {
@@ -539,7 +667,7 @@ fn render_with_progress(scene: &Scene, label: &str) -> Result<Framebuffer, Failu
     })?;
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
-    eprintln!(
+    note(&format!(
         "{label}: {}x{} {} in {secs:.2} s ({:.2} M {}/s)",
         s.width,
         s.height,
@@ -552,7 +680,7 @@ fn render_with_progress(scene: &Scene, label: &str) -> Result<Framebuffer, Failu
             Renderer::Raytrace => "camera rays",
             Renderer::Priority => "pieces",
         }
-    );
+    ));
     if stats.non_finite > 0 {
         return Err(failed(format!(
             "{label}: {} samples were not finite (a bug)",
@@ -562,17 +690,15 @@ fn render_with_progress(scene: &Scene, label: &str) -> Result<Framebuffer, Failu
     Ok(fb)
 }
 
-fn write_outputs(
-    fb: &Framebuffer,
-    png: &Path,
-    exr: Option<&Path>,
-    enc: PngEncoding,
-) -> Result<(), Failure> {
-    fb.write_png(png, enc).map_err(|e| failed(e.to_string()))?;
-    eprintln!("wrote {}", png.display());
-    if let Some(e) = exr {
+fn write_outputs(fb: &Framebuffer, outputs: &Outputs<'_>) -> Result<(), Failure> {
+    if let Some(png) = outputs.png {
+        fb.write_png(png, outputs.enc)
+            .map_err(|e| failed(e.to_string()))?;
+        note(&format!("wrote {}", png.display()));
+    }
+    if let Some(e) = outputs.exr {
         fb.write_exr(e).map_err(|e| failed(e.to_string()))?;
-        eprintln!("wrote {}", e.display());
+        note(&format!("wrote {}", e.display()));
     }
     Ok(())
 }
@@ -651,7 +777,7 @@ fn fbm(a: FbmArgs, out: &Path) -> Result<(), Failure> {
         w.flush().map_err(io)
     })
     .map_err(|e| failed(e.to_string()))?;
-    eprintln!(
+    note(&format!(
         "wrote {}: {} samples of {}-D fBm (h = {}, {}) in {:.2} s",
         out.display(),
         values.len(),
@@ -663,7 +789,7 @@ fn fbm(a: FbmArgs, out: &Path) -> Result<(), Failure> {
             MethodArg::Spectral => "spectral synthesis".to_owned(),
         },
         start.elapsed().as_secs_f64()
-    );
+    ));
     Ok(())
 }
 
@@ -714,254 +840,83 @@ fn terrain(p: TerrainParams, size: f64, sea_level: Option<f64>, out: &Path) -> R
         &mesh.triangles,
     )
     .map_err(|e| failed(e.to_string()))?;
-    eprintln!(
+    note(&format!(
         "wrote {}: {} triangles, {} vertices, heights {lo:.4} to {hi:.4}; generated in {generated:.2} s, written in {:.2} s",
         out.display(),
         mesh.triangles.len(),
         mesh.positions.len(),
         start.elapsed().as_secs_f64() - generated
-    );
+    ));
     Ok(())
 }
 
-/// `texfrac verify` arguments.
-#[cfg_attr(not(feature = "embree"), allow(dead_code))]
-struct VerifyArgs {
-    figures: Vec<String>,
-    embree: bool,
-    povray: bool,
-    mitsuba: bool,
-    rays: usize,
-    quick: bool,
-}
-
-fn verify(a: VerifyArgs, dir: &Path) -> Result<(), Failure> {
-    if !(a.embree || a.povray || a.mitsuba) {
-        return Err(bad_input(
-            "name the checks to run: --embree, --povray and/or --mitsuba",
-        ));
-    }
-    if a.embree && (a.rays == 0 || a.rays > 100_000_000) {
-        return Err(bad_input(format!(
-            "--rays: must be between 1 and 100000000, got {}",
-            a.rays
-        )));
-    }
-    let images = a.povray || a.mitsuba;
-    // Run everything asked for, then report every failure: the image checks own
-    // DIR/report.*, so with them Embree's report goes to DIR/embree/.
-    let first = if images {
-        verify_images(&a, dir)
-    } else {
-        Ok(())
-    };
-    let second = if a.embree {
-        verify_embree(
-            &a,
-            &if images {
-                dir.join("embree")
-            } else {
-                dir.to_path_buf()
-            },
-        )
-    } else {
-        Ok(())
-    };
-    first.and(second)
-}
-
-#[cfg(not(feature = "embree"))]
-fn verify_embree(_: &VerifyArgs, _: &Path) -> Result<(), Failure> {
-    Err(bad_input(
-        "this texfrac was built without Embree: run tools/setup-embree (it installs the \
-         pinned embreex wheel with Embree 4 into .venv), then build with \
-         `cargo build --release --features embree`",
-    ))
-}
-
-#[cfg(feature = "embree")]
-fn verify_embree(a: &VerifyArgs, dir: &Path) -> Result<(), Failure> {
-    use texfrac_embree::report::{Size, run, to_html, to_text};
-    let size = if a.quick {
-        Size::QUICK
-    } else {
-        Size {
-            rays_per_family: a.rays,
-            ..Size::FULL
-        }
-    };
-    std::fs::create_dir_all(dir)
-        .map_err(|e| failed(format!("cannot create {}: {e}", dir.display())))?;
-    let bar = if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(1);
-        b.set_style(
-            ProgressStyle::with_template("embree [{bar:40}] {pos}/{len} {msg}")
-                .expect("static template")
-                .progress_chars("=> "),
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
-    let start = Instant::now();
-    let report = run(size, &|step: Step<'_>| {
-        bar.set_length(step.total);
-        bar.set_position(step.done);
-        bar.set_message(step.what.to_owned());
-        if bar.is_hidden() && step.done < step.total {
-            eprintln!("embree: {} ({}/{})", step.what, step.done + 1, step.total);
-        }
-    })
-    .map_err(|e| failed(e.to_string()))?;
-    bar.finish_and_clear();
-    print!("{}", to_text(&report));
-    let json = serde_json::to_string_pretty(&report).map_err(|e| failed(e.to_string()))?;
-    let write = |name: &str, text: &str| {
-        let path = dir.join(name);
-        texfrac_framebuffer::write_bytes_atomically(&path, text.as_bytes())
-            .map_err(|e| failed(e.to_string()))?;
-        eprintln!("wrote {}", path.display());
-        Ok::<(), Failure>(())
-    };
-    write("report.json", &json)?;
-    write("report.html", &to_html(&report))?;
-    eprintln!(
-        "embree verification in {:.1} s",
-        start.elapsed().as_secs_f64()
-    );
-    checks_failed("Embree", &report.failures)
-}
-
-/// Exit 1 listing `failures` (of the `kind` checks), if any.
-fn checks_failed(kind: &str, failures: &[String]) -> Result<(), Failure> {
-    if failures.is_empty() {
-        Ok(())
-    } else {
-        Err(failed(format!(
-            "{} {kind} checks failed:\n  {}",
-            failures.len(),
-            failures.join("\n  ")
-        )))
-    }
-}
-
-fn export(
-    scene_path: &Path,
-    pov: Option<&Path>,
-    mitsuba: Option<&Path>,
+/// `texfrac export` arguments.
+struct ExportArgs<'a> {
+    pov: Option<&'a Path>,
+    mitsuba: Option<&'a Path>,
     grid: usize,
     spp: u32,
     diffuse: bool,
-) -> Result<(), Failure> {
-    if pov.is_none() && mitsuba.is_none() {
+    size: (Option<u32>, Option<u32>),
+}
+
+fn export(scene_path: &Path, a: ExportArgs<'_>) -> Result<(), Failure> {
+    if a.pov.is_none() && a.mitsuba.is_none() {
         return Err(bad_input(
             "name an output: --pov FILE.pov and/or --mitsuba FILE.xml",
         ));
     }
-    if let Some(p) = pov {
+    if let Some(p) = a.pov {
         check_output(p, "pov", "--pov")?;
     }
-    if let Some(m) = mitsuba {
+    if let Some(m) = a.mitsuba {
         check_output(m, "xml", "--mitsuba")?;
     }
-    if !(2..=4096).contains(&grid) {
+    if !(2..=4096).contains(&a.grid) {
         return Err(bad_input(format!(
-            "--grid: must be between 2 and 4096, got {grid}"
+            "--grid: must be between 2 and 4096, got {}",
+            a.grid
         )));
     }
-    let scene = load_scene(scene_path).map_err(|e| bad_input(e.to_string()))?;
-    if let Some(p) = pov {
-        let stem = p
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "scene".into());
-        let export =
-            texfrac_export::to_povray(&scene, &stem).map_err(|e| bad_input(e.to_string()))?;
-        for path in export.write(p).map_err(|e| failed(e.to_string()))? {
-            eprintln!("wrote {}", path.display());
+    let mut scene = read_scene(scene_path).map_err(|e| bad_input(e.to_string()))?;
+    scene
+        .override_settings(a.size.0, a.size.1, None)
+        .map_err(|e| bad_input(format!("--{}: {}", e.field, e.reason)))?;
+    // Both exports are made before either is written, so a refusal writes nothing.
+    let pov = match a.pov {
+        Some(p) => {
+            let stem = p
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scene".into());
+            let export = texfrac_export::to_povray(&scene, &stem)
+                .map_err(|e| bad_input(format!("the scene cannot be exported to POV-Ray:\n{e}")))?;
+            Some((p, export))
         }
-    }
-    if let Some(m) = mitsuba {
+        None => None,
+    };
+    let mitsuba = a.mitsuba.map(|m| {
         let opt = texfrac_export::MitsubaOptions {
-            grid,
-            spp: spp.max(1),
-            mode: if diffuse {
+            grid: a.grid,
+            spp: a.spp.max(1),
+            mode: if a.diffuse {
                 texfrac_export::MitsubaMode::Diffuse
             } else {
                 texfrac_export::MitsubaMode::Aov
             },
             ..Default::default()
         };
-        for path in texfrac_export::to_mitsuba(&scene, &opt)
-            .write(m)
-            .map_err(|e| failed(e.to_string()))?
-        {
-            eprintln!("wrote {}", path.display());
-        }
+        (m, texfrac_export::to_mitsuba(&scene, &opt))
+    });
+    let mut written = Vec::new();
+    if let Some((p, export)) = pov {
+        written.extend(export.write(p).map_err(|e| failed(e.to_string()))?);
+    }
+    if let Some((m, export)) = mitsuba {
+        written.extend(export.write(m).map_err(|e| failed(e.to_string()))?);
+    }
+    for path in written {
+        note(&format!("wrote {}", path.display()));
     }
     Ok(())
-}
-
-/// `texfrac verify --povray/--mitsuba`: every figure against POV-Ray 3.7 and/or Mitsuba 3
-/// (crates/crossval), `DIR/report.json` and `DIR/report.html`; exit 1 when a figure falls
-/// outside its thresholds.
-fn verify_images(a: &VerifyArgs, dir: &Path) -> Result<(), Failure> {
-    use texfrac_crossval::{Error, Options, run};
-    let mut o = if a.quick {
-        Options::quick()
-    } else {
-        Options::full()
-    };
-    o.povray = a.povray;
-    o.mitsuba = a.mitsuba;
-    o.only = a.figures.clone();
-    if let Some(bad) = o.only.iter().find(|n| texfrac_scene::figure(n).is_none()) {
-        return Err(bad_input(format!(
-            "--figure: no figure named `{bad}` (figures: {})",
-            FIGURES
-                .iter()
-                .map(|f| f.name)
-                .collect::<Vec<_>>()
-                .join(", ")
-        )));
-    }
-    let start = Instant::now();
-    let progress = |step: Step<'_>| {
-        eprintln!("verify: {} ({}/{})", step.what, step.done + 1, step.total);
-    };
-    let report = run(&o, dir, &progress).map_err(|e| match e {
-        Error::Missing(m) => bad_input(m),
-        e => failed(e.to_string()),
-    })?;
-    for f in &report.figures {
-        let mut line = format!("{:<17}", f.name);
-        if let Some(p) = &f.povray {
-            line += &format!(
-                " POV-Ray {:>9} {:>6.3}% over 8, FLIP {:.4}",
-                p.stats
-                    .psnr_db
-                    .map_or("identical".into(), |v| format!("{v:.1} dB")),
-                100.0 * p.stats.over_fraction,
-                p.stats.flip_mean
-            );
-        }
-        if let Some(m) = &f.mitsuba {
-            line += &format!(
-                " | Mitsuba depth p50/p99 {:.1e}/{:.1e}, normal p99 {:.3} deg, uv p99 {:.1e}, diffuse {:.2}% over 3%",
-                m.depth_rel.p50,
-                m.depth_rel.p99,
-                m.normal_deg.p99,
-                m.uv.p99, // NaN where no object has a parameterisation (meshes)
-                100.0 * m.diffuse.over_fraction
-            );
-        }
-        println!("{line}");
-    }
-    eprintln!(
-        "wrote {} and {} in {:.1} s",
-        dir.join("report.json").display(),
-        dir.join("report.html").display(),
-        start.elapsed().as_secs_f64()
-    );
-    checks_failed("image", &report.failures)
 }

@@ -517,26 +517,33 @@ fn export_writes_both_renderers_scenes_with_their_files() {
     );
 }
 
+/// What POV-Ray cannot show is refused, every object of the scene at once, each with
+/// its place in the file, and nothing is written.
 #[test]
 fn export_refuses_what_povray_cannot_show() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(
         dir.path().join("s.toml"),
         "[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_deg = 40.0\n\
-         [material.m.texture]\ntype = \"checker\"\ncells = [4.0, 4.0]\n\
-         colors = [[1.0, 1.0, 1.0], [0.0, 0.0, 0.0]]\nwrap = \"mirror\"\n\
-         [[object]]\nname = \"ball\"\nshape = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\n\
-         radius = 1.0\nmaterial = \"m\"\n",
+         [material.glass]\ntransmit = 0.8\n[material.glass.texture]\ntype = \"checker\"\n\
+         [material.bumpy.bump]\ntype = \"sine\"\nk1 = 0.1\nk2 = 4.0\n\
+         [[object]]\nname = \"ball\"\nshape = \"sphere\"\nradius = 1.0\nmaterial = \"glass\"\n\
+         [[object]]\nname = \"sheet\"\nshape = \"bezier\"\npath = \"builtin:wavy-sheet.patches\"\n\
+         material = \"bumpy\"\n",
     )
     .unwrap();
-    let o = texfrac(&["export", "s.toml", "--pov", "s.pov"], dir.path());
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("ball") && stderr(&o).contains("mirror"),
-        "{}",
-        stderr(&o)
+    let o = texfrac(
+        &["export", "s.toml", "--pov", "s.pov", "--mitsuba", "s.xml"],
+        dir.path(),
     );
-    assert!(!dir.path().join("s.pov").exists());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("s.toml:13:1: ball: a transmitting material with a texture")
+            && err.contains("s.toml:18:1: sheet: a bump on a Bezier surface"),
+        "{err}"
+    );
+    assert!(files_in(dir.path()) == ["s.toml"], "{:?}", files_in(dir.path()));
 }
 
 /// Found by the mutation test with a new seed: an infinite plane in a visible-priority

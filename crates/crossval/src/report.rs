@@ -1,8 +1,9 @@
-//! The HTML report: per figure, the images side by side and the table of figures.
+//! The HTML report: per scene, the images side by side, the checks with their reasons,
+//! what was not compared and the baseline's verdict; first a table of every scene.
 
 use std::fmt::Write as _;
 
-use crate::{Check, FigureReport, Report};
+use crate::{CaseReport, Check, PeerSource, Report};
 use texfrac_report::Percentiles;
 
 use texfrac_report::html_escape as esc;
@@ -39,15 +40,30 @@ fn num(v: f64) -> String {
 }
 
 fn check_row(c: &Check) -> String {
+    let from = match &c.source {
+        crate::LimitSource::Figure => "figure".to_owned(),
+        crate::LimitSource::Default => "default".to_owned(),
+        crate::LimitSource::Scene(at) => format!("[verify] at {at}"),
+    };
     format!(
-        "<tr class={}><td>{}</td><td>{}</td><td>{} {}</td><td>{}</td></tr>",
+        "<tr class={}><td>{}<br><small>{}</small></td><td>{}</td><td>{} {}</td><td>{}</td><td class=why>{} <small>({})</small></td></tr>",
         if c.passed { "ok" } else { "bad" },
+        esc(c.name),
         esc(&c.what),
         num(c.value),
         if c.at_least { "&ge;" } else { "&le;" },
         num(c.limit),
-        if c.passed { "pass" } else { "FAIL" }
+        if c.passed { "pass" } else { "FAIL" },
+        esc(&c.reason),
+        esc(&from)
     )
+}
+
+fn source_note(s: Option<PeerSource>) -> &'static str {
+    match s {
+        Some(PeerSource::Baseline) => " (stored render from the baseline)",
+        _ => "",
+    }
 }
 
 fn img(fig: &str, file: &str, caption: &str) -> String {
@@ -56,14 +72,23 @@ fn img(fig: &str, file: &str, caption: &str) -> String {
     )
 }
 
-fn figure(f: &FigureReport) -> String {
+fn figure(f: &CaseReport) -> String {
     let mut s = format!(
-        "<section id=\"{}\"><h2>{} <small>({} renderer)</small></h2><p class=cap>{}</p>",
+        "<section id=\"{}\"><h2>{} <small>({} renderer, {}&times;{})</small></h2><p class=cap>{}</p>",
         esc(&f.name),
         esc(&f.name),
         esc(&f.renderer),
+        f.width,
+        f.height,
         esc(&f.caption)
     );
+    if !f.not_compared.is_empty() {
+        s.push_str("<ul class=bad>");
+        for n in &f.not_compared {
+            let _ = write!(s, "<li>{}</li>", esc(n));
+        }
+        s.push_str("</ul>");
+    }
     let _ = write!(
         s,
         "<div class=row>{}{}{}</div>",
@@ -83,10 +108,11 @@ fn figure(f: &FigureReport) -> String {
         let st = &p.stats;
         let _ = write!(
             s,
-            "<h3>against POV-Ray</h3><div class=row>{}{}</div>\
+            "<h3>against POV-Ray{}</h3><div class=row>{}{}</div>\
              <p>PSNR {} away from silhouettes ({} pixels; {} overall), {:.3}% of pixels over 8 \
              codes (largest {}), FLIP mean {:.4}; {} silhouette pixels apart ({:.1}% of them over \
-             8 codes). POV-Ray took {:.1} s.</p><p class=why>{}</p>",
+             8 codes). POV-Ray took {:.1} s.</p>",
+            source_note(f.povray_source),
             img(&f.name, "povray-diff.png", "|difference| &times; 8"),
             img(&f.name, "povray-flip.png", "FLIP error"),
             db(st.psnr_db),
@@ -98,13 +124,12 @@ fn figure(f: &FigureReport) -> String {
             st.silhouette_pixels,
             100.0 * st.silhouette_over_fraction,
             p.seconds,
-            esc(f.threshold.pov_why)
         );
     }
     if let Some(m) = &f.mitsuba {
         let _ = write!(
             s,
-            "<h3>against Mitsuba 3</h3><div class=row>{}{}{}</div>\
+            "<h3>against Mitsuba 3{}</h3><div class=row>{}{}{}</div>\
              <table><tr><th>AOV (median / p99 / max)</th><th></th></tr>\
              <tr><td>depth, relative</td><td>{}</td></tr>\
              <tr><td>position, relative to depth</td><td>{}</td></tr>\
@@ -112,7 +137,8 @@ fn figure(f: &FigureReport) -> String {
              <tr><td>geometric normal, degrees (facets on tessellations)</td><td>{}</td></tr>\
              <tr><td>uv (our units)</td><td>{}</td></tr>\
              <tr><td>diffuse render, |difference| / peak</td><td>{} (PSNR {}, {:.3}% over 3%)</td></tr></table>\
-             <p>Mitsuba took {:.1} s for both renders.</p><p class=why>{}</p>",
+             <p>Mitsuba took {:.1} s for its renders (the AOVs, and the diffuse render one light at a time, summed).</p>",
+            source_note(f.mitsuba_source),
             img(&f.name, "texfrac-diffuse.png", "texfrac, diffuse 1/r&sup2;"),
             img(&f.name, "mitsuba-diffuse.png", "Mitsuba 3, diffuse"),
             img(
@@ -129,16 +155,32 @@ fn figure(f: &FigureReport) -> String {
             db(m.diffuse.psnr_db),
             100.0 * m.diffuse.over_fraction,
             m.seconds,
-            esc(f.threshold.mitsuba_why)
         );
     }
     s.push_str(
-        "<table class=checks><tr><th>check</th><th>measured</th><th>limit</th><th></th></tr>",
+        "<table class=checks><tr><th>check</th><th>measured</th><th>limit</th><th></th><th>why this limit</th></tr>",
     );
     for c in &f.checks {
         s.push_str(&check_row(c));
     }
-    s.push_str("</table></section>");
+    s.push_str("</table>");
+    if let Some(b) = &f.baseline {
+        let _ = write!(
+            s,
+            "<p>Against the baseline: {} regression(s); texfrac's render differs from the stored one in {} pixels.</p>",
+            b.regressions.len(),
+            b.texfrac_changed_pixels
+                .map_or("(no stored render)".into(), |n| n.to_string())
+        );
+        if !b.regressions.is_empty() {
+            s.push_str("<ul class=bad>");
+            for g in &b.regressions {
+                let _ = write!(s, "<li>{}</li>", esc(g));
+            }
+            s.push_str("</ul>");
+        }
+    }
+    s.push_str("</section>");
     s
 }
 
@@ -153,20 +195,28 @@ pub fn to_html(r: &Report) -> String {
          table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #ccc;padding:2px 8px;text-align:left}\
          tr.ok td:last-child{color:#070}tr.bad td{background:#fdd}tr.bad td:last-child{color:#a00;font-weight:bold}\
          .why{color:#555;font-size:13px}.cap{color:#444}h2{margin-top:1.6em;border-top:1px solid #ddd;padding-top:.8em}\
-         .summary{font-size:16px}</style>\
+         .summary{font-size:16px}ul.bad{color:#a00}</style>\
          <h1>texfrac against POV-Ray and Mitsuba</h1>",
     );
-    let checks: usize = r.figures.iter().map(|f| f.checks.len()).sum();
+    let checks: usize = r.cases.iter().map(|f| f.checks.len()).sum();
+    let passed: usize = r
+        .cases
+        .iter()
+        .map(|f| f.checks.iter().filter(|c| c.passed).count())
+        .sum();
+    let not_compared: usize = r.cases.iter().map(|f| f.not_compared.len()).sum();
     let _ = write!(
         s,
-        "<p class=summary>{} figures at {}&times;{}; {} of {} checks passed{}.</p><p>{}; {}. \
+        "<p class=summary>{} scenes{}; {} of {} checks passed; {} things not compared{}.</p><p>{}; {}. \
          Images are shown sRGB-encoded; all comparisons are of the linear renders. Silhouette \
          pixels (an object change in the 3&times;3 neighbourhood) are counted apart.</p>",
-        r.figures.len(),
-        r.size,
-        r.size,
-        checks - r.failures.len(),
+        r.cases.len(),
+        r.size.map_or(String::new(), |n| format!(
+            " at {n} pixels on the longer side"
+        )),
+        passed,
         checks,
+        not_compared,
         if r.passed() {
             ""
         } else {
@@ -199,10 +249,10 @@ pub fn to_html(r: &Report) -> String {
         s.push_str("</ul>");
     }
     s.push_str(
-        "<table><tr><th>figure</th><th>POV-Ray PSNR</th><th>over 8 codes</th><th>FLIP</th>\
+        "<table><tr><th>scene</th><th>POV-Ray PSNR</th><th>over 8 codes</th><th>FLIP</th>\
          <th>Mitsuba depth p99</th><th>normal p99 (&deg;)</th><th>diffuse over 3%</th><th>checks</th></tr>",
     );
-    for f in &r.figures {
+    for f in &r.cases {
         let passed = f.checks.iter().filter(|c| c.passed).count();
         let _ = write!(
             s,
@@ -238,7 +288,7 @@ pub fn to_html(r: &Report) -> String {
         );
     }
     s.push_str("</table>");
-    for f in &r.figures {
+    for f in &r.cases {
         s.push_str(&figure(f));
     }
     s.push_str("</html>\n");

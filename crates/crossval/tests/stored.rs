@@ -5,7 +5,9 @@
 
 use std::path::PathBuf;
 
-use texfrac_crossval::{THRESHOLDS, compare_mitsuba, compare_povray, figure_scene, judge};
+use texfrac_crossval::{
+    THRESHOLDS, compare_mitsuba, compare_povray, figure_limits, figure_scene, judge,
+};
 use texfrac_framebuffer::{PngEncoding, Rgb8Image, read_exr_channels};
 use texfrac_render::{Control, render};
 use texfrac_scene::FIGURES;
@@ -58,7 +60,7 @@ fn texfrac_stands_within_its_thresholds_of_the_stored_renders() {
         let (_, _, diffuse) =
             read_exr_channels(&reference(f.name, "mitsuba-diffuse-128.exr")).unwrap();
         let mit = compare_mitsuba(&scene, f.name, &fb, &mask, &aov, &diffuse, None).unwrap();
-        let checks = judge(t, 128, Some(&pov), Some(&mit));
+        let checks = judge(&figure_limits(t, 128), Some(&pov), Some(&mit));
         assert_eq!(checks.len(), 6, "{}: every comparison judged", f.name);
         for c in &checks {
             eprintln!(
@@ -88,7 +90,11 @@ fn thresholds_catch_a_wrong_image_and_a_pixel_shift() {
     let t = THRESHOLDS.iter().find(|t| t.figure == "quadrics").unwrap();
     let wrong = Rgb8Image::load_png(&reference("texture-cylinder", "povray-128.png")).unwrap();
     let pov = compare_povray(&ours, &wrong, &mask, None).unwrap();
-    assert!(judge(t, 128, Some(&pov), None).iter().any(|c| !c.passed));
+    assert!(
+        judge(&figure_limits(t, 128), Some(&pov), None)
+            .iter()
+            .any(|c| !c.passed)
+    );
     let theirs = Rgb8Image::load_png(&reference("quadrics", "povray-128.png")).unwrap();
     let (w, h) = (theirs.width(), theirs.height());
     let mut shifted = Vec::with_capacity((w * h * 3) as usize);
@@ -98,7 +104,7 @@ fn thresholds_catch_a_wrong_image_and_a_pixel_shift() {
         }
     }
     let pov = compare_povray(&ours, &Rgb8Image::new(w, h, shifted), &mask, None).unwrap();
-    let checks = judge(t, 128, Some(&pov), None);
+    let checks = judge(&figure_limits(t, 128), Some(&pov), None);
     assert!(
         checks.iter().any(|c| !c.passed),
         "a one-pixel shift must fail: {checks:?}"

@@ -180,15 +180,15 @@ fn frustum_distance(base: DVec3, axis: DVec3, r0: f64, r1: f64, p: DVec3) -> f64
     side.max(-y).max(y - h)
 }
 
-/// `shape` against an `n x n`-per-part tessellation of it.
 /// Where a case sits: bounding centre and radius, and its smallest curvature radius.
-struct Extent {
-    center: DVec3,
-    scale: f64,
-    min_radius: f64,
+pub(crate) struct Extent {
+    pub(crate) center: DVec3,
+    pub(crate) scale: f64,
+    pub(crate) min_radius: f64,
 }
 
-fn tessellated_case(
+/// `shape` against an `n x n`-per-part tessellation of it.
+pub(crate) fn tessellated_case(
     name: &str,
     description: &str,
     shape: Box<dyn Shape>,

@@ -12,6 +12,7 @@
 //! - [`verify`]: seeded ray families (inward, at surface points, grazing, from inside,
 //!   axis-parallel, from 10^4 scene sizes away) and the tally of agreement, with every
 //!   threshold derived from single precision and the scene scale.
+//! - [`scene_cases`]: every object of a scene file as a case, under its own transform.
 //! - [`user`]: whole figures traced by Embree's BVH with our shapes as user geometry.
 //! - [`throughput`]: single-ray throughput against `rtcIntersect1`.
 //! - [`report`]: the run, its verdict and the JSON / HTML / text report.
@@ -29,6 +30,7 @@
 pub mod cases;
 pub mod report;
 pub mod rt;
+pub mod scene_cases;
 pub mod throughput;
 pub mod user;
 pub mod verify;

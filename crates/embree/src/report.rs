@@ -10,6 +10,7 @@ use crate::rt::{Device, EmbreeError};
 use crate::throughput::{self, Throughput};
 use crate::user::{self, MixedAgreement};
 use crate::verify::{self, RayFamily, Representation, Tally};
+use texfrac_scene::Scene;
 
 /// How big a run is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -95,6 +96,8 @@ pub struct EmbreeReport {
     pub mixed: Vec<MixedAgreement>,
     /// Ray throughput against Embree's (not a pass/fail check).
     pub throughput: Vec<Throughput>,
+    /// Objects of scene files without a stand-in in Embree, with the reason.
+    pub not_compared: Vec<String>,
     /// Every failure, for the exit status.
     pub failures: Vec<String>,
 }
@@ -182,6 +185,10 @@ pub fn judge(case: &verify::Case, families: &[(RayFamily, Tally)]) -> Vec<String
 /// Runs the whole verification at `size`, reporting each case, figure and the throughput
 /// run to `progress`.
 pub fn run(size: Size, progress: Progress<'_>) -> Result<EmbreeReport, EmbreeError> {
+    let device = Device::new()?;
+    let all = cases::all(size.tessellation, size.terrain_levels);
+    let total = all.len() + 3 + usize::from(size.throughput_rays > 0);
+    let (reports, mut failures) = run_cases(&device, &all, size, total, progress)?;
     let progress = |done: usize, total: usize, what: &str| {
         progress(Step {
             done: done as u64,
@@ -189,38 +196,6 @@ pub fn run(size: Size, progress: Progress<'_>) -> Result<EmbreeReport, EmbreeErr
             what,
         })
     };
-    let device = Device::new()?;
-    let all = cases::all(size.tessellation, size.terrain_levels);
-    let total = all.len() + 3 + usize::from(size.throughput_rays > 0);
-    let mut reports = Vec::new();
-    let mut failures = Vec::new();
-    for (k, case) in all.iter().enumerate() {
-        progress(k, total, &case.name);
-        let families = verify::compare(&device, case, size.rays_per_family, size.seed)?;
-        let fails = judge(case, &families);
-        failures.extend(fails.iter().cloned());
-        reports.push(CaseReport {
-            name: case.name.clone(),
-            description: case.description.clone(),
-            representation: match case.representation {
-                Representation::Analytic => "analytic",
-                Representation::Tessellated { .. } => "tessellated",
-                Representation::SameTriangles => "same-triangles",
-            },
-            sagitta_rel: match case.representation {
-                Representation::Tessellated { sagitta, .. } => Some(sagitta / case.scale),
-                _ => None,
-            },
-            scale: case.scale,
-            robust: case.robust,
-            embree_trusted: case.embree_trusted,
-            families: families
-                .into_iter()
-                .map(|(family, tally)| FamilyRow { family, tally })
-                .collect(),
-            failures: fails,
-        });
-    }
     let mut mixed = Vec::new();
     for (k, fig) in ["quadrics", "bezier", "terrain-raytrace"]
         .iter()
@@ -260,6 +235,85 @@ pub fn run(size: Size, progress: Progress<'_>) -> Result<EmbreeReport, EmbreeErr
         cases: reports,
         mixed,
         throughput,
+        not_compared: Vec::new(),
+        failures,
+    })
+}
+
+/// Compares every case of `all` (steps 0 to `all.len() - 1` of `total`); the reports and
+/// every failure.
+fn run_cases(
+    device: &Device,
+    all: &[verify::Case],
+    size: Size,
+    total: usize,
+    progress: Progress<'_>,
+) -> Result<(Vec<CaseReport>, Vec<String>), EmbreeError> {
+    let mut reports = Vec::new();
+    let mut failures = Vec::new();
+    for (k, case) in all.iter().enumerate() {
+        progress(Step {
+            done: k as u64,
+            total: total as u64,
+            what: &case.name,
+        });
+        let families = verify::compare(device, case, size.rays_per_family, size.seed)?;
+        let fails = judge(case, &families);
+        failures.extend(fails.iter().cloned());
+        reports.push(CaseReport {
+            name: case.name.clone(),
+            description: case.description.clone(),
+            representation: match case.representation {
+                Representation::Analytic => "analytic",
+                Representation::Tessellated { .. } => "tessellated",
+                Representation::SameTriangles => "same-triangles",
+            },
+            sagitta_rel: match case.representation {
+                Representation::Tessellated { sagitta, .. } => Some(sagitta / case.scale),
+                _ => None,
+            },
+            scale: case.scale,
+            robust: case.robust,
+            embree_trusted: case.embree_trusted,
+            families: families
+                .into_iter()
+                .map(|(family, tally)| FamilyRow { family, tally })
+                .collect(),
+            failures: fails,
+        });
+    }
+    Ok((reports, failures))
+}
+
+/// The verification of every object of the scenes `(name, scene)` (see
+/// [`crate::scene_cases`]): the same ray families, tallies and thresholds as the built-in
+/// cases; no user-geometry figures or throughput.
+pub fn run_scenes(
+    size: Size,
+    scenes: &[(String, Scene)],
+    progress: Progress<'_>,
+) -> Result<EmbreeReport, EmbreeError> {
+    let device = Device::new()?;
+    let mut all = Vec::new();
+    let mut not_compared = Vec::new();
+    for (name, scene) in scenes {
+        let (cases, skipped) = crate::scene_cases::scene_cases(name, scene, size.tessellation);
+        all.extend(cases);
+        not_compared.extend(skipped);
+    }
+    let (reports, failures) = run_cases(&device, &all, size, all.len(), progress)?;
+    progress(Step {
+        done: all.len() as u64,
+        total: all.len() as u64,
+        what: "done",
+    });
+    Ok(EmbreeReport {
+        embree_version: device.version(),
+        size,
+        cases: reports,
+        mixed: Vec::new(),
+        throughput: Vec::new(),
+        not_compared,
         failures,
     })
 }
@@ -296,6 +350,13 @@ pub fn to_html(r: &EmbreeReport) -> String {
         r.size.rays_per_family,
         r.size.seed
     );
+    if !r.not_compared.is_empty() {
+        h.push_str("<ul class=fail>");
+        for n in &r.not_compared {
+            let _ = write!(h, "<li>{}</li>", esc(n));
+        }
+        h.push_str("</ul>");
+    }
     for c in &r.cases {
         let _ = write!(
             h,
@@ -412,7 +473,7 @@ pub fn to_text(r: &EmbreeReport) -> String {
     );
     let _ = writeln!(
         s,
-        "{:<22} {:>8} {:>9} {:>7} {:>6} {:>9} {:>7} {:>10} {:>10} {:>10} {:>9}",
+        "{:<30} {:>8} {:>9} {:>7} {:>6} {:>9} {:>7} {:>10} {:>10} {:>10} {:>9}",
         "case",
         "rays",
         "mismatch",
@@ -436,7 +497,7 @@ pub fn to_text(r: &EmbreeReport) -> String {
         };
         let _ = writeln!(
             s,
-            "{:<22} {:>8} {:>9} {:>7} {:>6} {:>9} {:>7} {:>10.1e} {:>10.1e} {:>10.1e} {:>9.1e}",
+            "{:<30} {:>8} {:>9} {:>7} {:>6} {:>9} {:>7} {:>10.1e} {:>10.1e} {:>10.1e} {:>9.1e}",
             if c.embree_trusted {
                 c.name.clone()
             } else {
@@ -475,6 +536,9 @@ pub fn to_text(r: &EmbreeReport) -> String {
             t.embree_per_s / 1e6,
             t.ratio
         );
+    }
+    for n in &r.not_compared {
+        let _ = writeln!(s, "{n}");
     }
     s
 }

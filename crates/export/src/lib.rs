@@ -34,7 +34,7 @@ mod povray;
 
 pub use mitsuba::{
     ExportBitmap, ExportMesh, MITSUBA_NEAR_CLIP, MitsubaExport, MitsubaMode, MitsubaOptions,
-    to_mitsuba,
+    analytic_sphere, to_mitsuba,
 };
 pub use povray::{PovExport, PovImage, to_povray};
 

@@ -59,6 +59,10 @@ pub struct MitsubaOptions {
     pub mode: MitsubaMode,
     /// Width of bump bitmaps (height is half of it on spheres, equal on other shapes).
     pub bitmap: u32,
+    /// In the diffuse scene, only this light's emitter (`None`: every light). With one
+    /// unjittered sample a pixel Mitsuba estimates a pixel's direct light from a single
+    /// emitter drawn for it, so a scene of several lights is compared one light at a time.
+    pub light: Option<usize>,
 }
 
 impl Default for MitsubaOptions {
@@ -68,6 +72,7 @@ impl Default for MitsubaOptions {
             spp: 64,
             mode: MitsubaMode::Aov,
             bitmap: 2048,
+            light: None,
         }
     }
 }
@@ -138,7 +143,7 @@ pub fn to_mitsuba(scene: &Scene, opt: &MitsubaOptions) -> MitsubaExport {
         bitmaps: Vec::new(),
     };
     if opt.mode == MitsubaMode::Diffuse {
-        emitters(scene, &mut out.xml);
+        emitters(scene, opt.light, &mut out.xml);
     }
     for (k, o) in scene.objects.iter().enumerate() {
         object(scene, opt, k, o, &mut out);
@@ -157,9 +162,10 @@ fn header(scene: &Scene, opt: &MitsubaOptions) -> String {
             "  <integrator type=\"aov\"><string name=\"aovs\" \
              value=\"dd.y:depth,nn:sh_normal,gn:geo_normal,pp:position,uv:uv\"/></integrator>\n",
         ),
+        // No `hide_emitters`: point and directional emitters are invisible to camera rays
+        // anyway, and with it Mitsuba 3.9.1 crashes on scenes with instances.
         MitsubaMode::Diffuse => s.push_str(
-            "  <integrator type=\"path\"><integer name=\"max_depth\" value=\"2\"/>\
-             <boolean name=\"hide_emitters\" value=\"true\"/></integrator>\n",
+            "  <integrator type=\"path\"><integer name=\"max_depth\" value=\"2\"/></integrator>\n",
         ),
     }
     let _ = writeln!(
@@ -183,9 +189,15 @@ fn header(scene: &Scene, opt: &MitsubaOptions) -> String {
     s
 }
 
-/// One emitter a light, in Mitsuba's units (Lambertian `rho / pi`, so intensities times pi).
-fn emitters(scene: &Scene, s: &mut String) {
-    for l in &scene.lights {
+/// One emitter a light (or light `only`'s alone), in Mitsuba's units (Lambertian
+/// `rho / pi`, so intensities times pi).
+fn emitters(scene: &Scene, only: Option<usize>, s: &mut String) {
+    let chosen = scene
+        .lights
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| only.is_none_or(|o| o == *i));
+    for (_, l) in chosen {
         match *l {
             Light::Point {
                 position,
@@ -258,6 +270,15 @@ fn object(scene: &Scene, opt: &MitsubaOptions, k: usize, o: &Object, out: &mut M
         );
         return;
     }
+    if !o.spec.is_bounded() {
+        let _ = writeln!(
+            out.xml,
+            "  <shape type=\"rectangle\" id=\"o{k}\"><transform name=\"to_world\"><matrix value=\"{}\"/></transform>{}</shape>",
+            unbounded_plane_matrix(o),
+            bsdf(opt.mode, None)
+        );
+        return;
+    }
     for (i, mut mesh) in tessellate(o, opt.grid).into_iter().enumerate() {
         let file = format!("o{k}-{i}.ply");
         let bitmap = (with_bump && !mesh.uvs.is_empty() && mesh_is_body(o, i)).then(|| {
@@ -266,18 +287,86 @@ fn object(scene: &Scene, opt: &MitsubaOptions, k: usize, o: &Object, out: &mut M
             out.bitmaps.push(sample_bitmap(&f, w, w, |uv| uv, o, scene));
             f
         });
-        let _ = writeln!(
-            out.xml,
-            "  <shape type=\"ply\" id=\"o{k}-{i}\"><string name=\"filename\" value=\"{file}\"/>{}</shape>",
+        // Without vertex normals Mitsuba would interpolate normals of its own: a mesh
+        // without them is flat-shaded, as texfrac shades it.
+        let flat = if mesh.normals.is_empty() {
+            "<boolean name=\"face_normals\" value=\"true\"/>"
+        } else {
+            ""
+        };
+        let ply = format!(
+            "<shape type=\"ply\" id=\"o{k}-{i}\"><string name=\"filename\" value=\"{file}\"/>{flat}{}</shape>",
             bsdf(opt.mode, bitmap.as_deref())
         );
+        let _ = match instanced(o) {
+            Some(place) => writeln!(
+                out.xml,
+                "  <shape type=\"shapegroup\" id=\"o{k}-{i}-group\">{ply}</shape>\
+                 <shape type=\"instance\"><ref id=\"o{k}-{i}-group\"/>\
+                 <transform name=\"to_world\"><matrix value=\"{place}\"/></transform></shape>"
+            ),
+            None => writeln!(out.xml, "  {ply}"),
+        };
         mesh.file = file;
         out.meshes.push(mesh);
     }
 }
 
-/// `Some((center, radius))` for a full sphere with no transform of its own.
-fn analytic_sphere(o: &Object) -> Option<(DVec3, f64)> {
+/// Half the side of the square that stands in for an infinite plane, in units of the
+/// plane's own (u, v): Mitsuba's `rectangle` is intersected analytically, so its size
+/// costs no precision, and nothing a camera sees lies beyond it.
+const UNBOUNDED_HALF_SIDE: f64 = 1e6;
+
+/// Mitsuba's `rectangle` (the square `[-1, 1]^2` of local z = 0, normal +z) placed on
+/// the infinite plane `o`: its local x and y along the plane's `u` and `v`, its normal
+/// the plane's, centred on the plane's `(u, v) = (0, 0)`; row-major 4 x 4.
+fn unbounded_plane_matrix(o: &Object) -> String {
+    let at = |u: f64, v: f64| {
+        o.shape()
+            .surface(texfrac_geometry::Part::Body, DVec2::new(u, v))
+            .expect("a plane has a body")
+    };
+    let origin = at(0.0, 0.0);
+    let eu = (at(1.0, 0.0).p - origin.p) * UNBOUNDED_HALF_SIDE;
+    let ev = (at(0.0, 1.0).p - origin.p) * UNBOUNDED_HALF_SIDE;
+    let n = origin.n.normalize();
+    let c = origin.p;
+    format!(
+        "{} {} {} {} {} {} {} {} {} {} {} {} 0 0 0 1",
+        eu.x, ev.x, n.x, c.x, eu.y, ev.y, n.y, c.y, eu.z, ev.z, n.z, c.z
+    )
+}
+
+/// For a smooth-shaded mesh placed by a transform: the transform as Mitsuba's row-major
+/// 4 x 4 matrix, for an instance of the mesh in its own frame. Mitsuba maps and normalises
+/// a mesh's vertex normals when it loads it, which under a non-uniform scale weights their
+/// interpolation otherwise than texfrac (it interpolates in the mesh's frame and maps the
+/// result); an instance's hits are mapped at the hit, as texfrac's are.
+fn instanced(o: &Object) -> Option<String> {
+    let a = o.transform.affine();
+    let smooth = match &o.spec {
+        ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } => mesh.normals().is_some(),
+        _ => false,
+    };
+    if !smooth || a == DAffine3::IDENTITY {
+        return None;
+    }
+    let (x, y, z, t) = (
+        a.matrix3.x_axis,
+        a.matrix3.y_axis,
+        a.matrix3.z_axis,
+        a.translation,
+    );
+    Some(format!(
+        "{} {} {} {} {} {} {} {} {} {} {} {} 0 0 0 1",
+        x.x, y.x, z.x, t.x, x.y, y.y, z.y, t.y, x.z, y.z, z.z, t.z
+    ))
+}
+
+/// `Some((center, radius))` for a full sphere with no transform of its own: the objects
+/// written as Mitsuba's analytic `sphere` (whose `(u, v)` are its own, see the module
+/// notes); every other shape is tessellated and carries our `(u, v)`.
+pub fn analytic_sphere(o: &Object) -> Option<(DVec3, f64)> {
     match &o.spec {
         ShapeSpec::Sphere {
             center,
@@ -340,7 +429,9 @@ fn sample_bitmap(
 fn tessellate(o: &Object, n: usize) -> Vec<ExportMesh> {
     let f = |v: DVec3| v.as_vec3().to_array();
     if let ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } = &o.spec {
+        let local = instanced(o).is_some();
         let nrm = match mesh.normals() {
+            Some(ns) if local => ns.iter().map(|&v| f(v.normalize())).collect(),
             Some(ns) => ns
                 .iter()
                 .map(|&v| f(o.transform.normal(v).normalize()))
@@ -351,7 +442,7 @@ fn tessellate(o: &Object, n: usize) -> Vec<ExportMesh> {
             positions: mesh
                 .positions()
                 .iter()
-                .map(|&p| f(o.transform.point(p)))
+                .map(|&p| f(if local { p } else { o.transform.point(p) }))
                 .collect(),
             normals: nrm,
             triangles: mesh.triangles().to_vec(),
@@ -391,8 +482,10 @@ impl ExportMesh {
         let mesh = PlyMesh {
             comment: "texfrac export",
             positions: &self.positions,
-            normals: Some(&self.normals),
-            uvs: Some(&self.uvs),
+            // A mesh without normals is flat-shaded, one without (u, v) has none: PLY
+            // properties with no values would be read as zeros.
+            normals: (!self.normals.is_empty()).then_some(&self.normals[..]),
+            uvs: (!self.uvs.is_empty()).then_some(&self.uvs[..]),
             triangles: &self.triangles,
         };
         write_ply(&mut bytes, &mesh).expect("writing to memory cannot fail");

@@ -74,7 +74,8 @@ pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> 
 }
 
 /// Object `o` (the `k`-th) as a POV-Ray statement wearing its material; pattern
-/// declarations go to `s`, images to `images`.
+/// declarations go to `s`, images to `images`. A transmitting material is two
+/// statements: see [`transmitting`].
 fn object_statement(
     scene: &Scene,
     k: usize,
@@ -83,30 +84,102 @@ fn object_statement(
     s: &mut String,
     images: &mut Vec<PovImage>,
 ) -> Result<String, Refusal> {
-    {
-        let mat = &scene.materials[o.material];
-        let p = &mat.phong;
-        let (local_pigment, local_normal) = body_pattern(o, k, mat, prefix, s, images)?;
-        let local_pigment = local_pigment.map(|lp| format!("{lp} "));
-        let pigment = match &mat.ramp {
-            None => format!("pigment {{ rgb {} }}", v3(p.color)),
-            Some(r) => ramp_pigment(o, r),
-        };
-        let finish = format!(
-            "finish {{ ambient {} diffuse {} brilliance 1 phong {} phong_size {} reflection {} }}",
-            p.ka, p.kd, p.ks, p.shininess, p.reflect
-        );
-        // What the body (not the caps) wears, in the frame the pattern expressions use.
-        let looks = Looks {
-            body: format!(
-                "{} {local_normal} {finish}",
-                local_pigment.as_deref().unwrap_or(&pigment)
-            ),
-            plain: format!("{pigment} {finish}"),
-            patterned: local_pigment.is_some() || !local_normal.is_empty(),
-        };
-        object(o, &looks)
+    let mat = &scene.materials[o.material];
+    let p = &mat.phong;
+    if p.transmit > 0.0 {
+        if mat.texture.is_some() || mat.ramp.is_some() {
+            return Err(unsupported(
+                o,
+                "a transmitting material with a texture or height ramp (POV-Ray's \
+                 transparency belongs to the pigment's colours)",
+            ));
+        }
+        return transmitting(o, mat, k, prefix, s, images);
     }
+    let (local_pigment, local_normal) = body_pattern(o, k, mat, prefix, s, images)?;
+    let local_pigment = local_pigment.map(|lp| format!("{lp} "));
+    let pigment = match &mat.ramp {
+        None => format!("pigment {{ rgb {} }}", v3(p.color)),
+        Some(r) => ramp_pigment(o, r),
+    };
+    let finish = finish(p, 1.0);
+    // What the body (not the caps) wears, in the frame the pattern expressions use.
+    let looks = Looks {
+        body: format!(
+            "{} {local_normal} {finish}",
+            local_pigment.as_deref().unwrap_or(&pigment)
+        ),
+        plain: format!("{pigment} {finish}"),
+        patterned: local_pigment.is_some() || !local_normal.is_empty(),
+    };
+    object(o, &looks)
+}
+
+/// The Phong finish of `p` with ambient and diffuse divided by `opacity`.
+fn finish(p: &texfrac_shading::Material, opacity: f64) -> String {
+    format!(
+        "finish {{ ambient {} diffuse {} brilliance 1 phong {} phong_size {} reflection {} }}",
+        p.ka / opacity,
+        p.kd / opacity,
+        p.ks,
+        p.shininess,
+        p.reflect
+    )
+}
+
+/// Largest transmittance written: POV-Ray scales ambient and diffuse by `1 - t`, which
+/// the finish undoes by dividing, so `t` must stay below 1.
+const MAX_TRANSMIT: f64 = 1.0 - 1e-6;
+
+/// A transmitting object, as texfrac shades it: its Phong terms, plus `reflect` times the
+/// mirror ray and `transmit` times the refracted one, and an opaque shadow. POV-Ray 3.7
+/// (trace.cpp, ComputeLightedTexture) scales a surface's ambient and diffuse, not its
+/// highlight, by the pigment's opacity `1 - t`, weights the refracted ray by `t` and lets
+/// shadow rays through by `t`. So the visible object has pigment `rgbt <c, t>`, its ambient
+/// and diffuse divided by `1 - t`, `interior { ior }` and `no_shadow`; an opaque copy with
+/// `no_image no_reflection` (invisible to camera, refracted and reflected rays) casts
+/// the shadow.
+fn transmitting(
+    o: &Object,
+    mat: &SceneMaterial,
+    k: usize,
+    prefix: &str,
+    s: &mut String,
+    images: &mut Vec<PovImage>,
+) -> Result<String, Refusal> {
+    let p = &mat.phong;
+    let t = p.transmit.min(MAX_TRANSMIT);
+    let (_, local_normal) = body_pattern(o, k, mat, prefix, s, images)?;
+    let c = p.color;
+    let glass = format!(
+        "pigment {{ rgbt <{}, {}, {}, {t}> }} {} interior {{ ior {} }}",
+        c.x,
+        c.y,
+        c.z,
+        finish(p, 1.0 - t),
+        p.ior
+    );
+    let looks = Looks {
+        body: format!("{glass} {local_normal}"),
+        plain: glass.clone(),
+        patterned: !local_normal.is_empty(),
+    };
+    let shadow = Looks {
+        body: "pigment { rgb 0 }".into(),
+        plain: "pigment { rgb 0 }".into(),
+        patterned: false,
+    };
+    Ok(format!(
+        "{} {}",
+        with_flags(&object(o, &looks)?, "no_shadow"),
+        with_flags(&object(o, &shadow)?, "no_image no_reflection")
+    ))
+}
+
+/// `statement` (ending in its closing brace) with object modifiers `flags` added.
+fn with_flags(statement: &str, flags: &str) -> String {
+    let body = statement.strip_suffix('}').unwrap_or(statement);
+    format!("{body} {flags} }}")
 }
 
 /// What an object wears: on its body (texture and bump patterns included) and where
@@ -276,7 +349,8 @@ const PATCH_GRID: u32 = 32;
 fn uv_patches(o: &Object, look: &str) -> String {
     let shape = o.shape();
     let n = PATCH_GRID;
-    let (mut pos, mut nrm, mut uvs, mut faces) = (String::new(), String::new(), String::new(), String::new());
+    let (mut pos, mut nrm, mut uvs, mut faces) =
+        (String::new(), String::new(), String::new(), String::new());
     let (mut count, mut tris) = (0u32, 0u32);
     for part in shape.parts().iter() {
         let first = count;
@@ -294,7 +368,14 @@ fn uv_patches(o: &Object, look: &str) -> String {
         for j in 0..n {
             for i in 0..n {
                 let a = first + j * w + i;
-                let _ = write!(faces, ", <{a}, {}, {}>, <{a}, {}, {}>", a + 1, a + w + 1, a + w + 1, a + w);
+                let _ = write!(
+                    faces,
+                    ", <{a}, {}, {}>, <{a}, {}, {}>",
+                    a + 1,
+                    a + w + 1,
+                    a + w + 1,
+                    a + w
+                );
                 tris += 2;
             }
         }
@@ -306,17 +387,30 @@ fn uv_patches(o: &Object, look: &str) -> String {
     )
 }
 
-/// A triangle mesh as `mesh2`, with its vertex normals when it has them.
+/// A triangle mesh as `mesh2`, with its vertex normals when it has them. Placed by its
+/// object's transform, it is written in its own frame with that `matrix`: POV-Ray then
+/// interpolates the normals there and maps the result, as texfrac does (interpolating
+/// normals mapped and normalised per vertex would weight them otherwise under a
+/// non-uniform scale).
 fn mesh2(o: &Object, mesh: &texfrac_geometry::TriangleMesh, look: &str) -> String {
+    let placed = o.transform.affine() != DAffine3::IDENTITY;
+    let point = |q: DVec3| if placed { q } else { o.transform.point(q) };
+    let normal = |n: DVec3| {
+        if placed {
+            n.normalize()
+        } else {
+            o.transform.normal(n).normalize()
+        }
+    };
     let mut b = format!("mesh2 {{ vertex_vectors {{ {}", mesh.positions().len());
     for &q in mesh.positions() {
-        let _ = write!(b, ", {}", v3(m(o.transform.point(q))));
+        let _ = write!(b, ", {}", v3(m(point(q))));
     }
     b.push_str(" }");
     if let Some(ns) = mesh.normals() {
         let _ = write!(b, " normal_vectors {{ {}", ns.len());
         for &n in ns {
-            let _ = write!(b, ", {}", v3(m(o.transform.normal(n).normalize())));
+            let _ = write!(b, ", {}", v3(m(normal(n))));
         }
         b.push_str(" }");
     }
@@ -324,7 +418,12 @@ fn mesh2(o: &Object, mesh: &texfrac_geometry::TriangleMesh, look: &str) -> Strin
     for t in mesh.triangles() {
         let _ = write!(b, ", <{}, {}, {}>", t[0], t[1], t[2]);
     }
-    let _ = write!(b, " }} {look} }}");
+    let place = if placed {
+        format!(" {}", matrix(o.transform.affine()))
+    } else {
+        String::new()
+    };
+    let _ = write!(b, " }} {look}{place} }}");
     b
 }
 
@@ -515,10 +614,10 @@ fn body_pattern(
         declarations: s,
         images,
     };
-    let pigment = match &mat.texture {
-        Some(layer) => Some(patterns.pigment(layer, mat.phong.color)),
-        None => None,
-    };
+    let pigment = mat
+        .texture
+        .as_ref()
+        .map(|layer| patterns.pigment(layer, mat.phong.color));
     let normal = match &mat.bump {
         Some(bump) => patterns.normal(bump),
         None => String::new(),
@@ -573,11 +672,7 @@ impl Patterns<'_> {
     }
 
     /// The texture `layer` over `base` as a pigment.
-    fn pigment(
-        &mut self,
-        layer: &texfrac_texture::TextureLayer,
-        base: DVec3,
-    ) -> String {
+    fn pigment(&mut self, layer: &texfrac_texture::TextureLayer, base: DVec3) -> String {
         use texfrac_texture::{Texture, Wrap};
         let (sx, sy) = self.square(layer.wrap);
         let w = layer.weight;

@@ -353,12 +353,27 @@ impl std::fmt::Display for Origin {
 /// The limits a scene's `[verify]` table may set for its cross-validation, each with what
 /// it bounds. `psnr_db` is a least value; the rest are largest values.
 pub const VERIFY_LIMITS: &[(&str, &str)] = &[
-    ("povray_psnr_db", "least PSNR against POV-Ray away from silhouettes, dB"),
-    ("povray_over", "largest fraction of pixels more than 8 codes from POV-Ray's"),
+    (
+        "povray_psnr_db",
+        "least PSNR against POV-Ray away from silhouettes, dB",
+    ),
+    (
+        "povray_over",
+        "largest fraction of pixels more than 8 codes from POV-Ray's",
+    ),
     ("povray_flip", "largest mean FLIP against POV-Ray"),
-    ("mitsuba_depth_p99", "largest 99th percentile of Mitsuba's relative depth error"),
-    ("mitsuba_normal_p99_deg", "largest 99th percentile of the normal angle to Mitsuba's, degrees"),
-    ("mitsuba_diffuse_over", "largest fraction of pixels more than 3% from Mitsuba's diffuse render"),
+    (
+        "mitsuba_depth_p99",
+        "largest 99th percentile of Mitsuba's relative depth error",
+    ),
+    (
+        "mitsuba_normal_p99_deg",
+        "largest 99th percentile of the normal angle to Mitsuba's, degrees",
+    ),
+    (
+        "mitsuba_diffuse_over",
+        "largest fraction of pixels more than 3% from Mitsuba's diffuse render",
+    ),
 ];
 
 /// A limit set by a scene's `[verify]` table, with the reason the file gives for it.

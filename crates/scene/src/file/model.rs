@@ -99,7 +99,10 @@ impl FileVerify {
             ("povray_over", self.povray_over.as_ref()),
             ("povray_flip", self.povray_flip.as_ref()),
             ("mitsuba_depth_p99", self.mitsuba_depth_p99.as_ref()),
-            ("mitsuba_normal_p99_deg", self.mitsuba_normal_p99_deg.as_ref()),
+            (
+                "mitsuba_normal_p99_deg",
+                self.mitsuba_normal_p99_deg.as_ref(),
+            ),
             ("mitsuba_diffuse_over", self.mitsuba_diffuse_over.as_ref()),
         ]
     }

@@ -1,0 +1,232 @@
+//! `texfrac verify`: the image cross-validation (crates/crossval) and the Embree one
+//! (crates/embree), of the built-in figures or of scene files.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use texfrac_crossval::{Error, Options, Report, Subject, run, scene_files};
+use texfrac_render::Step;
+use texfrac_scene::FIGURES;
+
+use crate::{Failure, bad_input, failed, note, print_out};
+
+/// `texfrac verify` arguments.
+pub(crate) struct VerifyArgs {
+    pub scenes: Vec<PathBuf>,
+    pub figures: Vec<String>,
+    pub embree: bool,
+    pub povray: bool,
+    pub mitsuba: bool,
+    pub rays: usize,
+    pub quick: bool,
+    pub size: Option<u32>,
+    pub strict: bool,
+    pub baseline: Option<PathBuf>,
+    pub update_baseline: bool,
+    pub junit: Option<PathBuf>,
+}
+
+pub(crate) fn verify(a: VerifyArgs, dir: &Path) -> Result<(), Failure> {
+    if !(a.embree || a.povray || a.mitsuba || a.baseline.is_some()) {
+        return Err(bad_input(
+            "name the checks to run: --embree, --povray and/or --mitsuba (or --baseline DIR \
+             to compare against its stored renders)",
+        ));
+    }
+    if a.update_baseline && a.baseline.is_none() {
+        return Err(bad_input("--update-baseline needs --baseline DIR"));
+    }
+    if !a.scenes.is_empty() && !a.figures.is_empty() {
+        return Err(bad_input(
+            "name scene files or --figure NAME, not both (figures are the default)",
+        ));
+    }
+    if a.embree && (a.rays == 0 || a.rays > 100_000_000) {
+        return Err(bad_input(format!(
+            "--rays: must be between 1 and 100000000, got {}",
+            a.rays
+        )));
+    }
+    let files = scene_files(&a.scenes).map_err(|e| bad_input(e.to_string()))?;
+    let images = a.povray || a.mitsuba || a.baseline.is_some();
+    // Run everything asked for, then report every failure: the image checks own
+    // DIR/report.*, so with them Embree's report goes to DIR/embree/.
+    let first = if images {
+        verify_images(&a, &files, dir)
+    } else {
+        Ok(())
+    };
+    let second = if a.embree {
+        let embree_dir = if images {
+            dir.join("embree")
+        } else {
+            dir.to_path_buf()
+        };
+        crate::embree::verify_embree(a.quick, a.rays, &files, &embree_dir)
+    } else {
+        Ok(())
+    };
+    first.and(second)
+}
+
+/// Exit 1 listing `failures` (of the `kind` checks), if any.
+pub(crate) fn checks_failed(kind: &str, failures: &[String]) -> Result<(), Failure> {
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(failed(format!(
+            "{} {kind} checks failed:\n  {}",
+            failures.len(),
+            failures.join("\n  ")
+        )))
+    }
+}
+
+/// A progress bar on a terminal, else one line a step on stderr (unless quiet).
+pub(crate) fn step_reporter(prefix: &'static str) -> (ProgressBar, impl Fn(Step<'_>)) {
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(1);
+        b.set_style(
+            ProgressStyle::with_template(&format!("{prefix} [{{bar:40}}] {{pos}}/{{len}} {{msg}}"))
+                .expect("static template")
+                .progress_chars("=> "),
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let b = bar.clone();
+    let report = move |step: Step<'_>| {
+        b.set_length(step.total);
+        b.set_position(step.done);
+        b.set_message(step.what.to_owned());
+        if b.is_hidden() && step.done < step.total {
+            note(&format!(
+                "{prefix}: {} ({}/{})",
+                step.what,
+                step.done + 1,
+                step.total
+            ));
+        }
+    };
+    (bar, report)
+}
+
+fn options(a: &VerifyArgs, files: &[PathBuf]) -> Result<Options, Failure> {
+    if let Some(bad) = a
+        .figures
+        .iter()
+        .find(|n| texfrac_scene::figure(n).is_none())
+    {
+        return Err(bad_input(format!(
+            "--figure: no figure named `{bad}` (figures: {})",
+            FIGURES
+                .iter()
+                .map(|f| f.name)
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    let mut o = if a.quick {
+        Options::quick()
+    } else {
+        Options::full()
+    };
+    if a.size.is_some() {
+        o.size = a.size;
+    }
+    o.povray = a.povray;
+    o.mitsuba = a.mitsuba;
+    o.strict = a.strict;
+    o.baseline = a.baseline.clone();
+    o.update_baseline = a.update_baseline;
+    o.subjects = if files.is_empty() {
+        a.figures
+            .iter()
+            .map(|f| Subject::Figure(f.clone()))
+            .collect()
+    } else {
+        files.iter().map(|f| Subject::File(f.clone())).collect()
+    };
+    Ok(o)
+}
+
+/// `texfrac verify --povray/--mitsuba [SCENE...]`: the scenes (default: every figure)
+/// against POV-Ray 3.7 and/or Mitsuba 3, `DIR/report.json` and `DIR/report.html`; exit 1
+/// when one falls outside its limits or got worse than the baseline.
+fn verify_images(a: &VerifyArgs, files: &[PathBuf], dir: &Path) -> Result<(), Failure> {
+    if let Some(j) = &a.junit {
+        crate::check_output(j, "xml", "--junit")?;
+    }
+    let o = options(a, files)?;
+    let start = Instant::now();
+    let (bar, progress) = step_reporter("verify");
+    let report = run(&o, dir, &progress).map_err(|e| match e {
+        Error::Missing(_) | Error::Scene(_) | Error::Baseline(_) | Error::Figure(_) => {
+            bad_input(e.to_string())
+        }
+        e => failed(e.to_string()),
+    });
+    bar.finish_and_clear();
+    let report = report?;
+    print_out(&summary(&report))?;
+    if let Some(j) = &a.junit {
+        texfrac_framebuffer::write_bytes_atomically(
+            j,
+            texfrac_crossval::to_junit(&report, a.strict).as_bytes(),
+        )
+        .map_err(|e| failed(e.to_string()))?;
+        note(&format!("wrote {}", j.display()));
+    }
+    if a.update_baseline {
+        if let Some(b) = &a.baseline {
+            note(&format!("wrote the baseline in {}", b.display()));
+        }
+    }
+    note(&format!(
+        "wrote {} and {} in {:.1} s",
+        dir.join("report.json").display(),
+        dir.join("report.html").display(),
+        start.elapsed().as_secs_f64()
+    ));
+    checks_failed("image", &report.failures)
+}
+
+/// One line a case (and one a thing not compared), for stdout.
+fn summary(report: &Report) -> String {
+    let mut out = String::new();
+    for f in &report.cases {
+        let mut line = format!("{:<17}", f.name);
+        if let Some(p) = &f.povray {
+            line += &format!(
+                " POV-Ray {:>9} {:>6.3}% over 8, FLIP {:.4}",
+                p.stats
+                    .psnr_db
+                    .map_or("identical".into(), |v| format!("{v:.1} dB")),
+                100.0 * p.stats.over_fraction,
+                p.stats.flip_mean
+            );
+        }
+        if let Some(m) = &f.mitsuba {
+            line += &format!(
+                " | Mitsuba depth p50/p99 {:.1e}/{:.1e}, normal p99 {:.3} deg, uv p99 {:.1e}, diffuse {:.2}% over 3%",
+                m.depth_rel.p50,
+                m.depth_rel.p99,
+                m.normal_deg.p99,
+                m.uv.p99, // NaN where no object has a parameterisation (meshes)
+                100.0 * m.diffuse.over_fraction
+            );
+        }
+        if let Some(b) = &f.baseline {
+            line += &format!(" | baseline: {} regressions", b.regressions.len());
+        }
+        out += &line;
+        out.push('\n');
+        for n in &f.not_compared {
+            out += &format!("{:<17} {n}\n", "");
+        }
+    }
+    out
+}

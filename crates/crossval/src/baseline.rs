@@ -1,0 +1,289 @@
+//! Baselines: a run's measured values and images, stored so that a later run can be held
+//! against them.
+//!
+//! A baseline folder holds `baseline.json` (the format version and, per case, its image
+//! size and the value of every check, in run order) and one folder a case with
+//! `texfrac.png` (texfrac's linear 8-bit render), `povray.png` (POV-Ray's, re-encoded so
+//! that no date stamp of POV-Ray's is kept), `mitsuba-aov.exr` and `mitsuba-diffuse.exr`
+//! (Mitsuba's AOVs and its diffuse render summed over the lights, written by texfrac).
+//! Nothing in them depends on the time or the machine's paths, so writing the baseline
+//! again after a run that changed nothing leaves every byte as it was.
+//!
+//! Held against a baseline, a run fails where a check's value is worse than the stored
+//! one by more than its [`BASELINE_TOLERANCES`] entry, even while it is inside its
+//! absolute limit; the stored peer images stand in for a peer that is not run live, so
+//! that a machine without POV-Ray or Mitsuba can still verify against their renders.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use texfrac_framebuffer::{ExrChannels, Rgb8Image, read_exr_channels, write_exr_channels};
+
+use crate::limits::Check;
+use crate::run::{Error, Report, io, write_png, write_text};
+
+/// The version of the baseline format written and read.
+pub const BASELINE_FORMAT: u32 = 1;
+
+/// How much worse than its baseline a check may get, `(name, absolute, relative)`: worse
+/// means lower by more than `absolute` for the PSNR, higher by more than `absolute +
+/// relative * baseline` for the rest. Renders are deterministic, so on one machine a rerun
+/// repeats every value exactly; these allow for the peers' and the platform's rounding on
+/// another machine and are far below what a changed scene or renderer moves (a 0.1%
+/// larger sphere raises the quadrics' Mitsuba depth p99 2.4-fold).
+pub const BASELINE_TOLERANCES: &[(&str, f64, f64)] = &[
+    ("povray_psnr_db", 1.0, 0.0),
+    ("povray_over", 0.0005, 0.25),
+    ("povray_flip", 0.0005, 0.25),
+    ("mitsuba_depth_p99", 1e-7, 0.25),
+    ("mitsuba_normal_p99_deg", 1e-3, 0.25),
+    ("mitsuba_diffuse_over", 0.0005, 0.25),
+];
+
+/// PSNR values are stored up to this (identical images measure infinite).
+const PSNR_CAP: f64 = 200.0;
+
+/// `baseline.json`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BaselineFile {
+    /// [`BASELINE_FORMAT`].
+    pub format: u32,
+    /// Per case, in run order.
+    pub cases: Vec<BaselineCase>,
+}
+
+/// One case of `baseline.json`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BaselineCase {
+    /// The case's name (its folder).
+    pub name: String,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Every check's value (`None` where it was not a number).
+    pub checks: Vec<BaselineValue>,
+}
+
+/// One stored check value.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BaselineValue {
+    /// The check's name.
+    pub name: String,
+    /// Its value.
+    pub value: Option<f64>,
+}
+
+/// A case as the baseline has it.
+#[derive(Clone, Debug, Default)]
+pub struct Stored {
+    /// The stored check values (`None` while the baseline is being written).
+    pub checks: Option<BaselineCase>,
+    /// texfrac's stored render.
+    pub texfrac: Option<Rgb8Image>,
+    /// POV-Ray's stored render.
+    pub povray: Option<Rgb8Image>,
+    /// Mitsuba's stored AOVs and diffuse render.
+    pub mitsuba: Option<(ExrChannels, ExrChannels)>,
+}
+
+/// A baseline folder, read.
+pub struct Baseline {
+    dir: PathBuf,
+    file: Option<BaselineFile>,
+    updating: bool,
+}
+
+/// Reads the baseline in `dir`. When `updating`, a missing baseline is an empty one (its
+/// stored peer images, if any, still stand in for peers not run live).
+pub fn read(dir: &Path, updating: bool) -> Result<Baseline, Error> {
+    let path = dir.join("baseline.json");
+    let file = match std::fs::read_to_string(&path) {
+        Ok(text) => {
+            let f: BaselineFile = serde_json::from_str(&text)
+                .map_err(|e| Error::Baseline(format!("{}: {e}", path.display())))?;
+            if f.format != BASELINE_FORMAT {
+                return Err(Error::Baseline(format!(
+                    "{}: format {}, this texfrac reads {BASELINE_FORMAT}: write it again with \
+                     --update-baseline",
+                    path.display(),
+                    f.format
+                )));
+            }
+            Some(f)
+        }
+        Err(_) if updating => None,
+        Err(e) => {
+            return Err(Error::Baseline(format!(
+                "{}: {e} (write a baseline first with --update-baseline)",
+                path.display()
+            )));
+        }
+    };
+    Ok(Baseline {
+        dir: dir.to_path_buf(),
+        file,
+        updating,
+    })
+}
+
+impl Baseline {
+    /// What the baseline holds for case `name`.
+    pub fn case(&self, name: &str) -> Result<Stored, Error> {
+        let entry = self
+            .file
+            .as_ref()
+            .and_then(|f| f.cases.iter().find(|c| c.name == name));
+        if entry.is_none() && !self.updating {
+            return Err(Error::Baseline(format!(
+                "{}: no baseline for `{name}` (add it with --update-baseline)",
+                self.dir.join("baseline.json").display()
+            )));
+        }
+        let d = self.dir.join(name);
+        let png = |f: &str| {
+            d.join(f)
+                .exists()
+                .then(|| Rgb8Image::load_png(&d.join(f)))
+                .transpose()
+        };
+        let exr = |f: &str| read_exr_channels(&d.join(f)).map(|(_, _, c)| c);
+        let mitsuba = if d.join("mitsuba-aov.exr").exists() {
+            Some((
+                exr("mitsuba-aov.exr").map_err(io)?,
+                exr("mitsuba-diffuse.exr").map_err(io)?,
+            ))
+        } else {
+            None
+        };
+        Ok(Stored {
+            checks: if self.updating { None } else { entry.cloned() },
+            texfrac: png("texfrac.png").map_err(io)?,
+            povray: png("povray.png").map_err(io)?,
+            mitsuba,
+        })
+    }
+}
+
+/// A case held against its baseline.
+#[derive(Clone, Debug, Serialize)]
+pub struct BaselineComparison {
+    /// Checks worse than the baseline by more than their tolerance, as text.
+    pub regressions: Vec<String>,
+    /// Pixels of texfrac's render that differ from the stored one (any channel).
+    pub texfrac_changed_pixels: Option<u64>,
+}
+
+fn stored_value(c: &Check) -> Option<f64> {
+    let v = if c.name == "povray_psnr_db" {
+        c.value.min(PSNR_CAP)
+    } else {
+        c.value
+    };
+    v.is_finite().then_some(v)
+}
+
+/// `checks` and texfrac's render `ours` against the stored case.
+pub fn compare(stored: &Stored, checks: &[Check], ours: &Rgb8Image) -> BaselineComparison {
+    let base = stored.checks.as_ref().expect("compared only when stored");
+    let mut regressions = Vec::new();
+    for c in checks {
+        let Some(b) = base.checks.iter().find(|b| b.name == c.name) else {
+            regressions.push(format!("{}: not in the baseline", c.name));
+            continue;
+        };
+        let (Some(v), Some(bv)) = (stored_value(c), b.value) else {
+            if stored_value(c).is_some() != b.value.is_some() {
+                regressions.push(format!(
+                    "{}: {} now, {:?} in the baseline",
+                    c.name, c.value, b.value
+                ));
+            }
+            continue;
+        };
+        let (_, abs, rel) = BASELINE_TOLERANCES
+            .iter()
+            .find(|t| t.0 == c.name)
+            .copied()
+            .unwrap_or((c.name, 0.0, 0.0));
+        let worse = if c.at_least {
+            v < bv - abs
+        } else {
+            v > bv + abs + rel * bv
+        };
+        if worse {
+            regressions.push(format!(
+                "{} = {v:.4e}, worse than the baseline's {bv:.4e} by more than its tolerance \
+                 ({abs:e} + {rel} x baseline), though {} its limit {:.4e}",
+                c.name,
+                if c.passed { "inside" } else { "also outside" },
+                c.limit
+            ));
+        }
+    }
+    let texfrac_changed_pixels = stored.texfrac.as_ref().map(|t| changed_pixels(t, ours));
+    BaselineComparison {
+        regressions,
+        texfrac_changed_pixels,
+    }
+}
+
+fn changed_pixels(a: &Rgb8Image, b: &Rgb8Image) -> u64 {
+    if (a.width(), a.height()) != (b.width(), b.height()) {
+        return u64::from(a.width() * a.height()).max(u64::from(b.width() * b.height()));
+    }
+    let mut n = 0;
+    for y in 0..a.height() {
+        for x in 0..a.width() {
+            n += u64::from(a.pixel(x, y) != b.pixel(x, y));
+        }
+    }
+    n
+}
+
+/// Writes `report`'s cases as the baseline in `dir`, reading the images of the run from
+/// `run_dir/NAME/`; peers not run live keep their stored images.
+pub fn write(dir: &Path, run_dir: &Path, report: &Report) -> Result<(), Error> {
+    let mut cases = Vec::new();
+    for c in &report.cases {
+        let (from, to) = (run_dir.join(&c.name), dir.join(&c.name));
+        std::fs::create_dir_all(&to).map_err(io)?;
+        let copy_png = |src: &str, dst: &str| -> Result<(), Error> {
+            write_png(
+                &Rgb8Image::load_png(&from.join(src)).map_err(io)?,
+                &to.join(dst),
+            )
+        };
+        copy_png("texfrac-linear.png", "texfrac.png")?;
+        if c.povray_source == Some(crate::PeerSource::Live) {
+            copy_png("povray-linear.png", "povray.png")?;
+        }
+        if c.mitsuba_source == Some(crate::PeerSource::Live) {
+            for f in ["mitsuba-aov.exr", "mitsuba-diffuse.exr"] {
+                let (w, h, ch) = read_exr_channels(&from.join(f)).map_err(io)?;
+                let planes: Vec<(&str, &[f32])> =
+                    ch.iter().map(|(k, v)| (k.as_str(), v.as_slice())).collect();
+                write_exr_channels(&to.join(f), w, h, &planes).map_err(io)?;
+            }
+        }
+        cases.push(BaselineCase {
+            name: c.name.clone(),
+            width: c.width,
+            height: c.height,
+            checks: c
+                .checks
+                .iter()
+                .map(|k| BaselineValue {
+                    name: k.name.into(),
+                    value: stored_value(k),
+                })
+                .collect(),
+        });
+    }
+    let file = BaselineFile {
+        format: BASELINE_FORMAT,
+        cases,
+    };
+    let json = serde_json::to_string_pretty(&file).map_err(io)? + "\n";
+    write_text(&dir.join("baseline.json"), &json)
+}

@@ -1,0 +1,129 @@
+//! Finding the external renderers: POV-Ray 3.7 on `PATH`, and a Python with Mitsuba 3
+//! (`TEXFRAC_PYTHON`, else a project `.venv` in the working directory or one above it,
+//! else `python3`). The Mitsuba driver script is compiled into the binary.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::Error;
+
+/// The Mitsuba driver, written beside each report (see [`write_driver`]).
+pub const MITSUBA_DRIVER: &str = include_str!("mitsuba-render.py");
+
+/// The POV-Ray versions the exporter and the thresholds are made for.
+pub const POVRAY_SERIES: &str = "3.7";
+
+/// The Mitsuba major version the exporter writes for.
+pub const MITSUBA_SERIES: &str = "3.";
+
+const POVRAY_HOW: &str = "install POV-Ray 3.7: `apt-get install povray` (Debian's 3.7.0.10), \
+    or run tools/test, which installs it";
+
+const MITSUBA_HOW: &str = "install Mitsuba 3 into a Python 3 venv (`python3 -m venv .venv && \
+    .venv/bin/pip install mitsuba==3.9.1`, which is what tools/setup-python does) and run \
+    from that folder, or point TEXFRAC_PYTHON at its interpreter";
+
+/// `povray --version`'s line naming POV-Ray, checked to be of the 3.7 series.
+pub fn povray_version() -> Result<String, Error> {
+    let out = Command::new("povray")
+        .arg("--version")
+        .output()
+        .map_err(|e| {
+            Error::Missing(format!(
+                "POV-Ray: `povray` could not be run ({e}): {POVRAY_HOW}"
+            ))
+        })?;
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    let line = text
+        .lines()
+        .find(|l| l.contains("POV-Ray"))
+        .map(str::trim)
+        .unwrap_or("");
+    let version = line
+        .split_whitespace()
+        .find(|w| w.starts_with(|c: char| c.is_ascii_digit()));
+    match version {
+        Some(v) if v.starts_with(POVRAY_SERIES) => Ok(line.to_owned()),
+        found => Err(Error::Missing(format!(
+            "POV-Ray: found version {} on PATH, need {POVRAY_SERIES}: {POVRAY_HOW}",
+            found.unwrap_or("unknown")
+        ))),
+    }
+}
+
+/// A Python interpreter that imports Mitsuba 3, and Mitsuba's version.
+#[derive(Clone, Debug)]
+pub struct MitsubaPython {
+    /// The interpreter.
+    pub python: PathBuf,
+    /// `mitsuba.__version__`.
+    pub version: String,
+}
+
+/// The interpreters tried, in order: `explicit` (or `TEXFRAC_PYTHON`), else the
+/// `.venv/bin/python` of the working directory or the nearest folder above it that has
+/// one, then `python3`.
+fn candidates(explicit: Option<&Path>) -> Vec<PathBuf> {
+    if let Some(p) = explicit {
+        return vec![p.to_path_buf()];
+    }
+    if let Some(p) = std::env::var_os("TEXFRAC_PYTHON") {
+        return vec![PathBuf::from(p)];
+    }
+    let mut out = Vec::new();
+    if let Ok(cwd) = std::env::current_dir() {
+        if let Some(venv) = cwd
+            .ancestors()
+            .map(|d| d.join(".venv/bin/python"))
+            .find(|p| p.exists())
+        {
+            out.push(venv);
+        }
+    }
+    out.push(PathBuf::from("python3"));
+    out
+}
+
+/// Mitsuba's version through `python`, or what went wrong.
+fn mitsuba_through(python: &Path) -> Result<String, String> {
+    let out = Command::new(python)
+        .args(["-c", "import mitsuba; print(mitsuba.__version__)"])
+        .output()
+        .map_err(|e| format!("{} could not be run ({e})", python.display()))?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        let last = err.lines().last().unwrap_or("").trim().to_owned();
+        return Err(format!(
+            "{} cannot import mitsuba ({last})",
+            python.display()
+        ));
+    }
+    Ok(String::from_utf8_lossy(&out.stdout).trim().to_owned())
+}
+
+/// The first interpreter of [`candidates`] that imports a Mitsuba of the 3 series.
+pub fn find_mitsuba(explicit: Option<&Path>) -> Result<MitsubaPython, Error> {
+    let mut tried = Vec::new();
+    for python in candidates(explicit) {
+        match mitsuba_through(&python) {
+            Ok(v) if v.starts_with(MITSUBA_SERIES) => {
+                return Ok(MitsubaPython { python, version: v });
+            }
+            Ok(v) => tried.push(format!("{} has Mitsuba {v}, need 3.x", python.display())),
+            Err(e) => tried.push(e),
+        }
+    }
+    Err(Error::Missing(format!(
+        "Mitsuba: {}: {MITSUBA_HOW}",
+        tried.join("; ")
+    )))
+}
+
+/// Writes [`MITSUBA_DRIVER`] into `dir` and returns its path.
+pub fn write_driver(dir: &Path) -> Result<PathBuf, Error> {
+    let path = dir.join("mitsuba-render.py");
+    texfrac_framebuffer::write_bytes_atomically(&path, MITSUBA_DRIVER.as_bytes())
+        .map_err(|e| Error::Io(e.to_string()))?;
+    Ok(path)
+}

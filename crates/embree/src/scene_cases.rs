@@ -1,0 +1,198 @@
+//! The objects of a scene file as Embree cases: each shape under its own transform
+//! (mirrors included) against Embree's stand-in for it, with the same ray families,
+//! tallies, bands and oracles as the built-in cases.
+//!
+//! - A full sphere under a similarity (rotation, uniform scale, mirror, translation) is
+//!   Embree's `SPHERE_POINT` at its world centre and radius, with the exact implicit
+//!   oracle.
+//! - Meshes and terrains are the very same triangles: the object's vertices placed in the
+//!   world and rounded to f32 once, for both sides.
+//! - Everything else (partial spheres, cylinders and cones with any caps and azimuth
+//!   range, rectangles, Bezier patches, shapes under shears or non-uniform scales) is the
+//!   scene's own placed shape against an `n x n`-per-part tessellation of it, its
+//!   sagitta measured.
+//! - An infinite plane has no finite stand-in and is listed as not compared.
+
+use glam::DVec3;
+use texfrac_geometry::{Shape, TriangleMesh};
+use texfrac_scene::{Object, Scene, ShapeSpec};
+
+use crate::cases::{Extent, tessellated_case};
+use crate::verify::{Case, EmbreeGeometry, Representation};
+
+/// The cases of `scene`'s objects (named `SCENE/OBJECT`) at tessellation fineness `n`,
+/// and what could not be compared, with the reason.
+pub fn scene_cases(name: &str, scene: &Scene, n: usize) -> (Vec<Case>, Vec<String>) {
+    let mut cases = Vec::new();
+    let mut not_compared = Vec::new();
+    for o in &scene.objects {
+        let case_name = format!("{name}/{}", o.name);
+        match object_case(&case_name, o, n) {
+            Ok(c) => cases.push(c),
+            Err(why) => not_compared.push(format!("{case_name}: not compared: {why}")),
+        }
+    }
+    (cases, not_compared)
+}
+
+/// The uniform scale of a similarity's linear part, if it is one.
+fn similarity_scale(o: &Object) -> Option<f64> {
+    let m = o.transform.affine().matrix3;
+    let g = m.transpose() * m;
+    let s2 = g.x_axis.x;
+    let off = (g - glam::DMat3::from_diagonal(DVec3::splat(s2))).to_cols_array();
+    off.iter().all(|e| e.abs() <= 1e-12 * s2).then(|| s2.sqrt())
+}
+
+fn object_case(name: &str, o: &Object, n: usize) -> Result<Case, String> {
+    let b = o.bounds();
+    if !o.spec.is_bounded() {
+        return Err("an infinite plane has no finite stand-in in Embree".into());
+    }
+    let extent = Extent {
+        center: 0.5 * (b.min + b.max),
+        scale: 0.5 * (b.max - b.min).length(),
+        min_radius: 0.0,
+    };
+    let shape = o
+        .spec
+        .build(&o.transform)
+        .map_err(|e| format!("the shape does not build: {e}"))?;
+    match &o.spec {
+        ShapeSpec::Sphere {
+            center,
+            radius,
+            theta,
+        } if theta.span() >= std::f64::consts::TAU - 1e-12 => match similarity_scale(o) {
+            Some(s) => Ok(sphere_case(
+                name,
+                shape,
+                o.transform.point(*center),
+                radius * s,
+            )),
+            None => Ok(tessellated(name, o, shape, n, extent, 0.0)),
+        },
+        ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } => {
+            same_triangles(name, o, mesh, extent)
+        }
+        _ => {
+            let radius = curvature_radius(o).unwrap_or(extent.scale);
+            Ok(tessellated(name, o, shape, n, extent, radius))
+        }
+    }
+}
+
+/// The smallest radius of curvature of a quadric body, through the transform's smallest
+/// stretch (a pointed cone's tip is floored at a twentieth of its base radius, as the
+/// built-in cone's is); `None` for flat and free-form shapes.
+fn curvature_radius(o: &Object) -> Option<f64> {
+    let m = o.transform.affine().matrix3;
+    let stretch = [DVec3::X, DVec3::Y, DVec3::Z]
+        .iter()
+        .map(|&a| (m * a).length())
+        .fold(f64::INFINITY, f64::min);
+    let r = match &o.spec {
+        ShapeSpec::Sphere { radius, .. } | ShapeSpec::Cylinder { radius, .. } => *radius,
+        ShapeSpec::Cone {
+            radius_base,
+            radius_top,
+            ..
+        } => radius_base
+            .min(*radius_top)
+            .max(0.05 * radius_base.max(*radius_top)),
+        _ => return None,
+    };
+    Some(r * stretch)
+}
+
+fn tessellated(
+    name: &str,
+    o: &Object,
+    shape: Box<dyn Shape>,
+    n: usize,
+    mut extent: Extent,
+    radius: f64,
+) -> Case {
+    extent.min_radius = if radius > 0.0 { radius } else { extent.scale };
+    let what = format!(
+        "{} `{}` of the scene vs a tessellation",
+        o.spec.kind(),
+        o.name
+    );
+    tessellated_case(name, &what, shape, n, extent, None)
+}
+
+fn sphere_case(name: &str, shape: Box<dyn Shape>, c: DVec3, r: f64) -> Case {
+    let c32 = c.as_vec3();
+    Case {
+        name: name.into(),
+        description: format!("sphere r = {r} of the scene vs Embree SPHERE_POINT"),
+        ours: shape,
+        embree: EmbreeGeometry::Spheres(vec![[c32.x, c32.y, c32.z, r as f32]]),
+        representation: Representation::Analytic,
+        center: c,
+        scale: r,
+        min_radius: r,
+        radius_at: None,
+        boundary: Vec::new(),
+        rims: Vec::new(),
+        grid: None,
+        implicit: Some(Box::new(move |p: DVec3| (p - c).length() - r)),
+        closed: true,
+        embree_trusted: true,
+        robust: false,
+    }
+}
+
+fn same_triangles(
+    name: &str,
+    o: &Object,
+    mesh: &TriangleMesh,
+    extent: Extent,
+) -> Result<Case, String> {
+    let positions: Vec<[f32; 3]> = mesh
+        .positions()
+        .iter()
+        .map(|&p| o.transform.point(p).as_vec3().to_array())
+        .collect();
+    let widened = positions
+        .iter()
+        .map(|v| DVec3::from(v.map(f64::from)))
+        .collect::<Vec<_>>();
+    let triangles = mesh.triangles().to_vec();
+    let shortest = triangles
+        .iter()
+        .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+        .map(|(a, b)| (widened[a as usize] - widened[b as usize]).length())
+        .filter(|&l| l > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let ours = TriangleMesh::new(widened, triangles.clone(), None)
+        .map_err(|e| format!("its triangles placed in the world do not build: {e}"))?;
+    Ok(Case {
+        name: name.into(),
+        description: format!(
+            "{} `{}` of the scene ({} triangles), the same f32 triangles",
+            o.spec.kind(),
+            o.name,
+            triangles.len()
+        ),
+        ours: Box::new(ours),
+        embree: EmbreeGeometry::Triangles {
+            positions,
+            triangles,
+        },
+        representation: Representation::SameTriangles,
+        center: extent.center,
+        scale: extent.scale,
+        // For meshes: the shortest edge, against which the edge band is measured.
+        min_radius: shortest,
+        radius_at: None,
+        boundary: Vec::new(),
+        rims: Vec::new(),
+        grid: None,
+        implicit: None,
+        closed: false,
+        embree_trusted: true,
+        robust: true,
+    })
+}
