@@ -234,12 +234,26 @@ fn bsdf(mode: MitsubaMode, bitmap: Option<&str>) -> String {
     match (mode, bitmap) {
         (MitsubaMode::Aov, _) => String::new(),
         (MitsubaMode::Diffuse, None) => format!("<bsdf type=\"twosided\">{diffuse}</bsdf>"),
-        (MitsubaMode::Diffuse, Some(f)) => format!(
-            "<bsdf type=\"twosided\"><bsdf type=\"bumpmap\"><texture type=\"bitmap\">\
-             <string name=\"filename\" value=\"{f}\"/><boolean name=\"raw\" value=\"true\"/>\
-             <string name=\"filter_type\" value=\"bilinear\"/>\
-             <string name=\"wrap_mode\" value=\"repeat\"/></texture>{diffuse}</bsdf></bsdf>"
-        ),
+        // Front and back each bumped: Mitsuba's `twosided` shades the back side by
+        // mirroring directions through the unperturbed tangent plane, which turns a bump
+        // seen from behind into one raised toward the viewer; texfrac (and Blinn's
+        // displacement along the surface normal) shows it from behind as a dent, which
+        // the back side's negated bump gives.
+        (MitsubaMode::Diffuse, Some(f)) => {
+            let bumped = |scale: &str| {
+                format!(
+                    "<bsdf type=\"bumpmap\">{scale}<texture type=\"bitmap\">\
+                     <string name=\"filename\" value=\"{f}\"/><boolean name=\"raw\" value=\"true\"/>\
+                     <string name=\"filter_type\" value=\"bilinear\"/>\
+                     <string name=\"wrap_mode\" value=\"repeat\"/></texture>{diffuse}</bsdf>"
+                )
+            };
+            format!(
+                "<bsdf type=\"twosided\">{}{}</bsdf>",
+                bumped(""),
+                bumped("<float name=\"scale\" value=\"-1\"/>")
+            )
+        }
     }
 }
 

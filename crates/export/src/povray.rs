@@ -74,8 +74,16 @@ pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> 
 }
 
 /// Object `o` (the `k`-th) as a POV-Ray statement wearing its material; pattern
-/// declarations go to `s`, images to `images`. A transmitting material is two
-/// statements: see [`transmitting`].
+/// declarations go to `s`, images to `images`.
+///
+/// A transmitting material is shaded as texfrac shades it: its Phong terms, plus `reflect`
+/// times the mirror ray and `transmit` times the refracted one, and an opaque shadow.
+/// POV-Ray 3.7 (trace.cpp, ComputeLightedTexture) scales a surface's ambient and diffuse,
+/// not its highlight, by the pigment's opacity `1 - t`, weights the refracted ray by `t`
+/// and lets shadow rays through by `t`. So its colours are `rgbt <c, t>`, its ambient and
+/// diffuse are divided by `1 - t`, it has `interior { ior }` and `no_shadow`, and an
+/// opaque copy with `no_image no_reflection` (invisible to camera, refracted and reflected
+/// rays) casts the shadow.
 fn object_statement(
     scene: &Scene,
     k: usize,
@@ -86,23 +94,17 @@ fn object_statement(
 ) -> Result<String, Refusal> {
     let mat = &scene.materials[o.material];
     let p = &mat.phong;
-    if p.transmit > 0.0 {
-        if mat.texture.is_some() || mat.ramp.is_some() {
-            return Err(unsupported(
-                o,
-                "a transmitting material with a texture or height ramp (POV-Ray's \
-                 transparency belongs to the pigment's colours)",
-            ));
-        }
-        return transmitting(o, mat, k, prefix, s, images);
-    }
+    let t = p.transmit.min(MAX_TRANSMIT);
     let (local_pigment, local_normal) = body_pattern(o, k, mat, prefix, s, images)?;
     let local_pigment = local_pigment.map(|lp| format!("{lp} "));
     let pigment = match &mat.ramp {
-        None => format!("pigment {{ rgb {} }}", v3(p.color)),
-        Some(r) => ramp_pigment(o, r),
+        None => format!("pigment {{ {} }}", rgb(p.color, t)),
+        Some(r) => ramp_pigment(o, r, t),
     };
-    let finish = finish(p, 1.0);
+    let mut finish = finish(p, 1.0 - t);
+    if t > 0.0 {
+        let _ = write!(finish, " interior {{ ior {} }}", p.ior);
+    }
     // What the body (not the caps) wears, in the frame the pattern expressions use.
     let looks = Looks {
         body: format!(
@@ -111,8 +113,31 @@ fn object_statement(
         ),
         plain: format!("{pigment} {finish}"),
         patterned: local_pigment.is_some() || !local_normal.is_empty(),
+        bump: mat.bump.as_ref(),
     };
-    object(o, &looks)
+    if t == 0.0 {
+        return Ok(object(o, &looks));
+    }
+    let shadow = Looks {
+        body: "pigment { rgb 0 }".into(),
+        plain: "pigment { rgb 0 }".into(),
+        patterned: false,
+        bump: None,
+    };
+    Ok(format!(
+        "{} {}",
+        with_flags(&object(o, &looks), "no_shadow"),
+        with_flags(&object(o, &shadow), "no_image no_reflection")
+    ))
+}
+
+/// Colour `c` with transmittance `t` (`rgb` when `t` is 0).
+fn rgb(c: DVec3, t: f64) -> String {
+    if t == 0.0 {
+        format!("rgb {}", v3(c))
+    } else {
+        format!("rgbt <{}, {}, {}, {t}>", c.x, c.y, c.z)
+    }
 }
 
 /// The Phong finish of `p` with ambient and diffuse divided by `opacity`.
@@ -131,51 +156,6 @@ fn finish(p: &texfrac_shading::Material, opacity: f64) -> String {
 /// the finish undoes by dividing, so `t` must stay below 1.
 const MAX_TRANSMIT: f64 = 1.0 - 1e-6;
 
-/// A transmitting object, as texfrac shades it: its Phong terms, plus `reflect` times the
-/// mirror ray and `transmit` times the refracted one, and an opaque shadow. POV-Ray 3.7
-/// (trace.cpp, ComputeLightedTexture) scales a surface's ambient and diffuse, not its
-/// highlight, by the pigment's opacity `1 - t`, weights the refracted ray by `t` and lets
-/// shadow rays through by `t`. So the visible object has pigment `rgbt <c, t>`, its ambient
-/// and diffuse divided by `1 - t`, `interior { ior }` and `no_shadow`; an opaque copy with
-/// `no_image no_reflection` (invisible to camera, refracted and reflected rays) casts
-/// the shadow.
-fn transmitting(
-    o: &Object,
-    mat: &SceneMaterial,
-    k: usize,
-    prefix: &str,
-    s: &mut String,
-    images: &mut Vec<PovImage>,
-) -> Result<String, Refusal> {
-    let p = &mat.phong;
-    let t = p.transmit.min(MAX_TRANSMIT);
-    let (_, local_normal) = body_pattern(o, k, mat, prefix, s, images)?;
-    let c = p.color;
-    let glass = format!(
-        "pigment {{ rgbt <{}, {}, {}, {t}> }} {} interior {{ ior {} }}",
-        c.x,
-        c.y,
-        c.z,
-        finish(p, 1.0 - t),
-        p.ior
-    );
-    let looks = Looks {
-        body: format!("{glass} {local_normal}"),
-        plain: glass.clone(),
-        patterned: !local_normal.is_empty(),
-    };
-    let shadow = Looks {
-        body: "pigment { rgb 0 }".into(),
-        plain: "pigment { rgb 0 }".into(),
-        patterned: false,
-    };
-    Ok(format!(
-        "{} {}",
-        with_flags(&object(o, &looks)?, "no_shadow"),
-        with_flags(&object(o, &shadow)?, "no_image no_reflection")
-    ))
-}
-
 /// `statement` (ending in its closing brace) with object modifiers `flags` added.
 fn with_flags(statement: &str, flags: &str) -> String {
     let body = statement.strip_suffix('}').unwrap_or(statement);
@@ -184,11 +164,13 @@ fn with_flags(statement: &str, flags: &str) -> String {
 
 /// What an object wears: on its body (texture and bump patterns included) and where
 /// patterns do not go (caps, meshes, patches).
-struct Looks {
+struct Looks<'a> {
     body: String,
     plain: String,
     /// Whether the body has a texture or bump pattern.
     patterned: bool,
+    /// The bump function, which Bezier patches carry in their vertex normals.
+    bump: Option<&'a texfrac_texture::Bump>,
 }
 
 /// The version, global settings, background and camera.
@@ -255,27 +237,27 @@ fn lights(scene: &Scene, s: &mut String) {
 /// A height ramp as a `gradient y` pigment. POV-Ray's gradient repeats with period 1:
 /// it is scaled over a height range covering both the stops and the object, so nothing
 /// wraps, and the end colours hold beyond the stops as the ramp's do.
-fn ramp_pigment(o: &Object, r: &texfrac_texture::ColorRamp) -> String {
+fn ramp_pigment(o: &Object, r: &texfrac_texture::ColorRamp, t: f64) -> String {
     let b = o.bounds();
     let stops = r.stops();
     let lo = stops[0].0.min(b.min.y) - 1e-3;
     let hi = stops[stops.len() - 1].0.max(b.max.y) + 1e-3;
     let span = hi - lo;
-    let mut map = format!("[0 rgb {}]", v3(stops[0].1));
+    let mut map = format!("[0 {}]", rgb(stops[0].1, t));
     for (h, c) in stops {
-        let _ = write!(map, " [{} rgb {}]", (h - lo) / span, v3(*c));
+        let _ = write!(map, " [{} {}]", (h - lo) / span, rgb(*c, t));
     }
-    let _ = write!(map, " [1 rgb {}]", v3(stops[stops.len() - 1].1));
+    let _ = write!(map, " [1 {}]", rgb(stops[stops.len() - 1].1, t));
     format!(
         "pigment {{ gradient y color_map {{ {map} }} scale <1, {span}, 1> translate <0, {lo}, 0> }}"
     )
 }
 
 /// The object's POV-Ray statement, wearing `looks`.
-fn object(o: &Object, looks: &Looks) -> Result<String, Refusal> {
+fn object(o: &Object, looks: &Looks<'_>) -> String {
     let user = o.transform.affine();
     let (body_look, plain_look) = (&looks.body, &looks.plain);
-    Ok(match &o.spec {
+    match &o.spec {
         ShapeSpec::Sphere {
             center,
             radius,
@@ -334,21 +316,32 @@ fn object(o: &Object, looks: &Looks) -> Result<String, Refusal> {
         ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } => {
             mesh2(o, mesh, plain_look)
         }
-        ShapeSpec::Bezier { .. } if looks.patterned => uv_patches(o, body_look),
+        ShapeSpec::Bezier { .. } if looks.patterned || looks.bump.is_some() => {
+            uv_patches(o, body_look, looks.bump)
+        }
         ShapeSpec::Bezier { patches } => bicubic_patches(o, patches, plain_look),
-    })
+    }
 }
 
 /// Grid cells along each parameter of a patch written as a uv-mapped `mesh2`: as fine as
-/// the `bicubic_patch` tessellation (`u_steps 5`, 32 x 32) of unpatterned patches.
+/// the `bicubic_patch` tessellation (`u_steps 5`, 32 x 32) of unpatterned patches, and
+/// four times finer when the vertex normals carry a bump function.
 const PATCH_GRID: u32 = 32;
+const BUMPED_PATCH_GRID: u32 = 128;
 
-/// Textured Bezier patches as one `mesh2` sampled at the surface's own `P(u, v)` with its
-/// normals and `(u, v)`, wearing `look` through `uv_mapping`, so that the pattern
-/// expressions (`x`, `y` there: see [`param_exprs`]) read the patch's `(u, v)` as ours do.
-fn uv_patches(o: &Object, look: &str) -> String {
+/// Textured or bumped Bezier patches as one `mesh2` sampled at the surface's own
+/// `P(u, v)` with its `(u, v)`, wearing `look` through `uv_mapping`, so that the pattern
+/// expressions (`x`, `y` there: see [`param_exprs`]) read the patch's `(u, v)` as ours
+/// do. The vertex normals are the surface's, perturbed by `bump` as texfrac perturbs them
+/// (Blinn's formula over the patch's own tangents): POV-Ray's normal patterns under
+/// `uv_mapping` perturb along (u, v) axes, not along the surface.
+fn uv_patches(o: &Object, look: &str, bump: Option<&texfrac_texture::Bump>) -> String {
     let shape = o.shape();
-    let n = PATCH_GRID;
+    let n = if bump.is_some() {
+        BUMPED_PATCH_GRID
+    } else {
+        PATCH_GRID
+    };
     let (mut pos, mut nrm, mut uvs, mut faces) =
         (String::new(), String::new(), String::new(), String::new());
     let (mut count, mut tris) = (0u32, 0u32);
@@ -358,8 +351,11 @@ fn uv_patches(o: &Object, look: &str) -> String {
             for i in 0..=n {
                 let uv = DVec2::new(f64::from(i) / f64::from(n), f64::from(j) / f64::from(n));
                 let sp = shape.surface(part, uv).expect("the part exists");
+                let normal = o
+                    .bumped_normal(bump, part, uv, (sp.dpdu, sp.dpdv, sp.n))
+                    .unwrap_or(sp.n);
                 let _ = write!(pos, ", {}", v3(m(sp.p)));
-                let _ = write!(nrm, ", {}", v3(m(sp.n)));
+                let _ = write!(nrm, ", {}", v3(m(normal)));
                 let _ = write!(uvs, ", <{}, {}>", uv.x, uv.y);
                 count += 1;
             }
@@ -593,18 +589,12 @@ fn body_pattern(
         // texfrac shows mesh faces in the plain material (Object::surface_for).
         return Ok((None, String::new()));
     }
-    if matches!(o.spec, ShapeSpec::Bezier { .. }) && mat.bump.is_some() {
-        return Err(unsupported(
-            o,
-            "a bump on a Bezier surface (POV-Ray perturbs uv-mapped normals in (u, v), \
-             not along the surface as Blinn's formula does)",
-        ));
-    }
     let (Some(sm), Some((p1, p2))) = (&o.surface, param_exprs(o)) else {
         return Err(unsupported(o, "a texture or bump on this shape"));
     };
     let lm = sm.map;
     let mut patterns = Patterns {
+        transmit: mat.phong.transmit.min(MAX_TRANSMIT),
         k,
         prefix,
         xi: format!("(({p1} - {}) / {})", lm.b, lm.a),
@@ -618,9 +608,10 @@ fn body_pattern(
         .texture
         .as_ref()
         .map(|layer| patterns.pigment(layer, mat.phong.color));
+    // Bezier patches carry their bumps in their vertex normals (see `uv_patches`).
     let normal = match &mat.bump {
-        Some(bump) => patterns.normal(bump),
-        None => String::new(),
+        Some(bump) if !matches!(o.spec, ShapeSpec::Bezier { .. }) => patterns.normal(bump),
+        _ => String::new(),
     };
     Ok((pigment, normal))
 }
@@ -629,6 +620,8 @@ fn body_pattern(
 /// coordinates `x_i`, `y_i` and the natural parameters as POV-Ray expressions, and where
 /// declarations and images go.
 struct Patterns<'a> {
+    /// Transmittance of the colours written.
+    transmit: f64,
     k: usize,
     prefix: &'a str,
     xi: String,
@@ -678,9 +671,9 @@ impl Patterns<'_> {
         let w = layer.weight;
         let two = |f: String, a: DVec3, b: DVec3| {
             format!(
-                "pigment {{ function {{ {f} }} color_map {{ [0 rgb {}] [1 rgb {}] }} }}",
-                v3(base.lerp(a, w)),
-                v3(base.lerp(b, w))
+                "pigment {{ function {{ {f} }} color_map {{ [0 {}] [1 {}] }} }}",
+                rgb(base.lerp(a, w), self.transmit),
+                rgb(base.lerp(b, w), self.transmit)
             )
         };
         match &layer.texture {
@@ -733,9 +726,9 @@ impl Patterns<'_> {
                 {
                     let _ = write!(
                         map,
-                        " [1 function {{ {TOP} * {name}({sx}, 1 - {sy}, 0).{c} }} color_map {{ [0 rgb {}] [{TOP} rgb {}] }}]",
-                        v3(base * (1.0 - w)),
-                        v3(base * (1.0 - w) + unit * (3.0 * w))
+                        " [1 function {{ {TOP} * {name}({sx}, 1 - {sy}, 0).{c} }} color_map {{ [0 {}] [{TOP} {}] }}]",
+                        rgb(base * (1.0 - w), self.transmit),
+                        rgb(base * (1.0 - w) + unit * (3.0 * w), self.transmit)
                     );
                 }
                 format!("pigment {{ average pigment_map {{{map} }} }}")

@@ -5,7 +5,6 @@ use glam::DVec3;
 use texfrac_geometry::{BasicHit, Bvh, Hit, Ray};
 use texfrac_scene::{Object, Scene};
 use texfrac_shading::{Light, Material, World};
-use texfrac_texture::blinn_normal;
 
 /// A [`Scene`] ready for rays: its bounded objects in a [`Bvh`] (SAH), unbounded ones
 /// (infinite planes) tested apart, both in object order on ties. Scenes of at most
@@ -164,11 +163,9 @@ impl World for SceneWorld<'_> {
     #[inline]
     fn bump(&self, hit: &mut Hit) {
         let o = self.object(hit.object_id);
-        let bump = &self.scene.materials[o.material].bump;
-        if let (Some(bump), Some(s)) = (bump, o.surface_for(hit.part)) {
-            let (_, grad) = bump.eval(s.params.at(hit.uv), &s.map);
-            let g = grad * s.params.scale;
-            hit.ns = blinn_normal(hit.dpdu, hit.dpdv, hit.ng, g.x, g.y);
+        let bump = self.scene.materials[o.material].bump.as_ref();
+        if let Some(ns) = o.bumped_normal(bump, hit.part, hit.uv, (hit.dpdu, hit.dpdv, hit.ng)) {
+            hit.ns = ns;
         }
     }
 

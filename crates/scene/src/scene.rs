@@ -587,6 +587,23 @@ impl Object {
         self.bounds
     }
 
+    /// The shading normal that `bump` (this object's material's bump function) gives at
+    /// `uv` of `part`, where the surface has tangents `dpdu`, `dpdv` and outward normal
+    /// `n`: Blinn's perturbed normal; `None` where no bump applies (no bump, or a part the
+    /// texture square does not cover).
+    pub fn bumped_normal(
+        &self,
+        bump: Option<&Bump>,
+        part: Part,
+        uv: DVec2,
+        (dpdu, dpdv, n): (DVec3, DVec3, DVec3),
+    ) -> Option<DVec3> {
+        let (bump, s) = (bump?, self.surface_for(part)?);
+        let (_, grad) = bump.eval(s.params.at(uv), &s.map);
+        let g = grad * s.params.scale;
+        Some(texfrac_texture::blinn_normal(dpdu, dpdv, n, g.x, g.y))
+    }
+
     /// The texture placement that applies to `part`: textures and bumps cover bodies and
     /// Bezier patches; caps (whose `(u, v)` have no counterpart in the paper's maps) and
     /// mesh faces show the plain material.
