@@ -517,33 +517,63 @@ fn export_writes_both_renderers_scenes_with_their_files() {
     );
 }
 
-/// What POV-Ray cannot show is refused, every object of the scene at once, each with
-/// its place in the file, and nothing is written.
+/// What the POV-Ray exporter used to refuse is expressed: a 240-degree textured cylinder
+/// with one cap, mirror wrapping, a textured glass, a bumped Bezier surface, a textured
+/// infinite plane and a textured mesh; and `--width`/`--height` reach both exports.
 #[test]
-fn export_refuses_what_povray_cannot_show() {
+fn export_expresses_every_feature_of_the_format() {
     let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("m.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
     std::fs::write(
         dir.path().join("s.toml"),
         "[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_deg = 40.0\n\
-         [material.glass]\ntransmit = 0.8\n[material.glass.texture]\ntype = \"checker\"\n\
-         [material.bumpy.bump]\ntype = \"sine\"\nk1 = 0.1\nk2 = 4.0\n\
+         [material.glass]\ntransmit = 0.8\n[material.glass.texture]\ntype = \"checker\"\nwrap = \"mirror\"\n\
+         [material.bumpy.texture]\ntype = \"grid\"\n[material.bumpy.bump]\ntype = \"sine\"\nk1 = 0.6\nk2 = 4.0\n\
          [[object]]\nname = \"ball\"\nshape = \"sphere\"\nradius = 1.0\nmaterial = \"glass\"\n\
          [[object]]\nname = \"sheet\"\nshape = \"bezier\"\npath = \"builtin:wavy-sheet.patches\"\n\
-         material = \"bumpy\"\n",
+         material = \"bumpy\"\n\
+         [[object]]\nname = \"arc\"\nshape = \"cylinder\"\naxis = [0.0, 1.0, 0.0]\nradius = 1.0\n\
+         caps = \"top\"\ntheta_deg = [0.0, 240.0]\nmaterial = \"bumpy\"\n\
+         [[object]]\nname = \"floor\"\nshape = \"plane\"\nmaterial = \"glass\"\n\
+         [[object]]\nname = \"tri\"\nshape = \"mesh\"\npath = \"m.obj\"\nmaterial = \"bumpy\"\n",
     )
     .unwrap();
     let o = texfrac(
-        &["export", "s.toml", "--pov", "s.pov", "--mitsuba", "s.xml"],
+        &[
+            "export",
+            "s.toml",
+            "--pov",
+            "s.pov",
+            "--mitsuba",
+            "s.xml",
+            "--width",
+            "320",
+            "--height",
+            "200",
+        ],
         dir.path(),
     );
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let pov = std::fs::read_to_string(dir.path().join("s.pov")).unwrap();
     assert!(
-        err.contains("s.toml:13:1: ball: a transmitting material with a texture")
-            && err.contains("s.toml:18:1: sheet: a bump on a Bezier surface"),
-        "{err}"
+        pov.contains("clipped_by { union {"),
+        "240 degrees: a union of half-spaces"
     );
-    assert!(files_in(dir.path()) == ["s.toml"], "{:?}", files_in(dir.path()));
+    assert!(
+        pov.contains("rgbt <") && pov.contains("no_image no_reflection"),
+        "glass"
+    );
+    assert!(pov.contains("uv_mapping"), "the textured Bezier surface");
+    assert!(
+        pov.contains("right x*1.6 "),
+        "--width/--height set the aspect"
+    );
+    let xml = std::fs::read_to_string(dir.path().join("s.xml")).unwrap();
+    assert!(xml.contains("name=\"width\" value=\"320\"") && xml.contains("type=\"rectangle\""));
 }
 
 /// Found by the mutation test with a new seed: an infinite plane in a visible-priority

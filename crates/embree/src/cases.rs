@@ -164,6 +164,41 @@ fn sagitta(shape: &dyn Shape, parts: &[Part], n: usize) -> (f64, f64) {
     (1.25 * worst, 1.25 * dev)
 }
 
+/// The smallest radius of curvature of `shape`'s parts, measured on an `n x n` grid of
+/// `(u, v)` per part as the largest turn of the normal per unit of arc between grid
+/// neighbours, over 1.25 for the curvature between the samples (as [`sagitta`] allows
+/// for the distance between them); floored at `floor` (a cone's apex turns the normal
+/// without bound). For a free-form surface this is what the silhouette band needs: a
+/// wave's crest or trough is a silhouette too.
+pub(crate) fn measured_curvature_radius(shape: &dyn Shape, n: usize, floor: f64) -> f64 {
+    let mut kappa = 0.0f64;
+    for part in shape.parts().iter() {
+        let at = |i: usize, j: usize| {
+            let uv = DVec2::new(i as f64 / n as f64, j as f64 / n as f64);
+            shape.surface(part, uv).expect("part exists")
+        };
+        for j in 0..=n {
+            for i in 0..=n {
+                let a = at(i, j);
+                for b in [(i < n).then(|| at(i + 1, j)), (j < n).then(|| at(i, j + 1))]
+                    .into_iter()
+                    .flatten()
+                {
+                    let arc = (b.p - a.p).length();
+                    if arc > 0.0 {
+                        kappa = kappa.max(a.n.dot(b.n).clamp(-1.0, 1.0).acos() / arc);
+                    }
+                }
+            }
+        }
+    }
+    if kappa > 0.0 {
+        (1.0 / (1.25 * kappa)).max(floor)
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// Distance-like implicit function of a capped frustum from `base` along `axis`: the
 /// largest of the signed distances to the side (measured across the axis) and to the two
 /// end planes; zero exactly on the surface.

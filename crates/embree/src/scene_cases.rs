@@ -17,7 +17,7 @@ use glam::DVec3;
 use texfrac_geometry::{Shape, TriangleMesh};
 use texfrac_scene::{Object, Scene, ShapeSpec};
 
-use crate::cases::{Extent, tessellated_case};
+use crate::cases::{Extent, measured_curvature_radius, tessellated_case};
 use crate::verify::{Case, EmbreeGeometry, Representation};
 
 /// The cases of `scene`'s objects (named `SCENE/OBJECT`) at tessellation fineness `n`,
@@ -70,13 +70,20 @@ fn object_case(name: &str, o: &Object, n: usize) -> Result<Case, String> {
                 o.transform.point(*center),
                 radius * s,
             )),
-            None => Ok(tessellated(name, o, shape, n, extent, 0.0)),
+            None => {
+                let floor = 0.05 * extent.scale;
+                let r = measured_curvature_radius(shape.as_ref(), n, floor).min(extent.scale);
+                Ok(tessellated(name, o, shape, n, extent, r))
+            }
         },
         ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } => {
             same_triangles(name, o, mesh, extent)
         }
         _ => {
-            let radius = curvature_radius(o).unwrap_or(extent.scale);
+            let floor = 0.05 * extent.scale;
+            let measured = measured_curvature_radius(shape.as_ref(), n, floor);
+            let radius = curvature_radius(o).map_or(measured, |r| r.min(measured));
+            let radius = radius.min(extent.scale);
             Ok(tessellated(name, o, shape, n, extent, radius))
         }
     }
@@ -84,7 +91,7 @@ fn object_case(name: &str, o: &Object, n: usize) -> Result<Case, String> {
 
 /// The smallest radius of curvature of a quadric body, through the transform's smallest
 /// stretch (a pointed cone's tip is floored at a twentieth of its base radius, as the
-/// built-in cone's is); `None` for flat and free-form shapes.
+/// built-in cone's is); `None` for flat and free-form shapes, whose radius is measured.
 fn curvature_radius(o: &Object) -> Option<f64> {
     let m = o.transform.affine().matrix3;
     let stretch = [DVec3::X, DVec3::Y, DVec3::Z]
@@ -113,7 +120,7 @@ fn tessellated(
     mut extent: Extent,
     radius: f64,
 ) -> Case {
-    extent.min_radius = if radius > 0.0 { radius } else { extent.scale };
+    extent.min_radius = radius;
     let what = format!(
         "{} `{}` of the scene vs a tessellation",
         o.spec.kind(),

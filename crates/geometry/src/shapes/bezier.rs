@@ -238,8 +238,8 @@ impl BezierPatch {
     }
 
     /// Seed for leaf `leaf`: where the ray crosses its corner quad (two triangles), or
-    /// its centre.
-    fn seed(&self, ray: &Ray, leaf: &Leaf) -> (DVec2, f64) {
+    /// its centre; and whether the quad was crossed.
+    fn seed(&self, ray: &Ray, leaf: &Leaf) -> (DVec2, f64, bool) {
         let [a, b, c, d] = leaf.corners;
         let local = |s: f64, r: f64| DVec2::new(leaf.u0 + s * leaf.size, leaf.v0 + r * leaf.size);
         for (p0, p1, p2, map) in [(a, b, c, 0), (a, c, d, 1)] {
@@ -250,7 +250,7 @@ impl BezierPatch {
                 } else {
                     (w[1], w[1] + w[2])
                 };
-                return (local(s, r), t);
+                return (local(s, r), t, true);
             }
         }
         let centre = local(0.5, 0.5);
@@ -258,27 +258,81 @@ impl BezierPatch {
         (
             centre,
             (p - ray.origin).dot(ray.dir) / ray.dir.length_squared(),
+            false,
         )
     }
 
-    /// All converged hits with `t` in `(0, t_max)`, nearest first is not guaranteed.
+    /// The nearest converged hit in `leaf` with `t` in `(0, t_max)`. Newton from one seed
+    /// finds one root, and from a grazing ray's seed it may run off to a root in another
+    /// leaf; so where the ray meets the leaf's hull but Newton found nothing in the leaf,
+    /// or the ray misses the corner quad (it grazes a crest or trough, where the surface
+    /// may cross it twice), the leaf's four quarters are searched too, down to
+    /// [`REFINE_LEVELS`] levels, so that the nearer of two close roots is not lost.
     fn hit_in_leaf(&self, ray: &Ray, leaf: &Leaf, t_max: f64) -> Option<(DVec2, f64, f64)> {
-        let (uv, t) = self.seed(ray, leaf);
-        let (uv, t, r) = self.newton(ray, uv, t)?;
-        let slack = 1e-9;
-        let inside = uv.x >= leaf.u0 - slack
-            && uv.x <= leaf.u0 + leaf.size + slack
-            && uv.y >= leaf.v0 - slack
-            && uv.y <= leaf.v0 + leaf.size + slack;
-        let in_patch =
-            uv.cmpge(DVec2::splat(-slack)).all() && uv.cmple(DVec2::splat(1.0 + slack)).all();
-        (inside && in_patch && t > 0.0 && t < t_max).then_some((
-            uv.clamp(DVec2::ZERO, DVec2::ONE),
-            t,
-            r,
-        ))
+        self.hit_in_rect(ray, leaf, t_max, REFINE_LEVELS)
+    }
+
+    fn hit_in_rect(
+        &self,
+        ray: &Ray,
+        leaf: &Leaf,
+        t_max: f64,
+        levels: u32,
+    ) -> Option<(DVec2, f64, f64)> {
+        let (uv, t, crossed) = self.seed(ray, leaf);
+        let mut best = self.newton(ray, uv, t).and_then(|(uv, t, r)| {
+            let slack = 1e-9;
+            let inside = uv.x >= leaf.u0 - slack
+                && uv.x <= leaf.u0 + leaf.size + slack
+                && uv.y >= leaf.v0 - slack
+                && uv.y <= leaf.v0 + leaf.size + slack;
+            let in_patch =
+                uv.cmpge(DVec2::splat(-slack)).all() && uv.cmple(DVec2::splat(1.0 + slack)).all();
+            (inside && in_patch && t > 0.0 && t < t_max).then_some((
+                uv.clamp(DVec2::ZERO, DVec2::ONE),
+                t,
+                r,
+            ))
+        });
+        if !crossed || best.is_some() || levels == 0 {
+            return best;
+        }
+        let half = 0.5 * leaf.size;
+        for (du, dv) in [(0.0, 0.0), (half, 0.0), (0.0, half), (half, half)] {
+            let (u0, v0) = (leaf.u0 + du, leaf.v0 + dv);
+            let cp = self.sub_patch(u0, u0 + half, v0, v0 + half);
+            let hull = cp
+                .iter()
+                .flatten()
+                .fold(Aabb::new(cp[0][0], cp[0][0]), |b, &p| {
+                    b.union(&Aabb::new(p, p))
+                });
+            let reach = best.map_or(t_max, |b| b.1);
+            if hull.hit_interval(ray, reach).is_none() {
+                continue;
+            }
+            let c = |u: f64, v: f64| self.position(DVec2::new(u, v));
+            let child = Leaf {
+                u0,
+                v0,
+                size: half,
+                corners: [
+                    c(u0, v0),
+                    c(u0 + half, v0),
+                    c(u0 + half, v0 + half),
+                    c(u0, v0 + half),
+                ],
+            };
+            if let Some(h) = self.hit_in_rect(ray, &child, reach, levels - 1) {
+                best = Some(h);
+            }
+        }
+        best
     }
 }
+
+/// Levels of quartering of a leaf that a ray meets without crossing its corner quad.
+const REFINE_LEVELS: u32 = 1;
 
 /// Plain Moeller-Trumbore, used only to seed Newton.
 fn ray_triangle(ray: &Ray, p0: DVec3, p1: DVec3, p2: DVec3) -> Option<(f64, [f64; 3])> {
@@ -426,6 +480,43 @@ mod tests {
             "near the apex the normal points up or down: {}",
             s.n
         );
+    }
+
+    /// A ray grazing a wave crosses it twice 0.12 apart, in neighbouring sub-patches:
+    /// Newton seeded in the first one ran off to the second root, so the nearer crossing
+    /// was lost (found by `texfrac verify --embree` on tests/scenes/patches.toml, where a
+    /// 600 x 600 tessellation hits at 5.354 and texfrac answered 5.472).
+    #[test]
+    fn a_grazing_ray_gets_the_nearer_of_two_close_roots() {
+        let cp: [[DVec3; 4]; 4] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                let (x, z) = (i as f64 / 3.0 * 1.5, j as f64 / 3.0 * 2.0 - 1.0);
+                DVec3::new(x, 0.3 * (2.2 * x).sin() + 0.25 * (1.7 * z).cos(), z)
+            })
+        });
+        let patch = BezierPatch::new(cp).unwrap();
+        let ray = Ray::new(
+            DVec3::new(
+                -4.684706687927246,
+                0.43535059690475464,
+                0.062169503420591354,
+            ),
+            DVec3::new(
+                0.9995381832122803,
+                -0.018727809190750122,
+                -0.02393176592886448,
+            ),
+        );
+        let hit = patch
+            .intersect(&ray, f64::INFINITY)
+            .expect("the ray crosses the wave");
+        assert!(
+            (hit.t - 5.354).abs() < 2e-3,
+            "t = {} (the farther root is 5.472)",
+            hit.t
+        );
+        let on_surface = patch.derivatives(hit.uv).0;
+        assert!((on_surface - ray.at(hit.t)).length() < 1e-9);
     }
 
     #[test]

@@ -1,0 +1,157 @@
+//! Every feature of the scene format reaches both exporters without a refusal: each shape
+//! kind the schema lists (with each of its cap and azimuth options), under a plain and a
+//! mirroring, non-uniformly scaling transform, in each material variant (every texture
+//! kind, every bump kind, every wrap mode, height ramps, mirror and glass). The kinds come
+//! from the schema itself, so a new shape, texture or bump kind joins the walk, and an
+//! exporter that cannot express it fails here.
+
+use texfrac_export::{MitsubaMode, MitsubaOptions, to_mitsuba, to_povray};
+use texfrac_scene::format::{TABLES, Table};
+use texfrac_scene::parse_scene_in;
+
+const CAMERA: &str = "[camera]\neye = [0.0, 1.0, 6.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_deg = 40.0\n\
+    [render]\nwidth = 32\nheight = 32\n[[light]]\ntype = \"point\"\nposition = [2.0, 5.0, 4.0]\n";
+
+fn kinds(path: &str) -> Vec<&'static Table> {
+    TABLES
+        .iter()
+        .filter(|t| t.path == path && t.kind.is_some())
+        .collect()
+}
+
+/// A kind's table body: its tag and the example of every key it requires (for a surface
+/// given by inline patches or a file, the file), then `extra`.
+fn body(t: &Table, extra: &str) -> String {
+    let (tag, name) = t.kind.expect("a kind");
+    let mut s = format!("{tag} = \"{name}\"\n");
+    for k in t.keys {
+        let file_choice = k.default.starts_with("one of") && k.name == "path";
+        if k.default == "required" || file_choice {
+            s += &format!("{} = {}\n", k.name, k.example);
+        }
+    }
+    s + extra
+}
+
+/// The material variants: plain, each texture kind under each wrap mode, each bump kind,
+/// a height ramp, a mirror, a glass (plain and textured).
+fn materials() -> Vec<String> {
+    let mut v = vec![
+        String::new(),
+        "ramp = [[0.0, 0.1, 0.2, 0.3], [1.0, 0.9, 0.8, 0.7]]\n".into(),
+    ];
+    for t in kinds("material.NAME.texture") {
+        for wrap in ["repeat", "clamp", "mirror"] {
+            let extra = format!("wrap = \"{wrap}\"\n");
+            v.push(format!("[material.m.texture]\n{}", body(t, &extra)));
+        }
+    }
+    for t in kinds("material.NAME.bump") {
+        v.push(format!("[material.m.bump]\n{}", body(t, "")));
+    }
+    v.push("reflect = 0.8\n".into());
+    v.push("transmit = 0.7\nior = 1.4\n".into());
+    let checker = kinds("material.NAME.texture")[0];
+    v.push(format!(
+        "transmit = 0.5\n[material.m.texture]\n{}",
+        body(checker, "")
+    ));
+    v
+}
+
+/// Each shape kind with each of its cap and azimuth options.
+fn objects() -> Vec<String> {
+    let mut v = Vec::new();
+    for t in kinds("object") {
+        let has = |key: &str| t.keys.iter().any(|k| k.name == key);
+        let mut extras = vec![String::new()];
+        if has("caps") {
+            extras = ["both", "none", "bottom", "top"]
+                .iter()
+                .map(|c| format!("caps = \"{c}\"\n"))
+                .collect();
+        }
+        if has("theta_deg") {
+            let thetas = ["[0.0, 120.0]", "[-30.0, 210.0]"];
+            let more: Vec<String> = extras
+                .iter()
+                .flat_map(|e| thetas.iter().map(move |th| format!("{e}theta_deg = {th}\n")))
+                .collect();
+            extras.extend(more);
+        }
+        if t.kind == Some(("shape", "plane")) {
+            extras.push("size = [2.0, 3.0]\n".into());
+        }
+        v.extend(extras.iter().map(|e| body(t, e)));
+    }
+    v
+}
+
+#[test]
+fn every_feature_of_the_format_is_exported_without_refusal() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("mesh.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n",
+    )
+    .unwrap();
+    let transforms = [
+        "",
+        "transform = { scale = [-1.2, 0.8, 1.0], rotate_deg = [10.0, 30.0, 0.0], translate = [0.1, 0.0, 0.0] }\n",
+    ];
+    let mut exported = 0;
+    let mut refused = Vec::new();
+    for object in objects() {
+        for material in materials() {
+            for transform in transforms {
+                let text = format!(
+                    "{CAMERA}[material.m]\n{material}[[object]]\n{object}{transform}material = \"m\"\n"
+                );
+                let scene = parse_scene_in(&text, "walk.toml", dir.path())
+                    .unwrap_or_else(|e| panic!("{e}\n{text}"));
+                if let Err(e) = to_povray(&scene, "walk") {
+                    refused.push(format!("{e}\n{text}"));
+                }
+                for mode in [MitsubaMode::Aov, MitsubaMode::Diffuse] {
+                    let opt = MitsubaOptions {
+                        grid: 4,
+                        bitmap: 8,
+                        mode,
+                        ..MitsubaOptions::default()
+                    };
+                    assert!(to_mitsuba(&scene, &opt).xml.contains("<shape"), "{text}");
+                }
+                exported += 1;
+            }
+        }
+    }
+    assert!(
+        refused.is_empty(),
+        "{} refusals, the first:\n{}",
+        refused.len(),
+        refused[0]
+    );
+    assert!(exported > 500, "{exported} scenes walked");
+}
+
+/// A refusal names the place, the object and what it has, one line each, all at once.
+#[test]
+fn refusals_read_as_scene_errors() {
+    use texfrac_export::{ExportError, Refusal};
+    let refusal = |object: &str, line, what: &str| Refusal {
+        renderer: "POV-Ray",
+        object: object.into(),
+        origin: Some(texfrac_scene::Origin {
+            file: "s.toml".into(),
+            line,
+            column: 1,
+        }),
+        what: what.into(),
+    };
+    let e = ExportError::Unsupported(vec![refusal("a", 3, "x"), refusal("b", 9, "y")]);
+    assert_eq!(
+        e.to_string(),
+        "s.toml:3:1: a: x cannot be exported to POV-Ray\n\
+         s.toml:9:1: b: y cannot be exported to POV-Ray"
+    );
+}
