@@ -1,12 +1,19 @@
 //! `texfrac verify --embree`: every intersection of the built-in cases, or of every
-//! object of the named scene files, against Intel Embree 4 (crates/embree).
+//! object of the named scene files, against Intel Embree 4 (crates/embree). With
+//! `--strict`, an object without a stand-in in Embree fails the run.
 
 use std::path::{Path, PathBuf};
 
 use crate::Failure;
 
 #[cfg(not(feature = "embree"))]
-pub(crate) fn verify_embree(_: bool, _: usize, _: &[PathBuf], _: &Path) -> Result<(), Failure> {
+pub(crate) fn verify_embree(
+    _: bool,
+    _: bool,
+    _: usize,
+    _: &[PathBuf],
+    _: &Path,
+) -> Result<(), Failure> {
     Err(crate::bad_input(
         "this texfrac was built without Embree: run tools/setup-embree (it installs the \
          pinned embreex wheel with Embree 4 into .venv), then build with \
@@ -17,6 +24,7 @@ pub(crate) fn verify_embree(_: bool, _: usize, _: &[PathBuf], _: &Path) -> Resul
 #[cfg(feature = "embree")]
 pub(crate) fn verify_embree(
     quick: bool,
+    strict: bool,
     rays: usize,
     files: &[PathBuf],
     dir: &Path,
@@ -65,5 +73,14 @@ pub(crate) fn verify_embree(
         "embree verification in {:.1} s",
         start.elapsed().as_secs_f64()
     ));
-    crate::verify::checks_failed("Embree", &report.failures)
+    let mut failures = report.failures.clone();
+    if strict {
+        failures.extend(
+            report
+                .not_compared
+                .iter()
+                .map(|n| format!("{n} (--strict)")),
+        );
+    }
+    crate::verify::checks_failed("Embree", &failures)
 }

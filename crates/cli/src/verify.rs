@@ -64,7 +64,7 @@ pub(crate) fn verify(a: VerifyArgs, dir: &Path) -> Result<(), Failure> {
         } else {
             dir.to_path_buf()
         };
-        crate::embree::verify_embree(a.quick, a.rays, &files, &embree_dir)
+        crate::embree::verify_embree(a.quick, a.strict, a.rays, &files, &embree_dir)
     } else {
         Ok(())
     };

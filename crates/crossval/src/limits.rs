@@ -338,3 +338,46 @@ pub fn judge(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// docs/scene-format.md states the defaults for scene files (from the schema); they
+    /// are these, name for name, and every name the `[verify]` table takes has one.
+    #[test]
+    fn the_documented_defaults_are_the_ones_applied() {
+        let table = texfrac_scene::format::TABLES
+            .iter()
+            .find(|t| t.path == "verify")
+            .unwrap();
+        let names: Vec<&str> = table.keys.iter().map(|k| k.name).collect();
+        let ours: Vec<&str> = SCENE_DEFAULTS.iter().map(|d| d.0).collect();
+        assert_eq!(names, ours);
+        let limit_names: Vec<&str> = texfrac_scene::VERIFY_LIMITS.iter().map(|l| l.0).collect();
+        assert_eq!(limit_names, ours);
+        for (k, (_, v)) in table.keys.iter().zip(SCENE_DEFAULTS) {
+            assert_eq!(k.default.parse::<f64>().unwrap(), *v, "{}", k.name);
+        }
+    }
+
+    /// A `[verify]` entry replaces its default, with its reason and place; the others
+    /// keep the default's reason.
+    #[test]
+    fn a_scene_limit_carries_its_reason_and_place() {
+        let text = format!(
+            "{}\n[verify]\npovray_flip = {{ limit = 0.05, reason = \"fine grid lines\" }}\n",
+            texfrac_scene::figure("quadrics").unwrap().toml
+        );
+        let scene = texfrac_scene::parse_scene(&text, "q.toml").unwrap();
+        let limits = scene_limits(&scene);
+        let flip = limits.iter().find(|l| l.name == "povray_flip").unwrap();
+        assert_eq!(flip.value, 0.05);
+        assert_eq!(flip.reason, "fine grid lines");
+        let line = text.lines().count();
+        // The place of its value (`povray_flip = ` is 14 characters).
+        assert_eq!(flip.source, LimitSource::Scene(format!("q.toml:{line}:15")));
+        let psnr = limits.iter().find(|l| l.name == "povray_psnr_db").unwrap();
+        assert!(psnr.at_least && psnr.source == LimitSource::Default);
+    }
+}

@@ -75,7 +75,11 @@ fn objects() -> Vec<String> {
             let thetas = ["[0.0, 120.0]", "[-30.0, 210.0]"];
             let more: Vec<String> = extras
                 .iter()
-                .flat_map(|e| thetas.iter().map(move |th| format!("{e}theta_deg = {th}\n")))
+                .flat_map(|e| {
+                    thetas
+                        .iter()
+                        .map(move |th| format!("{e}theta_deg = {th}\n"))
+                })
                 .collect();
             extras.extend(more);
         }

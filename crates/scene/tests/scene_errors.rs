@@ -33,6 +33,34 @@ struct Case {
 const CASES: &[Case] = &[
     Case {
         figure: "quadrics",
+        from: "[camera]",
+        to: "[verify]\npovray_psnr = { limit = 30.0, reason = \"x\" }\n[camera]",
+        field: "verify.povray_psnr",
+        reason: "unknown field `povray_psnr`",
+    },
+    Case {
+        figure: "quadrics",
+        from: "[camera]",
+        to: "[verify]\npovray_flip = { limit = -1.0, reason = \"x\" }\n[camera]",
+        field: "verify.povray_flip.limit",
+        reason: "must be finite and >= 0, got -1",
+    },
+    Case {
+        figure: "quadrics",
+        from: "[camera]",
+        to: "[verify]\npovray_flip = { limit = 0.1, reason = \" \" }\n[camera]",
+        field: "verify.povray_flip.reason",
+        reason: "must say why this scene needs its own limit",
+    },
+    Case {
+        figure: "quadrics",
+        from: "[camera]",
+        to: "[verify]\npovray_flip = { limit = 0.1 }\n[camera]",
+        field: "verify.povray_flip",
+        reason: "missing field `reason`",
+    },
+    Case {
+        figure: "quadrics",
         from: "radius = 1.0",
         to: "radius = -1.0",
         field: "object[0].radius",

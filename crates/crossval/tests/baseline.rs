@@ -1,0 +1,116 @@
+//! Baselines: written twice with no change they are the same bytes; held against, an
+//! unchanged scene passes and a slightly degraded one fails although every check is still
+//! inside its absolute limit. The peers' renders are the stored ones of the quadrics
+//! figure (reference/quadrics/), placed where a baseline keeps them, so no external
+//! renderer runs here.
+
+use std::path::{Path, PathBuf};
+
+use texfrac_crossval::{Options, Subject, run};
+
+fn reference(file: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../reference/quadrics")
+        .join(file)
+}
+
+/// Every file under `dir` with its bytes, sorted by path.
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(snapshot(&p));
+        } else {
+            out.push((p.clone(), std::fs::read(&p).unwrap()));
+        }
+    }
+    out.sort();
+    out
+}
+
+fn options(scene: &Path, baseline: &Path, update: bool) -> Options {
+    Options {
+        size: Some(128),
+        povray: false,
+        mitsuba: false,
+        subjects: vec![Subject::File(scene.to_path_buf())],
+        baseline: Some(baseline.to_path_buf()),
+        update_baseline: update,
+        ..Options::full()
+    }
+}
+
+#[test]
+fn a_baseline_is_deterministic_and_catches_a_small_degradation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (base, out) = (tmp.path().join("baseline"), tmp.path().join("out"));
+    std::fs::create_dir_all(base.join("quadrics")).unwrap();
+    for (from, to) in [
+        ("povray-128.png", "povray.png"),
+        ("mitsuba-aov-128.exr", "mitsuba-aov.exr"),
+        ("mitsuba-diffuse-128.exr", "mitsuba-diffuse.exr"),
+    ] {
+        std::fs::copy(reference(from), base.join("quadrics").join(to)).unwrap();
+    }
+    let text = texfrac_scene::figure("quadrics").unwrap().toml;
+    let scene = tmp.path().join("quadrics.toml");
+    std::fs::write(&scene, text).unwrap();
+    let quiet = |_: texfrac_render::Step<'_>| {};
+
+    let written = run(&options(&scene, &base, true), &out, &quiet).unwrap();
+    assert!(written.passed(), "{:?}", written.failures);
+    let first = snapshot(&base);
+    run(&options(&scene, &base, true), &out, &quiet).unwrap();
+    assert!(
+        first == snapshot(&base),
+        "writing the baseline again changed it"
+    );
+
+    let same = run(&options(&scene, &base, false), &out, &quiet).unwrap();
+    assert!(same.passed(), "{:?}", same.failures);
+    let b = same.cases[0]
+        .baseline
+        .as_ref()
+        .expect("held against the baseline");
+    assert_eq!(b.texfrac_changed_pixels, Some(0));
+
+    // The sphere 0.1% larger: still inside every absolute limit, but worse than stored.
+    std::fs::write(
+        &scene,
+        text.replacen("radius = 1.0\n", "radius = 1.001\n", 1),
+    )
+    .unwrap();
+    let worse = run(&options(&scene, &base, false), &out, &quiet).unwrap();
+    let case = &worse.cases[0];
+    assert!(case.checks.iter().all(|c| c.passed), "{:?}", case.checks);
+    let b = case.baseline.as_ref().unwrap();
+    eprintln!("{:#?}", b.regressions);
+    assert!(
+        b.regressions
+            .iter()
+            .any(|r| r.starts_with("mitsuba_depth_p99")),
+        "{:?}",
+        b.regressions
+    );
+    assert!(!worse.passed() && b.texfrac_changed_pixels.unwrap() > 0);
+}
+
+/// A scene the baseline does not hold is an error naming the remedy, not a pass.
+#[test]
+fn a_scene_missing_from_the_baseline_is_an_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = tmp.path().join("baseline");
+    std::fs::create_dir_all(&base).unwrap();
+    std::fs::write(base.join("baseline.json"), "{\"format\": 1, \"cases\": []}").unwrap();
+    let scene = tmp.path().join("q.toml");
+    std::fs::write(&scene, texfrac_scene::figure("quadrics").unwrap().toml).unwrap();
+    let e = run(
+        &options(&scene, &base, false),
+        &tmp.path().join("out"),
+        &|_| {},
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("no baseline for `q`"), "{e}");
+    assert!(e.to_string().contains("--update-baseline"), "{e}");
+}
