@@ -102,7 +102,9 @@ fn mitsuba_through(python: &Path) -> Result<String, String> {
     Ok(String::from_utf8_lossy(&out.stdout).trim().to_owned())
 }
 
-/// The first interpreter of [`candidates`] that imports a Mitsuba of the 3 series.
+/// The first interpreter that imports a Mitsuba of the 3 series: `explicit` (or
+/// `TEXFRAC_PYTHON`), else the `.venv/bin/python` of the working directory or the nearest
+/// folder above it, else `python3`.
 pub fn find_mitsuba(explicit: Option<&Path>) -> Result<MitsubaPython, Error> {
     let mut tried = Vec::new();
     for python in candidates(explicit) {

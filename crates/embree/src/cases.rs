@@ -3,7 +3,8 @@
 use glam::{DVec2, DVec3};
 use texfrac_fractal::{Terrain, TerrainParams};
 use texfrac_geometry::{
-    BezierSurface, Caps, Cone, Cylinder, Part, Shape, Sphere, Transform, Transformed, TriangleMesh,
+    BezierSurface, Caps, Cone, Cylinder, GeometryError, Part, Shape, Sphere, Transform,
+    Transformed, TriangleMesh,
 };
 
 use crate::verify::{Case, EmbreeGeometry, Representation};
@@ -13,33 +14,49 @@ fn widen(p: &[[f32; 3]]) -> Vec<DVec3> {
     p.iter().map(|v| DVec3::from(v.map(f64::from))).collect()
 }
 
-/// A sphere of radius 1.3 about `(0.4, -0.2, 0.7)` against `SPHERE_POINT`.
-pub fn sphere() -> Case {
-    let (c, r) = (DVec3::new(0.4, -0.2, 0.7), 1.3);
+/// `ours`, a sphere of radius `r` about `c`, against Embree's `SPHERE_POINT` at the
+/// f32-rounded centre and radius, with the exact implicit oracle.
+pub(crate) fn sphere_point_case(
+    name: &str,
+    description: String,
+    ours: Box<dyn Shape>,
+    c: DVec3,
+    r: f64,
+) -> Case {
     let c32 = c.as_vec3();
-    let s = Sphere::new(r).unwrap();
     Case {
-        name: "sphere".into(),
-        description: "sphere r = 1.3 vs Embree SPHERE_POINT".into(),
-        // Our sphere sits at the f32-rounded centre, so both have the same geometry.
-        ours: Box::new(Transformed::new(
-            s,
-            Transform::translate(c32.as_dvec3()).unwrap(),
-        )),
+        name: name.into(),
+        description,
+        ours,
         embree: EmbreeGeometry::Spheres(vec![[c32.x, c32.y, c32.z, r as f32]]),
         representation: Representation::Analytic,
-        center: c32.as_dvec3(),
+        center: c,
         scale: r,
         min_radius: r,
         radius_at: None,
         boundary: Vec::new(),
         rims: Vec::new(),
         grid: None,
-        implicit: Some(Box::new(move |p: DVec3| (p - c32.as_dvec3()).length() - r)),
+        implicit: Some(Box::new(move |p: DVec3| (p - c).length() - r)),
         closed: true,
         embree_trusted: true,
         robust: false,
     }
+}
+
+/// A sphere of radius 1.3 about `(0.4, -0.2, 0.7)` against `SPHERE_POINT`.
+pub fn sphere() -> Case {
+    let r = 1.3;
+    // Our sphere sits at the f32-rounded centre, so both have the same geometry.
+    let c = DVec3::new(0.4, -0.2, 0.7).as_vec3().as_dvec3();
+    let ours = Transformed::new(Sphere::new(r).unwrap(), Transform::translate(c).unwrap());
+    sphere_point_case(
+        "sphere",
+        "sphere r = 1.3 vs Embree SPHERE_POINT".into(),
+        Box::new(ours),
+        c,
+        r,
+    )
 }
 
 /// A capped cylinder or frustum from `base` along `axis` with radii `r0`, `r1`, against
@@ -367,29 +384,31 @@ pub fn bezier(n: usize) -> Case {
     )
 }
 
-/// A fractal terrain (levels `levels`) against the very same triangles, with
-/// `RTC_SCENE_FLAG_ROBUST` off or on.
-pub fn terrain(levels: u32, robust: bool) -> Case {
-    let p = TerrainParams::reference(levels);
-    let m = Terrain::generate(&p).unwrap().mesh(2.0);
-    let mesh = TriangleMesh::new(widen(&m.positions), m.triangles.clone(), None).unwrap();
-    Case {
-        name: format!("terrain-{levels}{}", if robust { "-robust" } else { "" }),
-        description: format!(
-            "fractal terrain level {levels} ({} triangles), the same f32 triangles, robust flag {}",
-            m.triangles.len(),
-            if robust { "on" } else { "off" }
-        ),
+/// Triangles given as f32 `positions` against the very same triangles: our mesh is
+/// built from Embree's vertices, so the two agree to single precision. `spacing` is the
+/// edge length the edge band is measured against (a grid's spacing, a mesh's shortest
+/// edge); `extent` where the mesh sits. Fails when the triangles do not make a mesh.
+pub(crate) fn same_triangles_case(
+    name: String,
+    description: String,
+    (positions, triangles): (Vec<[f32; 3]>, Vec<[u32; 3]>),
+    (center, scale): (DVec3, f64),
+    spacing: f64,
+    robust: bool,
+) -> Result<Case, GeometryError> {
+    let mesh = TriangleMesh::new(widen(&positions), triangles.clone(), None)?;
+    Ok(Case {
+        name,
+        description,
         ours: Box::new(mesh),
         embree: EmbreeGeometry::Triangles {
-            positions: m.positions,
-            triangles: m.triangles,
+            positions,
+            triangles,
         },
         representation: Representation::SameTriangles,
-        center: DVec3::ZERO,
-        scale: 1.5,
-        // For meshes: the grid spacing, against which the edge band is measured.
-        min_radius: 2.0 / f64::from(1u32 << levels),
+        center,
+        scale,
+        min_radius: spacing,
         radius_at: None,
         boundary: Vec::new(),
         rims: Vec::new(),
@@ -398,7 +417,27 @@ pub fn terrain(levels: u32, robust: bool) -> Case {
         closed: false,
         embree_trusted: true,
         robust,
-    }
+    })
+}
+
+/// A fractal terrain (levels `levels`) against the very same triangles, with
+/// `RTC_SCENE_FLAG_ROBUST` off or on.
+pub fn terrain(levels: u32, robust: bool) -> Case {
+    let p = TerrainParams::reference(levels);
+    let m = Terrain::generate(&p).unwrap().mesh(2.0);
+    same_triangles_case(
+        format!("terrain-{levels}{}", if robust { "-robust" } else { "" }),
+        format!(
+            "fractal terrain level {levels} ({} triangles), the same f32 triangles, robust flag {}",
+            m.triangles.len(),
+            if robust { "on" } else { "off" }
+        ),
+        (m.positions, m.triangles),
+        (DVec3::ZERO, 1.5),
+        2.0 / f64::from(1u32 << levels),
+        robust,
+    )
+    .expect("a terrain is a valid mesh")
 }
 
 /// The capped cylinder and frustum of [`all`] again, against tessellations instead of

@@ -17,8 +17,10 @@ use glam::DVec3;
 use texfrac_geometry::{Shape, TriangleMesh};
 use texfrac_scene::{Object, Scene, ShapeSpec};
 
-use crate::cases::{Extent, measured_curvature_radius, tessellated_case};
-use crate::verify::{Case, EmbreeGeometry, Representation};
+use crate::cases::{
+    Extent, measured_curvature_radius, same_triangles_case, sphere_point_case, tessellated_case,
+};
+use crate::verify::Case;
 
 /// The cases of `scene`'s objects (named `SCENE/OBJECT`) at tessellation fineness `n`,
 /// and what could not be compared, with the reason.
@@ -64,8 +66,12 @@ fn object_case(name: &str, o: &Object, n: usize) -> Result<Case, String> {
             radius,
             theta,
         } if theta.span() >= std::f64::consts::TAU - 1e-12 => match similarity_scale(o) {
-            Some(s) => Ok(sphere_case(
+            Some(s) => Ok(sphere_point_case(
                 name,
+                format!(
+                    "sphere r = {} of the scene vs Embree SPHERE_POINT",
+                    radius * s
+                ),
                 shape,
                 o.transform.point(*center),
                 radius * s,
@@ -129,28 +135,6 @@ fn tessellated(
     tessellated_case(name, &what, shape, n, extent, None)
 }
 
-fn sphere_case(name: &str, shape: Box<dyn Shape>, c: DVec3, r: f64) -> Case {
-    let c32 = c.as_vec3();
-    Case {
-        name: name.into(),
-        description: format!("sphere r = {r} of the scene vs Embree SPHERE_POINT"),
-        ours: shape,
-        embree: EmbreeGeometry::Spheres(vec![[c32.x, c32.y, c32.z, r as f32]]),
-        representation: Representation::Analytic,
-        center: c,
-        scale: r,
-        min_radius: r,
-        radius_at: None,
-        boundary: Vec::new(),
-        rims: Vec::new(),
-        grid: None,
-        implicit: Some(Box::new(move |p: DVec3| (p - c).length() - r)),
-        closed: true,
-        embree_trusted: true,
-        robust: false,
-    }
-}
-
 fn same_triangles(
     name: &str,
     o: &Object,
@@ -162,44 +146,27 @@ fn same_triangles(
         .iter()
         .map(|&p| o.transform.point(p).as_vec3().to_array())
         .collect();
-    let widened = positions
-        .iter()
-        .map(|v| DVec3::from(v.map(f64::from)))
-        .collect::<Vec<_>>();
+    let at = |i: u32| DVec3::from(positions[i as usize].map(f64::from));
     let triangles = mesh.triangles().to_vec();
     let shortest = triangles
         .iter()
         .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
-        .map(|(a, b)| (widened[a as usize] - widened[b as usize]).length())
+        .map(|(a, b)| (at(a) - at(b)).length())
         .filter(|&l| l > 0.0)
         .fold(f64::INFINITY, f64::min);
-    let ours = TriangleMesh::new(widened, triangles.clone(), None)
-        .map_err(|e| format!("its triangles placed in the world do not build: {e}"))?;
-    Ok(Case {
-        name: name.into(),
-        description: format!(
-            "{} `{}` of the scene ({} triangles), the same f32 triangles",
-            o.spec.kind(),
-            o.name,
-            triangles.len()
-        ),
-        ours: Box::new(ours),
-        embree: EmbreeGeometry::Triangles {
-            positions,
-            triangles,
-        },
-        representation: Representation::SameTriangles,
-        center: extent.center,
-        scale: extent.scale,
-        // For meshes: the shortest edge, against which the edge band is measured.
-        min_radius: shortest,
-        radius_at: None,
-        boundary: Vec::new(),
-        rims: Vec::new(),
-        grid: None,
-        implicit: None,
-        closed: false,
-        embree_trusted: true,
-        robust: true,
-    })
+    let description = format!(
+        "{} `{}` of the scene ({} triangles), the same f32 triangles",
+        o.spec.kind(),
+        o.name,
+        triangles.len()
+    );
+    same_triangles_case(
+        name.into(),
+        description,
+        (positions, triangles),
+        (extent.center, extent.scale),
+        shortest,
+        true,
+    )
+    .map_err(|e| format!("its triangles placed in the world do not build: {e}"))
 }
