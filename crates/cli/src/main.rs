@@ -209,7 +209,8 @@ enum Command {
         /// Only this figure in the image checks (repeatable; default all).
         #[arg(long)]
         figure: Vec<String>,
-        /// Fail when an exporter cannot express part of a scene (listed as not compared).
+        /// Fail when part of a scene cannot be compared (an exporter cannot express it, or
+        /// Embree has no stand-in for it), which is otherwise listed as not compared.
         #[arg(long)]
         strict: bool,
         /// Hold the run against the baseline in DIR (its stored renders stand in for a

@@ -257,11 +257,7 @@ pub fn to_html(r: &Report) -> String {
         let _ = write!(
             s,
             "<tr class={}><td><a href=\"#{}\">{}</a></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{passed} / {}</td></tr>",
-            if passed == f.checks.len() {
-                "ok"
-            } else {
-                "bad"
-            },
+            if f.passed() { "ok" } else { "bad" },
             esc(&f.name),
             esc(&f.name),
             f.povray
