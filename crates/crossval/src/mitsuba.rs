@@ -177,9 +177,8 @@ pub(crate) struct MitsubaRun {
     pub spp: u32,
 }
 
-/// Exports `scene` for Mitsuba into `dir` (the AOV scene, and a diffuse scene for each
-/// light, since with one unjittered sample a pixel Mitsuba draws one emitter for a whole
-/// pixel's estimate and a sum over lights would be weighted by chance), renders them all
+/// Exports `scene` for Mitsuba into `dir` (the AOV scene, and the diffuse scene lit by
+/// each light alone, see [`texfrac_export::MitsubaExport::lit_by`]), renders them all
 /// in one run of the driver and returns the AOV channels, the diffuse channels summed
 /// over the lights, and the run time.
 pub(crate) fn render_mitsuba(
@@ -188,34 +187,29 @@ pub(crate) fn render_mitsuba(
     name: &str,
     dir: &Path,
 ) -> Result<(ExrChannels, ExrChannels, f64), Error> {
-    let opt = |mode, light| MitsubaOptions {
+    let opt = |mode| MitsubaOptions {
         spp: m.spp,
         mode,
-        light,
         ..MitsubaOptions::default()
     };
     let mut jobs: Vec<(std::path::PathBuf, std::path::PathBuf)> = Vec::new();
     let aov_dir = dir.join("mitsuba-aov");
     std::fs::create_dir_all(&aov_dir).map_err(io)?;
     let xml = aov_dir.join("scene.xml");
-    to_mitsuba(scene, &opt(MitsubaMode::Aov, None))
+    to_mitsuba(scene, &opt(MitsubaMode::Aov))
         .write(&xml)
         .map_err(io)?;
     jobs.push((xml, dir.join("mitsuba-aov.exr")));
+    // The diffuse scene with every light, its meshes and bitmaps made once; then a scene
+    // file a light beside it, reading the same side files.
     let diffuse_dir = dir.join("mitsuba-diffuse");
     std::fs::create_dir_all(&diffuse_dir).map_err(io)?;
+    let diffuse = to_mitsuba(scene, &opt(MitsubaMode::Diffuse));
+    diffuse.write(&diffuse_dir.join("scene.xml")).map_err(io)?;
     for i in 0..scene.lights.len() {
-        let export = to_mitsuba(scene, &opt(MitsubaMode::Diffuse, Some(i)));
-        let xml = if i == 0 {
-            let xml = diffuse_dir.join("scene.xml");
-            export.write(&xml).map_err(io)?;
-            xml
-        } else {
-            // The meshes and bitmaps are those of light 0's bundle: only the emitter differs.
-            let xml = diffuse_dir.join(format!("scene-light{i}.xml"));
-            texfrac_framebuffer::write_bytes_atomically(&xml, export.xml.as_bytes()).map_err(io)?;
-            xml
-        };
+        let text = diffuse.lit_by(i).expect("an emitter a light");
+        let xml = diffuse_dir.join(format!("scene-light{i}.xml"));
+        texfrac_framebuffer::write_bytes_atomically(&xml, text.as_bytes()).map_err(io)?;
         jobs.push((xml, dir.join(format!("mitsuba-diffuse-light{i}.exr"))));
     }
     let start = std::time::Instant::now();

@@ -59,10 +59,6 @@ pub struct MitsubaOptions {
     pub mode: MitsubaMode,
     /// Width of bump bitmaps (height is half of it on spheres, equal on other shapes).
     pub bitmap: u32,
-    /// In the diffuse scene, only this light's emitter (`None`: every light). With one
-    /// unjittered sample a pixel Mitsuba estimates a pixel's direct light from a single
-    /// emitter drawn for it, so a scene of several lights is compared one light at a time.
-    pub light: Option<usize>,
 }
 
 impl Default for MitsubaOptions {
@@ -72,7 +68,6 @@ impl Default for MitsubaOptions {
             spp: 64,
             mode: MitsubaMode::Aov,
             bitmap: 2048,
-            light: None,
         }
     }
 }
@@ -114,6 +109,8 @@ pub struct MitsubaExport {
     pub meshes: Vec<ExportMesh>,
     /// Bump bitmaps to write beside it.
     pub bitmaps: Vec<ExportBitmap>,
+    /// Where each light's emitter stands in `xml` (diffuse scenes; empty for AOVs).
+    emitters: Vec<std::ops::Range<usize>>,
 }
 
 /// One sample a pixel: the `stratified` sampler without jitter puts it at the pixel
@@ -141,9 +138,14 @@ pub fn to_mitsuba(scene: &Scene, opt: &MitsubaOptions) -> MitsubaExport {
         xml: header(scene, opt),
         meshes: Vec::new(),
         bitmaps: Vec::new(),
+        emitters: Vec::new(),
     };
     if opt.mode == MitsubaMode::Diffuse {
-        emitters(scene, opt.light, &mut out.xml);
+        for l in &scene.lights {
+            let start = out.xml.len();
+            out.xml.push_str(&emitter(l));
+            out.emitters.push(start..out.xml.len());
+        }
     }
     for (k, o) in scene.objects.iter().enumerate() {
         object(scene, opt, k, o, &mut out);
@@ -189,41 +191,28 @@ fn header(scene: &Scene, opt: &MitsubaOptions) -> String {
     s
 }
 
-/// One emitter a light (or light `only`'s alone), in Mitsuba's units (Lambertian
-/// `rho / pi`, so intensities times pi).
-fn emitters(scene: &Scene, only: Option<usize>, s: &mut String) {
-    let chosen = scene
-        .lights
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| only.is_none_or(|o| o == *i));
-    for (_, l) in chosen {
-        match *l {
-            Light::Point {
-                position,
-                intensity,
-            } => {
-                let _ = writeln!(
-                    s,
-                    "  <emitter type=\"point\"><point name=\"position\" value=\"{}\"/>\
-                     <rgb name=\"intensity\" value=\"{}\"/></emitter>",
-                    xyz(position),
-                    xyz(intensity * PI)
-                );
-            }
-            Light::Directional {
-                direction,
-                intensity,
-            } => {
-                let _ = writeln!(
-                    s,
-                    "  <emitter type=\"directional\"><vector name=\"direction\" value=\"{}\"/>\
-                     <rgb name=\"irradiance\" value=\"{}\"/></emitter>",
-                    xyz(direction),
-                    xyz(intensity * PI)
-                );
-            }
-        }
+/// Light `l` as an emitter line, in Mitsuba's units (Lambertian `rho / pi`, so
+/// intensities times pi).
+fn emitter(l: &Light) -> String {
+    match *l {
+        Light::Point {
+            position,
+            intensity,
+        } => format!(
+            "  <emitter type=\"point\"><point name=\"position\" value=\"{}\"/>\
+             <rgb name=\"intensity\" value=\"{}\"/></emitter>\n",
+            xyz(position),
+            xyz(intensity * PI)
+        ),
+        Light::Directional {
+            direction,
+            intensity,
+        } => format!(
+            "  <emitter type=\"directional\"><vector name=\"direction\" value=\"{}\"/>\
+             <rgb name=\"irradiance\" value=\"{}\"/></emitter>\n",
+            xyz(direction),
+            xyz(intensity * PI)
+        ),
     }
 }
 
@@ -535,6 +524,24 @@ impl SideFile for ExportBitmap {
 }
 
 impl MitsubaExport {
+    /// The diffuse scene's XML with light `i`'s emitter alone, reading the same meshes
+    /// and bitmaps. With one unjittered sample a pixel Mitsuba estimates a pixel's direct
+    /// light from a single emitter drawn for it, so a scene of several lights is rendered
+    /// one light at a time.
+    pub fn lit_by(&self, i: usize) -> Option<String> {
+        let (first, last, one) = (
+            self.emitters.first()?,
+            self.emitters.last()?,
+            self.emitters.get(i)?,
+        );
+        Some(format!(
+            "{}{}{}",
+            &self.xml[..first.start],
+            &self.xml[one.clone()],
+            &self.xml[last.end..]
+        ))
+    }
+
     /// Writes the XML to `xml` and its meshes and bitmaps beside it (each atomically);
     /// returns the paths written.
     pub fn write(&self, xml: &Path) -> Result<Vec<PathBuf>, ExportError> {

@@ -159,3 +159,33 @@ fn refusals_read_as_scene_errors() {
          s.toml:9:1: b: y cannot be exported to POV-Ray"
     );
 }
+
+/// The diffuse scene lit by one light at a time: each light's emitter alone, the rest of
+/// the text unchanged; AOV scenes have none.
+#[test]
+fn a_diffuse_scene_can_be_lit_by_each_light_alone() {
+    let text = format!(
+        "{CAMERA}[[light]]\ntype = \"directional\"\ndirection = [0.0, -1.0, 0.0]\n\
+         [[object]]\nshape = \"sphere\"\nradius = 1.0\n"
+    );
+    let scene = texfrac_scene::parse_scene(&text, "two.toml").unwrap();
+    let diffuse = MitsubaOptions {
+        mode: MitsubaMode::Diffuse,
+        ..MitsubaOptions::default()
+    };
+    let all = to_mitsuba(&scene, &diffuse);
+    assert_eq!(all.xml.matches("<emitter").count(), 2);
+    for (i, kind) in ["point", "directional"].iter().enumerate() {
+        let one = all.lit_by(i).unwrap();
+        assert_eq!(one.matches("<emitter").count(), 1, "{one}");
+        assert!(one.contains(&format!("<emitter type=\"{kind}\"")));
+        assert!(one.starts_with(&all.xml[..all.xml.find("  <emitter").unwrap()]));
+        assert!(one.ends_with(&all.xml[all.xml.rfind("</emitter>\n").unwrap() + 11..]));
+    }
+    assert!(all.lit_by(2).is_none());
+    assert!(
+        to_mitsuba(&scene, &MitsubaOptions::default())
+            .lit_by(0)
+            .is_none()
+    );
+}
