@@ -8,7 +8,7 @@
 mod embree;
 mod verify;
 
-use std::io::{IsTerminal, Read as _, Write as _};
+use std::io::{IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -20,7 +20,7 @@ use texfrac_fractal::{FractalError, Schedule, Terrain, TerrainParams};
 use texfrac_framebuffer::{Framebuffer, PngEncoding, write_atomically};
 use texfrac_render::{Cancel, Control, RenderError, Renderer, Step};
 use texfrac_scene::{
-    FIGURES, MeshFormat, PLOTS, Scene, SceneError, figure, load_scene, parse_scene, write_mesh,
+    FIGURES, MeshFormat, PLOTS, Scene, SceneError, figure, load_scene, write_mesh,
 };
 
 /// Set by the first Ctrl-C (SIGINT/SIGTERM); a second one exits at once.
@@ -540,30 +540,11 @@ struct Outputs<'a> {
 /// The scene file at `path`, or from standard input for `-` (relative paths in it then
 /// resolve against the working directory).
 fn read_scene(path: &Path) -> Result<Scene, SceneError> {
-    if path != Path::new("-") {
-        return load_scene(path);
+    if path == Path::new("-") {
+        texfrac_scene::read_scene(std::io::stdin().lock(), "<stdin>", Path::new("."))
+    } else {
+        load_scene(path)
     }
-    let mut bytes = Vec::new();
-    let cap = texfrac_scene::limits::MAX_FILE_BYTES;
-    let read = std::io::stdin()
-        .lock()
-        .take(cap + 1)
-        .read_to_end(&mut bytes);
-    let fail = |reason: String| SceneError {
-        file: "<stdin>".into(),
-        position: None,
-        field: String::new(),
-        reason,
-    };
-    read.map_err(|e| fail(format!("cannot read standard input: {e}")))?;
-    if bytes.len() as u64 > cap {
-        return Err(fail(format!(
-            "over the cap of {cap} bytes for scene files {}",
-            texfrac_scene::limits::RAISE
-        )));
-    }
-    let text = String::from_utf8(bytes).map_err(|e| fail(format!("not UTF-8 text: {e}")))?;
-    parse_scene(&text, "<stdin>")
 }
 
 fn render_file(scene_path: &Path, outputs: Outputs<'_>, opts: RenderOpts) -> Result<(), Failure> {

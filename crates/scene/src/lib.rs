@@ -51,7 +51,7 @@ mod scene;
 
 pub use error::SceneError;
 pub use figures::{FIGURES, Figure, figure};
-pub use file::{load_scene, parse_scene, parse_scene_in};
+pub use file::{load_scene, parse_scene, parse_scene_in, read_scene};
 
 /// The scene format's schema: every table and key with its type, default, unit and range
 /// (what `docs/scene-format.md` is generated from).

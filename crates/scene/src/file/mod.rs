@@ -13,6 +13,7 @@ mod objects;
 pub(crate) mod schema;
 mod tables;
 
+use std::io::Read;
 use std::path::Path;
 
 use toml::de::DeTable;
@@ -52,28 +53,60 @@ pub fn parse_scene_in(text: &str, file: &str, base_dir: &Path) -> Result<Scene, 
 /// Reads, parses and validates the scene file at `path`.
 pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
     let file = path.display().to_string();
-    let fail = |reason: String| SceneError {
-        file: file.clone(),
-        position: None,
-        field: String::new(),
-        reason,
-    };
-    let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    let meta =
+        std::fs::metadata(path).map_err(|e| unreadable(&file, format!("cannot read: {e}")))?;
     if meta.len() > limits::MAX_FILE_BYTES {
-        return Err(fail(format!(
-            "file is {} bytes, over the cap of {} bytes for scene files {}",
-            meta.len(),
-            limits::MAX_FILE_BYTES,
-            limits::RAISE
-        )));
+        return Err(unreadable(
+            &file,
+            format!(
+                "file is {} bytes, over the cap of {} bytes for scene files {}",
+                meta.len(),
+                limits::MAX_FILE_BYTES,
+                limits::RAISE
+            ),
+        ));
     }
-    let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
-    let text = String::from_utf8(bytes).map_err(|e| fail(format!("not UTF-8 text: {e}")))?;
+    let reader =
+        std::fs::File::open(path).map_err(|e| unreadable(&file, format!("cannot read: {e}")))?;
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    parse_scene_in(&text, &file, dir)
+    read_scene(reader, &file, dir)
+}
+
+/// Reads a scene from `reader` (at most the cap for scene files), then parses and
+/// validates it as [`parse_scene_in`] does; `file` names it in errors (`<stdin>` for
+/// standard input, say) and relative paths resolve against `base_dir`.
+pub fn read_scene(reader: impl Read, file: &str, base_dir: &Path) -> Result<Scene, SceneError> {
+    let cap = limits::MAX_FILE_BYTES;
+    let mut bytes = Vec::new();
+    reader
+        .take(cap + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| unreadable(file, format!("cannot read: {e}")))?;
+    if bytes.len() as u64 > cap {
+        return Err(unreadable(
+            file,
+            format!(
+                "over the cap of {cap} bytes for scene files {}",
+                limits::RAISE
+            ),
+        ));
+    }
+    let text =
+        String::from_utf8(bytes).map_err(|e| unreadable(file, format!("not UTF-8 text: {e}")))?;
+    parse_scene_in(&text, file, base_dir)
+}
+
+/// An error about `file` as a whole.
+fn unreadable(file: &str, reason: String) -> SceneError {
+    SceneError {
+        file: file.to_owned(),
+        position: None,
+        field: String::new(),
+        reason,
+    }
 }
 
 fn toml_error(text: &str, file: &str, e: &toml::de::Error, ctx: Option<&Ctx<'_>>) -> SceneError {
