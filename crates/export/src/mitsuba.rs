@@ -332,11 +332,20 @@ fn unbounded_plane_matrix(o: &Object) -> String {
     let origin = at(0.0, 0.0);
     let eu = (at(1.0, 0.0).p - origin.p) * UNBOUNDED_HALF_SIDE;
     let ev = (at(0.0, 1.0).p - origin.p) * UNBOUNDED_HALF_SIDE;
-    let n = origin.n.normalize();
-    let c = origin.p;
+    matrix_value(DAffine3::from_cols(eu, ev, origin.n.normalize(), origin.p))
+}
+
+/// Affine map `a` as the `value` of Mitsuba's `matrix`: its 4 x 4 matrix, row by row.
+fn matrix_value(a: DAffine3) -> String {
+    let (x, y, z, t) = (
+        a.matrix3.x_axis,
+        a.matrix3.y_axis,
+        a.matrix3.z_axis,
+        a.translation,
+    );
     format!(
         "{} {} {} {} {} {} {} {} {} {} {} {} 0 0 0 1",
-        eu.x, ev.x, n.x, c.x, eu.y, ev.y, n.y, c.y, eu.z, ev.z, n.z, c.z
+        x.x, y.x, z.x, t.x, x.y, y.y, z.y, t.y, x.z, y.z, z.z, t.z
     )
 }
 
@@ -354,16 +363,7 @@ fn instanced(o: &Object) -> Option<String> {
     if !smooth || a == DAffine3::IDENTITY {
         return None;
     }
-    let (x, y, z, t) = (
-        a.matrix3.x_axis,
-        a.matrix3.y_axis,
-        a.matrix3.z_axis,
-        a.translation,
-    );
-    Some(format!(
-        "{} {} {} {} {} {} {} {} {} {} {} {} 0 0 0 1",
-        x.x, y.x, z.x, t.x, x.y, y.y, z.y, t.y, x.z, y.z, z.z, t.z
-    ))
+    Some(matrix_value(a))
 }
 
 /// `Some((center, radius))` for a full sphere with no transform of its own: the objects
