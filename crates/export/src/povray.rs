@@ -94,7 +94,7 @@ fn object_statement(
 ) -> Result<String, Refusal> {
     let mat = &scene.materials[o.material];
     let p = &mat.phong;
-    let t = p.transmit.min(MAX_TRANSMIT);
+    let t = transmittance(p);
     let (local_pigment, local_normal) = body_pattern(o, k, mat, prefix, s, images)?;
     let local_pigment = local_pigment.map(|lp| format!("{lp} "));
     let pigment = match &mat.ramp {
@@ -155,6 +155,11 @@ fn finish(p: &texfrac_shading::Material, opacity: f64) -> String {
 /// Largest transmittance written: POV-Ray scales ambient and diffuse by `1 - t`, which
 /// the finish undoes by dividing, so `t` must stay below 1.
 const MAX_TRANSMIT: f64 = 1.0 - 1e-6;
+
+/// The transmittance `t` written for material `p`'s colours.
+fn transmittance(p: &texfrac_shading::Material) -> f64 {
+    p.transmit.min(MAX_TRANSMIT)
+}
 
 /// `statement` (ending in its closing brace) with object modifiers `flags` added.
 fn with_flags(statement: &str, flags: &str) -> String {
@@ -594,7 +599,7 @@ fn body_pattern(
     };
     let lm = sm.map;
     let mut patterns = Patterns {
-        transmit: mat.phong.transmit.min(MAX_TRANSMIT),
+        transmit: transmittance(&mat.phong),
         k,
         prefix,
         xi: format!("(({p1} - {}) / {})", lm.b, lm.a),
