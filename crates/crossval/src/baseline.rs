@@ -229,17 +229,12 @@ pub fn compare(stored: &Stored, checks: &[Check], ours: &Rgb8Image) -> BaselineC
     }
 }
 
+/// Pixels of `a` and `b` that differ in any channel (all of them when the sizes differ).
 fn changed_pixels(a: &Rgb8Image, b: &Rgb8Image) -> u64 {
-    if (a.width(), a.height()) != (b.width(), b.height()) {
-        return u64::from(a.width() * a.height()).max(u64::from(b.width() * b.height()));
+    match a.diff(b) {
+        Ok(d) => d.pixels - d.histogram[0],
+        Err(_) => u64::from(a.width() * a.height()).max(u64::from(b.width() * b.height())),
     }
-    let mut n = 0;
-    for y in 0..a.height() {
-        for x in 0..a.width() {
-            n += u64::from(a.pixel(x, y) != b.pixel(x, y));
-        }
-    }
-    n
 }
 
 /// Writes `report`'s cases as the baseline in `dir`, reading the images of the run from
