@@ -181,7 +181,7 @@ impl World for SceneWorld<'_> {
         }
         match (&m.texture, o.surface_for(hit.part)) {
             (Some(layer), Some(s)) => {
-                layer.blend(m.phong.color, s.map.to_texture(s.params.at(hit.uv)))
+                layer.blend(m.phong.color, s.texture_point(hit.uv))
             }
             _ => m.phong.color,
         }

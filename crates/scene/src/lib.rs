@@ -76,6 +76,11 @@ pub mod fuzzing {
 pub use plots::{PLOTS, Plot, fbm_traces, mandelbrot, plot};
 pub use scene::{
     CameraSpec, FieldError, MappingError, MappingParam, MappingSpec, Object, Origin,
-    PRIORITY_NEEDS_BOUNDS, RenderSettings, Renderer, Scene, SceneMaterial, ShapeSpec, SurfaceMap,
-    SurfaceParams, VERIFY_LIMITS, VerifyLimit,
+    PRIORITY_NEEDS_BOUNDS, RenderSettings, Renderer, Scene, SceneMaterial, ShapeSpec, VERIFY_LIMITS,
+    VerifyLimit,
 };
+pub use texfrac_texture::{SurfaceMap, SurfaceParams};
+
+/// The vector types of this crate's API, re-exported so that users need not match
+/// glam's version themselves.
+pub use glam;

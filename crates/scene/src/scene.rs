@@ -8,7 +8,7 @@ use texfrac_geometry::{
 };
 use texfrac_geometry::{BezierSurface, TriangleMesh};
 use texfrac_shading::{Light, Material};
-use texfrac_texture::{Bump, ColorRamp, LinearMap, TextureLayer};
+use texfrac_texture::{Bump, ColorRamp, LinearMap, SurfaceMap, SurfaceParams, TextureLayer};
 
 use crate::limits;
 
@@ -409,32 +409,6 @@ pub struct Object {
     bounds: Aabb,
 }
 
-/// The affine relation between a shape's `(u, v)` and its natural parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SurfaceParams {
-    /// Parameters at `uv = (0, 0)`.
-    pub origin: DVec2,
-    /// `d params / d uv`, per component.
-    pub scale: DVec2,
-}
-
-impl SurfaceParams {
-    /// Natural parameters at `uv`.
-    pub fn at(&self, uv: DVec2) -> DVec2 {
-        self.origin + self.scale * uv
-    }
-}
-
-/// A material's texture square placed on one object: natural parameters from `(u, v)`
-/// and the paper's linear map from parameters to texture space.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SurfaceMap {
-    /// The object's parameters.
-    pub params: SurfaceParams,
-    /// Texture space to parameters.
-    pub map: LinearMap,
-}
-
 /// A material as the scene holds it: the Phong coefficients plus optional texture,
 /// bump function and texture placement.
 #[derive(Clone, Debug)]
@@ -588,20 +562,17 @@ impl Object {
     }
 
     /// The shading normal that `bump` (this object's material's bump function) gives at
-    /// `uv` of `part`, where the surface has tangents `dpdu`, `dpdv` and outward normal
-    /// `n`: Blinn's perturbed normal; `None` where no bump applies (no bump, or a part the
-    /// texture square does not cover).
+    /// `uv` of `part`, where the surface has tangents and outward normal `frame =
+    /// (dpdu, dpdv, n)`: [`Bump::normal_at`] under this object's [`SurfaceMap`]; `None`
+    /// where no bump applies (no bump, or a part the texture square does not cover).
     pub fn bumped_normal(
         &self,
         bump: Option<&Bump>,
         part: Part,
         uv: DVec2,
-        (dpdu, dpdv, n): (DVec3, DVec3, DVec3),
+        frame: (DVec3, DVec3, DVec3),
     ) -> Option<DVec3> {
-        let (bump, s) = (bump?, self.surface_for(part)?);
-        let (_, grad) = bump.eval(s.params.at(uv), &s.map);
-        let g = grad * s.params.scale;
-        Some(texfrac_texture::blinn_normal(dpdu, dpdv, n, g.x, g.y))
+        Some(bump?.normal_at(self.surface_for(part)?, uv, frame))
     }
 
     /// The texture placement that applies to `part`: textures and bumps cover bodies and

@@ -42,6 +42,7 @@ mod bump;
 mod error;
 mod grid;
 mod mapping;
+mod placement;
 mod ramp;
 mod sample;
 mod table;
@@ -49,9 +50,14 @@ mod table;
 pub use bump::{Bump, blinn_normal, paper_sphere_d};
 pub use error::TextureError;
 pub use mapping::{LinearMap, Wrap};
+pub use placement::{SurfaceMap, SurfaceParams};
 pub use ramp::ColorRamp;
 pub use sample::{Filter, ImageTexture, Texture};
 pub use table::HeightTable;
+
+/// The vector types of this crate's API, re-exported so that users need not match
+/// glam's version themselves.
+pub use glam;
 
 use glam::{DVec2, DVec3};
 

@@ -11,9 +11,9 @@ use super::model::{FileObject, FileTransform};
 use super::schema::keys_of;
 use crate::scene::{
     MappingError, MappingParam, Object, PRIORITY_NEEDS_BOUNDS, RenderSettings, Renderer,
-    SceneMaterial, ShapeSpec, SurfaceMap,
+    SceneMaterial, ShapeSpec,
 };
-use crate::{SceneError, limits};
+use crate::{SceneError, SurfaceMap, limits};
 
 /// Every object, in file order; objects that name no material get the default one,
 /// added to `materials` on first use.
