@@ -180,10 +180,10 @@ fn verify_images(a: &VerifyArgs, files: &[PathBuf], dir: &Path) -> Result<(), Fa
         .map_err(|e| failed(e.to_string()))?;
         note(&format!("wrote {}", j.display()));
     }
-    if a.update_baseline {
-        if let Some(b) = &a.baseline {
-            note(&format!("wrote the baseline in {}", b.display()));
-        }
+    if a.update_baseline
+        && let Some(b) = &a.baseline
+    {
+        note(&format!("wrote the baseline in {}", b.display()));
     }
     note(&format!(
         "wrote {} and {} in {:.1} s",

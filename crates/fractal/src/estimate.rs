@@ -87,7 +87,7 @@ pub fn hurst_grid(z: &[f64], width: usize) -> f64 {
 /// When `lag` is 0, `2 lag` is not shorter than both sides, or `width` does not divide
 /// the grid's length.
 pub fn hurst_grid_at(z: &[f64], width: usize, lag: usize) -> f64 {
-    assert!(width > 0 && z.len() % width == 0);
+    assert!(width > 0 && z.len().is_multiple_of(width));
     let rows = z.len() / width;
     assert!(
         lag > 0 && 2 * lag < width.min(rows),
@@ -180,7 +180,7 @@ pub struct BoxCount {
 /// # Panics
 /// When `width` does not divide the mask's length or the raster is smaller than 8 x 8.
 pub fn box_counting(mask: &[bool], width: usize) -> BoxCount {
-    assert!(width > 0 && mask.len() % width == 0);
+    assert!(width > 0 && mask.len().is_multiple_of(width));
     let height = mask.len() / width;
     assert!(
         width >= 8 && height >= 8,
@@ -202,7 +202,7 @@ pub fn box_counting(mask: &[bool], width: usize) -> BoxCount {
 /// When `width` does not divide the mask's length, a side is 0, or fewer than two
 /// distinct sides are given.
 pub fn box_counting_sizes(mask: &[bool], width: usize, sizes: &[usize]) -> BoxCount {
-    assert!(width > 0 && mask.len() % width == 0 && sizes.iter().all(|&s| s > 0));
+    assert!(width > 0 && mask.len().is_multiple_of(width) && sizes.iter().all(|&s| s > 0));
     let height = mask.len() / width;
     let counts: Vec<usize> = sizes
         .iter()

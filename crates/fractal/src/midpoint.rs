@@ -45,7 +45,11 @@ pub fn periodic_midpoint_2d(levels: u32, h: f64, seed: u64) -> Result<Vec<f64>, 
         // Square step: edge midpoints, offset by half in x or in y.
         let sd = sd * 2f64.powf(-0.5 * h);
         for y in (0..n).step_by(half) {
-            let x0 = if (y / half) % 2 == 0 { half } else { 0 };
+            let x0 = if (y / half).is_multiple_of(2) {
+                half
+            } else {
+                0
+            };
             for x in (x0..n).step_by(step) {
                 let mean = 0.25
                     * (z[at(x + n - half, y)]
@@ -161,7 +165,11 @@ pub fn midpoint_2d(
         }
         let sd = schedule.spread(sigma, h, r);
         for j in (0..=n).step_by(half) {
-            let i0 = if (j / half) % 2 == 0 { half } else { 0 };
+            let i0 = if (j / half).is_multiple_of(2) {
+                half
+            } else {
+                0
+            };
             for i in (i0..=n).step_by(step) {
                 let mean = if j == 0 || j == n {
                     0.5 * (z[j * w + i - half] + z[j * w + i + half])

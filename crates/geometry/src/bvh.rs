@@ -134,11 +134,11 @@ impl Bvh {
         let mut best: Option<(u32, f64)> = None;
         let mut t_near = t_max;
         self.walk(ray, &mut t_near, |prim, tn| {
-            if let Some(t) = test(prim, *tn) {
-                if t < *tn {
-                    *tn = t;
-                    best = Some((prim, t));
-                }
+            if let Some(t) = test(prim, *tn)
+                && t < *tn
+            {
+                *tn = t;
+                best = Some((prim, t));
             }
             false
         });

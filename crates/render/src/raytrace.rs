@@ -17,7 +17,10 @@ use crate::{Control, RenderError, RenderStats, SceneWorld, prepare};
 /// square as the factors of `spp` allow (16 -> 4 x 4, 8 -> 2 x 4, 7 -> 1 x 7).
 pub fn strata(spp: u32) -> (u32, u32) {
     let spp = spp.max(1);
-    let nx = (1..=spp.isqrt()).rev().find(|d| spp % d == 0).unwrap_or(1);
+    let nx = (1..=spp.isqrt())
+        .rev()
+        .find(|d| spp.is_multiple_of(*d))
+        .unwrap_or(1);
     (nx, spp / nx)
 }
 

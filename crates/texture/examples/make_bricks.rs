@@ -29,7 +29,11 @@ fn main() {
     for y in 0..SIZE {
         for x in 0..SIZE {
             let course = y / BRICK_H;
-            let shift = if course % 2 == 0 { 0 } else { BRICK_W / 2 };
+            let shift = if course.is_multiple_of(2) {
+                0
+            } else {
+                BRICK_W / 2
+            };
             let xs = (x + shift) % SIZE;
             let brick = course * 16 + xs / BRICK_W;
             // Distance (texels) to the nearest joint, measured from the joint's centre line.

@@ -73,10 +73,10 @@ impl Shape for Plane {
         }
         let mut p = ray.at(t);
         p.y = 0.0;
-        if let Some(h) = self.half {
-            if p.x.abs() > h.x || p.z.abs() > h.y {
-                return None;
-            }
+        if let Some(h) = self.half
+            && (p.x.abs() > h.x || p.z.abs() > h.y)
+        {
+            return None;
         }
         Some(BasicHit {
             t,
