@@ -10,10 +10,6 @@ use texfrac_geometry::{
 use crate::verify::{Case, EmbreeGeometry, Representation};
 
 /// f32 positions as f64 (exactly), for building our mesh from Embree's very vertices.
-fn widen(p: &[[f32; 3]]) -> Vec<DVec3> {
-    p.iter().map(|v| DVec3::from(v.map(f64::from))).collect()
-}
-
 /// `ours`, a sphere of radius `r` about `c`, against Embree's `SPHERE_POINT` at the
 /// f32-rounded centre and radius, with the exact implicit oracle.
 pub(crate) fn sphere_point_case(
@@ -396,7 +392,7 @@ pub(crate) fn same_triangles_case(
     spacing: f64,
     robust: bool,
 ) -> Result<Case, GeometryError> {
-    let mesh = TriangleMesh::new(widen(&positions), triangles.clone(), None)?;
+    let mesh = TriangleMesh::from_f32(&positions, triangles.clone(), None)?;
     Ok(Case {
         name,
         description,

@@ -110,12 +110,7 @@ pub fn measure(levels: u32, spheres: usize, n: usize) -> Result<Vec<Throughput>,
     let mut out = Vec::new();
     let p = TerrainParams::reference(levels);
     let m = Terrain::generate(&p).expect("valid terrain").mesh(2.0);
-    let positions = m
-        .positions
-        .iter()
-        .map(|v| DVec3::from(v.map(f64::from)))
-        .collect();
-    let ours = TriangleMesh::new(positions, m.triangles.clone(), None).expect("valid mesh");
+    let ours = TriangleMesh::from_f32(&m.positions, m.triangles.clone(), None).expect("valid mesh");
     let rays = rays_at(DVec3::ZERO, 1.0, n, 3);
     for robust in [false, true] {
         let mut b = SceneBuilder::new(&device, robust)?;

@@ -4,6 +4,7 @@ use std::collections::HashMap;
 
 use glam::DVec3;
 use rayon::prelude::*;
+use texfrac_geometry::{GeometryError, TriangleMesh};
 
 use crate::schedule::{check_common, check_levels, keyed_gaussian};
 use crate::{FractalError, MAX_TERRAIN_LEVELS, Schedule};
@@ -100,6 +101,16 @@ impl TerrainMesh {
         self.positions.capacity() * 12
             + self.normals.capacity() * 12
             + self.triangles.capacity() * 12
+    }
+}
+
+/// The terrain as a mesh to ray-trace: positions and normals widened to `f64`. A terrain
+/// is a height field on a grid, so the mesh's rays walk its min/max quadtree.
+impl TryFrom<&TerrainMesh> for TriangleMesh {
+    type Error = GeometryError;
+
+    fn try_from(m: &TerrainMesh) -> Result<Self, GeometryError> {
+        TriangleMesh::from_f32(&m.positions, m.triangles.clone(), Some(&m.normals))
     }
 }
 

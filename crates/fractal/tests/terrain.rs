@@ -182,3 +182,46 @@ fn roughness_follows_h() {
     println!("terrain grid estimates for h = 0.2, 0.5, 0.8: {est:?}");
     assert!(est[0] < est[1] && est[1] < est[2]);
 }
+
+#[test]
+fn a_terrain_mesh_becomes_a_height_field_triangle_mesh_with_the_same_numbers() {
+    use texfrac_fractal::geometry::glam::DVec3;
+    use texfrac_fractal::geometry::{Ray, Shape, TriangleMesh};
+    let p = TerrainParams {
+        levels: 5,
+        h: 0.7,
+        sigma: 0.4,
+        schedule: Schedule::Exact,
+        seed: 9,
+    };
+    let m = Terrain::generate(&p).unwrap().mesh(3.0);
+    let mesh = TriangleMesh::try_from(&m).unwrap();
+    assert!(mesh.is_height_field());
+    assert_eq!(mesh.triangles(), &m.triangles[..]);
+    let widen = |v: &[f32; 3]| DVec3::from(v.map(f64::from));
+    assert!(
+        mesh.positions()
+            .iter()
+            .zip(&m.positions)
+            .all(|(a, b)| *a == widen(b))
+    );
+    let normals = mesh.normals().unwrap();
+    assert!(normals.iter().zip(&m.normals).all(|(a, b)| *a == widen(b)));
+    // The quadtree walk the conversion enables answers as the BVH reference does.
+    for k in 0..50 {
+        let x = -1.4 + 2.8 * f64::from(k) / 49.0;
+        let ray = Ray::new(
+            DVec3::new(x, 5.0, 0.3 - x / 3.0),
+            DVec3::new(0.1, -1.0, 0.05),
+        );
+        let walk = mesh.intersect(&ray, f64::INFINITY).map(|h| h.t);
+        let reference = mesh.intersect_reference(&ray, f64::INFINITY).map(|h| h.t);
+        assert_eq!(walk, reference, "ray {k}");
+    }
+    // A mesh whose public fields were emptied is refused, not accepted.
+    let empty = texfrac_fractal::TerrainMesh {
+        triangles: Vec::new(),
+        ..m
+    };
+    assert!(TriangleMesh::try_from(&empty).is_err());
+}

@@ -180,9 +180,7 @@ impl World for SceneWorld<'_> {
             return r.at(hit.p.y);
         }
         match (&m.texture, o.surface_for(hit.part)) {
-            (Some(layer), Some(s)) => {
-                layer.blend(m.phong.color, s.texture_point(hit.uv))
-            }
+            (Some(layer), Some(s)) => layer.blend(m.phong.color, s.texture_point(hit.uv)),
             _ => m.phong.color,
         }
     }

@@ -75,7 +75,7 @@ impl Bump {
 /// never NaN.
 ///
 /// ```
-/// use glam::DVec3;
+/// use texfrac_texture::glam::DVec3;
 /// use texfrac_texture::blinn_normal;
 /// // A flat patch P(u, v) = (u, v, 0) with F rising along u: the normal tilts toward -u.
 /// let n = blinn_normal(DVec3::X, DVec3::Y, DVec3::Z, 0.5, 0.0);

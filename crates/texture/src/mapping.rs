@@ -19,7 +19,7 @@ use crate::error::check;
 ///
 /// ```
 /// use std::f64::consts::PI;
-/// use glam::DVec2;
+/// use texfrac_texture::glam::DVec2;
 /// use texfrac_texture::LinearMap;
 ///
 /// // The paper's cylinder: (0,0) -> (-pi, h_max), (1,1) -> (0, 0).

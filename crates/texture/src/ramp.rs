@@ -10,7 +10,7 @@ use crate::error::check;
 /// Terrain uses it to colour by height (sea, beach, grass, rock, snow).
 ///
 /// ```
-/// use glam::DVec3;
+/// use texfrac_texture::glam::DVec3;
 /// use texfrac_texture::ColorRamp;
 /// let r = ColorRamp::new(vec![(0.0, DVec3::ZERO), (2.0, DVec3::ONE)]).unwrap();
 /// assert_eq!(r.at(1.0), DVec3::splat(0.5));

@@ -92,6 +92,17 @@ impl TriangleMesh {
         })
     }
 
+    /// [`TriangleMesh::new`] from `f32` positions and normals (as terrain generators, mesh
+    /// files and GPU buffers hold them), each widened exactly to `f64`.
+    pub fn from_f32(
+        positions: &[[f32; 3]],
+        triangles: Vec<[u32; 3]>,
+        normals: Option<&[[f32; 3]]>,
+    ) -> Result<Self, GeometryError> {
+        let widen = |v: &[[f32; 3]]| v.iter().map(|p| DVec3::from(p.map(f64::from))).collect();
+        Self::new(widen(positions), triangles, normals.map(widen))
+    }
+
     /// The BVH (built now if it was left for first use).
     fn bvh(&self) -> &Bvh {
         self.bvh
