@@ -1,3 +1,7 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # What it owns
+//!
 //! Other renderers' scene files from texfrac's scene model: POV-Ray 3.7 and Mitsuba 3.
 //!
 //! `texfrac-export` writes what a [`texfrac_scene::Scene`] describes for two independent
@@ -13,18 +17,6 @@
 //! name and place in its file, never approximated.
 //!
 //! It reads the scene model only: it must not depend on the renderers or the command line.
-//!
-//! # Example
-//! ```
-//! let scene = texfrac_scene::figure("quadrics").unwrap().scene().unwrap();
-//! let pov = texfrac_export::to_povray(&scene, "quadrics").unwrap();
-//! assert!(pov.text.contains("sphere {"));
-//! let xml = texfrac_export::to_mitsuba(&scene, &texfrac_export::MitsubaOptions::default());
-//! assert!(xml.xml.contains("<integrator type=\"aov\""));
-//! let dir = tempfile::tempdir().unwrap();
-//! let written = pov.write(&dir.path().join("quadrics.pov")).unwrap();
-//! assert!(written.iter().all(|p| p.exists()));
-//! ```
 
 #![warn(missing_docs)]
 
@@ -37,6 +29,12 @@ pub use mitsuba::{
     analytic_sphere, to_mitsuba,
 };
 pub use povray::{PovExport, PovImage, to_povray};
+
+/// The vector types of this crate's API, re-exported so that users need not match
+/// glam's version themselves.
+pub use glam;
+/// The crate of the scene model the exporters read.
+pub use texfrac_scene as scene;
 
 use texfrac_framebuffer::FramebufferError;
 

@@ -22,8 +22,8 @@ fn main() {
         .nth(1)
         .map(|a| a.parse().expect("MAX_LEVEL must be an integer"))
         .unwrap_or(12);
-    let threads = rayon::current_num_threads();
-    println!("threads: {threads}");
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    println!("threads available: {threads}");
     println!("level  triangles    vertices   best s   Mtri/s  mesh B/vertex");
     let mut pts = Vec::new();
     for levels in (max.saturating_sub(4).max(1))..=max {

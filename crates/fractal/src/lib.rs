@@ -1,3 +1,7 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # What it owns
+//!
 //! Fractals (section 4 of the paper).
 //!
 //! `texfrac-fractal` owns fractional Brownian motion (fBm) and fractal terrain. It returns
@@ -33,16 +37,6 @@
 //! Midpoint displacement gets every increment over one of its own cells right (exactly
 //! `sigma^2 2^(-2nh)` with the exact schedule) but not increments that straddle cell
 //! boundaries, except at `h = 1/2`, where it is Levy's construction of Brownian motion.
-//!
-//! # Example
-//!
-//! ```
-//! use texfrac_fractal::{Schedule, exact_fbm_1d, hurst_variogram, midpoint_1d};
-//! let a = midpoint_1d(12, 0.5, 1.0, Schedule::Exact, 3).unwrap();
-//! assert_eq!(a, midpoint_1d(12, 0.5, 1.0, Schedule::Exact, 3).unwrap()); // same bits
-//! let x = exact_fbm_1d(12, 0.3, 1.0, 5).unwrap();
-//! assert!((hurst_variogram(&x) - 0.3).abs() < 0.06);
-//! ```
 
 #![warn(missing_docs)]
 
@@ -65,3 +59,7 @@ pub use exact::{exact_fbm_1d, fgn_autocovariance, spectral_2d};
 pub use midpoint::{midpoint_1d, midpoint_2d, periodic_midpoint_2d};
 pub use schedule::{Schedule, keyed_gaussian};
 pub use terrain::{GridVertex, Terrain, TerrainMesh, TerrainParams};
+
+/// The crate of [`TriangleMesh`](texfrac_geometry::TriangleMesh), which a [`TerrainMesh`]
+/// converts into (`TriangleMesh::try_from(&mesh)`).
+pub use texfrac_geometry as geometry;

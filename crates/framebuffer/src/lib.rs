@@ -1,3 +1,7 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # What it owns
+//!
 //! Pixel buffers with arbitrary output variables, image files and image metrics.
 //!
 //! `texfrac-framebuffer` owns the [`Framebuffer`] a renderer fills (linear `f32` RGB plus
@@ -5,19 +9,6 @@
 //! channel, sRGB-encoded by default) or OpenEXR (linear `f32`, every AOV a named channel),
 //! always atomically, and the metrics used to compare images ([`ImageDiff`]). It knows
 //! nothing of geometry or shading: a pixel is just numbers.
-//!
-//! # Example
-//! ```
-//! use texfrac_framebuffer::{Framebuffer, Pixel, PngEncoding};
-//!
-//! let mut fb = Framebuffer::new(2, 1);
-//! fb.set(1, 0, Pixel { color: [0.5, 0.25, 1.0], depth: 3.0, id: 1, ..Pixel::BACKGROUND });
-//! let dir = tempfile::tempdir().unwrap();
-//! let path = dir.path().join("tiny.png");
-//! fb.write_png(&path, PngEncoding::Srgb).unwrap();
-//! let back = texfrac_framebuffer::Rgb8Image::load_png(&path).unwrap();
-//! assert_eq!(back.pixel(1, 0), [188, 137, 255]); // sRGB-encoded
-//! ```
 
 #![warn(missing_docs)]
 

@@ -1,3 +1,7 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # What it owns
+//!
 //! Rays, the camera, affine transforms and analytically intersected shapes.
 //!
 //! `texfrac-geometry` owns everything that is pure geometry: [`Ray`], the pinhole
@@ -35,20 +39,6 @@
 //!   point ([`Hit::p_error`]); [`Hit::spawn_ray`] moves the origin off the surface by a
 //!   multiple of that bound along the geometric normal, so a secondary ray never re-hits
 //!   the surface it leaves. No fixed epsilon is used anywhere.
-//!
-//! # Example
-//! ```
-//! use glam::DVec3;
-//! use texfrac_geometry::{Ray, Shape, Sphere};
-//!
-//! let sphere = Sphere::new(1.0).unwrap();
-//! let ray = Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::new(0.0, 0.0, -1.0));
-//! let hit = sphere.intersect(&ray, f64::INFINITY).unwrap();
-//! assert!((hit.t - 4.0).abs() < 1e-12);
-//! assert!((hit.ng - DVec3::Z).length() < 1e-12);
-//! // A ray leaving the surface outward never finds it again.
-//! assert!(sphere.intersect(&hit.spawn_ray(DVec3::Z), f64::INFINITY).is_none());
-//! ```
 
 #![warn(missing_docs)]
 
@@ -79,3 +69,7 @@ pub use transform::Transform;
 
 /// Re-export of the vector types used in the public API.
 pub use glam::{DMat3, DVec2, DVec3};
+
+/// The vector types of this crate's API, re-exported so that users need not match
+/// glam's version themselves.
+pub use glam;

@@ -1,3 +1,7 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # What it owns
+//!
 //! How to draw: texfrac's two renderers over a scene model.
 //!
 //! `texfrac-render` owns [`SceneWorld`] (the scene's objects in a bounding volume
@@ -10,37 +14,6 @@
 //!
 //! It reads the scene model of `texfrac-scene` and must not depend on the scene file
 //! format's internals, the exporters or the command line.
-//!
-//! # Example
-//! ```
-//! use texfrac_render::{Control, Renderer, render};
-//!
-//! let text = r#"
-//! [camera]
-//! eye = [0.0, 0.0, 5.0]
-//! look_at = [0.0, 0.0, 0.0]
-//! fov_deg = 40.0
-//! [render]
-//! width = 16
-//! height = 16
-//! [[light]]
-//! type = "point"
-//! position = [3.0, 3.0, 5.0]
-//! [[object]]
-//! shape = "sphere"
-//! radius = 1.0
-//! "#;
-//! let mut scene = texfrac_scene::parse_scene(text, "example.toml").unwrap();
-//! let (fb, stats) = render(&scene, &Control::new()).unwrap();
-//! assert_eq!(fb.get(8, 8).id, 1); // the sphere covers the centre
-//! assert_eq!(fb.get(0, 0).id, 0); // background in the corner
-//! assert_eq!((stats.primary_rays, stats.non_finite), (256, 0));
-//!
-//! scene.settings.renderer = Renderer::Priority;
-//! let (by_pieces, stats) = render(&scene, &Control::new()).unwrap();
-//! assert_eq!(by_pieces.get(8, 8).id, 1);
-//! assert!(stats.pieces > 256);
-//! ```
 
 #![warn(missing_docs)]
 
@@ -58,6 +31,12 @@ use texfrac_shading::Whitted;
 pub use raytrace::strata;
 pub use texfrac_scene::Renderer;
 pub use world::SceneWorld;
+
+/// The vector types of this crate's API, re-exported so that users need not match
+/// glam's version themselves.
+pub use glam;
+/// The crates of what a render reads (the scene model) and writes (the framebuffer).
+pub use {texfrac_framebuffer as framebuffer, texfrac_scene as scene};
 
 /// What one render did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -1,3 +1,7 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # What it owns
+//!
 //! What to draw: texfrac's scene model, its TOML format, and the paper's figures.
 //!
 //! `texfrac-scene` owns the validated scene model ([`Scene`]: camera, render settings,
@@ -11,32 +15,6 @@
 //!
 //! It must not depend on the renderers (`texfrac-render`), the exporters
 //! (`texfrac-export`) or the command line: they read this model, never the other way.
-//!
-//! # Example
-//! ```
-//! let text = r#"
-//! [camera]
-//! eye = [0.0, 0.0, 5.0]
-//! look_at = [0.0, 0.0, 0.0]
-//! fov_deg = 40.0
-//! [render]
-//! width = 16
-//! height = 16
-//! [[light]]
-//! type = "point"
-//! position = [3.0, 3.0, 5.0]
-//! [[object]]
-//! shape = "sphere"
-//! radius = 1.0
-//! "#;
-//! let scene = texfrac_scene::parse_scene(text, "example.toml").unwrap();
-//! assert_eq!(scene.objects[0].spec.kind(), "sphere");
-//! assert_eq!(scene.settings.width, 16);
-//!
-//! let err = texfrac_scene::parse_scene(&text.replace("radius = 1.0", "radius = -1.0"), "bad.toml")
-//!     .unwrap_err();
-//! assert_eq!(err.to_string(), "bad.toml:14:10: object[0].radius: must be positive and finite, got -1");
-//! ```
 
 #![warn(missing_docs)]
 
@@ -76,11 +54,17 @@ pub mod fuzzing {
 pub use plots::{PLOTS, Plot, fbm_traces, mandelbrot, plot};
 pub use scene::{
     CameraSpec, FieldError, MappingError, MappingParam, MappingSpec, Object, Origin,
-    PRIORITY_NEEDS_BOUNDS, RenderSettings, Renderer, Scene, SceneMaterial, ShapeSpec, VERIFY_LIMITS,
-    VerifyLimit,
+    PRIORITY_NEEDS_BOUNDS, RenderSettings, Renderer, Scene, SceneMaterial, ShapeSpec,
+    VERIFY_LIMITS, VerifyLimit,
 };
 pub use texfrac_texture::{SurfaceMap, SurfaceParams};
 
 /// The vector types of this crate's API, re-exported so that users need not match
 /// glam's version themselves.
 pub use glam;
+/// The crates whose types the scene model holds (shapes, materials, textures and bumps,
+/// terrain parameters, framebuffers of the plots), re-exported for users of the model.
+pub use {
+    texfrac_fractal as fractal, texfrac_framebuffer as framebuffer, texfrac_geometry as geometry,
+    texfrac_shading as shading, texfrac_texture as texture,
+};

@@ -1,3 +1,7 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # What it owns
+//!
 //! Phong's illumination model, lights, materials and the rules for secondary rays.
 //!
 //! `texfrac-shading` owns [`Material`], [`Light`], the Phong model of the paper
@@ -14,31 +18,6 @@
 //! distance (as in the paper and POV-Ray's default); surfaces are shaded two-sided (the
 //! normal is turned toward the viewer), and a light on the far side of the surface from
 //! the viewer contributes nothing. Shadow rays treat every object as opaque.
-//!
-//! # Example
-//! ```
-//! use glam::DVec3;
-//! use texfrac_geometry::{Hit, Ray, Shape, Sphere};
-//! use texfrac_shading::{Light, Material, Whitted, World};
-//!
-//! struct One(Sphere, Material, Vec<Light>);
-//! impl World for One {
-//!     fn intersect(&self, r: &Ray, t: f64) -> Option<Hit> { self.0.intersect(r, t) }
-//!     fn occluded(&self, r: &Ray, t: f64) -> bool { self.0.occluded(r, t) }
-//!     fn material(&self, _: u32) -> &Material { &self.1 }
-//!     fn lights(&self) -> &[Light] { &self.2 }
-//!     fn ambient(&self) -> DVec3 { DVec3::ONE }
-//!     fn background(&self, _: DVec3) -> DVec3 { DVec3::ZERO }
-//! }
-//! let light = Light::Point { position: DVec3::new(0.0, 0.0, 10.0), intensity: DVec3::ONE };
-//! let world = One(Sphere::new(1.0).unwrap(), Material::default(), vec![light]);
-//! let ray = Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::NEG_Z);
-//! let c = Whitted::default().radiance(&world, &ray);
-//! // Facing the light head-on: ambient + diffuse + the full highlight.
-//! let m = Material::default();
-//! let want = m.ka * m.color + m.kd * m.color + DVec3::splat(m.ks);
-//! assert!((c - want).length() < 1e-9);
-//! ```
 
 #![warn(missing_docs)]
 
@@ -51,3 +30,9 @@ pub use light::Light;
 pub use material::{Material, MaterialError};
 pub use phong::{phong, reflect, refract};
 pub use whitted::{Whitted, World};
+
+/// The vector types of this crate's API, re-exported so that users need not match
+/// glam's version themselves.
+pub use glam;
+/// The crate of the rays and hits this crate's [`World`] trait speaks in.
+pub use texfrac_geometry as geometry;
