@@ -27,17 +27,20 @@ fn find_embree() -> Result<(PathBuf, PathBuf), String> {
         return if d.join(LIBRARY).exists() {
             Ok((d.clone(), d))
         } else {
-            Err(format!("TEXFRAC_EMBREE_LIB_DIR={} has no {LIBRARY}", d.display()))
+            Err(format!(
+                "TEXFRAC_EMBREE_LIB_DIR={} has no {LIBRARY}",
+                d.display()
+            ))
         };
     }
     let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default());
     let setup = manifest.join("../../target/embree");
     let rpath_file = setup.join("rpath");
     println!("cargo::rerun-if-changed={}", rpath_file.display());
-    if let Ok(r) = std::fs::read_to_string(&rpath_file) {
-        if setup.join("lib").join(LIBRARY).exists() {
-            return Ok((setup.join("lib"), PathBuf::from(r.trim())));
-        }
+    if let Ok(r) = std::fs::read_to_string(&rpath_file)
+        && setup.join("lib").join(LIBRARY).exists()
+    {
+        return Ok((setup.join("lib"), PathBuf::from(r.trim())));
     }
     let library_path = std::env::var("LIBRARY_PATH").unwrap_or_default();
     let found = SYSTEM_DIRS
