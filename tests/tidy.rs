@@ -1,6 +1,6 @@
 //! Tidiness that no compiler checks, as rust-analyzer's `tidy.rs` does: doc comments and
 //! `--help` texts (clap takes them from doc comments) say nothing is unfinished, every
-//! library crate opens with a `//!` page that has an example, and no crate depends on one
+//! library crate opens with a page (its `//!` text or its README) that has an example, and no crate depends on one
 //! that `docs/architecture.md`'s code map says it must not.
 
 use std::collections::BTreeMap;
@@ -115,12 +115,17 @@ fn every_library_crate_has_a_front_page_with_an_example() {
     assert!(crates.len() >= 10, "{crates:?}");
     for c in crates {
         let text = std::fs::read_to_string(c.join("src/lib.rs")).unwrap();
-        let page: Vec<&str> = text.lines().take_while(|l| l.starts_with("//!")).collect();
-        assert!(page.len() >= 3, "{}: no //! page", c.display());
-        let page = page.join("\n");
+        // Published crates open with their README (its example is checked in packaging.rs).
+        let page = if text.starts_with("#![doc = include_str!(\"../README.md\")]") {
+            std::fs::read_to_string(c.join("README.md")).unwrap()
+        } else {
+            let lines: Vec<&str> = text.lines().take_while(|l| l.starts_with("//!")).collect();
+            assert!(lines.len() >= 3, "{}: no //! page", c.display());
+            lines.join("\n")
+        };
         assert!(
-            page.contains("# Example") && page.contains("//! ```"),
-            "{}: the //! page has no example",
+            page.contains("# Example") && page.contains("```"),
+            "{}: the crate page has no example",
             c.display()
         );
     }
