@@ -1,6 +1,6 @@
 //! Finding the external renderers: POV-Ray 3.7 on `PATH`, and a Python with Mitsuba 3
 //! (`TEXFRAC_PYTHON`, else a project `.venv` in the working directory or one above it,
-//! else `python3`). The Mitsuba driver script is compiled into the binary.
+//! else the `.venv` of the checkout it was built from, else `python3`). The Mitsuba driver script is compiled into the binary.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -63,7 +63,8 @@ pub struct MitsubaPython {
 
 /// The interpreters tried, in order: `explicit` (or `TEXFRAC_PYTHON`), else the
 /// `.venv/bin/python` of the working directory or the nearest folder above it that has
-/// one, then `python3`.
+/// one, then that of the checkout this crate was built from (where `tools/setup-python`
+/// puts it, so an installed `texfrac` finds it from any folder), then `python3`.
 fn candidates(explicit: Option<&Path>) -> Vec<PathBuf> {
     if let Some(p) = explicit {
         return vec![p.to_path_buf()];
@@ -72,14 +73,17 @@ fn candidates(explicit: Option<&Path>) -> Vec<PathBuf> {
         return vec![PathBuf::from(p)];
     }
     let mut out = Vec::new();
-    if let Ok(cwd) = std::env::current_dir() {
-        if let Some(venv) = cwd
+    if let Ok(cwd) = std::env::current_dir()
+        && let Some(venv) = cwd
             .ancestors()
             .map(|d| d.join(".venv/bin/python"))
             .find(|p| p.exists())
-        {
-            out.push(venv);
-        }
+    {
+        out.push(venv);
+    }
+    let checkout = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv/bin/python");
+    if checkout.exists() && !out.contains(&checkout) {
+        out.push(checkout);
     }
     out.push(PathBuf::from("python3"));
     out
@@ -104,7 +108,7 @@ fn mitsuba_through(python: &Path) -> Result<String, String> {
 
 /// The first interpreter that imports a Mitsuba of the 3 series: `explicit` (or
 /// `TEXFRAC_PYTHON`), else the `.venv/bin/python` of the working directory or the nearest
-/// folder above it, else `python3`.
+/// folder above it, else the built-from checkout's, else `python3`.
 pub fn find_mitsuba(explicit: Option<&Path>) -> Result<MitsubaPython, Error> {
     let mut tried = Vec::new();
     for python in candidates(explicit) {
