@@ -417,13 +417,18 @@ fn verify_refuses_what_it_cannot_check() {
     let o = texfrac(&["verify"], dir.path());
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--embree"), "{}", stderr(&o));
-    // Mitsuba lives in the project venv, which a bare directory does not have: exit 2 with
-    // the set-up step, before anything runs or is written (Embree included).
+    // A Python without Mitsuba (here: none at all): exit 2 with the set-up step, before
+    // anything runs or is written (Embree included).
     for args in [
         &["verify", "--mitsuba"][..],
         &["verify", "--embree", "--mitsuba"],
     ] {
-        let o = texfrac(args, dir.path());
+        let o = Command::new(env!("CARGO_BIN_EXE_texfrac"))
+            .args(args)
+            .current_dir(dir.path())
+            .env("TEXFRAC_PYTHON", dir.path().join("no-python"))
+            .output()
+            .unwrap();
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(stderr(&o).contains("tools/setup-python"), "{}", stderr(&o));
         assert!(files_in(dir.path()).is_empty());

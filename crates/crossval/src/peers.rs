@@ -66,24 +66,29 @@ pub struct MitsubaPython {
 /// one, then that of the checkout this crate was built from (where `tools/setup-python`
 /// puts it, so an installed `texfrac` finds it from any folder), then `python3`.
 fn candidates(explicit: Option<&Path>) -> Vec<PathBuf> {
+    let explicit = explicit
+        .map(Path::to_path_buf)
+        .or_else(|| std::env::var_os("TEXFRAC_PYTHON").map(PathBuf::from));
+    let checkout = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    candidates_from(explicit, std::env::current_dir().ok(), &checkout)
+}
+
+/// [`candidates`] for a given choice, working directory and checkout.
+fn candidates_from(
+    explicit: Option<PathBuf>,
+    cwd: Option<PathBuf>,
+    checkout: &Path,
+) -> Vec<PathBuf> {
     if let Some(p) = explicit {
-        return vec![p.to_path_buf()];
+        return vec![p];
     }
-    if let Some(p) = std::env::var_os("TEXFRAC_PYTHON") {
-        return vec![PathBuf::from(p)];
-    }
-    let mut out = Vec::new();
-    if let Ok(cwd) = std::env::current_dir()
-        && let Some(venv) = cwd
-            .ancestors()
-            .map(|d| d.join(".venv/bin/python"))
-            .find(|p| p.exists())
-    {
-        out.push(venv);
-    }
-    let checkout = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv/bin/python");
-    if checkout.exists() && !out.contains(&checkout) {
-        out.push(checkout);
+    let venv = |d: &Path| d.join(".venv/bin/python");
+    let mut out: Vec<PathBuf> = cwd
+        .iter()
+        .flat_map(|c| c.ancestors().map(venv).find(|p| p.exists()))
+        .collect();
+    if venv(checkout).exists() && !out.contains(&venv(checkout)) {
+        out.push(venv(checkout));
     }
     out.push(PathBuf::from("python3"));
     out
@@ -132,4 +137,39 @@ pub fn write_driver(dir: &Path) -> Result<PathBuf, Error> {
     texfrac_framebuffer::write_bytes_atomically(&path, MITSUBA_DRIVER.as_bytes())
         .map_err(|e| Error::Io(e.to_string()))?;
     Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn python_is_looked_for_near_the_work_then_in_the_checkout() {
+        let root = tempfile::tempdir().unwrap();
+        let (work, checkout) = (root.path().join("work/sub"), root.path().join("checkout"));
+        let python = |d: &Path| d.join(".venv/bin/python");
+        for d in [&work, &checkout] {
+            std::fs::create_dir_all(python(d).parent().unwrap()).unwrap();
+        }
+        let python3 = PathBuf::from("python3");
+        let found = |cwd: &Path| candidates_from(None, Some(cwd.to_path_buf()), &checkout);
+        // Neither venv has its interpreter yet: only python3.
+        assert_eq!(found(&work), [python3.clone()]);
+        std::fs::write(python(&checkout), "").unwrap();
+        assert_eq!(found(&work), [python(&checkout), python3.clone()]);
+        // A venv in a folder above the working directory comes first.
+        std::fs::create_dir_all(python(root.path()).parent().unwrap()).unwrap();
+        std::fs::write(python(root.path()), "").unwrap();
+        assert_eq!(
+            found(&work),
+            [python(root.path()), python(&checkout), python3.clone()]
+        );
+        // In the checkout itself it is tried once.
+        assert_eq!(found(&checkout), [python(&checkout), python3]);
+        let mine = PathBuf::from("/opt/py");
+        assert_eq!(
+            candidates_from(Some(mine.clone()), Some(work), &checkout),
+            [mine]
+        );
+    }
 }
