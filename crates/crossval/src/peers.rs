@@ -154,7 +154,7 @@ mod tests {
         let python3 = PathBuf::from("python3");
         let found = |cwd: &Path| candidates_from(None, Some(cwd.to_path_buf()), &checkout);
         // Neither venv has its interpreter yet: only python3.
-        assert_eq!(found(&work), [python3.clone()]);
+        assert_eq!(found(&work), std::slice::from_ref(&python3));
         std::fs::write(python(&checkout), "").unwrap();
         assert_eq!(found(&work), [python(&checkout), python3.clone()]);
         // A venv in a folder above the working directory comes first.
