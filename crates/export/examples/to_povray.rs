@@ -37,8 +37,11 @@ fn export(what: &str, dir: &Path) -> Result<Vec<PathBuf>, String> {
             ..MitsubaOptions::default()
         };
         let xml = to_mitsuba(&scene, &opt);
+        // One folder a scene: the two name their side files alike.
+        let sub = dir.join(format!("mitsuba-{name}"));
+        std::fs::create_dir_all(&sub).map_err(|e| format!("{}: {e}", sub.display()))?;
         let files = xml
-            .write(&dir.join(format!("{stem}-mitsuba-{name}.xml")))
+            .write(&sub.join(format!("{stem}.xml")))
             .map_err(|e| format!("Mitsuba: {e}"))?;
         written.extend(files);
     }
