@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use serde_json::Value;
-use texfrac_tests::workspace_root;
+use texfrac_tests::{dependency_names, manifest, rust_files, workspace_root};
 
 /// A `major.minor[.patch]` version as numbers (missing parts are 0).
 fn version(v: &str) -> Vec<u64> {
@@ -114,12 +114,6 @@ fn the_rust_version_check_finds_a_claim_too_low() {
     assert!(short.iter().any(|s| s.contains("proptest")), "{short:?}");
 }
 
-/// A crate directory's manifest.
-fn manifest(dir: &Path) -> toml::Table {
-    let text = std::fs::read_to_string(dir.join("Cargo.toml")).unwrap();
-    text.parse().unwrap()
-}
-
 /// The crates under `root/crates` that may be published (no `publish = false`).
 fn published_crates(root: &Path) -> Vec<PathBuf> {
     let mut out: Vec<PathBuf> = std::fs::read_dir(root.join("crates"))
@@ -137,20 +131,6 @@ fn published_crates(root: &Path) -> Vec<PathBuf> {
     out
 }
 
-/// Names of a manifest's dependencies of one table (`dependencies`, `dev-dependencies`,
-/// `build-dependencies`), target-specific ones included.
-fn dependency_names(m: &toml::Table, table: &str) -> Vec<String> {
-    let mut tables: Vec<&toml::Table> = m
-        .get(table)
-        .and_then(|t| t.as_table())
-        .into_iter()
-        .collect();
-    if let Some(targets) = m.get("target").and_then(|t| t.as_table()) {
-        tables.extend(targets.values().filter_map(|t| t.get(table)?.as_table()));
-    }
-    tables.iter().flat_map(|t| t.keys().cloned()).collect()
-}
-
 /// The workspace's `glam` requirement, as `major.minor` (what a user must match).
 fn glam_series(root: &Path) -> String {
     let m = manifest(root);
@@ -165,7 +145,7 @@ fn glam_series(root: &Path) -> String {
 /// only uses glam inside need not re-export it).
 fn exposes_glam(dir: &Path) -> bool {
     let mut files = Vec::new();
-    collect_rs(&dir.join("src"), &mut files);
+    rust_files(&dir.join("src"), &mut files);
     let types = ["DVec", "DMat", "DAffine", "DQuat", "Vec2", "Vec3"];
     files.iter().any(|f| {
         let text = std::fs::read_to_string(f).unwrap();
@@ -313,7 +293,7 @@ fn user_code(dir: &Path) -> Vec<(String, String, bool)> {
     ));
     for sub in ["examples", "src"] {
         let mut files = Vec::new();
-        collect_rs(&dir.join(sub), &mut files);
+        rust_files(&dir.join(sub), &mut files);
         for f in files {
             let text = std::fs::read_to_string(&f).unwrap();
             let code = if sub == "examples" {
@@ -333,20 +313,6 @@ fn user_code(dir: &Path) -> Vec<(String, String, bool)> {
         }
     }
     out
-}
-
-fn collect_rs(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    for e in entries.map(Result::unwrap) {
-        let p = e.path();
-        if p.is_dir() {
-            collect_rs(&p, out);
-        } else if p.extension().is_some_and(|x| x == "rs") {
-            out.push(p);
-        }
-    }
 }
 
 /// Dependencies named in a published crate's user code, other than the crate itself:
@@ -400,7 +366,7 @@ fn unused_dependencies(dir: &Path) -> Vec<String> {
             if p.is_file() {
                 files.push(p);
             } else {
-                collect_rs(&p, &mut files);
+                rust_files(&p, &mut files);
             }
         }
         files
@@ -412,7 +378,10 @@ fn unused_dependencies(dir: &Path) -> Vec<String> {
         path_roots(code).contains(&dep.replace('-', "_"))
             || code.contains(&format!("use {}", dep.replace('-', "_")))
     };
-    let lib_code = read(&["src", "build.rs"]);
+    // The library's code: `src/` and the build script, and `[lib] path` when that lies
+    // elsewhere (the tests crate's `lib.rs`).
+    let lib_path = m.get("lib").and_then(|l| l.get("path")?.as_str());
+    let lib_code = read(&["src", "build.rs"]) + &lib_path.map_or(String::new(), |p| read(&[p]));
     let top_level: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())

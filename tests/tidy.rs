@@ -6,26 +6,10 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use texfrac_tests::workspace_root;
+use texfrac_tests::{dependency_names, manifest, rust_files, workspace_root};
 
 /// Words that mark unfinished work.
 const UNFINISHED: [&str; 4] = ["work in progress", "not yet", "TODO", "WIP"];
-
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    for entry in std::fs::read_dir(dir).unwrap().map(Result::unwrap) {
-        let path = entry.path();
-        if path.is_dir() {
-            if !matches!(
-                path.file_name().and_then(|n| n.to_str()),
-                Some("target" | "corpus")
-            ) {
-                rust_files(&path, out);
-            }
-        } else if path.extension().is_some_and(|e| e == "rs") {
-            out.push(path);
-        }
-    }
-}
 
 /// The doc-comment lines of `text` that mark unfinished work, as `(line, text)`.
 fn unfinished(text: &str) -> Vec<(usize, String)> {
@@ -61,6 +45,7 @@ fn docs_and_help_texts_mark_nothing_unfinished() {
     let root = workspace_root();
     let mut files = Vec::new();
     for dir in ["crates", "tests", "fuzz/fuzz_targets"] {
+        assert!(root.join(dir).is_dir(), "{dir} is gone");
         rust_files(&root.join(dir), &mut files);
     }
     assert!(files.len() > 50, "{} files", files.len());
@@ -158,21 +143,18 @@ fn forbidden() -> BTreeMap<String, Vec<String>> {
 }
 
 /// A crate's normal dependencies (with `[dependencies]` and `[build-dependencies]`).
-fn dependencies(manifest: &Path) -> Vec<String> {
-    let m: toml::Table = std::fs::read_to_string(manifest).unwrap().parse().unwrap();
-    ["dependencies", "build-dependencies"]
-        .iter()
-        .filter_map(|t| m.get(*t).and_then(|v| v.as_table()))
-        .flat_map(|t| t.keys().cloned())
-        .collect()
+fn dependencies(dir: &Path) -> Vec<String> {
+    let m = manifest(dir);
+    let mut out = dependency_names(&m, "dependencies");
+    out.extend(dependency_names(&m, "build-dependencies"));
+    out
 }
 
 /// The violations of `forbidden` by the manifests under `root`.
 fn violations(forbidden: &BTreeMap<String, Vec<String>>, root: &Path) -> Vec<String> {
     let mut out = Vec::new();
     for (path, banned) in forbidden {
-        let manifest = root.join(path).join("Cargo.toml");
-        for dep in dependencies(&manifest) {
+        for dep in dependencies(&root.join(path)) {
             if banned.contains(&dep) {
                 out.push(format!("{path} depends on {dep}"));
             }
