@@ -1,6 +1,7 @@
 //! Finding the external renderers: POV-Ray 3.7 on `PATH`, and a Python with Mitsuba 3
 //! (`TEXFRAC_PYTHON`, else a project `.venv` in the working directory or one above it,
-//! else the `.venv` of the checkout it was built from, else `python3`). The Mitsuba driver script is compiled into the binary.
+//! else the `.venv` of the checkout it was built from, else `python3`). The Mitsuba
+//! driver script is compiled into the binary.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
