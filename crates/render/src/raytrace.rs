@@ -48,29 +48,26 @@ pub(crate) fn render(
     let world = control.world(scene);
     let done = AtomicU64::new(0);
     let non_finite = AtomicU64::new(0);
-    let rows: Vec<Vec<Pixel>> = (0..s.height)
+    // A cancelled row yields None, which ends the collection early: filling the rest of a
+    // large image with background only to throw it away would delay the exit by seconds.
+    let rows: Option<Vec<Vec<Pixel>>> = (0..s.height)
         .into_par_iter()
         .map(|y| {
             let row = (0..s.width)
                 .map(|x| {
-                    if control.cancelled() {
-                        Pixel::BACKGROUND
-                    } else {
-                        pixel(&world, &camera, &tracer, x, y, &non_finite)
-                    }
+                    (!control.cancelled())
+                        .then(|| pixel(&world, &camera, &tracer, x, y, &non_finite))
                 })
-                .collect();
+                .collect::<Option<Vec<Pixel>>>()?;
             control.report(
                 done.fetch_add(1, Ordering::Relaxed) + 1,
                 u64::from(s.height),
                 "rows",
             );
-            row
+            Some(row)
         })
         .collect();
-    if control.cancelled() {
-        return Err(RenderError::Cancelled);
-    }
+    let rows = rows.ok_or(RenderError::Cancelled)?;
     let fb = Framebuffer::from_pixels(s.width, s.height, rows.into_iter().flatten().collect());
     let extra = if s.spp > 1 { u64::from(s.spp) } else { 0 };
     let stats = RenderStats {
