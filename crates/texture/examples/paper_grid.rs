@@ -7,7 +7,9 @@
 use std::f64::consts::PI;
 
 use texfrac_texture::glam::{DVec2, DVec3};
-use texfrac_texture::{Bump, LinearMap, SurfaceMap, SurfaceParams, Texture, TextureError, Wrap};
+use texfrac_texture::{
+    Bump, LinearMap, SineFilter, SurfaceMap, SurfaceParams, Texture, TextureError, Wrap,
+};
 
 fn main() -> Result<(), TextureError> {
     // The paper's map: -pi <= theta <= 0 across, 0 <= h <= 2 down (h = 2 at the top row).
@@ -35,7 +37,11 @@ fn main() -> Result<(), TextureError> {
         },
         map,
     };
-    let bump = Bump::Sine { k1: 0.05, k2: 8.0 };
+    let bump = Bump::Sine {
+        k1: 0.05,
+        k2: 8.0,
+        filter: SineFilter::None,
+    };
     println!("\nF = 0.05 sin(8 theta) sin(8 phi) on a unit sphere, near the equator (phi = 0.1):");
     for k in 0..8 {
         let uv = DVec2::new(0.5 + f64::from(k) / 64.0, 0.5 + 0.1 / PI);

@@ -4,7 +4,31 @@ use std::sync::Arc;
 
 use glam::{DVec2, DVec3};
 
-use crate::{HeightTable, LinearMap, Wrap};
+use crate::{Footprint, HeightTable, LinearMap, Wrap};
+
+/// How the sine bump meets a pixel's footprint.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SineFilter {
+    /// `F` at the lookup point, whatever the footprint.
+    None,
+    /// Each factor `sin(K2 p)` replaced by its mean over the footprint's box,
+    /// `sin(K2 p) sin(z) / z` with `z = K2` times the box's half-width, down to zero at
+    /// `z = pi` (where the box holds a whole period) and zero beyond: frequencies finer
+    /// than the footprint fade out (the default).
+    #[default]
+    Fade,
+}
+
+/// How a height table is read.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TableFilter {
+    /// Bilinear at the lookup point, whatever the footprint.
+    Bilinear,
+    /// The table's MIP levels around the footprint's size, bilinear on each and blended
+    /// (the default).
+    #[default]
+    Trilinear,
+}
 
 /// A perturbation function `F`, evaluated at a surface's parameters `(p1, p2)` (for
 /// example `(theta, phi)` on a sphere, `(theta, h)` on a cylinder), returning `F` and its
@@ -19,6 +43,8 @@ pub enum Bump {
         k1: f64,
         /// Frequency `K2`.
         k2: f64,
+        /// Point value or faded.
+        filter: SineFilter,
     },
     /// `F = amplitude * table(x_i, y_i)`: a lookup table (a height-map image, or seeded
     /// fractal noise) over texture space, reached through the material's [`LinearMap`];
@@ -31,6 +57,8 @@ pub enum Bump {
         amplitude: f64,
         /// How texture coordinates outside the square are treated.
         wrap: Wrap,
+        /// Point lookup or MIP levels.
+        filter: TableFilter,
     },
 }
 
@@ -39,7 +67,7 @@ impl Bump {
     /// for table-driven functions.
     pub fn eval(&self, params: DVec2, map: &LinearMap) -> (f64, DVec2) {
         match self {
-            Bump::Sine { k1, k2 } => {
+            Bump::Sine { k1, k2, .. } => {
                 let (s1, c1) = (k2 * params.x).sin_cos();
                 let (s2, c2) = (k2 * params.y).sin_cos();
                 (
@@ -51,11 +79,81 @@ impl Bump {
                 table,
                 amplitude,
                 wrap,
+                ..
             } => {
                 let (f, g) = table.sample_with_gradient(map.to_texture(params), *wrap);
                 (amplitude * f, amplitude * g * map.texture_per_param())
             }
         }
+    }
+
+    /// `F` and its parameter gradient as seen over a pixel whose footprint in the
+    /// parameters is `dparams`, by the bump's filter; [`Bump::eval`] for the point filters
+    /// or a footprint of no extent. The gradient is the derivative of the filtered `F`
+    /// (the footprint held fixed), so the shading shows the surface the filter made.
+    pub fn eval_filtered(
+        &self,
+        params: DVec2,
+        dparams: &Footprint,
+        map: &LinearMap,
+    ) -> (f64, DVec2) {
+        if dparams.is_point() {
+            return self.eval(params, map);
+        }
+        match self {
+            Bump::Sine {
+                k1,
+                k2,
+                filter: SineFilter::Fade,
+            } => {
+                let half = dparams.box_half_widths();
+                let fade = DVec2::new(box_fade(k2 * half.x), box_fade(k2 * half.y));
+                let (s1, c1) = (k2 * params.x).sin_cos();
+                let (s2, c2) = (k2 * params.y).sin_cos();
+                let (f1, f2) = (s1 * fade.x, s2 * fade.y);
+                (
+                    k1 * f1 * f2,
+                    DVec2::new(k1 * k2 * c1 * fade.x * f2, k1 * k2 * f1 * c2 * fade.y),
+                )
+            }
+            Bump::Table {
+                table,
+                amplitude,
+                wrap,
+                filter: TableFilter::Trilinear,
+            } => {
+                let per_param = map.texture_per_param();
+                let fp = dparams.scaled(per_param);
+                let (f, g) = table.filtered_with_gradient(map.to_texture(params), &fp, *wrap);
+                (amplitude * f, amplitude * g * per_param)
+            }
+            _ => self.eval(params, map),
+        }
+    }
+
+    /// The same bump read by its point lookup: what the peers, which do not filter, are
+    /// compared against.
+    pub fn point_sampled(&self) -> Self {
+        let mut b = self.clone();
+        match &mut b {
+            Bump::Sine { filter, .. } => *filter = SineFilter::None,
+            Bump::Table { filter, .. } => *filter = TableFilter::Bilinear,
+        }
+        b
+    }
+}
+
+/// The mean of `sin` over `[x - z, x + z]` is `sin(x)` times this, `sin(z) / z`, kept down
+/// to its first zero at `z = pi` and zero beyond (the later lobes would turn bumps into
+/// dents).
+fn box_fade(z: f64) -> f64 {
+    let z = z.abs();
+    if z < 1e-4 {
+        1.0 - z * z / 6.0
+    } else if z < std::f64::consts::PI {
+        z.sin() / z
+    } else {
+        0.0
     }
 }
 
@@ -179,7 +277,7 @@ mod tests {
         ) {
             let k2 = f64::from(k2);
             let (_, pt, pp) = paper_sphere(r, theta, phi);
-            let bump = Bump::Sine { k1, k2 };
+            let bump = Bump::Sine { k1, k2, filter: SineFilter::None };
             let map = LinearMap::from_corners(0.0, 1.0, 0.0, 1.0).unwrap();
             let f = |t: f64, p: f64| bump.eval(DVec2::new(t, p), &map).0;
             let h = 1e-5;
@@ -222,6 +320,7 @@ mod tests {
             table: Arc::new(t),
             amplitude: 2.0,
             wrap: Wrap::Clamp,
+            filter: TableFilter::Bilinear,
         };
         // theta = pi x_i - pi: dx_i/dtheta = 1/pi.
         let map = LinearMap::paper_cylinder(1.0).unwrap();

@@ -39,6 +39,11 @@ impl<T: Copy> Texels<T> {
         })
     }
 
+    /// The values, row-major.
+    pub(crate) fn values(&self) -> &[T] {
+        &self.values
+    }
+
     /// Texel `(i, j)`, indices wrapped by `wrap`.
     #[inline]
     pub(crate) fn at(&self, i: i64, j: i64, wrap: Wrap) -> T {

@@ -17,19 +17,24 @@
 
 mod bump;
 mod error;
+mod footprint;
 mod grid;
 mod mapping;
+mod mip;
+mod pattern;
 mod placement;
 mod ramp;
 mod sample;
 mod table;
 
-pub use bump::{Bump, blinn_normal, paper_sphere_d};
+pub use bump::{Bump, SineFilter, TableFilter, blinn_normal, paper_sphere_d};
 pub use error::TextureError;
+pub use footprint::Footprint;
 pub use mapping::{LinearMap, Wrap};
+pub use mip::MAX_ANISOTROPY;
 pub use placement::{SurfaceMap, SurfaceParams};
 pub use ramp::ColorRamp;
-pub use sample::{Filter, ImageTexture, Texture};
+pub use sample::{Filter, ImageTexture, PatternFilter, Texture};
 pub use table::HeightTable;
 
 /// The vector types of this crate's API, re-exported so that users need not match
@@ -55,5 +60,11 @@ impl TextureLayer {
     /// Surface colour `base` with the texture at texture point `xy` blended in.
     pub fn blend(&self, base: DVec3, xy: DVec2) -> DVec3 {
         base.lerp(self.texture.sample(xy, self.wrap), self.weight)
+    }
+
+    /// [`TextureLayer::blend`] with the texture read over the footprint `fp` (in texture
+    /// space) by its filter.
+    pub fn blend_filtered(&self, base: DVec3, xy: DVec2, fp: &Footprint) -> DVec3 {
+        base.lerp(self.texture.filtered(xy, fp, self.wrap), self.weight)
     }
 }

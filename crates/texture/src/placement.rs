@@ -2,7 +2,7 @@
 
 use glam::{DVec2, DVec3};
 
-use crate::{Bump, LinearMap, blinn_normal};
+use crate::{Bump, Footprint, LinearMap, blinn_normal};
 
 /// The affine relation between a surface's own `(u, v)` (a hit's, in `[0, 1]` for the
 /// bounded shapes) and the natural parameters the paper's maps and bumps are written in
@@ -55,6 +55,12 @@ impl SurfaceMap {
     pub fn texture_point(&self, uv: DVec2) -> DVec2 {
         self.map.to_texture(self.params.at(uv))
     }
+
+    /// A footprint in `(u, v)` carried to texture space (both maps are affine, so it
+    /// scales per component).
+    pub fn texture_footprint(&self, duv: &Footprint) -> Footprint {
+        duv.scaled(self.params.scale * self.map.texture_per_param())
+    }
 }
 
 impl Bump {
@@ -68,18 +74,26 @@ impl Bump {
     /// use texfrac_texture::glam::{DVec2, DVec3};
     /// use texfrac_texture::{Bump, SurfaceMap};
     /// // A flat patch P(u, v) = (u, v, 0) bumped by F = 0.1 sin(4 u) sin(4 v) over (u, v).
-    /// let bump = Bump::Sine { k1: 0.1, k2: 4.0 };
+    /// let bump = Bump::Sine { k1: 0.1, k2: 4.0, filter: Default::default() };
     /// let n = bump.normal_at(&SurfaceMap::UV, DVec2::new(0.1, 0.3), (DVec3::X, DVec3::Y, DVec3::Z));
     /// let (f_u, f_v) = (0.4 * (0.4f64).cos() * (1.2f64).sin(), 0.4 * (0.4f64).sin() * (1.2f64).cos());
     /// assert!((n - DVec3::new(-f_u, -f_v, 1.0).normalize()).length() < 1e-15);
     /// ```
-    pub fn normal_at(
+    pub fn normal_at(&self, place: &SurfaceMap, uv: DVec2, frame: (DVec3, DVec3, DVec3)) -> DVec3 {
+        self.filtered_normal_at(place, uv, &Footprint::POINT, frame)
+    }
+
+    /// [`Bump::normal_at`] for a pixel whose footprint in `(u, v)` is `duv`: `F` is read
+    /// by the bump's filter ([`Bump::eval_filtered`]).
+    pub fn filtered_normal_at(
         &self,
         place: &SurfaceMap,
         uv: DVec2,
+        duv: &Footprint,
         (dpdu, dpdv, n): (DVec3, DVec3, DVec3),
     ) -> DVec3 {
-        let (_, grad) = self.eval(place.params.at(uv), &place.map);
+        let dparams = duv.scaled(place.params.scale);
+        let (_, grad) = self.eval_filtered(place.params.at(uv), &dparams, &place.map);
         let g = grad * place.params.scale;
         blinn_normal(dpdu, dpdv, n, g.x, g.y)
     }

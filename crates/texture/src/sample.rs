@@ -1,29 +1,65 @@
 //! Texture samples: procedural grid and checker, and image textures.
 
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use glam::{DVec2, DVec3};
 
 use crate::error::check;
 use crate::grid::{Texels, decode_image, read_file};
-use crate::{TextureError, Wrap};
+use crate::mip::Pyramid;
+use crate::pattern::{CheckerSign, GridLines, box_mean};
+use crate::{Footprint, TextureError, Wrap};
 
-/// How an image texture is read between texel centres.
+/// How an image texture is read: two point lookups, and two filters over a pixel's
+/// footprint that read the image's MIP pyramid.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Filter {
-    /// The nearest texel.
+    /// The nearest texel (a point lookup).
     Nearest,
-    /// Bilinear interpolation of the four nearest texels (the default).
-    #[default]
+    /// Bilinear interpolation of the four nearest texels (a point lookup).
     Bilinear,
+    /// Bilinear lookups at the two MIP levels whose texels are about as wide as the
+    /// footprint's longer step, blended between them.
+    Trilinear,
+    /// An elliptically weighted (Gaussian) average over the footprint's ellipse, on the
+    /// MIP levels where its minor axis is a texel or two across (Heckbert 1989): sharp
+    /// along the footprint's short side where trilinear blurs (the default).
+    #[default]
+    Ewa,
+}
+
+impl Filter {
+    /// `true` for the point lookups, which ignore the footprint.
+    pub fn is_point(self) -> bool {
+        matches!(self, Filter::Nearest | Filter::Bilinear)
+    }
+}
+
+/// How a procedural pattern (grid, checker) is read.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PatternFilter {
+    /// The pattern at the lookup point.
+    None,
+    /// The exact mean of the pattern over the box around the footprint (the default).
+    #[default]
+    Box,
 }
 
 /// A colour image in linear RGB, texel `(i, j)` covering `[i, i+1) x [j, j+1)` of a
-/// `width x height` grid over the texture square, row 0 at the top (`y_i = 0`).
-#[derive(Clone, Debug, PartialEq)]
+/// `width x height` grid over the texture square, row 0 at the top (`y_i = 0`). Its MIP
+/// pyramid is built, once, by the first filtered lookup.
+#[derive(Clone, Debug)]
 pub struct ImageTexture {
     texels: Texels<DVec3>,
+    pyramid: OnceLock<Pyramid<DVec3>>,
+}
+
+/// Images are equal when their texels are, whether or not a pyramid was built yet.
+impl PartialEq for ImageTexture {
+    fn eq(&self, other: &Self) -> bool {
+        self.texels == other.texels
+    }
 }
 
 impl ImageTexture {
@@ -31,6 +67,7 @@ impl ImageTexture {
     pub fn new(width: usize, height: usize, texels: Vec<DVec3>) -> Result<Self, TextureError> {
         Ok(Self {
             texels: Texels::new(width, height, texels, "image texture")?,
+            pyramid: OnceLock::new(),
         })
     }
 
@@ -66,12 +103,45 @@ impl ImageTexture {
         self.texels.height
     }
 
-    /// Colour at texture point `st`.
+    /// Colour at texture point `st` by a point lookup (the filters over a footprint read
+    /// `st` bilinearly).
     pub fn sample(&self, st: DVec2, filter: Filter, wrap: Wrap) -> DVec3 {
         match filter {
             Filter::Nearest => self.texels.nearest(st, wrap),
-            Filter::Bilinear => self.texels.bilinear(st, wrap, DVec3::lerp),
+            _ => self.texels.bilinear(st, wrap, DVec3::lerp),
         }
+    }
+
+    /// Colour over the footprint `fp` around texture point `st`: a point lookup for the
+    /// point filters or a footprint of no extent, else the chosen filter on the pyramid.
+    pub fn filtered(&self, st: DVec2, fp: &Footprint, filter: Filter, wrap: Wrap) -> DVec3 {
+        if filter.is_point() || fp.is_point() {
+            return self.sample(st, filter, wrap);
+        }
+        let pyramid = self.pyramid();
+        match filter {
+            // The blend as `a + (b - a) f` (not glam's `lerp`, which the point lookup keeps)
+            // gives a constant image back exactly.
+            Filter::Trilinear => pyramid.trilinear(fp, |level| {
+                level.bilinear(st, wrap, |a, b, f| a + (b - a) * f)
+            }),
+            _ => pyramid.ewa(st, fp, wrap),
+        }
+    }
+
+    /// The MIP level (0 = the image, fractional between levels) a trilinear lookup over
+    /// `fp` reads.
+    pub fn mip_level(&self, fp: &Footprint) -> f64 {
+        self.pyramid().level_for(fp)
+    }
+
+    /// The number of MIP levels, the image itself included (building the pyramid).
+    pub fn mip_levels(&self) -> usize {
+        self.pyramid().len()
+    }
+
+    fn pyramid(&self) -> &Pyramid<DVec3> {
+        self.pyramid.get_or_init(|| Pyramid::build(&self.texels))
     }
 }
 
@@ -99,6 +169,8 @@ pub enum Texture {
         line: DVec3,
         /// Background colour, linear RGB.
         fill: DVec3,
+        /// Point sample or box mean.
+        filter: PatternFilter,
     },
     /// A checkerboard of `cells.x x cells.y` squares, `a` in the top-left one.
     Checker {
@@ -108,18 +180,20 @@ pub enum Texture {
         a: DVec3,
         /// Second colour.
         b: DVec3,
+        /// Point sample or box mean.
+        filter: PatternFilter,
     },
     /// An image.
     Image {
         /// The texels (shared between materials).
         image: Arc<ImageTexture>,
-        /// Interpolation.
+        /// Point lookup or filter.
         filter: Filter,
     },
 }
 
 impl Texture {
-    /// A grid texture, checking its parameters.
+    /// A grid texture, box-filtered, checking its parameters.
     pub fn grid(
         cells: DVec2,
         line_width: f64,
@@ -139,17 +213,81 @@ impl Texture {
             line_width,
             line,
             fill,
+            filter: PatternFilter::Box,
         })
     }
 
-    /// A checker texture, checking its parameters.
+    /// A checker texture, box-filtered, checking its parameters.
     pub fn checker(cells: DVec2, a: DVec3, b: DVec3) -> Result<Self, TextureError> {
         check("cells across", cells.x, cells.x > 0.0, "must be positive")?;
         check("cells down", cells.y, cells.y > 0.0, "must be positive")?;
-        Ok(Texture::Checker { cells, a, b })
+        Ok(Texture::Checker {
+            cells,
+            a,
+            b,
+            filter: PatternFilter::Box,
+        })
     }
 
-    /// Colour at texture point `st` (coordinates outside `[0, 1]` are wrapped first).
+    /// The same texture read by its point lookup (`none`, or `bilinear` for the image
+    /// filters `trilinear` and `ewa`; `nearest` stays): what the peers, which do not
+    /// filter, are compared against.
+    pub fn point_sampled(&self) -> Self {
+        let mut t = self.clone();
+        match &mut t {
+            Texture::Grid { filter, .. } | Texture::Checker { filter, .. } => {
+                *filter = PatternFilter::None;
+            }
+            Texture::Image { filter, .. } => {
+                if !filter.is_point() {
+                    *filter = Filter::Bilinear;
+                }
+            }
+        }
+        t
+    }
+
+    /// Colour over the footprint `fp` around texture point `st`, by the texture's filter;
+    /// [`Texture::sample`] for a point filter or a footprint of no extent.
+    pub fn filtered(&self, st: DVec2, fp: &Footprint, wrap: Wrap) -> DVec3 {
+        if fp.is_point() {
+            return self.sample(st, wrap);
+        }
+        let half = fp.box_half_widths();
+        match self {
+            Texture::Grid {
+                cells,
+                line_width,
+                line,
+                fill,
+                filter: PatternFilter::Box,
+            } => {
+                let across = |c: f64| GridLines {
+                    cells: c,
+                    width: *line_width,
+                };
+                let a = box_mean(&across(cells.x), wrap, st.x, half.x);
+                let b = box_mean(&across(cells.y), wrap, st.y, half.y);
+                fill.lerp(*line, a + b - a * b)
+            }
+            Texture::Checker {
+                cells,
+                a,
+                b,
+                filter: PatternFilter::Box,
+            } => {
+                let sx = box_mean(&CheckerSign { cells: cells.x }, wrap, st.x, half.x);
+                let sy = box_mean(&CheckerSign { cells: cells.y }, wrap, st.y, half.y);
+                let same = 0.5 * (1.0 + sx * sy);
+                b.lerp(*a, same)
+            }
+            Texture::Image { image, filter } => image.filtered(st, fp, *filter, wrap),
+            _ => self.sample(st, wrap),
+        }
+    }
+
+    /// Colour at texture point `st` by a point lookup (coordinates outside `[0, 1]` are
+    /// wrapped first).
     pub fn sample(&self, st: DVec2, wrap: Wrap) -> DVec3 {
         match self {
             Texture::Grid {
@@ -157,6 +295,7 @@ impl Texture {
                 line_width,
                 line,
                 fill,
+                ..
             } => {
                 let (s, t) = (wrap.apply(st.x), wrap.apply(st.y));
                 let near_border = |x: f64, n: f64| {
@@ -169,7 +308,7 @@ impl Texture {
                     *fill
                 }
             }
-            Texture::Checker { cells, a, b } => {
+            Texture::Checker { cells, a, b, .. } => {
                 let (s, t) = (wrap.apply(st.x), wrap.apply(st.y));
                 let i = (s * cells.x).floor() as i64 + (t * cells.y).floor() as i64;
                 if i.rem_euclid(2) == 0 { *a } else { *b }

@@ -1,17 +1,28 @@
 //! Lookup tables of heights for bump mapping.
 
 use std::path::Path;
+use std::sync::OnceLock;
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 
 use crate::grid::{Texels, decode_image, read_file};
-use crate::{TextureError, Wrap};
+use crate::mip::Pyramid;
+use crate::{Footprint, TextureError, Wrap};
 
 /// A table of heights over the texture square, texel `(i, j)` centred on
-/// `((i + 0.5) / width, (j + 0.5) / height)`, row 0 at the top; read bilinearly.
-#[derive(Clone, Debug, PartialEq)]
+/// `((i + 0.5) / width, (j + 0.5) / height)`, row 0 at the top; read bilinearly, or over a
+/// footprint from its MIP pyramid (built, once, by the first such read).
+#[derive(Clone, Debug)]
 pub struct HeightTable {
     texels: Texels<f64>,
+    pyramid: OnceLock<Pyramid<f64>>,
+}
+
+/// Tables are equal when their heights are, whether or not a pyramid was built yet.
+impl PartialEq for HeightTable {
+    fn eq(&self, other: &Self) -> bool {
+        self.texels == other.texels
+    }
 }
 
 impl HeightTable {
@@ -26,6 +37,7 @@ impl HeightTable {
         }
         Ok(Self {
             texels: Texels::new(width, height, values, "height table")?,
+            pyramid: OnceLock::new(),
         })
     }
 
@@ -63,19 +75,53 @@ impl HeightTable {
 
     /// Bilinearly interpolated height at texture point `st`.
     pub fn sample(&self, st: DVec2, wrap: Wrap) -> f64 {
-        self.texels.bilinear(st, wrap, |a, b, f| a + f * (b - a))
+        self.texels.bilinear(st, wrap, lerp)
     }
 
     /// Height and its gradient `(dF/dx_i, dF/dy_i)` at `st`, the gradient by central
     /// differences one texel wide: the table holds no detail finer than a texel, and a
     /// narrower step would only see the kinks of the bilinear interpolation.
     pub fn sample_with_gradient(&self, st: DVec2, wrap: Wrap) -> (f64, DVec2) {
-        let (hx, hy) = (1.0 / self.width() as f64, 1.0 / self.height() as f64);
-        let f = |s: f64, t: f64| self.sample(DVec2::new(s, t), wrap);
-        let gx = (f(st.x + hx, st.y) - f(st.x - hx, st.y)) / (2.0 * hx);
-        let gy = (f(st.x, st.y + hy) - f(st.x, st.y - hy)) / (2.0 * hy);
-        (f(st.x, st.y), DVec2::new(gx, gy))
+        let g = with_gradient(&self.texels, st, wrap);
+        (g.x, DVec2::new(g.y, g.z))
     }
+
+    /// Height and gradient over the footprint `fp` around `st`: the two MIP levels whose
+    /// texels are about as wide as the footprint's longer step, each read as
+    /// [`HeightTable::sample_with_gradient`] reads the table (central differences one of
+    /// that level's texels wide), blended between them. A footprint of no extent reads
+    /// the table itself.
+    pub fn filtered_with_gradient(&self, st: DVec2, fp: &Footprint, wrap: Wrap) -> (f64, DVec2) {
+        if fp.is_point() {
+            return self.sample_with_gradient(st, wrap);
+        }
+        let pyramid = self.pyramid.get_or_init(|| Pyramid::build(&self.texels));
+        let g = pyramid.trilinear(fp, |level| with_gradient(level, st, wrap));
+        (g.x, DVec2::new(g.y, g.z))
+    }
+
+    /// The MIP level (0 = the table, fractional between levels) a filtered read over `fp`
+    /// takes.
+    pub fn mip_level(&self, fp: &Footprint) -> f64 {
+        self.pyramid
+            .get_or_init(|| Pyramid::build(&self.texels))
+            .level_for(fp)
+    }
+}
+
+/// The height between `a` and `b` at fraction `f`.
+fn lerp(a: f64, b: f64, f: f64) -> f64 {
+    a + f * (b - a)
+}
+
+/// `(F, dF/dx_i, dF/dy_i)` of the bilinear interpolation of `texels` at `st`, the gradient
+/// by central differences one texel wide.
+fn with_gradient(texels: &Texels<f64>, st: DVec2, wrap: Wrap) -> DVec3 {
+    let (hx, hy) = (1.0 / texels.width as f64, 1.0 / texels.height as f64);
+    let f = |s: f64, t: f64| texels.bilinear(DVec2::new(s, t), wrap, lerp);
+    let gx = (f(st.x + hx, st.y) - f(st.x - hx, st.y)) / (2.0 * hx);
+    let gy = (f(st.x, st.y + hy) - f(st.x, st.y - hy)) / (2.0 * hy);
+    DVec3::new(f(st.x, st.y), gx, gy)
 }
 
 #[cfg(test)]

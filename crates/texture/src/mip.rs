@@ -1,0 +1,340 @@
+//! MIP pyramids over texel grids: box downsampling, level selection, trilinear and EWA
+//! lookups.
+//!
+//! Every weighted sum here is written as a reference value plus weighted differences
+//! from it (`v0 + sum w_k (v_k - v0) / sum w_k`), so an image whose texels are all equal
+//! gives back exactly that value at every level and through every filter.
+
+use std::ops::{Add, Mul, Sub};
+
+use glam::DVec2;
+
+use crate::grid::Texels;
+use crate::{Footprint, Wrap};
+
+/// What a texel can hold: linear colours and heights.
+pub(crate) trait Texel:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<f64, Output = Self>
+{
+}
+
+impl<T: Copy + Add<Output = T> + Sub<Output = T> + Mul<f64, Output = T>> Texel for T {}
+
+/// The longest ratio of an EWA ellipse's axes; a longer ellipse is widened across (as in
+/// pbrt-v4), which bounds the texels one lookup reads at about `2 * 8 * 2` across.
+pub const MAX_ANISOTROPY: f64 = 8.0;
+
+/// The Gaussian falloff `alpha` of the EWA weights `exp(-alpha r^2) - exp(-alpha)`, `r`
+/// the ellipse's radius (Heckbert 1989 tabulates the same form).
+const EWA_ALPHA: f64 = 2.0;
+
+/// A MIP pyramid: level 0 is the texture itself, each next level half as wide and as high
+/// (rounded up, at least one texel), down to one texel.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Pyramid<T> {
+    levels: Vec<Texels<T>>,
+}
+
+impl<T: Texel> Pyramid<T> {
+    /// Builds the levels above `base` by box filtering in the texels' own units (linear
+    /// light for colours): each texel of a level is the area-weighted mean of the texels of
+    /// the level below that its square overlaps, so odd sizes are averaged exactly too.
+    pub(crate) fn build(base: &Texels<T>) -> Self {
+        let mut levels = vec![base.clone()];
+        loop {
+            let last = levels.last().expect("level 0");
+            if last.width == 1 && last.height == 1 {
+                break;
+            }
+            let next = downsample(last);
+            levels.push(next);
+        }
+        Self { levels }
+    }
+
+    /// The number of levels.
+    pub(crate) fn len(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// Level `k` (clamped to the top).
+    pub(crate) fn level(&self, k: usize) -> &Texels<T> {
+        &self.levels[k.min(self.levels.len() - 1)]
+    }
+
+    /// The continuous level whose texels are as wide as the footprint's longer step:
+    /// `log2` of that step's length in level-0 texels, clamped to the pyramid.
+    pub(crate) fn level_for(&self, fp: &Footprint) -> f64 {
+        let base = &self.levels[0];
+        let texels = DVec2::new(base.width as f64, base.height as f64);
+        let longest = (fp.dx * texels).length().max((fp.dy * texels).length());
+        longest
+            .max(1.0)
+            .log2()
+            .clamp(0.0, (self.levels.len() - 1) as f64)
+    }
+
+    /// Trilinear lookup: `lookup` (a bilinear read of one level) at the two levels around
+    /// [`Pyramid::level_for`], blended by the fraction between them.
+    pub(crate) fn trilinear<R: Texel>(
+        &self,
+        fp: &Footprint,
+        lookup: impl Fn(&Texels<T>) -> R,
+    ) -> R {
+        let level = self.level_for(fp);
+        let k = level.floor();
+        let below = lookup(self.level(k as usize));
+        let frac = level - k;
+        if frac == 0.0 {
+            return below;
+        }
+        let above = lookup(self.level(k as usize + 1));
+        below + (above - below) * frac
+    }
+
+    /// Elliptically weighted average (Heckbert 1989) at texture point `st` over the
+    /// ellipse a pixel's footprint `fp` spans (`st + a dx + b dy`, `a^2 + b^2 <= 1`),
+    /// Gaussian-weighted. The ellipse is widened to at most [`MAX_ANISOTROPY`] and to at
+    /// least one level-0 texel across; its minor axis picks the two levels (where it is a
+    /// texel or two across) whose averages are blended.
+    pub(crate) fn ewa(&self, st: DVec2, fp: &Footprint, wrap: Wrap) -> T {
+        let base = &self.levels[0];
+        let texels = DVec2::new(base.width as f64, base.height as f64);
+        let ellipse = Ellipse::of(fp.dx * texels, fp.dy * texels);
+        let level = ellipse
+            .minor
+            .log2()
+            .clamp(0.0, (self.levels.len() - 1) as f64);
+        let k = level.floor();
+        let below = self.ewa_at(k as usize, st, &ellipse, wrap);
+        let frac = level - k;
+        if frac == 0.0 {
+            return below;
+        }
+        let above = self.ewa_at(k as usize + 1, st, &ellipse, wrap);
+        below + (above - below) * frac
+    }
+
+    /// The EWA sum on level `k`, the ellipse given in level-0 texels.
+    fn ewa_at(&self, k: usize, st: DVec2, ellipse: &Ellipse, wrap: Wrap) -> T {
+        let level = self.level(k);
+        let base = &self.levels[0];
+        // Level-k texels per level-0 texel, per axis.
+        let ratio = DVec2::new(
+            level.width as f64 / base.width as f64,
+            level.height as f64 / base.height as f64,
+        );
+        // Never thinner than one texel of this level, so some texel centre is inside.
+        let e = ellipse.scaled(ratio).at_least(1.0);
+        let centre = st * DVec2::new(level.width as f64, level.height as f64) - 0.5;
+        let (lo, hi) = (centre - e.half_box(), centre + e.half_box());
+        let (i0, i1) = (lo.x.ceil() as i64, hi.x.floor() as i64);
+        let (j0, j1) = (lo.y.ceil() as i64, hi.y.floor() as i64);
+        let reference = level.at(centre.x.round() as i64, centre.y.round() as i64, wrap);
+        let mut sum = reference - reference;
+        let mut weights = 0.0;
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let d = DVec2::new(i as f64, j as f64) - centre;
+                let r2 = e.radius2(d);
+                if r2 < 1.0 {
+                    let w = (-EWA_ALPHA * r2).exp() - (-EWA_ALPHA).exp();
+                    sum = sum + (level.at(i, j, wrap) - reference) * w;
+                    weights += w;
+                }
+            }
+        }
+        if weights > 0.0 {
+            reference + sum * (1.0 / weights)
+        } else {
+            reference
+        }
+    }
+}
+
+/// An ellipse centred on the origin, `x^T M^-1 x <= 1`, by its axes.
+#[derive(Clone, Copy, Debug)]
+struct Ellipse {
+    /// Unit direction of the major axis.
+    major_dir: DVec2,
+    /// Semi-axis lengths, `major >= minor > 0`.
+    major: f64,
+    minor: f64,
+}
+
+impl Ellipse {
+    /// The ellipse `a cos(phi) + b sin(phi)` spans, widened across to at most
+    /// [`MAX_ANISOTROPY`] and to at least one unit.
+    fn of(a: DVec2, b: DVec2) -> Self {
+        let e = Self::spanned(a, b);
+        let major = e.major.max(1.0);
+        Self {
+            major,
+            minor: e.minor.max(major / MAX_ANISOTROPY).max(1.0),
+            ..e
+        }
+    }
+
+    /// The ellipse with its axes' components multiplied by `ratio` (a change of texel
+    /// units that may differ between the axes).
+    fn scaled(&self, ratio: DVec2) -> Self {
+        let a = self.major_dir * self.major * ratio;
+        let b = self.major_dir.perp() * self.minor * ratio;
+        Self::spanned(a, b)
+    }
+
+    /// The ellipse `a cos(phi) + b sin(phi)` spans: the eigenvalues of `a a^T + b b^T` are
+    /// its squared semi-axes.
+    fn spanned(a: DVec2, b: DVec2) -> Self {
+        let (m11, m12, m22) = (
+            a.x * a.x + b.x * b.x,
+            a.x * a.y + b.x * b.y,
+            a.y * a.y + b.y * b.y,
+        );
+        let mean = 0.5 * (m11 + m22);
+        let spread = (0.25 * (m11 - m22) * (m11 - m22) + m12 * m12).sqrt();
+        let (l1, l2) = (mean + spread, (mean - spread).max(0.0));
+        let dir = if m12 != 0.0 {
+            DVec2::new(l1 - m22, m12).normalize()
+        } else if m11 >= m22 {
+            DVec2::X
+        } else {
+            DVec2::Y
+        };
+        Self {
+            major_dir: if dir.is_finite() { dir } else { DVec2::X },
+            major: l1.sqrt(),
+            minor: l2.sqrt(),
+        }
+    }
+
+    /// The same ellipse with neither semi-axis under `min`.
+    fn at_least(self, min: f64) -> Self {
+        Self {
+            major: self.major.max(min),
+            minor: self.minor.max(min),
+            ..self
+        }
+    }
+
+    /// `x^T M^-1 x`: 1 on the ellipse.
+    fn radius2(&self, x: DVec2) -> f64 {
+        let along = x.dot(self.major_dir) / self.major;
+        let across = x.perp_dot(self.major_dir) / self.minor;
+        along * along + across * across
+    }
+
+    /// Half the sides of the ellipse's axis-aligned bounding box.
+    fn half_box(&self) -> DVec2 {
+        let (c, s) = (self.major_dir.x, self.major_dir.y);
+        DVec2::new(
+            ((self.major * c).powi(2) + (self.minor * s).powi(2)).sqrt(),
+            ((self.major * s).powi(2) + (self.minor * c).powi(2)).sqrt(),
+        )
+    }
+}
+
+/// The next level up: box-filtered along x, then along y.
+fn downsample<T: Texel>(t: &Texels<T>) -> Texels<T> {
+    let w = t.width.div_ceil(2).max(1);
+    let h = t.height.div_ceil(2).max(1);
+    let (wx, wy) = (box_weights(t.width, w), box_weights(t.height, h));
+    let values = t.values();
+    let rows: Vec<T> = (0..t.height)
+        .flat_map(|j| {
+            let row = &values[j * t.width..(j + 1) * t.width];
+            wx.iter().map(move |taps| weighted(row, taps, 1))
+        })
+        .collect();
+    let out: Vec<T> = (0..h)
+        .flat_map(|_| 0..w)
+        .enumerate()
+        .map(|(k, i)| {
+            let column = &rows[i..];
+            weighted(column, &wy[k / w], w)
+        })
+        .collect();
+    Texels::new(w, h, out, "MIP level").expect("a level of a valid texture is valid")
+}
+
+/// For each of `to` output texels spanning the same length as `from` input texels, the
+/// input texels it overlaps and their shares of it (summing to 1).
+fn box_weights(from: usize, to: usize) -> Vec<Vec<(usize, f64)>> {
+    let span = from as f64 / to as f64;
+    (0..to)
+        .map(|i| {
+            let (a, b) = (i as f64 * span, (i + 1) as f64 * span);
+            (a.floor() as usize..(b.ceil() as usize).min(from))
+                .map(|j| {
+                    let overlap = b.min((j + 1) as f64) - a.max(j as f64);
+                    (j, overlap / span)
+                })
+                .filter(|&(_, w)| w > 0.0)
+                .collect()
+        })
+        .collect()
+}
+
+/// `sum w v[j * stride]` over `taps`, as the first tap's value plus weighted differences.
+fn weighted<T: Texel>(v: &[T], taps: &[(usize, f64)], stride: usize) -> T {
+    let first = v[taps[0].0 * stride];
+    taps[1..]
+        .iter()
+        .fold(first, |acc, &(j, w)| acc + (v[j * stride] - first) * w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn texels(w: usize, h: usize, f: impl Fn(usize, usize) -> f64) -> Texels<f64> {
+        let v = (0..h)
+            .flat_map(|j| (0..w).map(move |i| (i, j)))
+            .map(|(i, j)| f(i, j));
+        Texels::new(w, h, v.collect(), "test").unwrap()
+    }
+
+    #[test]
+    fn levels_halve_down_to_one_texel_and_keep_the_mean() {
+        let t = texels(6, 3, |i, j| (i * 3 + j) as f64);
+        let p = Pyramid::build(&t);
+        let sizes: Vec<_> = (0..p.len())
+            .map(|k| (p.level(k).width, p.level(k).height))
+            .collect();
+        assert_eq!(sizes, [(6, 3), (3, 2), (2, 1), (1, 1)]);
+        let mean = t.values().iter().sum::<f64>() / 18.0;
+        for k in 0..p.len() {
+            let l = p.level(k);
+            let m = l.values().iter().sum::<f64>() / (l.width * l.height) as f64;
+            assert!((m - mean).abs() < 1e-12, "level {k}: {m} vs {mean}");
+        }
+    }
+
+    #[test]
+    fn box_weights_cover_each_output_texel_once() {
+        assert_eq!(
+            box_weights(4, 2),
+            [vec![(0, 0.5), (1, 0.5)], vec![(2, 0.5), (3, 0.5)]]
+        );
+        let odd = box_weights(3, 2);
+        assert_eq!(odd[0].len(), 2);
+        assert!((odd[0][0].1 - 2.0 / 3.0).abs() < 1e-15 && (odd[0][1].1 - 1.0 / 3.0).abs() < 1e-15);
+        for taps in box_weights(7, 4) {
+            assert!((taps.iter().map(|t| t.1).sum::<f64>() - 1.0).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn ellipse_axes_of_known_footprints() {
+        let e = Ellipse::of(DVec2::new(3.0, 0.0), DVec2::new(0.0, 2.0));
+        assert!((e.major - 3.0).abs() < 1e-12 && (e.minor - 2.0).abs() < 1e-12);
+        assert!((e.radius2(DVec2::new(3.0, 0.0)) - 1.0).abs() < 1e-12);
+        assert!((e.radius2(DVec2::new(0.0, 2.0)) - 1.0).abs() < 1e-12);
+        // A 45-degree sheared footprint: the axes of a a^T + b b^T.
+        let e = Ellipse::of(DVec2::new(4.0, 4.0), DVec2::new(-1.0, 1.0));
+        assert!((e.major - 32f64.sqrt()).abs() < 1e-12 && (e.minor - 2f64.sqrt()).abs() < 1e-12);
+        // Widened to the anisotropy limit.
+        let thin = Ellipse::of(DVec2::new(100.0, 0.0), DVec2::new(0.0, 1.0));
+        assert!((thin.minor - 100.0 / MAX_ANISOTROPY).abs() < 1e-12);
+    }
+}

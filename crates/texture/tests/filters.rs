@@ -1,0 +1,295 @@
+//! The filtered lookups against exact oracles: the grid's and the checker's box filter
+//! against a numerical integral of the point-sampled pattern, MIP level selection for
+//! known footprints, EWA on constant images, and the point lookups unchanged.
+
+use std::sync::Arc;
+
+use proptest::prelude::*;
+use texfrac_texture::glam::{DVec2, DVec3};
+use texfrac_texture::{
+    Bump, Filter, Footprint, HeightTable, ImageTexture, LinearMap, SineFilter, TableFilter,
+    Texture, Wrap,
+};
+
+const WRAPS: [Wrap; 3] = [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror];
+
+/// `integral_lo^hi f`, for an `f` that is piecewise constant with pieces longer than
+/// `step`: sampled every `step`, and each change of value between two samples located by
+/// bisection to the last bit, so every piece is measured exactly up to rounding.
+fn piecewise_integral(f: &dyn Fn(f64) -> DVec3, lo: f64, hi: f64, step: f64) -> DVec3 {
+    let n = ((hi - lo) / step).ceil().max(1.0) as usize;
+    let mut sum = DVec3::ZERO;
+    let (mut x0, mut v0) = (lo, f(lo));
+    for k in 1..=n {
+        let x1 = if k == n {
+            hi
+        } else {
+            lo + (hi - lo) * k as f64 / n as f64
+        };
+        let v1 = f(x1);
+        if v1 == v0 {
+            sum += v0 * (x1 - x0);
+        } else {
+            // The jump lies in (a, b]: f(a) = v0, f(b) = v1.
+            let (mut a, mut b) = (x0, x1);
+            for _ in 0..64 {
+                let m = 0.5 * (a + b);
+                if m <= a || m >= b {
+                    break;
+                }
+                if f(m) == v0 { a = m } else { b = m }
+            }
+            sum += v0 * (b - x0) + v1 * (x1 - b);
+        }
+        (x0, v0) = (x1, v1);
+    }
+    sum
+}
+
+/// The mean of the point-sampled texture over the box `centre +- half`: the integral over
+/// `t` of the integral over `s` (each piecewise constant: patterns of lines and cells).
+fn numerical_box_mean(tex: &Texture, wrap: Wrap, centre: DVec2, half: DVec2, step: f64) -> DVec3 {
+    let row = |t: f64| {
+        let along = |s: f64| tex.sample(DVec2::new(s, t), wrap);
+        piecewise_integral(&along, centre.x - half.x, centre.x + half.x, step)
+    };
+    piecewise_integral(&row, centre.y - half.y, centre.y + half.y, step) / (4.0 * half.x * half.y)
+}
+
+fn colour(r: f64, g: f64, b: f64) -> DVec3 {
+    DVec3::new(r, g, b)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// The grid's and the checker's box filter equal the numerical integral of their point
+    /// samples over random boxes (any wrap, boxes reaching outside the square), to 1e-9.
+    #[test]
+    fn box_filters_equal_the_integral_of_the_pattern(
+        cx in 1.0f64..6.0, cy in 1.0f64..6.0, width in 0.1f64..0.5,
+        centre in (-1.5f64..2.5, -1.5f64..2.5),
+        half in (0.002f64..0.8, 0.002f64..0.8),
+        wrap in 0usize..3,
+    ) {
+        let wrap = WRAPS[wrap];
+        let (centre, half) = (DVec2::new(centre.0, centre.1), DVec2::new(half.0, half.1));
+        // Whole cells when the pattern tiles: a part cell at a seam could be shorter than
+        // the integral's step. Clamped patterns hold their edge, so any count will do.
+        let cells = if wrap == Wrap::Clamp { DVec2::new(cx, cy) } else { DVec2::new(cx, cy).round() };
+        let grid = Texture::grid(cells, width, colour(0.8, 0.05, 0.05), colour(1.0, 0.9, 0.7)).unwrap();
+        let checker = Texture::checker(cells, colour(0.9, 0.8, 0.1), colour(0.1, 0.2, 0.3)).unwrap();
+        // Pieces are at least a line, a gap or a cell long: 0.1 / 6 of the square.
+        let step = width.min(1.0 - width) / cells.max_element() / 3.0;
+        // The footprint whose box is `half`: steps along the axes, twice the half-widths.
+        let fp = Footprint::new(DVec2::new(2.0 * half.x, 0.0), DVec2::new(0.0, 2.0 * half.y));
+        for tex in [&grid, &checker] {
+            let exact = tex.filtered(centre, &fp, wrap);
+            let numeric = numerical_box_mean(tex, wrap, centre, half, step);
+            prop_assert!((exact - numeric).abs().max_element() < 1e-9,
+                "{tex:?} {wrap:?} at {centre} +- {half}: {exact} vs {numeric}");
+        }
+    }
+
+    /// EWA and trilinear on an image of one colour return that colour exactly, for every
+    /// footprint, wrap and image size (odd sizes too).
+    #[test]
+    fn filters_on_a_constant_image_return_the_constant_exactly(
+        w in 1usize..40, h in 1usize..40,
+        c in (0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0),
+        st in (-2.0f64..3.0, -2.0f64..3.0),
+        dx in (-0.5f64..0.5, -0.5f64..0.5), dy in (-0.5f64..0.5, -0.5f64..0.5),
+        wrap in 0usize..3,
+    ) {
+        let c = colour(c.0, c.1, c.2);
+        let img = ImageTexture::new(w, h, vec![c; w * h]).unwrap();
+        let fp = Footprint::new(DVec2::new(dx.0, dx.1), DVec2::new(dy.0, dy.1));
+        let st = DVec2::new(st.0, st.1);
+        prop_assume!(!fp.is_point());
+        for filter in [Filter::Ewa, Filter::Trilinear] {
+            let got = img.filtered(st, &fp, filter, WRAPS[wrap]);
+            prop_assert_eq!(got, c, "{:?} {}x{} at {} over {:?}", filter, w, h, st, fp);
+        }
+    }
+
+    /// The point lookups ignore the footprint: the bits of `sample`, for images, patterns
+    /// and bumps alike.
+    #[test]
+    fn point_lookups_ignore_the_footprint(
+        st in (-2.0f64..3.0, -2.0f64..3.0),
+        dx in (-0.5f64..0.5, -0.5f64..0.5), dy in (-0.5f64..0.5, -0.5f64..0.5),
+        wrap in 0usize..3,
+    ) {
+        let (st, wrap) = (DVec2::new(st.0, st.1), WRAPS[wrap]);
+        let fp = Footprint::new(DVec2::new(dx.0, dx.1), DVec2::new(dy.0, dy.1));
+        let img = Arc::new(ramp_image(7, 5));
+        for filter in [Filter::Nearest, Filter::Bilinear] {
+            let tex = Texture::Image { image: img.clone(), filter };
+            prop_assert_eq!(tex.filtered(st, &fp, wrap), tex.sample(st, wrap));
+        }
+        let grid = Texture::grid(DVec2::splat(4.0), 0.2, DVec3::X, DVec3::ONE).unwrap().point_sampled();
+        prop_assert_eq!(grid.filtered(st, &fp, wrap), grid.sample(st, wrap));
+        let map = LinearMap::from_corners(0.0, 1.0, 0.0, 1.0).unwrap();
+        let sine = Bump::Sine { k1: 0.1, k2: 9.0, filter: SineFilter::None };
+        prop_assert_eq!(sine.eval_filtered(st, &fp, &map), sine.eval(st, &map));
+        let table = Bump::Table {
+            table: Arc::new(HeightTable::new(4, 4, (0..16).map(f64::from).collect()).unwrap()),
+            amplitude: 0.1, wrap, filter: TableFilter::Bilinear,
+        };
+        prop_assert_eq!(table.eval_filtered(st, &fp, &map), table.eval(st, &map));
+    }
+}
+
+/// A smooth colour ramp image, for lookups whose value matters.
+fn ramp_image(w: usize, h: usize) -> ImageTexture {
+    let texels = (0..h)
+        .flat_map(|j| (0..w).map(move |i| colour(i as f64 / w as f64, j as f64 / h as f64, 0.5)))
+        .collect();
+    ImageTexture::new(w, h, texels).unwrap()
+}
+
+/// The level a trilinear lookup reads for footprints whose size is known in texels, in
+/// the manner of OpenImageIO's level-selection test: a footprint `2^k` texels long reads
+/// level `k`, between powers of two the level is the `log2` of the longer step, and it is
+/// clamped to the pyramid.
+#[test]
+fn the_mip_level_matches_the_footprint_size() {
+    let img = ramp_image(256, 64);
+    assert_eq!(img.mip_levels(), 9, "256 x 64 halves to 1 x 1 in 8 steps");
+    let texel = DVec2::new(1.0 / 256.0, 1.0 / 64.0);
+    let level = |dx: DVec2, dy: DVec2| img.mip_level(&Footprint::new(dx * texel, dy * texel));
+    for k in 0..=8 {
+        let s = f64::from(1u32 << k);
+        assert_eq!(
+            level(DVec2::new(s, 0.0), DVec2::new(0.0, 1.0)),
+            f64::from(k),
+            "2^{k} along s"
+        );
+        assert_eq!(
+            level(DVec2::new(1.0, 0.0), DVec2::new(0.0, s)),
+            f64::from(k),
+            "2^{k} along t"
+        );
+    }
+    // A step of (3, 4) texels is 5 long.
+    assert!((level(DVec2::new(3.0, 4.0), DVec2::ZERO) - 5f64.log2()).abs() < 1e-15);
+    // Magnified (under a texel): level 0; wider than the image: the top level.
+    assert_eq!(level(DVec2::new(0.25, 0.0), DVec2::new(0.0, 0.25)), 0.0);
+    assert_eq!(level(DVec2::new(4096.0, 0.0), DVec2::ZERO), 8.0);
+    // The table pyramid chooses the same way.
+    let table = HeightTable::new(64, 64, vec![0.5; 64 * 64]).unwrap();
+    let fp = Footprint::new(DVec2::new(8.0 / 64.0, 0.0), DVec2::new(0.0, 2.0 / 64.0));
+    assert_eq!(table.mip_level(&fp), 3.0);
+}
+
+/// Footprints as wide as the whole square read the top level: the image's mean colour,
+/// the grid's line coverage, the checker's even mix; a small footprint on a magnified
+/// image reads about what bilinear reads.
+#[test]
+fn wide_footprints_read_the_mean_and_small_ones_the_point() {
+    let img = ramp_image(16, 16);
+    let mean = (0..16 * 16)
+        .map(|k| colour((k % 16) as f64 / 16.0, (k / 16) as f64 / 16.0, 0.5))
+        .sum::<DVec3>()
+        / 256.0;
+    let wide = Footprint::new(DVec2::new(2.0, 0.0), DVec2::new(0.0, 2.0));
+    for filter in [Filter::Trilinear, Filter::Ewa] {
+        let got = img.filtered(DVec2::splat(0.37), &wide, filter, Wrap::Repeat);
+        assert!(
+            (got - mean).abs().max_element() < 1e-12,
+            "{filter:?}: {got} vs {mean}"
+        );
+    }
+    let grid = Texture::grid(DVec2::splat(8.0), 0.25, DVec3::ONE, DVec3::ZERO).unwrap();
+    let whole = Footprint::new(DVec2::new(2.0, 0.0), DVec2::new(0.0, 2.0));
+    let coverage = 1.0 - 0.75 * 0.75;
+    let got = grid.filtered(DVec2::new(0.3, 0.6), &whole, Wrap::Repeat);
+    assert!(
+        (got - DVec3::splat(coverage)).abs().max_element() < 1e-14,
+        "{got}"
+    );
+    let checker = Texture::checker(DVec2::splat(8.0), DVec3::ONE, DVec3::ZERO).unwrap();
+    let got = checker.filtered(DVec2::new(0.3, 0.6), &whole, Wrap::Repeat);
+    assert!(
+        (got - DVec3::splat(0.5)).abs().max_element() < 1e-14,
+        "{got}"
+    );
+    // Magnified 8 times: a footprint of an eighth of a texel.
+    let small = Footprint::new(DVec2::new(1.0 / 128.0, 0.0), DVec2::new(0.0, 1.0 / 128.0));
+    let st = DVec2::new(0.4, 0.55);
+    let bilinear = img.sample(st, Filter::Bilinear, Wrap::Repeat);
+    let trilinear = img.filtered(st, &small, Filter::Trilinear, Wrap::Repeat);
+    assert_eq!(trilinear, bilinear, "level 0 exactly");
+    let ewa = img.filtered(st, &small, Filter::Ewa, Wrap::Repeat);
+    assert!(
+        (ewa - bilinear).abs().max_element() < 0.02,
+        "{ewa} vs {bilinear}"
+    );
+}
+
+/// The sine bump's fade is the mean of each sine factor over the footprint's box: checked
+/// against a numerical mean (Simpson's rule, 2000 intervals) below the first zero, and zero
+/// at and past it.
+#[test]
+fn the_sine_fade_is_the_box_mean_of_the_sine() {
+    let (k1, k2) = (0.05, 12.0);
+    let bump = Bump::Sine {
+        k1,
+        k2,
+        filter: SineFilter::Fade,
+    };
+    let map = LinearMap::from_corners(0.0, 1.0, 0.0, 1.0).unwrap();
+    let at = DVec2::new(0.3, -0.2);
+    let point_f = |p: DVec2| bump.eval(p, &map).0;
+    for half in [0.01, 0.05, 0.2] {
+        let fp = Footprint::new(DVec2::new(2.0 * half, 0.0), DVec2::ZERO);
+        let (f, _) = bump.eval_filtered(at, &fp, &map);
+        let n = 2000;
+        let h = 2.0 * half / f64::from(n);
+        let simpson: f64 = (0..=n)
+            .map(|k| {
+                let w = if k == 0 || k == n {
+                    1.0
+                } else if k % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                w * point_f(at + DVec2::new(-half + f64::from(k) * h, 0.0))
+            })
+            .sum::<f64>()
+            * h
+            / 3.0
+            / (2.0 * half);
+        assert!((f - simpson).abs() < 1e-12, "half {half}: {f} vs {simpson}");
+    }
+    let past = Footprint::new(
+        DVec2::new(2.0 * std::f64::consts::PI / k2, 0.0),
+        DVec2::ZERO,
+    );
+    let (f, g) = bump.eval_filtered(at, &past, &map);
+    assert_eq!(
+        (f, g),
+        (0.0, DVec2::ZERO),
+        "a whole period in the box: flat"
+    );
+}
+
+/// A table read over a footprint: at a footprint of a texel, the table itself; at the
+/// whole square, the mean height and no gradient.
+#[test]
+fn table_levels_fade_the_bump_toward_the_mean() {
+    let values: Vec<f64> = (0..64)
+        .map(|k| if (k % 8 + k / 8) % 2 == 0 { 1.0 } else { 0.0 })
+        .collect();
+    let table = HeightTable::new(8, 8, values).unwrap();
+    let st = DVec2::new(0.3, 0.45);
+    let texel = Footprint::new(DVec2::new(1.0 / 8.0, 0.0), DVec2::new(0.0, 1.0 / 8.0));
+    assert_eq!(
+        table.filtered_with_gradient(st, &texel, Wrap::Repeat),
+        table.sample_with_gradient(st, Wrap::Repeat)
+    );
+    let whole = Footprint::new(DVec2::new(1.0, 0.0), DVec2::new(0.0, 1.0));
+    let (f, g) = table.filtered_with_gradient(st, &whole, Wrap::Repeat);
+    assert!((f - 0.5).abs() < 1e-15 && g.length() < 1e-12, "{f} {g}");
+}
