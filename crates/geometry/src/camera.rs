@@ -3,7 +3,7 @@
 use glam::{DVec2, DVec3};
 
 use crate::error::finite_vec;
-use crate::{GeometryError, Ray};
+use crate::{GeometryError, Ray, RayDifferential};
 
 /// A pinhole perspective camera set up by look-at.
 ///
@@ -105,6 +105,18 @@ impl Camera {
         let sy = (1.0 - 2.0 * py / f64::from(self.height)) * self.tan_half;
         let dir = (self.forward + sx * self.right + sy * self.up).normalize();
         Ray::new(self.eye, dir)
+    }
+
+    /// How the ray through image point `(px, py)` changes per pixel step: its direction's
+    /// change to the rays one pixel right and one pixel down (a pinhole's origin does not
+    /// move).
+    pub fn ray_differential(&self, px: f64, py: f64) -> RayDifferential {
+        let here = self.ray_through(px, py).dir;
+        RayDifferential {
+            dir_dx: self.ray_through(px + 1.0, py).dir - here,
+            dir_dy: self.ray_through(px, py + 1.0).dir - here,
+            ..RayDifferential::default()
+        }
     }
 
     /// The ray through the centre of pixel `(x, y)`.

@@ -2,7 +2,7 @@
 
 use glam::{DVec2, DVec3};
 
-use crate::Ray;
+use crate::{HitDifferentials, Ray};
 
 /// Which piece of a shape a point belongs to.
 ///
@@ -72,6 +72,10 @@ pub struct Hit {
     pub part: Part,
     /// Index of the object in its scene; shapes report 0 and the scene fills it in.
     pub object_id: u32,
+    /// The pixel's footprint here, when the ray carried differentials
+    /// ([`crate::RayDifferential::at_hit`]); `None` asks textures for point lookups.
+    /// Shapes report `None`: the renderer that knows the pixel fills it in.
+    pub differentials: Option<HitDifferentials>,
 }
 
 /// How many error bounds the origin of a secondary ray is moved off its surface.
@@ -94,6 +98,7 @@ impl Hit {
             dpdv: s.dpdv,
             part,
             object_id: 0,
+            differentials: None,
         }
     }
 

@@ -45,6 +45,7 @@
 mod bounds;
 mod bvh;
 mod camera;
+mod differential;
 mod error;
 mod hit;
 mod numeric;
@@ -56,6 +57,7 @@ mod transform;
 pub use bounds::Aabb;
 pub use bvh::Bvh;
 pub use camera::Camera;
+pub use differential::{HitDifferentials, RayDifferential};
 pub use error::GeometryError;
 pub use hit::{Hit, Part, SurfacePoint};
 pub use numeric::{gamma, solve_quadratic};

@@ -55,6 +55,37 @@ pub trait Shape: Send + Sync + std::fmt::Debug {
         None
     }
 
+    /// `(dn/du, dn/dv)`, the derivatives of the shading normal at `(part, uv)`: how the
+    /// surface turns, which widens the footprint of a ray it mirrors or refracts. The
+    /// default takes differences of the normal a step of `1e-4` into the part's domain
+    /// (forward, or backward at its far edge); where the surface has no point, zero.
+    fn normal_derivatives(&self, part: Part, uv: DVec2) -> (DVec3, DVec3) {
+        const STEP: f64 = 1e-4;
+        let normal = |uv: DVec2| {
+            self.shading_normal(part, uv)
+                .or_else(|| self.surface(part, uv).map(|s| s.n))
+        };
+        let Some(here) = normal(uv) else {
+            return (DVec3::ZERO, DVec3::ZERO);
+        };
+        let inside = |q: DVec2| {
+            q.min_element() >= 0.0
+                && if part.is_triangle() {
+                    q.x + q.y <= 1.0
+                } else {
+                    q.max_element() <= 1.0
+                }
+        };
+        let along = |step: DVec2| {
+            let (ahead, behind) = (uv + step, uv - step);
+            let ahead = inside(ahead).then(|| normal(ahead)).flatten();
+            match ahead {
+                Some(n) => (n - here) / STEP,
+                None => normal(behind).map_or(DVec3::ZERO, |n| (here - n) / STEP),
+            }
+        };
+        (along(DVec2::new(STEP, 0.0)), along(DVec2::new(0.0, STEP)))
+    }
     /// The parts the shape is made of: what a renderer that subdivides surfaces (rather
     /// than tracing rays) walks over, and what an exporter tessellates.
     fn parts(&self) -> Parts;
@@ -147,6 +178,9 @@ macro_rules! forward_shape {
             }
             fn shading_normal(&self, part: Part, uv: DVec2) -> Option<DVec3> {
                 (**self).shading_normal(part, uv)
+            }
+            fn normal_derivatives(&self, part: Part, uv: DVec2) -> (DVec3, DVec3) {
+                (**self).normal_derivatives(part, uv)
             }
             fn parts(&self) -> Parts {
                 (**self).parts()

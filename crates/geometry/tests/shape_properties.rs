@@ -628,3 +628,22 @@ fn far_away_origin_keeps_precision() {
     let h = c.intersect(&r, f64::INFINITY).unwrap();
     assert!((h.t - (1e8 - 0.75)).abs() < 1e-7, "t = {}", h.t);
 }
+
+proptest! {
+    /// A sphere's normal is `P / r`, so `dn/du = P_u / r` and `dn/dv = P_v / r`; the
+    /// default's one-sided differences (step 1e-4) agree to 1e-3 of `|P_u| / r`, at the
+    /// domain's far edges too (where they look backward). A plane does not turn.
+    #[test]
+    fn normal_derivatives_of_a_sphere_are_its_tangents_over_the_radius(
+        s in sphere(), u in 0.0f64..=1.0, v in 0.05f64..0.95,
+    ) {
+        let r = s.radius();
+        let uv = DVec2::new(u, v);
+        let p = s.surface(Part::Body, uv).unwrap();
+        let (dndu, dndv) = s.normal_derivatives(Part::Body, uv);
+        prop_assert!((dndu - p.dpdu / r).length() <= 1e-3 * p.dpdu.length() / r, "{dndu} vs {}", p.dpdu / r);
+        prop_assert!((dndv - p.dpdv / r).length() <= 1e-3 * p.dpdv.length() / r, "{dndv} vs {}", p.dpdv / r);
+        let plane = Plane::rectangle(1.0, 1.0).unwrap();
+        prop_assert_eq!(plane.normal_derivatives(Part::Body, uv), (DVec3::ZERO, DVec3::ZERO));
+    }
+}

@@ -65,6 +65,7 @@ impl<S: Shape> Shape for Transformed<S> {
             dpdv: m.vector(local.dpdv),
             part: local.part,
             object_id: local.object_id,
+            differentials: None,
         }
     }
 
