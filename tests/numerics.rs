@@ -185,6 +185,7 @@ fn awkward_points_shade_finite() {
     let tracer = Whitted {
         max_depth: 6,
         shadows: true,
+        ..Whitted::default()
     };
     let mut targets: Vec<(DVec3, DVec3)> = Vec::new();
     let sphere = scene.objects[0].shape();

@@ -214,6 +214,7 @@ fn prepare(scene: &Scene) -> Result<(Camera, Whitted), RenderError> {
     let tracer = Whitted {
         max_depth: s.max_depth,
         shadows: s.shadows,
+        ..Whitted::default()
     };
     Ok((scene.build_camera()?, tracer))
 }

@@ -28,7 +28,7 @@ mod whitted;
 
 pub use light::Light;
 pub use material::{Material, MaterialError};
-pub use phong::{phong, reflect, refract};
+pub use phong::{BumpShading, bump_shadowing, phong, reflect, refract};
 pub use whitted::{Whitted, World};
 
 /// The vector types of this crate's API, re-exported so that users need not match

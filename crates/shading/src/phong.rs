@@ -25,14 +25,46 @@ pub fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
     Some(eta * d + (eta * cos_i - cos_t) * n)
 }
 
+/// How shading treats a normal that a bump map has perturbed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BumpShading {
+    /// Blinn's: the perturbed normal as it is, and where it turns away from the viewer the
+    /// geometric normal instead (the paper's figures; the default).
+    #[default]
+    Blinn,
+    /// As Mitsuba 3 shades bump maps by default: a perturbed normal turned away from the
+    /// viewer is flipped (its tangential part mirrored about the unperturbed normal), and
+    /// each light's contribution is multiplied by the shadowing term of Estevez et al.
+    /// 2019 ([`bump_shadowing`]), which darkens the bumps' terminator smoothly instead of
+    /// cutting it off.
+    Shadowed,
+}
+
+/// The bump-terminator shadowing term of Estevez et al. (Ray Tracing Gems, 2019):
+/// `G = 2 / (1 + sqrt(1 + alpha^2 tan^2 theta_l))`, with `alpha^2 = min(tan^2 theta_p / 8,
+/// 1)`, `theta_p` the angle of the perturbed normal `n` from the unperturbed one `n0` and
+/// `theta_l` that of the light direction `l` from `n0` (all unit vectors). It is 1 for an
+/// unperturbed normal or a light overhead and falls toward 0 as the light sinks to the
+/// horizon of a strongly perturbed point.
+pub fn bump_shadowing(n0: DVec3, n: DVec3, l: DVec3) -> f64 {
+    let tan2 = |a: DVec3| {
+        let c2 = n0.dot(a).powi(2);
+        ((1.0 - c2).max(0.0) / c2).min(f64::MAX)
+    };
+    let alpha2 = (0.125 * tan2(n)).min(1.0);
+    2.0 / (1.0 + (1.0 + alpha2 * tan2(l)).sqrt())
+}
+
 /// Local Phong illumination at `hit` seen along `view_dir` (the direction the eye ray
 /// travels), from `lights`, with `ambient` the ambient light `Ia` and `od` the surface
 /// colour there (the material's colour, or that colour with a texture blended in).
 ///
-/// Lighting uses the shading normal `hit.ns` (perturbed by a bump map, if any); which side
-/// of the surface the eye and the lights are on is decided by the geometric normal.
-/// `visible(light_index, hit, dir_to_light)` answers the shadow question; pass
-/// `|_, _, _| true` for no shadows.
+/// Lighting uses the shading normal `hit.ns` (perturbed by a bump map, if any), treated
+/// as `bump` says; which side of the surface the eye and the lights are on is decided by
+/// the geometric normal, which is also the unperturbed one (bumps apply to surfaces
+/// without vertex normals). `visible(light_index, hit, dir_to_light)` answers the shadow
+/// question; pass `|_, _, _| true` for no shadows.
+#[allow(clippy::too_many_arguments)]
 pub fn phong(
     m: &Material,
     od: DVec3,
@@ -40,16 +72,25 @@ pub fn phong(
     view_dir: DVec3,
     ambient: DVec3,
     lights: &[Light],
+    bump: BumpShading,
     mut visible: impl FnMut(usize, &Hit, DVec3) -> bool,
 ) -> DVec3 {
     let v = -view_dir.normalize();
     // Two-sided: the side of the surface the viewer is on.
     let facing = if hit.ng.dot(v) >= 0.0 { 1.0 } else { -1.0 };
+    let n0 = hit.ng * facing;
     let mut n = hit.ns * facing;
     if n.dot(v) < 0.0 {
-        // A perturbed normal turned away from the eye: shade with the geometric one.
-        n = hit.ng * facing;
+        // A perturbed normal turned away from the eye.
+        n = match bump {
+            BumpShading::Blinn => n0,
+            BumpShading::Shadowed => (2.0 * n.dot(n0) * n0 - n).normalize(),
+        };
     }
+    // Bumps perturb bodies and patches, whose unbumped shading normal is the geometric
+    // one; a mesh face's differs by its vertex normals, which are no bump.
+    let bumped = hit.ns != hit.ng && !hit.part.is_triangle();
+    let shadowing = bump == BumpShading::Shadowed && bumped;
     let mut c = m.ka * ambient * od;
     for (i, light) in lights.iter().enumerate() {
         let Some((l, il)) = light.toward(hit.p) else {
@@ -65,7 +106,12 @@ pub fn phong(
         } else {
             0.0
         };
-        c += il * (m.kd * n_dot_l * od + DVec3::splat(spec));
+        let g = if shadowing {
+            bump_shadowing(n0, n, l)
+        } else {
+            1.0
+        };
+        c += g * il * (m.kd * n_dot_l * od + DVec3::splat(spec));
     }
     c
 }
@@ -89,6 +135,7 @@ mod tests {
             dpdv: DVec3::NEG_Z,
             part: Part::Body,
             object_id: 0,
+            differentials: None,
         }
     }
 
@@ -117,15 +164,23 @@ mod tests {
             -eye_dir,
             DVec3::ONE,
             &[light],
+            BumpShading::Blinn,
             |_, _, _| true,
         );
         let want = 0.2 * m.color + 2.0 * (0.6 * 0.5 * m.color + DVec3::splat(0.4));
         assert_relative_eq!((c - want).length(), 0.0, epsilon = 1e-12);
         // Eye along the normal, 60 degrees off the mirror direction: highlight cos(60)^8.
         let eye2 = DVec3::new(0.0, 1.0, 0.0);
-        let c2 = phong(&m, m.color, &hit, -eye2, DVec3::ONE, &[light], |_, _, _| {
-            true
-        });
+        let c2 = phong(
+            &m,
+            m.color,
+            &hit,
+            -eye2,
+            DVec3::ONE,
+            &[light],
+            BumpShading::Blinn,
+            |_, _, _| true,
+        );
         let want2 =
             0.2 * m.color + 2.0 * (0.6 * 0.5 * m.color + DVec3::splat(0.4 * 0.5f64.powi(8)));
         assert_relative_eq!((c2 - want2).length(), 0.0, epsilon = 1e-12);
@@ -147,6 +202,7 @@ mod tests {
             DVec3::NEG_Y,
             DVec3::ONE,
             &[light],
+            BumpShading::Blinn,
             |_, _, _| false,
         );
         assert_relative_eq!((dark - ambient).length(), 0.0, epsilon = 1e-15);
@@ -161,6 +217,7 @@ mod tests {
             DVec3::NEG_Y,
             DVec3::ONE,
             &[below],
+            BumpShading::Blinn,
             |_, _, _| true,
         );
         assert_relative_eq!((back - ambient).length(), 0.0, epsilon = 1e-15);
@@ -172,9 +229,66 @@ mod tests {
             DVec3::Y,
             DVec3::ONE,
             &[below],
+            BumpShading::Blinn,
             |_, _, _| true,
         );
         assert!(under.x > ambient.x + 0.5);
+    }
+
+    #[test]
+    fn bump_shadowing_is_estevez_term() {
+        let n0 = DVec3::Y;
+        let l45 = DVec3::new(1.0, 1.0, 0.0).normalize();
+        assert_eq!(bump_shadowing(n0, n0, l45), 1.0, "unperturbed");
+        // tan^2 theta_p = 8 gives alpha^2 = 1; a light at 45 degrees has tan^2 = 1.
+        let tilted = DVec3::new(8f64.sqrt(), 1.0, 0.0).normalize();
+        let g = bump_shadowing(n0, tilted, l45);
+        assert!((g - 2.0 / (1.0 + 2f64.sqrt())).abs() < 1e-12, "{g}");
+        assert!(
+            (bump_shadowing(n0, tilted, n0) - 1.0).abs() < 1e-15,
+            "light overhead"
+        );
+        let low = DVec3::new(1.0, 0.01, 0.0).normalize();
+        assert!(
+            bump_shadowing(n0, tilted, low) < 0.03,
+            "light at the horizon"
+        );
+    }
+
+    #[test]
+    fn shadowed_bumps_flip_a_normal_turned_away_and_dim_grazing_light() {
+        let m = Material {
+            ka: 0.0,
+            ks: 0.0,
+            ..Material::default()
+        };
+        let mut hit = flat_hit(DVec3::Y);
+        // Perturbed 60 degrees toward +x; the eye low on the -x side sees it turned away.
+        hit.ns = DVec3::new(3f64.sqrt() / 2.0, 0.5, 0.0);
+        let view = DVec3::new(1.0, -0.2, 0.0); // travelling toward +x and down
+        let light = Light::Directional {
+            direction: DVec3::new(-0.5, -1.0, 0.0).normalize(),
+            intensity: DVec3::ONE,
+        };
+        let shade = |b| {
+            phong(
+                &m,
+                DVec3::ONE,
+                &hit,
+                view,
+                DVec3::ZERO,
+                &[light],
+                b,
+                |_, _, _| true,
+            )
+        };
+        // Blinn shades with the geometric normal there; flipped, the normal leans to -x
+        // by as much, and the shadowing term dims what light it still gets.
+        let l = light.toward(DVec3::ZERO).unwrap().0;
+        let flipped = DVec3::new(-(3f64.sqrt()) / 2.0, 0.5, 0.0);
+        let want = m.kd * flipped.dot(l) * bump_shadowing(DVec3::Y, flipped, l);
+        assert!((shade(BumpShading::Blinn).x - m.kd * DVec3::Y.dot(l)).abs() < 1e-12);
+        assert!((shade(BumpShading::Shadowed).x - want).abs() < 1e-12);
     }
 
     #[test]

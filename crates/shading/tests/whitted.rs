@@ -91,6 +91,7 @@ fn index_matched_glass_is_invisible() {
     let tracer = Whitted {
         max_depth: 8,
         shadows: false,
+        ..Whitted::default()
     };
     for (o, d) in [
         (DVec3::new(0.0, 3.0, 5.0), DVec3::new(0.0, -0.5, -1.0)),
@@ -117,6 +118,7 @@ fn glass_bends_light_by_snell() {
     let tracer = Whitted {
         max_depth: 8,
         shadows: false,
+        ..Whitted::default()
     };
     let straight = tracer.radiance(&world, &Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::NEG_Z));
     assert!((straight - world.background(DVec3::NEG_Z)).length() < 1e-9);
@@ -177,6 +179,7 @@ fn facing_mirrors_stop_at_the_depth_limit() {
         let c = Whitted {
             max_depth: depth,
             shadows: true,
+            ..Whitted::default()
         }
         .radiance(&world, &ray);
         // Vertical ray between the mirrors never escapes: each bounce halves, the last
