@@ -1,5 +1,5 @@
-//! Golden-image regression test of every built-in figure at its full 512 x 512 size, drawn
-//! by the renderer its scene names (ray tracing or visible priority).
+//! Golden-image regression test of every built-in figure at its full 512 x 512 size, with
+//! point lookups, drawn by the renderer its scene names (ray tracing or visible priority).
 //!
 //! The renderer is deterministic `f64` code, so on the same kind of machine the image is
 //! expected to be bit-identical. The comparison still leaves room for what can
@@ -26,7 +26,9 @@ use texfrac_tests::{blessing, failure_dir, reference_dir};
 fn figures_match_their_golden_images() {
     let mut failures = Vec::new();
     for f in FIGURES {
-        let scene = f.scene().unwrap();
+        // Point lookups: the golden images are the reference for point sampling (the
+        // filters have their own oracles in texfrac-texture's tests).
+        let scene = f.scene().unwrap().point_sampled();
         // With the renderer the figure names, as `texfrac figures` draws it.
         let (fb, stats) = render(&scene, &Control::new()).unwrap();
         assert_eq!(stats.non_finite, 0);

@@ -13,7 +13,7 @@ use texfrac_geometry::Hit;
 use texfrac_render::SceneWorld;
 use texfrac_report::Percentiles;
 use texfrac_scene::{Scene, ShapeSpec};
-use texfrac_shading::{Light, Material, World, phong};
+use texfrac_shading::{BumpShading, Light, Material, World, phong};
 
 use crate::compare::{compare_diffuse, diff_view, view};
 use crate::run::{io, write_png};
@@ -35,7 +35,9 @@ pub fn primary_hits(scene: &Scene) -> Result<Vec<Option<Hit>>, Error> {
 /// texfrac's diffuse-only image of `scene` in Mitsuba's terms: every surface white
 /// Lambertian (`kd = 1`, no ambient or highlight), lights falling off as `1 / r^2`,
 /// shading by texfrac's own [`phong`] at its own primary hits (bumps, two-sided normals,
-/// shadow rays), so only the fall-off is new.
+/// shadow rays), with bumps shaded as Mitsuba's `bumpmap` shades them by default
+/// ([`BumpShading::Shadowed`]: the shadowing term and flipped normals), so only the
+/// fall-off is new.
 pub fn diffuse_oracle(scene: &Scene, hits: &[Option<Hit>]) -> Result<Vec<[f32; 3]>, Error> {
     let cam = scene
         .build_camera()
@@ -81,6 +83,7 @@ pub fn diffuse_oracle(scene: &Scene, hits: &[Option<Hit>]) -> Result<Vec<[f32; 3
                 ray.dir,
                 DVec3::ZERO,
                 &lights,
+                BumpShading::Shadowed,
                 |i, h, l| {
                     !scene.settings.shadows
                         || !match lights[i] {

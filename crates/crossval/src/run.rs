@@ -226,7 +226,9 @@ struct Case {
     limits: Vec<Limit>,
 }
 
-/// Built-in figure `name` at `size` x `size`, `spp` samples a pixel, its own renderer.
+/// Built-in figure `name` at `size` x `size`, `spp` samples a pixel, its own renderer,
+/// textures and bumps read by their point lookups ([`Scene::point_sampled`]): neither peer
+/// filters textures, so point samples are what compares.
 pub fn figure_scene(name: &str, size: u32, spp: u32) -> Result<Scene, Error> {
     let f = texfrac_scene::figure(name)
         .ok_or_else(|| Error::Figure(format!("no built-in figure named {name}")))?;
@@ -236,7 +238,7 @@ pub fn figure_scene(name: &str, size: u32, spp: u32) -> Result<Scene, Error> {
     scene
         .override_settings(Some(size), Some(size), Some(spp))
         .map_err(|e| Error::Figure(e.to_string()))?;
-    Ok(scene)
+    Ok(scene.point_sampled())
 }
 
 /// The scene files named by `paths`: files as given, folders' `*.toml` files (not
@@ -318,7 +320,7 @@ fn cases(o: &Options) -> Result<Vec<Case>, Error> {
                     source: Some(path.display().to_string()),
                     caption: path.display().to_string(),
                     limits: scene_limits(&scene),
-                    scene,
+                    scene: scene.point_sampled(),
                 }
             }
         };

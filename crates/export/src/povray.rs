@@ -357,7 +357,12 @@ fn uv_patches(o: &Object, look: &str, bump: Option<&texfrac_texture::Bump>) -> S
                 let uv = DVec2::new(f64::from(i) / f64::from(n), f64::from(j) / f64::from(n));
                 let sp = shape.surface(part, uv).expect("the part exists");
                 let normal = o
-                    .bumped_normal(bump, part, uv, (sp.dpdu, sp.dpdv, sp.n))
+                    .bumped_normal(
+                        bump,
+                        part,
+                        (uv, &texfrac_texture::Footprint::POINT),
+                        (sp.dpdu, sp.dpdv, sp.n),
+                    )
                     .unwrap_or(sp.n);
                 let _ = write!(pos, ", {}", v3(m(sp.p)));
                 let _ = write!(nrm, ", {}", v3(m(normal)));
@@ -687,6 +692,7 @@ impl Patterns<'_> {
                 line_width,
                 line,
                 fill,
+                ..
             } => {
                 let dist = |v: &str, n: f64| format!("abs({v} * {n} - floor({v} * {n} + 0.5))");
                 let f = format!(
@@ -697,7 +703,7 @@ impl Patterns<'_> {
                 );
                 two(f, *fill, *line)
             }
-            Texture::Checker { cells, a, b } => {
+            Texture::Checker { cells, a, b, .. } => {
                 let f = format!(
                     "mod(floor({sx} * {0}) + floor({sy} * {1}), 2)",
                     cells.x, cells.y
@@ -720,7 +726,7 @@ impl Patterns<'_> {
                     channels: 3,
                     data,
                 };
-                let bilinear = *filter == texfrac_texture::Filter::Bilinear;
+                let bilinear = *filter != texfrac_texture::Filter::Nearest;
                 self.declare(&name, png, bilinear, layer.wrap != Wrap::Repeat);
                 // Three function pigments, one a channel, averaged: each maps its channel
                 // to (1 - w) base + 3 w c e_channel, so the average is (1 - w) base + w c.
@@ -752,7 +758,7 @@ impl Patterns<'_> {
         use texfrac_texture::{Bump, Wrap};
         let (p1, p2) = (&self.p1, &self.p2);
         match bump {
-            Bump::Sine { k1, k2 } => {
+            Bump::Sine { k1, k2, .. } => {
                 let (shrink, amount) = wrap_safe(k1.abs());
                 // `accuracy 0.001` keeps the finite difference close to the derivative.
                 format!(
@@ -764,6 +770,7 @@ impl Patterns<'_> {
                 table,
                 amplitude,
                 wrap: w,
+                ..
             } => {
                 let (tw, th) = (table.width(), table.height());
                 let mut vals = Vec::with_capacity(tw * th);

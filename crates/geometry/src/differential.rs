@@ -64,10 +64,7 @@ impl RayDifferential {
         };
         let dpdx = to_plane(self.origin_dx, self.dir_dx);
         let dpdy = to_plane(self.origin_dy, self.dir_dy);
-        let (duvdx, duvdy) = (
-            in_parameters(hit, dpdx)?,
-            in_parameters(hit, dpdy)?,
-        );
+        let (duvdx, duvdy) = (in_parameters(hit, dpdx)?, in_parameters(hit, dpdy)?);
         let finite = dpdx.is_finite() && dpdy.is_finite();
         finite.then_some(HitDifferentials {
             dpdx,
@@ -124,7 +121,11 @@ mod tests {
         let f = diff.at_hit(&ray, &plane_hit(4.0)).unwrap();
         assert!((f.dpdx - DVec3::new(0.04, 0.0, 0.0)).length() < 1e-15);
         assert!((f.dpdy - DVec3::new(0.0, 0.0, -0.08)).length() < 1e-15);
-        assert!((f.duvdx - DVec2::new(0.02, 0.0)).length() < 1e-15, "{}", f.duvdx);
+        assert!(
+            (f.duvdx - DVec2::new(0.02, 0.0)).length() < 1e-15,
+            "{}",
+            f.duvdx
+        );
         assert!((f.duvdy - DVec2::new(0.0, 0.08 / 3.0)).length() < 1e-15);
     }
 

@@ -214,7 +214,7 @@ fn prepare(scene: &Scene) -> Result<(Camera, Whitted), RenderError> {
     let tracer = Whitted {
         max_depth: s.max_depth,
         shadows: s.shadows,
-        ..Whitted::default()
+        bump: s.bump_shading,
     };
     Ok((scene.build_camera()?, tracer))
 }

@@ -87,8 +87,10 @@ fn pixel(
     non_finite: &AtomicU64,
 ) -> Pixel {
     let s = world.scene().settings;
-    let ray = camera.primary_ray(x, y);
-    let hit = world.shading_hit(&ray, f64::INFINITY);
+    let (px, py) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+    let ray = camera.ray_through(px, py);
+    let diff = camera.ray_differential(px, py);
+    let hit = world.shading_hit_with(&ray, f64::INFINITY, Some(&diff));
     let mut out = Pixel::BACKGROUND;
     if let Some(h) = &hit {
         out.depth = h.t as f32;
@@ -103,6 +105,8 @@ fn pixel(
         }
     } else {
         let (nx, ny) = strata(s.spp);
+        // Each sample stands for a sub-pixel: its footprint is the pixel's over sqrt(spp).
+        let diff = diff.scaled(1.0 / f64::from(s.spp).sqrt());
         let index = u64::from(y) * u64::from(s.width) + u64::from(x);
         let mut rng = Pcg32::seed_from_u64(mix(s.seed ^ mix(index)));
         let mut sum = DVec3::ZERO;
@@ -110,7 +114,7 @@ fn pixel(
             for i in 0..nx {
                 let px = f64::from(x) + (f64::from(i) + rng.random::<f64>()) / f64::from(nx);
                 let py = f64::from(y) + (f64::from(j) + rng.random::<f64>()) / f64::from(ny);
-                sum += tracer.radiance(world, &camera.ray_through(px, py));
+                sum += tracer.radiance_with(world, &camera.ray_through(px, py), &diff);
             }
         }
         sum / f64::from(s.spp)

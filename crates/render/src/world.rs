@@ -2,7 +2,8 @@
 //! textures applied at shaded hits.
 
 use glam::DVec3;
-use texfrac_geometry::{BasicHit, Bvh, Hit, Ray};
+use texfrac_geometry::{BasicHit, Bvh, Hit, Ray, RayDifferential};
+use texfrac_scene::texture::Footprint;
 use texfrac_scene::{Object, Scene};
 use texfrac_shading::{Light, Material, World};
 
@@ -113,18 +114,32 @@ impl<'s> SceneWorld<'s> {
 }
 
 impl SceneWorld<'_> {
-    /// The nearest hit's full record, with the shading step's bump when `bumped`: built
-    /// in place, since a record is large and every camera ray makes one.
+    /// The nearest hit's full record, with the footprint `diff` makes there and the
+    /// shading step's bump when `bumped`: built in place, since a record is large and
+    /// every camera ray makes one.
     #[inline]
-    fn hit(&self, ray: &Ray, t_max: f64, bumped: bool) -> Option<Hit> {
+    fn hit(
+        &self,
+        ray: &Ray,
+        t_max: f64,
+        bumped: bool,
+        diff: Option<&RayDifferential>,
+    ) -> Option<Hit> {
         let (i, b) = self.nearest(ray, t_max)?;
         let mut h = self.object(i).shape().hit_record(ray, &b);
         h.object_id = i;
+        h.differentials = diff.and_then(|d| d.at_hit(ray, &h));
         if bumped {
             self.bump(&mut h);
         }
         Some(h)
     }
+}
+
+/// The footprint of `hit` in its `(u, v)`: none (a point lookup) without differentials.
+fn uv_footprint(hit: &Hit) -> Footprint {
+    hit.differentials
+        .map_or(Footprint::POINT, |d| Footprint::new(d.duvdx, d.duvdy))
 }
 
 /// The next `f64` above a non-negative `t` (infinity stays).
@@ -138,11 +153,22 @@ fn next_up(t: f64) -> f64 {
 
 impl World for SceneWorld<'_> {
     fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
-        self.hit(ray, t_max, false)
+        self.hit(ray, t_max, false, None)
     }
 
-    fn shading_hit(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
-        self.hit(ray, t_max, true)
+    fn shading_hit_with(
+        &self,
+        ray: &Ray,
+        t_max: f64,
+        diff: Option<&RayDifferential>,
+    ) -> Option<Hit> {
+        self.hit(ray, t_max, true, diff)
+    }
+
+    fn normal_derivatives(&self, hit: &Hit) -> (DVec3, DVec3) {
+        self.object(hit.object_id)
+            .shape()
+            .normal_derivatives(hit.part, hit.uv)
     }
 
     fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
@@ -157,14 +183,16 @@ impl World for SceneWorld<'_> {
         self.scanned.iter().any(|&(_, o)| blocks(o)) || self.bvh.as_ref().is_some_and(tree)
     }
 
-    /// Blinn's perturbed normal from the object's bump function, with `F`'s parameter
-    /// gradient carried to `(u, v)` by the chain rule (the one bump step: the ray tracer's
-    /// hits and the visible-priority renderer's pieces both come through here).
+    /// Blinn's perturbed normal from the object's bump function, read over the hit's
+    /// footprint by the bump's filter, with `F`'s parameter gradient carried to `(u, v)` by
+    /// the chain rule (the one bump step: the ray tracer's hits and the visible-priority
+    /// renderer's pieces both come through here).
     #[inline]
     fn bump(&self, hit: &mut Hit) {
         let o = self.object(hit.object_id);
         let bump = self.scene.materials[o.material].bump.as_ref();
-        if let Some(ns) = o.bumped_normal(bump, hit.part, hit.uv, (hit.dpdu, hit.dpdv, hit.ng)) {
+        let at = (hit.uv, &uv_footprint(hit));
+        if let Some(ns) = o.bumped_normal(bump, hit.part, at, (hit.dpdu, hit.dpdv, hit.ng)) {
             hit.ns = ns;
         }
     }
@@ -180,7 +208,10 @@ impl World for SceneWorld<'_> {
             return r.at(hit.p.y);
         }
         match (&m.texture, o.surface_for(hit.part)) {
-            (Some(layer), Some(s)) => layer.blend(m.phong.color, s.texture_point(hit.uv)),
+            (Some(layer), Some(s)) => {
+                let fp = s.texture_footprint(&uv_footprint(hit));
+                layer.blend_filtered(m.phong.color, s.texture_point(hit.uv), &fp)
+            }
             _ => m.phong.color,
         }
     }

@@ -7,8 +7,10 @@ use texfrac_geometry::{
     Transform, Transformed,
 };
 use texfrac_geometry::{BezierSurface, TriangleMesh};
-use texfrac_shading::{Light, Material};
-use texfrac_texture::{Bump, ColorRamp, LinearMap, SurfaceMap, SurfaceParams, TextureLayer};
+use texfrac_shading::{BumpShading, Light, Material};
+use texfrac_texture::{
+    Bump, ColorRamp, Footprint, LinearMap, SurfaceMap, SurfaceParams, TextureLayer,
+};
 
 use crate::limits;
 
@@ -62,6 +64,9 @@ pub struct RenderSettings {
     pub shadows: bool,
     /// Which renderer draws the scene.
     pub renderer: Renderer,
+    /// How bump-perturbed normals are shaded (Blinn's, or with Mitsuba 3's shadowing term
+    /// and flipping).
+    pub bump_shading: BumpShading,
 }
 
 /// The two ways texfrac draws a scene.
@@ -85,6 +90,7 @@ impl Default for RenderSettings {
             seed: 0,
             shadows: true,
             renderer: Renderer::Raytrace,
+            bump_shading: BumpShading::Blinn,
         }
     }
 }
@@ -562,17 +568,18 @@ impl Object {
     }
 
     /// The shading normal that `bump` (this object's material's bump function) gives at
-    /// `uv` of `part`, where the surface has tangents and outward normal `frame =
-    /// (dpdu, dpdv, n)`: [`Bump::normal_at`] under this object's [`SurfaceMap`]; `None`
-    /// where no bump applies (no bump, or a part the texture square does not cover).
+    /// `uv` of `part` for a pixel whose footprint in `(u, v)` is `duv`, where the surface
+    /// has tangents and outward normal `frame = (dpdu, dpdv, n)`:
+    /// [`Bump::filtered_normal_at`] under this object's [`SurfaceMap`]; `None` where no
+    /// bump applies (no bump, or a part the texture square does not cover).
     pub fn bumped_normal(
         &self,
         bump: Option<&Bump>,
         part: Part,
-        uv: DVec2,
+        (uv, duv): (DVec2, &Footprint),
         frame: (DVec3, DVec3, DVec3),
     ) -> Option<DVec3> {
-        Some(bump?.normal_at(self.surface_for(part)?, uv, frame))
+        Some(bump?.filtered_normal_at(self.surface_for(part)?, uv, duv, frame))
     }
 
     /// The texture placement that applies to `part`: textures and bumps cover bodies and
@@ -613,6 +620,20 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The same scene with every texture and bump read by its point lookup
+    /// ([`Texture::point_sampled`](texfrac_texture::Texture::point_sampled),
+    /// [`Bump::point_sampled`]): the images the peers, which do not filter, are compared
+    /// against, and the ones the golden images hold.
+    pub fn point_sampled(mut self) -> Scene {
+        for m in &mut self.materials {
+            if let Some(layer) = &mut m.texture {
+                layer.texture = layer.texture.point_sampled();
+            }
+            m.bump = m.bump.as_ref().map(Bump::point_sampled);
+        }
+        self
+    }
+
     /// The camera for the current settings.
     pub fn build_camera(&self) -> Result<Camera, GeometryError> {
         Camera::look_at(

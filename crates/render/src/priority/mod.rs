@@ -31,12 +31,16 @@ pub(super) struct Fragment {
 }
 
 /// What one batch of consecutive tasks left: the fragments of its pieces, in task order,
-/// and each piece's task and centre `(u, v)`.
+/// and each piece's task, centre `(u, v)` and footprint.
 #[derive(Default)]
 pub(super) struct Pieces {
     pub(super) fragments: Vec<Fragment>,
-    pub(super) uvs: Vec<(u32, DVec2)>,
+    pub(super) uvs: Vec<(u32, DVec2, PieceFootprint)>,
 }
+
+/// A piece's `(d(u, v)/dx, d(u, v)/dy)`: how its own `(u, v)` extent maps onto the image,
+/// inverted (`None` where its projection is degenerate).
+pub(super) type PieceFootprint = Option<[DVec2; 2]>;
 
 /// A part of an object and a rectangle (or, for mesh faces, triangle) of its domain.
 #[derive(Clone, Copy)]
@@ -223,7 +227,7 @@ fn shade_visible(
             if control.cancelled() {
                 return None;
             }
-            let (t, uv) = pieces[b as usize].uvs[piece as usize];
+            let (t, uv, footprint) = pieces[b as usize].uvs[piece as usize];
             let task = &tasks[t as usize];
             let shader = Shader {
                 world,
@@ -234,7 +238,7 @@ fn shade_visible(
                 task,
             };
             let mut bad = 0;
-            let p = shader.shade(uv, &mut bad);
+            let p = shader.shade(uv, footprint, &mut bad);
             if bad > 0 {
                 non_finite.fetch_add(bad, Ordering::Relaxed);
             }

@@ -3,10 +3,10 @@
 
 use glam::DVec2;
 use texfrac_framebuffer::Pixel;
-use texfrac_geometry::{Camera, Hit, Ray, Shape};
+use texfrac_geometry::{Camera, Hit, HitDifferentials, Ray, Shape};
 use texfrac_shading::{Whitted, World};
 
-use super::Task;
+use super::{PieceFootprint, Task};
 use crate::SceneWorld;
 
 /// Shades the pieces of one task.
@@ -21,9 +21,15 @@ pub(super) struct Shader<'a> {
 }
 
 impl Shader<'_> {
-    /// The piece with centre `uv`, shaded there; `None` where the surface has no point.
-    /// Counts a radiance that is not finite (written black) in `bad`.
-    pub(super) fn shade(&self, uv: DVec2, bad: &mut u64) -> Option<Pixel> {
+    /// The piece with centre `uv` and footprint `footprint`, shaded there; `None` where the
+    /// surface has no point. Counts a radiance that is not finite (written black) in
+    /// `bad`.
+    pub(super) fn shade(
+        &self,
+        uv: DVec2,
+        footprint: PieceFootprint,
+        bad: &mut u64,
+    ) -> Option<Pixel> {
         let s = self.shape.surface(self.task.part, uv)?;
         let p = s.p;
         let eye = self.camera.eye();
@@ -37,6 +43,22 @@ impl Shader<'_> {
             texfrac_geometry::gamma(64) * (p.abs().max_element() + self.scale),
         );
         hit.object_id = self.task.object;
+        hit.differentials = footprint.map(|[duvdx, duvdy]| {
+            // The eye ray's change per pixel, for the rays a mirror or glass sends on; `ray`
+            // is `dist` long, so its direction changes `dist` times as much.
+            let seen = self.camera.project(p).map(|q| q.0);
+            let turn = seen.map_or(Default::default(), |q| {
+                self.camera.ray_differential(q.x, q.y)
+            });
+            HitDifferentials {
+                dpdx: s.dpdu * duvdx.x + s.dpdv * duvdx.y,
+                dpdy: s.dpdu * duvdy.x + s.dpdv * duvdy.y,
+                duvdx,
+                duvdy,
+                dir_dx: dist * turn.dir_dx,
+                dir_dy: dist * turn.dir_dy,
+            }
+        });
         // Shade what a ray would: meshes with vertex normals interpolate them.
         if let Some(n) = self.shape.shading_normal(self.task.part, uv) {
             hit.ns = if n.dot(hit.ng) < 0.0 { -n } else { n };

@@ -5,7 +5,7 @@ use glam::{DVec2, DVec3};
 use texfrac_geometry::{Camera, Shape};
 
 use super::raster::{bounds, covers_any, find_covered};
-use super::{Fragment, Pieces, Task};
+use super::{Fragment, PieceFootprint, Pieces, Task};
 
 /// Deepest subdivision of a part's domain (each level halves one side or both).
 const MAX_LEVEL: u32 = 30;
@@ -203,7 +203,7 @@ impl Walker<'_> {
             self.children((lo, size, level), axes, corners, centre, bulge);
             return;
         }
-        self.emit(px, corner_bounds, centre_uv, centre_p);
+        self.emit(px, corner_bounds, size, centre_uv, centre_p);
     }
 
     /// Splits the piece `lo, size` at `level` (`domain`) with `corners` and centre `centre`
@@ -262,15 +262,24 @@ impl Walker<'_> {
 
     /// Writes a fragment, at the depth of the piece's centre `centre` (at `centre_uv`),
     /// for every pixel whose centre its projected polygon `px` (with bounds `px_bounds`)
-    /// covers, widened by the bulge tolerance.
-    fn emit(&mut self, px: &[DVec2], px_bounds: (DVec2, DVec2), centre_uv: DVec2, centre: DVec3) {
+    /// covers, widened by the bulge tolerance; the piece (whose sides in `(u, v)` are
+    /// `size`) is kept with its footprint.
+    fn emit(
+        &mut self,
+        px: &[DVec2],
+        px_bounds: (DVec2, DVec2),
+        size: DVec2,
+        centre_uv: DVec2,
+        centre: DVec3,
+    ) {
         self.pieces += 1;
+        let footprint = footprint(px, size);
         let w = i64::from(self.camera.width());
         let (camera, out, index) = (self.camera, &mut *self.out, self.index);
         let mut depth = None;
         find_covered(px, px_bounds, BULGE_PIXELS, camera, |x, y| {
             let d = *depth.get_or_insert_with(|| {
-                out.uvs.push((index, centre_uv));
+                out.uvs.push((index, centre_uv, footprint));
                 (centre - camera.eye()).length()
             });
             out.fragments.push(Fragment {
@@ -281,4 +290,25 @@ impl Walker<'_> {
             false
         });
     }
+}
+
+/// The footprint of a piece whose corners (in [`corner_uvs`] order: 3 for a triangle, 4
+/// for a rectangle) project to `px` and whose sides in `(u, v)` are `size`: the Jacobian
+/// `d(image)/d(u, v)` from the corners' differences (each side's two edges averaged on a
+/// rectangle), inverted. That is the footprint a ray differential gives, measured on the
+/// piece itself instead of by neighbouring rays.
+fn footprint(px: &[DVec2], size: DVec2) -> PieceFootprint {
+    let (along_u, along_v) = if px.len() == 3 {
+        ((px[1] - px[0]) / size.x, (px[2] - px[0]) / size.y)
+    } else {
+        (
+            (px[1] - px[0] + px[2] - px[3]) / (2.0 * size.x),
+            (px[3] - px[0] + px[2] - px[1]) / (2.0 * size.y),
+        )
+    };
+    let det = along_u.perp_dot(along_v);
+    let (a, b) = (along_u, along_v);
+    let dx = DVec2::new(b.y, -a.y) / det;
+    let dy = DVec2::new(-b.x, a.x) / det;
+    (dx.is_finite() && dy.is_finite()).then_some([dx, dy])
 }

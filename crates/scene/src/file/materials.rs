@@ -6,7 +6,8 @@ use std::sync::Arc;
 use glam::DVec2;
 use texfrac_shading::Material;
 use texfrac_texture::{
-    Bump, ColorRamp, Filter, HeightTable, ImageTexture, Texture, TextureError, TextureLayer, Wrap,
+    Bump, ColorRamp, Filter, HeightTable, ImageTexture, PatternFilter, SineFilter, TableFilter,
+    Texture, TextureError, TextureLayer, Wrap,
 };
 
 use super::locate::{Ctx, FieldPath, image_bytes};
@@ -164,6 +165,17 @@ fn texture_layer(
         }
     };
     let bad = |key: &str, e: TextureError| ctx.err(&tp.key(key), e.to_string());
+    let pattern_filter = || {
+        let options = [("box", PatternFilter::Box), ("none", PatternFilter::None)];
+        let given = t.filter.as_deref();
+        ctx.choice(
+            &tp.key("filter"),
+            "filter",
+            given,
+            &options,
+            PatternFilter::Box,
+        )
+    };
     let texture = match t.kind.as_str() {
         "grid" => {
             let line = ctx.color(
@@ -171,14 +183,17 @@ fn texture_layer(
                 t.line_color.unwrap_or([0.8, 0.05, 0.05]),
             )?;
             let fill = ctx.color(&tp.key("fill_color"), t.fill_color.unwrap_or([1.0; 3]))?;
-            Texture::grid(cells([8.0, 8.0])?, t.line_width.unwrap_or(0.1), line, fill)
-                .map_err(|e| bad("line_width", e))?
+            let grid = Texture::grid(cells([8.0, 8.0])?, t.line_width.unwrap_or(0.1), line, fill)
+                .map_err(|e| bad("line_width", e))?;
+            with_pattern_filter(grid, pattern_filter()?)
         }
         "checker" => {
             let [a, b] = t.colors.unwrap_or([[0.9; 3], [0.1; 3]]);
             let a = ctx.color(&tp.key("colors"), a)?;
             let b = ctx.color(&tp.key("colors"), b)?;
-            Texture::checker(cells([8.0, 8.0])?, a, b).map_err(|e| bad("cells", e))?
+            let checker =
+                Texture::checker(cells([8.0, 8.0])?, a, b).map_err(|e| bad("cells", e))?;
+            with_pattern_filter(checker, pattern_filter()?)
         }
         "image" => {
             let pp = tp.key("path");
@@ -186,13 +201,18 @@ fn texture_layer(
             let (bytes, full) = image_bytes(ctx, &pp, name)?;
             let image =
                 ImageTexture::decode(&bytes, &full).map_err(|e| ctx.err(&pp, e.to_string()))?;
-            let options = [("bilinear", Filter::Bilinear), ("nearest", Filter::Nearest)];
+            let options = [
+                ("ewa", Filter::Ewa),
+                ("trilinear", Filter::Trilinear),
+                ("bilinear", Filter::Bilinear),
+                ("nearest", Filter::Nearest),
+            ];
             let filter = ctx.choice(
                 &tp.key("filter"),
                 "filter",
                 t.filter.as_deref(),
                 &options,
-                Filter::Bilinear,
+                Filter::Ewa,
             )?;
             Texture::Image {
                 image: Arc::new(image),
@@ -213,6 +233,14 @@ fn texture_layer(
     })
 }
 
+/// `texture` (a grid or a checker) read through `filter`.
+fn with_pattern_filter(mut texture: Texture, chosen: PatternFilter) -> Texture {
+    if let Texture::Grid { filter, .. } | Texture::Checker { filter, .. } = &mut texture {
+        *filter = chosen;
+    }
+    texture
+}
+
 fn bump_fn(ctx: &Ctx<'_>, bp: &FieldPath, b: &FileBump) -> Result<Bump, SceneError> {
     let finite = |key: &str, v: f64| -> Result<f64, SceneError> {
         if v.is_finite() {
@@ -225,11 +253,32 @@ fn bump_fn(ctx: &Ctx<'_>, bp: &FieldPath, b: &FileBump) -> Result<Bump, SceneErr
         "sine" => {
             let k1 = finite("k1", ctx.required(bp, b.k1, "k1")?)?;
             let k2 = finite("k2", ctx.required(bp, b.k2, "k2")?)?;
-            Ok(Bump::Sine { k1, k2 })
+            let options = [("fade", SineFilter::Fade), ("none", SineFilter::None)];
+            let given = b.filter.as_deref();
+            let filter = ctx.choice(
+                &bp.key("filter"),
+                "filter",
+                given,
+                &options,
+                SineFilter::Fade,
+            )?;
+            Ok(Bump::Sine { k1, k2, filter })
         }
         "image" | "fbm" => {
             let amplitude = finite("amplitude", ctx.required(bp, b.amplitude, "amplitude")?)?;
             let wrap = wrap_mode(ctx, &bp.key("wrap"), &b.wrap, Wrap::Repeat)?;
+            let options = [
+                ("trilinear", TableFilter::Trilinear),
+                ("bilinear", TableFilter::Bilinear),
+            ];
+            let given = b.filter.as_deref();
+            let filter = ctx.choice(
+                &bp.key("filter"),
+                "filter",
+                given,
+                &options,
+                TableFilter::Trilinear,
+            )?;
             let table = if b.kind == "image" {
                 let pp = bp.key("path");
                 let name = ctx.required(bp, b.path.as_deref(), "path")?;
@@ -247,6 +296,7 @@ fn bump_fn(ctx: &Ctx<'_>, bp: &FieldPath, b: &FileBump) -> Result<Bump, SceneErr
                 table: Arc::new(table),
                 amplitude,
                 wrap,
+                filter,
             })
         }
         other => Err(ctx.err(

@@ -137,6 +137,7 @@ pub(super) struct FileRender {
     pub seed: Option<u64>,
     pub shadows: Option<bool>,
     pub renderer: Option<String>,
+    pub bump_shading: Option<String>,
     #[serde(default, deserialize_with = "opt_exact")]
     pub background: Option<[f64; 3]>,
     #[serde(default, deserialize_with = "opt_exact")]
@@ -209,6 +210,7 @@ pub(super) struct FileBump {
     pub seed: Option<u64>,
     pub h: Option<f64>,
     pub levels: Option<u32>,
+    pub filter: Option<String>,
 }
 
 #[derive(Deserialize)]

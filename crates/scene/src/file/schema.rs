@@ -74,6 +74,10 @@ const AXIS: Key = key("axis", VEC3, "required", "non-zero; its length is the hei
 const CAPS: Key = key("caps", "string", "\"both\"", "`both`, `none`, `bottom` or `top`", "End caps (a pointed end has none).", "\"both\"");
 #[rustfmt::skip]
 const WRAP: Key = key("wrap", "string", "\"repeat\"", "`repeat`, `clamp` or `mirror`", "What lies outside the texture square.", "\"repeat\"");
+#[rustfmt::skip]
+const PATTERN_FILTER: Key = key("filter", "string", "\"box\"", "`box` or `none`", "The exact mean of the pattern over the box around the pixel's footprint, or the pattern at one point.", "\"box\"");
+#[rustfmt::skip]
+const TABLE_FILTER: Key = key("filter", "string", "\"trilinear\"", "`trilinear` or `bilinear`", "Heights read from the table's MIP levels around the pixel's footprint, or bilinearly at one point.", "\"trilinear\"");
 
 /// Every table, in the order the format documentation lists them.
 #[rustfmt::skip]
@@ -101,6 +105,7 @@ pub const TABLES: &[Table] = &[
             key("seed", "integer", "0", ">= 0", "Seed of the sample jitter.", "7"),
             key("shadows", "boolean", "true", "", "Whether lights cast shadows.", "true"),
             key("renderer", "string", "\"raytrace\"", "`raytrace` or `priority`", "Ray tracing, or the paper's visible-priority sort of sub-pixel pieces (needs finite planes).", "\"raytrace\""),
+            key("bump_shading", "string", "\"blinn\"", "`blinn` or `shadowed`", "Bumped normals as Blinn shades them, or with the shadowing term of Estevez et al. 2019 and invalid normals flipped, as Mitsuba 3 shades bump maps.", "\"blinn\""),
             key("background", VEC3, "[0.0, 0.0, 0.0]", RGB, "Colour of rays that hit nothing.", "[0.1, 0.1, 0.2]"),
             key("ambient", VEC3, "[1.0, 1.0, 1.0]", RGB, "Ambient light `Ia`.", "[1.0, 1.0, 1.0]"),
         ],
@@ -165,6 +170,7 @@ pub const TABLES: &[Table] = &[
             key("line_width", "float", "0.1", "fraction of a cell, strictly between 0 and 1", "Width of the lines.", "0.16"),
             key("line_color", VEC3, "[0.8, 0.05, 0.05]", RGB, "Colour of the lines.", "[0.8, 0.05, 0.05]"),
             key("fill_color", VEC3, "[1.0, 1.0, 1.0]", RGB, "Colour between the lines.", "[1.0, 1.0, 1.0]"),
+            PATTERN_FILTER,
         ],
     },
     Table {
@@ -174,6 +180,7 @@ pub const TABLES: &[Table] = &[
         keys: &[
             key("cells", PAIR, "[8.0, 8.0]", "each > 0", "Squares across and down.", "[8.0, 8.0]"),
             key("colors", "array of 2 colours", "[[0.9, 0.9, 0.9], [0.1, 0.1, 0.1]]", RGB, "The two colours.", "[[0.9, 0.9, 0.9], [0.1, 0.1, 0.1]]"),
+            PATTERN_FILTER,
         ],
     },
     Table {
@@ -182,7 +189,7 @@ pub const TABLES: &[Table] = &[
         doc: "An image (PNG or JPEG, sRGB-decoded to linear), top row at `y_i = 0`.",
         keys: &[
             key("path", "string", "required", "a file relative to the scene file, or `builtin:bricks.png`", "The image.", "\"builtin:bricks.png\""),
-            key("filter", "string", "\"bilinear\"", "`bilinear` or `nearest`", "How texels are looked up.", "\"bilinear\""),
+            key("filter", "string", "\"ewa\"", "`ewa`, `trilinear`, `bilinear` or `nearest`", "How the image is read: over the pixel's footprint, by an elliptically weighted average or trilinearly from the image's MIP pyramid, or at one point, bilinearly or from the nearest texel.", "\"ewa\""),
         ],
     },
     Table {
@@ -198,6 +205,7 @@ pub const TABLES: &[Table] = &[
         keys: &[
             key("k1", "float", "required", "length units of the shape, finite", "Amplitude `K1`.", "0.06"),
             key("k2", "float", "required", "finite", "Frequency `K2`.", "16.0"),
+            key("filter", "string", "\"fade\"", "`fade` or `none`", "Fade each sine by its mean over the pixel's footprint (to flat where the footprint holds a period), or take `F` at one point.", "\"fade\""),
         ],
     },
     Table {
@@ -208,6 +216,7 @@ pub const TABLES: &[Table] = &[
             key("amplitude", "float", "required", "length units, finite", "Height of white over black.", "0.02"),
             key("path", "string", "required", "a file relative to the scene file, or `builtin:bricks-height.png`", "The height image.", "\"builtin:bricks-height.png\""),
             WRAP,
+            TABLE_FILTER,
         ],
     },
     Table {
@@ -220,6 +229,7 @@ pub const TABLES: &[Table] = &[
             key("seed", "integer", "0", ">= 0", "Seed of the noise.", "3"),
             key("h", "float", "0.7", "strictly between 0 and 1", "Hurst exponent (smaller is rougher).", "0.7"),
             key("levels", "integer", "8", "1 to 12", "The table is `2^levels` a side.", "6"),
+            TABLE_FILTER,
         ],
     },
     Table {

@@ -1,6 +1,6 @@
 //! The `[camera]`, `[render]` and `[[light]]` tables.
 
-use texfrac_shading::Light;
+use texfrac_shading::{BumpShading, Light};
 
 use super::locate::{Ctx, FieldPath};
 use super::model::{FileCamera, FileLight, FileRender, FileVerify};
@@ -50,6 +50,17 @@ pub(super) fn render_settings(
     ];
     let given = r.renderer.as_deref();
     let renderer = ctx.choice(&rp.key("renderer"), "renderer", given, &options, d.renderer)?;
+    let shading = [
+        ("blinn", BumpShading::Blinn),
+        ("shadowed", BumpShading::Shadowed),
+    ];
+    let bump_shading = ctx.choice(
+        &rp.key("bump_shading"),
+        "bump_shading",
+        r.bump_shading.as_deref(),
+        &shading,
+        d.bump_shading,
+    )?;
     let settings = RenderSettings {
         width: r.width.unwrap_or(d.width),
         height: r.height.unwrap_or(d.height),
@@ -58,6 +69,7 @@ pub(super) fn render_settings(
         seed: r.seed.unwrap_or(d.seed),
         shadows: r.shadows.unwrap_or(d.shadows),
         renderer,
+        bump_shading,
     };
     settings
         .check()
