@@ -28,7 +28,7 @@ use std::f64::consts::PI;
 use glam::{DVec2, DVec3};
 use proptest::prelude::*;
 use texfrac_geometry::{Cone, Cylinder, Part, Shape, Sphere};
-use texfrac_texture::{Bump, LinearMap, blinn_normal};
+use texfrac_texture::{Bump, LinearMap, SineFilter, blinn_normal};
 
 /// A shape with the affine map from its `(u, v)` to its natural parameters.
 struct Case {
@@ -78,7 +78,11 @@ fn angle(a: DVec3, b: DVec3) -> f64 {
 /// Blinn's normal, the displaced surface's normal (finite differences) and the
 /// undisplaced normal at `uv`.
 fn normals(c: &Case, uv: DVec2, k1: f64, k2: f64) -> (DVec3, DVec3, DVec3) {
-    let bump = Bump::Sine { k1, k2 };
+    let bump = Bump::Sine {
+        k1,
+        k2,
+        filter: SineFilter::None,
+    };
     let map = LinearMap::from_corners(0.0, 1.0, 0.0, 1.0).unwrap();
     let f = |uv: DVec2| bump.eval(c.origin + c.scale * uv, &map);
     let displaced = |uv: DVec2| {

@@ -53,6 +53,11 @@ pub const FIGURES: &[Figure] = &[
         caption: "image texture and height-map bump on a cone, fractal-noise bump on a sphere",
         toml: include_str!("../figures/textured.toml"),
     },
+    Figure {
+        name: "minification",
+        caption: "a grid, a checker and an image on a floor seen from 1x to 64x minification: the texture filters",
+        toml: include_str!("../figures/minification.toml"),
+    },
 ];
 
 /// The figure called `name`.

@@ -45,10 +45,15 @@ impl Footprint {
         !finite || (self.dx == DVec2::ZERO && self.dy == DVec2::ZERO)
     }
 
-    /// Half the sides of the smallest axis-aligned box holding the footprint's
-    /// parallelogram: `(|dx| + |dy|) / 2` per component.
+    /// Half the sides of the axis-aligned box a box-filtered lookup averages over:
+    /// `sqrt(dx^2 + dy^2) / 2` per component. Along each axis the pixel's parallelogram
+    /// spreads a pattern by two boxes, `|dx|` and `|dy|` wide, in turn; the box with the
+    /// same variance, `(dx^2 + dy^2) / 12`, is this one. (The parallelogram's bounding
+    /// box, `|dx| + |dy|` wide, blurs sheared footprints: measured on the minification
+    /// figure, it put 22% of the grid strip's pixels over 8 codes from a 256-sample
+    /// render.)
     #[inline]
     pub fn box_half_widths(&self) -> DVec2 {
-        0.5 * (self.dx.abs() + self.dy.abs())
+        0.5 * (self.dx * self.dx + self.dy * self.dy).sqrt()
     }
 }

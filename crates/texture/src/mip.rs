@@ -28,6 +28,12 @@ pub const MAX_ANISOTROPY: f64 = 8.0;
 /// the ellipse's radius (Heckbert 1989 tabulates the same form).
 const EWA_ALPHA: f64 = 2.0;
 
+/// The EWA ellipse's radius in pixel steps: these weights spread a unit-radius disk with
+/// a variance of 0.1361 per axis, so a radius of 0.783 steps gives the pixel's own box
+/// variance, 1/12 (the box a supersampled pixel averages over). A radius of one step
+/// blurs by 1.6 times that variance.
+const EWA_RADIUS: f64 = 0.783;
+
 /// A MIP pyramid: level 0 is the texture itself, each next level half as wide and as high
 /// (rounded up, at least one texel), down to one texel.
 #[derive(Clone, Debug, PartialEq)]
@@ -93,14 +99,14 @@ impl<T: Texel> Pyramid<T> {
     }
 
     /// Elliptically weighted average (Heckbert 1989) at texture point `st` over the
-    /// ellipse a pixel's footprint `fp` spans (`st + a dx + b dy`, `a^2 + b^2 <= 1`),
+    /// ellipse `st + EWA_RADIUS (a dx + b dy)`, `a^2 + b^2 <= 1`, of the footprint `fp`,
     /// Gaussian-weighted. The ellipse is widened to at most [`MAX_ANISOTROPY`] and to at
     /// least one level-0 texel across; its minor axis picks the two levels (where it is a
     /// texel or two across) whose averages are blended.
     pub(crate) fn ewa(&self, st: DVec2, fp: &Footprint, wrap: Wrap) -> T {
         let base = &self.levels[0];
         let texels = DVec2::new(base.width as f64, base.height as f64);
-        let ellipse = Ellipse::of(fp.dx * texels, fp.dy * texels);
+        let ellipse = Ellipse::of(fp.dx * texels * EWA_RADIUS, fp.dy * texels * EWA_RADIUS);
         let level = ellipse
             .minor
             .log2()

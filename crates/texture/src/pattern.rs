@@ -1,12 +1,19 @@
-//! Box-filtered procedural patterns: the exact mean of the grid's and the checker's
-//! indicator functions over an axis-aligned box, in closed form.
+//! Filtered procedural patterns: the exact mean of the grid's and the checker's
+//! indicator functions over a pixel's footprint, in closed form.
 //!
 //! Both patterns are separable. The grid's line indicator is `1 - (1 - a(s)) (1 - b(t))`
 //! with `a`, `b` the indicators of the lines across each axis, and the checker's sign is
 //! `sigma_x(s) sigma_y(t)` with `sigma = (-1)^floor(cells * coordinate)`; over a box
 //! `[s0, s1] x [t0, t1]` the mean of a product of functions of one axis each is the
-//! product of their means. Each one-axis mean is a difference of the antiderivative of
-//! the wrapped pattern, so no sample is taken.
+//! product of their means, so for a footprint along the axes the result is exact. Each
+//! one-axis mean is a difference of antiderivatives of the wrapped pattern, so no sample
+//! is taken.
+//!
+//! A sheared footprint (the parallelogram `c + a dx + b dy`, `a, b` in `[-1/2, 1/2]`)
+//! weighs each axis by the convolution of two boxes, `|dx|` and `|dy|` wide along it: a
+//! trapezoid. Its mean is a second difference of the second antiderivative, exact for
+//! `a(s)`, `b(t)`, `sigma_x`, `sigma_y` over the parallelogram; only their products are
+//! then taken as the products of means.
 
 use crate::Wrap;
 
@@ -17,6 +24,8 @@ pub(crate) trait AxisPattern {
     fn value(&self, x: f64) -> f64;
     /// `integral_0^x` of the pattern, `x` in `[0, 1]`.
     fn integral(&self, x: f64) -> f64;
+    /// `integral_0^x` of [`AxisPattern::integral`], `x` in `[0, 1]`.
+    fn second_integral(&self, x: f64) -> f64;
 }
 
 /// The lines of a grid across one axis: `cells` cells of the unit interval, lines
@@ -42,6 +51,25 @@ impl AxisPattern for GridLines {
         let w = self.width;
         let shifted = |y: f64| y.floor() * w + (y - y.floor()).min(w);
         (shifted(x * self.cells + 0.5 * w) - 0.5 * w) / self.cells
+    }
+
+    fn second_integral(&self, x: f64) -> f64 {
+        // The antiderivative of `shifted` above: whole periods contribute
+        // `k w + (w - w^2 / 2)` each, the last part period `integral_0^m min(t, w) dt`.
+        let w = self.width;
+        let within = |m: f64| {
+            if m <= w {
+                0.5 * m * m
+            } else {
+                w * (m - 0.5 * w)
+            }
+        };
+        let shifted2 = |y: f64| {
+            let (k, m) = (y.floor(), y - y.floor());
+            w * k * (k - 1.0) / 2.0 + k * (w - 0.5 * w * w) + k * w * m + within(m)
+        };
+        let n = self.cells;
+        (shifted2(x * n + 0.5 * w) - shifted2(0.5 * w)) / (n * n) - 0.5 * w * x / n
     }
 }
 
@@ -69,6 +97,20 @@ impl AxisPattern for CheckerSign {
             1.0 - m
         };
         tri / self.cells
+    }
+
+    fn second_integral(&self, x: f64) -> f64 {
+        // Each pair of cells adds 1 (two triangles of area 1/2) in cell units.
+        let y = x * self.cells;
+        let pairs = (0.5 * y).floor();
+        let m = y - 2.0 * pairs;
+        let part = if m <= 1.0 {
+            0.5 * m * m
+        } else {
+            let r = m - 1.0;
+            0.5 + r - 0.5 * r * r
+        };
+        (pairs + part) / (self.cells * self.cells)
     }
 }
 
@@ -103,27 +145,82 @@ fn wrapped_integral(p: &impl AxisPattern, wrap: Wrap, x: f64) -> f64 {
     }
 }
 
+/// `integral_0^x` of [`wrapped_integral`], for any `x`.
+fn wrapped_second_integral(p: &impl AxisPattern, wrap: Wrap, x: f64) -> f64 {
+    let i1 = p.integral(1.0);
+    match wrap {
+        Wrap::Repeat => {
+            let (k, m) = (x.floor(), x - x.floor());
+            let j1 = p.second_integral(1.0);
+            i1 * k * (k - 1.0) / 2.0 + k * j1 + k * i1 * m + p.second_integral(m)
+        }
+        Wrap::Mirror => {
+            // Each period of two adds its whole-period offsets and 2 i1 of its own.
+            let k = (0.5 * x).floor();
+            let m = x - 2.0 * k;
+            let part = if m <= 1.0 {
+                p.second_integral(m)
+            } else {
+                2.0 * i1 * (m - 1.0) + p.second_integral(2.0 - m)
+            };
+            2.0 * i1 * k * k + 2.0 * k * i1 * m + part
+        }
+        Wrap::Clamp => {
+            if x < 0.0 {
+                0.5 * x * x * p.value(0.0)
+            } else if x > 1.0 {
+                let r = x - 1.0;
+                p.second_integral(1.0) + i1 * r + 0.5 * r * r * p.value(1.0)
+            } else {
+                p.second_integral(x)
+            }
+        }
+    }
+}
+
+/// The whole periods of the wrapped pattern (1 repeated, 2 mirrored, none clamped) below
+/// `x`: moved away before antiderivatives are differenced, so their values stay small
+/// and the differences keep their digits.
+fn period_shift(wrap: Wrap, x: f64) -> f64 {
+    match wrap {
+        Wrap::Repeat => x.floor(),
+        Wrap::Mirror => 2.0 * (0.5 * x).floor(),
+        Wrap::Clamp => 0.0,
+    }
+}
+
 /// The mean of `pattern(wrap(x))` over `[centre - half, centre + half]`, or its value at
 /// `centre` when `half` is zero.
 pub(crate) fn box_mean(p: &impl AxisPattern, wrap: Wrap, centre: f64, half: f64) -> f64 {
     if half <= 0.0 {
         return p.value(wrap.apply(centre));
     }
-    // Whole periods of the wrapped pattern (1 repeated, 2 mirrored) are moved away first,
-    // so the two antiderivative values are small and their difference keeps its digits.
-    let period = match wrap {
-        Wrap::Repeat => 1.0,
-        Wrap::Mirror => 2.0,
-        Wrap::Clamp => 0.0,
-    };
-    let lo = centre - half;
-    let shift = if period > 0.0 {
-        (lo / period).floor() * period
-    } else {
-        0.0
-    };
-    let (a, b) = (lo - shift, centre + half - shift);
+    let shift = period_shift(wrap, centre - half);
+    let (a, b) = (centre - half - shift, centre + half - shift);
     (wrapped_integral(p, wrap, b) - wrapped_integral(p, wrap, a)) / (b - a)
+}
+
+/// The mean of `pattern(wrap(x))` weighted by the convolution of two boxes, `w1` and `w2`
+/// wide, centred on `centre`: how the parallelogram with sides `w1` and `w2` along this
+/// axis weighs it. A box when one width is (nearly) zero.
+pub(crate) fn trapezoid_mean(
+    p: &impl AxisPattern,
+    wrap: Wrap,
+    centre: f64,
+    w1: f64,
+    w2: f64,
+) -> f64 {
+    let (wide, narrow) = (w1.abs().max(w2.abs()), w1.abs().min(w2.abs()));
+    // Below a thousandth of the other, the narrow box changes the mean by under 1e-6 of
+    // the pattern's contrast, less than the second difference's rounding would.
+    if narrow <= 1e-3 * wide {
+        return box_mean(p, wrap, centre, 0.5 * wide);
+    }
+    let (outer, inner) = (0.5 * (wide + narrow), 0.5 * (wide - narrow));
+    let shift = period_shift(wrap, centre - outer);
+    let c = centre - shift;
+    let f = |x: f64| wrapped_second_integral(p, wrap, x);
+    (f(c + outer) - f(c + inner) - f(c - inner) + f(c - outer)) / (wide * narrow)
 }
 
 #[cfg(test)]
@@ -151,6 +248,75 @@ mod tests {
             "the whole first cell"
         );
         assert!(c.integral(1.0).abs() < 1e-15);
+    }
+
+    /// Simpson's rule over 200000 intervals: its error at a kink of the integrand is
+    /// about the squared step, under 1e-9 here.
+    fn simpson(f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+        let n = 200_000;
+        let h = (b - a) / f64::from(n);
+        let sum: f64 = (0..=n)
+            .map(|k| {
+                let w = if k == 0 || k == n {
+                    1.0
+                } else if k % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                w * f(a + f64::from(k) * h)
+            })
+            .sum();
+        sum * h / 3.0
+    }
+
+    #[test]
+    fn second_antiderivatives_integrate_the_first_for_every_wrap() {
+        let g = GridLines {
+            cells: 3.0,
+            width: 0.3,
+        };
+        let c = CheckerSign { cells: 2.5 };
+        for wrap in [Wrap::Repeat, Wrap::Mirror, Wrap::Clamp] {
+            for x in [-1.7, -0.3, 0.4, 0.9, 1.3, 2.6, 3.2] {
+                let num = simpson(&|y| wrapped_integral(&g, wrap, y), 0.0, x);
+                let got = wrapped_second_integral(&g, wrap, x);
+                assert!(
+                    (got - num).abs() < 1e-8,
+                    "grid {wrap:?} {x}: {got} vs {num}"
+                );
+                let num = simpson(&|y| wrapped_integral(&c, wrap, y), 0.0, x);
+                let got = wrapped_second_integral(&c, wrap, x);
+                assert!(
+                    (got - num).abs() < 1e-8,
+                    "checker {wrap:?} {x}: {got} vs {num}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn trapezoid_means_weigh_the_pattern_by_two_boxes() {
+        // The mean under the convolution of boxes w1 and w2: the mean over w2 of box means
+        // of w1 (Simpson over the box centres; box means are continuous).
+        let g = GridLines {
+            cells: 4.0,
+            width: 0.2,
+        };
+        for wrap in [Wrap::Repeat, Wrap::Mirror, Wrap::Clamp] {
+            for (c, w1, w2) in [(0.37, 0.3, 0.1), (0.9, 0.05, 0.04), (-0.2, 0.6, 0.45)] {
+                let num = simpson(
+                    &|t| box_mean(&g, wrap, c + t, 0.5 * w1),
+                    -0.5 * w2,
+                    0.5 * w2,
+                ) / w2;
+                let got = trapezoid_mean(&g, wrap, c, w1, w2);
+                assert!(
+                    (got - num).abs() < 1e-9,
+                    "{wrap:?} {c} {w1} {w2}: {got} vs {num}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -8,7 +8,7 @@ use glam::{DVec2, DVec3};
 use crate::error::check;
 use crate::grid::{Texels, decode_image, read_file};
 use crate::mip::Pyramid;
-use crate::pattern::{CheckerSign, GridLines, box_mean};
+use crate::pattern::{CheckerSign, GridLines, trapezoid_mean};
 use crate::{Footprint, TextureError, Wrap};
 
 /// How an image texture is read: two point lookups, and two filters over a pixel's
@@ -41,7 +41,7 @@ impl Filter {
 pub enum PatternFilter {
     /// The pattern at the lookup point.
     None,
-    /// The exact mean of the pattern over the box around the footprint (the default).
+    /// The exact mean of the pattern over the pixel's footprint, per axis (the default).
     #[default]
     Box,
 }
@@ -253,7 +253,6 @@ impl Texture {
         if fp.is_point() {
             return self.sample(st, wrap);
         }
-        let half = fp.box_half_widths();
         match self {
             Texture::Grid {
                 cells,
@@ -266,8 +265,8 @@ impl Texture {
                     cells: c,
                     width: *line_width,
                 };
-                let a = box_mean(&across(cells.x), wrap, st.x, half.x);
-                let b = box_mean(&across(cells.y), wrap, st.y, half.y);
+                let a = trapezoid_mean(&across(cells.x), wrap, st.x, fp.dx.x, fp.dy.x);
+                let b = trapezoid_mean(&across(cells.y), wrap, st.y, fp.dx.y, fp.dy.y);
                 fill.lerp(*line, a + b - a * b)
             }
             Texture::Checker {
@@ -276,8 +275,12 @@ impl Texture {
                 b,
                 filter: PatternFilter::Box,
             } => {
-                let sx = box_mean(&CheckerSign { cells: cells.x }, wrap, st.x, half.x);
-                let sy = box_mean(&CheckerSign { cells: cells.y }, wrap, st.y, half.y);
+                let (across, down) = (
+                    CheckerSign { cells: cells.x },
+                    CheckerSign { cells: cells.y },
+                );
+                let sx = trapezoid_mean(&across, wrap, st.x, fp.dx.x, fp.dy.x);
+                let sy = trapezoid_mean(&down, wrap, st.y, fp.dx.y, fp.dy.y);
                 let same = 0.5 * (1.0 + sx * sy);
                 b.lerp(*a, same)
             }

@@ -13,7 +13,7 @@ use texfrac_fractal::{Schedule, Terrain, TerrainParams};
 use texfrac_framebuffer::{Framebuffer, Pixel, PngEncoding, read_exr_channels};
 use texfrac_geometry::glam::{DVec2, DVec3};
 use texfrac_geometry::{Camera, Hit, Ray, Shape, Sphere, Transform, Transformed, TriangleMesh};
-use texfrac_texture::{Bump, LinearMap, SurfaceMap, SurfaceParams};
+use texfrac_texture::{Bump, LinearMap, SineFilter, SurfaceMap, SurfaceParams};
 
 const W: u32 = 96;
 const H: u32 = 64;
@@ -48,7 +48,11 @@ impl World {
         Ok(World {
             terrain,
             ball,
-            bump: Bump::Sine { k1: 0.02, k2: 12.0 },
+            bump: Bump::Sine {
+                k1: 0.02,
+                k2: 12.0,
+                filter: SineFilter::None,
+            },
             place: SurfaceMap { params, map },
         })
     }
