@@ -15,7 +15,9 @@
 //! `a(s)`, `b(t)`, `sigma_x`, `sigma_y` over the parallelogram; only their products are
 //! then taken as the products of means.
 
-use crate::Wrap;
+use glam::DVec2;
+
+use crate::{Footprint, Wrap};
 
 /// One axis of a pattern over the texture square's `[0, 1]`: its value and its
 /// antiderivative from 0.
@@ -26,6 +28,17 @@ pub(crate) trait AxisPattern {
     fn integral(&self, x: f64) -> f64;
     /// `integral_0^x` of [`AxisPattern::integral`], `x` in `[0, 1]`.
     fn second_integral(&self, x: f64) -> f64;
+    /// Appends the intervals of `[a, b]` (within `[0, 1]`) where the pattern is on (a line;
+    /// a cell of sign +1), in order.
+    fn on_within(&self, a: f64, b: f64, out: &mut Vec<(f64, f64)>);
+}
+
+/// Appends `(lo, hi)` clipped to `[a, b]`, when something is left.
+fn push_clipped(out: &mut Vec<(f64, f64)>, (lo, hi): (f64, f64), a: f64, b: f64) {
+    let (lo, hi) = (lo.max(a), hi.min(b));
+    if hi > lo {
+        out.push((lo, hi));
+    }
 }
 
 /// The lines of a grid across one axis: `cells` cells of the unit interval, lines
@@ -71,6 +84,16 @@ impl AxisPattern for GridLines {
         let n = self.cells;
         (shifted2(x * n + 0.5 * w) - shifted2(0.5 * w)) / (n * n) - 0.5 * w * x / n
     }
+
+    fn on_within(&self, a: f64, b: f64, out: &mut Vec<(f64, f64)>) {
+        let (n, half) = (self.cells, 0.5 * self.width);
+        let first = (a * n - half).floor() as i64;
+        let last = (b * n + half).ceil() as i64;
+        for k in first..=last {
+            let k = k as f64;
+            push_clipped(out, ((k - half) / n, (k + half) / n), a, b);
+        }
+    }
 }
 
 /// The sign of a checker along one axis: `(-1)^floor(cells x)`.
@@ -111,6 +134,16 @@ impl AxisPattern for CheckerSign {
             0.5 + r - 0.5 * r * r
         };
         (pairs + part) / (self.cells * self.cells)
+    }
+
+    fn on_within(&self, a: f64, b: f64, out: &mut Vec<(f64, f64)>) {
+        let n = self.cells;
+        let first = (0.5 * a * n).floor() as i64;
+        let last = (0.5 * b * n).ceil() as i64;
+        for j in first..=last {
+            let j = j as f64;
+            push_clipped(out, (2.0 * j / n, (2.0 * j + 1.0) / n), a, b);
+        }
     }
 }
 
@@ -221,6 +254,122 @@ pub(crate) fn trapezoid_mean(
     let c = centre - shift;
     let f = |x: f64| wrapped_second_integral(p, wrap, x);
     (f(c + outer) - f(c + inner) - f(c - inner) + f(c - outer)) / (wide * narrow)
+}
+
+/// Most pieces (on-interval pairs of the two axes) the exact mean of a product takes;
+/// beyond, the footprint spans so many cells that the product of the axes' means is as
+/// good (the covariance averages out over whole cells).
+const MAX_PIECES: usize = 64;
+
+/// The intervals of `[lo, hi]` where `pattern(wrap(x))` is on, or `None` when there are
+/// more than `limit`.
+fn on_intervals(
+    p: &impl AxisPattern,
+    wrap: Wrap,
+    (lo, hi): (f64, f64),
+    limit: usize,
+) -> Option<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    let mut unit = Vec::new();
+    let tiles = (lo.floor() as i64)..=(hi.floor() as i64);
+    if tiles.clone().count() > limit + 2 {
+        return None;
+    }
+    for j in tiles {
+        let (t0, t1) = (j as f64, j as f64 + 1.0);
+        let (a, b) = (lo.max(t0), hi.min(t1));
+        if b <= a {
+            continue;
+        }
+        match wrap {
+            Wrap::Clamp if !(0..=0).contains(&j) => {
+                let edge = if j < 0 { 0.0 } else { 1.0 };
+                if p.value(edge) > 0.0 {
+                    out.push((a, b));
+                }
+            }
+            Wrap::Mirror if j.rem_euclid(2) == 1 => {
+                // x = t1 - u: the tile's pattern read backward.
+                unit.clear();
+                p.on_within(t1 - b, t1 - a, &mut unit);
+                out.extend(unit.iter().rev().map(|&(u0, u1)| (t1 - u1, t1 - u0)));
+            }
+            _ => {
+                unit.clear();
+                p.on_within(a - t0, b - t0, &mut unit);
+                out.extend(unit.iter().map(|&(u0, u1)| (u0 + t0, u1 + t0)));
+            }
+        }
+        if out.len() > limit {
+            return None;
+        }
+    }
+    Some(out)
+}
+
+/// The mean over the footprint's parallelogram around `st` of `on_x(s) on_y(t)`, the
+/// product of the two axes' on-indicators: the parallelogram's area inside each pair of
+/// on-intervals, clipped exactly. `None` when the footprint covers more than
+/// [`MAX_PIECES`] pairs or has no area.
+pub(crate) fn product_mean(
+    (px, py): (&impl AxisPattern, &impl AxisPattern),
+    wrap: Wrap,
+    st: DVec2,
+    fp: &Footprint,
+) -> Option<f64> {
+    let (dx, dy) = (0.5 * fp.dx, 0.5 * fp.dy);
+    let corners = [st - dx - dy, st + dx - dy, st + dx + dy, st - dx + dy];
+    let area = fp.dx.perp_dot(fp.dy).abs();
+    let lo = corners.iter().copied().reduce(DVec2::min)?;
+    let hi = corners.iter().copied().reduce(DVec2::max)?;
+    if !(area > 1e-12 * (hi - lo).length_squared()) {
+        return None;
+    }
+    let along_s = on_intervals(px, wrap, (lo.x, hi.x), MAX_PIECES)?;
+    let along_t = on_intervals(py, wrap, (lo.y, hi.y), MAX_PIECES)?;
+    if along_s.len() * along_t.len() > MAX_PIECES {
+        return None;
+    }
+    let inside: f64 = along_s
+        .iter()
+        .flat_map(|&(s0, s1)| along_t.iter().map(move |&(t0, t1)| (s0, s1, t0, t1)))
+        .map(|(s0, s1, t0, t1)| clipped_area(&corners, DVec2::new(s0, t0), DVec2::new(s1, t1)))
+        .sum();
+    Some((inside / area).clamp(0.0, 1.0))
+}
+
+/// The area of the convex polygon `poly` inside the rectangle `[lo, hi]`
+/// (Sutherland-Hodgman against its four sides, then the shoelace formula).
+fn clipped_area(poly: &[DVec2], lo: DVec2, hi: DVec2) -> f64 {
+    let mut cur: Vec<DVec2> = poly.to_vec();
+    let sides: [(usize, f64, f64); 4] = [
+        (0, lo.x, 1.0),
+        (0, hi.x, -1.0),
+        (1, lo.y, 1.0),
+        (1, hi.y, -1.0),
+    ];
+    for (axis, at, sign) in sides {
+        let inside = |q: DVec2| sign * (q[axis] - at) >= 0.0;
+        let mut next = Vec::with_capacity(cur.len() + 2);
+        for k in 0..cur.len() {
+            let (a, b) = (cur[k], cur[(k + 1) % cur.len()]);
+            if inside(a) {
+                next.push(a);
+            }
+            if inside(a) != inside(b) {
+                let f = (at - a[axis]) / (b[axis] - a[axis]);
+                next.push(a + (b - a) * f);
+            }
+        }
+        cur = next;
+        if cur.len() < 3 {
+            return 0.0;
+        }
+    }
+    let twice: f64 = (0..cur.len())
+        .map(|k| cur[k].perp_dot(cur[(k + 1) % cur.len()]))
+        .sum();
+    0.5 * twice.abs()
 }
 
 #[cfg(test)]

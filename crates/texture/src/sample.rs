@@ -8,7 +8,7 @@ use glam::{DVec2, DVec3};
 use crate::error::check;
 use crate::grid::{Texels, decode_image, read_file};
 use crate::mip::Pyramid;
-use crate::pattern::{CheckerSign, GridLines, trapezoid_mean};
+use crate::pattern::{CheckerSign, GridLines, product_mean, trapezoid_mean};
 use crate::{Footprint, TextureError, Wrap};
 
 /// How an image texture is read: two point lookups, and two filters over a pixel's
@@ -265,9 +265,11 @@ impl Texture {
                     cells: c,
                     width: *line_width,
                 };
-                let a = trapezoid_mean(&across(cells.x), wrap, st.x, fp.dx.x, fp.dy.x);
-                let b = trapezoid_mean(&across(cells.y), wrap, st.y, fp.dx.y, fp.dy.y);
-                fill.lerp(*line, a + b - a * b)
+                let (across, down) = (across(cells.x), across(cells.y));
+                let a = trapezoid_mean(&across, wrap, st.x, fp.dx.x, fp.dy.x);
+                let b = trapezoid_mean(&down, wrap, st.y, fp.dx.y, fp.dy.y);
+                let ab = product_mean((&across, &down), wrap, st, fp).unwrap_or(a * b);
+                fill.lerp(*line, a + b - ab)
             }
             Texture::Checker {
                 cells,
@@ -281,7 +283,10 @@ impl Texture {
                 );
                 let sx = trapezoid_mean(&across, wrap, st.x, fp.dx.x, fp.dy.x);
                 let sy = trapezoid_mean(&down, wrap, st.y, fp.dx.y, fp.dy.y);
-                let same = 0.5 * (1.0 + sx * sy);
+                // sigma = 2 on - 1 on each axis: E[sx sy] = 4 E[on on] - 2 E[on_x] - 2 E[on_y] + 1.
+                let sxsy = product_mean((&across, &down), wrap, st, fp)
+                    .map_or(sx * sy, |both| 4.0 * both - (1.0 + sx) - (1.0 + sy) + 1.0);
+                let same = 0.5 * (1.0 + sxsy);
                 b.lerp(*a, same)
             }
             Texture::Image { image, filter } => image.filtered(st, fp, *filter, wrap),

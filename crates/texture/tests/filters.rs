@@ -15,35 +15,71 @@ const WRAPS: [Wrap; 3] = [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror];
 
 /// `integral_lo^hi f`, for an `f` that is piecewise constant with pieces longer than
 /// `step`: sampled every `step`, and each change of value between two samples located by
-/// bisection to the last bit, so every piece is measured exactly up to rounding.
+/// bisection to the last bit (two changes between the same samples, from edges of two
+/// different lines, are found one after the other), so every piece is measured exactly up
+/// to rounding.
 fn piecewise_integral(f: &dyn Fn(f64) -> DVec3, lo: f64, hi: f64, step: f64) -> DVec3 {
+    /// `integral_x0^x1 f` where `f(x0) = v0` and `f(x1) = v1`, between two samples.
+    fn between(f: &dyn Fn(f64) -> DVec3, (x0, v0): (f64, DVec3), (x1, v1): (f64, DVec3)) -> DVec3 {
+        if v0 == v1 {
+            return v0 * (x1 - x0);
+        }
+        // The first point after x0 where f is no longer v0.
+        let (mut a, mut b) = (x0, x1);
+        for _ in 0..64 {
+            let m = 0.5 * (a + b);
+            if m <= a || m >= b {
+                break;
+            }
+            if f(m) == v0 { a = m } else { b = m }
+        }
+        v0 * (b - x0) + between(f, (b, f(b)), (x1, v1))
+    }
     let n = ((hi - lo) / step).ceil().max(1.0) as usize;
-    let mut sum = DVec3::ZERO;
-    let (mut x0, mut v0) = (lo, f(lo));
-    for k in 1..=n {
-        let x1 = if k == n {
+    let at = |k: usize| {
+        if k == n {
             hi
         } else {
             lo + (hi - lo) * k as f64 / n as f64
-        };
-        let v1 = f(x1);
-        if v1 == v0 {
-            sum += v0 * (x1 - x0);
-        } else {
-            // The jump lies in (a, b]: f(a) = v0, f(b) = v1.
-            let (mut a, mut b) = (x0, x1);
-            for _ in 0..64 {
-                let m = 0.5 * (a + b);
-                if m <= a || m >= b {
-                    break;
-                }
-                if f(m) == v0 { a = m } else { b = m }
-            }
-            sum += v0 * (b - x0) + v1 * (x1 - b);
         }
-        (x0, v0) = (x1, v1);
+    };
+    (0..n)
+        .map(|k| {
+            let (x0, x1) = (at(k), at(k + 1));
+            between(f, (x0, f(x0)), (x1, f(x1)))
+        })
+        .sum()
+}
+
+/// `integral_a^b g` for a `g` that is piecewise linear (the inner integral of a piecewise
+/// constant function across a sheared footprint): each interval is halved until `g` is
+/// linear on it to the last bits (checked at its midpoint and quarter points), where the
+/// trapezoid rule is exact; kinks and jumps end up in intervals of width `2^-50`.
+fn piecewise_linear_integral(g: &dyn Fn(f64) -> DVec3, a: f64, b: f64) -> DVec3 {
+    fn go(
+        g: &dyn Fn(f64) -> DVec3,
+        (a, b): (f64, f64),
+        (ga, gb): (DVec3, DVec3),
+        depth: u32,
+    ) -> DVec3 {
+        let m = 0.5 * (a + b);
+        let gm = g(m);
+        let (q1, q3) = (g(0.5 * (a + m)), g(0.5 * (m + b)));
+        let linear =
+            |x: DVec3, y: DVec3, z: DVec3| (y - 0.5 * (x + z)).abs().max_element() <= 1e-14;
+        if depth == 0 || (linear(ga, gm, gb) && linear(ga, q1, gm) && linear(gm, q3, gb)) {
+            return 0.5 * (ga + gb) * (b - a);
+        }
+        go(g, (a, m), (ga, gm), depth - 1) + go(g, (m, b), (gm, gb), depth - 1)
     }
-    sum
+    let n = 256;
+    (0..n)
+        .map(|k| {
+            let x0 = a + (b - a) * k as f64 / n as f64;
+            let x1 = a + (b - a) * (k + 1) as f64 / n as f64;
+            go(g, (x0, x1), (g(x0), g(x1)), 50)
+        })
+        .sum()
 }
 
 /// The mean of the point-sampled texture over the box `centre +- half`: the integral over
@@ -137,6 +173,50 @@ proptest! {
             amplitude: 0.1, wrap, filter: TableFilter::Bilinear,
         };
         prop_assert_eq!(table.eval_filtered(st, &fp, &map), table.eval(st, &map));
+    }
+}
+
+proptest! {
+    // Each case integrates two textures over some 10^7 point samples.
+    #![proptest_config(ProptestConfig::with_cases(6))]
+
+    /// Over a sheared footprint (a parallelogram of no special orientation, a few cells
+    /// wide) the filters still give the mean of the point samples: the numerical integral
+    /// in the parallelogram's own coordinates `(a, b)`, piece by piece along `a` and then
+    /// along `b` (where the inner integral is piecewise linear). The sampled inner
+    /// integral misses gaps shorter than its step near line crossings, about 5e-9 at
+    /// most in these cases (seen converging to the closed form as the step shrinks), so
+    /// the comparison is to 1e-7; the axis-aligned boxes above are held to 1e-9.
+    #[test]
+    fn filters_of_sheared_footprints_equal_the_integral_over_the_parallelogram(
+        c in (1.0f64..5.0, 1.0f64..5.0), width in 0.15f64..0.5,
+        centre in (-1.5f64..2.5, -1.5f64..2.5),
+        dx in (-0.4f64..0.4, -0.4f64..0.4), dy in (-0.4f64..0.4, -0.4f64..0.4),
+        wrap in 0usize..3,
+    ) {
+        let wrap = WRAPS[wrap];
+        let cells = if wrap == Wrap::Clamp { DVec2::new(c.0, c.1) } else { DVec2::new(c.0, c.1).round() };
+        let (dx, dy) = (DVec2::new(dx.0, dx.1), DVec2::new(dy.0, dy.1));
+        prop_assume!(dx.perp_dot(dy).abs() > 1e-3);
+        let centre = DVec2::new(centre.0, centre.1);
+        let fp = Footprint::new(dx, dy);
+        let grid = Texture::grid(cells, width, colour(0.8, 0.05, 0.05), colour(1.0, 0.9, 0.7)).unwrap();
+        let checker = Texture::checker(cells, colour(0.9, 0.8, 0.1), colour(0.1, 0.2, 0.3)).unwrap();
+        let shortest = width.min(1.0 - width) / cells.max_element();
+        for tex in [&grid, &checker] {
+            let row = |b: f64| {
+                let along = |a: f64| tex.sample(centre + a * dx + b * dy, wrap);
+                // Where a line of one axis ends near a line of the other, a gap between them
+                // can be shorter than any step and go unseen; such gaps lie within a step's
+                // width in b of the lines' crossing, so the error falls as the step squared
+                // (measured on one case: 3.5e-8 at a step of 1e-3, 2e-11 at 1e-4).
+                piecewise_integral(&along, -0.5, 0.5, (shortest / dx.length().max(1e-9) / 3.0).min(1e-4))
+            };
+            let numeric = piecewise_linear_integral(&row, -0.5, 0.5);
+            let exact = tex.filtered(centre, &fp, wrap);
+            prop_assert!((exact - numeric).abs().max_element() < 1e-7,
+                "{tex:?} {wrap:?} at {centre} over {fp:?}: {exact} vs {numeric}");
+        }
     }
 }
 
