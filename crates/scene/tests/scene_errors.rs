@@ -499,7 +499,7 @@ const CASES: &[Case] = &[
         from: "k2 = 16.0",
         to: "k2 = 16.0\nh = \"x\"",
         field: "material.bumpy.bump.h",
-        reason: "is not a key of a sine bump (its keys: type, k1, k2)",
+        reason: "is not a key of a sine bump (its keys: type, k1, k2, filter)",
     },
     Case {
         figure: "quadrics",
