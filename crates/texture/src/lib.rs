@@ -23,6 +23,7 @@ mod mapping;
 mod mip;
 mod pattern;
 mod placement;
+mod polygon;
 mod ramp;
 mod sample;
 mod table;

@@ -10,6 +10,7 @@ use std::ops::{Add, Mul, Sub};
 use glam::DVec2;
 
 use crate::grid::Texels;
+use crate::polygon::Polygon;
 use crate::{Footprint, Wrap};
 
 /// What a texel can hold: linear colours and heights.
@@ -22,17 +23,25 @@ impl<T: Copy + Add<Output = T> + Sub<Output = T> + Mul<f64, Output = T>> Texel f
 
 /// The longest ratio of an EWA ellipse's axes; a longer ellipse is widened across (as in
 /// pbrt-v4), which bounds the texels one lookup reads at about `2 * 8 * 2` across.
-pub const MAX_ANISOTROPY: f64 = 8.0;
+pub const MAX_ANISOTROPY: f64 = 32.0;
 
 /// The Gaussian falloff `alpha` of the EWA weights `exp(-alpha r^2) - exp(-alpha)`, `r`
 /// the ellipse's radius (Heckbert 1989 tabulates the same form).
 const EWA_ALPHA: f64 = 2.0;
+
+/// How many levels finer than the one where the ellipse's minor semi-axis is a texel EWA
+/// reads.
+const EWA_FINER: f64 = 1.0;
 
 /// The EWA ellipse's radius in pixel steps: these weights spread a unit-radius disk with
 /// a variance of 0.1361 per axis, so a radius of 0.783 steps gives the pixel's own box
 /// variance, 1/12 (the box a supersampled pixel averages over). A radius of one step
 /// blurs by 1.6 times that variance.
 const EWA_RADIUS: f64 = 0.783;
+
+/// The most texels a box lookup's parallelogram covers: it reads the finest level where
+/// the footprint's area is at most this many texels.
+const BOX_TEXELS: f64 = 64.0;
 
 /// A MIP pyramid: level 0 is the texture itself, each next level half as wide and as high
 /// (rounded up, at least one texel), down to one texel.
@@ -107,10 +116,7 @@ impl<T: Texel> Pyramid<T> {
         let base = &self.levels[0];
         let texels = DVec2::new(base.width as f64, base.height as f64);
         let ellipse = Ellipse::of(fp.dx * texels * EWA_RADIUS, fp.dy * texels * EWA_RADIUS);
-        let level = ellipse
-            .minor
-            .log2()
-            .clamp(0.0, (self.levels.len() - 1) as f64);
+        let level = (ellipse.minor.log2() - EWA_FINER).clamp(0.0, (self.levels.len() - 1) as f64);
         let k = level.floor();
         let below = self.ewa_at(k as usize, st, &ellipse, wrap);
         let frac = level - k;
@@ -119,6 +125,92 @@ impl<T: Texel> Pyramid<T> {
         }
         let above = self.ewa_at(k as usize + 1, st, &ellipse, wrap);
         below + (above - below) * frac
+    }
+
+    /// The exact mean over the footprint's parallelogram around `st` of the bilinear
+    /// interpolant of the finest level on which the parallelogram covers at most
+    /// [`BOX_TEXELS`] texels. The interpolant is one bilinear polynomial on each cell
+    /// between four texel centres, so the parallelogram is cut into its parts in each cell
+    /// (whole cells need no cutting) and each part's moments `(integral 1, u, v, u v)`
+    /// weigh the cell's four texels. On level 0 this is exactly what a pixel sampled many
+    /// times over bilinear point lookups converges to.
+    pub(crate) fn box_filter(&self, st: DVec2, fp: &Footprint, wrap: Wrap) -> T {
+        let size0 = texel_size(&self.levels[0]);
+        let area0 = (fp.dx * size0).perp_dot(fp.dy * size0).abs();
+        let k = if area0 > BOX_TEXELS {
+            (0.5 * (area0 / BOX_TEXELS).log2()).ceil() as usize
+        } else {
+            0
+        };
+        let level = self.level(k);
+        let size = texel_size(level);
+        let (dx, dy) = (fp.dx * size, fp.dy * size);
+        // Texel (i, j) is centred on the point (i, j).
+        let c = st * size - 0.5;
+        let det = dx.perp_dot(dy);
+        let exact_lerp = |a: T, b: T, f: f64| a + (b - a) * f;
+        if !(det.abs() > 1e-9) {
+            return level.bilinear(st, wrap, exact_lerp);
+        }
+        let corners = [
+            c - 0.5 * dx - 0.5 * dy,
+            c + 0.5 * dx - 0.5 * dy,
+            c + 0.5 * dx + 0.5 * dy,
+            c - 0.5 * dx + 0.5 * dy,
+        ];
+        let poly = Polygon::new(&corners);
+        // Parallelogram coordinates: p = c + a dx + b dy is inside for |a|, |b| <= 1/2.
+        let (ga, gb) = (DVec2::new(dy.y, -dy.x) / det, DVec2::new(-dx.y, dx.x) / det);
+        let lo = corners.iter().copied().fold(corners[0], DVec2::min);
+        let hi = corners.iter().copied().fold(corners[0], DVec2::max);
+        let reference = level.at(c.x.round() as i64, c.y.round() as i64, wrap);
+        let (mut sum, mut weights) = (reference - reference, 0.0);
+        for j in lo.y.floor() as i64..hi.y.ceil() as i64 {
+            let jf = j as f64;
+            let strip = poly.clipped_y(jf, jf + 1.0);
+            let Some((x0, x1)) = strip.x_range() else {
+                continue;
+            };
+            // Cells wholly inside: `a` and `b` of a cell's centre are linear in i, so
+            // those cells form one run, found without cutting each.
+            let run = |g: DVec2| {
+                let reach = 0.5 - 0.5 * (g.x.abs() + g.y.abs());
+                let at_zero = (DVec2::new(0.5, jf + 0.5) - c).dot(g);
+                interval_where(at_zero, g.x, reach)
+            };
+            let (ra, rb) = (run(ga), run(gb));
+            let whole = ra.0.max(rb.0)..=ra.1.min(rb.1);
+            for i in x0.floor() as i64..x1.ceil() as i64 {
+                let if_ = i as f64;
+                // (integral 1, u, v, u v) with u = x - i, v = y - j.
+                let [a, mu, mv, muv] = if whole.contains(&if_) {
+                    [1.0, 0.5, 0.5, 0.25]
+                } else {
+                    let [a, mx, my, mxy] = strip.clipped_x(if_, if_ + 1.0).moments();
+                    [
+                        a,
+                        mx - if_ * a,
+                        my - jf * a,
+                        mxy - jf * mx - if_ * my + if_ * jf * a,
+                    ]
+                };
+                if a <= 0.0 {
+                    continue;
+                }
+                let texel = |di: i64, dj: i64| level.at(i + di, j + dj, wrap) - reference;
+                sum = sum
+                    + texel(0, 0) * (a - mu - mv + muv)
+                    + texel(1, 0) * (mu - muv)
+                    + texel(0, 1) * (mv - muv)
+                    + texel(1, 1) * muv;
+                weights += a;
+            }
+        }
+        if weights > 0.0 {
+            reference + sum * (1.0 / weights)
+        } else {
+            level.bilinear(st, wrap, exact_lerp)
+        }
     }
 
     /// The EWA sum on level `k`, the ellipse given in level-0 texels.
@@ -238,6 +330,28 @@ impl Ellipse {
             ((self.major * s).powi(2) + (self.minor * c).powi(2)).sqrt(),
         )
     }
+}
+
+/// The interval of `i` where `|v0 + slope i| <= reach` (empty, as `lo > hi`, when
+/// `reach < 0`).
+fn interval_where(v0: f64, slope: f64, reach: f64) -> (f64, f64) {
+    if reach < 0.0 {
+        return (f64::INFINITY, f64::NEG_INFINITY);
+    }
+    if slope == 0.0 {
+        return if v0.abs() <= reach {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            (f64::INFINITY, f64::NEG_INFINITY)
+        };
+    }
+    let (a, b) = ((-reach - v0) / slope, (reach - v0) / slope);
+    (a.min(b), a.max(b))
+}
+
+/// A level's width and height in texels.
+fn texel_size<T>(t: &Texels<T>) -> DVec2 {
+    DVec2::new(t.width as f64, t.height as f64)
 }
 
 /// The next level up: box-filtered along x, then along y.

@@ -17,6 +17,7 @@
 
 use glam::DVec2;
 
+use crate::polygon::Polygon;
 use crate::{Footprint, Wrap};
 
 /// One axis of a pattern over the texture square's `[0, 1]`: its value and its
@@ -338,38 +339,9 @@ pub(crate) fn product_mean(
     Some((inside / area).clamp(0.0, 1.0))
 }
 
-/// The area of the convex polygon `poly` inside the rectangle `[lo, hi]`
-/// (Sutherland-Hodgman against its four sides, then the shoelace formula).
+/// The area of the convex polygon `poly` inside the rectangle `[lo, hi]`.
 fn clipped_area(poly: &[DVec2], lo: DVec2, hi: DVec2) -> f64 {
-    let mut cur: Vec<DVec2> = poly.to_vec();
-    let sides: [(usize, f64, f64); 4] = [
-        (0, lo.x, 1.0),
-        (0, hi.x, -1.0),
-        (1, lo.y, 1.0),
-        (1, hi.y, -1.0),
-    ];
-    for (axis, at, sign) in sides {
-        let inside = |q: DVec2| sign * (q[axis] - at) >= 0.0;
-        let mut next = Vec::with_capacity(cur.len() + 2);
-        for k in 0..cur.len() {
-            let (a, b) = (cur[k], cur[(k + 1) % cur.len()]);
-            if inside(a) {
-                next.push(a);
-            }
-            if inside(a) != inside(b) {
-                let f = (at - a[axis]) / (b[axis] - a[axis]);
-                next.push(a + (b - a) * f);
-            }
-        }
-        cur = next;
-        if cur.len() < 3 {
-            return 0.0;
-        }
-    }
-    let twice: f64 = (0..cur.len())
-        .map(|k| cur[k].perp_dot(cur[(k + 1) % cur.len()]))
-        .sum();
-    0.5 * twice.abs()
+    Polygon::new(poly).clipped(lo, hi).moments()[0]
 }
 
 #[cfg(test)]

@@ -24,9 +24,13 @@ pub enum Filter {
     Trilinear,
     /// An elliptically weighted (Gaussian) average over the footprint's ellipse, on the
     /// MIP levels where its minor axis is a texel or two across (Heckbert 1989): sharp
-    /// along the footprint's short side where trilinear blurs (the default).
-    #[default]
+    /// along the footprint's short side where trilinear blurs.
     Ewa,
+    /// The exact mean of the image's bilinear interpolant over the footprint's
+    /// parallelogram, on the finest MIP level where that covers at most 64 texels: what a
+    /// pixel sampled many times over bilinear point lookups converges to (the default).
+    #[default]
+    Box,
 }
 
 impl Filter {
@@ -125,7 +129,8 @@ impl ImageTexture {
             Filter::Trilinear => pyramid.trilinear(fp, |level| {
                 level.bilinear(st, wrap, |a, b, f| a + (b - a) * f)
             }),
-            _ => pyramid.ewa(st, fp, wrap),
+            Filter::Ewa => pyramid.ewa(st, fp, wrap),
+            _ => pyramid.box_filter(st, fp, wrap),
         }
     }
 

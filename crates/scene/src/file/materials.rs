@@ -202,6 +202,7 @@ fn texture_layer(
             let image =
                 ImageTexture::decode(&bytes, &full).map_err(|e| ctx.err(&pp, e.to_string()))?;
             let options = [
+                ("box", Filter::Box),
                 ("ewa", Filter::Ewa),
                 ("trilinear", Filter::Trilinear),
                 ("bilinear", Filter::Bilinear),
@@ -212,7 +213,7 @@ fn texture_layer(
                 "filter",
                 t.filter.as_deref(),
                 &options,
-                Filter::Ewa,
+                Filter::Box,
             )?;
             Texture::Image {
                 image: Arc::new(image),

@@ -189,7 +189,7 @@ pub const TABLES: &[Table] = &[
         doc: "An image (PNG or JPEG, sRGB-decoded to linear), top row at `y_i = 0`.",
         keys: &[
             key("path", "string", "required", "a file relative to the scene file, or `builtin:bricks.png`", "The image.", "\"builtin:bricks.png\""),
-            key("filter", "string", "\"ewa\"", "`ewa`, `trilinear`, `bilinear` or `nearest`", "How the image is read: over the pixel's footprint, by an elliptically weighted average or trilinearly from the image's MIP pyramid, or at one point, bilinearly or from the nearest texel.", "\"ewa\""),
+            key("filter", "string", "\"box\"", "`box`, `ewa`, `trilinear`, `bilinear` or `nearest`", "How the image is read: over the pixel's footprint from the image's MIP pyramid (the exact mean of the bilinear image over it, an elliptically weighted average, or trilinearly), or at one point, bilinearly or from the nearest texel.", "\"box\""),
         ],
     },
     Table {
