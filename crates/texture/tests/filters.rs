@@ -142,7 +142,7 @@ proptest! {
         let fp = Footprint::new(DVec2::new(dx.0, dx.1), DVec2::new(dy.0, dy.1));
         let st = DVec2::new(st.0, st.1);
         prop_assume!(!fp.is_point());
-        for filter in [Filter::Ewa, Filter::Trilinear] {
+        for filter in [Filter::Box, Filter::Ewa, Filter::Trilinear] {
             let got = img.filtered(st, &fp, filter, WRAPS[wrap]);
             prop_assert_eq!(got, c, "{:?} {}x{} at {} over {:?}", filter, w, h, st, fp);
         }
@@ -220,6 +220,73 @@ proptest! {
     }
 }
 
+/// `integral_a^b f` by adaptive Simpson: exact on quadratics and cubics, so halving
+/// until the halves agree with the whole to the last bits isolates the kinks of a
+/// piecewise polynomial.
+fn adaptive_simpson(f: &dyn Fn(f64) -> DVec3, a: f64, b: f64) -> DVec3 {
+    fn go(
+        f: &dyn Fn(f64) -> DVec3,
+        (a, b): (f64, f64),
+        (fa, fm, fb): (DVec3, DVec3, DVec3),
+        depth: u32,
+    ) -> DVec3 {
+        let m = 0.5 * (a + b);
+        let (l, r) = (f(0.5 * (a + m)), f(0.5 * (m + b)));
+        let whole = (fa + 4.0 * fm + fb) * (b - a) / 6.0;
+        let halves = (fa + 4.0 * l + fm) * (m - a) / 6.0 + (fm + 4.0 * r + fb) * (b - m) / 6.0;
+        if depth == 0 || (halves - whole).abs().max_element() <= 1e-15 {
+            return halves;
+        }
+        go(f, (a, m), (fa, l, fm), depth - 1) + go(f, (m, b), (fm, r, fb), depth - 1)
+    }
+    let n = 32;
+    (0..n)
+        .map(|k| {
+            let x0 = a + (b - a) * k as f64 / n as f64;
+            let x1 = a + (b - a) * (k + 1) as f64 / n as f64;
+            go(f, (x0, x1), (f(x0), f(0.5 * (x0 + x1)), f(x1)), 40)
+        })
+        .sum()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+
+    /// The image box filter over a footprint of at most 64 texels (read on the image
+    /// itself) is the mean of the bilinear point lookups over the parallelogram: the
+    /// numerical integral in the parallelogram's coordinates, by adaptive Simpson both
+    /// ways (the integrand is a polynomial of degree 2 along each, between kinks), to 1e-9.
+    #[test]
+    fn the_image_box_filter_is_the_mean_of_the_bilinear_image(
+        seed in 0u64..1000,
+        st in (-1.5f64..2.5, -1.5f64..2.5),
+        dx in (-0.5f64..0.5, -0.5f64..0.5), dy in (-0.5f64..0.5, -0.5f64..0.5),
+        wrap in 0usize..3,
+    ) {
+        let (w, h) = (9, 7);
+        let texels = (0..w * h)
+            .map(|k| {
+                let x = ((seed + 7) * (k as u64 * 2654435761 + 1)) % 1000;
+                colour(x as f64 / 1000.0, (x % 97) as f64 / 97.0, 0.5)
+            })
+            .collect();
+        let img = ImageTexture::new(w, h, texels).unwrap();
+        let wrap = WRAPS[wrap];
+        let (dx, dy) = (DVec2::new(dx.0, dx.1), DVec2::new(dy.0, dy.1));
+        // At most 64 texels of area, so the box filter reads level 0.
+        prop_assume!((dx * DVec2::new(9.0, 7.0)).perp_dot(dy * DVec2::new(9.0, 7.0)).abs() <= 64.0);
+        prop_assume!(dx.perp_dot(dy).abs() > 1e-3);
+        let st = DVec2::new(st.0, st.1);
+        let exact = img.filtered(st, &Footprint::new(dx, dy), Filter::Box, wrap);
+        let row = |b: f64| {
+            let along = |a: f64| img.sample(st + a * dx + b * dy, Filter::Bilinear, wrap);
+            adaptive_simpson(&along, -0.5, 0.5)
+        };
+        let numeric = adaptive_simpson(&row, -0.5, 0.5);
+        prop_assert!((exact - numeric).abs().max_element() < 1e-9, "{exact} vs {numeric}");
+    }
+}
+
 /// A smooth colour ramp image, for lookups whose value matters.
 fn ramp_image(w: usize, h: usize) -> ImageTexture {
     let texels = (0..h)
@@ -262,7 +329,7 @@ fn the_mip_level_matches_the_footprint_size() {
     assert_eq!(table.mip_level(&fp), 3.0);
 }
 
-/// Footprints as wide as the whole square read the top level: the image's mean colour,
+/// Footprints many times the whole square read the top level: the image's mean colour,
 /// the grid's line coverage, the checker's even mix; a small footprint on a magnified
 /// image reads about what bilinear reads.
 #[test]
@@ -272,8 +339,8 @@ fn wide_footprints_read_the_mean_and_small_ones_the_point() {
         .map(|k| colour((k % 16) as f64 / 16.0, (k / 16) as f64 / 16.0, 0.5))
         .sum::<DVec3>()
         / 256.0;
-    let wide = Footprint::new(DVec2::new(2.0, 0.0), DVec2::new(0.0, 2.0));
-    for filter in [Filter::Trilinear, Filter::Ewa] {
+    let wide = Footprint::new(DVec2::new(8.0, 0.0), DVec2::new(0.0, 8.0));
+    for filter in [Filter::Trilinear, Filter::Ewa, Filter::Box] {
         let got = img.filtered(DVec2::splat(0.37), &wide, filter, Wrap::Repeat);
         assert!(
             (got - mean).abs().max_element() < 1e-12,
