@@ -118,6 +118,12 @@ enum Command {
         /// visible-priority sort of sub-pixel surface pieces.
         #[arg(long, value_enum)]
         renderer: Option<RendererArg>,
+        /// Read every texture and bump at one point (`nearest`, `bilinear` or `none`)
+        /// whatever its `filter` key says: the images POV-Ray and Mitsuba, which do not
+        /// filter, are compared with, and the reference a supersampled render of them
+        /// gives for the filters.
+        #[arg(long)]
+        point_lookups: bool,
     },
     /// Write fractional Brownian motion samples as CSV (1-D: one value per line, u evenly
     /// spaced over [0, 1]; 2-D: one grid row per line).
@@ -342,6 +348,7 @@ fn main() -> ExitCode {
             spp,
             linear,
             renderer,
+            point_lookups,
         } => {
             let renderer = renderer.map(|r| match r {
                 RendererArg::Raytrace => Renderer::Raytrace,
@@ -352,6 +359,7 @@ fn main() -> ExitCode {
                 height,
                 spp,
                 renderer,
+                point_lookups,
             };
             let outputs = Outputs {
                 png: out.as_deref(),
@@ -528,6 +536,7 @@ struct RenderOpts {
     height: Option<u32>,
     spp: Option<u32>,
     renderer: Option<Renderer>,
+    point_lookups: bool,
 }
 
 /// Where a render goes: a PNG, an EXR, or both.
@@ -565,6 +574,9 @@ fn render_file(scene_path: &Path, outputs: Outputs<'_>, opts: RenderOpts) -> Res
         .map_err(|e| bad_input(format!("--{}: {}", e.field, e.reason)))?;
     if let Some(r) = opts.renderer {
         scene.settings.renderer = r;
+    }
+    if opts.point_lookups {
+        scene = scene.point_sampled();
     }
     let label = if scene_path == Path::new("-") {
         "<stdin>".to_owned()

@@ -22,7 +22,9 @@ fn reference(fig: &str, file: &str) -> PathBuf {
 fn judged(fig: &str, edit: impl Fn(&str) -> String, size: u32, pov_file: &str) -> Vec<Check> {
     let text = edit(texfrac_scene::figure(fig).unwrap().toml);
     // Point lookups, as the cross-validation renders: the peers do not filter textures.
-    let mut scene = texfrac_scene::parse_scene(&text, fig).unwrap().point_sampled();
+    let mut scene = texfrac_scene::parse_scene(&text, fig)
+        .unwrap()
+        .point_sampled();
     scene
         .override_settings(Some(size), Some(size), Some(1))
         .unwrap();
