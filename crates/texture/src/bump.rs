@@ -24,10 +24,14 @@ pub enum SineFilter {
 pub enum TableFilter {
     /// Bilinear at the lookup point, whatever the footprint.
     Bilinear,
-    /// The table's MIP levels around the footprint's size, bilinear on each and blended
+    /// The table's MIP levels around the footprint's size, bilinear on each and blended.
+    Trilinear,
+    /// The exact mean of the bilinear table over the footprint's parallelogram (as the
+    /// image filter `box` reads colours), its gradient by central differences of that mean
+    /// one texel wide: the mean over the pixel of what the point lookup's gradient is
     /// (the default).
     #[default]
-    Trilinear,
+    Box,
 }
 
 /// A perturbation function `F`, evaluated at a surface's parameters `(p1, p2)` (for
@@ -120,11 +124,12 @@ impl Bump {
                 table,
                 amplitude,
                 wrap,
-                filter: TableFilter::Trilinear,
+                filter: filter @ (TableFilter::Trilinear | TableFilter::Box),
             } => {
                 let per_param = map.texture_per_param();
                 let fp = dparams.scaled(per_param);
-                let (f, g) = table.filtered_with_gradient(map.to_texture(params), &fp, *wrap);
+                let st = map.to_texture(params);
+                let (f, g) = table.filtered_with_gradient(st, &fp, *filter, *wrap);
                 (amplitude * f, amplitude * g * per_param)
             }
             _ => self.eval(params, map),

@@ -7,7 +7,7 @@ use glam::{DVec2, DVec3};
 
 use crate::grid::{Texels, decode_image, read_file};
 use crate::mip::Pyramid;
-use crate::{Footprint, TextureError, Wrap};
+use crate::{Footprint, TableFilter, TextureError, Wrap};
 
 /// A table of heights over the texture square, texel `(i, j)` centred on
 /// `((i + 0.5) / width, (j + 0.5) / height)`, row 0 at the top; read bilinearly, or over a
@@ -86,18 +86,34 @@ impl HeightTable {
         (g.x, DVec2::new(g.y, g.z))
     }
 
-    /// Height and gradient over the footprint `fp` around `st`: the two MIP levels whose
-    /// texels are about as wide as the footprint's longer step, each read as
-    /// [`HeightTable::sample_with_gradient`] reads the table (central differences one of
-    /// that level's texels wide), blended between them. A footprint of no extent reads
-    /// the table itself.
-    pub fn filtered_with_gradient(&self, st: DVec2, fp: &Footprint, wrap: Wrap) -> (f64, DVec2) {
-        if fp.is_point() {
+    /// Height and gradient over the footprint `fp` around `st`, by `filter`:
+    /// [`TableFilter::Trilinear`] reads the two MIP levels whose texels are about as wide
+    /// as the footprint's longer step, each as [`HeightTable::sample_with_gradient`] reads
+    /// the table (central differences one of that level's texels wide), and blends them;
+    /// [`TableFilter::Box`] takes the exact mean of the bilinear table over the
+    /// footprint's parallelogram and central differences of that mean one level-0 texel
+    /// wide (the mean, over the footprint, of the point lookup's gradient). A footprint of
+    /// no extent, or [`TableFilter::Bilinear`], reads the table itself.
+    pub fn filtered_with_gradient(
+        &self,
+        st: DVec2,
+        fp: &Footprint,
+        filter: TableFilter,
+        wrap: Wrap,
+    ) -> (f64, DVec2) {
+        if fp.is_point() || filter == TableFilter::Bilinear {
             return self.sample_with_gradient(st, wrap);
         }
         let pyramid = self.pyramid.get_or_init(|| Pyramid::build(&self.texels));
-        let g = pyramid.trilinear(fp, |level| with_gradient(level, st, wrap));
-        (g.x, DVec2::new(g.y, g.z))
+        if filter == TableFilter::Trilinear {
+            let g = pyramid.trilinear(fp, |level| with_gradient(level, st, wrap));
+            return (g.x, DVec2::new(g.y, g.z));
+        }
+        let mean = |at: DVec2| pyramid.box_filter(at, fp, wrap);
+        let (hx, hy) = (1.0 / self.width() as f64, 1.0 / self.height() as f64);
+        let gx = (mean(st + DVec2::new(hx, 0.0)) - mean(st - DVec2::new(hx, 0.0))) / (2.0 * hx);
+        let gy = (mean(st + DVec2::new(0.0, hy)) - mean(st - DVec2::new(0.0, hy))) / (2.0 * hy);
+        (mean(st), DVec2::new(gx, gy))
     }
 
     /// The MIP level (0 = the table, fractional between levels) a filtered read over `fp`

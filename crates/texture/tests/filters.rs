@@ -422,10 +422,10 @@ fn the_sine_fade_is_the_box_mean_of_the_sine() {
     );
 }
 
-/// A table read over a footprint: at a footprint of a texel, the table itself; at the
-/// whole square, the mean height and no gradient.
+/// A table read over a footprint: trilinear at a footprint of a texel reads the table
+/// itself; over the whole square both filters give the mean height and no gradient.
 #[test]
-fn table_levels_fade_the_bump_toward_the_mean() {
+fn table_filters_fade_the_bump_toward_the_mean() {
     let values: Vec<f64> = (0..64)
         .map(|k| if (k % 8 + k / 8) % 2 == 0 { 1.0 } else { 0.0 })
         .collect();
@@ -433,10 +433,44 @@ fn table_levels_fade_the_bump_toward_the_mean() {
     let st = DVec2::new(0.3, 0.45);
     let texel = Footprint::new(DVec2::new(1.0 / 8.0, 0.0), DVec2::new(0.0, 1.0 / 8.0));
     assert_eq!(
-        table.filtered_with_gradient(st, &texel, Wrap::Repeat),
+        table.filtered_with_gradient(st, &texel, TableFilter::Trilinear, Wrap::Repeat),
         table.sample_with_gradient(st, Wrap::Repeat)
     );
     let whole = Footprint::new(DVec2::new(1.0, 0.0), DVec2::new(0.0, 1.0));
-    let (f, g) = table.filtered_with_gradient(st, &whole, Wrap::Repeat);
-    assert!((f - 0.5).abs() < 1e-15 && g.length() < 1e-12, "{f} {g}");
+    for filter in [TableFilter::Trilinear, TableFilter::Box] {
+        let (f, g) = table.filtered_with_gradient(st, &whole, filter, Wrap::Repeat);
+        assert!(
+            (f - 0.5).abs() < 1e-14 && g.length() < 1e-12,
+            "{filter:?}: {f} {g}"
+        );
+    }
+}
+
+/// The box-filtered table's gradient is the mean, over the footprint's parallelogram, of
+/// the point lookup's gradient (central differences one texel wide): the derivative of
+/// the filtered height is the filtered derivative.
+#[test]
+fn the_box_filtered_gradient_is_the_mean_point_gradient() {
+    let values: Vec<f64> = (0..80).map(|k| ((k * 37) % 11) as f64 / 10.0).collect();
+    let table = HeightTable::new(10, 8, values).unwrap();
+    let (st, dx, dy) = (
+        DVec2::new(0.41, 0.63),
+        DVec2::new(0.23, 0.07),
+        DVec2::new(-0.05, 0.31),
+    );
+    for wrap in WRAPS {
+        let (f, g) =
+            table.filtered_with_gradient(st, &Footprint::new(dx, dy), TableFilter::Box, wrap);
+        let point = |p: DVec2| {
+            let (f, g) = table.sample_with_gradient(p, wrap);
+            DVec3::new(f, g.x, g.y)
+        };
+        let row = |b: f64| adaptive_simpson(&|a: f64| point(st + a * dx + b * dy), -0.5, 0.5);
+        let mean = adaptive_simpson(&row, -0.5, 0.5);
+        let got = DVec3::new(f, g.x, g.y);
+        assert!(
+            (got - mean).abs().max_element() < 1e-9,
+            "{wrap:?}: {got} vs {mean}"
+        );
+    }
 }

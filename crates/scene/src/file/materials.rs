@@ -269,6 +269,7 @@ fn bump_fn(ctx: &Ctx<'_>, bp: &FieldPath, b: &FileBump) -> Result<Bump, SceneErr
             let amplitude = finite("amplitude", ctx.required(bp, b.amplitude, "amplitude")?)?;
             let wrap = wrap_mode(ctx, &bp.key("wrap"), &b.wrap, Wrap::Repeat)?;
             let options = [
+                ("box", TableFilter::Box),
                 ("trilinear", TableFilter::Trilinear),
                 ("bilinear", TableFilter::Bilinear),
             ];
@@ -278,7 +279,7 @@ fn bump_fn(ctx: &Ctx<'_>, bp: &FieldPath, b: &FileBump) -> Result<Bump, SceneErr
                 "filter",
                 given,
                 &options,
-                TableFilter::Trilinear,
+                TableFilter::Box,
             )?;
             let table = if b.kind == "image" {
                 let pp = bp.key("path");

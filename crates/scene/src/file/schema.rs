@@ -77,7 +77,7 @@ const WRAP: Key = key("wrap", "string", "\"repeat\"", "`repeat`, `clamp` or `mir
 #[rustfmt::skip]
 const PATTERN_FILTER: Key = key("filter", "string", "\"box\"", "`box` or `none`", "The exact mean of the pattern over the box around the pixel's footprint, or the pattern at one point.", "\"box\"");
 #[rustfmt::skip]
-const TABLE_FILTER: Key = key("filter", "string", "\"trilinear\"", "`trilinear` or `bilinear`", "Heights read from the table's MIP levels around the pixel's footprint, or bilinearly at one point.", "\"trilinear\"");
+const TABLE_FILTER: Key = key("filter", "string", "\"box\"", "`box`, `trilinear` or `bilinear`", "Heights (and their gradient) over the pixel's footprint: the exact mean of the bilinear table over it, or read from the table's MIP levels around its size; or bilinearly at one point.", "\"box\"");
 
 /// Every table, in the order the format documentation lists them.
 #[rustfmt::skip]
