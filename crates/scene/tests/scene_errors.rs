@@ -286,8 +286,8 @@ const CASES: &[Case] = &[
     },
     Case {
         figure: "textured",
-        from: "filter = \"bilinear\"",
-        to: "filter = \"cubic\"",
+        from: "path = \"builtin:bricks.png\"",
+        to: "path = \"builtin:bricks.png\"\nfilter = \"cubic\"",
         field: "material.bricks.texture.filter",
         reason: "unknown filter `cubic`",
     },
