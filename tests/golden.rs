@@ -19,23 +19,44 @@
 
 use texfrac_framebuffer::{PngEncoding, Rgb8Image};
 use texfrac_render::{Control, render};
-use texfrac_scene::FIGURES;
+use texfrac_scene::{FIGURES, Scene};
 use texfrac_tests::{blessing, failure_dir, reference_dir};
 
 #[test]
 fn figures_match_their_golden_images() {
+    // Point lookups: the golden images are the reference for point sampling, what the
+    // peers are compared with.
+    let scenes = FIGURES
+        .iter()
+        .map(|f| (f.name, f.scene().unwrap().point_sampled()));
+    check_golden(scenes, "golden");
+}
+
+/// The figures with textures or bumps as `texfrac figures` draws them, filters on, held
+/// to their own golden images in `reference/golden/filtered/` (the filters' exactness is
+/// tested against oracles in texfrac-texture; this catches a change in the pictures).
+#[test]
+fn filtered_figures_match_their_golden_images() {
+    let scenes = FIGURES.iter().filter_map(|f| {
+        let scene = f.scene().unwrap();
+        let filtered = scene
+            .materials
+            .iter()
+            .any(|m| m.texture.is_some() || m.bump.is_some());
+        filtered.then_some((f.name, scene))
+    });
+    check_golden(scenes, "golden/filtered");
+}
+
+/// Renders each `(name, scene)` with the renderer its scene names and holds it to
+/// `reference/FOLDER/NAME.png` (or writes it there when blessing).
+fn check_golden<'a>(scenes: impl Iterator<Item = (&'a str, Scene)>, folder: &str) {
     let mut failures = Vec::new();
-    for f in FIGURES {
-        // Point lookups: the golden images are the reference for point sampling (the
-        // filters have their own oracles in texfrac-texture's tests).
-        let scene = f.scene().unwrap().point_sampled();
-        // With the renderer the figure names, as `texfrac figures` draws it.
+    for (name, scene) in scenes {
         let (fb, stats) = render(&scene, &Control::new()).unwrap();
         assert_eq!(stats.non_finite, 0);
         let actual = fb.to_rgb8(PngEncoding::Srgb);
-        let path = reference_dir()
-            .join("golden")
-            .join(format!("{}.png", f.name));
+        let path = reference_dir().join(folder).join(format!("{name}.png"));
         if blessing() {
             std::fs::create_dir_all(path.parent().unwrap()).unwrap();
             actual.write_png(&path).unwrap();
@@ -46,28 +67,26 @@ fn figures_match_their_golden_images() {
         let diff = actual.diff(&reference).unwrap();
         let over = diff.fraction_over(1);
         println!(
-            "{}: max diff {}, {:.4}% of pixels over 1, PSNR {:.1} dB",
-            f.name,
+            "{folder}/{name}: max diff {}, {:.4}% of pixels over 1, PSNR {:.1} dB",
             diff.max_abs(),
             100.0 * over,
             diff.psnr()
         );
         if over > 0.001 || diff.psnr() < 50.0 {
-            let dir = failure_dir("golden");
+            let dir = failure_dir(folder);
             actual
-                .write_png(&dir.join(format!("{}-actual.png", f.name)))
+                .write_png(&dir.join(format!("{name}-actual.png")))
                 .unwrap();
             reference
-                .write_png(&dir.join(format!("{}-reference.png", f.name)))
+                .write_png(&dir.join(format!("{name}-reference.png")))
                 .unwrap();
             actual
                 .diff_image(&reference, 8.0)
                 .unwrap()
-                .write_png(&dir.join(format!("{}-diff.png", f.name)))
+                .write_png(&dir.join(format!("{name}-diff.png")))
                 .unwrap();
             failures.push(format!(
-                "{}: {:.4}% of pixels differ by more than 1, PSNR {:.1} dB; images in {}",
-                f.name,
+                "{folder}/{name}: {:.4}% of pixels differ by more than 1, PSNR {:.1} dB; images in {}",
                 100.0 * over,
                 diff.psnr(),
                 dir.display()

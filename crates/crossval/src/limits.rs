@@ -166,6 +166,19 @@ pub const THRESHOLDS: &[Threshold] = &[
                       differences a texel wide (5.3% / 5.7% of pixels over 3% at 128 / 512; \
                       2.2% with texfrac switched to the interpolant's derivative)",
     },
+    Threshold {
+        figure: "minification",
+        pov_quick: pov(60.0, 0.0005, 0.002),
+        pov_full: pov(60.0, 0.0005, 0.002),
+        pov_why: "point lookups on both sides (POV-Ray does not filter): the grid and the \
+                  checker as function pigments and the image as a uv-mapped image_map agree \
+                  to rounding (85.7 / 88.5 dB at 128 / 512, no pixel over 8 codes)",
+        depth_p99: 2e-4,
+        normal_p99_deg: 0.2,
+        diffuse_over: 0.005,
+        mitsuba_why: "Mitsuba's rectangles are exact: depth p99 3.6e-7 / 4.1e-7, normals and \
+                      (u, v) to rounding, no diffuse pixel over 3% at 128 / 512",
+    },
 ];
 
 /// The limits for figure `name`.
