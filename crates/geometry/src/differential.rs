@@ -36,6 +36,18 @@ pub struct HitDifferentials {
     pub dir_dx: DVec3,
     /// The arriving ray's `d dir / dy`.
     pub dir_dy: DVec3,
+    /// Where the pixel's centre lies from the hit, in pixel steps along x and y: zero for
+    /// a ray through it. A renderer that shades a surface piece at the piece's own centre
+    /// sets it, so that filtered lookups are centred on what the pixel covers.
+    pub pixel_offset: DVec2,
+}
+
+impl HitDifferentials {
+    /// `(u, v)` at the pixel's centre, to first order: `uv + d(u, v)/dx off.x + d(u, v)/dy
+    /// off.y` with `off` the [`HitDifferentials::pixel_offset`].
+    pub fn pixel_uv(&self, uv: DVec2) -> DVec2 {
+        uv + self.duvdx * self.pixel_offset.x + self.duvdy * self.pixel_offset.y
+    }
 }
 
 impl RayDifferential {
@@ -73,6 +85,7 @@ impl RayDifferential {
             duvdy,
             dir_dx: self.dir_dx,
             dir_dy: self.dir_dy,
+            pixel_offset: DVec2::ZERO,
         })
     }
 }

@@ -1,6 +1,7 @@
 //! The scene as the shading step sees it: objects found through a BVH, bump mapping and
 //! textures applied at shaded hits.
 
+use glam::DVec2;
 use glam::DVec3;
 use texfrac_geometry::{BasicHit, Bvh, Hit, Ray, RayDifferential};
 use texfrac_scene::texture::Footprint;
@@ -136,10 +137,14 @@ impl SceneWorld<'_> {
     }
 }
 
-/// The footprint of `hit` in its `(u, v)`: none (a point lookup) without differentials.
-fn uv_footprint(hit: &Hit) -> Footprint {
-    hit.differentials
-        .map_or(Footprint::POINT, |d| Footprint::new(d.duvdx, d.duvdy))
+/// Where a lookup at `hit` is centred and its footprint in `(u, v)`: the hit's own `(u, v)`
+/// and none (a point lookup) without differentials or for a point filter (`filtered`
+/// false), else the pixel's centre (`HitDifferentials::pixel_uv`) and its steps.
+fn lookup_at(hit: &Hit, filtered: bool) -> (DVec2, Footprint) {
+    match hit.differentials {
+        Some(d) if filtered => (d.pixel_uv(hit.uv), Footprint::new(d.duvdx, d.duvdy)),
+        _ => (hit.uv, Footprint::POINT),
+    }
 }
 
 /// The next `f64` above a non-negative `t` (infinity stays).
@@ -191,8 +196,9 @@ impl World for SceneWorld<'_> {
     fn bump(&self, hit: &mut Hit) {
         let o = self.object(hit.object_id);
         let bump = self.scene.materials[o.material].bump.as_ref();
-        let at = (hit.uv, &uv_footprint(hit));
-        if let Some(ns) = o.bumped_normal(bump, hit.part, at, (hit.dpdu, hit.dpdv, hit.ng)) {
+        let (uv, duv) = lookup_at(hit, bump.is_some_and(|b| !b.is_point_filter()));
+        let frame = (hit.dpdu, hit.dpdv, hit.ng);
+        if let Some(ns) = o.bumped_normal(bump, hit.part, (uv, &duv), frame) {
             hit.ns = ns;
         }
     }
@@ -209,8 +215,9 @@ impl World for SceneWorld<'_> {
         }
         match (&m.texture, o.surface_for(hit.part)) {
             (Some(layer), Some(s)) => {
-                let fp = s.texture_footprint(&uv_footprint(hit));
-                layer.blend_filtered(m.phong.color, s.texture_point(hit.uv), &fp)
+                let (uv, duv) = lookup_at(hit, !layer.texture.is_point_filter());
+                let fp = s.texture_footprint(&duv);
+                layer.blend_filtered(m.phong.color, s.texture_point(uv), &fp)
             }
             _ => m.phong.color,
         }

@@ -136,6 +136,21 @@ impl Bump {
         }
     }
 
+    /// Whether the bump's filter is a point lookup (`none`, `bilinear`), which ignores
+    /// footprints.
+    pub fn is_point_filter(&self) -> bool {
+        matches!(
+            self,
+            Bump::Sine {
+                filter: SineFilter::None,
+                ..
+            } | Bump::Table {
+                filter: TableFilter::Bilinear,
+                ..
+            }
+        )
+    }
+
     /// The same bump read by its point lookup: what the peers, which do not filter, are
     /// compared against.
     pub fn point_sampled(&self) -> Self {

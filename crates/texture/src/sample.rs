@@ -234,6 +234,17 @@ impl Texture {
         })
     }
 
+    /// Whether the texture's filter is a point lookup (`none`, `nearest`, `bilinear`),
+    /// which ignores footprints.
+    pub fn is_point_filter(&self) -> bool {
+        match self {
+            Texture::Grid { filter, .. } | Texture::Checker { filter, .. } => {
+                *filter == PatternFilter::None
+            }
+            Texture::Image { filter, .. } => filter.is_point(),
+        }
+    }
+
     /// The same texture read by its point lookup (`none`, or `bilinear` for the image
     /// filters `trilinear` and `ewa`; `nearest` stays): what the peers, which do not
     /// filter, are compared against.

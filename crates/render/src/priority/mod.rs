@@ -39,8 +39,9 @@ pub(super) struct Pieces {
 }
 
 /// A piece's `(d(u, v)/dx, d(u, v)/dy)`: how its own `(u, v)` extent maps onto the image,
-/// inverted (`None` where its projection is degenerate).
-pub(super) type PieceFootprint = Option<[DVec2; 2]>;
+/// inverted, and where the first pixel centre it covers lies from its projected centre
+/// (`None` where its projection is degenerate).
+pub(super) type PieceFootprint = Option<([DVec2; 2], DVec2)>;
 
 /// A part of an object and a rectangle (or, for mesh faces, triangle) of its domain.
 #[derive(Clone, Copy)]

@@ -5,7 +5,7 @@ use glam::{DVec2, DVec3};
 use texfrac_geometry::{Camera, Shape};
 
 use super::raster::{bounds, covers_any, find_covered};
-use super::{Fragment, PieceFootprint, Pieces, Task};
+use super::{Fragment, Pieces, Task};
 
 /// Deepest subdivision of a part's domain (each level halves one side or both).
 const MAX_LEVEL: u32 = 30;
@@ -273,13 +273,17 @@ impl Walker<'_> {
         centre: DVec3,
     ) {
         self.pieces += 1;
-        let footprint = footprint(px, size);
+        let steps = footprint(px, size);
+        let seen = self.camera.project(centre).map(|q| q.0);
         let w = i64::from(self.camera.width());
         let (camera, out, index) = (self.camera, &mut *self.out, self.index);
         let mut depth = None;
         find_covered(px, px_bounds, BULGE_PIXELS, camera, |x, y| {
             let d = *depth.get_or_insert_with(|| {
-                out.uvs.push((index, centre_uv, footprint));
+                // The first pixel this piece covers: filtered lookups centre on it.
+                let pixel = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+                let offset = seen.map_or(DVec2::ZERO, |q| pixel - q);
+                out.uvs.push((index, centre_uv, steps.map(|s| (s, offset))));
                 (centre - camera.eye()).length()
             });
             out.fragments.push(Fragment {
@@ -297,7 +301,7 @@ impl Walker<'_> {
 /// `d(image)/d(u, v)` from the corners' differences (each side's two edges averaged on a
 /// rectangle), inverted. That is the footprint a ray differential gives, measured on the
 /// piece itself instead of by neighbouring rays.
-fn footprint(px: &[DVec2], size: DVec2) -> PieceFootprint {
+fn footprint(px: &[DVec2], size: DVec2) -> Option<[DVec2; 2]> {
     let (along_u, along_v) = if px.len() == 3 {
         ((px[1] - px[0]) / size.x, (px[2] - px[0]) / size.y)
     } else {
