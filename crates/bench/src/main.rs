@@ -16,7 +16,13 @@
 //! - terrain generation and 1-D fBm rates at several sizes, with the growth exponent (slope
 //!   of log time against log work);
 //! - render time against pixel count (128^2 to 1024^2), with its exponent;
-//! - parallel efficiency: 2 threads against 1 on every figure.
+//! - parallel efficiency: 2 threads against 1 on every figure;
+//! - the texture filters on every figure with textures or bumps (`filters.rs`): RMS and
+//!   share over 8 codes against a 1024-sample render of the point-sampled scene, for
+//!   texfrac filtered and point-sampled and POV-Ray at 1 and 16 samples, and the
+//!   filters' cost against point lookups.
+
+mod filters;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -257,6 +263,7 @@ fn main() {
     }
 
     rows.push(object_bvh_row());
+    rows.extend(filters::rows(&dir));
 
     // Rays against Embree.
     match texfrac_embree::throughput::measure(10, 10_000, 200_000) {

@@ -108,9 +108,12 @@ pub const THRESHOLDS: &[Threshold] = &[
         normal_p99_deg: 0.05,
         diffuse_over: 0.005,
         mitsuba_why: "Mitsuba's analytic sphere; its bumpmap is Blinn's formula over a \
-                      2048 x 1024 bitmap of F, the oracle for texfrac's bump normals (0.06% / \
-                      0.08% of pixels over 3%); pixels where Mitsuba's bumpmap attenuates \
-                      grazing light or the perturbed normal faces away are counted apart",
+                      2048 x 1024 bitmap of F, the oracle for texfrac's bump normals, and \
+                      texfrac's diffuse oracle shades bumps as bumpmap does by default \
+                      (Estevez et al.'s shadowing term, flipped normals) (0.01% of pixels \
+                      over 3% at 512); the pixels where the two would part under Blinn's \
+                      shading are still counted apart: 0.05% of them over 3% (26.3% with \
+                      Blinn's shading)",
     },
     Threshold {
         figure: "bezier",

@@ -109,11 +109,14 @@ pub fn diffuse_oracle(scene: &Scene, hits: &[Option<Hit>]) -> Result<Vec<[f32; 3
 /// 2% of 1, under the 3% the comparison counts.
 pub const BUMP_GRAZING_COS: f64 = 0.6;
 
-/// Pixels of bumped surfaces where Mitsuba's bump model is known to part from Blinn's and
-/// texfrac's, counted apart in the diffuse comparison: where a light is above the
-/// geometric horizon but within [`BUMP_GRAZING_COS`] of it (Mitsuba attenuates there),
-/// and where the perturbed normal faces away from the eye (texfrac shades with the
-/// geometric normal there, Mitsuba's `bumpmap` gives black).
+/// Pixels of bumped surfaces where Mitsuba's bump model parts from Blinn's, counted apart
+/// in the diffuse comparison: where a light is above the geometric horizon but within
+/// [`BUMP_GRAZING_COS`] of it (Mitsuba's shadowing term attenuates there), and where the
+/// perturbed normal faces away from the eye (Blinn's shading takes the geometric normal
+/// there, Mitsuba flips the perturbed one). The diffuse oracle shades as Mitsuba does
+/// ([`BumpShading::Shadowed`]), so these pixels agree as well (on the bump sphere at 512,
+/// 0.05% of them over 3%, against 26.3% under Blinn's shading); they stay apart so that
+/// what the two models' agreement rests on is reported on its own.
 pub fn bump_model_mask(scene: &Scene, hits: &[Option<Hit>]) -> Result<Vec<bool>, Error> {
     let cam = scene
         .build_camera()
