@@ -97,7 +97,7 @@ fn in_parameters(hit: &Hit, dp: DVec3) -> Option<DVec2> {
     let (pu, pv) = (hit.dpdu, hit.dpdv);
     let (a, b, c) = (pu.dot(pu), pu.dot(pv), pv.dot(pv));
     let det = a * c - b * b;
-    if !(det > 1e-12 * a * c) {
+    if det.is_nan() || det <= 1e-12 * a * c {
         return None;
     }
     let (ru, rv) = (pu.dot(dp), pv.dot(dp));

@@ -7,7 +7,7 @@
 
 use std::ops::{Add, Mul, Sub};
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 
 use crate::grid::Texels;
 use crate::polygon::Polygon;
@@ -17,9 +17,17 @@ use crate::{Footprint, Wrap};
 pub(crate) trait Texel:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<f64, Output = Self>
 {
+    /// Nothing: what sums start from.
+    const ZERO: Self;
 }
 
-impl<T: Copy + Add<Output = T> + Sub<Output = T> + Mul<f64, Output = T>> Texel for T {}
+impl Texel for f64 {
+    const ZERO: Self = 0.0;
+}
+
+impl Texel for DVec3 {
+    const ZERO: Self = DVec3::ZERO;
+}
 
 /// The longest ratio of an EWA ellipse's axes; a longer ellipse is widened across (as in
 /// pbrt-v4), which bounds the texels one lookup reads at about `2 * 8 * 2` across.
@@ -149,7 +157,7 @@ impl<T: Texel> Pyramid<T> {
         let c = st * size - 0.5;
         let det = dx.perp_dot(dy);
         let exact_lerp = |a: T, b: T, f: f64| a + (b - a) * f;
-        if !(det.abs() > 1e-9) {
+        if det.is_nan() || det.abs() <= 1e-9 {
             return level.bilinear(st, wrap, exact_lerp);
         }
         let corners = [
@@ -164,7 +172,7 @@ impl<T: Texel> Pyramid<T> {
         let lo = corners.iter().copied().fold(corners[0], DVec2::min);
         let hi = corners.iter().copied().fold(corners[0], DVec2::max);
         let reference = level.at(c.x.round() as i64, c.y.round() as i64, wrap);
-        let (mut sum, mut weights) = (reference - reference, 0.0);
+        let (mut sum, mut weights) = (T::ZERO, 0.0);
         for j in lo.y.floor() as i64..hi.y.ceil() as i64 {
             let jf = j as f64;
             let strip = poly.clipped_y(jf, jf + 1.0);
@@ -229,7 +237,7 @@ impl<T: Texel> Pyramid<T> {
         let (i0, i1) = (lo.x.ceil() as i64, hi.x.floor() as i64);
         let (j0, j1) = (lo.y.ceil() as i64, hi.y.floor() as i64);
         let reference = level.at(centre.x.round() as i64, centre.y.round() as i64, wrap);
-        let mut sum = reference - reference;
+        let mut sum = T::ZERO;
         let mut weights = 0.0;
         for j in j0..=j1 {
             for i in i0..=i1 {

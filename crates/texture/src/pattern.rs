@@ -283,7 +283,7 @@ fn on_intervals(
             continue;
         }
         match wrap {
-            Wrap::Clamp if !(0..=0).contains(&j) => {
+            Wrap::Clamp if j != 0 => {
                 let edge = if j < 0 { 0.0 } else { 1.0 };
                 if p.value(edge) > 0.0 {
                     out.push((a, b));
@@ -323,7 +323,7 @@ pub(crate) fn product_mean(
     let area = fp.dx.perp_dot(fp.dy).abs();
     let lo = corners.iter().copied().reduce(DVec2::min)?;
     let hi = corners.iter().copied().reduce(DVec2::max)?;
-    if !(area > 1e-12 * (hi - lo).length_squared()) {
+    if area.is_nan() || area <= 1e-12 * (hi - lo).length_squared() {
         return None;
     }
     let along_s = on_intervals(px, wrap, (lo.x, hi.x), MAX_PIECES)?;
