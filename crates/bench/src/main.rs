@@ -170,6 +170,10 @@ fn main() {
     );
     let dir = PathBuf::from("target/bench");
     std::fs::create_dir_all(&dir).expect("target/bench");
+    // `tools/bench filters` runs the texture-filter rows alone.
+    if std::env::args().nth(2).as_deref() == Some("filters") {
+        return report(&dir, &filters::rows(&dir));
+    }
     let mut rows: Vec<Row> = Vec::new();
     let figures_dir = PathBuf::from("crates/scene/figures");
 
@@ -421,11 +425,16 @@ fn main() {
         });
     }
 
+    report(&dir, &rows);
+}
+
+/// Prints the table and writes it to `dir/bench.json`.
+fn report(dir: &Path, rows: &[Row]) {
     println!(
         "{:<22} {:<62} {:>10} {:>10} {:>8}  target",
         "group", "what", "texfrac", "peer", "ratio"
     );
-    for r in &rows {
+    for r in rows {
         let num = |v: f64| {
             if v.is_nan() {
                 "-".to_string()
