@@ -137,16 +137,43 @@ impl<T: Texel> Pyramid<T> {
 
     /// The exact mean over the footprint's parallelogram around `st` of the bilinear
     /// interpolant of the finest level on which the parallelogram covers at most
-    /// [`BOX_TEXELS`] texels. The interpolant is one bilinear polynomial on each cell
-    /// between four texel centres, so the parallelogram is cut into its parts in each cell
-    /// (whole cells need no cutting) and each part's moments `(integral 1, u, v, u v)`
-    /// weigh the cell's four texels. On level 0 this is exactly what a pixel sampled many
-    /// times over bilinear point lookups converges to.
+    /// [`BOX_TEXELS`] texels ([`Pyramid::box_cells`]). On level 0 this is exactly what a
+    /// pixel sampled many times over bilinear point lookups converges to.
     pub(crate) fn box_filter(&self, st: DVec2, fp: &Footprint, wrap: Wrap) -> T {
+        let (mut sum, mut reference) = (T::ZERO, None);
+        let walked = self.box_cells(st, fp, |level, (i, j), w| {
+            let r = *reference.get_or_insert_with(|| level.at(i, j, wrap));
+            let texel = |di: i64, dj: i64| level.at(i + di, j + dj, wrap) - r;
+            sum = sum
+                + texel(0, 0) * w[0]
+                + texel(1, 0) * w[1]
+                + texel(0, 1) * w[2]
+                + texel(1, 1) * w[3];
+        });
+        match (walked, reference) {
+            (Some((_, area)), Some(r)) if area > 0.0 => r + sum * (1.0 / area),
+            _ => self.levels[0].bilinear(st, wrap, |a: T, b: T, f: f64| a + (b - a) * f),
+        }
+    }
+
+    /// Walks the cells (between four texel centres) that the footprint's parallelogram
+    /// around `st` meets, on the finest level where its area is at most [`BOX_TEXELS`]
+    /// texels, calling `visit(level, (i, j), w)` with the cell's lower texel `(i, j)` and
+    /// the integrals over the parallelogram's part in the cell of the cell's four bilinear
+    /// basis functions, for texels `(i, j)`, `(i + 1, j)`, `(i, j + 1)`, `(i + 1, j + 1)`.
+    /// Parts are cut by clipping (whole cells need none) and integrated from their moments
+    /// `(integral 1, u, v, u v)`. Returns the level read and the area walked, or `None`
+    /// for a footprint without area.
+    pub(crate) fn box_cells(
+        &self,
+        st: DVec2,
+        fp: &Footprint,
+        mut visit: impl FnMut(&Texels<T>, (i64, i64), [f64; 4]),
+    ) -> Option<(usize, f64)> {
         let size0 = texel_size(&self.levels[0]);
         let area0 = (fp.dx * size0).perp_dot(fp.dy * size0).abs();
         let k = if area0 > BOX_TEXELS {
-            (0.5 * (area0 / BOX_TEXELS).log2()).ceil() as usize
+            ((0.5 * (area0 / BOX_TEXELS).log2()).ceil() as usize).min(self.levels.len() - 1)
         } else {
             0
         };
@@ -156,9 +183,8 @@ impl<T: Texel> Pyramid<T> {
         // Texel (i, j) is centred on the point (i, j).
         let c = st * size - 0.5;
         let det = dx.perp_dot(dy);
-        let exact_lerp = |a: T, b: T, f: f64| a + (b - a) * f;
         if det.is_nan() || det.abs() <= 1e-9 {
-            return level.bilinear(st, wrap, exact_lerp);
+            return None;
         }
         let corners = [
             c - 0.5 * dx - 0.5 * dy,
@@ -171,8 +197,7 @@ impl<T: Texel> Pyramid<T> {
         let (ga, gb) = (DVec2::new(dy.y, -dy.x) / det, DVec2::new(-dx.y, dx.x) / det);
         let lo = corners.iter().copied().fold(corners[0], DVec2::min);
         let hi = corners.iter().copied().fold(corners[0], DVec2::max);
-        let reference = level.at(c.x.round() as i64, c.y.round() as i64, wrap);
-        let (mut sum, mut weights) = (T::ZERO, 0.0);
+        let mut area = 0.0;
         for j in lo.y.floor() as i64..hi.y.ceil() as i64 {
             let jf = j as f64;
             let strip = poly.clipped_y(jf, jf + 1.0);
@@ -205,20 +230,11 @@ impl<T: Texel> Pyramid<T> {
                 if a <= 0.0 {
                     continue;
                 }
-                let texel = |di: i64, dj: i64| level.at(i + di, j + dj, wrap) - reference;
-                sum = sum
-                    + texel(0, 0) * (a - mu - mv + muv)
-                    + texel(1, 0) * (mu - muv)
-                    + texel(0, 1) * (mv - muv)
-                    + texel(1, 1) * muv;
-                weights += a;
+                visit(level, (i, j), [a - mu - mv + muv, mu - muv, mv - muv, muv]);
+                area += a;
             }
         }
-        if weights > 0.0 {
-            reference + sum * (1.0 / weights)
-        } else {
-            level.bilinear(st, wrap, exact_lerp)
-        }
+        Some((k, area))
     }
 
     /// The EWA sum on level `k`, the ellipse given in level-0 texels.

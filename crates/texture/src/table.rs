@@ -109,11 +109,8 @@ impl HeightTable {
             let g = pyramid.trilinear(fp, |level| with_gradient(level, st, wrap));
             return (g.x, DVec2::new(g.y, g.z));
         }
-        let mean = |at: DVec2| pyramid.box_filter(at, fp, wrap);
-        let (hx, hy) = (1.0 / self.width() as f64, 1.0 / self.height() as f64);
-        let gx = (mean(st + DVec2::new(hx, 0.0)) - mean(st - DVec2::new(hx, 0.0))) / (2.0 * hx);
-        let gy = (mean(st + DVec2::new(0.0, hy)) - mean(st - DVec2::new(0.0, hy))) / (2.0 * hy);
-        (mean(st), DVec2::new(gx, gy))
+        box_with_gradient(pyramid, st, fp, wrap)
+            .unwrap_or_else(|| self.sample_with_gradient(st, wrap))
     }
 
     /// The MIP level (0 = the table, fractional between levels) a filtered read over `fp`
@@ -123,6 +120,57 @@ impl HeightTable {
             .get_or_init(|| Pyramid::build(&self.texels))
             .level_for(fp)
     }
+}
+
+/// The box-filtered height and gradient ([`HeightTable::filtered_with_gradient`]) in one
+/// walk over the cells: the same weights applied to the texels one over in each direction
+/// give the means of the shifted tables, and so the central differences of the mean, on
+/// level 0. On a coarser level (a footprint of over 64 level-0 texels) a level-0 texel is
+/// not a whole number of texels, and the gradient is the mean of that level's bilinear
+/// derivative instead, which the central difference one level-0 texel wide equals to
+/// first order. `None` for a footprint without area.
+fn box_with_gradient(
+    pyramid: &Pyramid<f64>,
+    st: DVec2,
+    fp: &Footprint,
+    wrap: Wrap,
+) -> Option<(f64, DVec2)> {
+    // Sums: the mean, the tables shifted by -x, +x, -y, +y, and the bilinear derivative.
+    let mut s = [0.0f64; 7];
+    let walked = pyramid.box_cells(st, fp, |level, (i, j), w| {
+        let at = |di: i64, dj: i64| level.at(i + di, j + dj, wrap);
+        let weighted = |oi: i64, oj: i64| {
+            at(oi, oj) * w[0]
+                + at(oi + 1, oj) * w[1]
+                + at(oi, oj + 1) * w[2]
+                + at(oi + 1, oj + 1) * w[3]
+        };
+        s[0] += weighted(0, 0);
+        s[1] += weighted(-1, 0);
+        s[2] += weighted(1, 0);
+        s[3] += weighted(0, -1);
+        s[4] += weighted(0, 1);
+        // d/du of the cell's interpolant is (v10 - v00)(1 - v) + (v11 - v01) v, whose
+        // integral is w00 + w10 and w01 + w11 times the edges' differences; likewise d/dv.
+        let (lower, upper) = (w[0] + w[1], w[2] + w[3]);
+        let (left, right) = (w[0] + w[2], w[1] + w[3]);
+        s[5] += (at(1, 0) - at(0, 0)) * lower + (at(1, 1) - at(0, 1)) * upper;
+        s[6] += (at(0, 1) - at(0, 0)) * left + (at(1, 1) - at(1, 0)) * right;
+    });
+    let (k, area) = walked?;
+    if area <= 0.0 {
+        return None;
+    }
+    let mean = |v: f64| v / area;
+    let level = pyramid.level(k);
+    let size = DVec2::new(level.width as f64, level.height as f64);
+    let gradient = if k == 0 {
+        // One texel either way is 1 / size in texture space: central differences.
+        DVec2::new(mean(s[2]) - mean(s[1]), mean(s[4]) - mean(s[3])) * 0.5 * size
+    } else {
+        DVec2::new(mean(s[5]), mean(s[6])) * size
+    };
+    Some((mean(s[0]), gradient))
 }
 
 /// The height between `a` and `b` at fraction `f`.
