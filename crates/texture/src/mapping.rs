@@ -126,6 +126,10 @@ impl Wrap {
     #[inline]
     pub fn texel(self, i: i64, n: usize) -> usize {
         let n = n as i64;
+        // Inside the row every mode is the identity (and needs no division).
+        if (0..n).contains(&i) {
+            return i as usize;
+        }
         let j = match self {
             Wrap::Repeat => i.rem_euclid(n),
             Wrap::Clamp => i.clamp(0, n - 1),
