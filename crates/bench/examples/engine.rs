@@ -30,7 +30,11 @@ fn main() {
         }
     }
     let search = if linear { "linear scan" } else { "BVH" };
-    let lookups = if filtered { "filtered" } else { "point lookups" };
+    let lookups = if filtered {
+        "filtered"
+    } else {
+        "point lookups"
+    };
     println!("{name} at {spp} spp, 512 x 512, {search}, {lookups}: {best:.4} s (best of 7)");
 }
 
