@@ -8,7 +8,7 @@ use glam::{DVec2, DVec3};
 use crate::error::check;
 use crate::grid::{Texels, decode_image, read_file};
 use crate::mip::Pyramid;
-use crate::pattern::{CheckerSign, GridLines, product_mean, trapezoid_mean};
+use crate::pattern::{AxisPattern, CheckerSign, GridLines, product_mean, trapezoid_mean};
 use crate::{Footprint, TextureError, Wrap};
 
 /// How an image texture is read: two point lookups, and two filters over a pixel's
@@ -322,11 +322,11 @@ impl Texture {
                 ..
             } => {
                 let (s, t) = (wrap.apply(st.x), wrap.apply(st.y));
-                let near_border = |x: f64, n: f64| {
-                    let f = (x * n).fract();
-                    f < 0.5 * line_width || f > 1.0 - 0.5 * line_width
+                let lines = |n: f64| GridLines {
+                    cells: n,
+                    width: *line_width,
                 };
-                if near_border(s, cells.x) || near_border(t, cells.y) {
+                if lines(cells.x).value(s) > 0.0 || lines(cells.y).value(t) > 0.0 {
                     *line
                 } else {
                     *fill
@@ -334,8 +334,12 @@ impl Texture {
             }
             Texture::Checker { cells, a, b, .. } => {
                 let (s, t) = (wrap.apply(st.x), wrap.apply(st.y));
-                let i = (s * cells.x).floor() as i64 + (t * cells.y).floor() as i64;
-                if i.rem_euclid(2) == 0 { *a } else { *b }
+                let sign = |n: f64, x: f64| CheckerSign { cells: n }.value(x);
+                if sign(cells.x, s) * sign(cells.y, t) > 0.0 {
+                    *a
+                } else {
+                    *b
+                }
             }
             Texture::Image { image, filter } => image.sample(st, *filter, wrap),
         }
