@@ -141,14 +141,19 @@ impl<T: Texel> Pyramid<T> {
     /// pixel sampled many times over bilinear point lookups converges to.
     pub(crate) fn box_filter(&self, st: DVec2, fp: &Footprint, wrap: Wrap) -> T {
         let (mut sum, mut reference) = (T::ZERO, None);
+        // Cells come row by row, left to right: a cell's left texels are the right ones
+        // of the cell before it, kept instead of fetched again.
+        let mut right: Option<((i64, i64), [T; 2])> = None;
         let walked = self.box_cells(st, fp, |level, (i, j), w| {
             let r = *reference.get_or_insert_with(|| level.at(i, j, wrap));
             let texel = |di: i64, dj: i64| level.at(i + di, j + dj, wrap) - r;
-            sum = sum
-                + texel(0, 0) * w[0]
-                + texel(1, 0) * w[1]
-                + texel(0, 1) * w[2]
-                + texel(1, 1) * w[3];
+            let left = match right {
+                Some((at, v)) if at == (i, j) => v,
+                _ => [texel(0, 0), texel(0, 1)],
+            };
+            let next = [texel(1, 0), texel(1, 1)];
+            sum = sum + left[0] * w[0] + next[0] * w[1] + left[1] * w[2] + next[1] * w[3];
+            right = Some(((i + 1, j), next));
         });
         match (walked, reference) {
             (Some((_, area)), Some(r)) if area > 0.0 => r + sum * (1.0 / area),

@@ -13,6 +13,17 @@ use texfrac_texture::{
 
 const WRAPS: [Wrap; 3] = [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror];
 
+thread_local! {
+    /// Evaluations the adaptive integrators below have spent on this thread.
+    static EVALUATIONS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// Most evaluations the adaptive integrators spend on one integral (each test resets the
+/// count before it integrates) before they stop halving: an integrand that is not what
+/// they assume (jagged where it should be linear) then costs an inaccurate answer, which
+/// the comparison reports, instead of an exponential search.
+const BUDGET: u64 = 50_000_000;
+
 /// `integral_lo^hi f`, for an `f` that is piecewise constant with pieces longer than
 /// `step`: sampled every `step`, and each change of value between two samples located by
 /// bisection to the last bit (two changes between the same samples, from edges of two
@@ -62,16 +73,20 @@ fn piecewise_linear_integral(g: &dyn Fn(f64) -> DVec3, a: f64, b: f64) -> DVec3 
         (ga, gb): (DVec3, DVec3),
         depth: u32,
     ) -> DVec3 {
+        EVALUATIONS.with(|n| n.set(n.get() + 3));
         let m = 0.5 * (a + b);
         let gm = g(m);
         let (q1, q3) = (g(0.5 * (a + m)), g(0.5 * (m + b)));
         let linear =
             |x: DVec3, y: DVec3, z: DVec3| (y - 0.5 * (x + z)).abs().max_element() <= 1e-14;
-        if depth == 0 || (linear(ga, gm, gb) && linear(ga, q1, gm) && linear(gm, q3, gb)) {
+        let spent = EVALUATIONS.with(|n| n.get()) > BUDGET;
+        if depth == 0 || spent || (linear(ga, gm, gb) && linear(ga, q1, gm) && linear(gm, q3, gb)) {
             return 0.5 * (ga + gb) * (b - a);
         }
         go(g, (a, m), (ga, gm), depth - 1) + go(g, (m, b), (gm, gb), depth - 1)
     }
+    // 256 starting pieces: an interval holding a kink can pass the halves test by chance
+    // (from 32 pieces, one case ended 1.7e-9 off).
     let n = 256;
     (0..n)
         .map(|k| {
@@ -212,6 +227,7 @@ proptest! {
                 // (measured on one case: 3.5e-8 at a step of 1e-3, 2e-11 at 1e-4).
                 piecewise_integral(&along, -0.5, 0.5, (shortest / dx.length().max(1e-9) / 3.0).min(1e-4))
             };
+            EVALUATIONS.with(|n| n.set(0));
             let numeric = piecewise_linear_integral(&row, -0.5, 0.5);
             let exact = tex.filtered(centre, &fp, wrap);
             prop_assert!((exact - numeric).abs().max_element() < 1e-7,
@@ -230,16 +246,20 @@ fn adaptive_simpson(f: &dyn Fn(f64) -> DVec3, a: f64, b: f64) -> DVec3 {
         (fa, fm, fb): (DVec3, DVec3, DVec3),
         depth: u32,
     ) -> DVec3 {
+        EVALUATIONS.with(|n| n.set(n.get() + 2));
         let m = 0.5 * (a + b);
         let (l, r) = (f(0.5 * (a + m)), f(0.5 * (m + b)));
         let whole = (fa + 4.0 * fm + fb) * (b - a) / 6.0;
         let halves = (fa + 4.0 * l + fm) * (m - a) / 6.0 + (fm + 4.0 * r + fb) * (b - m) / 6.0;
-        if depth == 0 || (halves - whole).abs().max_element() <= 1e-15 {
+        let spent = EVALUATIONS.with(|n| n.get()) > BUDGET;
+        if depth == 0 || spent || (halves - whole).abs().max_element() <= 1e-15 {
             return halves;
         }
         go(f, (a, m), (fa, l, fm), depth - 1) + go(f, (m, b), (fm, r, fb), depth - 1)
     }
-    let n = 32;
+    // 256 starting pieces: an interval holding a kink can pass the halves test by chance
+    // (from 32 pieces, one case ended 1.7e-9 off).
+    let n = 256;
     (0..n)
         .map(|k| {
             let x0 = a + (b - a) * k as f64 / n as f64;
@@ -282,6 +302,7 @@ proptest! {
             let along = |a: f64| img.sample(st + a * dx + b * dy, Filter::Bilinear, wrap);
             adaptive_simpson(&along, -0.5, 0.5)
         };
+        EVALUATIONS.with(|n| n.set(0));
         let numeric = adaptive_simpson(&row, -0.5, 0.5);
         prop_assert!((exact - numeric).abs().max_element() < 1e-9, "{exact} vs {numeric}");
     }
@@ -466,6 +487,7 @@ fn the_box_filtered_gradient_is_the_mean_point_gradient() {
             DVec3::new(f, g.x, g.y)
         };
         let row = |b: f64| adaptive_simpson(&|a: f64| point(st + a * dx + b * dy), -0.5, 0.5);
+        EVALUATIONS.with(|n| n.set(0));
         let mean = adaptive_simpson(&row, -0.5, 0.5);
         let got = DVec3::new(f, g.x, g.y);
         assert!(
