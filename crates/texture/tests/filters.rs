@@ -24,6 +24,10 @@ thread_local! {
 /// the comparison reports, instead of an exponential search.
 const BUDGET: u64 = 50_000_000;
 
+/// The same for the piecewise-linear integrator, each of whose evaluations is a whole
+/// inner integral.
+const LINEAR_BUDGET: u64 = 100_000;
+
 /// `integral_lo^hi f`, for an `f` that is piecewise constant with pieces longer than
 /// `step`: sampled every `step`, and each change of value between two samples located by
 /// bisection to the last bit (two changes between the same samples, from edges of two
@@ -64,8 +68,8 @@ fn piecewise_integral(f: &dyn Fn(f64) -> DVec3, lo: f64, hi: f64, step: f64) -> 
 
 /// `integral_a^b g` for a `g` that is piecewise linear (the inner integral of a piecewise
 /// constant function across a sheared footprint): each interval is halved until `g` is
-/// linear on it to the last bits (checked at its midpoint and quarter points), where the
-/// trapezoid rule is exact; kinks and jumps end up in intervals of width `2^-50`.
+/// linear on it (checked at its midpoint and quarter points), where the trapezoid rule is
+/// exact; kinks and jumps end up in intervals of width `2^-50`.
 fn piecewise_linear_integral(g: &dyn Fn(f64) -> DVec3, a: f64, b: f64) -> DVec3 {
     fn go(
         g: &dyn Fn(f64) -> DVec3,
@@ -77,9 +81,11 @@ fn piecewise_linear_integral(g: &dyn Fn(f64) -> DVec3, a: f64, b: f64) -> DVec3 
         let m = 0.5 * (a + b);
         let gm = g(m);
         let (q1, q3) = (g(0.5 * (a + m)), g(0.5 * (m + b)));
+        // Linear to 1e-10: the sampled inner integral is itself that close (it misses
+        // gaps under its step), and a tighter test would halve without end on its jitter.
         let linear =
-            |x: DVec3, y: DVec3, z: DVec3| (y - 0.5 * (x + z)).abs().max_element() <= 1e-14;
-        let spent = EVALUATIONS.with(|n| n.get()) > BUDGET;
+            |x: DVec3, y: DVec3, z: DVec3| (y - 0.5 * (x + z)).abs().max_element() <= 1e-10;
+        let spent = EVALUATIONS.with(|n| n.get()) > LINEAR_BUDGET;
         if depth == 0 || spent || (linear(ga, gm, gb) && linear(ga, q1, gm) && linear(gm, q3, gb)) {
             return 0.5 * (ga + gb) * (b - a);
         }
