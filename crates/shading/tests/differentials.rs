@@ -4,6 +4,8 @@
 
 use std::sync::Mutex;
 
+mod common;
+
 use glam::DVec3;
 use texfrac_geometry::{
     Hit, HitDifferentials, Plane, Ray, RayDifferential, Shape, Sphere, Transform, Transformed,
@@ -22,15 +24,7 @@ const CEILING: u32 = 1;
 
 impl World for Scene {
     fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
-        let mut best: Option<Hit> = None;
-        for (i, s) in self.shapes.iter().enumerate() {
-            let limit = best.map_or(t_max, |b| b.t);
-            if let Some(mut h) = s.intersect(ray, limit) {
-                h.object_id = i as u32;
-                best = Some(h);
-            }
-        }
-        best
+        common::nearest_hit(&self.shapes, ray, t_max)
     }
     fn bump(&self, hit: &mut Hit) {
         if hit.object_id == CEILING {
@@ -133,14 +127,7 @@ fn check(world: &Scene, ray: Ray, what: &str) {
 
 #[test]
 fn a_convex_mirror_spreads_the_footprint_as_the_neighbouring_rays_do() {
-    let mirror = Material {
-        ka: 0.0,
-        kd: 0.0,
-        ks: 0.0,
-        reflect: 1.0,
-        ..Material::default()
-    };
-    let world = scene(mirror, 1.0);
+    let world = scene(common::mirror(), 1.0);
     for (o, d) in [
         (DVec3::new(0.0, 2.0, 0.0), DVec3::new(0.05, -1.0, 0.02)),
         (DVec3::new(0.4, 2.0, 0.3), DVec3::new(0.0, -1.0, 0.0)),
@@ -168,15 +155,7 @@ fn a_convex_mirror_spreads_the_footprint_as_the_neighbouring_rays_do() {
 
 #[test]
 fn glass_bends_the_footprint_as_the_neighbouring_rays_do() {
-    let glass = Material {
-        ka: 0.0,
-        kd: 0.0,
-        ks: 0.0,
-        transmit: 1.0,
-        ior: 1.5,
-        ..Material::default()
-    };
-    let world = scene(glass, 1.0);
+    let world = scene(common::glass(1.5), 1.0);
     // Up through the ball from below, off its axis, to the ceiling.
     for (o, d) in [
         (DVec3::new(0.1, -4.0, 0.0), DVec3::new(0.0, 1.0, 0.05)),

@@ -2,6 +2,8 @@
 //! invisible, a perfect mirror shows what it faces, facing mirrors stop at the depth
 //! limit, and a shadowed point gets only ambient light.
 
+mod common;
+
 use glam::DVec3;
 use texfrac_geometry::{Hit, Plane, Ray, Shape, Sphere, Transform, Transformed};
 use texfrac_shading::{Light, Material, Whitted, World};
@@ -15,15 +17,7 @@ struct Objects {
 
 impl World for Objects {
     fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
-        let mut best: Option<Hit> = None;
-        for (i, s) in self.shapes.iter().enumerate() {
-            let limit = best.map_or(t_max, |b| b.t);
-            if let Some(mut h) = s.intersect(ray, limit) {
-                h.object_id = i as u32;
-                best = Some(h);
-            }
-        }
-        best
+        common::nearest_hit(&self.shapes, ray, t_max)
     }
     fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
         self.shapes.iter().any(|s| s.occluded(ray, t_max))
@@ -59,17 +53,6 @@ const LIGHT: Light = Light::Point {
     intensity: DVec3::ONE,
 };
 
-fn glass(ior: f64) -> Material {
-    Material {
-        ka: 0.0,
-        kd: 0.0,
-        ks: 0.0,
-        transmit: 1.0,
-        ior,
-        ..Material::default()
-    }
-}
-
 #[test]
 fn index_matched_glass_is_invisible() {
     let red = Material {
@@ -78,7 +61,7 @@ fn index_matched_glass_is_invisible() {
     };
     let with = Objects {
         shapes: vec![floor(), ball(DVec3::new(0.0, 1.5, 0.0), 1.0)],
-        materials: vec![red, glass(1.0)],
+        materials: vec![red, common::glass(1.0)],
         lights: vec![],
         background: DVec3::splat(0.3),
     };
@@ -111,7 +94,7 @@ fn glass_bends_light_by_snell() {
     // not, and (ior > 1) is bent toward the axis behind it.
     let world = Objects {
         shapes: vec![ball(DVec3::ZERO, 1.0)],
-        materials: vec![glass(1.5)],
+        materials: vec![common::glass(1.5)],
         lights: vec![],
         background: DVec3::splat(0.5),
     };
@@ -136,13 +119,7 @@ fn glass_bends_light_by_snell() {
 
 #[test]
 fn a_mirror_shows_the_mirrored_direction() {
-    let mirror = Material {
-        ka: 0.0,
-        kd: 0.0,
-        ks: 0.0,
-        reflect: 1.0,
-        ..Material::default()
-    };
+    let mirror = common::mirror();
     let world = Objects {
         shapes: vec![floor()],
         materials: vec![mirror],

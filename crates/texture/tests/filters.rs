@@ -402,8 +402,8 @@ fn wide_footprints_read_the_mean_and_small_ones_the_point() {
 }
 
 /// The sine bump's fade is the mean of each sine factor over the footprint's box: checked
-/// against a numerical mean (Simpson's rule, 2000 intervals) below the first zero, and zero
-/// at and past it.
+/// against a numerical mean (adaptive Simpson) below the first zero, and zero at and past
+/// it.
 #[test]
 fn the_sine_fade_is_the_box_mean_of_the_sine() {
     let (k1, k2) = (0.05, 12.0);
@@ -418,23 +418,8 @@ fn the_sine_fade_is_the_box_mean_of_the_sine() {
     for half in [0.01, 0.05, 0.2] {
         let fp = Footprint::new(DVec2::new(2.0 * half, 0.0), DVec2::ZERO);
         let (f, _) = bump.eval_filtered(at, &fp, &map);
-        let n = 2000;
-        let h = 2.0 * half / f64::from(n);
-        let simpson: f64 = (0..=n)
-            .map(|k| {
-                let w = if k == 0 || k == n {
-                    1.0
-                } else if k % 2 == 1 {
-                    4.0
-                } else {
-                    2.0
-                };
-                w * point_f(at + DVec2::new(-half + f64::from(k) * h, 0.0))
-            })
-            .sum::<f64>()
-            * h
-            / 3.0
-            / (2.0 * half);
+        let along = |x: f64| DVec3::splat(point_f(at + DVec2::new(x, 0.0)));
+        let simpson = adaptive_simpson(&along, -half, half).x / (2.0 * half);
         assert!((f - simpson).abs() < 1e-12, "half {half}: {f} vs {simpson}");
     }
     let past = Footprint::new(

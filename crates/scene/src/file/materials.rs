@@ -140,6 +140,24 @@ fn wrap_mode(
     ctx.choice(path, "wrap", w.as_deref(), &options, default)
 }
 
+/// The `filter` key of the texture or bump at `parent`: one of `options`, `default` when
+/// it is absent.
+fn filter_key<T: Copy>(
+    ctx: &Ctx<'_>,
+    parent: &FieldPath,
+    given: &Option<String>,
+    options: &[(&str, T)],
+    default: T,
+) -> Result<T, SceneError> {
+    ctx.choice(
+        &parent.key("filter"),
+        "filter",
+        given.as_deref(),
+        options,
+        default,
+    )
+}
+
 fn texture_layer(
     ctx: &Ctx<'_>,
     tp: &FieldPath,
@@ -167,14 +185,7 @@ fn texture_layer(
     let bad = |key: &str, e: TextureError| ctx.err(&tp.key(key), e.to_string());
     let pattern_filter = || {
         let options = [("box", PatternFilter::Box), ("none", PatternFilter::None)];
-        let given = t.filter.as_deref();
-        ctx.choice(
-            &tp.key("filter"),
-            "filter",
-            given,
-            &options,
-            PatternFilter::Box,
-        )
+        filter_key(ctx, tp, &t.filter, &options, PatternFilter::Box)
     };
     let texture = match t.kind.as_str() {
         "grid" => {
@@ -208,13 +219,7 @@ fn texture_layer(
                 ("bilinear", Filter::Bilinear),
                 ("nearest", Filter::Nearest),
             ];
-            let filter = ctx.choice(
-                &tp.key("filter"),
-                "filter",
-                t.filter.as_deref(),
-                &options,
-                Filter::Box,
-            )?;
+            let filter = filter_key(ctx, tp, &t.filter, &options, Filter::Box)?;
             Texture::Image {
                 image: Arc::new(image),
                 filter,
@@ -255,14 +260,7 @@ fn bump_fn(ctx: &Ctx<'_>, bp: &FieldPath, b: &FileBump) -> Result<Bump, SceneErr
             let k1 = finite("k1", ctx.required(bp, b.k1, "k1")?)?;
             let k2 = finite("k2", ctx.required(bp, b.k2, "k2")?)?;
             let options = [("fade", SineFilter::Fade), ("none", SineFilter::None)];
-            let given = b.filter.as_deref();
-            let filter = ctx.choice(
-                &bp.key("filter"),
-                "filter",
-                given,
-                &options,
-                SineFilter::Fade,
-            )?;
+            let filter = filter_key(ctx, bp, &b.filter, &options, SineFilter::Fade)?;
             Ok(Bump::Sine { k1, k2, filter })
         }
         "image" | "fbm" => {
@@ -273,14 +271,7 @@ fn bump_fn(ctx: &Ctx<'_>, bp: &FieldPath, b: &FileBump) -> Result<Bump, SceneErr
                 ("trilinear", TableFilter::Trilinear),
                 ("bilinear", TableFilter::Bilinear),
             ];
-            let given = b.filter.as_deref();
-            let filter = ctx.choice(
-                &bp.key("filter"),
-                "filter",
-                given,
-                &options,
-                TableFilter::Box,
-            )?;
+            let filter = filter_key(ctx, bp, &b.filter, &options, TableFilter::Box)?;
             let table = if b.kind == "image" {
                 let pp = bp.key("path");
                 let name = ctx.required(bp, b.path.as_deref(), "path")?;
