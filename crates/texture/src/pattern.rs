@@ -425,7 +425,14 @@ mod tests {
             width: 0.2,
         };
         for wrap in [Wrap::Repeat, Wrap::Mirror, Wrap::Clamp] {
-            for (c, w1, w2) in [(0.37, 0.3, 0.1), (0.9, 0.05, 0.04), (-0.2, 0.6, 0.45)] {
+            // And second boxes of 1/50 and 1/200 of the first, which still count, with
+            // centres a fraction of them apart across a kink of the box mean.
+            let thin = (0..12).flat_map(|k| {
+                let c = 0.37 + 0.0021 * f64::from(k);
+                [(c, 0.3, 0.006), (c, 0.3, 0.0015)]
+            });
+            let wide = [(0.37, 0.3, 0.1), (0.9, 0.05, 0.04), (-0.2, 0.6, 0.45)];
+            for (c, w1, w2) in wide.into_iter().chain(thin) {
                 let num = simpson(
                     &|t| box_mean(&g, wrap, c + t, 0.5 * w1),
                     -0.5 * w2,
