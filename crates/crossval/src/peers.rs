@@ -88,8 +88,9 @@ fn candidates_from(
         .iter()
         .flat_map(|c| c.ancestors().map(venv).find(|p| p.exists()))
         .collect();
-    if venv(checkout).exists() && !out.contains(&venv(checkout)) {
-        out.push(venv(checkout));
+    let ours = venv(checkout);
+    if ours.exists() && !out.contains(&ours) {
+        out.push(ours);
     }
     out.push(PathBuf::from("python3"));
     out
