@@ -30,15 +30,43 @@ pub(crate) trait AxisPattern {
     /// `integral_0^x` of [`AxisPattern::integral`], `x` in `[0, 1]`.
     fn second_integral(&self, x: f64) -> f64;
     /// Appends the intervals of `[a, b]` (within `[0, 1]`) where the pattern is on (a line;
-    /// a cell of sign +1), in order.
-    fn on_within(&self, a: f64, b: f64, out: &mut Vec<(f64, f64)>);
+    /// a cell of sign +1), in order; `false` when they do not all fit in `out`.
+    fn on_within(&self, a: f64, b: f64, out: &mut Intervals) -> bool;
 }
 
-/// Appends `(lo, hi)` clipped to `[a, b]`, when something is left.
-fn push_clipped(out: &mut Vec<(f64, f64)>, (lo, hi): (f64, f64), a: f64, b: f64) {
-    let (lo, hi) = (lo.max(a), hi.min(b));
-    if hi > lo {
-        out.push((lo, hi));
+/// Intervals in order, at most [`MAX_PIECES`] of them, kept on the stack: a lookup needs
+/// no allocation.
+pub(crate) struct Intervals {
+    items: [(f64, f64); MAX_PIECES],
+    len: usize,
+}
+
+impl Intervals {
+    fn new() -> Self {
+        Self {
+            items: [(0.0, 0.0); MAX_PIECES],
+            len: 0,
+        }
+    }
+
+    fn as_slice(&self) -> &[(f64, f64)] {
+        &self.items[..self.len]
+    }
+
+    /// Appends `(lo, hi)`; `false` (and nothing appended) when full.
+    fn push(&mut self, interval: (f64, f64)) -> bool {
+        let Some(slot) = self.items.get_mut(self.len) else {
+            return false;
+        };
+        *slot = interval;
+        self.len += 1;
+        true
+    }
+
+    /// Appends `(lo, hi)` clipped to `[a, b]` when something is left; `false` when full.
+    fn push_clipped(&mut self, (lo, hi): (f64, f64), a: f64, b: f64) -> bool {
+        let (lo, hi) = (lo.max(a), hi.min(b));
+        hi <= lo || self.push((lo, hi))
     }
 }
 
@@ -86,14 +114,14 @@ impl AxisPattern for GridLines {
         (shifted2(x * n + 0.5 * w) - shifted2(0.5 * w)) / (n * n) - 0.5 * w * x / n
     }
 
-    fn on_within(&self, a: f64, b: f64, out: &mut Vec<(f64, f64)>) {
+    fn on_within(&self, a: f64, b: f64, out: &mut Intervals) -> bool {
         let (n, half) = (self.cells, 0.5 * self.width);
         let first = (a * n - half).floor() as i64;
         let last = (b * n + half).ceil() as i64;
-        for k in first..=last {
+        (first..=last).all(|k| {
             let k = k as f64;
-            push_clipped(out, ((k - half) / n, (k + half) / n), a, b);
-        }
+            out.push_clipped(((k - half) / n, (k + half) / n), a, b)
+        })
     }
 }
 
@@ -137,14 +165,14 @@ impl AxisPattern for CheckerSign {
         (pairs + part) / (self.cells * self.cells)
     }
 
-    fn on_within(&self, a: f64, b: f64, out: &mut Vec<(f64, f64)>) {
+    fn on_within(&self, a: f64, b: f64, out: &mut Intervals) -> bool {
         let n = self.cells;
         let first = (0.5 * a * n).floor() as i64;
         let last = (0.5 * b * n).ceil() as i64;
-        for j in first..=last {
+        (first..=last).all(|j| {
             let j = j as f64;
-            push_clipped(out, (2.0 * j / n, (2.0 * j + 1.0) / n), a, b);
-        }
+            out.push_clipped((2.0 * j / n, (2.0 * j + 1.0) / n), a, b)
+        })
     }
 }
 
@@ -263,45 +291,45 @@ pub(crate) fn trapezoid_mean(
 const MAX_PIECES: usize = 64;
 
 /// The intervals of `[lo, hi]` where `pattern(wrap(x))` is on, or `None` when there are
-/// more than `limit`.
-fn on_intervals(
-    p: &impl AxisPattern,
-    wrap: Wrap,
-    (lo, hi): (f64, f64),
-    limit: usize,
-) -> Option<Vec<(f64, f64)>> {
-    let mut out = Vec::new();
-    let mut unit = Vec::new();
-    let tiles = (lo.floor() as i64)..=(hi.floor() as i64);
-    if tiles.clone().count() > limit + 2 {
+/// more than [`MAX_PIECES`].
+fn on_intervals(p: &impl AxisPattern, wrap: Wrap, (lo, hi): (f64, f64)) -> Option<Intervals> {
+    let mut out = Intervals::new();
+    let (first, last) = (lo.floor(), hi.floor());
+    // More whole tiles than pieces: past the limit for a pattern that is on in each tile.
+    if last - first > (MAX_PIECES + 1) as f64 {
         return None;
     }
-    for j in tiles {
+    for j in first as i64..=last as i64 {
         let (t0, t1) = (j as f64, j as f64 + 1.0);
         let (a, b) = (lo.max(t0), hi.min(t1));
         if b <= a {
             continue;
         }
-        match wrap {
+        let fits = match wrap {
             Wrap::Clamp if j != 0 => {
                 let edge = if j < 0 { 0.0 } else { 1.0 };
-                if p.value(edge) > 0.0 {
-                    out.push((a, b));
-                }
+                p.value(edge) <= 0.0 || out.push((a, b))
             }
             Wrap::Mirror if j.rem_euclid(2) == 1 => {
                 // x = t1 - u: the tile's pattern read backward.
-                unit.clear();
-                p.on_within(t1 - b, t1 - a, &mut unit);
-                out.extend(unit.iter().rev().map(|&(u0, u1)| (t1 - u1, t1 - u0)));
+                let mut unit = Intervals::new();
+                p.on_within(t1 - b, t1 - a, &mut unit)
+                    && unit
+                        .as_slice()
+                        .iter()
+                        .rev()
+                        .all(|&(u0, u1)| out.push((t1 - u1, t1 - u0)))
             }
             _ => {
-                unit.clear();
-                p.on_within(a - t0, b - t0, &mut unit);
-                out.extend(unit.iter().map(|&(u0, u1)| (u0 + t0, u1 + t0)));
+                let mut unit = Intervals::new();
+                p.on_within(a - t0, b - t0, &mut unit)
+                    && unit
+                        .as_slice()
+                        .iter()
+                        .all(|&(u0, u1)| out.push((u0 + t0, u1 + t0)))
             }
-        }
-        if out.len() > limit {
+        };
+        if !fits {
             return None;
         }
     }
@@ -326,8 +354,9 @@ pub(crate) fn product_mean(
     if area.is_nan() || area <= 1e-12 * (hi - lo).length_squared() {
         return None;
     }
-    let along_s = on_intervals(px, wrap, (lo.x, hi.x), MAX_PIECES)?;
-    let along_t = on_intervals(py, wrap, (lo.y, hi.y), MAX_PIECES)?;
+    let along_s = on_intervals(px, wrap, (lo.x, hi.x))?;
+    let along_t = on_intervals(py, wrap, (lo.y, hi.y))?;
+    let (along_s, along_t) = (along_s.as_slice(), along_t.as_slice());
     if along_s.len() * along_t.len() > MAX_PIECES {
         return None;
     }
@@ -341,7 +370,7 @@ pub(crate) fn product_mean(
 
 /// The area of the convex polygon `poly` inside the rectangle `[lo, hi]`.
 fn clipped_area(poly: &[DVec2], lo: DVec2, hi: DVec2) -> f64 {
-    Polygon::new(poly).clipped(lo, hi).moments()[0]
+    Polygon::new(poly).clipped(lo, hi).area()
 }
 
 #[cfg(test)]

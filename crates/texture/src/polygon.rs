@@ -37,17 +37,22 @@ impl Polygon {
             len: 0,
         };
         let p = self.points();
-        for k in 0..p.len() {
-            let (a, b) = (p[k], p[(k + 1) % p.len()]);
-            if inside(a) && out.len < Self::MAX {
-                out.points[out.len] = a;
-                out.len += 1;
-            }
+        let Some(&last) = p.last() else {
+            return out;
+        };
+        // Each edge from its start `a` to `b`, the closing edge first.
+        let mut a = last;
+        for &b in p {
             if inside(a) != inside(b) && out.len < Self::MAX {
                 let f = (at - a[axis]) / (b[axis] - a[axis]);
                 out.points[out.len] = a + (b - a) * f;
                 out.len += 1;
             }
+            if inside(b) && out.len < Self::MAX {
+                out.points[out.len] = b;
+                out.len += 1;
+            }
+            a = b;
         }
         out
     }
@@ -65,19 +70,22 @@ impl Polygon {
     /// The part inside the rectangle `[lo, hi]` (Sutherland-Hodgman against its four
     /// sides); fewer than 3 vertices when nothing is left.
     pub(crate) fn clipped(&self, lo: DVec2, hi: DVec2) -> Self {
-        let mut p = *self;
-        for (axis, at, sign) in [
-            (0, lo.x, 1.0),
-            (0, hi.x, -1.0),
-            (1, lo.y, 1.0),
-            (1, hi.y, -1.0),
-        ] {
-            p = p.clip(axis, at, sign);
-            if p.len < 3 {
-                break;
-            }
+        self.clipped_x(lo.x, hi.x).clipped_y(lo.y, hi.y)
+    }
+
+    /// The area (of either orientation); zero for fewer than 3 vertices.
+    pub(crate) fn area(&self) -> f64 {
+        let p = self.points();
+        let Some(&last) = p.last() else {
+            return 0.0;
+        };
+        let mut a = last;
+        let mut twice = 0.0;
+        for &b in p {
+            twice += a.perp_dot(b);
+            a = b;
         }
-        p
+        0.5 * twice.abs()
     }
 
     /// The least and greatest x of the vertices, `None` for fewer than 3.
@@ -100,13 +108,14 @@ impl Polygon {
             return [0.0; 4];
         }
         let mut m = [0.0; 4];
-        for k in 0..p.len() {
-            let (a, b) = (p[k], p[(k + 1) % p.len()]);
+        let mut a = p[p.len() - 1];
+        for &b in p {
             let c = a.perp_dot(b);
             m[0] += c;
             m[1] += (a.x + b.x) * c;
             m[2] += (a.y + b.y) * c;
             m[3] += (a.x * b.y + 2.0 * a.x * a.y + 2.0 * b.x * b.y + b.x * a.y) * c;
+            a = b;
         }
         let sign = if m[0] < 0.0 { -1.0 } else { 1.0 };
         [

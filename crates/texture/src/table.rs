@@ -137,8 +137,21 @@ fn box_with_gradient(
 ) -> Option<(f64, DVec2)> {
     // Sums: the mean, the tables shifted by -x, +x, -y, +y, and the bilinear derivative.
     let mut s = [0.0f64; 7];
+    // The texels of columns i - 1 ..= i + 2 and rows j - 1 ..= j + 2 around the cell: cells
+    // come row by row, left to right, so three columns carry over to the next cell.
+    let mut block: Option<((i64, i64), [[f64; 4]; 4])> = None;
     let walked = pyramid.box_cells(st, fp, |level, (i, j), w| {
-        let at = |di: i64, dj: i64| level.at(i + di, j + dj, wrap);
+        let column = |c: i64| std::array::from_fn(|r| level.at(c, j - 1 + r as i64, wrap));
+        let columns = match block {
+            Some((at, mut kept)) if at == (i - 1, j) => {
+                kept.rotate_left(1);
+                kept[3] = column(i + 2);
+                kept
+            }
+            _ => std::array::from_fn(|c| column(i - 1 + c as i64)),
+        };
+        block = Some(((i, j), columns));
+        let at = |di: i64, dj: i64| columns[(di + 1) as usize][(dj + 1) as usize];
         let weighted = |oi: i64, oj: i64| {
             at(oi, oj) * w[0]
                 + at(oi + 1, oj) * w[1]
