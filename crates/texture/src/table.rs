@@ -122,6 +122,9 @@ impl HeightTable {
     }
 }
 
+/// Four columns of four texels.
+type TexelBlock = [[f64; 4]; 4];
+
 /// The box-filtered height and gradient ([`HeightTable::filtered_with_gradient`]) in one
 /// walk over the cells: the same weights applied to the texels one over in each direction
 /// give the means of the shifted tables, and so the central differences of the mean, on
@@ -139,7 +142,7 @@ fn box_with_gradient(
     let mut s = [0.0f64; 7];
     // The texels of columns i - 1 ..= i + 2 and rows j - 1 ..= j + 2 around the cell: cells
     // come row by row, left to right, so three columns carry over to the next cell.
-    let mut block: Option<((i64, i64), [[f64; 4]; 4])> = None;
+    let mut block: Option<((i64, i64), TexelBlock)> = None;
     let walked = pyramid.box_cells(st, fp, |level, (i, j), w| {
         let column = |c: i64| std::array::from_fn(|r| level.at(c, j - 1 + r as i64, wrap));
         let columns = match block {
