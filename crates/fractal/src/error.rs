@@ -28,6 +28,20 @@ pub enum FractalError {
         /// Cap.
         max: u32,
     },
+    /// A tile's window is empty, too large, or reaches past the lattice.
+    #[error(
+        "tile window {window} at level {level} is out of range: it needs at least one cell each way, at most {max_vertices} vertices, and to lie within vertex indices -{reach} to {reach}"
+    )]
+    Window {
+        /// Grid level.
+        level: u32,
+        /// The window asked for.
+        window: String,
+        /// Largest vertex index magnitude at this level.
+        reach: i64,
+        /// Most vertices of one tile.
+        max_vertices: u64,
+    },
     /// The circulant embedding of the exact generator has a negative eigenvalue.
     #[error(
         "the circulant embedding is not positive semi-definite (eigenvalue {0}); the exact generator cannot be used at this h and size"
@@ -43,6 +57,7 @@ impl FractalError {
             FractalError::Hurst(_) | FractalError::Embedding(_) => "h",
             FractalError::Sigma(_) => "sigma",
             FractalError::Levels { .. } => "levels",
+            FractalError::Window { .. } => "window",
         }
     }
 }

@@ -44,9 +44,11 @@ mod error;
 mod escape;
 mod estimate;
 mod exact;
+mod lattice;
 mod midpoint;
 mod schedule;
 mod terrain;
+mod tile;
 
 pub use error::{FractalError, MAX_GRID_LEVELS, MAX_TERRAIN_LEVELS, MAX_TRACE_LEVELS};
 pub use escape::{EscapeSet, escape_image, smooth_escape};
@@ -56,9 +58,11 @@ pub use estimate::{
     similarity_dimension, similarity_dimension_of, surface_dimension,
 };
 pub use exact::{exact_fbm_1d, fgn_autocovariance, spectral_2d};
+pub use lattice::{LATTICE_BITS, MAX_ROOT};
 pub use midpoint::{midpoint_1d, midpoint_2d, periodic_midpoint_2d};
 pub use schedule::{Schedule, keyed_gaussian};
 pub use terrain::{GridVertex, Terrain, TerrainMesh, TerrainParams};
+pub use tile::{MAX_TILE_LEVELS, MAX_TILE_VERTICES, Tile, TileWindow};
 
 /// The crate of [`TriangleMesh`](texfrac_geometry::TriangleMesh), which a [`TerrainMesh`]
 /// converts into (`TriangleMesh::try_from(&mesh)`).

@@ -6,13 +6,9 @@ use glam::DVec3;
 use rayon::prelude::*;
 use texfrac_geometry::{GeometryError, TriangleMesh};
 
-use crate::schedule::{check_common, check_levels, keyed_gaussian};
-use crate::{FractalError, MAX_TERRAIN_LEVELS, Schedule};
-
-/// Resolution of the coordinates that key each edge's random number: `2^KEY_BITS` units a
-/// side, finer than any terrain's grid, so the keys of a level-`L` terrain's edges do not
-/// depend on `L` and a deeper terrain refines a shallower one with the same seed.
-const KEY_BITS: u32 = 16;
+use crate::lattice::{self, lattice_point};
+use crate::schedule::{check_common, check_levels};
+use crate::{FractalError, MAX_TERRAIN_LEVELS, Schedule, Tile, TileWindow};
 
 /// A vertex of a terrain's grid, `(i, j)`.
 pub type GridVertex = (usize, usize);
@@ -60,9 +56,11 @@ impl TerrainParams {
 /// corners are independent Gaussians (sd `sigma`, or `sigma / sqrt 2` under `Exact`).
 ///
 /// **Crack-free by construction**: each midpoint's Gaussian is
-/// [`keyed_gaussian`]`(seed, [level, end_a, end_b])` with the edge's two ends (sorted)
-/// as quantised coordinates, so both triangles that share an edge compute the same
-/// midpoint, in any order and on any number of threads. Since every triangle's edges are
+/// [`keyed_gaussian`](crate::keyed_gaussian) of the seed, the level and the edge's two
+/// ends (sorted) as coordinates of the world lattice (see [`Tile`]), so both triangles
+/// that share an edge compute the same midpoint, in any order and on any number of
+/// threads; the unit square is the root square `(0, 0)` of an unbounded terrain, and its
+/// neighbours share its edges. Since every triangle's edges are
 /// parallel to the first two triangles' edges, the level-`L` mesh is the regular grid with
 /// every cell cut along its `(0, 0)-(1, 1)` diagonal; [`Terrain::generate`] fills it level
 /// by level in parallel and [`Terrain::by_recursion`] walks the triangles literally as in
@@ -119,18 +117,11 @@ fn check(p: &TerrainParams) -> Result<(), FractalError> {
     check_levels(p.levels, MAX_TERRAIN_LEVELS)
 }
 
-/// Packs a vertex's key coordinates.
-fn key_of(levels: u32, i: usize, j: usize) -> u64 {
-    let shift = KEY_BITS - levels;
-    ((i as u64) << shift << 32) | ((j as u64) << shift)
-}
-
 /// The Gaussian of the midpoint created at `level` on the edge between grid vertices `a`
-/// and `b`.
-fn edge_gaussian(p: &TerrainParams, level: u32, a: (usize, usize), b: (usize, usize)) -> f64 {
-    let ka = key_of(p.levels, a.0, a.1);
-    let kb = key_of(p.levels, b.0, b.1);
-    keyed_gaussian(p.seed, &[u64::from(level), ka.min(kb), ka.max(kb)])
+/// and `b` of a level-`p.levels` terrain.
+fn edge_gaussian(p: &TerrainParams, level: u32, a: GridVertex, b: GridVertex) -> f64 {
+    let at = |(i, j): GridVertex| lattice_point(p.levels, i as i64, j as i64);
+    lattice::edge_gaussian(p.seed, level, at(a), at(b))
 }
 
 fn corner_sd(p: &TerrainParams) -> f64 {
@@ -138,61 +129,14 @@ fn corner_sd(p: &TerrainParams) -> f64 {
 }
 
 impl Terrain {
-    /// Generates the terrain, in parallel, level by level (see [`Terrain`]).
+    /// Generates the terrain, in parallel: the [`Tile`] of the whole root square `(0, 0)`.
     pub fn generate(p: &TerrainParams) -> Result<Self, FractalError> {
         check(p)?;
         let n = 1usize << p.levels;
-        let w = n + 1;
-        let mut z = vec![0.0f64; w * w];
-        for (i, j) in [(0, 0), (n, 0), (0, n), (n, n)] {
-            z[j * w + i] = corner_sd(p) * edge_gaussian(p, 0, (i, j), (i, j));
-        }
-        for level in 1..=p.levels {
-            let step = n >> level;
-            let big = 2 * step;
-            let r = step as f64 / n as f64;
-            let sd_axis = p.schedule.spread(p.sigma, p.h, r);
-            let sd_diag = p
-                .schedule
-                .spread(p.sigma, p.h, r * std::f64::consts::SQRT_2);
-            // Rows of the coarse grid: midpoints of horizontal edges, from the same row.
-            z.par_chunks_mut(w)
-                .enumerate()
-                .filter(|(j, _)| j % big == 0)
-                .for_each(|(j, row)| {
-                    for i in (step..n).step_by(big) {
-                        let g = edge_gaussian(p, level, (i - step, j), (i + step, j));
-                        row[i] = 0.5 * (row[i - step] + row[i + step]) + sd_axis * g;
-                    }
-                });
-            // New rows: midpoints of vertical and diagonal edges, from the coarse rows.
-            let rows: Vec<usize> = (step..n).step_by(big).collect();
-            let zr = &z;
-            let fresh: Vec<f64> = rows
-                .par_iter()
-                .flat_map_iter(|&j| {
-                    (0..=n).step_by(step).map(move |i| {
-                        if i % big == 0 {
-                            let g = edge_gaussian(p, level, (i, j - step), (i, j + step));
-                            0.5 * (zr[(j - step) * w + i] + zr[(j + step) * w + i]) + sd_axis * g
-                        } else {
-                            let (a, b) = ((i - step, j - step), (i + step, j + step));
-                            let g = edge_gaussian(p, level, a, b);
-                            0.5 * (zr[a.1 * w + a.0] + zr[b.1 * w + b.0]) + sd_diag * g
-                        }
-                    })
-                })
-                .collect();
-            let per_row = n / step + 1;
-            for (k, &j) in rows.iter().enumerate() {
-                for (m, &v) in fresh[k * per_row..(k + 1) * per_row].iter().enumerate() {
-                    z[j * w + m * step] = v;
-                }
-            }
-        }
+        let tile = Tile::generate(p, TileWindow::square(0, 0, n))?;
         Ok(Terrain {
             levels: p.levels,
-            heights: z,
+            heights: tile.into_heights(),
         })
     }
 
