@@ -61,7 +61,7 @@ pub use exact::{exact_fbm_1d, fgn_autocovariance, spectral_2d};
 pub use lattice::{LATTICE_BITS, MAX_ROOT};
 pub use midpoint::{midpoint_1d, midpoint_2d, periodic_midpoint_2d};
 pub use schedule::{Schedule, keyed_gaussian};
-pub use terrain::{GridVertex, Terrain, TerrainMesh, TerrainParams};
+pub use terrain::{GridVertex, Terrain, TerrainMesh, TerrainParams, grid_mesh, grid_triangles};
 pub use tile::{MAX_TILE_LEVELS, MAX_TILE_VERTICES, Tile, TileWindow};
 
 /// The crate of [`TriangleMesh`](texfrac_geometry::TriangleMesh), which a [`TerrainMesh`]

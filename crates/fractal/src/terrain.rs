@@ -211,11 +211,7 @@ impl Terrain {
 
     /// Lowest and highest height.
     pub fn range(&self) -> (f64, f64) {
-        self.heights
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-                (lo.min(v), hi.max(v))
-            })
+        crate::tile::height_range(&self.heights)
     }
 
     /// Raises every height below `sea_level` to it, so the sea is flat and coastlines show.
@@ -248,67 +244,92 @@ impl Terrain {
     /// in the `xz` plane (`x` along `i`, `z` along `j`), heights along `y`. Each grid cell
     /// gives two triangles split along its `(i, j)-(i+1, j+1)` diagonal.
     pub fn mesh(&self, size: f64) -> TerrainMesh {
-        let w = self.side();
-        let n = w - 1;
-        let z = &self.heights;
-        let pos = |i: usize, j: usize| {
-            DVec3::new(
-                (i as f64 / n as f64 - 0.5) * size,
-                z[j * w + i],
-                (j as f64 / n as f64 - 0.5) * size,
-            )
-        };
-        let positions: Vec<[f32; 3]> = (0..w * w)
-            .into_par_iter()
-            .map(|k| pos(k % w, k / w).as_vec3().to_array())
-            .collect();
-        let normals: Vec<[f32; 3]> = (0..w * w)
-            .into_par_iter()
-            .map(|k| {
-                let (i, j) = (k % w, k / w);
-                let mut sum = DVec3::ZERO;
-                // The cells around the vertex; cell (ci, cj) has corners a = (ci, cj),
-                // b = (ci+1, cj), c = (ci+1, cj+1), d = (ci, cj+1) and triangles acb, adc.
-                for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                    if i < di || j < dj || i - di >= n || j - dj >= n {
-                        continue;
-                    }
-                    let (ci, cj) = (i - di, j - dj);
-                    let a = pos(ci, cj);
-                    let b = pos(ci + 1, cj);
-                    let c = pos(ci + 1, cj + 1);
-                    let d = pos(ci, cj + 1);
-                    let corner = (di, dj);
-                    if corner != (0, 1) {
-                        sum += (c - a).cross(b - a); // acb holds a, b, c
-                    }
-                    if corner != (1, 0) {
-                        sum += (d - a).cross(c - a); // adc holds a, c, d
-                    }
-                }
-                sum.normalize_or(DVec3::Y).as_vec3().to_array()
-            })
-            .collect();
-        let mut triangles = vec![[0u32; 3]; 2 * n * n];
-        triangles
-            .par_chunks_mut(2 * n)
-            .enumerate()
-            .for_each(|(cj, row)| {
-                for ci in 0..n {
-                    let a = (cj * w + ci) as u32;
-                    let b = a + 1;
-                    let d = a + w as u32;
-                    let c = d + 1;
-                    row[2 * ci] = [a, c, b];
-                    row[2 * ci + 1] = [a, d, c];
-                }
-            });
-        TerrainMesh {
-            positions,
-            normals,
-            triangles,
-        }
+        let n = (self.side() - 1) as f64;
+        grid_mesh(&self.heights, self.side(), self.side(), 0, |i, j, y| {
+            DVec3::new((i as f64 / n - 0.5) * size, y, (j as f64 / n - 0.5) * size)
+        })
     }
+}
+
+/// The indexed mesh of a `width x depth` grid of heights (row-major, `x` along a row),
+/// without its outer `border` rings of vertices, which only lend their heights to the
+/// normals of the vertices beside them (so tiles cut from one terrain get the normals the
+/// whole terrain's mesh has). `position(i, j, height)` places grid vertex `(i, j)`. Each
+/// cell gives two triangles split along its `(i, j)-(i+1, j+1)` diagonal, wound
+/// counter-clockwise seen from above; a vertex's normal is the normalised sum of the area
+/// vectors of the grid's triangles around it.
+pub fn grid_mesh(
+    heights: &[f64],
+    width: usize,
+    depth: usize,
+    border: usize,
+    position: impl Fn(usize, usize, f64) -> DVec3 + Sync,
+) -> TerrainMesh {
+    assert_eq!(heights.len(), width * depth, "one height a grid vertex");
+    assert!(
+        width > 2 * border + 1 && depth > 2 * border + 1,
+        "a grid of at least one cell"
+    );
+    let pos = |i: usize, j: usize| position(i, j, heights[j * width + i]);
+    let (w, d) = (width - 2 * border, depth - 2 * border);
+    let positions: Vec<[f32; 3]> = (0..w * d)
+        .into_par_iter()
+        .map(|k| pos(border + k % w, border + k / w).as_vec3().to_array())
+        .collect();
+    let normals: Vec<[f32; 3]> = (0..w * d)
+        .into_par_iter()
+        .map(|k| {
+            let (i, j) = (border + k % w, border + k / w);
+            let mut sum = DVec3::ZERO;
+            // The cells around the vertex; cell (ci, cj) has corners a = (ci, cj),
+            // b = (ci+1, cj), c = (ci+1, cj+1), d = (ci, cj+1) and triangles acb, adc.
+            for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                if i < di || j < dj || i - di + 1 >= width || j - dj + 1 >= depth {
+                    continue;
+                }
+                let (ci, cj) = (i - di, j - dj);
+                let a = pos(ci, cj);
+                let b = pos(ci + 1, cj);
+                let c = pos(ci + 1, cj + 1);
+                let e = pos(ci, cj + 1);
+                let corner = (di, dj);
+                if corner != (0, 1) {
+                    sum += (c - a).cross(b - a); // acb holds a, b, c
+                }
+                if corner != (1, 0) {
+                    sum += (e - a).cross(c - a); // adc holds a, c, d
+                }
+            }
+            sum.normalize_or(DVec3::Y).as_vec3().to_array()
+        })
+        .collect();
+    TerrainMesh {
+        positions,
+        normals,
+        triangles: grid_triangles(w, d),
+    }
+}
+
+/// The triangles of a `width x depth` vertex grid (row-major), two a cell, split along
+/// the `(i, j)-(i+1, j+1)` diagonal and wound counter-clockwise seen from above (`x` along
+/// a row, `z` across rows, `y` up).
+pub fn grid_triangles(width: usize, depth: usize) -> Vec<[u32; 3]> {
+    let (nx, nz) = (width - 1, depth - 1);
+    let mut triangles = vec![[0u32; 3]; 2 * nx * nz];
+    triangles
+        .par_chunks_mut(2 * nx)
+        .enumerate()
+        .for_each(|(cj, row)| {
+            for ci in 0..nx {
+                let a = (cj * width + ci) as u32;
+                let b = a + 1;
+                let d = a + width as u32;
+                let c = d + 1;
+                row[2 * ci] = [a, c, b];
+                row[2 * ci + 1] = [a, d, c];
+            }
+        });
+    triangles
 }
 
 #[cfg(test)]

@@ -166,10 +166,40 @@ impl Tile {
         self.heights
     }
 
+    /// Lowest and highest height.
+    pub fn range(&self) -> (f64, f64) {
+        height_range(&self.heights)
+    }
+
+    /// A bound on how far the heights of level `p.levels` stray outside the range of
+    /// their ancestors' window at level `from`: a vertex is the mean of its parents plus
+    /// its own displacement, so it strays by at most the sum over the finer levels of the
+    /// largest displacement of each; this is eight standard deviations of the larger
+    /// (diagonal) displacement a level, summed. A Gaussian passes 8 sd with probability
+    /// 1.2e-15, so among the 4.3 billion vertices of a level-16 root square the chance
+    /// that any one strays further is under 1e-5.
+    pub fn refinement_bound(p: &TerrainParams, from: u32) -> f64 {
+        (from + 1..=p.levels)
+            .map(|l| {
+                let r = 0.5f64.powi(l as i32) * std::f64::consts::SQRT_2;
+                8.0 * p.schedule.spread(p.sigma, p.h, r)
+            })
+            .sum()
+    }
+
     /// The height of vertex `(x0 + i, z0 + j)`.
     pub fn height(&self, i: usize, j: usize) -> f64 {
         self.heights[j * self.window.width() + i]
     }
+}
+
+/// Lowest and highest of `heights`.
+pub(crate) fn height_range(heights: &[f64]) -> (f64, f64) {
+    heights
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        })
 }
 
 /// The heights of window `fine` of level `level` from those of its parents' window

@@ -92,7 +92,10 @@ fn a_coarser_level_is_an_exact_subsample() {
         let fine = Tile::generate(&fine_p, TileWindow::square(4 * x0, 4 * z0, 64)).unwrap();
         for j in 0..=16 {
             for i in 0..=16 {
-                assert_eq!(coarse.height(i, j).to_bits(), fine.height(4 * i, 4 * j).to_bits());
+                assert_eq!(
+                    coarse.height(i, j).to_bits(),
+                    fine.height(4 * i, 4 * j).to_bits()
+                );
             }
         }
     }

@@ -26,6 +26,7 @@ pub mod limits;
 mod meshio;
 mod plots;
 mod scene;
+pub mod tiles;
 
 pub use error::SceneError;
 pub use figures::{FIGURES, Figure, figure};

@@ -1,0 +1,99 @@
+//! Terrain tile sets on disk: a terrain's window cut into tiles that other tools read
+//! (16-bit PNG, EXR and GeoTIFF heightmaps; binary glTF, OBJ and PLY meshes), an index
+//! (`tiles.json`), a checker of shared edges and levels of detail, and a shape that
+//! ray-traces a tile set larger than memory.
+//!
+//! Every tile is made from its own ancestry ([`texfrac_fractal::Tile`]), so tiles are
+//! independent: they can be written in any order, on any number of threads or machines,
+//! and neighbours share their edge vertices bit for bit, with no skirts.
+//!
+//! ```
+//! use texfrac_fractal::{Schedule, TerrainParams};
+//! use texfrac_scene::tiles::{TileFormat, TileSetSpec, check_tile_sets, write_tile_set};
+//!
+//! let dir = std::env::temp_dir().join(format!("texfrac-doc-tiles-{}", std::process::id()));
+//! let terrain = TerrainParams { levels: 7, h: 0.8, sigma: 0.3, schedule: Schedule::Paper, seed: 1 };
+//! // Root square (0, 0) at level 7 (128 x 128 cells) in 32 x 32-cell tiles, and level 6.
+//! let spec = TileSetSpec { lod: 1, ..TileSetSpec::new(terrain, TileFormat::Png16, 32) };
+//! let (index, report) = write_tile_set(&spec, &dir, &|_| {}, &|| false).unwrap();
+//! assert_eq!((report.tiles, index.levels.len()), (16 + 4, 2));
+//! let check = check_tile_sets(&[dir.clone()], &|_| {}).unwrap();
+//! assert!(check.is_clean() && check.edges == 2 * 12 + 2 * 2);
+//! std::fs::remove_dir_all(&dir).unwrap();
+//! ```
+
+use std::path::PathBuf;
+
+mod check;
+mod format;
+mod index;
+mod shape;
+mod write;
+
+pub use check::{CheckReport, check_tile_sets};
+pub use format::{TILE_FORMATS, TileFormat, TilePlace, read_tile_heights};
+pub use index::{
+    INDEX_FILE, INDEX_VERSION, LevelRecord, Quantisation, TerrainRecord, TileEntry, TileSetIndex,
+};
+pub use shape::{DEFAULT_TILE_BUDGET, MAX_RENDERED_TRIANGLES, TileSetShape};
+pub use write::{MAX_TILE_CELLS, TileSetSpec, WriteReport, write_tile_set};
+
+/// Why a tile set could not be written, read or checked.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TileError {
+    /// A file or folder could not be read or written.
+    #[error("{}: {reason}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
+    /// `tiles.json` is malformed or holds a bad value.
+    #[error("{}:{line}:{column}: {field}: {reason}", path.display())]
+    Index {
+        /// The index file.
+        path: PathBuf,
+        /// 1-based line (0 when unknown).
+        line: usize,
+        /// 1-based column (0 when unknown).
+        column: usize,
+        /// The field's path, as `levels[0].tiles[3].file`.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A tile's file is not what the index says.
+    #[error("{}: {reason}", path.display())]
+    Tile {
+        /// The tile's file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Tile sets that cannot be checked as one.
+    #[error("{}: {reason}", path.display())]
+    Mismatch {
+        /// The index or tile at fault.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A bad value in what to write.
+    #[error("{field}: {reason}")]
+    Spec {
+        /// The setting (the command line's flag without `--`).
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The output folder already holds something.
+    #[error("{}: exists and is not empty (choose a new folder, or remove it)", path.display())]
+    Exists {
+        /// The folder.
+        path: PathBuf,
+    },
+    /// Stopped on request.
+    #[error("cancelled")]
+    Cancelled,
+}

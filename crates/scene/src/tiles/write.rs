@@ -1,0 +1,445 @@
+//! Writing a tile set: tiles made in parallel, each from its own ancestry, streamed to a
+//! staging folder that becomes the output folder only when every tile is on disk.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use glam::DVec3;
+use rayon::prelude::*;
+use texfrac_fractal::{TerrainParams, Tile, TileWindow, grid_mesh};
+
+use super::format::{TilePlace, geotiff_bytes, glb_bytes, png16_bytes};
+use super::{
+    INDEX_FILE, INDEX_VERSION, LevelRecord, Quantisation, TerrainRecord, TileEntry, TileError,
+    TileFormat, TileSetIndex,
+};
+
+/// Most cells along a tile's side.
+pub const MAX_TILE_CELLS: usize = 16_384;
+
+/// What to write: a terrain's window at its finest level, cut into tiles, with optional
+/// coarser levels of detail over the same ground.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TileSetSpec {
+    /// The terrain; `levels` is the finest level written.
+    pub terrain: TerrainParams,
+    /// World units a root square's side.
+    pub root_size: f64,
+    /// File format.
+    pub format: TileFormat,
+    /// Cells along a tile's side.
+    pub tile_cells: usize,
+    /// The window of the finest level to cover.
+    pub extent: TileWindow,
+    /// Coarser levels to add (`levels - 1` down to `levels - lod`), each the exact
+    /// subsample of the one below; the extent's corners must lie on their grids.
+    pub lod: u32,
+    /// The heights `png16` codes span; by default the range the coarse levels give, widened
+    /// by [`Tile::refinement_bound`].
+    pub height_range: Option<(f64, f64)>,
+}
+
+impl TileSetSpec {
+    /// Root square `(0, 0)` at level `terrain.levels`, one unit a side, no coarser levels.
+    pub fn new(terrain: TerrainParams, format: TileFormat, tile_cells: usize) -> Self {
+        let n = 1usize << terrain.levels.min(40);
+        TileSetSpec {
+            terrain,
+            root_size: 1.0,
+            format,
+            tile_cells,
+            extent: TileWindow::square(0, 0, n),
+            lod: 0,
+            height_range: None,
+        }
+    }
+}
+
+/// What writing a tile set did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WriteReport {
+    /// Tiles written, every level.
+    pub tiles: usize,
+    /// Vertices written, every level.
+    pub vertices: u64,
+    /// Heights outside the `png16` range, stored as its nearest end.
+    pub clamped: u64,
+}
+
+fn spec_error(field: &str, reason: impl Into<String>) -> TileError {
+    TileError::Spec {
+        field: field.to_string(),
+        reason: reason.into(),
+    }
+}
+
+/// Checks a spec before anything is made.
+fn check_spec(spec: &TileSetSpec) -> Result<(), TileError> {
+    if !(spec.root_size.is_finite() && spec.root_size > 0.0) {
+        return Err(spec_error(
+            "root_size",
+            format!("must be positive and finite, got {}", spec.root_size),
+        ));
+    }
+    if !(1..=MAX_TILE_CELLS).contains(&spec.tile_cells) {
+        return Err(spec_error(
+            "tile",
+            format!(
+                "must be 1 to {MAX_TILE_CELLS} cells, got {}",
+                spec.tile_cells
+            ),
+        ));
+    }
+    if spec.lod >= spec.terrain.levels {
+        return Err(spec_error(
+            "lod",
+            format!(
+                "{} coarser levels need more than {} levels",
+                spec.lod, spec.terrain.levels
+            ),
+        ));
+    }
+    let step = 1i64 << spec.lod;
+    let e = spec.extent;
+    if [e.x0, e.z0, e.nx as i64, e.nz as i64]
+        .iter()
+        .any(|v| v % step != 0)
+    {
+        return Err(spec_error(
+            "extent",
+            format!(
+                "with {} coarser levels the extent's corners must be multiples of {step}, got {e:?}",
+                spec.lod
+            ),
+        ));
+    }
+    if let Some((lo, hi)) = spec.height_range
+        && !(lo.is_finite() && hi.is_finite() && lo < hi)
+    {
+        return Err(spec_error(
+            "height_range",
+            format!("{lo} to {hi} is not a range"),
+        ));
+    }
+    // The generator checks the parameters and the extent's reach.
+    let corner = TileWindow::square(e.x0, e.z0, 1);
+    let far = TileWindow::square(e.x0 + e.nx as i64 - 1, e.z0 + e.nz as i64 - 1, 1);
+    for w in [corner, far] {
+        Tile::generate(&spec.terrain, w).map_err(|err| spec_error(err.field(), err.to_string()))?;
+    }
+    Ok(())
+}
+
+/// The `png16` codes' range: the spec's, or the window's ancestors at a level of at most
+/// 1024 cells across, widened by the bound on what the finer levels add.
+fn quantisation(spec: &TileSetSpec) -> Result<Quantisation, TileError> {
+    let (lo, hi) = match spec.height_range {
+        Some(r) => r,
+        None => {
+            let mut window = spec.extent;
+            let mut level = spec.terrain.levels;
+            while window.nx.max(window.nz) > 1024 {
+                window = window.coarser();
+                level -= 1;
+            }
+            let p = TerrainParams {
+                levels: level,
+                ..spec.terrain
+            };
+            let tile =
+                Tile::generate(&p, window).map_err(|e| spec_error(e.field(), e.to_string()))?;
+            let (lo, hi) = tile.range();
+            let b = Tile::refinement_bound(&spec.terrain, level);
+            (lo - b, hi + b)
+        }
+    };
+    let scale = ((hi - lo) / 65535.0).max(f64::MIN_POSITIVE);
+    Ok(Quantisation { scale, offset: lo })
+}
+
+/// The tiles of one level: `tile_cells`-wide windows across `extent`, the last ones
+/// narrower where the extent does not divide.
+fn level_windows(extent: TileWindow, cells: usize) -> Vec<TileWindow> {
+    let mut out = Vec::new();
+    for tz in 0..extent.nz.div_ceil(cells) {
+        for tx in 0..extent.nx.div_ceil(cells) {
+            out.push(TileWindow {
+                x0: extent.x0 + (tx * cells) as i64,
+                z0: extent.z0 + (tz * cells) as i64,
+                nx: cells.min(extent.nx - tx * cells),
+                nz: cells.min(extent.nz - tz * cells),
+            });
+        }
+    }
+    out
+}
+
+/// The staging folder beside `dir`.
+fn staging_of(dir: &Path) -> PathBuf {
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    dir.with_file_name(format!(".{name}.partial"))
+}
+
+/// Writes the tile set `spec` into the folder `dir` (which must not exist, or be empty):
+/// the tiles of every level in parallel, one tile a worker at a time (memory is a few
+/// tiles' worth whatever the size), then `tiles.json`. Everything goes to a staging folder
+/// beside `dir` (`.NAME.partial`, removed on failure; one a killed run left is replaced)
+/// which is renamed to `dir` at the end, so `dir` never holds half a tile set.
+/// `progress(vertices)` is called after each tile; when `cancelled()` turns true the
+/// writer stops with [`TileError::Cancelled`].
+pub fn write_tile_set(
+    spec: &TileSetSpec,
+    dir: &Path,
+    progress: &(dyn Fn(u64) + Sync),
+    cancelled: &(dyn Fn() -> bool + Sync),
+) -> Result<(TileSetIndex, WriteReport), TileError> {
+    check_spec(spec)?;
+    let io = |path: &Path, e: std::io::Error| TileError::Io {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    };
+    if dir.exists()
+        && std::fs::read_dir(dir)
+            .map_err(|e| io(dir, e))?
+            .next()
+            .is_some()
+    {
+        return Err(TileError::Exists {
+            path: dir.to_path_buf(),
+        });
+    }
+    let quant = (spec.format == TileFormat::Png16)
+        .then(|| quantisation(spec))
+        .transpose()?;
+    let staging = staging_of(dir);
+    if staging.exists() {
+        std::fs::remove_dir_all(&staging).map_err(|e| io(&staging, e))?;
+    }
+    let result =
+        write_levels(spec, quant, &staging, progress, cancelled).and_then(|(index, report)| {
+            let text = serde_json::to_string_pretty(&index).expect("an index serialises");
+            let path = staging.join(INDEX_FILE);
+            std::fs::write(&path, text + "\n").map_err(|e| io(&path, e))?;
+            if dir.exists() {
+                std::fs::remove_dir(dir).map_err(|e| io(dir, e))?;
+            }
+            std::fs::rename(&staging, dir).map_err(|e| io(dir, e))?;
+            Ok((index, report))
+        });
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&staging);
+    }
+    result
+}
+
+fn write_levels(
+    spec: &TileSetSpec,
+    quant: Option<Quantisation>,
+    staging: &Path,
+    progress: &(dyn Fn(u64) + Sync),
+    cancelled: &(dyn Fn() -> bool + Sync),
+) -> Result<(TileSetIndex, WriteReport), TileError> {
+    let clamped = AtomicU64::new(0);
+    let mut levels = Vec::new();
+    let mut report = WriteReport {
+        tiles: 0,
+        vertices: 0,
+        clamped: 0,
+    };
+    for k in 0..=spec.lod {
+        let level = spec.terrain.levels - k;
+        let e = spec.extent;
+        let extent = TileWindow {
+            x0: e.x0 >> k,
+            z0: e.z0 >> k,
+            nx: e.nx >> k,
+            nz: e.nz >> k,
+        };
+        let folder = format!("L{level}");
+        let path = staging.join(&folder);
+        std::fs::create_dir_all(&path).map_err(|e| TileError::Io {
+            path: path.clone(),
+            reason: e.to_string(),
+        })?;
+        let p = TerrainParams {
+            levels: level,
+            ..spec.terrain
+        };
+        let place = |window| TilePlace {
+            spacing: spec.root_size / 2f64.powi(level as i32),
+            window,
+        };
+        let tiles: Vec<TileEntry> = level_windows(extent, spec.tile_cells)
+            .into_par_iter()
+            .map(|w| {
+                if cancelled() {
+                    return Err(TileError::Cancelled);
+                }
+                let file = format!("{folder}/{}_{}.{}", w.x0, w.z0, spec.format.extension());
+                let entry = write_tile(
+                    &p,
+                    spec.format,
+                    &place(w),
+                    quant,
+                    &staging.join(&file),
+                    &clamped,
+                )?;
+                progress((w.width() * w.depth()) as u64);
+                Ok(TileEntry { file, ..entry })
+            })
+            .collect::<Result<_, _>>()?;
+        report.tiles += tiles.len();
+        report.vertices += tiles
+            .iter()
+            .map(|t| (t.nx as u64 + 1) * (t.nz as u64 + 1))
+            .sum::<u64>();
+        levels.push(LevelRecord { level, tiles });
+    }
+    report.clamped = clamped.into_inner();
+    let t = &spec.terrain;
+    let index = TileSetIndex {
+        format_version: INDEX_VERSION,
+        generator: concat!("texfrac ", env!("CARGO_PKG_VERSION")).to_string(),
+        terrain: TerrainRecord {
+            seed: t.seed,
+            h: t.h,
+            sigma: t.sigma,
+            schedule: t.schedule.name().to_string(),
+        },
+        root_size: spec.root_size,
+        format: spec.format,
+        tile_cells: spec.tile_cells,
+        quantisation: quant,
+        levels,
+    };
+    Ok((index, report))
+}
+
+/// Makes and writes one tile; its entry has the stored heights' range (the file name is
+/// the caller's).
+fn write_tile(
+    p: &TerrainParams,
+    format: TileFormat,
+    place: &TilePlace,
+    quant: Option<Quantisation>,
+    path: &Path,
+    clamped: &AtomicU64,
+) -> Result<TileEntry, TileError> {
+    let w = place.window;
+    let fractal = |e: texfrac_fractal::FractalError| spec_error(e.field(), e.to_string());
+    let range = |v: &mut dyn Iterator<Item = f64>| {
+        v.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
+            (lo.min(h), hi.max(h))
+        })
+    };
+    let (bytes, (min, max)) = if format.is_heightmap() {
+        let heights = Tile::generate(p, w).map_err(fractal)?.into_heights();
+        match format {
+            TileFormat::Png16 => {
+                let q = quant.expect("png16 has a quantisation");
+                let mut over = 0;
+                let codes: Vec<u16> = heights
+                    .iter()
+                    .map(|&h| {
+                        let (c, out) = q.encode(h);
+                        over += u64::from(out);
+                        c
+                    })
+                    .collect();
+                clamped.fetch_add(over, Ordering::Relaxed);
+                let r = range(&mut codes.iter().map(|&c| q.decode(c)));
+                (png16_bytes(&codes, place, &q, p.levels), r)
+            }
+            _ => {
+                let stored: Vec<f32> = heights.iter().map(|&h| h as f32).collect();
+                let r = range(&mut stored.iter().map(|&v| f64::from(v)));
+                if format == TileFormat::Exr {
+                    texfrac_framebuffer::write_exr_channels(
+                        path,
+                        w.width() as u32,
+                        w.depth() as u32,
+                        &[("Y", &stored)],
+                    )
+                    .map_err(|e| TileError::Io {
+                        path: path.to_path_buf(),
+                        reason: e.to_string(),
+                    })?;
+                    return Ok(entry(w, r));
+                }
+                (geotiff_bytes(&stored, place), r)
+            }
+        }
+    } else {
+        // One ring of vertices around the tile lends its heights to the border normals.
+        let halo = TileWindow {
+            x0: w.x0 - 1,
+            z0: w.z0 - 1,
+            nx: w.nx + 2,
+            nz: w.nz + 2,
+        };
+        let heights = Tile::generate(p, halo).map_err(fractal)?.into_heights();
+        let (ox, oz) = if format == TileFormat::Glb {
+            (0, 0)
+        } else {
+            (w.x0, w.z0)
+        };
+        let s = place.spacing;
+        let mesh = grid_mesh(&heights, halo.width(), halo.depth(), 1, |i, j, y| {
+            DVec3::new(
+                (ox + i as i64 - 1) as f64 * s,
+                y,
+                (oz + j as i64 - 1) as f64 * s,
+            )
+        });
+        let r = range(&mut mesh.positions.iter().map(|p| f64::from(p[1])));
+        if format == TileFormat::Glb {
+            (
+                glb_bytes(&mesh, place, &format!("tile {} {}", w.x0, w.z0)),
+                r,
+            )
+        } else {
+            let comment = format!(
+                "texfrac terrain tile x0={} z0={} level={}",
+                w.x0, w.z0, p.levels
+            );
+            let mesh_format = if format == TileFormat::Obj {
+                crate::MeshFormat::Obj
+            } else {
+                crate::MeshFormat::Ply
+            };
+            crate::write_mesh(
+                path,
+                mesh_format,
+                &comment,
+                &mesh.positions,
+                &mesh.normals,
+                &mesh.triangles,
+            )
+            .map_err(|e| TileError::Io {
+                path: path.to_path_buf(),
+                reason: e.to_string(),
+            })?;
+            return Ok(entry(w, r));
+        }
+    };
+    std::fs::write(path, bytes).map_err(|e| TileError::Io {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    Ok(entry(w, (min, max)))
+}
+
+fn entry(w: TileWindow, (min, max): (f64, f64)) -> TileEntry {
+    TileEntry {
+        file: String::new(),
+        x0: w.x0,
+        z0: w.z0,
+        nx: w.nx,
+        nz: w.nz,
+        min,
+        max,
+    }
+}

@@ -1,0 +1,302 @@
+//! Tile sets: every format read back, the checker finding what is wrong, index errors
+//! with their place, parts from several runs checked as one, and a tile set rendering as
+//! the one mesh of its grid.
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+use texfrac_fractal::{Schedule, TerrainParams, Tile, TileWindow, grid_triangles};
+use texfrac_geometry::{Ray, Shape, TriangleMesh};
+use texfrac_scene::tiles::{
+    TILE_FORMATS, TileError, TileFormat, TilePlace, TileSetIndex, TileSetShape, TileSetSpec,
+    check_tile_sets, read_tile_heights, write_tile_set,
+};
+
+fn terrain(levels: u32) -> TerrainParams {
+    TerrainParams {
+        levels,
+        h: 0.7,
+        sigma: 0.3,
+        schedule: Schedule::Exact,
+        seed: 12,
+    }
+}
+
+fn write(spec: &TileSetSpec, dir: &Path) -> TileSetIndex {
+    write_tile_set(spec, dir, &|_| {}, &|| false).unwrap().0
+}
+
+#[test]
+fn every_format_reads_back_what_was_made_and_checks_clean() {
+    let root = tempfile::tempdir().unwrap();
+    for format in TILE_FORMATS {
+        let dir = root.path().join(format.name());
+        let spec = TileSetSpec {
+            lod: 1,
+            root_size: 100.0,
+            ..TileSetSpec::new(terrain(6), format, 16)
+        };
+        let index = write(&spec, &dir);
+        assert_eq!(index.levels.len(), 2);
+        assert_eq!(index.levels[0].tiles.len(), 16);
+        let back = TileSetIndex::read(&dir).unwrap();
+        assert_eq!(back, index);
+        for t in &index.levels[0].tiles {
+            let place = TilePlace {
+                spacing: 100.0 / 64.0,
+                window: t.window(),
+            };
+            let stored =
+                read_tile_heights(&dir.join(&t.file), format, &place, index.quantisation).unwrap();
+            let made = Tile::generate(&terrain(6), t.window()).unwrap();
+            for (s, m) in stored.iter().zip(made.heights()) {
+                let err = (s - m).abs();
+                match index.quantisation {
+                    Some(q) => assert!(err <= 0.5 * q.scale * (1.0 + 1e-9), "{format:?} {err}"),
+                    None => assert_eq!(*s, f64::from(*m as f32), "{format:?}"),
+                }
+            }
+            let (lo, hi) = stored
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                    (a.min(v), b.max(v))
+                });
+            assert_eq!((t.min, t.max), (lo, hi));
+        }
+        let report = check_tile_sets(std::slice::from_ref(&dir), &|_| {}).unwrap();
+        assert!(report.is_clean(), "{format:?}: {:?}", report.described);
+        assert_eq!((report.tiles, report.edges), (20, 24 + 4));
+        assert_eq!(report.edge_vertices, 24 * 17 + 4 * 17);
+        assert_eq!(report.lod_vertices, 4 * 17 * 17);
+    }
+}
+
+/// A tile file replaced by the tile one vertex along: the checker names it.
+#[test]
+fn the_checker_finds_a_tile_shifted_by_one_vertex_and_a_wrong_level() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("set");
+    let index = write(
+        &TileSetSpec {
+            lod: 1,
+            ..TileSetSpec::new(terrain(6), TileFormat::Exr, 16)
+        },
+        &dir,
+    );
+    let victim = &index.levels[0].tiles[5];
+    let w = victim.window();
+    let shifted = Tile::generate(&terrain(6), TileWindow { x0: w.x0 + 1, ..w }).unwrap();
+    let values: Vec<f32> = shifted.heights().iter().map(|&h| h as f32).collect();
+    texfrac_framebuffer::write_exr_channels(&dir.join(&victim.file), 17, 17, &[("Y", &values)])
+        .unwrap();
+    let r = check_tile_sets(std::slice::from_ref(&dir), &|_| {}).unwrap();
+    assert!(r.edge_mismatches >= 4 * 16, "{r:?}");
+    assert!(r.lod_mismatches > 0);
+    assert!(
+        r.described.iter().any(|d| d.contains(&victim.file)),
+        "{:?}",
+        r.described
+    );
+
+    // A coarse tile of another seed: only the levels disagree.
+    let dir2 = root.path().join("set2");
+    let index = write(
+        &TileSetSpec {
+            lod: 1,
+            ..TileSetSpec::new(terrain(6), TileFormat::Exr, 16)
+        },
+        &dir2,
+    );
+    let coarse = &index.levels[1].tiles[0];
+    let other = Tile::generate(
+        &TerrainParams {
+            seed: 13,
+            ..terrain(5)
+        },
+        coarse.window(),
+    )
+    .unwrap();
+    let values: Vec<f32> = other.heights().iter().map(|&h| h as f32).collect();
+    texfrac_framebuffer::write_exr_channels(&dir2.join(&coarse.file), 17, 17, &[("Y", &values)])
+        .unwrap();
+    let r = check_tile_sets(&[dir2], &|_| {}).unwrap();
+    assert!(r.lod_mismatches > 200 && r.edge_mismatches > 0, "{r:?}");
+}
+
+/// Parts written apart (as by several machines) check as one set; a part of another
+/// terrain is refused by name.
+#[test]
+fn parts_of_one_extent_check_as_one_set() {
+    let root = tempfile::tempdir().unwrap();
+    let range = Some((-2.0, 2.0));
+    let part = |name: &str, x0: i64, seed: u64| {
+        let dir = root.path().join(name);
+        let spec = TileSetSpec {
+            extent: TileWindow {
+                x0,
+                z0: -32,
+                nx: 32,
+                nz: 64,
+            },
+            height_range: range,
+            ..TileSetSpec::new(TerrainParams { seed, ..terrain(6) }, TileFormat::Png16, 16)
+        };
+        write(&spec, &dir);
+        dir
+    };
+    let (a, b) = (part("a", -32, 12), part("b", 0, 12));
+    let r = check_tile_sets(&[a.clone(), b], &|_| {}).unwrap();
+    assert!(r.is_clean());
+    assert_eq!(r.tiles, 16);
+    // 4 x 4 tiles: 12 joins across, 12 down; the 4 across the parts' seam among them.
+    assert_eq!(r.edges, 24);
+    let c = part("c", 0, 99);
+    let e = check_tile_sets(&[a, c], &|_| {}).unwrap_err();
+    assert!(
+        matches!(&e, TileError::Mismatch { reason, .. } if reason.contains("terrain")),
+        "{e}"
+    );
+}
+
+/// `text` with the `n`-th (0-based) `from` replaced by `to`.
+fn replace_nth(text: &str, from: &str, to: &str, n: usize) -> String {
+    let (at, _) = text.match_indices(from).nth(n).unwrap();
+    format!("{}{to}{}", &text[..at], &text[at + from.len()..])
+}
+
+#[test]
+fn index_errors_name_line_column_and_field() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("set");
+    write(&TileSetSpec::new(terrain(5), TileFormat::Tiff, 16), &dir);
+    let path = dir.join("tiles.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let cases = [
+        (
+            text.replace("\"seed\": 12", "\"seed\": \"twelve\""),
+            "terrain.seed",
+        ),
+        (
+            replace_nth(&text, "\"nx\": 16", "\"nx\": 0", 2),
+            "levels[0].tiles[2].nx",
+        ),
+        (
+            text.replace("\"root_size\": 1.0", "\"root_size\": -1.0"),
+            "root_size",
+        ),
+        (text.replace("L5/", "../"), "levels[0].tiles[0].file"),
+        (
+            text.replace("\"format\": \"tiff\"", "\"format\": \"jpeg\""),
+            "format",
+        ),
+    ];
+    for (bad, field) in cases {
+        let e = TileSetIndex::parse(&bad, &path).unwrap_err();
+        let TileError::Index {
+            line,
+            column,
+            field: f,
+            ..
+        } = &e
+        else {
+            panic!("{e}")
+        };
+        assert_eq!(f, field, "{e}");
+        assert!(*line > 1 && *column > 1, "{e}");
+        let shown = bad.lines().nth(line - 1).unwrap();
+        let key = field.rsplit('.').next().unwrap().split('[').next().unwrap();
+        assert!(shown.contains(key), "{e} points at `{shown}`");
+    }
+}
+
+#[test]
+fn a_used_folder_is_refused_and_a_failed_write_leaves_nothing() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("set");
+    std::fs::create_dir(&dir).unwrap();
+    std::fs::write(dir.join("keep.txt"), "mine").unwrap();
+    let spec = TileSetSpec::new(terrain(5), TileFormat::Png16, 16);
+    let e = write_tile_set(&spec, &dir, &|_| {}, &|| false).unwrap_err();
+    assert!(matches!(e, TileError::Exists { .. }));
+    let fresh = root.path().join("fresh");
+    let e = write_tile_set(&spec, &fresh, &|_| {}, &|| true).unwrap_err();
+    assert_eq!(e, TileError::Cancelled);
+    assert_eq!(
+        std::fs::read_dir(root.path()).unwrap().count(),
+        1,
+        "only `set` is left"
+    );
+    // A staging folder a killed run left is replaced.
+    std::fs::create_dir(root.path().join(".fresh.partial")).unwrap();
+    std::fs::write(root.path().join(".fresh.partial/junk"), "x").unwrap();
+    write(&spec, &fresh);
+    assert!(!root.path().join(".fresh.partial").exists());
+    assert!(!fresh.join("junk").exists());
+    let bad = TileSetSpec {
+        lod: 1,
+        extent: TileWindow::square(1, 0, 8),
+        ..spec
+    };
+    let e = write_tile_set(&bad, &root.path().join("x"), &|_| {}, &|| false).unwrap_err();
+    assert!(
+        matches!(&e, TileError::Spec { field, .. } if field == "extent"),
+        "{e}"
+    );
+}
+
+/// The set renders as one mesh of its whole grid: same hits, bit for bit.
+#[test]
+fn a_tile_set_renders_as_the_one_mesh_of_its_grid() {
+    let root = tempfile::tempdir().unwrap();
+    let dir: PathBuf = root.path().join("set");
+    let spec = TileSetSpec {
+        root_size: 8.0,
+        ..TileSetSpec::new(terrain(6), TileFormat::Exr, 16)
+    };
+    write(&spec, &dir);
+    // A small budget, so tiles are dropped and read again along the way.
+    let set = TileSetShape::open(&dir, 300_000).unwrap();
+    let whole = Tile::generate(&terrain(6), TileWindow::square(0, 0, 64)).unwrap();
+    let s = 8.0 / 64.0;
+    let positions = whole
+        .heights()
+        .iter()
+        .enumerate()
+        .map(|(k, &y)| {
+            DVec3::new(
+                (k % 65) as f64 * s,
+                f64::from(y as f32),
+                (k / 65) as f64 * s,
+            )
+        })
+        .collect();
+    let mesh = TriangleMesh::new(positions, grid_triangles(65, 65), None).unwrap();
+    let mut rng = Pcg64::seed_from_u64(3);
+    let mut hits = 0;
+    for _ in 0..4000 {
+        let o = DVec3::new(
+            rng.random_range(-2.0..10.0),
+            rng.random_range(1.0..4.0),
+            rng.random_range(-2.0..10.0),
+        );
+        let target = DVec3::new(rng.random_range(0.0..8.0), 0.0, rng.random_range(0.0..8.0));
+        let ray = Ray::new(o, target - o);
+        let (a, b) = (
+            set.basic_intersect(&ray, f64::INFINITY),
+            mesh.basic_intersect(&ray, f64::INFINITY),
+        );
+        assert_eq!(a.map(|h| h.t.to_bits()), b.map(|h| h.t.to_bits()));
+        assert_eq!(set.occluded(&ray, f64::INFINITY), b.is_some());
+        if let Some(h) = a {
+            hits += 1;
+            let rec = set.hit_record(&ray, &h);
+            let want = mesh.hit_record(&ray, &b.unwrap());
+            assert_eq!((rec.p, rec.ng), (want.p, want.ng));
+        }
+    }
+    assert!(hits > 3000, "{hits}");
+    assert!(set.held_bytes() <= 300_000 + 200_000);
+    assert_eq!(set.failure(), None);
+}
