@@ -230,33 +230,93 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         junit: Option<PathBuf>,
     },
-    /// Write a fractal terrain (the paper's triangle midpoint subdivision) as an indexed
-    /// mesh with vertex normals: OBJ (text) or PLY (binary), by the file's extension.
+    /// Write a fractal terrain (the paper's triangle midpoint subdivision): one mesh
+    /// (--out FILE.obj or .ply, up to level 12), or with --tile a tile set of any level
+    /// (--out DIR: heightmaps or meshes and a tiles.json index), or check a tile set
+    /// (`texfrac terrain check DIR...`).
+    #[command(
+        args_conflicts_with_subcommands = true,
+        subcommand_negates_reqs = true,
+        after_long_help = TERRAIN_HELP
+    )]
     Terrain {
-        /// Hurst exponent, in (0, 1): smaller is rougher (surface dimension 3 - h).
-        #[arg(long, allow_negative_numbers = true)]
-        h: f64,
-        /// Subdivision levels L: 2 x 4^L triangles, (2^L + 1)^2 vertices.
-        #[arg(long)]
-        levels: u32,
-        /// Seed: the same seed gives the same mesh, bit for bit, on any thread count.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Height scale, world units.
-        #[arg(long, default_value_t = 0.25, allow_negative_numbers = true)]
-        sigma: f64,
-        /// Side of the square the terrain covers, world units (centred on the origin).
-        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-        size: f64,
-        /// Variance schedule: the paper's (l/2)^(2h), or the exact conditional variance.
-        #[arg(long, value_enum, default_value = "paper")]
-        schedule: ScheduleArg,
-        /// Raise everything below this height to it (a flat sea, so coastlines show).
-        #[arg(long, allow_negative_numbers = true)]
-        sea_level: Option<f64>,
-        /// Output mesh, .obj or .ply.
-        #[arg(long)]
-        out: PathBuf,
+        #[command(subcommand)]
+        action: Option<TerrainAction>,
+        #[command(flatten)]
+        args: TerrainArgs,
+    },
+}
+
+/// Why `terrain` and `fbm` default to different schedules, and how tiles are laid out.
+const TERRAIN_HELP: &str = "\
+Schedules: `terrain` defaults to the paper's schedule, since its figures and golden images \
+are the paper's terrain; `fbm` defaults to the exact one, since its traces are measured \
+against fBm's statistics. Pass --schedule to choose either for either.
+
+Tiles: vertex (x, z) of level L lies at world (x, z) * size / 2^L; root square (0, 0) is \
+[0, size] x [0, size] (the single-mesh output is centred on the origin instead). Each \
+tile is computed from its own ancestry, so tiles from several runs (--extent) fit \
+together; `texfrac terrain check DIR...` checks that they do.";
+
+/// `texfrac terrain` settings.
+#[derive(clap::Args)]
+struct TerrainArgs {
+    /// Hurst exponent, in (0, 1): smaller is rougher (surface dimension 3 - h).
+    #[arg(long, allow_negative_numbers = true, required = true)]
+    h: Option<f64>,
+    /// Subdivision levels L: 2 x 4^L triangles, (2^L + 1)^2 vertices (up to 12 as one
+    /// mesh, 32 in tiles).
+    #[arg(long, required = true)]
+    levels: Option<u32>,
+    /// Seed: the same seed gives the same mesh, bit for bit, on any thread count.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Height scale, world units.
+    #[arg(long, default_value_t = 0.25, allow_negative_numbers = true)]
+    sigma: f64,
+    /// Side of a root square, world units (the single mesh is centred on the origin).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    size: f64,
+    /// Variance schedule: the paper's (l/2)^(2h), or the exact conditional variance.
+    #[arg(long, value_enum, default_value = "paper")]
+    schedule: ScheduleArg,
+    /// Raise everything below this height to it (a flat sea, so coastlines show).
+    #[arg(long, allow_negative_numbers = true)]
+    sea_level: Option<f64>,
+    /// Output: a mesh file (.obj or .ply), or with --tile a new folder.
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
+    /// Write a tile set of tiles CELLS cells a side instead of one mesh.
+    #[arg(long, value_name = "CELLS")]
+    tile: Option<usize>,
+    /// Tile format: png16, exr, tiff (GeoTIFF) heightmaps; glb, obj, ply meshes.
+    #[arg(long, default_value = "png16", requires = "tile")]
+    format: String,
+    /// Also write this many coarser levels of detail, each the exact subsample of the one
+    /// below.
+    #[arg(long, default_value_t = 0, requires = "tile")]
+    lod: u32,
+    /// The window of level L to write, in vertex indices: first x, first z, cells along x
+    /// and z (default: root square (0, 0), 0 0 2^L 2^L).
+    #[arg(long, num_args = 4, value_names = ["X0", "Z0", "NX", "NZ"], allow_negative_numbers = true, requires = "tile")]
+    extent: Option<Vec<i64>>,
+    /// Heights the png16 codes span (default: estimated from a coarse level, with a
+    /// bound on what the finer levels add).
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"], allow_negative_numbers = true, requires = "tile")]
+    height_range: Option<Vec<f64>>,
+}
+
+/// `texfrac terrain` subcommands.
+#[derive(Subcommand)]
+enum TerrainAction {
+    /// Check tile sets read back from disk: shared edges between neighbouring tiles and
+    /// levels of detail against each other, bit for bit. Several folders are checked as
+    /// one set (parts written by several runs). Exit status 0 when all match, 1 on a
+    /// mismatch, 2 when a folder cannot be read.
+    Check {
+        /// Tile set folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
     },
 }
 
@@ -440,27 +500,10 @@ fn main() -> ExitCode {
             },
             &report,
         ),
-        Command::Terrain {
-            h,
-            levels,
-            seed,
-            sigma,
-            size,
-            schedule,
-            sea_level,
-            out,
-        } => terrain(
-            TerrainParams {
-                levels,
-                h,
-                sigma,
-                schedule: schedule.into(),
-                seed,
-            },
-            size,
-            sea_level,
-            &out,
-        ),
+        Command::Terrain { action, args } => match action {
+            Some(TerrainAction::Check { dirs }) => terrain_check(&dirs),
+            None => terrain(args),
+        },
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -787,27 +830,51 @@ fn fbm(a: FbmArgs, out: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
-fn terrain(p: TerrainParams, size: f64, sea_level: Option<f64>, out: &Path) -> Result<(), Failure> {
+/// `texfrac terrain`: one mesh, or a tile set with `--tile`.
+fn terrain(a: TerrainArgs) -> Result<(), Failure> {
+    let (Some(h), Some(levels), Some(out)) = (a.h, a.levels, a.out.as_deref()) else {
+        return Err(bad_input("--h, --levels and --out are required"));
+    };
+    let p = TerrainParams {
+        levels,
+        h,
+        sigma: a.sigma,
+        schedule: a.schedule.into(),
+        seed: a.seed,
+    };
+    if !(a.size.is_finite() && a.size > 0.0) {
+        return Err(bad_input(format!(
+            "--size: must be positive and finite, got {}",
+            a.size
+        )));
+    }
+    if let Some(sea) = a.sea_level.filter(|s| !s.is_finite()) {
+        return Err(bad_input(format!("--sea-level: must be finite, got {sea}")));
+    }
+    match a.tile {
+        Some(cells) => terrain_tiles(&a, p, cells, out),
+        None => terrain_mesh(p, a.size, a.sea_level, out),
+    }
+}
+
+fn terrain_mesh(
+    p: TerrainParams,
+    size: f64,
+    sea_level: Option<f64>,
+    out: &Path,
+) -> Result<(), Failure> {
     let format = MeshFormat::from_path(out).map_err(|e| bad_input(e.to_string()))?;
     let ext = out
         .extension()
         .map(|e| e.to_string_lossy().into_owned())
         .unwrap_or_default();
     check_output(out, &ext, "--out")?;
-    if !(size.is_finite() && size > 0.0) {
-        return Err(bad_input(format!(
-            "--size: must be positive and finite, got {size}"
-        )));
-    }
-    if let Some(sea) = sea_level.filter(|s| !s.is_finite()) {
-        return Err(bad_input(format!("--sea-level: must be finite, got {sea}")));
-    }
     let start = Instant::now();
     let mut t = Terrain::generate(&p).map_err(|e| flag_error(&e))?;
-    let (lo, hi) = t.range();
     if let Some(sea) = sea_level {
         t.flood(sea);
     }
+    let (lo, hi) = t.range();
     let mesh = t.mesh(size);
     drop(t);
     if INTERRUPTED.is_cancelled() {
@@ -842,6 +909,137 @@ fn terrain(p: TerrainParams, size: f64, sea_level: Option<f64>, out: &Path) -> R
         start.elapsed().as_secs_f64() - generated
     ));
     Ok(())
+}
+
+/// A progress bar of `len` units on a terminal, hidden elsewhere.
+fn progress_bar(len: u64, label: &str) -> ProgressBar {
+    if !std::io::stderr().is_terminal() || QUIET.load(Ordering::Relaxed) {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::new(len);
+    b.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:40}] {percent}%, {eta} left")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    b.set_prefix(label.to_owned());
+    b
+}
+
+/// The process's peak resident memory (`VmHWM`), bytes, where Linux reports it.
+fn peak_resident_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+fn terrain_tiles(
+    a: &TerrainArgs,
+    p: TerrainParams,
+    cells: usize,
+    out: &Path,
+) -> Result<(), Failure> {
+    use texfrac_scene::tiles::{TileError, TileSetSpec, write_tile_set};
+    let format = a
+        .format
+        .parse()
+        .map_err(|e: String| bad_input(format!("--format: {e}")))?;
+    let mut spec = TileSetSpec::new(p, format, cells);
+    spec.root_size = a.size;
+    spec.lod = a.lod;
+    spec.sea_level = a.sea_level;
+    if let Some(e) = &a.extent {
+        let (Ok(nx), Ok(nz)) = (usize::try_from(e[2]), usize::try_from(e[3])) else {
+            return Err(bad_input(format!(
+                "--extent: NX and NZ must not be negative, got {} {}",
+                e[2], e[3]
+            )));
+        };
+        spec.extent = texfrac_fractal::TileWindow {
+            x0: e[0],
+            z0: e[1],
+            nx,
+            nz,
+        };
+    }
+    spec.height_range = a.height_range.as_ref().map(|r| (r[0], r[1]));
+    let total: u64 = (0..=spec.lod)
+        .map(|k| ((spec.extent.nx >> k) as u64 + 1) * ((spec.extent.nz >> k) as u64 + 1))
+        .sum();
+    let bar = progress_bar(total, "tiles");
+    let start = Instant::now();
+    let result = write_tile_set(&spec, out, &|v| bar.inc(v), &|| INTERRUPTED.is_cancelled());
+    bar.finish_and_clear();
+    let (index, report) = result.map_err(|e| match e {
+        TileError::Cancelled => interrupted(),
+        TileError::Spec { field, reason } => {
+            bad_input(format!("--{}: {reason}", field.replace('_', "-")))
+        }
+        TileError::Exists { .. } => bad_input(format!("--out: {e}")),
+        other => failed(other.to_string()),
+    })?;
+    let secs = start.elapsed().as_secs_f64();
+    let (lo, hi) = index
+        .levels
+        .iter()
+        .flat_map(|l| &l.tiles)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
+            (lo.min(t.min), hi.max(t.max))
+        });
+    let peak = peak_resident_bytes().map_or("unknown".into(), |b| {
+        format!("{:.0} MiB", b as f64 / (1u64 << 20) as f64)
+    });
+    note(&format!(
+        "wrote {}: {} tiles, {} vertices at levels {}, heights {lo:.4} to {hi:.4}; {:.1} s, {:.1} M vertices/s, peak resident {peak}",
+        out.display(),
+        report.tiles,
+        report.vertices,
+        index
+            .levels
+            .iter()
+            .map(|l| l.level.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        secs,
+        report.vertices as f64 / secs / 1e6,
+    ));
+    if report.clamped > 0 {
+        eprintln!(
+            "texfrac: warning: {} heights fell outside the png16 range and were clamped to it (give --height-range)",
+            report.clamped
+        );
+    }
+    Ok(())
+}
+
+/// `texfrac terrain check`: exit 0 when every shared vertex matches, 1 on a mismatch, 2
+/// when a tile set cannot be read.
+fn terrain_check(dirs: &[PathBuf]) -> Result<(), Failure> {
+    let start = Instant::now();
+    let report = texfrac_scene::tiles::check_tile_sets(dirs, &|_| {})
+        .map_err(|e| bad_input(e.to_string()))?;
+    let mut text = format!(
+        "{} tiles: {} shared edges, {} edge vertices, {} mismatched; {} level-of-detail vertices, {} mismatched ({:.1} s)\n",
+        report.tiles,
+        report.edges,
+        report.edge_vertices,
+        report.edge_mismatches,
+        report.lod_vertices,
+        report.lod_mismatches,
+        start.elapsed().as_secs_f64()
+    );
+    for d in &report.described {
+        text.push_str(&format!("  {d}\n"));
+    }
+    print_out(&text)?;
+    if report.is_clean() {
+        Ok(())
+    } else {
+        Err(failed(
+            "the tile sets do not match along the edges or levels listed",
+        ))
+    }
 }
 
 /// `texfrac export` arguments.
@@ -889,19 +1087,24 @@ fn export(scene_path: &Path, a: ExportArgs<'_>) -> Result<(), Failure> {
         }
         None => None,
     };
-    let mitsuba = a.mitsuba.map(|m| {
-        let opt = texfrac_export::MitsubaOptions {
-            grid: a.grid,
-            spp: a.spp.max(1),
-            mode: if a.diffuse {
-                texfrac_export::MitsubaMode::Diffuse
-            } else {
-                texfrac_export::MitsubaMode::Aov
-            },
-            ..Default::default()
-        };
-        (m, texfrac_export::to_mitsuba(&scene, &opt))
-    });
+    let mitsuba = a
+        .mitsuba
+        .map(|m| {
+            let opt = texfrac_export::MitsubaOptions {
+                grid: a.grid,
+                spp: a.spp.max(1),
+                mode: if a.diffuse {
+                    texfrac_export::MitsubaMode::Diffuse
+                } else {
+                    texfrac_export::MitsubaMode::Aov
+                },
+                ..Default::default()
+            };
+            texfrac_export::to_mitsuba(&scene, &opt)
+                .map(|export| (m, export))
+                .map_err(|e| bad_input(format!("the scene cannot be exported to Mitsuba:\n{e}")))
+        })
+        .transpose()?;
     let mut written = Vec::new();
     if let Some((p, export)) = pov {
         written.extend(export.write(p).map_err(|e| failed(e.to_string()))?);

@@ -203,6 +203,7 @@ pub(crate) fn render_mitsuba(
     std::fs::create_dir_all(&aov_dir).map_err(io)?;
     let xml = aov_dir.join("scene.xml");
     to_mitsuba(scene, &opt(MitsubaMode::Aov))
+        .map_err(|e| Error::Figure(e.to_string()))?
         .write(&xml)
         .map_err(io)?;
     jobs.push((xml, dir.join("mitsuba-aov.exr")));
@@ -210,7 +211,8 @@ pub(crate) fn render_mitsuba(
     // file a light beside it, reading the same side files.
     let diffuse_dir = dir.join("mitsuba-diffuse");
     std::fs::create_dir_all(&diffuse_dir).map_err(io)?;
-    let diffuse = to_mitsuba(scene, &opt(MitsubaMode::Diffuse));
+    let diffuse =
+        to_mitsuba(scene, &opt(MitsubaMode::Diffuse)).map_err(|e| Error::Figure(e.to_string()))?;
     diffuse.write(&diffuse_dir.join("scene.xml")).map_err(io)?;
     for i in 0..scene.lights.len() {
         let text = diffuse.lit_by(i).expect("an emitter a light");

@@ -51,6 +51,13 @@ fn object_case(name: &str, o: &Object, n: usize) -> Result<Case, String> {
     if !o.spec.is_bounded() {
         return Err("an infinite plane has no finite stand-in in Embree".into());
     }
+    if matches!(o.spec, ShapeSpec::TileSet { .. }) {
+        return Err(
+            "a terrain tile set is not handed to Embree (it may be larger than memory); \
+                    verify its tiles' meshes instead"
+                .into(),
+        );
+    }
     let extent = Extent {
         center: 0.5 * (b.min + b.max),
         scale: 0.5 * (b.max - b.min).length(),

@@ -36,7 +36,7 @@ fn export(what: &str, dir: &Path) -> Result<Vec<PathBuf>, String> {
             mode,
             ..MitsubaOptions::default()
         };
-        let xml = to_mitsuba(&scene, &opt);
+        let xml = to_mitsuba(&scene, &opt).map_err(|e| e.to_string())?;
         // One folder a scene: the two name their side files alike.
         let sub = dir.join(format!("mitsuba-{name}"));
         std::fs::create_dir_all(&sub).map_err(|e| format!("{}: {e}", sub.display()))?;

@@ -31,8 +31,8 @@ use glam::{DAffine3, DVec2, DVec3};
 use texfrac_scene::{Object, PlyMesh, Scene, ShapeSpec, write_ply};
 use texfrac_shading::Light;
 
-use crate::ExportError;
 use crate::bundle::{SideFile, write_bundle};
+use crate::{ExportError, Refusal};
 
 /// The sensor's `near_clip`: Mitsuba's `depth` AOV is the distance from the near clip
 /// plane, `t - near_clip / cos(angle to the view axis)`.
@@ -132,8 +132,23 @@ fn xyz(v: DVec3) -> String {
     format!("{}, {}, {}", v.x, v.y, v.z)
 }
 
-/// The scene for Mitsuba 3 (see the module notes).
-pub fn to_mitsuba(scene: &Scene, opt: &MitsubaOptions) -> MitsubaExport {
+/// The scene for Mitsuba 3 (see the module notes). Fails with every object's refusal at
+/// once (a terrain tile set).
+pub fn to_mitsuba(scene: &Scene, opt: &MitsubaOptions) -> Result<MitsubaExport, ExportError> {
+    let refusals: Vec<Refusal> = scene
+        .objects
+        .iter()
+        .filter(|o| matches!(o.spec, ShapeSpec::TileSet { .. }))
+        .map(|o| Refusal {
+            renderer: "Mitsuba",
+            object: o.name.clone(),
+            origin: o.origin.clone(),
+            what: crate::povray::TILE_SET_REFUSAL.into(),
+        })
+        .collect();
+    if !refusals.is_empty() {
+        return Err(ExportError::Unsupported(refusals));
+    }
     let mut out = MitsubaExport {
         xml: header(scene, opt),
         meshes: Vec::new(),
@@ -151,7 +166,7 @@ pub fn to_mitsuba(scene: &Scene, opt: &MitsubaOptions) -> MitsubaExport {
         object(scene, opt, k, o, &mut out);
     }
     out.xml.push_str("</scene>\n");
-    out
+    Ok(out)
 }
 
 /// The scene's opening, the integrator of `opt.mode` and the camera.

@@ -41,6 +41,10 @@ fn matrix(a: DAffine3) -> String {
     )
 }
 
+/// Why a tile set is not exported: it may be larger than any one file the peers read.
+pub(crate) const TILE_SET_REFUSAL: &str =
+    "a terrain tile set (write its tiles as meshes with `texfrac terrain --tile --format ply`)";
+
 /// The refusal of what POV-Ray cannot show of `o`.
 fn unsupported(o: &Object, what: &str) -> Refusal {
     Refusal {
@@ -92,6 +96,9 @@ fn object_statement(
     s: &mut String,
     images: &mut Vec<PovImage>,
 ) -> Result<String, Refusal> {
+    if matches!(o.spec, ShapeSpec::TileSet { .. }) {
+        return Err(unsupported(o, TILE_SET_REFUSAL));
+    }
     let mat = &scene.materials[o.material];
     let p = &mat.phong;
     let t = transmittance(p);
@@ -325,6 +332,7 @@ fn object(o: &Object, looks: &Looks<'_>) -> String {
             uv_patches(o, body_look, looks.bump)
         }
         ShapeSpec::Bezier { patches } => bicubic_patches(o, patches, plain_look),
+        ShapeSpec::TileSet { .. } => unreachable!("object_statement refuses tile sets"),
     }
 }
 

@@ -123,7 +123,10 @@ fn every_feature_of_the_format_is_exported_without_refusal() {
                         mode,
                         ..MitsubaOptions::default()
                     };
-                    assert!(to_mitsuba(&scene, &opt).xml.contains("<shape"), "{text}");
+                    assert!(
+                        to_mitsuba(&scene, &opt).unwrap().xml.contains("<shape"),
+                        "{text}"
+                    );
                 }
                 exported += 1;
             }
@@ -173,7 +176,7 @@ fn a_diffuse_scene_can_be_lit_by_each_light_alone() {
         mode: MitsubaMode::Diffuse,
         ..MitsubaOptions::default()
     };
-    let all = to_mitsuba(&scene, &diffuse);
+    let all = to_mitsuba(&scene, &diffuse).unwrap();
     assert_eq!(all.xml.matches("<emitter").count(), 2);
     for (i, kind) in ["point", "directional"].iter().enumerate() {
         let one = all.lit_by(i).unwrap();
@@ -185,6 +188,7 @@ fn a_diffuse_scene_can_be_lit_by_each_light_alone() {
     assert!(all.lit_by(2).is_none());
     assert!(
         to_mitsuba(&scene, &MitsubaOptions::default())
+            .unwrap()
             .lit_by(0)
             .is_none()
     );

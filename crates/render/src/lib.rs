@@ -68,6 +68,15 @@ pub enum RenderError {
         /// Why.
         reason: &'static str,
     },
+    /// A tile of a terrain tile set could not be read while rendering (the image would
+    /// miss it).
+    #[error("{object}: {reason}")]
+    TileSet {
+        /// The object's name.
+        object: String,
+        /// The tile's error.
+        reason: String,
+    },
     /// [`Cancel::cancel`] was called while rendering.
     #[error("interrupted")]
     Cancelled,
@@ -201,10 +210,22 @@ pub fn render(
     scene: &Scene,
     control: &Control<'_>,
 ) -> Result<(Framebuffer, RenderStats), RenderError> {
-    match control.renderer.unwrap_or(scene.settings.renderer) {
+    let out = match control.renderer.unwrap_or(scene.settings.renderer) {
         Renderer::Raytrace => raytrace::render(scene, control),
         Renderer::Priority => priority::render(scene, control),
+    }?;
+    // A tile that could not be read was hit by nothing: the image is not the scene's.
+    for o in &scene.objects {
+        if let texfrac_scene::ShapeSpec::TileSet { shape, .. } = &o.spec
+            && let Some(e) = shape.failure()
+        {
+            return Err(RenderError::TileSet {
+                object: o.name.clone(),
+                reason: e.to_string(),
+            });
+        }
     }
+    Ok(out)
 }
 
 /// Checks the settings and builds the camera and the tracer both renderers use.

@@ -55,8 +55,8 @@ pub mod fuzzing {
 pub use plots::{PLOTS, Plot, fbm_traces, mandelbrot, plot};
 pub use scene::{
     CameraSpec, FieldError, MappingError, MappingParam, MappingSpec, Object, Origin,
-    PRIORITY_NEEDS_BOUNDS, RenderSettings, Renderer, Scene, SceneMaterial, ShapeSpec,
-    VERIFY_LIMITS, VerifyLimit,
+    PRIORITY_NEEDS_BOUNDS, PRIORITY_NO_TILE_SETS, RenderSettings, Renderer, Scene, SceneMaterial,
+    ShapeSpec, VERIFY_LIMITS, VerifyLimit,
 };
 pub use texfrac_texture::{SurfaceMap, SurfaceParams};
 

@@ -199,6 +199,14 @@ pub enum ShapeSpec {
         /// The mesh.
         mesh: Arc<TriangleMesh>,
     },
+    /// A terrain tile set on disk (`texfrac terrain --tile`), read tile by tile as rays
+    /// reach it.
+    TileSet {
+        /// The folder as the scene file names it.
+        path: String,
+        /// The shape.
+        shape: Arc<crate::tiles::TileSetShape>,
+    },
     /// A fractal terrain by the paper's triangle subdivision: the unit-square terrain of
     /// `params`, stretched to `size.x` (along x) by `size.y` (along z), centred on `center`,
     /// heights along y (plus `center.y`).
@@ -289,6 +297,9 @@ impl ShapeSpec {
             ShapeSpec::Mesh { ref mesh, .. } | ShapeSpec::Terrain { ref mesh, .. } => {
                 Box::new(Transformed::new(mesh.clone(), *user))
             }
+            ShapeSpec::TileSet { ref shape, .. } => {
+                Box::new(Transformed::new(shape.clone(), *user))
+            }
         })
     }
 
@@ -312,7 +323,8 @@ impl ShapeSpec {
             ShapeSpec::Plane { .. }
             | ShapeSpec::Bezier { .. }
             | ShapeSpec::Mesh { .. }
-            | ShapeSpec::Terrain { .. } => SurfaceParams {
+            | ShapeSpec::Terrain { .. }
+            | ShapeSpec::TileSet { .. } => SurfaceParams {
                 origin: DVec2::ZERO,
                 scale: DVec2::ONE,
             },
@@ -334,7 +346,7 @@ impl ShapeSpec {
             ShapeSpec::Plane { .. } => "plane",
             ShapeSpec::Bezier { .. } => "bezier",
             ShapeSpec::Mesh { .. } => "mesh",
-            ShapeSpec::Terrain { .. } => "terrain",
+            ShapeSpec::Terrain { .. } | ShapeSpec::TileSet { .. } => "terrain",
         }
     }
 }
@@ -520,7 +532,8 @@ impl MappingSpec {
             ShapeSpec::Plane { .. }
             | ShapeSpec::Bezier { .. }
             | ShapeSpec::Mesh { .. }
-            | ShapeSpec::Terrain { .. } => {
+            | ShapeSpec::Terrain { .. }
+            | ShapeSpec::TileSet { .. } => {
                 forbid(&[
                     (Theta, self.theta.is_some()),
                     (Phi, self.phi.is_some()),
@@ -592,6 +605,10 @@ impl Object {
         }
     }
 }
+
+/// Why the visible-priority renderer refuses a terrain tile set.
+pub const PRIORITY_NO_TILE_SETS: &str = "the priority renderer cannot split a terrain tile set \
+     into pieces (it would evaluate every tile at once): render it with the ray tracer";
 
 /// Why the visible-priority renderer refuses an unbounded shape: it subdivides every
 /// surface into pieces smaller than a pixel, and an infinite plane has no end.

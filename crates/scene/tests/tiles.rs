@@ -257,7 +257,7 @@ fn a_tile_set_renders_as_the_one_mesh_of_its_grid() {
     };
     write(&spec, &dir);
     // A small budget, so tiles are dropped and read again along the way.
-    let set = TileSetShape::open(&dir, 300_000).unwrap();
+    let set = TileSetShape::open(&dir, None, 300_000).unwrap();
     let whole = Tile::generate(&terrain(6), TileWindow::square(0, 0, 64)).unwrap();
     let s = 8.0 / 64.0;
     let positions = whole

@@ -15,7 +15,7 @@ use glam::DVec2;
 use rayon::prelude::*;
 use texfrac_framebuffer::{Framebuffer, Pixel};
 use texfrac_geometry::{Camera, Part};
-use texfrac_scene::{PRIORITY_NEEDS_BOUNDS, Scene};
+use texfrac_scene::{PRIORITY_NEEDS_BOUNDS, PRIORITY_NO_TILE_SETS, Scene, ShapeSpec};
 use texfrac_shading::{Whitted, World};
 
 use crate::{Control, RenderError, RenderStats, SceneWorld, prepare};
@@ -85,6 +85,16 @@ pub(crate) fn render(
         return Err(RenderError::Unsupported {
             object: o.name.clone(),
             reason: PRIORITY_NEEDS_BOUNDS,
+        });
+    }
+    if let Some(o) = scene
+        .objects
+        .iter()
+        .find(|o| matches!(o.spec, ShapeSpec::TileSet { .. }))
+    {
+        return Err(RenderError::Unsupported {
+            object: o.name.clone(),
+            reason: PRIORITY_NO_TILE_SETS,
         });
     }
     let world = control.world(scene);

@@ -275,4 +275,6 @@ pub(super) struct FileObject {
     pub sigma: Option<f64>,
     pub schedule: Option<String>,
     pub sea_level: Option<f64>,
+    pub tiles: Option<String>,
+    pub level: Option<u32>,
 }

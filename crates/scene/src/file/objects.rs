@@ -10,8 +10,8 @@ use super::materials::{default_material, list_or_none};
 use super::model::{FileObject, FileTransform};
 use super::schema::keys_of;
 use crate::scene::{
-    MappingError, MappingParam, Object, PRIORITY_NEEDS_BOUNDS, RenderSettings, Renderer,
-    SceneMaterial, ShapeSpec,
+    MappingError, MappingParam, Object, PRIORITY_NEEDS_BOUNDS, PRIORITY_NO_TILE_SETS,
+    RenderSettings, Renderer, SceneMaterial, ShapeSpec,
 };
 use crate::{SceneError, SurfaceMap, limits};
 
@@ -37,6 +37,9 @@ pub(super) fn objects(
         let spec = shape_spec(ctx, &op, o)?;
         if settings.renderer == Renderer::Priority && !spec.is_bounded() {
             return Err(ctx.err(&op.key("size"), PRIORITY_NEEDS_BOUNDS));
+        }
+        if settings.renderer == Renderer::Priority && matches!(spec, ShapeSpec::TileSet { .. }) {
+            return Err(ctx.err(&op.key("tiles"), PRIORITY_NO_TILE_SETS));
         }
         let transform = match &o.transform {
             Some(t) => transform(ctx, &op.key("transform"), t)?,
@@ -278,6 +281,15 @@ fn shape_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec
 
 /// A fractal terrain object: generated here, so its errors point at its keys.
 fn terrain_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec, SceneError> {
+    if let Some(dir) = &o.tiles {
+        return tile_set_spec(ctx, op, o, dir);
+    }
+    if let Some(level) = o.level {
+        return Err(ctx.err(
+            &op.key("level"),
+            format!("level = {level} chooses a level of `tiles`, and there is no `tiles`"),
+        ));
+    }
     let levels = ctx.required(op, o.levels, "levels")?;
     if levels > limits::MAX_TERRAIN_LEVELS {
         return Err(ctx.err(
@@ -356,6 +368,45 @@ fn terrain_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSp
         size,
         sea_level,
         mesh: Arc::new(mesh),
+    })
+}
+
+/// A terrain object naming a tile set: only `tiles` and `level` describe it.
+fn tile_set_spec(
+    ctx: &Ctx<'_>,
+    op: &FieldPath,
+    o: &FileObject,
+    dir: &str,
+) -> Result<ShapeSpec, SceneError> {
+    let generator_keys = [
+        ("center", o.center.is_some()),
+        ("size", o.size.is_some()),
+        ("h", o.h.is_some()),
+        ("levels", o.levels.is_some()),
+        ("seed", o.seed.is_some()),
+        ("sigma", o.sigma.is_some()),
+        ("schedule", o.schedule.is_some()),
+        ("sea_level", o.sea_level.is_some()),
+    ];
+    if let Some((key, _)) = generator_keys.iter().find(|k| k.1) {
+        return Err(ctx.err(
+            &op.key(key),
+            "a terrain from `tiles` takes its terrain from the tile set's tiles.json: remove this key (place it with `transform`)",
+        ));
+    }
+    let full = ctx.base_dir.join(dir);
+    let shape = crate::tiles::TileSetShape::open(&full, o.level, crate::tiles::DEFAULT_TILE_BUDGET)
+        .map_err(|e| {
+            let key = if matches!(e, crate::tiles::TileError::Spec { .. }) {
+                "level"
+            } else {
+                "tiles"
+            };
+            ctx.err(&op.key(key), e.to_string())
+        })?;
+    Ok(ShapeSpec::TileSet {
+        path: dir.to_owned(),
+        shape: Arc::new(shape),
     })
 }
 

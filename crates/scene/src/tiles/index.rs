@@ -26,6 +26,9 @@ pub struct TerrainRecord {
     pub sigma: f64,
     /// Variance schedule, `paper` or `exact`.
     pub schedule: String,
+    /// Heights below this were raised to it (a flat sea).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sea_level: Option<f64>,
 }
 
 impl TerrainRecord {

@@ -29,7 +29,7 @@ struct Slot {
     bytes: AtomicU64,
 }
 
-/// The finest level of a tile set as a [`Shape`]: vertex `(x, z)` at world
+/// One level of a tile set as a [`Shape`]: vertex `(x, z)` at world
 /// `(x, height, z) * spacing` (`spacing = root_size / 2^level`), so the set's own
 /// coordinates, which a scene's transform places. Rays walk a BVH over the tiles' boxes
 /// (from the index's height ranges) front to back and each tile's mesh through its
@@ -56,15 +56,29 @@ pub struct TileSetShape {
 }
 
 impl TileSetShape {
-    /// The finest level of the tile set in `dir`, keeping at most `budget` bytes of meshes.
-    /// Reads the index and checks that every tile's file is there; tiles are read later.
-    pub fn open(dir: &Path, budget: u64) -> Result<TileSetShape, TileError> {
+    /// Level `level` (by default the finest) of the tile set in `dir`, keeping at most
+    /// `budget` bytes of meshes. Reads the index and checks that every tile's file is
+    /// there; tiles are read later.
+    pub fn open(dir: &Path, level: Option<u32>, budget: u64) -> Result<TileSetShape, TileError> {
         let index = TileSetIndex::read(dir)?;
-        let finest = index
-            .levels
-            .iter()
-            .max_by_key(|l| l.level)
-            .expect("an index has a level");
+        let finest = match level {
+            None => index
+                .levels
+                .iter()
+                .max_by_key(|l| l.level)
+                .expect("an index has a level"),
+            Some(l) => index.level(l).ok_or_else(|| {
+                let have: Vec<String> = index.levels.iter().map(|l| l.level.to_string()).collect();
+                TileError::Spec {
+                    field: "level".into(),
+                    reason: format!(
+                        "the tile set {} has levels {}, not {l}",
+                        dir.display(),
+                        have.join(", ")
+                    ),
+                }
+            })?,
+        };
         let tiles = finest.tiles.clone();
         if tiles.is_empty() {
             return Err(TileError::Tile {

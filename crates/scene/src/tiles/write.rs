@@ -8,6 +8,8 @@ use glam::DVec3;
 use rayon::prelude::*;
 use texfrac_fractal::{TerrainParams, Tile, TileWindow, grid_mesh};
 
+use crate::{MeshFormat, write_mesh};
+
 use super::format::{TilePlace, geotiff_bytes, glb_bytes, png16_bytes};
 use super::{
     INDEX_FILE, INDEX_VERSION, LevelRecord, Quantisation, TerrainRecord, TileEntry, TileError,
@@ -37,6 +39,8 @@ pub struct TileSetSpec {
     /// The heights `png16` codes span; by default the range the coarse levels give, widened
     /// by [`Tile::refinement_bound`].
     pub height_range: Option<(f64, f64)>,
+    /// Heights below this are raised to it (a flat sea), in every tile alike.
+    pub sea_level: Option<f64>,
 }
 
 impl TileSetSpec {
@@ -51,6 +55,7 @@ impl TileSetSpec {
             extent: TileWindow::square(0, 0, n),
             lod: 0,
             height_range: None,
+            sea_level: None,
         }
     }
 }
@@ -113,6 +118,12 @@ fn check_spec(spec: &TileSetSpec) -> Result<(), TileError> {
             ),
         ));
     }
+    if let Some(sea) = spec.sea_level.filter(|s| !s.is_finite()) {
+        return Err(spec_error(
+            "sea_level",
+            format!("must be finite, got {sea}"),
+        ));
+    }
     if let Some((lo, hi)) = spec.height_range
         && !(lo.is_finite() && hi.is_finite() && lo < hi)
     {
@@ -150,7 +161,8 @@ fn quantisation(spec: &TileSetSpec) -> Result<Quantisation, TileError> {
                 Tile::generate(&p, window).map_err(|e| spec_error(e.field(), e.to_string()))?;
             let (lo, hi) = tile.range();
             let b = Tile::refinement_bound(&spec.terrain, level);
-            (lo - b, hi + b)
+            let sea = spec.sea_level.unwrap_or(f64::NEG_INFINITY);
+            ((lo - b).max(sea), (hi + b).max(sea))
         }
     };
     let scale = ((hi - lo) / 65535.0).max(f64::MIN_POSITIVE);
@@ -264,9 +276,15 @@ fn write_levels(
             path: path.clone(),
             reason: e.to_string(),
         })?;
-        let p = TerrainParams {
-            levels: level,
-            ..spec.terrain
+        let maker = Maker {
+            p: TerrainParams {
+                levels: level,
+                ..spec.terrain
+            },
+            format: spec.format,
+            quant,
+            sea_level: spec.sea_level,
+            clamped: &clamped,
         };
         let place = |window| TilePlace {
             spacing: spec.root_size / 2f64.powi(level as i32),
@@ -279,14 +297,7 @@ fn write_levels(
                     return Err(TileError::Cancelled);
                 }
                 let file = format!("{folder}/{}_{}.{}", w.x0, w.z0, spec.format.extension());
-                let entry = write_tile(
-                    &p,
-                    spec.format,
-                    &place(w),
-                    quant,
-                    &staging.join(&file),
-                    &clamped,
-                )?;
+                let entry = maker.write(&place(w), &staging.join(&file))?;
                 progress((w.width() * w.depth()) as u64);
                 Ok(TileEntry { file, ..entry })
             })
@@ -308,6 +319,7 @@ fn write_levels(
             h: t.h,
             sigma: t.sigma,
             schedule: t.schedule.name().to_string(),
+            sea_level: spec.sea_level,
         },
         root_size: spec.root_size,
         format: spec.format,
@@ -318,121 +330,139 @@ fn write_levels(
     Ok((index, report))
 }
 
-/// Makes and writes one tile; its entry has the stored heights' range (the file name is
-/// the caller's).
-fn write_tile(
-    p: &TerrainParams,
+/// What every tile of a level is made with.
+struct Maker<'a> {
+    p: TerrainParams,
     format: TileFormat,
-    place: &TilePlace,
     quant: Option<Quantisation>,
-    path: &Path,
-    clamped: &AtomicU64,
-) -> Result<TileEntry, TileError> {
-    let w = place.window;
-    let fractal = |e: texfrac_fractal::FractalError| spec_error(e.field(), e.to_string());
-    let range = |v: &mut dyn Iterator<Item = f64>| {
-        v.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
-            (lo.min(h), hi.max(h))
-        })
-    };
-    let (bytes, (min, max)) = if format.is_heightmap() {
-        let heights = Tile::generate(p, w).map_err(fractal)?.into_heights();
-        match format {
+    sea_level: Option<f64>,
+    clamped: &'a AtomicU64,
+}
+
+impl Maker<'_> {
+    /// The (flooded) heights of window `w`.
+    fn heights(&self, w: TileWindow) -> Result<Vec<f64>, TileError> {
+        let mut h = Tile::generate(&self.p, w)
+            .map_err(|e| spec_error(e.field(), e.to_string()))?
+            .into_heights();
+        if let Some(sea) = self.sea_level {
+            h.iter_mut().for_each(|v| *v = v.max(sea));
+        }
+        Ok(h)
+    }
+
+    /// Makes and writes one tile; its entry has the stored heights' range (the file name
+    /// is the caller's).
+    fn write(&self, place: &TilePlace, path: &Path) -> Result<TileEntry, TileError> {
+        let w = place.window;
+        let io = |e: String| TileError::Io {
+            path: path.to_path_buf(),
+            reason: e,
+        };
+        let (bytes, stored) = match self.format {
             TileFormat::Png16 => {
-                let q = quant.expect("png16 has a quantisation");
-                let mut over = 0;
-                let codes: Vec<u16> = heights
-                    .iter()
-                    .map(|&h| {
-                        let (c, out) = q.encode(h);
-                        over += u64::from(out);
-                        c
-                    })
-                    .collect();
-                clamped.fetch_add(over, Ordering::Relaxed);
-                let r = range(&mut codes.iter().map(|&c| q.decode(c)));
-                (png16_bytes(&codes, place, &q, p.levels), r)
+                let q = self.quant.expect("png16 has a quantisation");
+                let (mut over, mut codes) = (0, Vec::new());
+                for h in self.heights(w)? {
+                    let (c, out) = q.encode(h);
+                    over += u64::from(out);
+                    codes.push(c);
+                }
+                self.clamped.fetch_add(over, Ordering::Relaxed);
+                let stored: Vec<f64> = codes.iter().map(|&c| q.decode(c)).collect();
+                (png16_bytes(&codes, place, &q, self.p.levels), stored)
             }
-            _ => {
-                let stored: Vec<f32> = heights.iter().map(|&h| h as f32).collect();
-                let r = range(&mut stored.iter().map(|&v| f64::from(v)));
-                if format == TileFormat::Exr {
+            TileFormat::Exr | TileFormat::Tiff => {
+                let values: Vec<f32> = self.heights(w)?.iter().map(|&h| h as f32).collect();
+                let stored: Vec<f64> = values.iter().map(|&v| f64::from(v)).collect();
+                if self.format == TileFormat::Exr {
+                    let size = (w.width() as u32, w.depth() as u32);
                     texfrac_framebuffer::write_exr_channels(
                         path,
-                        w.width() as u32,
-                        w.depth() as u32,
-                        &[("Y", &stored)],
+                        size.0,
+                        size.1,
+                        &[("Y", &values)],
                     )
-                    .map_err(|e| TileError::Io {
-                        path: path.to_path_buf(),
-                        reason: e.to_string(),
-                    })?;
-                    return Ok(entry(w, r));
+                    .map_err(|e| io(e.to_string()))?;
+                    return Ok(entry(w, &stored));
                 }
-                (geotiff_bytes(&stored, place), r)
+                (geotiff_bytes(&values, place), stored)
             }
-        }
-    } else {
-        // One ring of vertices around the tile lends its heights to the border normals.
+            TileFormat::Glb | TileFormat::Obj | TileFormat::Ply => {
+                let mesh = self.mesh(place)?;
+                let stored: Vec<f64> = mesh.positions.iter().map(|p| f64::from(p[1])).collect();
+                if self.format == TileFormat::Glb {
+                    (
+                        glb_bytes(&mesh, place, &format!("tile {} {}", w.x0, w.z0)),
+                        stored,
+                    )
+                } else {
+                    let comment = format!(
+                        "texfrac terrain tile x0={} z0={} level={}",
+                        w.x0, w.z0, self.p.levels
+                    );
+                    let format = if self.format == TileFormat::Obj {
+                        MeshFormat::Obj
+                    } else {
+                        MeshFormat::Ply
+                    };
+                    write_mesh(
+                        path,
+                        format,
+                        &comment,
+                        &mesh.positions,
+                        &mesh.normals,
+                        &mesh.triangles,
+                    )
+                    .map_err(|e| io(e.to_string()))?;
+                    return Ok(entry(w, &stored));
+                }
+            }
+        };
+        std::fs::write(path, bytes).map_err(|e| io(e.to_string()))?;
+        Ok(entry(w, &stored))
+    }
+
+    /// The tile's mesh: positions relative to its first vertex for glb (its node places
+    /// it), world positions otherwise. One ring of vertices around the tile lends its
+    /// heights to the border normals, so they are those of the whole terrain's mesh.
+    fn mesh(&self, place: &TilePlace) -> Result<texfrac_fractal::TerrainMesh, TileError> {
+        let w = place.window;
         let halo = TileWindow {
             x0: w.x0 - 1,
             z0: w.z0 - 1,
             nx: w.nx + 2,
             nz: w.nz + 2,
         };
-        let heights = Tile::generate(p, halo).map_err(fractal)?.into_heights();
-        let (ox, oz) = if format == TileFormat::Glb {
+        let heights = self.heights(halo)?;
+        let (ox, oz) = if self.format == TileFormat::Glb {
             (0, 0)
         } else {
             (w.x0, w.z0)
         };
         let s = place.spacing;
-        let mesh = grid_mesh(&heights, halo.width(), halo.depth(), 1, |i, j, y| {
-            DVec3::new(
-                (ox + i as i64 - 1) as f64 * s,
-                y,
-                (oz + j as i64 - 1) as f64 * s,
-            )
-        });
-        let r = range(&mut mesh.positions.iter().map(|p| f64::from(p[1])));
-        if format == TileFormat::Glb {
-            (
-                glb_bytes(&mesh, place, &format!("tile {} {}", w.x0, w.z0)),
-                r,
-            )
-        } else {
-            let comment = format!(
-                "texfrac terrain tile x0={} z0={} level={}",
-                w.x0, w.z0, p.levels
-            );
-            let mesh_format = if format == TileFormat::Obj {
-                crate::MeshFormat::Obj
-            } else {
-                crate::MeshFormat::Ply
-            };
-            crate::write_mesh(
-                path,
-                mesh_format,
-                &comment,
-                &mesh.positions,
-                &mesh.normals,
-                &mesh.triangles,
-            )
-            .map_err(|e| TileError::Io {
-                path: path.to_path_buf(),
-                reason: e.to_string(),
-            })?;
-            return Ok(entry(w, r));
-        }
-    };
-    std::fs::write(path, bytes).map_err(|e| TileError::Io {
-        path: path.to_path_buf(),
-        reason: e.to_string(),
-    })?;
-    Ok(entry(w, (min, max)))
+        Ok(grid_mesh(
+            &heights,
+            halo.width(),
+            halo.depth(),
+            1,
+            |i, j, y| {
+                DVec3::new(
+                    (ox + i as i64 - 1) as f64 * s,
+                    y,
+                    (oz + j as i64 - 1) as f64 * s,
+                )
+            },
+        ))
+    }
 }
 
-fn entry(w: TileWindow, (min, max): (f64, f64)) -> TileEntry {
+fn entry(w: TileWindow, stored: &[f64]) -> TileEntry {
+    let (min, max) = stored
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &h| {
+            (lo.min(h), hi.max(h))
+        });
     TileEntry {
         file: String::new(),
         x0: w.x0,
