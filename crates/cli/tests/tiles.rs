@@ -1,0 +1,247 @@
+//! `texfrac terrain --tile` and `texfrac terrain check` as users meet them: tile sets that
+//! are the same bytes on any thread count, exit codes, the checker catching a tile of
+//! another seed, bad flags refused with nothing written, and a scene rendering a tile set.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn texfrac(args: &[&str], dir: &Path, threads: &str) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_texfrac"))
+        .args(args)
+        .env("RAYON_NUM_THREADS", threads)
+        .current_dir(dir)
+        .output()
+        .expect("run texfrac")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+const TILES: &[&str] = &[
+    "terrain", "--h", "0.8", "--levels", "8", "--seed", "2", "--tile", "64", "--lod", "1",
+];
+
+fn write(dir: &Path, out: &str, extra: &[&str], threads: &str) -> Output {
+    let mut args = TILES.to_vec();
+    args.extend(extra);
+    args.extend(["--out", out]);
+    texfrac(&args, dir, threads)
+}
+
+/// Every file of a folder, by relative name.
+fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    for level in std::fs::read_dir(dir).unwrap() {
+        let p = level.unwrap().path();
+        if p.is_dir() {
+            out.extend(contents(&p).into_iter().map(|(n, b)| {
+                (
+                    format!("{}/{n}", p.file_name().unwrap().to_string_lossy()),
+                    b,
+                )
+            }));
+        } else {
+            out.push((
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            ));
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn tile_sets_are_the_same_bytes_on_any_thread_count_and_check_clean() {
+    let dir = tempfile::tempdir().unwrap();
+    for format in ["png16", "tiff", "glb"] {
+        let (a, b) = (format!("{format}-1"), format!("{format}-2"));
+        for (out, threads) in [(&a, "1"), (&b, "2")] {
+            let o = write(dir.path(), out, &["--format", format], threads);
+            assert!(o.status.success(), "{}", text(&o));
+        }
+        let files = contents(&dir.path().join(&a));
+        assert_eq!(files.len(), 16 + 4 + 1, "{format}");
+        assert_eq!(
+            files,
+            contents(&dir.path().join(&b)),
+            "{format} differs between 1 and 2 threads"
+        );
+        let o = texfrac(&["terrain", "check", &a], dir.path(), "2");
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+        assert!(
+            text(&o).contains("20 tiles: 28 shared edges"),
+            "{}",
+            text(&o)
+        );
+        assert!(text(&o).contains("0 mismatched; "), "{}", text(&o));
+    }
+}
+
+/// A tile written for another seed, swapped in: the check exits 1 and names it.
+#[test]
+fn the_check_fails_on_a_tile_of_another_terrain() {
+    let dir = tempfile::tempdir().unwrap();
+    for (out, seed) in [("good", "2"), ("other", "3")] {
+        let mut args = TILES.to_vec();
+        args[6] = seed;
+        args.extend(["--out", out]);
+        assert!(texfrac(&args, dir.path(), "2").status.success());
+    }
+    std::fs::copy(
+        dir.path().join("other/L8/64_128.png"),
+        dir.path().join("good/L8/64_128.png"),
+    )
+    .unwrap();
+    let o = texfrac(&["terrain", "check", "good"], dir.path(), "2");
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("L8/64_128.png"), "{}", text(&o));
+    let o = texfrac(&["terrain", "check", "nowhere"], dir.path(), "2");
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("nowhere/tiles.json"), "{}", text(&o));
+}
+
+#[test]
+fn bad_tile_flags_exit_2_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["--format", "jpeg"],
+            "--format: unknown tile format `jpeg`",
+        ),
+        (&["--extent", "1", "0", "64", "64"], "--extent"),
+        (&["--extent", "0", "0", "-4", "64"], "--extent"),
+        (&["--height-range", "1", "0"], "--height-range"),
+        (&["--lod", "9"], "--lod"),
+    ];
+    for (extra, needle) in cases {
+        let o = write(dir.path(), "set", extra, "2");
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", text(&o));
+        assert!(text(&o).contains(needle), "{extra:?}: {}", text(&o));
+        assert!(
+            std::fs::read_dir(dir.path()).unwrap().next().is_none(),
+            "{extra:?} left something"
+        );
+    }
+    std::fs::create_dir(dir.path().join("used")).unwrap();
+    std::fs::write(dir.path().join("used/mine.txt"), "x").unwrap();
+    let o = write(dir.path(), "used", &[], "2");
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("not empty"), "{}", text(&o));
+}
+
+/// With --sea-level the printed range is the flooded one.
+#[test]
+fn the_printed_range_is_after_the_flood() {
+    let dir = tempfile::tempdir().unwrap();
+    for args in [
+        vec![
+            "terrain",
+            "--h",
+            "0.8",
+            "--levels",
+            "6",
+            "--sea-level",
+            "0.05",
+            "--out",
+            "t.ply",
+        ],
+        vec![
+            "terrain",
+            "--h",
+            "0.8",
+            "--levels",
+            "6",
+            "--sea-level",
+            "0.05",
+            "--tile",
+            "32",
+            "--out",
+            "set",
+        ],
+    ] {
+        let o = texfrac(&args, dir.path(), "2");
+        assert!(o.status.success(), "{}", text(&o));
+        assert!(text(&o).contains("heights 0.0500 to"), "{}", text(&o));
+    }
+}
+
+/// A scene naming a tile set renders it; the priority renderer and the exporters refuse
+/// it by name.
+#[test]
+fn scenes_render_tile_sets_and_refuse_them_elsewhere() {
+    let dir = tempfile::tempdir().unwrap();
+    assert!(
+        write(dir.path(), "set", &["--format", "exr", "--size", "2"], "2")
+            .status
+            .success()
+    );
+    let scene = r#"
+[camera]
+eye = [1.0, 1.5, 3.5]
+look_at = [1.0, 0.0, 1.0]
+fov_deg = 45.0
+[render]
+width = 64
+height = 48
+[[light]]
+type = "directional"
+direction = [-0.5, -1.0, -0.3]
+[material.m]
+[[object]]
+name = "land"
+shape = "terrain"
+tiles = "set"
+level = 7
+material = "m"
+"#;
+    std::fs::write(dir.path().join("s.toml"), scene).unwrap();
+    let o = texfrac(&["render", "s.toml", "--out", "a.png"], dir.path(), "2");
+    assert!(o.status.success(), "{}", text(&o));
+    let img = texfrac_framebuffer::Rgb8Image::load_png(&dir.path().join("a.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (64, 48));
+    for (args, needle) in [
+        (
+            &[
+                "render",
+                "s.toml",
+                "--out",
+                "b.png",
+                "--renderer",
+                "priority",
+            ][..],
+            "tile set",
+        ),
+        (&["export", "s.toml", "--pov", "b.pov"][..], "tile set"),
+    ] {
+        let o = texfrac(args, dir.path(), "2");
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        assert!(text(&o).contains(needle), "{args:?}: {}", text(&o));
+        assert!(!dir.path().join("b.png").exists() && !dir.path().join("b.pov").exists());
+    }
+    std::fs::write(
+        dir.path().join("bad.toml"),
+        scene.replace("level = 7", "level = 5"),
+    )
+    .unwrap();
+    let o = texfrac(&["render", "bad.toml", "--out", "c.png"], dir.path(), "2");
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("level") && text(&o).contains("has levels 8, 7"),
+        "{}",
+        text(&o)
+    );
+    std::fs::write(
+        dir.path().join("bad2.toml"),
+        scene.replace("level = 7", "h = 0.5"),
+    )
+    .unwrap();
+    let o = texfrac(&["render", "bad2.toml", "--out", "c.png"], dir.path(), "2");
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("object[0].h"), "{}", text(&o));
+}
