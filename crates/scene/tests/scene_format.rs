@@ -43,8 +43,12 @@ fn lines(t: &Table, key: &Key) -> String {
     if let Some((tag, name)) = kind.and_then(|k| k.kind) {
         out.push(format!("{tag} = \"{name}\""));
     }
+    // A terrain from a tile set takes none of the generator's keys.
+    let from_tiles = key.name == "tiles" || key.name == "level";
+    let tiles = kind.and_then(|k| k.keys.iter().find(|k| k.name == "tiles"));
     let keys = required(common.keys)
-        .chain(kind.into_iter().flat_map(|k| required(k.keys)))
+        .chain(kind.into_iter().filter(|_| !from_tiles).flat_map(|k| required(k.keys)))
+        .chain(tiles.filter(|_| from_tiles))
         .chain([key]);
     for k in keys {
         let line = format!("{} = {}", k.name, k.example);
@@ -92,6 +96,19 @@ fn every_key_example_is_accepted_where_the_schema_puts_it() {
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
     )
     .unwrap();
+    // The tile set the `tiles` and `level` examples name: levels 6 and 5.
+    let terrain = texfrac_fractal::TerrainParams {
+        levels: 6,
+        h: 0.8,
+        sigma: 0.3,
+        schedule: texfrac_fractal::Schedule::Paper,
+        seed: 1,
+    };
+    let spec = texfrac_scene::tiles::TileSetSpec {
+        lod: 1,
+        ..texfrac_scene::tiles::TileSetSpec::new(terrain, texfrac_scene::tiles::TileFormat::Png16, 32)
+    };
+    texfrac_scene::tiles::write_tile_set(&spec, &dir.path().join("island"), &|_| {}, &|| false).unwrap();
     let mut checked = 0;
     for t in TABLES {
         for key in t.keys {

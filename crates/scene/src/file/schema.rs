@@ -332,14 +332,14 @@ pub const TABLES: &[Table] = &[
         keys: &[
             key("center", VEC3, "[0.0, 0.0, 0.0]", "finite", "Centre of the square (heights add to its y).", "[0.0, 0.0, 0.0]"),
             key("size", PAIR, "[1.0, 1.0]", "each finite, > 0", "Extents along x and z.", "[4.0, 4.0]"),
-            key("h", "float", "required without `tiles`", "strictly between 0 and 1", "Hurst exponent (smaller is rougher).", "0.8"),
-            key("levels", "integer", "required without `tiles`", "1 to 10 (2 x 4^levels triangles)", "Subdivision levels.", "5"),
+            key("h", "float", "required", "strictly between 0 and 1", "Hurst exponent (smaller is rougher); not with `tiles`, as none of these keys but `level`.", "0.8"),
+            key("levels", "integer", "required", "1 to 10 (2 x 4^levels triangles)", "Subdivision levels (not with `tiles`).", "5"),
             key("seed", "integer", "0", ">= 0", "Seed; each edge's random number is keyed by it.", "1"),
             key("sigma", "float", "0.25", "finite, > 0", "Spread of the first displacement.", "0.25"),
             key("schedule", "string", "\"paper\"", "`paper` or `exact`", "Variance schedule of the displacements.", "\"paper\""),
             key("sea_level", "float", "none", "finite", "Height below which the terrain is flooded flat.", "0.0"),
             key("tiles", "string", "none", "a tile-set folder (with its tiles.json) relative to the scene file; alone but for `level` and the object's own keys", "A tile set to render instead of generating a terrain: vertex (x, z) of level L at (x, height, z) * root_size / 2^L, placed by the object's transform.", "\"island\""),
-            key("level", "integer", "the finest", "a level of the tile set", "Which level of detail of `tiles` to render.", "12"),
+            key("level", "integer", "the finest", "a level of the tile set", "Which level of detail of `tiles` to render.", "5"),
         ],
     },
     Table {
