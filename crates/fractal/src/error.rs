@@ -3,7 +3,11 @@
 /// Largest `levels` of a 2-D grid generator (a 4097 x 4097 grid of f64, 128 MiB).
 pub const MAX_GRID_LEVELS: u32 = 12;
 
-/// Largest `levels` of a 1-D trace (2^24 + 1 samples, 128 MiB).
+/// Largest `levels` of a 1-D trace (2^24 + 1 samples, 128 MiB of output). The midpoint
+/// generator needs little more (138 MB resident for `texfrac fbm` at the cap); the exact
+/// generator's circulant embedding holds two `2^25`-point complex buffers (the spectrum,
+/// transformed in place, and the FFT's scratch) and the FFT's twiddles: 1.5 GiB resident
+/// at the cap (measured: 1,579,008 KiB peak for `texfrac fbm --method exact --levels 24`).
 pub const MAX_TRACE_LEVELS: u32 = 24;
 
 /// Largest `levels` of a terrain (2 x 4^12 = 33.5 million triangles, about 0.9 GiB).

@@ -24,7 +24,9 @@ pub fn fgn_autocovariance(h: f64, k: f64) -> f64 {
 /// in practice; a negative one is reported as [`FractalError::Embedding`]); the real part
 /// of the FFT of `sqrt(eigenvalue / 2n)` times complex Gaussians (one PCG64 stream seeded
 /// by `seed`) is noise with exactly that covariance. The noise is scaled by
-/// `sigma n^-h` and summed. This is the oracle that estimators are validated on.
+/// `sigma n^-h` and summed. This is the oracle that estimators are validated on. Memory:
+/// about `96 n` bytes at the peak (1.5 GiB at the cap of 24 levels; see
+/// [`MAX_TRACE_LEVELS`]).
 ///
 /// ```
 /// let x = texfrac_fractal::exact_fbm_1d(12, 0.3, 1.0, 7).unwrap();
@@ -42,11 +44,13 @@ pub fn exact_fbm_1d(levels: u32, h: f64, sigma: f64, seed: u64) -> Result<Vec<f6
         })
         .collect();
     let fft = FftPlanner::<f64>::new().plan_fft_forward(m);
-    fft.process(&mut row);
+    let mut scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
+    fft.process_with_scratch(&mut row, &mut scratch);
     let largest = row.iter().map(|c| c.re).fold(0.0, f64::max);
+    // The eigenvalues become the weighted Gaussians in place, and both transforms share
+    // one scratch buffer: two buffers of `2n` complex values, the least this method needs.
     let mut g = Gaussians::new(seed);
-    let mut w: Vec<Complex64> = Vec::with_capacity(m);
-    for c in &row {
+    for c in row.iter_mut() {
         let lambda = c.re;
         // Rounding leaves eigenvalues that are zero in exact arithmetic at about 1e-16 of
         // the largest, of either sign; anything more negative is a real failure.
@@ -55,9 +59,11 @@ pub fn exact_fbm_1d(levels: u32, h: f64, sigma: f64, seed: u64) -> Result<Vec<f6
         }
         let a = (lambda.max(0.0) / m as f64).sqrt();
         let (re, im) = (g.next(), g.next());
-        w.push(Complex64::new(a * re, a * im));
+        *c = Complex64::new(a * re, a * im);
     }
-    fft.process(&mut w);
+    fft.process_with_scratch(&mut row, &mut scratch);
+    drop(scratch);
+    let w = row;
     let scale = sigma * (n as f64).powf(-h);
     let mut x = Vec::with_capacity(n + 1);
     let mut acc = 0.0;
