@@ -20,9 +20,12 @@
 //! - the texture filters on every figure with textures or bumps (`filters.rs`): RMS and
 //!   share over 8 codes against a 1024-sample render of the point-sampled scene, for
 //!   texfrac filtered and point-sampled and POV-Ray at 1 and 16 samples, and the
-//!   filters' cost against point lookups.
+//!   filters' cost against point lookups;
+//! - terrain tile sets at levels 12, 14 and 16 (`tiles.rs`): vertices a second against the
+//!   in-core terrain, peak resident memory, growth exponent.
 
 mod filters;
+mod tiles;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -173,6 +176,10 @@ fn main() {
     // `tools/bench filters` runs the texture-filter rows alone.
     if std::env::args().nth(2).as_deref() == Some("filters") {
         return report(&dir, &filters::rows(&dir));
+    }
+    // `tools/bench tiles`: the tile-set rows alone.
+    if std::env::args().nth(2).as_deref() == Some("tiles") {
+        return report(&dir, &tiles::rows(&texfrac, &dir));
     }
     let mut rows: Vec<Row> = Vec::new();
     let figures_dir = PathBuf::from("crates/scene/figures");
@@ -331,6 +338,7 @@ fn main() {
         "growth exponent, time against triangles (levels 8 to 12)".into(),
         slope(&pts),
     ));
+    rows.extend(tiles::rows(&texfrac, &dir));
     let mut pts = Vec::new();
     for levels in [14u32, 16, 18, 20] {
         let t = best_of(3, || {

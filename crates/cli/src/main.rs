@@ -140,7 +140,9 @@ enum Command {
         /// Scale: the standard deviation of the increment over the whole interval.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         sigma: f64,
-        /// Variance schedule of midpoint displacement (default exact).
+        /// Variance schedule of midpoint displacement (default exact: traces are measured
+        /// against fBm's statistics; `texfrac terrain` defaults to the paper's, whose
+        /// figures it draws).
         #[arg(long, value_enum)]
         schedule: Option<ScheduleArg>,
         /// Generator.
@@ -277,7 +279,8 @@ struct TerrainArgs {
     /// Side of a root square, world units (the single mesh is centred on the origin).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     size: f64,
-    /// Variance schedule: the paper's (l/2)^(2h), or the exact conditional variance.
+    /// Variance schedule: the paper's (l/2)^(2h) (the default: the paper's figures), or
+    /// the exact conditional variance (the default of `texfrac fbm`; see --help).
     #[arg(long, value_enum, default_value = "paper")]
     schedule: ScheduleArg,
     /// Raise everything below this height to it (a flat sea, so coastlines show).

@@ -47,7 +47,11 @@ fn lines(t: &Table, key: &Key) -> String {
     let from_tiles = key.name == "tiles" || key.name == "level";
     let tiles = kind.and_then(|k| k.keys.iter().find(|k| k.name == "tiles"));
     let keys = required(common.keys)
-        .chain(kind.into_iter().filter(|_| !from_tiles).flat_map(|k| required(k.keys)))
+        .chain(
+            kind.into_iter()
+                .filter(|_| !from_tiles)
+                .flat_map(|k| required(k.keys)),
+        )
         .chain(tiles.filter(|_| from_tiles))
         .chain([key]);
     for k in keys {
@@ -106,9 +110,14 @@ fn every_key_example_is_accepted_where_the_schema_puts_it() {
     };
     let spec = texfrac_scene::tiles::TileSetSpec {
         lod: 1,
-        ..texfrac_scene::tiles::TileSetSpec::new(terrain, texfrac_scene::tiles::TileFormat::Png16, 32)
+        ..texfrac_scene::tiles::TileSetSpec::new(
+            terrain,
+            texfrac_scene::tiles::TileFormat::Png16,
+            32,
+        )
     };
-    texfrac_scene::tiles::write_tile_set(&spec, &dir.path().join("island"), &|_| {}, &|| false).unwrap();
+    texfrac_scene::tiles::write_tile_set(&spec, &dir.path().join("island"), &|_| {}, &|| false)
+        .unwrap();
     let mut checked = 0;
     for t in TABLES {
         for key in t.keys {

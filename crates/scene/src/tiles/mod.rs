@@ -3,12 +3,12 @@
 //! (`tiles.json`), a checker of shared edges and levels of detail, and a shape that
 //! ray-traces a tile set larger than memory.
 //!
-//! Every tile is made from its own ancestry ([`texfrac_fractal::Tile`]), so tiles are
+//! Every tile is made from its own ancestry ([`crate::fractal::Tile`]), so tiles are
 //! independent: they can be written in any order, on any number of threads or machines,
 //! and neighbours share their edge vertices bit for bit, with no skirts.
 //!
 //! ```
-//! use texfrac_fractal::{Schedule, TerrainParams};
+//! use texfrac_scene::fractal::{Schedule, TerrainParams};
 //! use texfrac_scene::tiles::{TileFormat, TileSetSpec, check_tile_sets, write_tile_set};
 //!
 //! let dir = std::env::temp_dir().join(format!("texfrac-doc-tiles-{}", std::process::id()));

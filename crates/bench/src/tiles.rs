@@ -1,0 +1,103 @@
+//! Tile-set rows: `texfrac terrain --tile 1024` at levels 12, 14 and 16 (png16, level 16
+//! written to `target/bench/` and deleted), each run as its own process so its peak
+//! resident memory is its own: vertices a second against the in-core level-12 terrain
+//! measured in this run, peak memory (whole and a vertex) and the growth exponent of time
+//! against vertices. `tools/bench tiles` runs these rows alone.
+
+use std::path::Path;
+use std::process::Command;
+
+use crate::{Row, best_of, linear, slope, timed};
+
+/// What one `texfrac terrain --tile` run printed: vertices, M vertices/s, peak MiB.
+fn tile_run(texfrac: &Path, dir: &Path, levels: u32) -> (u64, f64, f64) {
+    let out = dir.join(format!("tiles-L{levels}"));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = Command::new(texfrac)
+        .args([
+            "terrain", "--h", "0.8", "--sigma", "0.3", "--seed", "1", "--tile", "1024",
+        ])
+        .args([
+            "--levels",
+            &levels.to_string(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .expect("texfrac runs");
+    let text = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{text}");
+    std::fs::remove_dir_all(&out).expect("the tile set is removed");
+    let number_before = |unit: &str| -> f64 {
+        let at = text
+            .find(unit)
+            .unwrap_or_else(|| panic!("no `{unit}` in {text}"));
+        let head = text[..at].trim_end();
+        let start = head
+            .rfind(|c: char| c == ' ' || c == ',')
+            .map_or(0, |k| k + 1);
+        head[start..]
+            .parse()
+            .unwrap_or_else(|_| panic!("no number before `{unit}` in {text}"))
+    };
+    (
+        number_before(" vertices at") as u64,
+        number_before("M vertices/s"),
+        number_before("MiB"),
+    )
+}
+
+pub fn rows(texfrac: &Path, dir: &Path) -> Vec<Row> {
+    // The peer: the in-core level-12 terrain and its mesh, in this process.
+    let p = texfrac_fractal::TerrainParams::reference(12);
+    let mut per_vertex = 0.0;
+    let mut vertices = 0.0;
+    let t = best_of(3, || {
+        timed(|| {
+            let m = texfrac_fractal::Terrain::generate(&p).unwrap().mesh(1.0);
+            vertices = m.positions.len() as f64;
+            per_vertex = (m.heap_bytes() + 8 * m.positions.len()) as f64 / vertices;
+        })
+    });
+    let in_core_rate = vertices / t / 1e6;
+    let mut rows = Vec::new();
+    let mut pts = Vec::new();
+    for levels in [12u32, 14, 16] {
+        let mut run = (0, 0.0, 0.0);
+        let wall = timed(|| run = tile_run(texfrac, dir, levels));
+        let (n, rate, peak_mib) = run;
+        eprintln!("bench: tiles at level {levels} done ({wall:.1} s)");
+        pts.push((n as f64, wall));
+        rows.push(Row {
+            group: "tiles",
+            what: format!("level {levels}, 1024-cell png16 tiles: {n} vertices vs in-core L12"),
+            ours: rate,
+            peer: in_core_rate,
+            unit: "M vertices/s",
+            ratio: rate / in_core_rate,
+            target: if levels == 16 {
+                ">= 40 M vertices/s".into()
+            } else {
+                String::new()
+            },
+            met: (levels == 16).then_some(rate >= 40.0),
+        });
+        let bytes = peak_mib * (1u64 << 20) as f64 / n as f64;
+        rows.push(Row {
+            group: "tiles",
+            what: format!("level {levels}: peak resident MiB ({bytes:.3} B a vertex) vs in-core L12 B a vertex"),
+            ours: peak_mib,
+            peer: per_vertex,
+            unit: "MiB",
+            ratio: bytes / per_vertex,
+            target: if levels == 16 { "< 1024 MiB, < 64 B a vertex".into() } else { "< 64 B a vertex".into() },
+            met: Some(bytes < 64.0 && (levels != 16 || peak_mib < 1024.0)),
+        });
+    }
+    rows.push(linear(
+        "tiles",
+        "growth exponent, wall time against vertices (levels 12, 14, 16)".into(),
+        slope(&pts),
+    ));
+    rows
+}
