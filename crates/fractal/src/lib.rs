@@ -17,7 +17,10 @@
 //! - **2-D fBm**: [`midpoint_2d`] (diamond-square), [`spectral_2d`] (spectral synthesis,
 //!   crease-free) and [`periodic_midpoint_2d`] (seamless, for bump tables).
 //! - **Terrain**: [`Terrain`], the paper's triangle midpoint subdivision with vertical
-//!   displacements, crack-free by construction, as an indexed [`TerrainMesh`].
+//!   displacements, crack-free by construction, as an indexed [`TerrainMesh`]; and
+//!   [`Tile`], any window of any level (up to 32) of an unbounded plane of root squares,
+//!   made from its own ancestry alone, bit for bit what the same vertices are anywhere
+//!   else (the in-core terrain is root square `(0, 0)`).
 //! - **Dimension**: [`similarity_dimension`] (`D = log N / log(1/r)`), [`box_counting`],
 //!   and Hurst estimators ([`hurst_variogram`], [`hurst_fit`], [`hurst_grid`]) with
 //!   `D = 2 - h` for a graph and `3 - h` for a surface.

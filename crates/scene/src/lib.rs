@@ -10,8 +10,9 @@
 //! terrain), the TOML scene format that is parsed and validated into it (every error names
 //! the file, line, column, field and reason; `docs/scene-format.md` lists every key), mesh
 //! and patch file IO ([`write_mesh`] and the loaders behind `path` keys), the built-in
-//! assets (`builtin:` images and patch files), and the built-in figures and plots
-//! ([`FIGURES`], [`PLOTS`]).
+//! assets (`builtin:` images and patch files), the built-in figures and plots
+//! ([`FIGURES`], [`PLOTS`]), and terrain tile sets ([`tiles`]: written in formats GIS
+//! tools and game engines read, checked, and ray-traced as one shape).
 //!
 //! It must not depend on the renderers (`texfrac-render`), the exporters
 //! (`texfrac-export`) or the command line: they read this model, never the other way.
