@@ -215,6 +215,12 @@ impl TileSetIndex {
             return bad("levels", "holds no level".into());
         }
         for (l, level) in self.levels.iter().enumerate() {
+            if self.levels[..l].iter().any(|o| o.level == level.level) {
+                return bad(
+                    &format!("levels[{l}].level"),
+                    format!("level {} is listed twice", level.level),
+                );
+            }
             let at = |k: usize, f: &str| format!("levels[{l}].tiles[{k}].{f}");
             if level.level == 0 || level.level > texfrac_fractal::MAX_TILE_LEVELS {
                 return bad(

@@ -36,7 +36,7 @@ pub use index::{
     INDEX_FILE, INDEX_VERSION, LevelRecord, Quantisation, TerrainRecord, TileEntry, TileSetIndex,
 };
 pub use shape::{DEFAULT_TILE_BUDGET, MAX_RENDERED_TRIANGLES, TileSetShape};
-pub use write::{MAX_TILE_CELLS, TileSetSpec, WriteReport, write_tile_set};
+pub use write::{MAX_TILE_CELLS, MAX_TILES, TileSetSpec, WriteReport, write_tile_set};
 
 /// Why a tile set could not be written, read or checked.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

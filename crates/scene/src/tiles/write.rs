@@ -19,6 +19,9 @@ use super::{
 /// Most cells along a tile's side.
 pub const MAX_TILE_CELLS: usize = 16_384;
 
+/// Most tiles in one set (their index entries are held in memory).
+pub const MAX_TILES: u64 = 1 << 22;
+
 /// What to write: a terrain's window at its finest level, cut into tiles, with optional
 /// coarser levels of detail over the same ground.
 #[derive(Clone, Debug, PartialEq)]
@@ -91,6 +94,17 @@ fn check_spec(spec: &TileSetSpec) -> Result<(), TileError> {
             "tile",
             format!(
                 "must be 1 to {MAX_TILE_CELLS} cells, got {}",
+                spec.tile_cells
+            ),
+        ));
+    }
+    let across = |n: usize| (n as u64).div_ceil(spec.tile_cells as u64);
+    let tiles = across(spec.extent.nx).saturating_mul(across(spec.extent.nz));
+    if tiles > MAX_TILES {
+        return Err(spec_error(
+            "tile",
+            format!(
+                "{tiles} tiles of {} cells are over the {MAX_TILES} a set can have: use larger tiles",
                 spec.tile_cells
             ),
         ));
