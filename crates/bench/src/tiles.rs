@@ -33,9 +33,7 @@ fn tile_run(texfrac: &Path, dir: &Path, levels: u32) -> (u64, f64, f64) {
             .find(unit)
             .unwrap_or_else(|| panic!("no `{unit}` in {text}"));
         let head = text[..at].trim_end();
-        let start = head
-            .rfind(|c: char| c == ' ' || c == ',')
-            .map_or(0, |k| k + 1);
+        let start = head.rfind([' ', ',']).map_or(0, |k| k + 1);
         head[start..]
             .parse()
             .unwrap_or_else(|_| panic!("no number before `{unit}` in {text}"))

@@ -118,7 +118,10 @@ fn bad_tile_flags_exit_2_and_write_nothing() {
         (&["--extent", "0", "0", "-4", "64"], "--extent"),
         (&["--height-range", "1", "0"], "--height-range"),
         (&["--lod", "9"], "--lod"),
-        (&["--extent", "0", "0", "1073741824", "1073741824"], "--tile: 281474976710656 tiles"),
+        (
+            &["--extent", "0", "0", "1073741824", "1073741824"],
+            "--tile: 281474976710656 tiles",
+        ),
     ];
     for (extra, needle) in cases {
         let o = write(dir.path(), "set", extra, "2");
