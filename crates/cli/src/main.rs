@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use texfrac_fractal::{FractalError, Schedule, Terrain, TerrainParams};
+use texfrac_fractal::{FbmMethod, FbmSpec, FractalError, Schedule, Terrain, TerrainParams};
 use texfrac_framebuffer::{Framebuffer, PngEncoding, write_atomically};
 use texfrac_render::{Cancel, Control, RenderError, Renderer, Step};
 use texfrac_scene::{
@@ -761,43 +761,26 @@ struct FbmArgs {
 
 fn fbm(a: FbmArgs, out: &Path) -> Result<(), Failure> {
     check_output(out, "csv", "--out")?;
-    if a.schedule.is_some() && a.method != MethodArg::Midpoint {
-        return Err(bad_input(
-            "--schedule applies to --method midpoint only (the other generators are exact)",
-        ));
-    }
-    // Sizes are checked by the generators themselves, before they allocate.
-    let schedule = a.schedule.map_or(Schedule::Exact, Schedule::from);
+    let spec = FbmSpec {
+        dim: a.dim,
+        method: match a.method {
+            MethodArg::Midpoint => FbmMethod::Midpoint,
+            MethodArg::Exact => FbmMethod::Exact,
+            MethodArg::Spectral => FbmMethod::Spectral,
+        },
+        schedule: a.schedule.map(Schedule::from),
+        levels: a.levels,
+        h: a.h,
+        sigma: a.sigma,
+        seed: a.seed,
+    };
     let start = Instant::now();
-    let values = match (a.dim, a.method) {
-        (1, MethodArg::Midpoint) => {
-            texfrac_fractal::midpoint_1d(a.levels, a.h, a.sigma, schedule, a.seed)
-        }
-        (1, MethodArg::Exact) => texfrac_fractal::exact_fbm_1d(a.levels, a.h, a.sigma, a.seed),
-        (1, MethodArg::Spectral) => {
-            return Err(bad_input(
-                "--method spectral makes 2-D grids: add --dim 2, or use --method exact for an exact 1-D trace",
-            ));
-        }
-        (_, MethodArg::Midpoint) => {
-            texfrac_fractal::midpoint_2d(a.levels, a.h, a.sigma, schedule, a.seed)
-        }
-        (_, MethodArg::Spectral) => texfrac_fractal::spectral_2d(a.levels, a.h, a.sigma, a.seed),
-        (_, MethodArg::Exact) => {
-            return Err(bad_input(
-                "--method exact is 1-D only: use --method spectral for a crease-free 2-D grid",
-            ));
-        }
-    }
-    .map_err(|e| flag_error(&e))?;
+    // Sizes are checked by the generators themselves, before they allocate.
+    let values = spec.generate().map_err(|e| flag_error(&e))?;
     if INTERRUPTED.is_cancelled() {
         return Err(interrupted());
     }
-    let width = if a.dim == 1 {
-        1
-    } else {
-        (1usize << a.levels) + 1
-    };
+    let width = spec.row_len();
     write_atomically(out, |file| {
         use std::io::Write;
         let io = |source| texfrac_framebuffer::FramebufferError::Io {
@@ -823,11 +806,7 @@ fn fbm(a: FbmArgs, out: &Path) -> Result<(), Failure> {
         values.len(),
         a.dim,
         a.h,
-        match a.method {
-            MethodArg::Midpoint => format!("midpoint displacement, {} schedule", schedule.name()),
-            MethodArg::Exact => "exact, circulant embedding".to_owned(),
-            MethodArg::Spectral => "spectral synthesis".to_owned(),
-        },
+        spec.describe(),
         start.elapsed().as_secs_f64()
     ));
     Ok(())

@@ -321,7 +321,7 @@ fn fbm_and_terrain_bad_input_exit_2_and_write_nothing() {
             &[
                 "fbm", "--h", "0.5", "--levels", "4", "--method", "spectral", "--out", "x.csv",
             ],
-            "--dim 2",
+            "--method: spectral synthesis makes 2-D grids: set dim to 2",
         ),
         (
             &["terrain", "--h", "0.5", "--levels", "13", "--out", "x.obj"],

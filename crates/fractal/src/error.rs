@@ -51,6 +51,17 @@ pub enum FractalError {
         "the circulant embedding is not positive semi-definite (eigenvalue {0}); the exact generator cannot be used at this h and size"
     )]
     Embedding(f64),
+    /// A combination of generator, dimension and schedule that does not exist.
+    #[error("{reason}")]
+    Unsupported {
+        /// The parameter to change (`method`, `schedule`).
+        field: &'static str,
+        /// Why, and what to use instead.
+        reason: &'static str,
+    },
+    /// A dimension other than 1 (a trace) or 2 (a grid).
+    #[error("must be 1 (a trace) or 2 (a grid), got {0}")]
+    Dimension(u8),
 }
 
 impl FractalError {
@@ -62,6 +73,8 @@ impl FractalError {
             FractalError::Sigma(_) => "sigma",
             FractalError::Levels { .. } => "levels",
             FractalError::Window { .. } => "window",
+            FractalError::Unsupported { field, .. } => field,
+            FractalError::Dimension(_) => "dim",
         }
     }
 }

@@ -47,6 +47,7 @@ mod error;
 mod escape;
 mod estimate;
 mod exact;
+mod fbm;
 mod lattice;
 mod midpoint;
 mod schedule;
@@ -61,6 +62,7 @@ pub use estimate::{
     similarity_dimension, similarity_dimension_of, surface_dimension,
 };
 pub use exact::{exact_fbm_1d, fgn_autocovariance, spectral_2d};
+pub use fbm::{FbmMethod, FbmSpec};
 pub use lattice::{LATTICE_BITS, MAX_ROOT};
 pub use midpoint::{midpoint_1d, midpoint_2d, periodic_midpoint_2d};
 pub use schedule::{Schedule, keyed_gaussian};
