@@ -67,7 +67,7 @@ pub use lattice::{LATTICE_BITS, MAX_ROOT};
 pub use midpoint::{midpoint_1d, midpoint_2d, periodic_midpoint_2d};
 pub use schedule::{Schedule, keyed_gaussian};
 pub use terrain::{GridVertex, Terrain, TerrainMesh, TerrainParams, grid_mesh, grid_triangles};
-pub use tile::{MAX_TILE_LEVELS, MAX_TILE_VERTICES, Tile, TileWindow};
+pub use tile::{MAX_TILE_LEVELS, MAX_TILE_VERTICES, Tile, TileWindow, height_range};
 
 /// The crate of [`TriangleMesh`](texfrac_geometry::TriangleMesh), which a [`TerrainMesh`]
 /// converts into (`TriangleMesh::try_from(&mesh)`).

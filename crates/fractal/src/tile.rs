@@ -193,8 +193,8 @@ impl Tile {
     }
 }
 
-/// Lowest and highest of `heights`.
-pub(crate) fn height_range(heights: &[f64]) -> (f64, f64) {
+/// Lowest and highest of `heights` (`(inf, -inf)` when empty).
+pub fn height_range(heights: &[f64]) -> (f64, f64) {
     heights
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::DVec3;
 use rayon::prelude::*;
-use texfrac_fractal::{TerrainParams, Tile, TileWindow, grid_mesh};
+use texfrac_fractal::{TerrainParams, Tile, TileWindow, grid_mesh, height_range};
 
 use crate::{MeshFormat, write_mesh};
 
@@ -472,11 +472,7 @@ impl Maker<'_> {
 }
 
 fn entry(w: TileWindow, stored: &[f64]) -> TileEntry {
-    let (min, max) = stored
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &h| {
-            (lo.min(h), hi.max(h))
-        });
+    let (min, max) = height_range(stored);
     TileEntry {
         file: String::new(),
         x0: w.x0,
