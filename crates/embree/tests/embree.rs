@@ -72,11 +72,19 @@ fn embree_primitives_answer() {
     .unwrap();
     let s = b.commit().unwrap();
     let hit = |o: [f64; 3], d: [f64; 3]| s.intersect(o.into(), d.into(), f32::INFINITY);
-    assert_eq!(hit([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]).unwrap().t, 4.0);
-    assert_eq!(hit([3.0, 0.0, 5.0], [0.0, 0.0, -1.0]).unwrap().t, 4.5);
-    assert_eq!(hit([3.1, 5.0, 0.0], [0.0, -1.0, 0.0]).unwrap().t, 4.0); // the cap
+    // Embree computes in f32 with the kernels of the processor it finds, so its distances
+    // are the exact ones only to a few f32 ulps: on an AVX2-only AMD EPYC the sphere's is
+    // 3.9999995, one ulp short of 4, where other machines gave 4 exactly.
+    let near = |t: f32, exact: f32| (t - exact).abs() <= 4.0 * f32::EPSILON * exact;
+    let t = |o, d| hit(o, d).unwrap().t;
+    assert!(near(t([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]), 4.0));
+    assert!(near(t([3.0, 0.0, 5.0], [0.0, 0.0, -1.0]), 4.5));
+    assert!(near(t([3.1, 5.0, 0.0], [0.0, -1.0, 0.0]), 4.0)); // the cap
     let tri = hit([6.2, 0.0, 5.0], [0.0, 0.0, -1.0]).unwrap();
-    assert_eq!((tri.t, tri.geom), (5.0, 2));
+    assert!(near(tri.t, 5.0) && tri.geom == 2);
+    // The geometry ids say which primitive answered: 0 the sphere, 1 the cone.
+    assert_eq!(hit([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]).unwrap().geom, 0);
+    assert_eq!(hit([3.0, 0.0, 5.0], [0.0, 0.0, -1.0]).unwrap().geom, 1);
     assert!(hit([10.0, 10.0, 10.0], [1.0, 0.0, 0.0]).is_none());
     s.check().unwrap();
     assert!(d.version().starts_with("4."));
