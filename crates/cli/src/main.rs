@@ -225,7 +225,8 @@ enum Command {
         /// peer not run); fails where a check got worse than stored by its tolerance.
         #[arg(long, value_name = "DIR")]
         baseline: Option<PathBuf>,
-        /// Write this run as the baseline in --baseline DIR instead.
+        /// Write this run as the baseline in --baseline DIR instead (a scene that
+        /// measures as stored, within the tolerances, keeps its stored entry).
         #[arg(long)]
         update_baseline: bool,
         /// Also write the checks as JUnit XML (one test case a scene and check).

@@ -6,8 +6,9 @@
 //! `texfrac.png` (texfrac's linear 8-bit render), `povray.png` (POV-Ray's, re-encoded so
 //! that no date stamp of POV-Ray's is kept), `mitsuba-aov.exr` and `mitsuba-diffuse.exr`
 //! (Mitsuba's AOVs and its diffuse render summed over the lights, written by texfrac).
-//! Nothing in them depends on the time or the machine's paths, so writing the baseline
-//! again after a run that changed nothing leaves every byte as it was.
+//! Nothing in them depends on the time or the machine's paths, and a case that measures
+//! as stored keeps its stored bytes (see [`write()`]), so writing the baseline again after a
+//! run that changed nothing leaves every byte as it was, on any machine.
 //!
 //! Held against a baseline, a run fails where a check's value is worse than the stored
 //! one by more than its [`BASELINE_TOLERANCES`] entry, even while it is inside its
@@ -202,11 +203,7 @@ pub fn compare(stored: &Stored, checks: &[Check], ours: &Rgb8Image) -> BaselineC
             }
             continue;
         };
-        let (_, abs, rel) = BASELINE_TOLERANCES
-            .iter()
-            .find(|t| t.0 == c.name)
-            .copied()
-            .unwrap_or((c.name, 0.0, 0.0));
+        let (abs, rel) = tolerance(c.name);
         let worse = if c.at_least {
             v < bv - abs
         } else {
@@ -229,6 +226,14 @@ pub fn compare(stored: &Stored, checks: &[Check], ours: &Rgb8Image) -> BaselineC
     }
 }
 
+/// Whether the PNGs at `a` and `b` both load and hold the same pixels.
+fn same_render(a: &Path, b: &Path) -> bool {
+    match (Rgb8Image::load_png(a), Rgb8Image::load_png(b)) {
+        (Ok(x), Ok(y)) => changed_pixels(&x, &y) == 0,
+        _ => false,
+    }
+}
+
 /// Pixels of `a` and `b` that differ in any channel (all of them when the sizes differ).
 fn changed_pixels(a: &Rgb8Image, b: &Rgb8Image) -> u64 {
     match a.diff(b) {
@@ -237,12 +242,84 @@ fn changed_pixels(a: &Rgb8Image, b: &Rgb8Image) -> u64 {
     }
 }
 
+/// `(absolute, relative)` tolerance of check `name` ([`BASELINE_TOLERANCES`]; none for
+/// the others).
+fn tolerance(name: &str) -> (f64, f64) {
+    BASELINE_TOLERANCES
+        .iter()
+        .find(|t| t.0 == name)
+        .map_or((0.0, 0.0), |t| (t.1, t.2))
+}
+
+/// Whether a fresh run of a case measured what `stored` holds, to within the tolerances
+/// either way: same image size, same checks, every value no more than its tolerance
+/// better or worse.
+fn measures_as_stored(stored: &BaselineCase, fresh: &BaselineCase) -> bool {
+    let same_value = |a: &BaselineValue, b: &BaselineValue| {
+        a.name == b.name
+            && match (a.value, b.value) {
+                (Some(v), Some(bv)) => {
+                    let (abs, rel) = tolerance(&a.name);
+                    (v - bv).abs() <= abs + rel * bv.abs()
+                }
+                (None, None) => true,
+                _ => false,
+            }
+    };
+    (stored.width, stored.height) == (fresh.width, fresh.height)
+        && stored.checks.len() == fresh.checks.len()
+        && fresh
+            .checks
+            .iter()
+            .zip(&stored.checks)
+            .all(|(a, b)| same_value(a, b))
+}
+
+/// The baseline file in `dir`, if there is a readable one of this format.
+fn read_file(dir: &Path) -> Option<BaselineFile> {
+    let text = std::fs::read_to_string(dir.join("baseline.json")).ok()?;
+    serde_json::from_str::<BaselineFile>(&text)
+        .ok()
+        .filter(|f| f.format == BASELINE_FORMAT)
+}
+
 /// Writes `report`'s cases as the baseline in `dir`, reading the images of the run from
 /// `run_dir/NAME/`; peers not run live keep their stored images.
+///
+/// A case whose texfrac render is the stored one pixel for pixel and whose values all
+/// measure as stored (within [`BASELINE_TOLERANCES`], better or worse) keeps its stored
+/// values and images: the peers round differently on other processors (Mitsuba's
+/// renders on an AMD EPYC differ in their last bits from another machine's), and a
+/// baseline written again with nothing changed must stay the same bytes
+/// wherever it is written. To write such a case afresh, remove its folder first.
 pub fn write(dir: &Path, run_dir: &Path, report: &Report) -> Result<(), Error> {
+    let old = read_file(dir);
     let mut cases = Vec::new();
     for c in &report.cases {
         let (from, to) = (run_dir.join(&c.name), dir.join(&c.name));
+        let fresh = BaselineCase {
+            name: c.name.clone(),
+            width: c.width,
+            height: c.height,
+            checks: c
+                .checks
+                .iter()
+                .map(|k| BaselineValue {
+                    name: k.name.into(),
+                    value: stored_value(k),
+                })
+                .collect(),
+        };
+        let stored = old
+            .as_ref()
+            .and_then(|f| f.cases.iter().find(|s| s.name == c.name));
+        if let Some(s) = stored
+            && measures_as_stored(s, &fresh)
+            && same_render(&from.join("texfrac-linear.png"), &to.join("texfrac.png"))
+        {
+            cases.push(s.clone());
+            continue;
+        }
         std::fs::create_dir_all(&to).map_err(io)?;
         let copy_png = |src: &str, dst: &str| -> Result<(), Error> {
             write_png(
@@ -262,19 +339,7 @@ pub fn write(dir: &Path, run_dir: &Path, report: &Report) -> Result<(), Error> {
                 write_exr_channels(&to.join(f), w, h, &planes).map_err(io)?;
             }
         }
-        cases.push(BaselineCase {
-            name: c.name.clone(),
-            width: c.width,
-            height: c.height,
-            checks: c
-                .checks
-                .iter()
-                .map(|k| BaselineValue {
-                    name: k.name.into(),
-                    value: stored_value(k),
-                })
-                .collect(),
-        });
+        cases.push(fresh);
     }
     let file = BaselineFile {
         format: BASELINE_FORMAT,

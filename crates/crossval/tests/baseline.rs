@@ -1,4 +1,5 @@
-//! Baselines: written twice with no change they are the same bytes; held against, an
+//! Baselines: written twice with no change they are the same bytes, also when the stored
+//! values are another machine's (within their tolerances); held against, an
 //! unchanged scene passes and a slightly degraded one fails although every check is still
 //! inside its absolute limit. The peers' renders are the stored ones of the quadrics
 //! figure (reference/quadrics/), placed where a baseline keeps them, so no external
@@ -41,6 +42,18 @@ fn options(scene: &Path, baseline: &Path, update: bool) -> Options {
     }
 }
 
+/// The stored `mitsuba_depth_p99` of the only case in a `baseline.json`.
+fn depth_p99(json: &str) -> f64 {
+    let v: serde_json::Value = serde_json::from_str(json).unwrap();
+    v["cases"][0]["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "mitsuba_depth_p99")
+        .and_then(|c| c["value"].as_f64())
+        .unwrap()
+}
+
 #[test]
 fn a_baseline_is_deterministic_and_catches_a_small_degradation() {
     let tmp = tempfile::tempdir().unwrap();
@@ -66,6 +79,27 @@ fn a_baseline_is_deterministic_and_catches_a_small_degradation() {
         first == snapshot(&base),
         "writing the baseline again changed it"
     );
+
+    // Another machine's peers round differently: a stored value off by a little (within
+    // its tolerance) is kept when the baseline is written again, one off by more is not.
+    let json = base.join("baseline.json");
+    let stored = std::fs::read_to_string(&json).unwrap();
+    let depth = depth_p99(&stored);
+    for (factor, kept) in [(1.02, true), (2.0, false)] {
+        let mut edited: serde_json::Value = serde_json::from_str(&stored).unwrap();
+        for c in edited["cases"][0]["checks"].as_array_mut().unwrap() {
+            if c["name"] == "mitsuba_depth_p99" {
+                c["value"] = serde_json::json!(depth * factor);
+            }
+        }
+        std::fs::write(&json, serde_json::to_string_pretty(&edited).unwrap()).unwrap();
+        run(&options(&scene, &base, true), &out, &quiet).unwrap();
+        let now = std::fs::read_to_string(&json).unwrap();
+        let expected = if kept { depth * factor } else { depth };
+        assert_eq!(depth_p99(&now), expected, "depth p99 x {factor}");
+    }
+    // Rewritten with the measured value, the file is the first one's bytes again.
+    assert!(first == snapshot(&base));
 
     let same = run(&options(&scene, &base, false), &out, &quiet).unwrap();
     assert!(same.passed(), "{:?}", same.failures);
