@@ -209,6 +209,11 @@ impl Terrain {
         &self.heights
     }
 
+    /// The heights, taken (row-major, as [`Terrain::heights`]).
+    pub fn into_heights(self) -> Vec<f64> {
+        self.heights
+    }
+
     /// Lowest and highest height.
     pub fn range(&self) -> (f64, f64) {
         crate::tile::height_range(&self.heights)
