@@ -1,0 +1,153 @@
+//! Rendering a scene file (or its text) into numpy arrays of colour and AOVs.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use numpy::ndarray::{ArrayD, IxDyn};
+use numpy::{Element, IntoPyArray};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use texfrac_framebuffer::{Framebuffer, Pixel};
+use texfrac_render::{Control, RenderError, Step};
+use texfrac_scene::{Renderer, Scene};
+
+use crate::{detached, errors};
+
+/// Adds the functions of this module to `m`.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(render, m)?)?;
+    Ok(())
+}
+
+/// A scene given as TOML text (it has a line break) or as a path to a scene file.
+#[derive(FromPyObject)]
+enum SceneSource {
+    Text(String),
+    Path(PathBuf),
+}
+
+fn load(source: SceneSource) -> PyResult<Scene> {
+    let scene = match source {
+        SceneSource::Text(t) if t.contains('\n') => texfrac_scene::parse_scene(&t, "<string>"),
+        SceneSource::Text(t) => texfrac_scene::load_scene(t.as_ref()),
+        SceneSource::Path(p) => texfrac_scene::load_scene(&p),
+    };
+    scene.map_err(|e| errors::scene(&e))
+}
+
+fn renderer(name: &str) -> PyResult<Renderer> {
+    match name {
+        "raytrace" => Ok(Renderer::Raytrace),
+        "priority" => Ok(Renderer::Priority),
+        other => Err(errors::parameter(
+            "renderer",
+            &format!("must be raytrace or priority, got {other:?}"),
+        )),
+    }
+}
+
+/// Renders a scene: `scene` is a path to a scene file (str or os.PathLike) or the TOML
+/// text of one (any str with a line break; relative paths in it resolve against the
+/// working directory, and errors name it "<string>"). width, height, spp and renderer
+/// ("raytrace" or "priority") override the scene's [render] table; None keeps it.
+/// progress, if given, is called as progress(done, total) from the calling thread while
+/// the render runs. Returns (color, aovs): color is a (height, width, 3) float32 array of
+/// linear RGB, row 0 at the top; aovs holds "depth" (height, width) float32 (0 on a
+/// miss), "normal" (height, width, 3) float32, "uv" (height, width, 2) float32 and "id"
+/// (height, width) uint32 (object index + 1, 0 for the background): the channels of
+/// `texfrac render --exr`, bit for bit.
+#[pyfunction]
+#[pyo3(signature = (scene, width=None, height=None, spp=None, renderer=None, *, progress=None, threads=None))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn render<'py>(
+    py: Python<'py>,
+    scene: SceneSource,
+    width: Option<u32>,
+    height: Option<u32>,
+    spp: Option<u32>,
+    renderer: Option<&str>,
+    progress: Option<Bound<'py, PyAny>>,
+    threads: Option<usize>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    let mut scene = load(scene)?;
+    scene
+        .override_settings(width, height, spp)
+        .map_err(|e| errors::parameter(e.field, &e.reason))?;
+    if let Some(r) = renderer {
+        scene.settings.renderer = self::renderer(r)?;
+    }
+    let steps = Arc::new((AtomicU64::new(0), AtomicU64::new(0)));
+    let seen = Arc::clone(&steps);
+    let mut last = (0, 0);
+    let report = |_: Python<'_>| -> PyResult<()> {
+        let Some(callback) = &progress else {
+            return Ok(());
+        };
+        let now = (
+            seen.0.load(Ordering::Relaxed),
+            seen.1.load(Ordering::Relaxed),
+        );
+        if now != last && now.1 > 0 {
+            last = now;
+            callback.call1(now)?;
+        }
+        Ok(())
+    };
+    let fb = detached::run(
+        py,
+        threads,
+        move |cancel| {
+            let record = |s: Step<'_>| {
+                steps.1.store(s.total, Ordering::Relaxed);
+                steps.0.store(s.done, Ordering::Relaxed);
+            };
+            let control = Control::new().progress(&record).cancel(cancel);
+            texfrac_render::render(&scene, &control).map(|(fb, _)| fb)
+        },
+        report,
+    )?
+    .map_err(|e| match e {
+        RenderError::Cancelled => errors::render("interrupted".into()),
+        e => errors::render(e.to_string()),
+    })?;
+    arrays(py, &fb)
+}
+
+/// `values`, one a pixel and channel in row-major order, as an `(h, w)` array (one
+/// channel) or an `(h, w, channels)` one that owns their buffer.
+fn image<'py, T: Element>(
+    py: Python<'py>,
+    (h, w): (usize, usize),
+    channels: usize,
+    values: Vec<T>,
+) -> Bound<'py, PyAny> {
+    let shape = if channels == 1 {
+        IxDyn(&[h, w])
+    } else {
+        IxDyn(&[h, w, channels])
+    };
+    ArrayD::from_shape_vec(shape, values)
+        .expect("one value a pixel and channel")
+        .into_pyarray(py)
+        .into_any()
+}
+
+/// The framebuffer as a colour array and a dict of AOV arrays.
+fn arrays<'py>(
+    py: Python<'py>,
+    fb: &Framebuffer,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    let size = (fb.height() as usize, fb.width() as usize);
+    let px = fb.pixels();
+    let plane = |channels: usize, take: fn(&Pixel) -> &[f32]| {
+        let values = px.iter().flat_map(|p| take(p).iter().copied()).collect();
+        image(py, size, channels, values)
+    };
+    let aovs = PyDict::new(py);
+    aovs.set_item("depth", plane(1, |p| std::slice::from_ref(&p.depth)))?;
+    aovs.set_item("normal", plane(3, |p| &p.normal))?;
+    aovs.set_item("uv", plane(2, |p| &p.uv))?;
+    aovs.set_item("id", image(py, size, 1, px.iter().map(|p| p.id).collect()))?;
+    Ok((plane(3, |p| &p.color), aovs))
+}

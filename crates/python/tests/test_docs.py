@@ -1,0 +1,52 @@
+"""The examples in the docs run and print what they say: the crate page's, README's,
+and the doctests of the package's modules."""
+
+from __future__ import annotations
+
+import doctest
+import re
+import subprocess
+import sys
+
+import pytest
+
+import texfrac
+import texfrac.dask
+from conftest import REPO
+
+
+def python_blocks(text: str) -> list[str]:
+    return re.findall(r"```python\n(.*?)```", text, re.S)
+
+
+def run(code: str) -> str:
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_the_crate_pages_example_prints_what_it_says():
+    page = "\n".join(
+        line[4:] if line.startswith("//! ") else line[3:]
+        for line in (REPO / "crates/python/src/lib.rs").read_text().splitlines()
+        if line.startswith("//!")
+    )
+    (code,) = python_blocks(page)
+    said = re.search(r"prints `(.*?)` and `(.*?)`", page.replace("\n", " "))
+    assert run(code).splitlines() == [said.group(1), said.group(2)]
+
+
+def test_readmes_python_examples_print_their_shown_output():
+    readme = (REPO / "README.md").read_text()
+    section = readme[readme.index("## Python") :]
+    blocks = python_blocks(section)
+    assert blocks, "README's Python section has no example"
+    # The first example's output is shown in the ```text block after it.
+    shown = re.search(r"```python\n.*?```\n\nprints\n\n```text\n(.*?)```", section, re.S).group(1)
+    assert run(blocks[0]) == shown
+
+
+@pytest.mark.parametrize("module", [texfrac, texfrac.dask], ids=lambda m: m.__name__)
+def test_module_doctests(module):
+    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0
