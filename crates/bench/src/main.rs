@@ -22,8 +22,11 @@
 //!   texfrac filtered and point-sampled and POV-Ray at 1 and 16 samples, and the
 //!   filters' cost against point lookups;
 //! - terrain tile sets at levels 12, 14 and 16 (`tiles.rs`): vertices a second against the
-//!   in-core terrain, peak resident memory, growth exponent.
+//!   in-core terrain, peak resident memory, growth exponent;
+//! - a level-14 terrain computed by Dask on 1, 2 and 4 worker processes into a Zarr
+//!   store against one process on the same cores (`dask.rs`).
 
+mod dask;
 mod filters;
 mod tiles;
 
@@ -180,6 +183,10 @@ fn main() {
     // `tools/bench tiles`: the tile-set rows alone.
     if std::env::args().nth(2).as_deref() == Some("tiles") {
         return report(&dir, &tiles::rows(&texfrac, &dir));
+    }
+    // `tools/bench dask`: the Dask rows alone.
+    if std::env::args().nth(2).as_deref() == Some("dask") {
+        return report(&dir, &dask::rows());
     }
     let mut rows: Vec<Row> = Vec::new();
     let figures_dir = PathBuf::from("crates/scene/figures");
@@ -339,6 +346,7 @@ fn main() {
         slope(&pts),
     ));
     rows.extend(tiles::rows(&texfrac, &dir));
+    rows.extend(dask::rows());
     let mut pts = Vec::new();
     for levels in [14u32, 16, 18, 20] {
         let t = best_of(3, || {
