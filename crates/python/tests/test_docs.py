@@ -50,3 +50,16 @@ def test_readmes_python_examples_print_their_shown_output():
 def test_module_doctests(module):
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_readmes_dask_example_prints_what_it_says(tmp_path):
+    readme = (REPO / "README.md").read_text()
+    section = readme[readme.index("### Terrain on Dask") :]
+    code = python_blocks(section)[0]
+    said = re.search(r"```\n\nprints `(.*?)`\.", section).group(1)
+    script = tmp_path / "example.py"
+    script.write_text(code)
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == said
+    assert (tmp_path / "terrain-L12.zarr").is_dir()
