@@ -76,10 +76,17 @@ def dask_run(level: int, workers: int, store: Path, environ: dict | None) -> flo
     """Best of two on a LocalCluster of `workers` processes; `environ` replaces what
     distributed's nannies set in their workers' environment (None: its defaults)."""
     settings = {} if environ is None else {"distributed.nanny.pre-spawn-environ": environ}
+    if environ is not None:
+        # A LocalCluster's nannies set their variables in this process's environment,
+        # which later workers inherit: take back what an earlier cluster set.
+        for key in dask.config.get("distributed.nanny.pre-spawn-environ"):
+            os.environ.pop(key, None)
     with dask.config.set(settings):
         cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
                                            processes=True, dashboard_address=None)
-        with cluster, distributed.Client(cluster):
+        with cluster, distributed.Client(cluster) as client:
+            trim = set(client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_")).values())
+            assert trim == ({"65536"} if environ is None else {None}), trim
             return best_of_two(lambda s: on_dask(level, workers, s), store)
 
 
