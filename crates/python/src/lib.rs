@@ -33,6 +33,10 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // numpy's C API is looked up when the first array is made; a Ctrl-C pending at that
+    // moment (one that arrived just as a call finished) would make the lookup fail for
+    // good, so it is made here, at import.
+    numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     fractal::register(m)?;
     render::register(m)?;
     Ok(())
