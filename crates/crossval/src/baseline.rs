@@ -275,16 +275,9 @@ fn measures_as_stored(stored: &BaselineCase, fresh: &BaselineCase) -> bool {
             .all(|(a, b)| same_value(a, b))
 }
 
-/// The baseline file in `dir`, if there is a readable one of this format.
-fn read_file(dir: &Path) -> Option<BaselineFile> {
-    let text = std::fs::read_to_string(dir.join("baseline.json")).ok()?;
-    serde_json::from_str::<BaselineFile>(&text)
-        .ok()
-        .filter(|f| f.format == BASELINE_FORMAT)
-}
-
-/// Writes `report`'s cases as the baseline in `dir`, reading the images of the run from
-/// `run_dir/NAME/`; peers not run live keep their stored images.
+/// Writes `report`'s cases as the baseline in `stored`'s folder (read by [`read`] before
+/// the run, with `updating`), reading the images of the run from `run_dir/NAME/`; peers
+/// not run live keep their stored images.
 ///
 /// A case whose texfrac render is the stored one pixel for pixel and whose values all
 /// measure as stored (within [`BASELINE_TOLERANCES`], better or worse) keeps its stored
@@ -292,8 +285,8 @@ fn read_file(dir: &Path) -> Option<BaselineFile> {
 /// renders on an AMD EPYC differ in their last bits from another machine's), and a
 /// baseline written again with nothing changed must stay the same bytes
 /// wherever it is written. To write such a case afresh, remove its folder first.
-pub fn write(dir: &Path, run_dir: &Path, report: &Report) -> Result<(), Error> {
-    let old = read_file(dir);
+pub fn write(stored: &Baseline, run_dir: &Path, report: &Report) -> Result<(), Error> {
+    let dir = stored.dir.as_path();
     let mut cases = Vec::new();
     for c in &report.cases {
         let (from, to) = (run_dir.join(&c.name), dir.join(&c.name));
@@ -310,10 +303,11 @@ pub fn write(dir: &Path, run_dir: &Path, report: &Report) -> Result<(), Error> {
                 })
                 .collect(),
         };
-        let stored = old
+        let kept = stored
+            .file
             .as_ref()
             .and_then(|f| f.cases.iter().find(|s| s.name == c.name));
-        if let Some(s) = stored
+        if let Some(s) = kept
             && measures_as_stored(s, &fresh)
             && same_render(&from.join("texfrac-linear.png"), &to.join("texfrac.png"))
         {

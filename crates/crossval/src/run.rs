@@ -452,7 +452,7 @@ pub fn run(o: &Options, dir: &Path, progress: Progress<'_>) -> Result<Report, Er
         cases: reports,
         failures,
     };
-    if let (Some(b), true) = (&o.baseline, o.update_baseline) {
+    if let (Some(b), true) = (&stored, o.update_baseline) {
         baseline::write(b, dir, &report)?;
     }
     let json = serde_json::to_string_pretty(&report).map_err(io)?;
