@@ -28,7 +28,6 @@ import distributed
 import numpy as np
 import zarr
 
-import texfrac
 import texfrac.dask
 
 CHUNK = 1024
@@ -43,12 +42,9 @@ def single(level: int, threads: int, store: Path) -> None:
 
     def one(r0: int, c0: int) -> None:
         r1, c1 = min(r0 + CHUNK, side), min(c0 + CHUNK, side)
-        # Same windows as texfrac.dask: a one-vertex-wide last chunk is cut from a
-        # one-cell tile.
-        bx, bz = int(c1 - c0 == 1), int(r1 - r0 == 1)
-        tile = texfrac.terrain_tile(level, c0 - bx, r0 - bz, c1 - c0 - 1 + bx,
-                                    nz=r1 - r0 - 1 + bz, threads=1, **PARAMS)
-        z[r0:r1, c0:c1] = tile[bz:, bx:]
+        # The very tiles texfrac.dask's tasks compute, by terrain_tile on one thread.
+        z[r0:r1, c0:c1] = texfrac.dask._chunk(level, 0, 0, (r0, r1), (c0, c1),
+                                              dict(threads=1, **PARAMS))
 
     with ThreadPoolExecutor(threads) as pool:
         list(pool.map(lambda rc: one(*rc), [(r, c) for r in starts for c in starts]))

@@ -99,7 +99,16 @@ def _sides(n: int, chunk: int) -> tuple[int, ...]:
 
 
 def _tile_block(level: int, x0: int, z0: int, params: dict, block_info=None) -> np.ndarray:
-    (r0, r1), (c0, c1) = block_info[None]["array-location"]
+    rows, cols = block_info[None]["array-location"]
+    return _chunk(level, x0, z0, rows, cols, params)
+
+
+def _chunk(
+    level: int, x0: int, z0: int, rows: tuple[int, int], cols: tuple[int, int], params: dict
+) -> np.ndarray:
+    """Rows ``r0 .. r1`` and columns ``c0 .. c1`` of the window from ``(x0, z0)``, by
+    ``terrain_tile``; ``params`` are its keyword arguments."""
+    (r0, r1), (c0, c1) = rows, cols
     # A window has at least one cell each way: a chunk one vertex wide (the last one of
     # 2**L + 1 vertices) is the far column or row of the one-cell tile before it.
     back_x, back_z = int(c1 - c0 == 1), int(r1 - r0 == 1)
