@@ -11,8 +11,10 @@
 //! - the visible-priority renderer against the ray tracer on the Bezier figure;
 //! - 10,000 random spheres at 512 x 512, 1 spp: the object BVH against the linear scan
 //!   over the objects' bounds (same image, checked);
-//! - single-ray throughput against Embree 4 (`rtcIntersect1`) on a level-10 terrain and
-//!   10,000 spheres;
+//! - ray throughput against Embree 4 on one thread (`texfrac_embree::throughput`): a
+//!   level-10 terrain's random, camera and shadow rays (`rtcIntersect1`, `rtcOccluded1`),
+//!   the camera's rays against `rtcIntersect8` packets, 10,000 spheres (`SPHERE_POINT`)
+//!   and 10,000 mixed quadrics (our shapes as user geometry); `tools/bench rays` alone;
 //! - terrain generation and 1-D fBm rates at several sizes, with the growth exponent (slope
 //!   of log time against log work);
 //! - render time against pixel count (128^2 to 1024^2), with its exponent;
@@ -168,6 +170,41 @@ fn object_bvh_row() -> Row {
     }
 }
 
+/// Ray throughput against Embree 4 on one thread: the level-10 terrain's random, camera
+/// and shadow rays, the camera's rays against Embree's packets of eight, 10,000 spheres
+/// and 10,000 mixed quadrics; every row's target is at least Embree's rate.
+fn ray_rows() -> Vec<Row> {
+    let rows = match texfrac_embree::throughput::measure(10, 10_000, 200_000) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("bench: Embree throughput not measured: {e}");
+            return Vec::new();
+        }
+    };
+    eprintln!("bench: rays against Embree done");
+    rows.into_iter()
+        .map(|r| Row {
+            group: "rays, one thread",
+            what: format!(
+                "{}, {} rays vs {}{}",
+                r.scene,
+                r.rays,
+                r.query,
+                r.ours_full_per_s.map_or(String::new(), |f| format!(
+                    " ({:.2} with hit records)",
+                    f / 1e6
+                ))
+            ),
+            ours: r.ours_per_s / 1e6,
+            peer: r.embree_per_s / 1e6,
+            unit: "M rays/s",
+            ratio: r.ratio,
+            target: ">= 1.0 x Embree".into(),
+            met: Some(r.ratio >= 1.0),
+        })
+        .collect()
+}
+
 fn main() {
     let texfrac = PathBuf::from(
         std::env::args()
@@ -183,6 +220,10 @@ fn main() {
     // `tools/bench tiles`: the tile-set rows alone.
     if std::env::args().nth(2).as_deref() == Some("tiles") {
         return report(&dir, &tiles::rows(&texfrac, &dir));
+    }
+    // `tools/bench rays`: the rows against Embree alone.
+    if std::env::args().nth(2).as_deref() == Some("rays") {
+        return report(&dir, &ray_rows());
     }
     // `tools/bench dask`: the Dask rows alone.
     if std::env::args().nth(2).as_deref() == Some("dask") {
@@ -283,33 +324,7 @@ fn main() {
     rows.push(object_bvh_row());
     rows.extend(filters::rows(&dir));
 
-    // Rays against Embree.
-    match texfrac_embree::throughput::measure(10, 10_000, 200_000) {
-        Ok(t) => {
-            for r in t {
-                let terrain = r.scene.starts_with("terrain");
-                rows.push(Row {
-                    group: "rays, one thread",
-                    what: format!(
-                        "{} ({:.2} M rays/s with hit records)",
-                        r.scene,
-                        r.ours_full_per_s / 1e6
-                    ),
-                    ours: r.ours_per_s / 1e6,
-                    peer: r.embree_per_s / 1e6,
-                    unit: "M rays/s",
-                    ratio: r.ratio,
-                    target: if terrain {
-                        ">= 1.0 x Embree".into()
-                    } else {
-                        "(reported)".into()
-                    },
-                    met: terrain.then_some(r.ratio >= 1.0),
-                });
-            }
-        }
-        Err(e) => eprintln!("bench: Embree throughput not measured: {e}"),
-    }
+    rows.extend(ray_rows());
 
     // Terrain generation and fBm rates, growth exponents.
     let mut pts = Vec::new();

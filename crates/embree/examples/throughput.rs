@@ -9,16 +9,7 @@ fn main() {
     match texfrac_embree::throughput::measure(levels, 10_000, rays) {
         Ok(rows) => {
             for r in rows {
-                println!(
-                    "{}: texfrac {:.2} M rays/s ({:.2} with hit records), Embree {:.2} M rays/s, ratio {:.3}; hits {} / {}",
-                    r.scene,
-                    r.ours_per_s / 1e6,
-                    r.ours_full_per_s / 1e6,
-                    r.embree_per_s / 1e6,
-                    r.ratio,
-                    r.hits.0,
-                    r.hits.1
-                );
+                println!("{}", r.summary());
             }
         }
         Err(e) => {

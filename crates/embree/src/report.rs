@@ -432,20 +432,24 @@ pub fn to_html(r: &EmbreeReport) -> String {
     h.push_str("</table>");
     if !r.throughput.is_empty() {
         h.push_str(
-            "<h2>Throughput (one thread, single rays; a measurement, not a check)</h2><table>\
-             <tr><th>scene</th><th>rays</th><th>texfrac M rays/s</th><th>Embree M rays/s</th>\
-             <th>ratio</th><th>texfrac with hit records</th><th>hits texfrac / Embree</th></tr>",
+            "<h2>Throughput (one thread; a measurement, not a check)</h2><table>\
+             <tr><th>scene</th><th>rays</th><th>Embree's call</th><th>count</th>\
+             <th>texfrac M rays/s</th><th>Embree M rays/s</th><th>ratio</th>\
+             <th>texfrac with hit records</th><th>hits texfrac / Embree</th></tr>",
         );
         for t in &r.throughput {
             let _ = write!(
                 h,
-                "<tr><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:.3}</td><td>{:.2}</td><td>{} / {}</td></tr>",
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:.3}</td><td>{}</td><td>{} / {}</td></tr>",
                 esc(&t.scene),
                 t.rays,
+                esc(t.query),
+                t.count,
                 t.ours_per_s / 1e6,
                 t.embree_per_s / 1e6,
                 t.ratio,
-                t.ours_full_per_s / 1e6,
+                t.ours_full_per_s
+                    .map_or("-".to_owned(), |f| format!("{:.2}", f / 1e6)),
                 t.hits.0,
                 t.hits.1
             );
@@ -527,15 +531,7 @@ pub fn to_text(r: &EmbreeReport) -> String {
         );
     }
     for t in &r.throughput {
-        let _ = writeln!(
-            s,
-            "throughput {}: texfrac {:.2} M rays/s ({:.2} with hit records), Embree {:.2} M rays/s, ratio {:.3}",
-            t.scene,
-            t.ours_per_s / 1e6,
-            t.ours_full_per_s / 1e6,
-            t.embree_per_s / 1e6,
-            t.ratio
-        );
+        let _ = writeln!(s, "throughput {}", t.summary());
     }
     for n in &r.not_compared {
         let _ = writeln!(s, "{n}");

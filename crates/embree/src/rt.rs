@@ -1,5 +1,5 @@
 //! A small safe layer over Embree 4's C API (`embree4-sys`): a device, scenes of sphere
-//! points, cone curves and triangles, and single-ray queries.
+//! points, cone curves and triangles, single-ray queries and packets of eight.
 //!
 //! `embree4-rs` wraps triangle meshes and user geometry but keeps the device handle
 //! private, so the geometry types it does not wrap (spheres, cone curves) are built here
@@ -251,22 +251,8 @@ impl Scene<'_> {
     /// The nearest hit along `origin + t dir`, `t` in `(0, t_far)` (`tnear = 0`), in
     /// single precision: the inputs are rounded to f32 as Embree stores them.
     pub fn intersect(&self, origin: DVec3, dir: DVec3, t_far: f32) -> Option<EmbreeHit> {
-        let (o, d) = (origin.as_vec3(), dir.as_vec3());
         let mut rh = sys::RTCRayHit {
-            ray: sys::RTCRay {
-                org_x: o.x,
-                org_y: o.y,
-                org_z: o.z,
-                tnear: 0.0,
-                dir_x: d.x,
-                dir_y: d.y,
-                dir_z: d.z,
-                time: 0.0,
-                tfar: t_far,
-                mask: u32::MAX,
-                id: 0,
-                flags: 0,
-            },
+            ray: single_ray(origin, dir, t_far),
             hit: sys::RTCHit {
                 Ng_x: 0.0,
                 Ng_y: 0.0,
@@ -289,9 +275,91 @@ impl Scene<'_> {
         })
     }
 
+    /// Whether anything lies along `origin + t dir` for `t` in `(0, t_far)`
+    /// (`rtcOccluded1`, single precision as [`Scene::intersect`]).
+    pub fn occluded(&self, origin: DVec3, dir: DVec3, t_far: f32) -> bool {
+        let mut ray = single_ray(origin, dir, t_far);
+        unsafe { sys::rtcOccluded1(self.handle, &mut ray, null_mut()) };
+        // Embree marks an occluded ray by setting its tfar to minus infinity.
+        ray.tfar == f32::NEG_INFINITY
+    }
+
+    /// The nearest hits of up to eight rays at once (`rtcIntersect8`), each as
+    /// [`Scene::intersect`] would report it; `coherent` passes
+    /// `RTC_RAY_QUERY_FLAG_COHERENT`, Embree's hint for rays with nearby origins and
+    /// directions such as a camera's.
+    ///
+    /// # Panics
+    /// When given more than eight rays.
+    pub fn intersect8(
+        &self,
+        rays: &[(DVec3, DVec3)],
+        t_far: f32,
+        coherent: bool,
+    ) -> [Option<EmbreeHit>; 8] {
+        assert!(rays.len() <= 8, "a packet holds eight rays at most");
+        // SAFETY: RTCRayHit8 is plain f32 and u32 arrays, for which zero is valid.
+        let mut rh: sys::RTCRayHit8 = unsafe { std::mem::zeroed() };
+        let mut valid = [0i32; 8];
+        for (k, &(origin, dir)) in rays.iter().enumerate() {
+            let (o, d) = (origin.as_vec3(), dir.as_vec3());
+            valid[k] = -1;
+            (rh.ray.org_x[k], rh.ray.org_y[k], rh.ray.org_z[k]) = (o.x, o.y, o.z);
+            (rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]) = (d.x, d.y, d.z);
+            rh.ray.tfar[k] = t_far;
+            rh.ray.mask[k] = u32::MAX;
+            rh.hit.geomID[k] = sys::RTC_INVALID_GEOMETRY_ID;
+            rh.hit.primID[k] = sys::RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0][k] = sys::RTC_INVALID_GEOMETRY_ID;
+        }
+        let mut args = sys::RTCIntersectArguments {
+            flags: if coherent {
+                sys::RTCRayQueryFlags::COHERENT
+            } else {
+                sys::RTCRayQueryFlags::INCOHERENT
+            },
+            feature_mask: sys::RTCFeatureFlags::RTC_FEATURE_FLAG_ALL,
+            context: null_mut(),
+            filter: None,
+            intersect: None,
+        };
+        unsafe { sys::rtcIntersect8(valid.as_ptr(), self.handle, &mut rh, &mut args) };
+        std::array::from_fn(|k| {
+            (k < rays.len() && rh.hit.geomID[k] != sys::RTC_INVALID_GEOMETRY_ID).then(|| {
+                EmbreeHit {
+                    t: rh.ray.tfar[k],
+                    ng: Vec3::new(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]),
+                    u: rh.hit.u[k],
+                    v: rh.hit.v[k],
+                    prim: rh.hit.primID[k],
+                    geom: rh.hit.geomID[k],
+                }
+            })
+        })
+    }
+
     /// Whether the device reported an error since the last check (queries do not
     /// return errors one by one).
     pub fn check(&self) -> Result<(), EmbreeError> {
-        self.device.check("rtcIntersect1")
+        self.device.check("a ray query")
+    }
+}
+
+/// One ray in Embree's layout, `tnear = 0`, rounded to f32.
+fn single_ray(origin: DVec3, dir: DVec3, t_far: f32) -> sys::RTCRay {
+    let (o, d) = (origin.as_vec3(), dir.as_vec3());
+    sys::RTCRay {
+        org_x: o.x,
+        org_y: o.y,
+        org_z: o.z,
+        tnear: 0.0,
+        dir_x: d.x,
+        dir_y: d.y,
+        dir_z: d.z,
+        time: 0.0,
+        tfar: t_far,
+        mask: u32::MAX,
+        id: 0,
+        flags: 0,
     }
 }

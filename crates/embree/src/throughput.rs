@@ -1,37 +1,72 @@
 //! Ray throughput against Embree's, measured in one run (a benchmark, never asserted).
+//!
+//! Both sides get the same rays, rounded to f32 first (Embree stores rays in single
+//! precision), and answer the same question: the nearest hit's distance and primitive
+//! ([`Shape::basic_intersect`] against `rtcIntersect1`), or whether anything blocks a
+//! shadow ray ([`Shape::occluded`] against `rtcOccluded1`).
 
 use std::time::Instant;
 
+use embree4_rs::geometry::{UserGeometry, UserGeometryImpl};
+use embree4_sys::{RTCBounds, RTCRay, RTCRayHit, RTCRayQueryContext};
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use serde::Serialize;
 use texfrac_fractal::{Terrain, TerrainParams};
-use texfrac_geometry::{Aabb, Bvh, Ray, Shape, Sphere, Transform, Transformed, TriangleMesh};
+use texfrac_geometry::{
+    Aabb, Bvh, Camera, Cone, Cylinder, Ray, Shape, Sphere, Transform, Transformed, TriangleMesh,
+};
 
 use crate::rt::{Device, EmbreeError, SceneBuilder};
+use crate::user::embree_bounds;
 
 /// One throughput measurement.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Throughput {
     /// What was traced.
     pub scene: String,
+    /// Which rays: `random`, `camera` (a camera's primary rays, in 8 x 8-pixel tiles),
+    /// `shadow` (from the camera rays' hits toward a light).
+    pub rays: &'static str,
+    /// Embree's call: `rtcIntersect1`, `rtcOccluded1`, `rtcIntersect8`, or
+    /// `rtcIntersect1, user geometry` (our shapes' own tests under Embree's BVH).
+    pub query: &'static str,
     /// Rays per run.
-    pub rays: usize,
-    /// Our rays per second (one thread, best of three runs), answering what
-    /// `rtcIntersect1` answers: the distance, the primitive and its barycentric
-    /// coordinates ([`Shape::basic_intersect`]).
+    pub count: usize,
+    /// Our rays per second (one thread, best of three runs).
     pub ours_per_s: f64,
     /// Our rays per second with the full hit record as well ([`Shape::intersect`]: unit
     /// geometric and shading normals, surface derivatives, an error bound), which Embree
-    /// leaves to its caller.
-    pub ours_full_per_s: f64,
-    /// Embree's `rtcIntersect1` rays per second (one thread, best of three).
+    /// leaves to its caller; `None` for shadow rays.
+    pub ours_full_per_s: Option<f64>,
+    /// Embree's rays per second (one thread, best of three).
     pub embree_per_s: f64,
     /// `ours / embree`.
     pub ratio: f64,
     /// Hits each side found (a sanity check that both traced the same thing).
     pub hits: (usize, usize),
+}
+
+impl Throughput {
+    /// One line: scene, rays, both rates and the ratio.
+    pub fn summary(&self) -> String {
+        format!(
+            "{}, {} rays: texfrac {:.2} M rays/s{}, Embree ({}) {:.2} M rays/s, ratio {:.3}; hits {} / {}",
+            self.scene,
+            self.rays,
+            self.ours_per_s / 1e6,
+            self.ours_full_per_s.map_or(String::new(), |f| format!(
+                " ({:.2} with hit records)",
+                f / 1e6
+            )),
+            self.query,
+            self.embree_per_s / 1e6,
+            self.ratio,
+            self.hits.0,
+            self.hits.1
+        )
+    }
 }
 
 fn best_of_three(mut f: impl FnMut() -> usize) -> (f64, usize) {
@@ -45,14 +80,38 @@ fn best_of_three(mut f: impl FnMut() -> usize) -> (f64, usize) {
     (best, hits)
 }
 
-/// Seconds and hits of Embree, of us and of us with full hit records on the same rays
-/// (best of three each).
+/// Seconds and hits of Embree, of us and (for nearest-hit queries) of us with full hit
+/// records, each the best of three.
 struct Race {
     embree: (f64, usize),
     ours: (f64, usize),
-    full: (f64, usize),
+    full: Option<(f64, usize)>,
 }
 
+impl Race {
+    fn row(
+        &self,
+        scene: &str,
+        rays: &'static str,
+        query: &'static str,
+        count: usize,
+    ) -> Throughput {
+        let n = count as f64;
+        Throughput {
+            scene: scene.to_owned(),
+            rays,
+            query,
+            count,
+            ours_per_s: n / self.ours.0,
+            ours_full_per_s: self.full.map(|f| n / f.0),
+            embree_per_s: n / self.embree.0,
+            ratio: self.embree.0 / self.ours.0,
+            hits: (self.ours.1, self.embree.1),
+        }
+    }
+}
+
+/// Times nearest-hit queries on `rays`: Embree's, ours, ours with hit records.
 fn race(
     rays: &[Ray],
     embree: impl Fn(&Ray) -> bool,
@@ -62,25 +121,17 @@ fn race(
     Race {
         embree: best_of_three(|| rays.iter().filter(|r| embree(r)).count()),
         ours: best_of_three(|| rays.iter().filter(|r| ours(r)).count()),
-        full: best_of_three(|| rays.iter().filter(|r| full(r)).count()),
+        full: Some(best_of_three(|| rays.iter().filter(|r| full(r)).count())),
     }
 }
 
-impl Race {
-    fn row(&self, scene: String, rays: usize) -> Throughput {
-        let n = rays as f64;
-        Throughput {
-            scene,
-            rays,
-            ours_per_s: n / self.ours.0,
-            ours_full_per_s: n / self.full.0,
-            embree_per_s: n / self.embree.0,
-            ratio: self.embree.0 / self.ours.0,
-            hits: (self.ours.1, self.embree.1),
-        }
-    }
+/// `r` with origin and direction rounded to f32, as both sides then see it.
+fn f32_exact(r: Ray) -> Ray {
+    Ray::new(r.origin.as_vec3().as_dvec3(), r.dir.as_vec3().as_dvec3())
 }
 
+/// Rays from a square `1.5 radius` above `center` to random points of the square at its
+/// height: steep, incoherent rays.
 fn rays_at(center: DVec3, radius: f64, n: usize, seed: u64) -> Vec<Ray> {
     let mut rng = Pcg64::seed_from_u64(seed);
     (0..n)
@@ -97,44 +148,146 @@ fn rays_at(center: DVec3, radius: f64, n: usize, seed: u64) -> Vec<Ray> {
                     0.0,
                     rng.random_range(-1.0..1.0),
                 ) * radius;
-            let d = (target - o).normalize();
-            Ray::new(o.as_vec3().as_dvec3(), d.as_vec3().as_dvec3())
+            f32_exact(Ray::new(o, (target - o).normalize()))
         })
         .collect()
 }
 
-/// Single-ray throughput on a level-`levels` terrain (robust flag off and on) and on a
-/// set of `spheres` spheres, ours against Embree's, `n` rays each, one thread.
+/// The primary rays of a square image about `n` pixels from a camera low over the
+/// terrain's edge looking across it, in 8 x 8-pixel tiles (row by row inside a tile), so
+/// eight consecutive rays are one row of a tile: the packets of `rtcIntersect8`.
+pub fn camera_rays(n: usize) -> Vec<Ray> {
+    let side = ((n as f64).sqrt() as u32).next_multiple_of(8).max(8);
+    let camera = Camera::look_at(
+        DVec3::new(-0.3, 0.45, -1.25),
+        DVec3::new(0.1, 0.0, 0.4),
+        DVec3::Y,
+        55f64.to_radians(),
+        side,
+        side,
+    )
+    .expect("a valid camera");
+    let mut rays = Vec::with_capacity((side * side) as usize);
+    for ty in (0..side).step_by(8) {
+        for tx in (0..side).step_by(8) {
+            for y in ty..ty + 8 {
+                for x in tx..tx + 8 {
+                    rays.push(f32_exact(camera.primary_ray(x, y)));
+                }
+            }
+        }
+    }
+    rays
+}
+
+/// Where the light of the shadow rays is: low, so the rays are long and graze the terrain.
+const LIGHT: DVec3 = DVec3::new(2.5, 1.2, 1.5);
+
+/// Shadow rays from the hits of `primary` on `mesh` toward [`LIGHT`], each with its
+/// distance to the light. They leave from a thousandth above the hit along its normal
+/// (before rounding to f32, which could otherwise put an origin under the surface for
+/// either side).
+fn shadow_rays(mesh: &TriangleMesh, primary: &[Ray]) -> Vec<(Ray, f64)> {
+    primary
+        .iter()
+        .filter_map(|r| mesh.intersect(r, f64::INFINITY))
+        .map(|h| {
+            let o = h.p + 1e-3 * h.ng;
+            let ray = f32_exact(Ray::new(o, (LIGHT - o).normalize()));
+            let t = (LIGHT - ray.origin).length();
+            (ray, t)
+        })
+        .collect()
+}
+
+/// Single-ray throughput on a level-`levels` terrain: random rays (Embree's robust flag
+/// off and on), a camera's rays (also as Embree packets of eight) and shadow rays; then on
+/// `spheres` spheres and on as many mixed quadrics; `n` rays a set, one thread.
 pub fn measure(levels: u32, spheres: usize, n: usize) -> Result<Vec<Throughput>, EmbreeError> {
     let device = Device::new()?;
+    let mut out = terrain_rows(&device, levels, n)?;
+    out.push(sphere_row(&device, spheres, n)?);
+    out.push(quadrics_row(spheres, n));
+    Ok(out)
+}
+
+fn terrain_rows(device: &Device, levels: u32, n: usize) -> Result<Vec<Throughput>, EmbreeError> {
     let mut out = Vec::new();
     let p = TerrainParams::reference(levels);
     let m = Terrain::generate(&p).expect("valid terrain").mesh(2.0);
     let ours = TriangleMesh::from_f32(&m.positions, m.triangles.clone(), None).expect("valid mesh");
-    let rays = rays_at(DVec3::ZERO, 1.0, n, 3);
+    let name = format!("terrain level {levels} ({} triangles)", m.triangles.len());
+    let random = rays_at(DVec3::ZERO, 1.0, n, 3);
+    let camera = camera_rays(n);
+    let shadow = shadow_rays(&ours, &camera);
     for robust in [false, true] {
-        let mut b = SceneBuilder::new(&device, robust)?;
+        let mut b = SceneBuilder::new(device, robust)?;
         b.triangles(&m.positions, &m.triangles)?;
         let scene = b.commit()?;
-        let r = race(
-            &rays,
-            |r| scene.intersect(r.origin, r.dir, f32::INFINITY).is_some(),
-            |r| ours.basic_intersect(r, f64::INFINITY).is_some(),
-            |r| ours.intersect(r, f64::INFINITY).is_some(),
-        );
+        let nearest = |rays: &[Ray]| {
+            race(
+                rays,
+                |r| scene.intersect(r.origin, r.dir, f32::INFINITY).is_some(),
+                |r| ours.basic_intersect(r, f64::INFINITY).is_some(),
+                |r| ours.intersect(r, f64::INFINITY).is_some(),
+            )
+        };
+        let flag = if robust {
+            "rtcIntersect1, robust"
+        } else {
+            "rtcIntersect1"
+        };
+        out.push(nearest(&random).row(&name, "random", flag, random.len()));
+        if robust {
+            scene.check()?;
+            continue;
+        }
+        // The other sets against Embree's default (faster) build.
+        out.push(nearest(&camera).row(&name, "camera", flag, camera.len()));
+        let packets = Race {
+            embree: best_of_three(|| {
+                let mut pairs = [(DVec3::ZERO, DVec3::ZERO); 8];
+                camera
+                    .chunks(8)
+                    .map(|c| {
+                        for (p, r) in pairs.iter_mut().zip(c) {
+                            *p = (r.origin, r.dir);
+                        }
+                        let hits = scene.intersect8(&pairs[..c.len()], f32::INFINITY, true);
+                        hits.iter().filter(|h| h.is_some()).count()
+                    })
+                    .sum()
+            }),
+            ours: best_of_three(|| {
+                camera
+                    .iter()
+                    .filter(|r| ours.basic_intersect(r, f64::INFINITY).is_some())
+                    .count()
+            }),
+            full: None,
+        };
+        out.push(packets.row(&name, "camera", "rtcIntersect8, coherent", camera.len()));
+        let occluded = Race {
+            embree: best_of_three(|| {
+                shadow
+                    .iter()
+                    .filter(|(r, t)| scene.occluded(r.origin, r.dir, *t as f32))
+                    .count()
+            }),
+            ours: best_of_three(|| shadow.iter().filter(|(r, t)| ours.occluded(r, *t)).count()),
+            full: None,
+        };
+        out.push(occluded.row(&name, "shadow", "rtcOccluded1", shadow.len()));
         scene.check()?;
-        out.push(r.row(
-            format!(
-                "terrain level {levels} ({} triangles), robust {}",
-                m.triangles.len(),
-                if robust { "on" } else { "off" }
-            ),
-            n,
-        ));
     }
-    // Spheres: random centres and radii in a unit cube; ours in a BVH over the spheres.
-    let mut rng = Pcg64::seed_from_u64(5);
-    let set: Vec<[f32; 4]> = (0..spheres)
+    Ok(out)
+}
+
+/// `n` random spheres (centres in the unit cube about the origin, radii 0.01 to 0.05) as
+/// `(x, y, z, r)`.
+fn random_spheres(n: usize, seed: u64) -> Vec<[f32; 4]> {
+    let mut rng = Pcg64::seed_from_u64(seed);
+    (0..n)
         .map(|_| {
             [
                 rng.random_range(-1.0f32..1.0),
@@ -143,7 +296,28 @@ pub fn measure(levels: u32, spheres: usize, n: usize) -> Result<Vec<Throughput>,
                 rng.random_range(0.01f32..0.05),
             ]
         })
-        .collect();
+        .collect()
+}
+
+/// Nearest hit of `ray` among `shapes` through `bvh`.
+fn nearest_in<S: Shape>(
+    bvh: &Bvh,
+    shapes: &[S],
+    ray: &Ray,
+) -> Option<(u32, texfrac_geometry::BasicHit)> {
+    let mut best = None;
+    bvh.closest(ray, f64::INFINITY, |i, tm| {
+        let h = shapes[i as usize].basic_intersect(ray, tm)?;
+        best = Some((i, h));
+        Some(h.t)
+    });
+    best
+}
+
+/// Spheres in our BVH (each a sphere placed by a translation) against Embree's
+/// `SPHERE_POINT` geometry.
+fn sphere_row(device: &Device, spheres: usize, n: usize) -> Result<Throughput, EmbreeError> {
+    let set = random_spheres(spheres, 5);
     let shapes: Vec<Transformed<Sphere>> = set
         .iter()
         .map(|s| {
@@ -156,29 +330,142 @@ pub fn measure(levels: u32, spheres: usize, n: usize) -> Result<Vec<Throughput>,
         .collect();
     let bounds: Vec<Aabb> = shapes.iter().map(|s| s.bounds()).collect();
     let bvh = Bvh::build(&bounds);
-    let mut b = SceneBuilder::new(&device, false)?;
+    let mut b = SceneBuilder::new(device, false)?;
     b.spheres(&set)?;
     let scene = b.commit()?;
     let rays = rays_at(DVec3::ZERO, 1.0, n, 4);
-    let nearest = |r: &Ray| {
-        let mut best = None;
-        bvh.closest(r, f64::INFINITY, |i, tm| {
-            let h = shapes[i as usize].basic_intersect(r, tm)?;
-            best = Some((i, h));
-            Some(h.t)
-        });
-        best
-    };
     let r = race(
         &rays,
         |r| scene.intersect(r.origin, r.dir, f32::INFINITY).is_some(),
-        |r| nearest(r).is_some(),
+        |r| nearest_in(&bvh, &shapes, r).is_some(),
         |r| {
-            nearest(r)
+            nearest_in(&bvh, &shapes, r)
                 .map(|(i, h)| shapes[i as usize].hit_record(r, &h))
                 .is_some()
         },
     );
-    out.push(r.row(format!("{spheres} spheres"), n));
-    Ok(out)
+    scene.check()?;
+    Ok(r.row(&format!("{spheres} spheres"), "random", "rtcIntersect1", n))
+}
+
+/// `n` spheres, capped cylinders and capped cones (in turn), each under a random
+/// rotation, a scale of 0.01 to 0.05 (up to 2:1 between axes) and a translation into the
+/// unit cube about the origin.
+pub fn random_quadrics(n: usize, seed: u64) -> Vec<Transformed<Box<dyn Shape>>> {
+    let mut rng = Pcg64::seed_from_u64(seed);
+    (0..n)
+        .map(|k| {
+            let shape: Box<dyn Shape> = match k % 3 {
+                0 => Box::new(Sphere::new(1.0).expect("valid")),
+                1 => Box::new(Cylinder::new(1.0, 2.0).expect("valid")),
+                _ => Box::new(Cone::new(1.0, 0.3, 2.0).expect("valid")),
+            };
+            let mut unit = || rng.random_range(-1.0..1.0);
+            let axis = DVec3::new(unit(), unit(), unit()).normalize_or(DVec3::Y);
+            let angle = std::f64::consts::PI * unit();
+            let at = DVec3::new(unit(), unit(), unit());
+            let s = rng.random_range(0.01..0.05);
+            let scale = DVec3::new(
+                s,
+                s * rng.random_range(0.5..1.0),
+                s * rng.random_range(0.5..1.0),
+            );
+            let place = Transform::translate(at).expect("finite")
+                * Transform::rotate(axis, angle).expect("finite")
+                * Transform::scale(scale).expect("positive");
+            Transformed::new(shape, place)
+        })
+        .collect()
+}
+
+/// One of our shapes as Embree user geometry answering what `rtcIntersect1` answers
+/// (its basic test: the distance only), so the race is between the two BVHs.
+#[derive(Clone, Copy)]
+struct Basic<'a> {
+    shape: &'a dyn Shape,
+}
+
+impl UserGeometryImpl for Basic<'_> {
+    fn bounds(&self) -> RTCBounds {
+        embree_bounds(&self.shape.bounds())
+    }
+
+    fn intersect(
+        &self,
+        geom_id: u32,
+        prim_id: u32,
+        _ctx: &RTCRayQueryContext,
+        ray_hit: &mut RTCRayHit,
+    ) {
+        let r = &ray_hit.ray;
+        let ray = Ray::new(
+            DVec3::new(r.org_x.into(), r.org_y.into(), r.org_z.into()),
+            DVec3::new(r.dir_x.into(), r.dir_y.into(), r.dir_z.into()),
+        );
+        if let Some(h) = self.shape.basic_intersect(&ray, f64::from(r.tfar)) {
+            let t = h.t as f32;
+            if t < ray_hit.ray.tfar && t > ray_hit.ray.tnear {
+                ray_hit.ray.tfar = t;
+                ray_hit.hit.primID = prim_id;
+                ray_hit.hit.geomID = geom_id;
+            }
+        }
+    }
+}
+
+/// Mixed quadrics: our BVH against Embree's over the same shapes as user geometry (one
+/// geometry a shape, as a scene file's objects are), each side calling our exact tests.
+fn quadrics_row(count: usize, n: usize) -> Throughput {
+    let shapes = random_quadrics(count, 6);
+    let bounds: Vec<Aabb> = shapes.iter().map(|s| s.bounds()).collect();
+    let bvh = Bvh::build(&bounds);
+    let device = embree4_rs::Device::try_new(None).expect("an Embree device");
+    let es = embree4_rs::Scene::try_new(device, embree4_rs::SceneOptions::default())
+        .expect("an Embree scene");
+    let data: Vec<Basic<'_>> = shapes
+        .iter()
+        .map(|s| Basic {
+            shape: s as &dyn Shape,
+        })
+        .collect();
+    let mut geoms = Vec::new();
+    for d in &data {
+        let g = UserGeometry::try_new(&es.device, d).expect("user geometry");
+        es.attach_geometry(&g).expect("attached");
+        geoms.push(g);
+    }
+    let es = es.commit().expect("committed");
+    let rays = rays_at(DVec3::ZERO, 1.0, n, 7);
+    let r = race(
+        &rays,
+        |r| {
+            let rt = RTCRay {
+                org_x: r.origin.x as f32,
+                org_y: r.origin.y as f32,
+                org_z: r.origin.z as f32,
+                dir_x: r.dir.x as f32,
+                dir_y: r.dir.y as f32,
+                dir_z: r.dir.z as f32,
+                tnear: 0.0,
+                tfar: f32::INFINITY,
+                mask: u32::MAX,
+                ..Default::default()
+            };
+            matches!(es.intersect_1(rt, None), Ok(Some(_)))
+        },
+        |r| nearest_in(&bvh, &shapes, r).is_some(),
+        |r| {
+            nearest_in(&bvh, &shapes, r)
+                .map(|(i, h)| shapes[i as usize].hit_record(r, &h))
+                .is_some()
+        },
+    );
+    drop(es);
+    drop(geoms);
+    r.row(
+        &format!("{count} mixed quadrics, randomly placed"),
+        "random",
+        "rtcIntersect1, user geometry",
+        n,
+    )
 }

@@ -7,9 +7,26 @@ use embree4_rs::{Device, Scene, SceneOptions};
 use embree4_sys::{RTCBounds, RTCRay, RTCRayHit, RTCRayQueryContext};
 use glam::DVec3;
 use serde::Serialize;
-use texfrac_geometry::{Ray, Shape};
+use texfrac_geometry::{Aabb, Ray, Shape};
 use texfrac_render::SceneWorld;
 use texfrac_shading::World;
+
+/// `b` as Embree's f32 box, widened by a millionth before rounding to f32 (relative
+/// rounding error 6e-8), so the box still holds the shape.
+pub(crate) fn embree_bounds(b: &Aabb) -> RTCBounds {
+    let down = |v: f64| (v - v.abs() * 1e-6 - 1e-30) as f32;
+    let up = |v: f64| (v + v.abs() * 1e-6 + 1e-30) as f32;
+    RTCBounds {
+        lower_x: down(b.min.x),
+        lower_y: down(b.min.y),
+        lower_z: down(b.min.z),
+        align0: 0.0,
+        upper_x: up(b.max.x),
+        upper_y: up(b.max.y),
+        upper_z: up(b.max.z),
+        align1: 0.0,
+    }
+}
 
 /// One of our shapes as Embree user data. `embree4-rs` copies the user data bitwise on
 /// every callback (`ptr::read`), so it must be plain data with no destructor: a
@@ -21,21 +38,7 @@ struct OurShape<'a> {
 
 impl UserGeometryImpl for OurShape<'_> {
     fn bounds(&self) -> RTCBounds {
-        let b = self.shape.bounds();
-        // Widened by a millionth before rounding to f32 (relative rounding error 6e-8),
-        // so the box still holds the shape.
-        let down = |v: f64| (v - v.abs() * 1e-6 - 1e-30) as f32;
-        let up = |v: f64| (v + v.abs() * 1e-6 + 1e-30) as f32;
-        RTCBounds {
-            lower_x: down(b.min.x),
-            lower_y: down(b.min.y),
-            lower_z: down(b.min.z),
-            align0: 0.0,
-            upper_x: up(b.max.x),
-            upper_y: up(b.max.y),
-            upper_z: up(b.max.z),
-            align1: 0.0,
-        }
+        embree_bounds(&self.shape.bounds())
     }
 
     fn intersect(
