@@ -1,33 +1,62 @@
-//! A bounding volume hierarchy over any primitives with bounds, built by the surface area
-//! heuristic.
+//! A bounding volume hierarchy over any primitives with bounds: built as a binary tree by
+//! the surface area heuristic, then collapsed into nodes of four children whose boxes are
+//! stored in f32 and tested four at a time.
+
+use std::mem::MaybeUninit;
 
 use glam::DVec3;
 
 use crate::{Aabb, Ray};
 
-/// A node of the flattened tree: an interior node's children are `first` and `second`;
-/// a leaf's primitives are `order[first..first + count]`.
+/// A node of the binary tree the build makes: an interior node's children are `first`
+/// and `second`; a leaf's primitives are `order[first..first + count]`.
 #[derive(Clone, Copy, Debug)]
-struct Node {
+struct Binary {
     bounds: Aabb,
     first: u32,
     second: u32,
     count: u32,
 }
 
-/// A binary BVH over primitive indices `0..n`.
+/// A node of four children (fewer where the tree is thin). Child `k`'s box is
+/// `lo[axis][k] ..= hi[axis][k]`, rounded outward to f32 so it holds the f64 box it
+/// stands for; `child[k]` is a node's index when `count[k]` is 0, else the first of its
+/// `count[k]` primitives in `order`. An unused slot has the empty box `(inf, -inf)`,
+/// which no ray meets.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+struct Wide {
+    lo: [[f32; 4]; 3],
+    hi: [[f32; 4]; 3],
+    child: [u32; 4],
+    count: [u32; 4],
+}
+
+/// A BVH over primitive indices `0..n`.
 ///
 /// Built top-down with the surface area heuristic over 16 centroid bins per axis, leaves of
-/// at most 4 primitives. Traversal visits the nearer child first and prunes by the closest
-/// hit so far; the caller's closure does the exact primitive test.
+/// at most 4 primitives, then collapsed to four children a node. Traversal tests a node's
+/// four boxes at once (AVX where the processor has it, else one by one, with the same
+/// results), visits the nearer children first and prunes by the closest hit so far; the
+/// caller's closure does the exact primitive test.
+///
+/// The boxes are only a filter, and a generous one: each is the f64 box rounded outward
+/// to f32 and tested in f64 arithmetic, which rounds monotonically, so every box the ray
+/// meets by [`Aabb::hit_interval`] passes (property-tested against it), and which
+/// primitive is nearest is decided by the closure alone.
 #[derive(Clone, Debug)]
 pub struct Bvh {
-    nodes: Vec<Node>,
+    nodes: Vec<Wide>,
     order: Vec<u32>,
+    bounds: Aabb,
+    /// Whether this processor has AVX, looked up once at build.
+    avx: bool,
 }
 
 const BINS: usize = 16;
 const LEAF: usize = 4;
+/// No child in this slot.
+const UNUSED: u32 = u32::MAX;
 
 fn area(b: &Aabb) -> f64 {
     let d = (b.max - b.min).max(DVec3::ZERO);
@@ -45,81 +74,33 @@ impl Bvh {
     /// Builds the tree over primitives with the given finite bounds.
     ///
     /// # Panics
-    /// When there are more than `u32::MAX` primitives.
+    /// When there are more than `u32::MAX - 1` primitives.
     pub fn build(bounds: &[Aabb]) -> Bvh {
-        assert!(bounds.len() < u32::MAX as usize, "too many primitives");
+        assert!(bounds.len() < UNUSED as usize, "too many primitives");
         let mut order: Vec<u32> = (0..bounds.len() as u32).collect();
-        let centroids: Vec<DVec3> = bounds.iter().map(|b| 0.5 * (b.min + b.max)).collect();
-        let mut nodes = Vec::with_capacity(2 * bounds.len().max(1));
-        if bounds.is_empty() {
-            return Bvh { nodes, order };
-        }
-        nodes.push(Node {
-            bounds: empty(),
-            first: 0,
-            second: 0,
-            count: 0,
-        });
-        // (node index, start, end) still to split.
-        let mut work = vec![(0usize, 0usize, bounds.len())];
-        while let Some((ni, start, end)) = work.pop() {
-            let prims = &mut order[start..end];
-            let bb = prims
-                .iter()
-                .fold(empty(), |a, &i| a.union(&bounds[i as usize]));
-            let cb = prims.iter().fold(empty(), |a, &i| {
-                a.union(&Aabb::new(centroids[i as usize], centroids[i as usize]))
-            });
-            nodes[ni].bounds = bb;
-            let n = end - start;
-            let split = if n <= LEAF {
-                None
+        let binary = build_binary(bounds, &mut order);
+        let mut nodes = Vec::with_capacity(binary.len() / 3 + 1);
+        if let Some(root) = binary.first() {
+            // The root's slots are the binary root's children, or the root itself when it
+            // is a leaf.
+            let slots = if root.count > 0 {
+                vec![0]
             } else {
-                best_split(prims, bounds, &centroids, &cb, &bb)
+                open(&binary, 0)
             };
-            let Some((axis, cut)) = split else {
-                nodes[ni] = Node {
-                    bounds: bb,
-                    first: start as u32,
-                    second: 0,
-                    count: n as u32,
-                };
-                continue;
-            };
-            let (lo, hi) = (cb.min[axis], cb.max[axis]);
-            let bin_of = |c: f64| (((c - lo) / (hi - lo) * BINS as f64) as usize).min(BINS - 1);
-            let mut mid = partition(prims, |&i| bin_of(centroids[i as usize][axis]) < cut);
-            if mid == 0 || mid == n {
-                mid = n / 2; // degenerate: split in the middle of the order
-            }
-            let left = nodes.len();
-            nodes.push(Node {
-                bounds: empty(),
-                first: 0,
-                second: 0,
-                count: 0,
-            });
-            nodes.push(Node {
-                bounds: empty(),
-                first: 0,
-                second: 0,
-                count: 0,
-            });
-            nodes[ni] = Node {
-                bounds: bb,
-                first: left as u32,
-                second: left as u32 + 1,
-                count: 0,
-            };
-            work.push((left, start, start + mid));
-            work.push((left + 1, start + mid, end));
+            collapse(&binary, &slots, &mut nodes);
         }
-        Bvh { nodes, order }
+        Bvh {
+            nodes,
+            order,
+            bounds: binary.first().map_or(empty(), |n| n.bounds),
+            avx: has_avx(),
+        }
     }
 
     /// Bounds of everything in the tree.
     pub fn bounds(&self) -> Aabb {
-        self.nodes.first().map_or(empty(), |n| n.bounds)
+        self.bounds
     }
 
     /// Nearest hit along `ray` in `(0, t_max)`: `test(primitive, t_max)` returns the hit
@@ -153,62 +134,335 @@ impl Bvh {
     }
 
     /// Visits leaves front to back; `visit` returns `true` to stop.
-    fn walk(
+    fn walk(&self, ray: &Ray, t_max: &mut f64, visit: impl FnMut(u32, &mut f64) -> bool) -> bool {
+        if self.nodes.is_empty() {
+            return false;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if self.avx {
+            // SAFETY: `avx` is true only where the processor reported AVX.
+            return unsafe { self.walk_avx(ray, t_max, visit) };
+        }
+        self.walk_with(ray, t_max, visit, slabs_scalar)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn walk_avx(
+        &self,
+        ray: &Ray,
+        t_max: &mut f64,
+        visit: impl FnMut(u32, &mut f64) -> bool,
+    ) -> bool {
+        // The closure inherits this function's AVX, which makes the call safe.
+        self.walk_with(ray, t_max, visit, |n, o, i, t| avx::slabs(n, o, i, t))
+    }
+
+    /// The walk, with `slabs(node, origin, inverse direction, t_max)` giving which of a
+    /// node's children the ray meets (bit `k`) and where it enters each.
+    #[inline(always)]
+    fn walk_with(
         &self,
         ray: &Ray,
         t_max: &mut f64,
         mut visit: impl FnMut(u32, &mut f64) -> bool,
+        slabs: impl Fn(&Wide, DVec3, DVec3, f64) -> (u32, [f64; 4]),
     ) -> bool {
-        if self.nodes.is_empty() {
-            return false;
-        }
-        let mut stack = [0u32; 64];
-        let mut top = 0usize;
-        if self.nodes[0].bounds.hit_interval(ray, *t_max).is_none() {
-            return false;
-        }
-        stack[top] = 0;
-        top += 1;
-        while top > 0 {
-            top -= 1;
-            let node = self.nodes[stack[top] as usize];
-            if node.bounds.hit_interval(ray, *t_max).is_none() {
+        let (o, inv) = (ray.origin, DVec3::ONE / ray.dir);
+        let mut stack = Stack::new();
+        // (node or first primitive, primitive count (0 for a node), entry distance)
+        stack.push((0, 0, 0.0));
+        while let Some((index, count, t_enter)) = stack.pop() {
+            if t_enter > *t_max {
                 continue;
             }
-            if node.count > 0 {
-                for k in node.first..node.first + node.count {
+            if count > 0 {
+                for k in index..index + count {
                     if visit(self.order[k as usize], t_max) {
                         return true;
                     }
                 }
                 continue;
             }
-            let (a, b) = (node.first as usize, node.second as usize);
-            let ta = self.nodes[a].bounds.hit_interval(ray, *t_max).map(|x| x.0);
-            let tb = self.nodes[b].bounds.hit_interval(ray, *t_max).map(|x| x.0);
-            // Push the farther first so the nearer is visited first.
-            let mut push = |i: usize| {
-                if top < stack.len() {
-                    stack[top] = i as u32;
-                    top += 1;
+            let node = &self.nodes[index as usize];
+            let (mut mask, near) = slabs(node, o, inv, *t_max);
+            // The children met, nearest last so it is popped first (ties in slot order).
+            let mut met = [(0u32, 0u32, 0.0f64); 4];
+            let mut n = 0;
+            while mask != 0 {
+                let k = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let entry = (node.child[k], node.count[k], near[k]);
+                let mut at = n;
+                while at > 0 && met[at - 1].2 < entry.2 {
+                    met[at] = met[at - 1];
+                    at -= 1;
                 }
-            };
-            match (ta, tb) {
-                (Some(x), Some(y)) if x <= y => {
-                    push(b);
-                    push(a);
-                }
-                (Some(_), Some(_)) => {
-                    push(a);
-                    push(b);
-                }
-                (Some(_), None) => push(a),
-                (None, Some(_)) => push(b),
-                (None, None) => {}
+                met[at] = entry;
+                n += 1;
+            }
+            for &entry in &met[..n] {
+                stack.push(entry);
             }
         }
         false
     }
+}
+
+/// Whether the processor has AVX (checked at run time: the crate is built for any x86-64).
+fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// A node's four slab tests, one lane at a time: for each child the ray's entry and exit
+/// over the three slabs, the near plane chosen by the direction's sign, clipped to
+/// `(0, t_max)`. A `NaN` (a zero component of the direction with the origin on the plane)
+/// does not limit the interval, so such a ray is taken to meet the box.
+#[inline(always)]
+fn slabs_scalar(node: &Wide, o: DVec3, inv: DVec3, t_max: f64) -> (u32, [f64; 4]) {
+    let mut mask = 0;
+    let mut near = [0.0; 4];
+    for (k, entry) in near.iter_mut().enumerate() {
+        let (mut t0, mut t1) = (0.0f64, t_max);
+        for axis in 0..3 {
+            let (lo, hi) = (f64::from(node.lo[axis][k]), f64::from(node.hi[axis][k]));
+            let (a, b) = ((lo - o[axis]) * inv[axis], (hi - o[axis]) * inv[axis]);
+            let (n, f) = if inv[axis] < 0.0 { (b, a) } else { (a, b) };
+            // `max`/`min` as `maxpd`/`minpd` take them: a NaN first operand gives the
+            // second.
+            t0 = if n > t0 { n } else { t0 };
+            t1 = if f < t1 { f } else { t1 };
+        }
+        *entry = t0;
+        mask |= u32::from(t0 <= t1) << k;
+    }
+    (mask, near)
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    use std::arch::x86_64::*;
+
+    use glam::DVec3;
+
+    use super::Wide;
+
+    /// [`super::slabs_scalar`] four lanes at a time, with the same operations in the same
+    /// order (`maxpd` and `minpd` return their second operand when the first is `NaN`, as
+    /// the scalar comparisons do), so the two give the same bits.
+    #[inline]
+    #[target_feature(enable = "avx")]
+    pub(super) fn slabs(node: &Wide, o: DVec3, inv: DVec3, t_max: f64) -> (u32, [f64; 4]) {
+        let mut t0 = _mm256_setzero_pd();
+        let mut t1 = _mm256_set1_pd(t_max);
+        for axis in 0..3 {
+            // SAFETY: each row is four f32 in the 64-byte aligned node.
+            let (lo, hi) = unsafe {
+                (
+                    _mm256_cvtps_pd(_mm_loadu_ps(node.lo[axis].as_ptr())),
+                    _mm256_cvtps_pd(_mm_loadu_ps(node.hi[axis].as_ptr())),
+                )
+            };
+            let (oa, ia) = (_mm256_set1_pd(o[axis]), _mm256_set1_pd(inv[axis]));
+            let a = _mm256_mul_pd(_mm256_sub_pd(lo, oa), ia);
+            let b = _mm256_mul_pd(_mm256_sub_pd(hi, oa), ia);
+            let (n, f) = if inv[axis] < 0.0 { (b, a) } else { (a, b) };
+            t0 = _mm256_max_pd(n, t0);
+            t1 = _mm256_min_pd(f, t1);
+        }
+        let mask = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(t0, t1)) as u32;
+        let mut near = [0.0; 4];
+        // SAFETY: `near` holds four f64.
+        unsafe { _mm256_storeu_pd(near.as_mut_ptr(), t0) };
+        (mask, near)
+    }
+}
+
+/// The traversal stack: on the thread's stack up to its capacity, spilling to the heap
+/// beyond (a tree deeper than any SAH build of real scenes makes, but never a lost node).
+struct Stack {
+    fixed: [MaybeUninit<(u32, u32, f64)>; 96],
+    len: usize,
+    spill: Vec<(u32, u32, f64)>,
+}
+
+impl Stack {
+    #[inline(always)]
+    fn new() -> Self {
+        Stack {
+            fixed: [const { MaybeUninit::uninit() }; 96],
+            len: 0,
+            spill: Vec::new(),
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, e: (u32, u32, f64)) {
+        if self.len < self.fixed.len() {
+            self.fixed[self.len].write(e);
+            self.len += 1;
+        } else {
+            self.spill.push(e);
+        }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<(u32, u32, f64)> {
+        if let Some(e) = self.spill.pop() {
+            return Some(e);
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        // SAFETY: entries below `len` were written by `push`.
+        Some(unsafe { self.fixed[self.len].assume_init() })
+    }
+}
+
+/// The binary SAH tree over `bounds`, reordering `order` so each leaf's primitives are
+/// consecutive; node 0 is the root.
+fn build_binary(bounds: &[Aabb], order: &mut [u32]) -> Vec<Binary> {
+    let centroids: Vec<DVec3> = bounds.iter().map(|b| 0.5 * (b.min + b.max)).collect();
+    let mut nodes = Vec::with_capacity(2 * bounds.len().max(1));
+    if bounds.is_empty() {
+        return nodes;
+    }
+    let blank = Binary {
+        bounds: empty(),
+        first: 0,
+        second: 0,
+        count: 0,
+    };
+    nodes.push(blank);
+    // (node index, start, end) still to split.
+    let mut work = vec![(0usize, 0usize, bounds.len())];
+    while let Some((ni, start, end)) = work.pop() {
+        let prims = &mut order[start..end];
+        let bb = prims
+            .iter()
+            .fold(empty(), |a, &i| a.union(&bounds[i as usize]));
+        let cb = prims.iter().fold(empty(), |a, &i| {
+            a.union(&Aabb::new(centroids[i as usize], centroids[i as usize]))
+        });
+        let n = end - start;
+        let split = if n <= LEAF {
+            None
+        } else {
+            best_split(prims, bounds, &centroids, &cb, &bb)
+        };
+        let Some((axis, cut)) = split else {
+            nodes[ni] = Binary {
+                bounds: bb,
+                first: start as u32,
+                second: 0,
+                count: n as u32,
+            };
+            continue;
+        };
+        let (lo, hi) = (cb.min[axis], cb.max[axis]);
+        let bin_of = |c: f64| (((c - lo) / (hi - lo) * BINS as f64) as usize).min(BINS - 1);
+        let mut mid = partition(prims, |&i| bin_of(centroids[i as usize][axis]) < cut);
+        if mid == 0 || mid == n {
+            mid = n / 2; // degenerate: split in the middle of the order
+        }
+        let left = nodes.len();
+        nodes.push(blank);
+        nodes.push(blank);
+        nodes[ni] = Binary {
+            bounds: bb,
+            first: left as u32,
+            second: left as u32 + 1,
+            count: 0,
+        };
+        work.push((left, start, start + mid));
+        work.push((left + 1, start + mid, end));
+    }
+    nodes
+}
+
+/// Up to four binary nodes under interior node `b` that together hold all its
+/// primitives: its two children, then repeatedly the largest interior one opened into its
+/// own two.
+fn open(binary: &[Binary], b: usize) -> Vec<usize> {
+    let mut slots = vec![binary[b].first as usize, binary[b].second as usize];
+    while slots.len() < 4 {
+        let widest = slots
+            .iter()
+            .enumerate()
+            .filter(|&(_, &s)| binary[s].count == 0)
+            .max_by(|a, b| area(&binary[*a.1].bounds).total_cmp(&area(&binary[*b.1].bounds)));
+        let Some((k, &s)) = widest else { break };
+        slots[k] = binary[s].first as usize;
+        slots.push(binary[s].second as usize);
+    }
+    slots
+}
+
+/// Appends the wide node whose children are the binary nodes `slots` (and, depth first,
+/// the wide nodes of their interior ones); returns its index.
+fn collapse(binary: &[Binary], slots: &[usize], nodes: &mut Vec<Wide>) -> u32 {
+    let at = nodes.len();
+    nodes.push(Wide {
+        lo: [[f32::INFINITY; 4]; 3],
+        hi: [[f32::NEG_INFINITY; 4]; 3],
+        child: [UNUSED; 4],
+        count: [0; 4],
+    });
+    for (k, &s) in slots.iter().enumerate() {
+        let b = &binary[s];
+        let (child, count) = if b.count > 0 {
+            (b.first, b.count)
+        } else {
+            (collapse(binary, &open(binary, s), nodes), 0)
+        };
+        let node = &mut nodes[at];
+        for axis in 0..3 {
+            node.lo[axis][k] = f32_down(b.bounds.min[axis]);
+            node.hi[axis][k] = f32_up(b.bounds.max[axis]);
+        }
+        node.child[k] = child;
+        node.count[k] = count;
+    }
+    at as u32
+}
+
+/// The largest f32 no greater than `v` (infinities and `NaN` kept).
+fn f32_down(v: f64) -> f32 {
+    let f = v as f32;
+    if f64::from(f) > v {
+        next_f32(f, false)
+    } else {
+        f
+    }
+}
+
+/// The smallest f32 no less than `v`.
+fn f32_up(v: f64) -> f32 {
+    let f = v as f32;
+    if f64::from(f) < v {
+        next_f32(f, true)
+    } else {
+        f
+    }
+}
+
+/// The neighbouring f32 of a finite `f` upward or downward (`f32::next_up` needs Rust
+/// 1.86).
+fn next_f32(f: f32, up: bool) -> f32 {
+    if f == 0.0 {
+        let tiny = f32::from_bits(1);
+        return if up { tiny } else { -tiny };
+    }
+    let b = f.to_bits();
+    f32::from_bits(if (f > 0.0) == up { b + 1 } else { b - 1 })
 }
 
 /// The SAH-best (axis, bin cut) for `prims`, or `None` when a leaf is cheaper.
@@ -277,6 +531,139 @@ fn partition(v: &mut [u32], pred: impl Fn(&u32) -> bool) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    use rand::{RngExt, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    /// A point of the lattice of tenths, which f32 cannot hold exactly: boxes and ray
+    /// origins on it meet on planes where rounding a box inward would lose the ray.
+    fn lattice(rng: &mut Pcg64) -> f64 {
+        f64::from(rng.random_range(-40i32..40)) * 0.1
+    }
+
+    /// Random boxes on the lattice: most small, some flat (zero thickness in y).
+    fn random_boxes(rng: &mut Pcg64, n: usize) -> Vec<Aabb> {
+        (0..n)
+            .map(|_| {
+                let a = DVec3::new(lattice(rng), lattice(rng), lattice(rng));
+                let mut b = DVec3::new(lattice(rng), lattice(rng), lattice(rng));
+                if rng.random_range(0..4) == 0 {
+                    b.y = a.y;
+                }
+                Aabb::new(a, b)
+            })
+            .collect()
+    }
+
+    /// Random rays: from lattice points (so some lie on box planes) or anywhere, with
+    /// directions that have zero components a third of the time.
+    fn random_ray(rng: &mut Pcg64) -> Ray {
+        let mut o = DVec3::new(
+            rng.random_range(-5.0..5.0),
+            rng.random_range(-5.0..5.0),
+            rng.random_range(-5.0..5.0),
+        );
+        if rng.random_range(0..2) == 0 {
+            o = DVec3::new(lattice(rng), lattice(rng), lattice(rng));
+        }
+        let mut d = DVec3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
+        for axis in 0..3 {
+            if rng.random_range(0..3) == 0 {
+                d[axis] = if rng.random_range(0..2) == 0 {
+                    0.0
+                } else {
+                    -0.0
+                };
+            }
+        }
+        if d == DVec3::ZERO {
+            d.x = 1.0;
+        }
+        Ray::new(o, d)
+    }
+
+    #[test]
+    fn every_box_the_slab_test_meets_is_visited() {
+        let mut rng = Pcg64::seed_from_u64(11);
+        for round in 0..40 {
+            let boxes = random_boxes(&mut rng, 1 + round * 13);
+            let bvh = Bvh::build(&boxes);
+            for _ in 0..500 {
+                let ray = random_ray(&mut rng);
+                let mut seen = vec![false; boxes.len()];
+                let mut t = f64::INFINITY;
+                bvh.walk(&ray, &mut t, |p, _| {
+                    seen[p as usize] = true;
+                    false
+                });
+                for (i, b) in boxes.iter().enumerate() {
+                    if b.hit_interval(&ray, f64::INFINITY).is_some() {
+                        assert!(seen[i], "box {i} {b:?} met by {ray:?} but not visited");
+                    }
+                }
+                // The nearest entry found through the tree is the brute-force one.
+                let entry = |i: u32| boxes[i as usize].hit_interval(&ray, f64::INFINITY);
+                let brute = (0..boxes.len() as u32)
+                    .filter_map(|i| entry(i).map(|e| e.0))
+                    .fold(f64::INFINITY, f64::min);
+                let found = bvh.closest(&ray, f64::INFINITY, |i, _| entry(i).map(|e| e.0));
+                assert_eq!(found.map_or(f64::INFINITY, |f| f.1), brute, "{ray:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn avx_and_one_lane_at_a_time_give_the_same_bits() {
+        if !has_avx() {
+            return;
+        }
+        let mut rng = Pcg64::seed_from_u64(12);
+        for _ in 0..20_000 {
+            let boxes = random_boxes(&mut rng, 4);
+            let bvh = Bvh::build(&boxes);
+            let ray = random_ray(&mut rng);
+            let (o, inv) = (ray.origin, DVec3::ONE / ray.dir);
+            let t_max = if rng.random_range(0..2) == 0 {
+                f64::INFINITY
+            } else {
+                rng.random_range(0.0..10.0)
+            };
+            for node in &bvh.nodes {
+                let one = slabs_scalar(node, o, inv, t_max);
+                // SAFETY: AVX is present (checked above).
+                let four = unsafe { avx::slabs(node, o, inv, t_max) };
+                assert_eq!(one.0, four.0, "{ray:?}");
+                for k in 0..4 {
+                    if one.0 >> k & 1 == 1 {
+                        assert_eq!(one.1[k].to_bits(), four.1[k].to_bits(), "{ray:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn boxes_round_outward_to_f32() {
+        for v in [
+            0.1,
+            -0.1,
+            1e-40,
+            -1e-40,
+            3.0,
+            1.0 / 3.0,
+            -7.123456789,
+            0.0,
+            1e300,
+            -1e300,
+        ] {
+            let (lo, hi) = (f32_down(v), f32_up(v));
+            assert!(f64::from(lo) <= v && v <= f64::from(hi), "{v}: {lo} {hi}");
+        }
+    }
 
     #[test]
     fn finds_the_nearest_of_many_boxes() {
