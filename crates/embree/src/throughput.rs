@@ -7,8 +7,8 @@
 
 use std::time::Instant;
 
-use embree4_rs::geometry::{UserGeometry, UserGeometryImpl};
-use embree4_sys::{RTCBounds, RTCRay, RTCRayHit, RTCRayQueryContext};
+use embree4_rs::geometry::UserGeometry;
+use embree4_sys::RTCRay;
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
@@ -19,7 +19,7 @@ use texfrac_geometry::{
 };
 
 use crate::rt::{Device, EmbreeError, SceneBuilder};
-use crate::user::embree_bounds;
+use crate::user::OurShape;
 
 /// One throughput measurement.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -378,41 +378,6 @@ pub fn random_quadrics(n: usize, seed: u64) -> Vec<Transformed<Box<dyn Shape>>> 
         .collect()
 }
 
-/// One of our shapes as Embree user geometry answering what `rtcIntersect1` answers
-/// (its basic test: the distance only), so the race is between the two BVHs.
-#[derive(Clone, Copy)]
-struct Basic<'a> {
-    shape: &'a dyn Shape,
-}
-
-impl UserGeometryImpl for Basic<'_> {
-    fn bounds(&self) -> RTCBounds {
-        embree_bounds(&self.shape.bounds())
-    }
-
-    fn intersect(
-        &self,
-        geom_id: u32,
-        prim_id: u32,
-        _ctx: &RTCRayQueryContext,
-        ray_hit: &mut RTCRayHit,
-    ) {
-        let r = &ray_hit.ray;
-        let ray = Ray::new(
-            DVec3::new(r.org_x.into(), r.org_y.into(), r.org_z.into()),
-            DVec3::new(r.dir_x.into(), r.dir_y.into(), r.dir_z.into()),
-        );
-        if let Some(h) = self.shape.basic_intersect(&ray, f64::from(r.tfar)) {
-            let t = h.t as f32;
-            if t < ray_hit.ray.tfar && t > ray_hit.ray.tnear {
-                ray_hit.ray.tfar = t;
-                ray_hit.hit.primID = prim_id;
-                ray_hit.hit.geomID = geom_id;
-            }
-        }
-    }
-}
-
 /// Mixed quadrics: our BVH against Embree's over the same shapes as user geometry (one
 /// geometry a shape, as a scene file's objects are), each side calling our exact tests.
 fn quadrics_row(count: usize, n: usize) -> Throughput {
@@ -422,10 +387,11 @@ fn quadrics_row(count: usize, n: usize) -> Throughput {
     let device = embree4_rs::Device::try_new(None).expect("an Embree device");
     let es = embree4_rs::Scene::try_new(device, embree4_rs::SceneOptions::default())
         .expect("an Embree scene");
-    let data: Vec<Basic<'_>> = shapes
+    let data: Vec<OurShape<'_>> = shapes
         .iter()
-        .map(|s| Basic {
+        .map(|s| OurShape {
             shape: s as &dyn Shape,
+            basic: true,
         })
         .collect();
     let mut geoms = Vec::new();

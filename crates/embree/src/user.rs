@@ -32,8 +32,12 @@ pub(crate) fn embree_bounds(b: &Aabb) -> RTCBounds {
 /// every callback (`ptr::read`), so it must be plain data with no destructor: a
 /// reference, which is `Copy`.
 #[derive(Clone, Copy)]
-struct OurShape<'a> {
-    shape: &'a dyn Shape,
+pub(crate) struct OurShape<'a> {
+    pub(crate) shape: &'a dyn Shape,
+    /// Answer only what `rtcIntersect1` answers of its own geometry (the distance, by
+    /// [`Shape::basic_intersect`]), leaving the normal and `(u, v)` unset, as a race
+    /// between the two BVHs needs; else the full hit record's normal and `(u, v)`.
+    pub(crate) basic: bool,
 }
 
 impl UserGeometryImpl for OurShape<'_> {
@@ -53,19 +57,31 @@ impl UserGeometryImpl for OurShape<'_> {
             DVec3::new(r.org_x.into(), r.org_y.into(), r.org_z.into()),
             DVec3::new(r.dir_x.into(), r.dir_y.into(), r.dir_z.into()),
         );
-        if let Some(h) = self.shape.intersect(&ray, f64::from(r.tfar)) {
-            let t = h.t as f32;
-            // f32 rounding may take t to tfar itself; Embree keeps the nearest hit.
-            if t < ray_hit.ray.tfar && t > ray_hit.ray.tnear {
-                ray_hit.ray.tfar = t;
+        let t_max = f64::from(r.tfar);
+        let (t, record) = if self.basic {
+            match self.shape.basic_intersect(&ray, t_max) {
+                Some(b) => (b.t, None),
+                None => return,
+            }
+        } else {
+            match self.shape.intersect(&ray, t_max) {
+                Some(h) => (h.t, Some(h)),
+                None => return,
+            }
+        };
+        let t = t as f32;
+        // f32 rounding may take t to tfar itself; Embree keeps the nearest hit.
+        if t < ray_hit.ray.tfar && t > ray_hit.ray.tnear {
+            ray_hit.ray.tfar = t;
+            if let Some(h) = record {
                 ray_hit.hit.Ng_x = h.ng.x as f32;
                 ray_hit.hit.Ng_y = h.ng.y as f32;
                 ray_hit.hit.Ng_z = h.ng.z as f32;
                 ray_hit.hit.u = h.uv.x as f32;
                 ray_hit.hit.v = h.uv.y as f32;
-                ray_hit.hit.primID = prim_id;
-                ray_hit.hit.geomID = geom_id;
             }
+            ray_hit.hit.primID = prim_id;
+            ray_hit.hit.geomID = geom_id;
         }
     }
 }
@@ -106,7 +122,10 @@ pub fn mixed_scene(name: &str, width: u32, height: u32) -> Result<MixedAgreement
     let data: Vec<OurShape<'_>> = scene
         .objects
         .iter()
-        .map(|o| OurShape { shape: o.shape() })
+        .map(|o| OurShape {
+            shape: o.shape(),
+            basic: false,
+        })
         .collect();
     // Geometries must stay alive (and `data` must not move) until the scene is dropped.
     let mut geoms = Vec::new();
