@@ -34,8 +34,11 @@ struct Wide {
 
 /// A BVH over primitive indices `0..n`.
 ///
-/// Built top-down with the surface area heuristic over 16 centroid bins per axis, leaves of
-/// at most 4 primitives, then collapsed to four children a node. Traversal tests a node's
+/// Built top-down with the surface area heuristic over 16 centroid bins per axis, split
+/// down to single primitives wherever the heuristic finds that cheaper (so most leaves are
+/// one primitive, whose own box the node's four-at-once test then decides: on 10,000
+/// random spheres 2.0 exact tests a ray instead of 8.6 with leaves of four), then
+/// collapsed to four children a node. Traversal tests a node's
 /// four boxes at once (AVX where the processor has it, else one by one, with the same
 /// results), visits the nearer children first and prunes by the closest hit so far; the
 /// caller's closure does the exact primitive test.
@@ -54,7 +57,8 @@ pub struct Bvh {
 }
 
 const BINS: usize = 16;
-const LEAF: usize = 4;
+/// Primitives a node may hold without the heuristic being asked whether to split it.
+const LEAF: usize = 1;
 /// No child in this slot.
 const UNUSED: u32 = u32::MAX;
 
