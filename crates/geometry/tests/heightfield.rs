@@ -79,6 +79,47 @@ fn same(mesh: &TriangleMesh, ray: &Ray, t_max: f64) -> Result<(), TestCaseError>
     Ok(())
 }
 
+/// A ray of one of the walk's hard kinds: `kind` and `f` place and aim a random ray.
+fn shaped_ray(
+    b: texfrac_geometry::Aabb,
+    o: [f64; 3],
+    d: [f64; 3],
+    kind: u8,
+    f: f64,
+) -> Option<Ray> {
+    let mut o = DVec3::from(o);
+    let mut d = DVec3::from(d);
+    match kind {
+        // From above, downward.
+        0 => {
+            o.y = b.max.y + 1.0 + 10.0 * f;
+            d.y = -d.y.abs() - 0.05;
+        }
+        // Grazing, inside the height range.
+        1 => {
+            o.y = b.min.y + f * (b.max.y - b.min.y);
+            d.y *= 0.02;
+        }
+        // Straight down at a random point (dir x = z = 0).
+        2 => {
+            o.y = b.max.y + 1.0;
+            d = DVec3::NEG_Y;
+        }
+        // From below, upward.
+        3 => {
+            o.y = b.min.y - 1.0;
+            d.y = d.y.abs() + 0.05;
+        }
+        // Axis-parallel, horizontal.
+        4 => {
+            o.y = b.min.y + f * (b.max.y - b.min.y);
+            d = if f < 0.5 { DVec3::X } else { DVec3::NEG_Z };
+        }
+        _ => {}
+    }
+    (d.length_squared() > 0.0).then(|| Ray::new(o, d))
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
@@ -92,27 +133,33 @@ proptest! {
     ) {
         let mesh = grid(nx, nz, seed, if holey { 0.15 } else { 0.0 });
         prop_assert!(mesh.is_height_field());
-        let b = mesh.bounds();
         for (o, d, kind, f) in rays {
-            let mut o = DVec3::from(o);
-            let mut d = DVec3::from(d);
-            match kind {
-                // From above, downward.
-                0 => { o.y = b.max.y + 1.0 + 10.0 * f; d.y = -d.y.abs() - 0.05; }
-                // Grazing, inside the height range.
-                1 => { o.y = b.min.y + f * (b.max.y - b.min.y); d.y *= 0.02; }
-                // Straight down at a random point (dir x = z = 0).
-                2 => { o.y = b.max.y + 1.0; d = DVec3::NEG_Y; }
-                // From below, upward.
-                3 => { o.y = b.min.y - 1.0; d.y = d.y.abs() + 0.05; }
-                // Axis-parallel, horizontal.
-                4 => { o.y = b.min.y + f * (b.max.y - b.min.y); d = if f < 0.5 { DVec3::X } else { DVec3::NEG_Z }; }
-                _ => {}
-            }
-            if d.length_squared() == 0.0 { continue; }
-            let ray = Ray::new(o, d);
+            let Some(ray) = shaped_ray(mesh.bounds(), o, d, kind, f) else { continue };
             same(&mesh, &ray, f64::INFINITY)?;
             same(&mesh, &ray, 1.0 + 30.0 * f)?;
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(16))]
+
+    /// Grids of three levels of nodes (more than 8^2 cells a side), rays across
+    /// all of them and grazing ones that cross many nodes before they hit.
+    #[test]
+    fn the_walk_finds_what_the_bvh_finds_on_deep_grids(
+        nx in 60usize..300, nz in 60usize..300, seed in 0u64..1000,
+        rays in prop::collection::vec(
+            (prop::array::uniform3(-5.0f64..400.0), prop::array::uniform3(-1.0f64..1.0),
+             0u8..6, 0.0f64..1.0),
+            256),
+    ) {
+        let mesh = grid(nx, nz, seed, 0.05);
+        prop_assert!(mesh.is_height_field());
+        for (o, d, kind, f) in rays {
+            let Some(ray) = shaped_ray(mesh.bounds(), o, d, kind, f) else { continue };
+            same(&mesh, &ray, f64::INFINITY)?;
+            same(&mesh, &ray, 10.0 + 300.0 * f)?;
         }
     }
 }
