@@ -174,9 +174,10 @@ impl Bvh {
     ) -> bool {
         let (o, inv) = (ray.origin, DVec3::ONE / ray.dir);
         let mut stack = Stack::new();
-        // (node or first primitive, primitive count (0 for a node), entry distance)
-        stack.push((0, 0, 0.0));
-        while let Some((index, count, t_enter)) = stack.pop() {
+        // (node or first primitive, primitive count (0 for a node), entry distance); the
+        // nearest child met is walked next without a trip through the stack.
+        let mut next = Some((0, 0, 0.0));
+        while let Some((index, count, t_enter)) = next.take().or_else(|| stack.pop()) {
             if t_enter > *t_max {
                 continue;
             }
@@ -205,8 +206,11 @@ impl Bvh {
                 met[at] = entry;
                 n += 1;
             }
-            for &entry in &met[..n] {
-                stack.push(entry);
+            if let Some((&nearest, farther)) = met[..n].split_last() {
+                for &entry in farther {
+                    stack.push(entry);
+                }
+                next = Some(nearest);
             }
         }
         false
