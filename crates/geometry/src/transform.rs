@@ -131,6 +131,16 @@ impl Transform {
         Ray::new(self.point(r.origin), self.vector(r.dir))
     }
 
+    /// Maps a ray by the inverse: the same bits as `self.inverse().ray(r)`, without
+    /// building the inverse transform.
+    #[inline]
+    pub fn inverse_ray(&self, r: &Ray) -> Ray {
+        Ray::new(
+            self.inv.transform_point3(r.origin),
+            self.inv.transform_vector3(r.dir),
+        )
+    }
+
     /// Bounds of the image of a box (the box of its eight mapped corners); unbounded boxes
     /// stay unbounded.
     pub fn bounds(&self, b: &Aabb) -> Aabb {
@@ -200,6 +210,29 @@ mod tests {
         let (tt, nn) = (t.vector(tangent), t.normal(n));
         assert_relative_eq!(tt.dot(nn), 0.0, epsilon = 1e-12);
         assert_relative_eq!(nn.length(), 1.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn inverse_ray_is_the_inverse_transforms_ray_bit_for_bit() {
+        let t = Transform::translate(DVec3::new(0.3, -2.0, 7.5)).unwrap()
+            * Transform::rotate(DVec3::new(1.0, 2.0, -0.5), 0.9).unwrap()
+            * Transform::scale(DVec3::new(0.02, 0.05, 0.013)).unwrap();
+        for k in 0..50 {
+            let f = f64::from(k);
+            let r = Ray::new(
+                DVec3::new(f.sin() * 3.0, f.cos() - 0.1 * f, 1.0 / (f + 1.0)),
+                DVec3::new((0.7 * f).cos(), -0.3, (1.3 * f).sin()),
+            );
+            let (a, b) = (t.inverse_ray(&r), t.inverse().ray(&r));
+            assert_eq!(
+                a.origin.to_array().map(f64::to_bits),
+                b.origin.to_array().map(f64::to_bits)
+            );
+            assert_eq!(
+                a.dir.to_array().map(f64::to_bits),
+                b.dir.to_array().map(f64::to_bits)
+            );
+        }
     }
 
     #[test]

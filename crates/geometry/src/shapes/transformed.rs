@@ -14,8 +14,11 @@ use crate::{Aabb, BasicHit, Hit, Part, Parts, Ray, Shape, SurfacePoint, Transfor
 #[derive(Clone, Debug)]
 pub struct Transformed<S> {
     shape: S,
+    /// The placement, which also holds its inverse: rays are carried into object space by
+    /// [`Transform::inverse_ray`], so one transform (272 bytes) is stored rather than it
+    /// and its inverse (a ray at 10,000 placed spheres meets most of them once, and each
+    /// test's loads then come from half as much memory).
     world_from_object: Transform,
-    object_from_world: Transform,
 }
 
 impl<S: Shape> Transformed<S> {
@@ -23,7 +26,6 @@ impl<S: Shape> Transformed<S> {
     pub fn new(shape: S, world_from_object: Transform) -> Self {
         Self {
             shape,
-            object_from_world: world_from_object.inverse(),
             world_from_object,
         }
     }
@@ -46,13 +48,13 @@ impl<S: Shape> Shape for Transformed<S> {
 
     fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
         self.shape
-            .basic_intersect(&self.object_from_world.ray(ray), t_max)
+            .basic_intersect(&self.world_from_object.inverse_ray(ray), t_max)
     }
 
     fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit {
         let local = self
             .shape
-            .hit_record(&self.object_from_world.ray(ray), basic);
+            .hit_record(&self.world_from_object.inverse_ray(ray), basic);
         let m = &self.world_from_object;
         Hit {
             t: local.t,
