@@ -174,47 +174,78 @@ impl Bvh {
     ) -> bool {
         let (o, inv) = (ray.origin, DVec3::ONE / ray.dir);
         let mut stack = Stack::new();
-        // (node or first primitive, primitive count (0 for a node), entry distance); the
-        // nearest child met is walked next without a trip through the stack.
-        let mut next = Some((0, 0, 0.0));
-        while let Some((index, count, t_enter)) = next.take().or_else(|| stack.pop()) {
-            if t_enter > *t_max {
-                continue;
-            }
-            if count > 0 {
+        // The interior node being walked; the nearest child met is walked next without a
+        // trip through the stack, the others wait there as (node or first primitive,
+        // primitive count (0 for a node), entry distance).
+        let mut at = 0u32;
+        loop {
+            let node = &self.nodes[at as usize];
+            let (mask, near) = slabs(node, o, inv, *t_max);
+            let slot = |k: u32| {
+                let k = k as usize;
+                (node.child[k], node.count[k], near[k])
+            };
+            let rest = mask & mask.wrapping_sub(1);
+            let next = if rest == 0 {
+                // None or one child met, the commonest cases: nothing to order.
+                (mask != 0).then(|| slot(mask.trailing_zeros()))
+            } else if rest & (rest - 1) == 0 {
+                // Two: the nearer walked next (the later slot on a tie, as the sort does).
+                let (a, b) = (slot(mask.trailing_zeros()), slot(rest.trailing_zeros()));
+                let (far, nearer) = if a.2 < b.2 { (b, a) } else { (a, b) };
+                stack.push(far);
+                Some(nearer)
+            } else {
+                let (met, n) = nearest_last(node, mask, &near);
+                for &entry in &met[..n - 1] {
+                    stack.push(entry);
+                }
+                Some(met[n - 1])
+            };
+            // The next interior node: the child just chosen, or the nearest-pushed one
+            // still in reach, leaves visited on the way.
+            let mut entry = next;
+            loop {
+                let Some((index, count, t_enter)) = entry.or_else(|| stack.pop()) else {
+                    return false;
+                };
+                entry = None;
+                if t_enter > *t_max {
+                    continue;
+                }
+                if count == 0 {
+                    at = index;
+                    break;
+                }
                 for k in index..index + count {
                     if visit(self.order[k as usize], t_max) {
                         return true;
                     }
                 }
-                continue;
-            }
-            let node = &self.nodes[index as usize];
-            let (mut mask, near) = slabs(node, o, inv, *t_max);
-            // The children met, nearest last so it is popped first (ties in slot order).
-            let mut met = [(0u32, 0u32, 0.0f64); 4];
-            let mut n = 0;
-            while mask != 0 {
-                let k = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                let entry = (node.child[k], node.count[k], near[k]);
-                let mut at = n;
-                while at > 0 && met[at - 1].2 < entry.2 {
-                    met[at] = met[at - 1];
-                    at -= 1;
-                }
-                met[at] = entry;
-                n += 1;
-            }
-            if let Some((&nearest, farther)) = met[..n].split_last() {
-                for &entry in farther {
-                    stack.push(entry);
-                }
-                next = Some(nearest);
             }
         }
-        false
     }
+}
+
+/// The children of `node` in `mask` (three or four) as stack entries, the nearest last
+/// (of equally near ones, the later slot last), and how many there are.
+#[inline(always)]
+fn nearest_last(node: &Wide, mut mask: u32, near: &[f64; 4]) -> ([(u32, u32, f64); 4], usize) {
+    let mut met = [(0u32, 0u32, 0.0f64); 4];
+    let mut n = 0;
+    while mask != 0 {
+        let k = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        let entry = (node.child[k], node.count[k], near[k]);
+        let mut at = n;
+        while at > 0 && met[at - 1].2 < entry.2 {
+            met[at] = met[at - 1];
+            at -= 1;
+        }
+        met[at] = entry;
+        n += 1;
+    }
+    (met, n)
 }
 
 /// Whether the processor has AVX (checked at run time: the crate is built for any x86-64).
