@@ -225,6 +225,12 @@ fn main() {
     if std::env::args().nth(2).as_deref() == Some("rays") {
         return report(&dir, &ray_rows());
     }
+    // `tools/bench threads`: 2 threads against 1 and visible priority against ray tracing.
+    if std::env::args().nth(2).as_deref() == Some("threads") {
+        let mut rows = vec![renderer_row()];
+        rows.extend(thread_rows());
+        return report(&dir, &rows);
+    }
     // `tools/bench dask`: the Dask rows alone.
     if std::env::args().nth(2).as_deref() == Some("dask") {
         return report(&dir, &dask::rows());
@@ -302,24 +308,7 @@ fn main() {
         eprintln!("bench: {} done", f.name);
     }
 
-    // Visible priority against ray tracing, Bezier figure.
-    {
-        let mut s = fig_scene("bezier", 512, 1);
-        s.settings.renderer = Renderer::Priority;
-        let pri = best_of(3, || timed(|| drop(render(&s, &Control::new()).unwrap())));
-        s.settings.renderer = Renderer::Raytrace;
-        let ray = best_of(3, || timed(|| drop(render(&s, &Control::new()).unwrap())));
-        rows.push(Row {
-            group: "renderers",
-            what: "bezier: visible priority vs ray tracing".into(),
-            ours: pri,
-            peer: ray,
-            unit: "s",
-            ratio: pri / ray,
-            target: "< 1.0 x ray tracing".into(),
-            met: Some(pri < ray),
-        });
-    }
+    rows.push(renderer_row());
 
     rows.push(object_bvh_row());
     rows.extend(filters::rows(&dir));
@@ -431,19 +420,52 @@ fn main() {
         slope(&pts),
     ));
 
-    // Threads.
+    rows.extend(thread_rows());
+
+    report(&dir, &rows);
+}
+
+/// The visible-priority renderer against the ray tracer on the Bezier figure.
+fn renderer_row() -> Row {
+    let mut s = fig_scene("bezier", 512, 1);
+    s.settings.renderer = Renderer::Priority;
+    let pri = best_of(3, || timed(|| drop(render(&s, &Control::new()).unwrap())));
+    s.settings.renderer = Renderer::Raytrace;
+    let ray = best_of(3, || timed(|| drop(render(&s, &Control::new()).unwrap())));
+    Row {
+        group: "renderers",
+        what: "bezier: visible priority vs ray tracing".into(),
+        ours: pri,
+        peer: ray,
+        unit: "s",
+        ratio: pri / ray,
+        target: "< 1.0 x ray tracing".into(),
+        met: Some(pri < ray),
+    }
+}
+
+/// 2 threads against 1 on every figure at 512 x 512 and 4 samples a pixel.
+fn thread_rows() -> Vec<Row> {
+    let mut rows = Vec::new();
     for f in FIGURES {
         let s = fig_scene(f.name, 512, 4);
-        let run = |n: usize| {
-            let pool = rayon::ThreadPoolBuilder::new()
+        let pool = |n: usize| {
+            rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
-                .unwrap();
-            best_of(3, || {
-                timed(|| pool.install(|| drop(render(&s, &Control::new()).unwrap())))
-            })
+                .unwrap()
         };
-        let (one, two) = (run(1), run(2));
+        let pools = [pool(1), pool(2)];
+        let run = |p: &rayon::ThreadPool| {
+            timed(|| p.install(|| drop(render(&s, &Control::new()).unwrap())))
+        };
+        // One thread and two in turn, best of five each: a slow spell of this shared
+        // machine then slows both sides instead of one.
+        let (mut one, mut two) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..5 {
+            one = one.min(run(&pools[0]));
+            two = two.min(run(&pools[1]));
+        }
         rows.push(Row {
             group: "threads",
             what: format!("{} at 4 spp: 1 thread vs 2", f.name),
@@ -455,8 +477,7 @@ fn main() {
             met: Some(one / two >= 1.8),
         });
     }
-
-    report(&dir, &rows);
+    rows
 }
 
 /// Prints the table and writes it to `dir/bench.json`.
