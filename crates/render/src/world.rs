@@ -27,6 +27,9 @@ pub struct SceneWorld<'s> {
     /// The objects scanned in file order: all of them without a BVH, else those without
     /// finite bounds.
     scanned: Vec<(u32, &'s Object)>,
+    /// Whether some material reads its texture or bump through a filter: without one, a
+    /// hit's footprint would feed no lookup, and it is not computed.
+    footprints: bool,
 }
 
 impl<'s> SceneWorld<'s> {
@@ -48,6 +51,7 @@ impl<'s> SceneWorld<'s> {
             bvh: Some(Bvh::build(&boxes)),
             bounded,
             scanned,
+            footprints: filters_any(scene),
         }
     }
 
@@ -58,6 +62,7 @@ impl<'s> SceneWorld<'s> {
             bvh: None,
             bounded: Vec::new(),
             scanned: Self::numbered(scene).collect(),
+            footprints: filters_any(scene),
         }
     }
 
@@ -129,12 +134,25 @@ impl SceneWorld<'_> {
         let (i, b) = self.nearest(ray, t_max)?;
         let mut h = self.object(i).shape().hit_record(ray, &b);
         h.object_id = i;
-        h.differentials = diff.and_then(|d| d.at_hit(ray, &h));
+        h.differentials = diff
+            .filter(|_| self.footprints)
+            .and_then(|d| d.at_hit(ray, &h));
         if bumped {
             self.bump(&mut h);
         }
         Some(h)
     }
+}
+
+/// Whether any material of `scene` reads a texture or a bump through a filter (not a
+/// point lookup).
+fn filters_any(scene: &Scene) -> bool {
+    scene.materials.iter().any(|m| {
+        m.texture
+            .as_ref()
+            .is_some_and(|l| !l.texture.is_point_filter())
+            || m.bump.as_ref().is_some_and(|b| !b.is_point_filter())
+    })
 }
 
 /// Where a lookup at `hit` is centred and its footprint in `(u, v)`: the hit's own `(u, v)`

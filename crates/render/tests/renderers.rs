@@ -1,12 +1,13 @@
-//! The renderers on scenes that are not figures: a mesh file by both renderers, and the
-//! object BVH held to the linear scan's answers bit for bit on random scenes.
+//! The renderers on scenes that are not figures: a mesh file by both renderers, the
+//! object BVH held to the linear scan's answers bit for bit on random scenes, and the
+//! figures' point-sampled images the same whether hits' footprints are computed or not.
 
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg32;
 use texfrac_framebuffer::Framebuffer;
 use texfrac_render::{Control, Renderer, render};
-use texfrac_scene::{load_scene, parse_scene};
+use texfrac_scene::{FIGURES, Scene, load_scene, parse_scene};
 
 #[test]
 fn meshes_load_from_obj_and_render_by_both_renderers() {
@@ -34,6 +35,40 @@ fn meshes_load_from_obj_and_render_by_both_renderers() {
     assert!(count(&a) > 100, "the octahedron is visible: {}", count(&a));
     let (ca, cb) = (count(&a) as f64, count(&b) as f64);
     assert!((ca - cb).abs() <= 0.05 * ca, "coverage {ca} vs {cb}");
+}
+
+/// A scene whose materials all read point lookups computes no footprints at its hits
+/// (nothing would read them); with an unused filtered material added, it computes them
+/// everywhere, and every ray-traced figure's image, mirrors and glass included, keeps
+/// every bit.
+#[test]
+fn footprints_change_no_point_sampled_image() {
+    let filtered = texfrac_scene::figure("textured").unwrap().scene().unwrap();
+    let unused = filtered
+        .materials
+        .iter()
+        .find(|m| {
+            m.texture
+                .as_ref()
+                .is_some_and(|l| !l.texture.is_point_filter())
+        })
+        .expect("the textured figure filters a texture")
+        .clone();
+    for f in FIGURES {
+        let mut scene: Scene = f.scene().unwrap().point_sampled();
+        scene.settings.renderer = Renderer::Raytrace;
+        scene
+            .override_settings(Some(48), Some(40), Some(4))
+            .unwrap();
+        let (without, _) = render(&scene, &Control::new()).unwrap();
+        scene.materials.push(unused.clone());
+        let (with, _) = render(&scene, &Control::new()).unwrap();
+        assert!(
+            bits(&without) == bits(&with),
+            "{}: footprints changed the image",
+            f.name
+        );
+    }
 }
 
 /// Every pixel's bits: colour and every AOV.
