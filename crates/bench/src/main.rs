@@ -18,7 +18,8 @@
 //! - terrain generation and 1-D fBm rates at several sizes, with the growth exponent (slope
 //!   of log time against log work);
 //! - render time against pixel count (128^2 to 1024^2), with its exponent;
-//! - parallel efficiency: 2 threads against 1 on every figure;
+//! - parallel efficiency: 2 threads against 1 on every figure (one and two in turn, best
+//!   of five each); `tools/bench threads` runs these and the renderers' row alone;
 //! - the texture filters on every figure with textures or bumps (`filters.rs`): RMS and
 //!   share over 8 codes against a 1024-sample render of the point-sampled scene, for
 //!   texfrac filtered and point-sampled and POV-Ray at 1 and 16 samples, and the
