@@ -115,8 +115,9 @@ impl Whitted {
         diff: Option<&RayDifferential>,
         depth: u32,
     ) -> DVec3 {
-        match world.shading_hit_with(ray, f64::INFINITY, diff) {
-            Some(hit) => self.shade_at(world, ray, &hit, depth),
+        // Matched by reference: moving the large record out of the Option would copy it.
+        match &world.shading_hit_with(ray, f64::INFINITY, diff) {
+            Some(hit) => self.shade_at(world, ray, hit, depth),
             None => world.background(ray.dir),
         }
     }
