@@ -132,15 +132,18 @@ impl SceneWorld<'_> {
         diff: Option<&RayDifferential>,
     ) -> Option<Hit> {
         let (i, b) = self.nearest(ray, t_max)?;
-        let mut h = self.object(i).shape().hit_record(ray, &b);
+        let mut out = None;
+        let h = out.insert(self.object(i).shape().hit_record(ray, &b));
         h.object_id = i;
-        h.differentials = diff
-            .filter(|_| self.footprints)
-            .and_then(|d| d.at_hit(ray, &h));
-        if bumped {
-            self.bump(&mut h);
+        // Shapes report no footprint: it is written only when there is one, since
+        // assigning even `None` copies the whole field.
+        if let Some(d) = diff.filter(|_| self.footprints) {
+            h.differentials = d.at_hit(ray, h);
         }
-        Some(h)
+        if bumped {
+            self.bump(h);
+        }
+        out
     }
 }
 
