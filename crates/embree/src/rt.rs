@@ -346,7 +346,7 @@ impl Scene<'_> {
 }
 
 /// One ray in Embree's layout, `tnear = 0`, rounded to f32.
-fn single_ray(origin: DVec3, dir: DVec3, t_far: f32) -> sys::RTCRay {
+pub(crate) fn single_ray(origin: DVec3, dir: DVec3, t_far: f32) -> sys::RTCRay {
     let (o, d) = (origin.as_vec3(), dir.as_vec3());
     sys::RTCRay {
         org_x: o.x,

@@ -8,7 +8,6 @@
 use std::time::Instant;
 
 use embree4_rs::geometry::UserGeometry;
-use embree4_sys::RTCRay;
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
@@ -18,7 +17,7 @@ use texfrac_geometry::{
     Aabb, Bvh, Camera, Cone, Cylinder, Ray, Shape, Sphere, Transform, Transformed, TriangleMesh,
 };
 
-use crate::rt::{Device, EmbreeError, SceneBuilder};
+use crate::rt::{Device, EmbreeError, SceneBuilder, single_ray};
 use crate::user::OurShape;
 
 /// One throughput measurement.
@@ -405,18 +404,7 @@ fn quadrics_row(count: usize, n: usize) -> Throughput {
     let r = race(
         &rays,
         |r| {
-            let rt = RTCRay {
-                org_x: r.origin.x as f32,
-                org_y: r.origin.y as f32,
-                org_z: r.origin.z as f32,
-                dir_x: r.dir.x as f32,
-                dir_y: r.dir.y as f32,
-                dir_z: r.dir.z as f32,
-                tnear: 0.0,
-                tfar: f32::INFINITY,
-                mask: u32::MAX,
-                ..Default::default()
-            };
+            let rt = single_ray(r.origin, r.dir, f32::INFINITY);
             matches!(es.intersect_1(rt, None), Ok(Some(_)))
         },
         |r| nearest_in(&bvh, &shapes, r).is_some(),

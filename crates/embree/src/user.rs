@@ -4,12 +4,14 @@
 
 use embree4_rs::geometry::{UserGeometry, UserGeometryImpl};
 use embree4_rs::{Device, Scene, SceneOptions};
-use embree4_sys::{RTCBounds, RTCRay, RTCRayHit, RTCRayQueryContext};
+use embree4_sys::{RTCBounds, RTCRayHit, RTCRayQueryContext};
 use glam::DVec3;
 use serde::Serialize;
 use texfrac_geometry::{Aabb, Ray, Shape};
 use texfrac_render::SceneWorld;
 use texfrac_shading::World;
+
+use crate::rt::single_ray;
 
 /// `b` as Embree's f32 box, widened by a millionth before rounding to f32 (relative
 /// rounding error 6e-8), so the box still holds the shape.
@@ -145,18 +147,7 @@ pub fn mixed_scene(name: &str, width: u32, height: u32) -> Result<MixedAgreement
             // Both traversals get the same f32-exact ray.
             let ray = Ray::new(r.origin.as_vec3().as_dvec3(), r.dir.as_vec3().as_dvec3());
             let ours = world.intersect(&ray, f64::INFINITY);
-            let rt = RTCRay {
-                org_x: ray.origin.x as f32,
-                org_y: ray.origin.y as f32,
-                org_z: ray.origin.z as f32,
-                dir_x: ray.dir.x as f32,
-                dir_y: ray.dir.y as f32,
-                dir_z: ray.dir.z as f32,
-                tnear: 0.0,
-                tfar: f32::INFINITY,
-                mask: u32::MAX,
-                ..Default::default()
-            };
+            let rt = single_ray(ray.origin, ray.dir, f32::INFINITY);
             let theirs = es.intersect_1(rt, None).map_err(|e| e.to_string())?;
             let a = ours.as_ref().map_or(0, |h| h.object_id + 1);
             let b = theirs.map_or(0, |h| h.hit.geomID + 1);

@@ -6,6 +6,7 @@ use std::mem::MaybeUninit;
 
 use glam::DVec3;
 
+use crate::numeric::f32_outward;
 use crate::{Aabb, Ray};
 
 /// A node of the binary tree the build makes: an interior node's children are `first`
@@ -464,44 +465,13 @@ fn collapse(binary: &[Binary], slots: &[usize], nodes: &mut Vec<Wide>) -> u32 {
         };
         let node = &mut nodes[at];
         for axis in 0..3 {
-            node.lo[axis][k] = f32_down(b.bounds.min[axis]);
-            node.hi[axis][k] = f32_up(b.bounds.max[axis]);
+            node.lo[axis][k] = f32_outward(b.bounds.min[axis], true);
+            node.hi[axis][k] = f32_outward(b.bounds.max[axis], false);
         }
         node.child[k] = child;
         node.count[k] = count;
     }
     at as u32
-}
-
-/// The largest f32 no greater than `v` (infinities and `NaN` kept).
-fn f32_down(v: f64) -> f32 {
-    let f = v as f32;
-    if f64::from(f) > v {
-        next_f32(f, false)
-    } else {
-        f
-    }
-}
-
-/// The smallest f32 no less than `v`.
-fn f32_up(v: f64) -> f32 {
-    let f = v as f32;
-    if f64::from(f) < v {
-        next_f32(f, true)
-    } else {
-        f
-    }
-}
-
-/// The neighbouring f32 of a finite `f` upward or downward (`f32::next_up` needs Rust
-/// 1.86).
-fn next_f32(f: f32, up: bool) -> f32 {
-    if f == 0.0 {
-        let tiny = f32::from_bits(1);
-        return if up { tiny } else { -tiny };
-    }
-    let b = f.to_bits();
-    f32::from_bits(if (f > 0.0) == up { b + 1 } else { b - 1 })
 }
 
 /// The SAH-best (axis, bin cut) for `prims`, or `None` when a leaf is cheaper.
@@ -682,25 +652,6 @@ mod tests {
                     }
                 }
             }
-        }
-    }
-
-    #[test]
-    fn boxes_round_outward_to_f32() {
-        for v in [
-            0.1,
-            -0.1,
-            1e-40,
-            -1e-40,
-            3.0,
-            1.0 / 3.0,
-            -7.123456789,
-            0.0,
-            1e300,
-            -1e300,
-        ] {
-            let (lo, hi) = (f32_down(v), f32_up(v));
-            assert!(f64::from(lo) <= v && v <= f64::from(hi), "{v}: {lo} {hi}");
         }
     }
 

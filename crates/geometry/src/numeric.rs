@@ -73,9 +73,51 @@ pub(crate) fn max_abs(v: glam::DVec3) -> f64 {
     v.abs().max_element()
 }
 
+/// `v` as an f32 no greater (`down`) or no less than it: the bounds the f32 boxes and
+/// height ranges of the walks hold their f64 contents in.
+pub(crate) fn f32_outward(v: f64, down: bool) -> f32 {
+    let f = v as f32;
+    if (down && f64::from(f) > v) || (!down && f64::from(f) < v) {
+        step(f, !down)
+    } else {
+        f
+    }
+}
+
+/// The next f32 up (`up`) or down from a finite `f` (`f32::next_up` / `next_down`, which
+/// need Rust 1.86).
+fn step(f: f32, up: bool) -> f32 {
+    if f == 0.0 {
+        let tiny = f32::from_bits(1);
+        return if up { tiny } else { -tiny };
+    }
+    let b = f.to_bits();
+    // Away from zero the bit pattern grows.
+    f32::from_bits(if (f > 0.0) == up { b + 1 } else { b - 1 })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn f32_ranges_round_outward() {
+        for v in [0.1, -0.1, 1e-40, -1e-40, 3.0, 1.0 / 3.0, -7.123456789, 0.0] {
+            let (lo, hi) = (f32_outward(v, true), f32_outward(v, false));
+            assert!(f64::from(lo) <= v && v <= f64::from(hi), "{v}: {lo} {hi}");
+            assert!(
+                f64::from(hi) - f64::from(lo) <= 2.0 * f64::from(f32::EPSILON) * v.abs() + 1e-44
+            );
+        }
+        // Beyond f32's range the bound is the largest f32 or infinity.
+        for v in [1e300, -1e300] {
+            let (lo, hi) = (f32_outward(v, true), f32_outward(v, false));
+            assert!(f64::from(lo) <= v && v <= f64::from(hi), "{v}: {lo} {hi}");
+        }
+        assert_eq!(step(1.0, true), 1.0 + f32::EPSILON);
+        assert_eq!(step(-1.0, false), -1.0 - f32::EPSILON);
+        assert!(step(0.0, false) < 0.0 && step(0.0, true) > 0.0);
+    }
 
     #[test]
     fn roots_of_well_separated_quadratic_keep_precision() {

@@ -9,6 +9,7 @@ use std::mem::MaybeUninit;
 
 use glam::DVec3;
 
+use crate::numeric::f32_outward;
 use crate::{Aabb, Ray};
 
 /// No triangle.
@@ -56,28 +57,6 @@ pub(crate) struct HeightGrid {
     root: (f32, f32),
     /// Blocks across each level, from level 0 (the cells) to one above the root.
     widths: Vec<usize>,
-}
-
-/// `v` as an f32 no greater (`down`) or no less than it.
-fn f32_outward(v: f64, down: bool) -> f32 {
-    let f = v as f32;
-    if (down && f64::from(f) > v) || (!down && f64::from(f) < v) {
-        step(f, !down)
-    } else {
-        f
-    }
-}
-
-/// The next f32 up (`up`) or down from a finite `f` (`f32::next_up` / `next_down`, which
-/// need Rust 1.86).
-fn step(f: f32, up: bool) -> f32 {
-    if f == 0.0 {
-        let tiny = f32::from_bits(1);
-        return if up { tiny } else { -tiny };
-    }
-    let b = f.to_bits();
-    // Away from zero the bit pattern grows.
-    f32::from_bits(if (f > 0.0) == up { b + 1 } else { b - 1 })
 }
 
 /// The range of the heights that are not `NaN` (a grid point no triangle uses; `min` and
@@ -458,23 +437,4 @@ fn prefetch<T>(r: &T) {
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = r;
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn f32_ranges_round_outward() {
-        for v in [0.1, -0.1, 1e-40, -1e-40, 3.0, 1.0 / 3.0, -7.123456789, 0.0] {
-            let (lo, hi) = (f32_outward(v, true), f32_outward(v, false));
-            assert!(f64::from(lo) <= v && v <= f64::from(hi), "{v}: {lo} {hi}");
-            assert!(
-                f64::from(hi) - f64::from(lo) <= 2.0 * f64::from(f32::EPSILON) * v.abs() + 1e-44
-            );
-        }
-        assert_eq!(step(1.0, true), 1.0 + f32::EPSILON);
-        assert_eq!(step(-1.0, false), -1.0 - f32::EPSILON);
-        assert!(step(0.0, false) < 0.0 && step(0.0, true) > 0.0);
-    }
 }
