@@ -447,16 +447,16 @@ fn renderer_row() -> Row {
 
 /// 2 threads against 1 on every figure at 512 x 512 and 4 samples a pixel.
 fn thread_rows() -> Vec<Row> {
+    let pool = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let pools = [pool(1), pool(2)];
     let mut rows = Vec::new();
     for f in FIGURES {
         let s = fig_scene(f.name, 512, 4);
-        let pool = |n: usize| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .unwrap()
-        };
-        let pools = [pool(1), pool(2)];
         let run = |p: &rayon::ThreadPool| {
             timed(|| p.install(|| drop(render(&s, &Control::new()).unwrap())))
         };

@@ -125,7 +125,7 @@ fn race(
 }
 
 /// `r` with origin and direction rounded to f32, as both sides then see it.
-fn f32_exact(r: Ray) -> Ray {
+pub(crate) fn f32_exact(r: Ray) -> Ray {
     Ray::new(r.origin.as_vec3().as_dvec3(), r.dir.as_vec3().as_dvec3())
 }
 
@@ -242,7 +242,9 @@ fn terrain_rows(device: &Device, levels: u32, n: usize) -> Result<Vec<Throughput
             continue;
         }
         // The other sets against Embree's default (faster) build.
-        out.push(nearest(&camera).row(&name, "camera", flag, camera.len()));
+        let single = nearest(&camera);
+        out.push(single.row(&name, "camera", flag, camera.len()));
+        // Our side of the packet race is the same single-ray walk just timed.
         let packets = Race {
             embree: best_of_three(|| {
                 let mut pairs = [(DVec3::ZERO, DVec3::ZERO); 8];
@@ -257,12 +259,7 @@ fn terrain_rows(device: &Device, levels: u32, n: usize) -> Result<Vec<Throughput
                     })
                     .sum()
             }),
-            ours: best_of_three(|| {
-                camera
-                    .iter()
-                    .filter(|r| ours.basic_intersect(r, f64::INFINITY).is_some())
-                    .count()
-            }),
+            ours: single.ours,
             full: None,
         };
         out.push(packets.row(&name, "camera", "rtcIntersect8, coherent", camera.len()));

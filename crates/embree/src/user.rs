@@ -12,10 +12,11 @@ use texfrac_render::SceneWorld;
 use texfrac_shading::World;
 
 use crate::rt::single_ray;
+use crate::throughput::f32_exact;
 
 /// `b` as Embree's f32 box, widened by a millionth before rounding to f32 (relative
 /// rounding error 6e-8), so the box still holds the shape.
-pub(crate) fn embree_bounds(b: &Aabb) -> RTCBounds {
+fn embree_bounds(b: &Aabb) -> RTCBounds {
     let down = |v: f64| (v - v.abs() * 1e-6 - 1e-30) as f32;
     let up = |v: f64| (v + v.abs() * 1e-6 + 1e-30) as f32;
     RTCBounds {
@@ -143,9 +144,8 @@ pub fn mixed_scene(name: &str, width: u32, height: u32) -> Result<MixedAgreement
     };
     for y in 0..height {
         for x in 0..width {
-            let r = camera.primary_ray(x, y);
             // Both traversals get the same f32-exact ray.
-            let ray = Ray::new(r.origin.as_vec3().as_dvec3(), r.dir.as_vec3().as_dvec3());
+            let ray = f32_exact(camera.primary_ray(x, y));
             let ours = world.intersect(&ray, f64::INFINITY);
             let rt = single_ray(ray.origin, ray.dir, f32::INFINITY);
             let theirs = es.intersect_1(rt, None).map_err(|e| e.to_string())?;
