@@ -75,6 +75,11 @@ impl<'s> SceneWorld<'s> {
         self.scene
     }
 
+    /// Whether some material filters its lookups, so hits need their footprints.
+    pub(crate) fn footprints(&self) -> bool {
+        self.footprints
+    }
+
     fn object(&self, id: u32) -> &'s Object {
         &self.scene.objects[id as usize]
     }

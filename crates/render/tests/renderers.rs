@@ -1,12 +1,13 @@
 //! The renderers on scenes that are not figures: a mesh file by both renderers, the
 //! object BVH held to the linear scan's answers bit for bit on random scenes, and the
-//! figures' point-sampled images the same whether hits' footprints are computed or not.
+//! figures' point-sampled images, by both renderers, the same whether footprints are
+//! computed or not.
 
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg32;
 use texfrac_framebuffer::Framebuffer;
-use texfrac_render::{Control, Renderer, render};
+use texfrac_render::{Control, RenderError, Renderer, render};
 use texfrac_scene::{FIGURES, Scene, load_scene, parse_scene};
 
 #[test]
@@ -37,10 +38,10 @@ fn meshes_load_from_obj_and_render_by_both_renderers() {
     assert!((ca - cb).abs() <= 0.05 * ca, "coverage {ca} vs {cb}");
 }
 
-/// A scene whose materials all read point lookups computes no footprints at its hits
-/// (nothing would read them); with an unused filtered material added, it computes them
-/// everywhere, and every ray-traced figure's image, mirrors and glass included, keeps
-/// every bit.
+/// A scene whose materials all read point lookups computes no footprints at its hits or
+/// pieces (nothing would read them); with an unused filtered material added, it computes
+/// them everywhere, and every figure's image, mirrors and glass included, keeps every bit,
+/// by ray tracing and, where the figure allows it, by visible priority.
 #[test]
 fn footprints_change_no_point_sampled_image() {
     let filtered = texfrac_scene::figure("textured").unwrap().scene().unwrap();
@@ -54,21 +55,33 @@ fn footprints_change_no_point_sampled_image() {
         })
         .expect("the textured figure filters a texture")
         .clone();
+    let mut by_priority = 0;
     for f in FIGURES {
-        let mut scene: Scene = f.scene().unwrap().point_sampled();
-        scene.settings.renderer = Renderer::Raytrace;
-        scene
-            .override_settings(Some(48), Some(40), Some(4))
-            .unwrap();
-        let (without, _) = render(&scene, &Control::new()).unwrap();
-        scene.materials.push(unused.clone());
-        let (with, _) = render(&scene, &Control::new()).unwrap();
-        assert!(
-            bits(&without) == bits(&with),
-            "{}: footprints changed the image",
-            f.name
-        );
+        for renderer in [Renderer::Raytrace, Renderer::Priority] {
+            let mut scene: Scene = f.scene().unwrap().point_sampled();
+            scene.settings.renderer = renderer;
+            scene
+                .override_settings(Some(48), Some(40), Some(4))
+                .unwrap();
+            let without = match render(&scene, &Control::new()) {
+                Ok((fb, _)) => fb,
+                // Unbounded objects and tile sets have no pieces to draw.
+                Err(RenderError::Unsupported { .. }) if renderer == Renderer::Priority => {
+                    continue;
+                }
+                Err(e) => panic!("{}: {e}", f.name),
+            };
+            by_priority += usize::from(renderer == Renderer::Priority);
+            scene.materials.push(unused.clone());
+            let (with, _) = render(&scene, &Control::new()).unwrap();
+            assert!(
+                bits(&without) == bits(&with),
+                "{} by {renderer:?}: footprints changed the image",
+                f.name
+            );
+        }
     }
+    assert!(by_priority >= 2, "{by_priority} figures drawn by visible priority");
 }
 
 /// Every pixel's bits: colour and every AOV.

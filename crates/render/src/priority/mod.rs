@@ -31,11 +31,14 @@ pub(super) struct Fragment {
 }
 
 /// What one batch of consecutive tasks left: the fragments of its pieces, in task order,
-/// and each piece's task, centre `(u, v)` and footprint.
+/// each piece's task and centre `(u, v)`, and, when some material filters its lookups,
+/// each piece's footprint (none is kept otherwise: it would feed no lookup, and a piece's
+/// record is a third the size without it).
 #[derive(Default)]
 pub(super) struct Pieces {
     pub(super) fragments: Vec<Fragment>,
-    pub(super) uvs: Vec<(u32, DVec2, PieceFootprint)>,
+    pub(super) uvs: Vec<(u32, DVec2)>,
+    pub(super) footprints: Vec<PieceFootprint>,
 }
 
 /// A piece's `(d(u, v)/dx, d(u, v)/dy)`: how its own `(u, v)` extent maps onto the image,
@@ -99,7 +102,7 @@ pub(crate) fn render(
     }
     let world = control.world(scene);
     let tasks = tasks(scene);
-    let (pieces, made) = subdivide(scene, &camera, &tasks, control);
+    let (pieces, made) = subdivide(scene, &camera, &tasks, world.footprints(), control);
     if control.cancelled() {
         return Err(RenderError::Cancelled);
     }
@@ -127,11 +130,13 @@ pub(crate) fn render(
 }
 
 /// Phase 1: every task subdivided into pieces (in batches of consecutive tasks, in
-/// parallel); returns each batch's pieces and fragments, and how many pieces were drawn.
+/// parallel), with their footprints when `footprints`; returns each batch's pieces and
+/// fragments, and how many pieces were drawn.
 fn subdivide(
     scene: &Scene,
     camera: &Camera,
     tasks: &[Task],
+    footprints: bool,
     control: &Control<'_>,
 ) -> (Vec<Pieces>, u64) {
     let done = AtomicUsize::new(0);
@@ -156,6 +161,7 @@ fn subdivide(
                     shape: obj.shape(),
                     task,
                     index: (b * batch + k) as u32,
+                    footprints,
                     out: &mut out,
                     pieces: 0,
                 };
@@ -238,7 +244,9 @@ fn shade_visible(
             if control.cancelled() {
                 return None;
             }
-            let (t, uv, footprint) = pieces[b as usize].uvs[piece as usize];
+            let batch = &pieces[b as usize];
+            let (t, uv) = batch.uvs[piece as usize];
+            let footprint = batch.footprints.get(piece as usize).copied().flatten();
             let task = &tasks[t as usize];
             let shader = Shader {
                 world,

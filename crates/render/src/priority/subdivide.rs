@@ -30,6 +30,8 @@ pub(super) struct Walker<'a> {
     pub(super) task: &'a Task,
     /// The task's index in the list of tasks.
     pub(super) index: u32,
+    /// Whether pieces keep their footprints ([`Pieces::footprints`]).
+    pub(super) footprints: bool,
     pub(super) out: &'a mut Pieces,
     pub(super) pieces: u64,
 }
@@ -273,17 +275,21 @@ impl Walker<'_> {
         centre: DVec3,
     ) {
         self.pieces += 1;
-        let steps = footprint(px, size);
-        let seen = self.camera.project(centre).map(|q| q.0);
+        let steps = self.footprints.then(|| footprint(px, size)).flatten();
         let w = i64::from(self.camera.width());
         let (camera, out, index) = (self.camera, &mut *self.out, self.index);
+        let keep_footprint = self.footprints;
         let mut depth = None;
         find_covered(px, px_bounds, BULGE_PIXELS, camera, |x, y| {
             let d = *depth.get_or_insert_with(|| {
-                // The first pixel this piece covers: filtered lookups centre on it.
-                let pixel = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
-                let offset = seen.map_or(DVec2::ZERO, |q| pixel - q);
-                out.uvs.push((index, centre_uv, steps.map(|s| (s, offset))));
+                out.uvs.push((index, centre_uv));
+                if keep_footprint {
+                    // The first pixel this piece covers: filtered lookups centre on it.
+                    let pixel = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+                    let seen = camera.project(centre).map(|q| q.0);
+                    let offset = seen.map_or(DVec2::ZERO, |q| pixel - q);
+                    out.footprints.push(steps.map(|s| (s, offset)));
+                }
                 (centre - camera.eye()).length()
             });
             out.fragments.push(Fragment {
