@@ -81,7 +81,10 @@ fn footprints_change_no_point_sampled_image() {
             );
         }
     }
-    assert!(by_priority >= 2, "{by_priority} figures drawn by visible priority");
+    assert!(
+        by_priority >= 2,
+        "{by_priority} figures drawn by visible priority"
+    );
 }
 
 /// Every pixel's bits: colour and every AOV.
