@@ -1,7 +1,12 @@
 //! Exact fBm by circulant embedding, and 2-D fBm by spectral synthesis.
 
 use rayon::prelude::*;
-use rustfft::FftPlanner;
+// The scalar planner, not rustfft's `FftPlanner`: that one picks AVX, SSE or scalar
+// algorithms by the processor it runs on, and they round differently, so the same seed
+// would give other bits on another machine. (The scalar transforms are about 1.2 times as
+// slow at 2^20 points; leaving out the SIMD ones also cuts this crate's compile time
+// tenfold.)
+use rustfft::FftPlannerScalar as FftPlanner;
 use rustfft::num_complex::Complex64;
 
 use crate::schedule::{Gaussians, check_common, check_levels};
@@ -174,6 +179,32 @@ mod tests {
         assert_eq!(z[0], z[32 * 33]);
         assert_eq!(z, spectral_2d(5, 0.6, 1.0, 4).unwrap());
     }
+
+    /// FNV-1a over the values' bits.
+    fn fingerprint(values: &[f64]) -> u64 {
+        values.iter().fold(0xcbf2_9ce4_8422_2325, |h, v| {
+            v.to_bits()
+                .to_le_bytes()
+                .iter()
+                .fold(h, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3))
+        })
+    }
+
+    /// The bits recorded when the transforms were made processor-independent: a planner
+    /// that chose its algorithms by the processor's features (or any other change to the
+    /// arithmetic) changes them.
+    #[test]
+    fn same_bits_on_every_processor() {
+        let x = exact_fbm_1d(10, 0.4, 1.0, 1).unwrap();
+        let z = spectral_2d(5, 0.6, 1.0, 4).unwrap();
+        assert_eq!(
+            (fingerprint(&x), fingerprint(&z)),
+            (EXACT_BITS, SPECTRAL_BITS)
+        );
+    }
+
+    const EXACT_BITS: u64 = 8406297531473157896;
+    const SPECTRAL_BITS: u64 = 16674176299569212482;
 
     #[test]
     fn embedding_is_valid_across_h() {
