@@ -265,7 +265,7 @@ impl Walker<'_> {
     /// Writes a fragment, at the depth of the piece's centre `centre` (at `centre_uv`),
     /// for every pixel whose centre its projected polygon `px` (with bounds `px_bounds`)
     /// covers, widened by the bulge tolerance; the piece (whose sides in `(u, v)` are
-    /// `size`) is kept with its footprint.
+    /// `size`) is kept, with its footprint when [`Walker::footprints`] says so.
     fn emit(
         &mut self,
         px: &[DVec2],
