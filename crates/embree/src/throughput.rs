@@ -243,8 +243,10 @@ fn terrain_rows(device: &Device, levels: u32, n: usize) -> Result<Vec<Throughput
         }
         // The other sets against Embree's default (faster) build.
         let single = nearest(&camera);
+        let mut hits = vec![None; camera.len()];
         out.push(single.row(&name, "camera", flag, camera.len()));
-        // Our side of the packet race is the same single-ray walk just timed.
+        // Embree takes the camera's rays eight at a time (a row of a tile); our packet
+        // path takes the whole set and walks it sixteen rays at a time (two rows).
         let packets = Race {
             embree: best_of_three(|| {
                 let mut pairs = [(DVec3::ZERO, DVec3::ZERO); 8];
@@ -259,7 +261,10 @@ fn terrain_rows(device: &Device, levels: u32, n: usize) -> Result<Vec<Throughput
                     })
                     .sum()
             }),
-            ours: single.ours,
+            ours: best_of_three(|| {
+                ours.basic_intersect_packet(&camera, f64::INFINITY, &mut hits);
+                hits.iter().filter(|h| h.is_some()).count()
+            }),
             full: None,
         };
         out.push(packets.row(&name, "camera", "rtcIntersect8, coherent", camera.len()));

@@ -206,3 +206,65 @@ fn a_grid_point_with_two_heights_is_not_a_height_field() {
     let raised = TriangleMesh::new(positions, triangles, None).unwrap();
     assert!(!raised.is_height_field());
 }
+
+/// `basic_intersect_packet` against `basic_intersect` ray by ray: the same hit, bit for
+/// bit (distance, face, barycentric coordinates).
+fn same_in_packets(mesh: &TriangleMesh, rays: &[Ray], t_max: f64) -> Result<(), TestCaseError> {
+    let mut hits = vec![None; rays.len()];
+    mesh.basic_intersect_packet(rays, t_max, &mut hits);
+    for (ray, packed) in rays.iter().zip(&hits) {
+        let alone = mesh.basic_intersect(ray, t_max);
+        let bits = |h: &Option<texfrac_geometry::BasicHit>| {
+            h.map(|h| {
+                (
+                    h.t.to_bits(),
+                    h.part,
+                    h.uv.map(|uv| (uv.x.to_bits(), uv.y.to_bits())),
+                )
+            })
+        };
+        prop_assert_eq!(bits(packed), bits(&alone), "{:?}", ray);
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    /// Packets of the walk's hard rays going every way (so a packet splits by direction),
+    /// and coherent fans from one point (a camera's tile), on shallow and deep grids.
+    #[test]
+    fn packets_find_what_single_rays_find(
+        nx in 4usize..200, nz in 4usize..200, seed in 0u64..1000, holey in any::<bool>(),
+        rays in prop::collection::vec(
+            (prop::array::uniform3(-5.0f64..250.0), prop::array::uniform3(-1.0f64..1.0),
+             0u8..6, 0.0f64..1.0),
+            1..40),
+        fan in (prop::array::uniform3(-5.0f64..250.0), prop::array::uniform3(-1.0f64..1.0),
+                0u8..2, 0.0f64..1.0, 1e-4f64..0.2),
+    ) {
+        let mesh = grid(nx, nz, seed, if holey { 0.15 } else { 0.0 });
+        prop_assert!(mesh.is_height_field());
+        let b = mesh.bounds();
+        let mixed: Vec<Ray> = rays
+            .iter()
+            .filter_map(|&(o, d, kind, f)| shaped_ray(b, o, d, kind, f))
+            .collect();
+        let (o, d, kind, f, spread) = fan;
+        let coherent: Vec<Ray> = shaped_ray(b, o, d, kind, f)
+            .map(|centre| {
+                (0..64)
+                    .map(|k| {
+                        let (u, v) = ((k % 8) as f64 - 3.5, (k / 8) as f64 - 3.5);
+                        let d = centre.dir + spread * DVec3::new(u, 0.3 * v, v);
+                        Ray::new(centre.origin, d)
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        for set in [&mixed, &coherent] {
+            same_in_packets(&mesh, set, f64::INFINITY)?;
+            same_in_packets(&mesh, set, 1.0 + 100.0 * f)?;
+        }
+    }
+}

@@ -5,9 +5,13 @@
 //! test the triangles of the cells they reach with the mesh's own exact test, so the hits
 //! are the very ones the mesh's BVH finds (a property test checks this).
 
+mod packet;
+
 use std::mem::MaybeUninit;
 
 use glam::DVec3;
+
+pub(crate) use packet::PACKET;
 
 use crate::numeric::f32_outward;
 use crate::{Aabb, Ray};
@@ -29,6 +33,20 @@ struct Quad {
     heights: [f64; 9],
     tris: [u32; 8],
     corners: [u16; 4],
+}
+
+impl Quad {
+    /// Cell `k`'s height range from its corners, `(inf, -inf)` when it holds no triangle
+    /// (a cell with a triangle has three corners at least).
+    #[inline(always)]
+    fn cell_range(&self, k: usize) -> (f64, f64) {
+        if self.tris[2 * k] == NONE && self.tris[2 * k + 1] == NONE {
+            return (f64::INFINITY, f64::NEG_INFINITY);
+        }
+        let (ci, cj) = (k & 1, k >> 1);
+        let corner = |c: usize| self.heights[3 * (cj + (c >> 1)) + ci + (c & 1)];
+        range_of([corner(0), corner(1), corner(2), corner(3)])
+    }
 }
 
 /// A block of a level from 2 up: the height ranges `(min y, max y)` of its four children
@@ -196,6 +214,30 @@ impl HeightGrid {
         })
     }
 
+    /// The span `(t0, t1)` of the ray from `o` along `d` (whose reciprocal is `inv`) over the whole grid (the root block's box) before `t_max`, if it meets it, and
+    /// the widening `e` of its height comparisons. Heights along the ray are linear in t;
+    /// a block is entered when the ray's height range over its span meets the block's.
+    /// The comparison is widened by far more than the rounding of the ray's heights and of
+    /// the ranges' magnitudes, bounded once for the whole ray, so that no grazing contact
+    /// is lost (extra blocks cost time, not correctness: the triangle test decides).
+    #[inline(always)]
+    fn entry(&self, o: DVec3, d: DVec3, inv: DVec3, t_max: f64) -> Option<(f64, f64, f64)> {
+        let (root_lo, root_hi) = self.root;
+        if root_lo > root_hi {
+            return None;
+        }
+        let (nx, nz) = (self.xs.len() - 1, self.zs.len() - 1);
+        let min = DVec3::new(self.xs[0], f64::from(root_lo), self.zs[0]);
+        let max = DVec3::new(self.xs[nx], f64::from(root_hi), self.zs[nz]);
+        let (t0, t1) = Aabb::new(min, max).hit_interval_inv(o, inv, t_max)?;
+        let e = 1e-12
+            * (o.y.abs()
+                + t1 * d.y.abs()
+                + 2.0 * f64::from(root_lo.abs().max(root_hi.abs()))
+                + 1.0);
+        Some((t0, t1, e))
+    }
+
     /// Visits every cell whose box the ray meets before `*t_max`, front to back: children
     /// in the order the ray's direction gives, which for the at most three of four
     /// quadrants a line crosses is the order it crosses them, so depth-first order is the
@@ -214,26 +256,9 @@ impl HeightGrid {
         let nz = self.zs.len() - 1;
         let inv = DVec3::ONE / ray.dir;
         let (o, d) = (ray.origin, ray.dir);
-        let (root_lo, root_hi) = self.root;
-        if root_lo > root_hi {
-            return false;
-        }
-        // The ray's span over the whole grid (the root block's box).
-        let min = DVec3::new(self.xs[0], f64::from(root_lo), self.zs[0]);
-        let max = DVec3::new(self.xs[nx], f64::from(root_hi), self.zs[nz]);
-        let Some((t0, t1)) = Aabb::new(min, max).hit_interval_inv(o, inv, *t_max) else {
+        let Some((t0, t1, e)) = self.entry(o, d, inv, *t_max) else {
             return false;
         };
-        // Heights along the ray are linear in t; a block is entered when the ray's height
-        // range over its span meets the block's. The comparison is widened by far more than
-        // the rounding of the ray's heights and of the ranges' magnitudes, bounded once for
-        // the whole ray, so that no grazing contact is lost (extra blocks cost time, not
-        // correctness: the triangle test decides).
-        let e = 1e-12
-            * (o.y.abs()
-                + t1 * d.y.abs()
-                + 2.0 * f64::from(root_lo.abs().max(root_hi.abs()))
-                + 1.0);
         let meets = |ta: f64, tb: f64, (lo, hi): (f64, f64)| {
             let (ya, yb) = (o.y + ta * d.y, o.y + tb * d.y);
             ya.max(yb) >= lo - e && ya.min(yb) <= hi + e
@@ -267,12 +292,22 @@ impl HeightGrid {
             if n == 2 && events[1].0 < events[0].0 {
                 events.swap(0, 1);
             }
-            // Which child the span starts in: the side of each split line at the middle
-            // of the first piece.
+            // Which child the span starts in: across a line it crosses, the side it comes
+            // from (the direction's sign: a position at the first piece's middle could
+            // round to the other side when that piece is very short); along a line it
+            // does not cross, the side of the first piece's middle.
             let first_end = if n > 0 { events[0].0 } else { tb };
             let tm = 0.5 * (ta + first_end);
-            let mut ci = usize::from(im < nx && o.x + tm * d.x >= self.xs[im]);
-            let mut cj = usize::from(jm < nz && o.z + tm * d.z >= self.zs[jm]);
+            let mut ci = if inside(tx) {
+                usize::from(d.x < 0.0)
+            } else {
+                usize::from(im < nx && o.x + tm * d.x >= self.xs[im])
+            };
+            let mut cj = if inside(tz) {
+                usize::from(d.z < 0.0)
+            } else {
+                usize::from(jm < nz && o.z + tm * d.z >= self.zs[jm])
+            };
             let mut pieces = [(0usize, 0usize, 0.0f64, 0.0f64); 3];
             let mut start = ta;
             for (k, piece) in pieces.iter_mut().enumerate().take(n + 1) {
@@ -324,42 +359,11 @@ impl HeightGrid {
                         break;
                     }
                     let k = 2 * cj + ci;
-                    if q.tris[2 * k] == NONE && q.tris[2 * k + 1] == NONE {
+                    let range = q.cell_range(k);
+                    if range.0 > range.1 || !meets(s0, s1.min(*t_max), range) {
                         continue;
                     }
-                    let corner = |c: u16| {
-                        q.heights[3 * (cj + usize::from(c >> 1)) + ci + usize::from(c & 1)]
-                    };
-                    // A cell with a triangle has three corners at least.
-                    let range = range_of([corner(0), corner(1), corner(2), corner(3)]);
-                    if !meets(s0, s1.min(*t_max), range) {
-                        continue;
-                    }
-                    // The cell's triangles with their vertices rebuilt from the grid: the
-                    // very values of the mesh's positions (same bits), without touching
-                    // them.
-                    let (gi, gj) = (2 * i + ci, 2 * j + cj);
-                    let point = |c: u16| {
-                        DVec3::new(
-                            self.xs[gi + usize::from(c & 1)],
-                            corner(c),
-                            self.zs[gj + usize::from(c >> 1)],
-                        )
-                    };
-                    let mut hit = false;
-                    for slot in 0..2 {
-                        let t = q.tris[2 * k + slot];
-                        if t != NONE {
-                            let code = q.corners[k] >> (6 * slot);
-                            let v = [
-                                point(code & 3),
-                                point((code >> 2) & 3),
-                                point((code >> 4) & 3),
-                            ];
-                            hit |= visit(t, v, t_max);
-                        }
-                    }
-                    if hit {
+                    if self.cell_hit(q, 2 * i, 2 * j, k, |t, v| visit(t, v, t_max)) {
                         return true;
                     }
                 }
@@ -377,24 +381,66 @@ impl HeightGrid {
                     stack[sp].write(farther);
                     sp += 1;
                 }
-                // Ask for the child's children's records now (consecutive, two lines for
-                // nodes, eight for quads), a level before they are needed: the walk is
-                // bound by memory latency (random rays, records far apart). The child's
-                // own record was asked for with its siblings a level ago.
-                let first = grouped(w, level - 2, 2 * ni, 2 * nj);
-                if level == 3 {
-                    for q in &self.quads[first..first + 4] {
-                        prefetch(q);
-                        prefetch(&q.tris);
-                    }
-                } else if level > 3 {
-                    let group = &self.nodes[level - 4][first..first + 4];
-                    prefetch(&group[0]);
-                    prefetch(&group[2]);
-                }
+                self.prefetch_children(level - 1, ni, nj);
             }
         }
         false
+    }
+
+    /// Tests the triangles of cell `k` of quad `q` (whose first cell is grid cell `(gi,
+    /// gj)`) with `visit(triangle, vertices)`, in the mesh's order; whether any hit. The vertices are rebuilt from the grid: the
+    /// very values of the mesh's positions (same bits), without touching them.
+    #[inline(always)]
+    fn cell_hit(
+        &self,
+        q: &Quad,
+        gi: usize,
+        gj: usize,
+        k: usize,
+        mut visit: impl FnMut(u32, [DVec3; 3]) -> bool,
+    ) -> bool {
+        let (ci, cj) = (k & 1, k >> 1);
+        let point = |c: u16| {
+            let (dx, dz) = (usize::from(c & 1), usize::from(c >> 1));
+            DVec3::new(
+                self.xs[gi + ci + dx],
+                q.heights[3 * (cj + dz) + ci + dx],
+                self.zs[gj + cj + dz],
+            )
+        };
+        let mut hit = false;
+        for slot in 0..2 {
+            let t = q.tris[2 * k + slot];
+            if t != NONE {
+                let code = q.corners[k] >> (6 * slot);
+                let v = [
+                    point(code & 3),
+                    point((code >> 2) & 3),
+                    point((code >> 4) & 3),
+                ];
+                hit |= visit(t, v);
+            }
+        }
+        hit
+    }
+
+    /// Asks for the records of the children of block `(i, j)` of level `level`
+    /// (consecutive: two lines for nodes, eight for quads) a level before a walk needs
+    /// them: walks are bound by memory latency (random rays, records far apart). The
+    /// block's own record was asked for with its siblings a level ago.
+    #[inline(always)]
+    fn prefetch_children(&self, level: usize, i: usize, j: usize) {
+        let first = grouped(&self.widths, level - 1, 2 * i, 2 * j);
+        if level == 2 {
+            for q in &self.quads[first..first + 4] {
+                prefetch(q);
+                prefetch(&q.tris);
+            }
+        } else if level > 2 {
+            let group = &self.nodes[level - 3][first..first + 4];
+            prefetch(&group[0]);
+            prefetch(&group[2]);
+        }
     }
 }
 

@@ -4,7 +4,7 @@ use glam::{DVec2, DVec3};
 
 use std::sync::OnceLock;
 
-use super::heightfield::HeightGrid;
+use super::heightfield::{HeightGrid, PACKET};
 use crate::error::finite_vec;
 use crate::{Aabb, BasicHit, Bvh, GeometryError, Hit, Part, Parts, Ray, Shape, SurfacePoint};
 
@@ -140,18 +140,94 @@ impl TriangleMesh {
             weights = w;
             Some(t)
         })?;
-        Some(BasicHit {
-            t,
-            p: ray.at(t),
-            part: Part::Face(i),
-            uv: Some(DVec2::new(weights[1], weights[2])),
-        })
+        Some(face_hit(ray, i, t, weights))
     }
 
     /// Occlusion through the BVH (the reference path).
     pub fn occluded_reference(&self, ray: &Ray, t_max: f64) -> bool {
         self.bvh()
             .any(ray, t_max, |i, tm| self.hit_triangle(ray, i, tm).is_some())
+    }
+
+    /// The nearest hits of many rays: `hits[k]` becomes what
+    /// [`basic_intersect`](Shape::basic_intersect) gives `rays[k]`, bit for bit. On a
+    /// height field the rays are walked through the quadtree sixteen at a time (those of
+    /// each sixteen going the same way along `x` and along `z` together), which for
+    /// coherent rays, such as a camera's taken two rows of an 8 x 8 tile at a time, shares
+    /// each block's work among them.
+    /// Panics when `hits` and `rays` differ in length.
+    ///
+    /// ```
+    /// use texfrac_geometry::{DVec3, Ray, Shape, TriangleMesh};
+    ///
+    /// // A 4 x 4-cell height field: a grid of points, two triangles a cell.
+    /// let mut positions = Vec::new();
+    /// for z in 0..5 {
+    ///     for x in 0..5 {
+    ///         positions.push(DVec3::new(x as f64, 0.1 * ((x * z) % 3) as f64, z as f64));
+    ///     }
+    /// }
+    /// let mut triangles = Vec::new();
+    /// for j in 0..4u32 {
+    ///     for i in 0..4u32 {
+    ///         let (a, b) = (5 * j + i, 5 * (j + 1) + i);
+    ///         triangles.push([a, b, a + 1]);
+    ///         triangles.push([a + 1, b, b + 1]);
+    ///     }
+    /// }
+    /// let terrain = TriangleMesh::new(positions, triangles, None).unwrap();
+    /// assert!(terrain.is_height_field());
+    /// // A camera's worth of rays: one origin, neighbouring directions.
+    /// let origin = DVec3::new(2.0, 2.0, -1.0);
+    /// let rays: Vec<Ray> = (0..16)
+    ///     .map(|k| Ray::new(origin, DVec3::new(0.05 * k as f64 - 0.4, -0.5, 1.0)))
+    ///     .collect();
+    /// let mut hits = vec![None; rays.len()];
+    /// terrain.basic_intersect_packet(&rays, f64::INFINITY, &mut hits);
+    /// for (ray, hit) in rays.iter().zip(&hits) {
+    ///     assert!(hit.is_some());
+    ///     assert_eq!(*hit, terrain.basic_intersect(ray, f64::INFINITY));
+    /// }
+    /// ```
+    pub fn basic_intersect_packet(&self, rays: &[Ray], t_max: f64, hits: &mut [Option<BasicHit>]) {
+        assert_eq!(rays.len(), hits.len(), "a hit for each ray");
+        let Some(grid) = &self.grid else {
+            for (hit, ray) in hits.iter_mut().zip(rays) {
+                *hit = self.basic_intersect(ray, t_max);
+            }
+            return;
+        };
+        let way = |r: &Ray| {
+            usize::from(r.dir.x.is_sign_negative()) | usize::from(r.dir.z.is_sign_negative()) << 1
+        };
+        for (rays, hits) in rays.chunks(PACKET).zip(hits.chunks_mut(PACKET)) {
+            for going in 0..4 {
+                let mut index = [0usize; PACKET];
+                let mut packet = [&rays[0]; PACKET];
+                let mut n = 0;
+                for (k, ray) in rays.iter().enumerate() {
+                    if way(ray) == going {
+                        (index[n], packet[n]) = (k, ray);
+                        n += 1;
+                    }
+                }
+                if n == 0 {
+                    continue;
+                }
+                let mut best = [None; PACKET];
+                grid.walk_packet(&packet[..n], t_max, |r, i, corners, tn| {
+                    let Some((t, w)) = watertight(packet[r], corners, *tn) else {
+                        return false;
+                    };
+                    *tn = t;
+                    best[r] = Some((i, t, w));
+                    true
+                });
+                for (r, found) in best[..n].iter().enumerate() {
+                    hits[index[r]] = found.map(|(i, t, w)| face_hit(packet[r], i, t, w));
+                }
+            }
+        }
     }
 
     fn corners(&self, i: u32) -> [DVec3; 3] {
@@ -211,12 +287,7 @@ impl Shape for TriangleMesh {
             true
         });
         let (i, t, w) = best?;
-        Some(BasicHit {
-            t,
-            p: ray.at(t),
-            part: Part::Face(i),
-            uv: Some(DVec2::new(w[1], w[2])),
-        })
+        Some(face_hit(ray, i, t, w))
     }
 
     fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
@@ -313,6 +384,16 @@ fn triangle_bounds(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<Aabb> {
             Aabb::new(a.min(b).min(c), a.max(b).max(c))
         })
         .collect()
+}
+
+/// The hit of `ray` on face `i` at `t`, with the barycentric weights `w` of its corners.
+fn face_hit(ray: &Ray, i: u32, t: f64, w: [f64; 3]) -> BasicHit {
+    BasicHit {
+        t,
+        p: ray.at(t),
+        part: Part::Face(i),
+        uv: Some(DVec2::new(w[1], w[2])),
+    }
 }
 
 /// Watertight ray-triangle test (Woop, Benthin and Wald 2013) of the triangle `p0, p1,
