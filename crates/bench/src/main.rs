@@ -13,7 +13,8 @@
 //!   over the objects' bounds (same image, checked);
 //! - ray throughput against Embree 4 on one thread (`texfrac_embree::throughput`): a
 //!   level-10 terrain's random, camera and shadow rays (`rtcIntersect1`, `rtcOccluded1`),
-//!   the camera's rays against `rtcIntersect8` packets, 10,000 spheres (`SPHERE_POINT`)
+//!   the camera's and the shadow rays by our packet path against `rtcIntersect8` and
+//!   `rtcOccluded8` packets, 10,000 spheres (`SPHERE_POINT`)
 //!   and 10,000 mixed quadrics (our shapes as user geometry); `tools/bench rays` alone;
 //! - terrain generation and 1-D fBm rates at several sizes, with the growth exponent (slope
 //!   of log time against log work);
@@ -172,7 +173,7 @@ fn object_bvh_row() -> Row {
 }
 
 /// Ray throughput against Embree 4 on one thread: the level-10 terrain's random, camera
-/// and shadow rays, the camera's rays against Embree's packets of eight, 10,000 spheres
+/// and shadow rays, the camera's and the shadow rays in packets, 10,000 spheres
 /// and 10,000 mixed quadrics; every row's target is at least Embree's rate.
 fn ray_rows() -> Vec<Row> {
     let rows = match texfrac_embree::throughput::measure(10, 10_000, 200_000) {

@@ -287,7 +287,9 @@ impl Scene<'_> {
     /// The nearest hits of up to eight rays at once (`rtcIntersect8`), each as
     /// [`Scene::intersect`] would report it; `coherent` passes
     /// `RTC_RAY_QUERY_FLAG_COHERENT`, Embree's hint for rays with nearby origins and
-    /// directions such as a camera's.
+    /// directions such as a camera's. Packet queries are for scenes of one kind of
+    /// geometry: on a scene holding both spheres and triangles this Embree build jumps to
+    /// address -1 (a test keeps to one kind a scene).
     ///
     /// # Panics
     /// When given more than eight rays.
@@ -300,10 +302,10 @@ impl Scene<'_> {
         assert!(rays.len() <= 8, "a packet holds eight rays at most");
         // SAFETY: RTCRayHit8 is plain f32 and u32 arrays, for which zero is valid.
         let mut rh: sys::RTCRayHit8 = unsafe { std::mem::zeroed() };
-        let mut valid = [0i32; 8];
+        let mut valid = Valid8([0; 8]);
         for (k, &(origin, dir)) in rays.iter().enumerate() {
             let (o, d) = (origin.as_vec3(), dir.as_vec3());
-            valid[k] = -1;
+            valid.0[k] = -1;
             (rh.ray.org_x[k], rh.ray.org_y[k], rh.ray.org_z[k]) = (o.x, o.y, o.z);
             (rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]) = (d.x, d.y, d.z);
             rh.ray.tfar[k] = t_far;
@@ -323,7 +325,7 @@ impl Scene<'_> {
             filter: None,
             intersect: None,
         };
-        unsafe { sys::rtcIntersect8(valid.as_ptr(), self.handle, &mut rh, &mut args) };
+        unsafe { sys::rtcIntersect8(valid.0.as_ptr(), self.handle, &mut rh, &mut args) };
         std::array::from_fn(|k| {
             (k < rays.len() && rh.hit.geomID[k] != sys::RTC_INVALID_GEOMETRY_ID).then(|| {
                 EmbreeHit {
@@ -338,12 +340,53 @@ impl Scene<'_> {
         })
     }
 
+    /// Whether anything blocks each of up to eight rays before `t_far[k]`
+    /// (`rtcOccluded8`), each as [`Scene::occluded`] would answer it; `coherent` and the
+    /// scenes it suits as for [`Scene::intersect8`].
+    ///
+    /// # Panics
+    /// When given more than eight rays, or a different number of distances.
+    pub fn occluded8(&self, rays: &[(DVec3, DVec3)], t_far: &[f32], coherent: bool) -> [bool; 8] {
+        assert!(rays.len() <= 8, "a packet holds eight rays at most");
+        assert_eq!(rays.len(), t_far.len(), "a distance for each ray");
+        // SAFETY: RTCRay8 is plain f32 and u32 arrays, for which zero is valid.
+        let mut r: sys::RTCRay8 = unsafe { std::mem::zeroed() };
+        let mut valid = Valid8([0; 8]);
+        for (k, (&(origin, dir), &t)) in rays.iter().zip(t_far).enumerate() {
+            let (o, d) = (origin.as_vec3(), dir.as_vec3());
+            valid.0[k] = -1;
+            (r.org_x[k], r.org_y[k], r.org_z[k]) = (o.x, o.y, o.z);
+            (r.dir_x[k], r.dir_y[k], r.dir_z[k]) = (d.x, d.y, d.z);
+            r.tfar[k] = t;
+            r.mask[k] = u32::MAX;
+        }
+        let mut args = sys::RTCOccludedArguments {
+            flags: if coherent {
+                sys::RTCRayQueryFlags::COHERENT
+            } else {
+                sys::RTCRayQueryFlags::INCOHERENT
+            },
+            feature_mask: sys::RTCFeatureFlags::RTC_FEATURE_FLAG_ALL,
+            context: null_mut(),
+            filter: None,
+            occluded: None,
+        };
+        unsafe { sys::rtcOccluded8(valid.0.as_ptr(), self.handle, &mut r, &mut args) };
+        // Embree marks an occluded ray by setting its tfar to minus infinity.
+        std::array::from_fn(|k| k < rays.len() && r.tfar[k] == f32::NEG_INFINITY)
+    }
+
     /// Whether the device reported an error since the last check (queries do not
     /// return errors one by one).
     pub fn check(&self) -> Result<(), EmbreeError> {
         self.device.check("a ray query")
     }
 }
+
+/// The valid mask of an eight-ray packet (-1 for a ray, 0 for none), 32-byte aligned as
+/// Embree requires of packet arguments.
+#[repr(C, align(32))]
+struct Valid8([i32; 8]);
 
 /// One ray in Embree's layout, `tnear = 0`, rounded to f32.
 pub(crate) fn single_ray(origin: DVec3, dir: DVec3, t_far: f32) -> sys::RTCRay {

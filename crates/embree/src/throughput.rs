@@ -28,7 +28,7 @@ pub struct Throughput {
     /// Which rays: `random`, `camera` (a camera's primary rays, in 8 x 8-pixel tiles),
     /// `shadow` (from the camera rays' hits toward a light).
     pub rays: &'static str,
-    /// Embree's call: `rtcIntersect1`, `rtcOccluded1`, `rtcIntersect8`, or
+    /// Embree's call: `rtcIntersect1`, `rtcOccluded1`, `rtcIntersect8`, `rtcOccluded8`, or
     /// `rtcIntersect1, user geometry` (our shapes' own tests under Embree's BVH).
     pub query: &'static str,
     /// Rays per run.
@@ -279,6 +279,27 @@ fn terrain_rows(device: &Device, levels: u32, n: usize) -> Result<Vec<Throughput
             full: None,
         };
         out.push(occluded.row(&name, "shadow", "rtcOccluded1", shadow.len()));
+        // Shadow rays in packets as the camera's: Embree eight at a time, ours sixteen.
+        let (pairs, limits): (Vec<(DVec3, DVec3)>, Vec<f64>) =
+            shadow.iter().map(|(r, t)| ((r.origin, r.dir), *t)).unzip();
+        let limits32: Vec<f32> = limits.iter().map(|&t| t as f32).collect();
+        let shadow_rays: Vec<Ray> = shadow.iter().map(|(r, _)| *r).collect();
+        let mut blocked = vec![false; shadow.len()];
+        let occluded_packets = Race {
+            embree: best_of_three(|| {
+                pairs
+                    .chunks(8)
+                    .zip(limits32.chunks(8))
+                    .map(|(p, t)| scene.occluded8(p, t, true).iter().filter(|&&b| b).count())
+                    .sum()
+            }),
+            ours: best_of_three(|| {
+                ours.occluded_packet(&shadow_rays, &limits, &mut blocked);
+                blocked.iter().filter(|&&b| b).count()
+            }),
+            full: None,
+        };
+        out.push(occluded_packets.row(&name, "shadow", "rtcOccluded8, coherent", shadow.len()));
         scene.check()?;
     }
     Ok(out)

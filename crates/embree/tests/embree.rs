@@ -3,6 +3,7 @@
 use texfrac_embree::report::{Size, run, to_html, to_text};
 use texfrac_embree::rt::{Device, SceneBuilder};
 use texfrac_embree::verify::RayFamily;
+use texfrac_geometry::DVec3;
 
 /// Every case agrees with Embree within its stated thresholds, and the mixed scenes give
 /// the same picture; prints the table.
@@ -88,4 +89,60 @@ fn embree_primitives_answer() {
     assert!(hit([10.0, 10.0, 10.0], [1.0, 0.0, 0.0]).is_none());
     s.check().unwrap();
     assert!(d.version().starts_with("4."));
+}
+
+/// Embree's packets of eight answer what its single rays answer, ray by ray, on packets
+/// of every size up to eight (a valid mask that is not all lanes), over spheres and over
+/// triangles (whose kernels load the valid mask aligned: a misaligned one crashed there).
+/// Each scene holds one kind: this Embree build's packet queries on a scene holding both
+/// jump to an address of -1 (an intersector it lacks, it seems), so we never mix them.
+#[test]
+fn embree_packets_answer_as_single_rays() {
+    let d = Device::new().unwrap();
+    let mut spheres = SceneBuilder::new(&d, false).unwrap();
+    spheres
+        .spheres(&[[0.0, 0.0, 0.0, 1.0], [2.5, 0.0, 0.0, 1.0]])
+        .unwrap();
+    let mut triangles = SceneBuilder::new(&d, false).unwrap();
+    triangles
+        .triangles(
+            &[[-2.0, -2.0, -2.0], [3.0, -2.0, -2.0], [-2.0, 2.0, -2.0]],
+            &[[0, 1, 2]],
+        )
+        .unwrap();
+    let rays: Vec<(DVec3, DVec3)> = (0..8)
+        .map(|k| {
+            let x = -1.5 + 0.6 * k as f64;
+            (DVec3::new(x, 0.3, 5.0), DVec3::new(0.0, 0.0, -1.0))
+        })
+        .collect();
+    let t_far: Vec<f32> = (0..8)
+        .map(|k| if k % 3 == 0 { 3.0 } else { 10.0 })
+        .collect();
+    for scene in [spheres, triangles] {
+        let s = scene.commit().unwrap();
+        let (mut hits_seen, mut blocked_seen) = (0, 0);
+        for n in 1..=8 {
+            let hits = s.intersect8(&rays[..n], f32::INFINITY, true);
+            let blocked = s.occluded8(&rays[..n], &t_far[..n], true);
+            for k in 0..8 {
+                let (o, dir) = rays[k];
+                let alone = (k < n)
+                    .then(|| s.intersect(o, dir, f32::INFINITY))
+                    .flatten();
+                assert_eq!(hits[k].map(|h| (h.t, h.geom)), alone.map(|h| (h.t, h.geom)));
+                let shadow = k < n && s.occluded(o, dir, t_far[k]);
+                assert_eq!(blocked[k], shadow, "ray {k} of {n}");
+                hits_seen += usize::from(hits[k].is_some());
+                blocked_seen += usize::from(blocked[k]);
+            }
+        }
+        // Some rays hit, some miss, some are blocked before their distance, some not.
+        assert!(hits_seen > 8 && hits_seen < 36, "{hits_seen}");
+        assert!(
+            blocked_seen > 0 && blocked_seen < hits_seen,
+            "{blocked_seen}"
+        );
+        s.check().unwrap();
+    }
 }

@@ -208,8 +208,17 @@ fn a_grid_point_with_two_heights_is_not_a_height_field() {
 }
 
 /// `basic_intersect_packet` against `basic_intersect` ray by ray: the same hit, bit for
-/// bit (distance, face, barycentric coordinates).
+/// bit (distance, face, barycentric coordinates); and `occluded_packet` against
+/// `occluded`, each ray with its own distance (`t_max` scaled by a different factor).
 fn same_in_packets(mesh: &TriangleMesh, rays: &[Ray], t_max: f64) -> Result<(), TestCaseError> {
+    let limits: Vec<f64> = (0..rays.len())
+        .map(|k| t_max * (0.25 + 0.05 * (k % 16) as f64))
+        .collect();
+    let mut blocked = vec![false; rays.len()];
+    mesh.occluded_packet(rays, &limits, &mut blocked);
+    for ((ray, &b), &t) in rays.iter().zip(&blocked).zip(&limits) {
+        prop_assert_eq!(b, mesh.occluded(ray, t), "{:?} up to {}", ray, t);
+    }
     let mut hits = vec![None; rays.len()];
     mesh.basic_intersect_packet(rays, t_max, &mut hits);
     for (ray, packed) in rays.iter().zip(&hits) {

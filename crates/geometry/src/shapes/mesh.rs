@@ -197,25 +197,12 @@ impl TriangleMesh {
             }
             return;
         };
-        let way = |r: &Ray| {
-            usize::from(r.dir.x.is_sign_negative()) | usize::from(r.dir.z.is_sign_negative()) << 1
-        };
-        for (rays, hits) in rays.chunks(PACKET).zip(hits.chunks_mut(PACKET)) {
-            for going in 0..4 {
-                let mut index = [0usize; PACKET];
-                let mut packet = [&rays[0]; PACKET];
-                let mut n = 0;
-                for (k, ray) in rays.iter().enumerate() {
-                    if way(ray) == going {
-                        (index[n], packet[n]) = (k, ray);
-                        n += 1;
-                    }
-                }
-                if n == 0 {
-                    continue;
-                }
+        Self::in_packets(
+            rays,
+            |_| t_max,
+            |packet, limits, index| {
                 let mut best = [None; PACKET];
-                grid.walk_packet(&packet[..n], t_max, |r, i, corners, tn| {
+                grid.walk_packet(packet, limits, |r, i, corners, tn| {
                     let Some((t, w)) = watertight(packet[r], corners, *tn) else {
                         return false;
                     };
@@ -223,8 +210,107 @@ impl TriangleMesh {
                     best[r] = Some((i, t, w));
                     true
                 });
-                for (r, found) in best[..n].iter().enumerate() {
+                for (r, found) in best[..packet.len()].iter().enumerate() {
                     hits[index[r]] = found.map(|(i, t, w)| face_hit(packet[r], i, t, w));
+                }
+            },
+        );
+    }
+
+    /// Whether anything blocks each ray before its distance: `blocked[k]` becomes what
+    /// [`occluded`](Shape::occluded) gives `rays[k]` up to `t_max[k]`. On a height field
+    /// the rays are walked sixteen at a time as by
+    /// [`basic_intersect_packet`](Self::basic_intersect_packet), which suits shadow rays
+    /// from neighbouring hits toward one light. Panics when the three differ in length.
+    ///
+    /// ```
+    /// use texfrac_geometry::{DVec3, Ray, Shape, TriangleMesh};
+    ///
+    /// // A flat 4 x 4-cell ground with one raised grid point in the middle.
+    /// let mut positions = Vec::new();
+    /// for z in 0..5 {
+    ///     for x in 0..5 {
+    ///         let y = if (x, z) == (2, 2) { 1.0 } else { 0.0 };
+    ///         positions.push(DVec3::new(x as f64, y, z as f64));
+    ///     }
+    /// }
+    /// let mut triangles = Vec::new();
+    /// for j in 0..4u32 {
+    ///     for i in 0..4u32 {
+    ///         let (a, b) = (5 * j + i, 5 * (j + 1) + i);
+    ///         triangles.push([a, b, a + 1]);
+    ///         triangles.push([a + 1, b, b + 1]);
+    ///     }
+    /// }
+    /// let ground = TriangleMesh::new(positions, triangles, None).unwrap();
+    /// // From points just above the flat ground on either side of the bump, toward a low
+    /// // light beyond it.
+    /// let light = DVec3::new(6.0, 0.6, 2.0);
+    /// let rays: Vec<Ray> = [0.25, 0.5, 0.75, 1.0, 3.0, 3.25, 3.5, 3.75]
+    ///     .iter()
+    ///     .map(|&x| {
+    ///         let o = DVec3::new(x, 0.01, 2.0);
+    ///         Ray::new(o, light - o)
+    ///     })
+    ///     .collect();
+    /// let t_max = vec![1.0; rays.len()];
+    /// let mut blocked = vec![false; rays.len()];
+    /// ground.occluded_packet(&rays, &t_max, &mut blocked);
+    /// for (ray, &b) in rays.iter().zip(&blocked) {
+    ///     assert_eq!(b, ground.occluded(ray, 1.0));
+    /// }
+    /// // The bump shades the points before it, not those past it.
+    /// assert_eq!(blocked, [true, true, true, true, false, false, false, false]);
+    /// ```
+    pub fn occluded_packet(&self, rays: &[Ray], t_max: &[f64], blocked: &mut [bool]) {
+        assert_eq!(rays.len(), t_max.len(), "a t_max for each ray");
+        assert_eq!(rays.len(), blocked.len(), "an answer for each ray");
+        let Some(grid) = &self.grid else {
+            for ((b, ray), &t) in blocked.iter_mut().zip(rays).zip(t_max) {
+                *b = self.occluded(ray, t);
+            }
+            return;
+        };
+        Self::in_packets(
+            rays,
+            |k| t_max[k],
+            |packet, limits, index| {
+                let hit = grid.walk_packet(packet, limits, |r, _, corners, tn| {
+                    watertight(packet[r], corners, *tn).is_some()
+                });
+                for (r, &k) in index[..packet.len()].iter().enumerate() {
+                    blocked[k] = hit >> r & 1 == 1;
+                }
+            },
+        );
+    }
+
+    /// Calls `walk(packet, t_max, index)` for the packets of `rays`: sixteen consecutive
+    /// rays at most, those going the same way along `x` and along `z` together, with
+    /// each one's `t_max` (`limit(k)` for `rays[k]`) and its index in `rays`.
+    fn in_packets(
+        rays: &[Ray],
+        limit: impl Fn(usize) -> f64,
+        mut walk: impl FnMut(&[&Ray], &[f64], &[usize; PACKET]),
+    ) {
+        let way = |r: &Ray| {
+            usize::from(r.dir.x.is_sign_negative()) | usize::from(r.dir.z.is_sign_negative()) << 1
+        };
+        for (c, chunk) in rays.chunks(PACKET).enumerate() {
+            for going in 0..4 {
+                let mut index = [0usize; PACKET];
+                let mut packet = [&chunk[0]; PACKET];
+                let mut limits = [0.0; PACKET];
+                let mut n = 0;
+                for (k, ray) in chunk.iter().enumerate() {
+                    if way(ray) == going {
+                        let at = c * PACKET + k;
+                        (index[n], packet[n], limits[n]) = (at, ray, limit(at));
+                        n += 1;
+                    }
+                }
+                if n > 0 {
+                    walk(&packet[..n], &limits[..n], &index);
                 }
             }
         }

@@ -69,14 +69,14 @@ struct Split {
 impl HeightGrid {
     /// Walks the rays `rays` (at most [`PACKET`], their directions' x components all of
     /// one sign and their z components all of one sign, zero counting as either) through
-    /// the quadtree as [`HeightGrid::walk`] walks each alone, with `t_max` for all.
+    /// the quadtree as [`HeightGrid::walk`] walks each alone, `rays[k]` up to `t_max[k]`.
     /// `visit(ray, triangle, vertices, t_max)` is called for each ray's triangles in the
     /// order the single-ray walk calls it, with that ray's own `t_max`, up to the first
     /// cell holding a hit of that ray; returns which rays hit (bit `k` for `rays[k]`).
     pub(crate) fn walk_packet(
         &self,
         rays: &[&Ray],
-        t_max: f64,
+        t_max: &[f64],
         visit: impl FnMut(usize, u32, [DVec3; 3], &mut f64) -> bool,
     ) -> Mask {
         #[cfg(target_arch = "x86_64")]
@@ -94,7 +94,7 @@ impl HeightGrid {
     fn walk_packet_avx(
         &self,
         rays: &[&Ray],
-        t_max: f64,
+        t_max: &[f64],
         visit: impl FnMut(usize, u32, [DVec3; 3], &mut f64) -> bool,
     ) -> Mask {
         self.walk_packet_any(rays, t_max, visit)
@@ -105,10 +105,11 @@ impl HeightGrid {
     fn walk_packet_any(
         &self,
         rays: &[&Ray],
-        t_max: f64,
+        t_max: &[f64],
         mut visit: impl FnMut(usize, u32, [DVec3; 3], &mut f64) -> bool,
     ) -> Mask {
         assert!(rays.len() <= PACKET, "a packet holds {PACKET} rays at most");
+        assert_eq!(rays.len(), t_max.len(), "a t_max for each ray");
         if rays.is_empty() {
             return 0;
         }
@@ -145,7 +146,7 @@ impl HeightGrid {
             (lanes.ox[k], lanes.oy[k], lanes.oz[k]) = (o.x, o.y, o.z);
             (lanes.dx[k], lanes.dy[k], lanes.dz[k]) = (d.x, d.y, d.z);
             (lanes.inv_x[k], lanes.inv_z[k]) = (inv.x, inv.z);
-            if let Some((t0, t1, e)) = self.entry(o, d, inv, t_max) {
+            if let Some((t0, t1, e)) = self.entry(o, d, inv, t_max[k]) {
                 lanes.e[k] = e;
                 (root.ta[k], root.tb[k]) = (t0, t1);
                 root.mask |= 1 << k;
@@ -156,7 +157,8 @@ impl HeightGrid {
         // order where a ray crosses both lines at once), the far one last.
         let flip = usize::from(signs.0) | usize::from(signs.1) << 1;
         let order = [flip, 1 ^ flip, 2 ^ flip, 3 ^ flip];
-        let mut tm = [t_max; PACKET];
+        let mut tm = [0.0; PACKET];
+        tm[..t_max.len()].copy_from_slice(t_max);
         let mut spans = Children {
             s0: [[0.0; PACKET]; 4],
             s1: [[0.0; PACKET]; 4],
