@@ -299,27 +299,19 @@ impl Scene<'_> {
         t_far: f32,
         coherent: bool,
     ) -> [Option<EmbreeHit>; 8] {
-        assert!(rays.len() <= 8, "a packet holds eight rays at most");
-        // SAFETY: RTCRayHit8 is plain f32 and u32 arrays, for which zero is valid.
-        let mut rh: sys::RTCRayHit8 = unsafe { std::mem::zeroed() };
-        let mut valid = Valid8([0; 8]);
-        for (k, &(origin, dir)) in rays.iter().enumerate() {
-            let (o, d) = (origin.as_vec3(), dir.as_vec3());
-            valid.0[k] = -1;
-            (rh.ray.org_x[k], rh.ray.org_y[k], rh.ray.org_z[k]) = (o.x, o.y, o.z);
-            (rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]) = (d.x, d.y, d.z);
-            rh.ray.tfar[k] = t_far;
-            rh.ray.mask[k] = u32::MAX;
+        let (ray, valid) = packet8(rays, |_| t_far);
+        // SAFETY: RTCHit8 is plain f32 and u32 arrays, for which zero is valid.
+        let mut rh = sys::RTCRayHit8 {
+            ray,
+            hit: unsafe { std::mem::zeroed() },
+        };
+        for k in 0..rays.len() {
             rh.hit.geomID[k] = sys::RTC_INVALID_GEOMETRY_ID;
             rh.hit.primID[k] = sys::RTC_INVALID_GEOMETRY_ID;
             rh.hit.instID[0][k] = sys::RTC_INVALID_GEOMETRY_ID;
         }
         let mut args = sys::RTCIntersectArguments {
-            flags: if coherent {
-                sys::RTCRayQueryFlags::COHERENT
-            } else {
-                sys::RTCRayQueryFlags::INCOHERENT
-            },
+            flags: query_flags(coherent),
             feature_mask: sys::RTCFeatureFlags::RTC_FEATURE_FLAG_ALL,
             context: null_mut(),
             filter: None,
@@ -347,25 +339,10 @@ impl Scene<'_> {
     /// # Panics
     /// When given more than eight rays, or a different number of distances.
     pub fn occluded8(&self, rays: &[(DVec3, DVec3)], t_far: &[f32], coherent: bool) -> [bool; 8] {
-        assert!(rays.len() <= 8, "a packet holds eight rays at most");
         assert_eq!(rays.len(), t_far.len(), "a distance for each ray");
-        // SAFETY: RTCRay8 is plain f32 and u32 arrays, for which zero is valid.
-        let mut r: sys::RTCRay8 = unsafe { std::mem::zeroed() };
-        let mut valid = Valid8([0; 8]);
-        for (k, (&(origin, dir), &t)) in rays.iter().zip(t_far).enumerate() {
-            let (o, d) = (origin.as_vec3(), dir.as_vec3());
-            valid.0[k] = -1;
-            (r.org_x[k], r.org_y[k], r.org_z[k]) = (o.x, o.y, o.z);
-            (r.dir_x[k], r.dir_y[k], r.dir_z[k]) = (d.x, d.y, d.z);
-            r.tfar[k] = t;
-            r.mask[k] = u32::MAX;
-        }
+        let (mut r, valid) = packet8(rays, |k| t_far[k]);
         let mut args = sys::RTCOccludedArguments {
-            flags: if coherent {
-                sys::RTCRayQueryFlags::COHERENT
-            } else {
-                sys::RTCRayQueryFlags::INCOHERENT
-            },
+            flags: query_flags(coherent),
             feature_mask: sys::RTCFeatureFlags::RTC_FEATURE_FLAG_ALL,
             context: null_mut(),
             filter: None,
@@ -380,6 +357,33 @@ impl Scene<'_> {
     /// return errors one by one).
     pub fn check(&self) -> Result<(), EmbreeError> {
         self.device.check("a ray query")
+    }
+}
+
+/// Up to eight rays in Embree's packet layout (`tnear = 0`, rounded to f32, ray `k` up to
+/// `t_far(k)`) with the valid mask that marks them.
+fn packet8(rays: &[(DVec3, DVec3)], t_far: impl Fn(usize) -> f32) -> (sys::RTCRay8, Valid8) {
+    assert!(rays.len() <= 8, "a packet holds eight rays at most");
+    // SAFETY: RTCRay8 is plain f32 and u32 arrays, for which zero is valid.
+    let mut r: sys::RTCRay8 = unsafe { std::mem::zeroed() };
+    let mut valid = Valid8([0; 8]);
+    for (k, &(origin, dir)) in rays.iter().enumerate() {
+        let (o, d) = (origin.as_vec3(), dir.as_vec3());
+        valid.0[k] = -1;
+        (r.org_x[k], r.org_y[k], r.org_z[k]) = (o.x, o.y, o.z);
+        (r.dir_x[k], r.dir_y[k], r.dir_z[k]) = (d.x, d.y, d.z);
+        r.tfar[k] = t_far(k);
+        r.mask[k] = u32::MAX;
+    }
+    (r, valid)
+}
+
+/// Embree's hint for a packet: coherent (nearby origins and directions) or not.
+fn query_flags(coherent: bool) -> sys::RTCRayQueryFlags {
+    if coherent {
+        sys::RTCRayQueryFlags::COHERENT
+    } else {
+        sys::RTCRayQueryFlags::INCOHERENT
     }
 }
 
