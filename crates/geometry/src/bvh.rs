@@ -1,6 +1,7 @@
 //! A bounding volume hierarchy over any primitives with bounds: built as a binary tree by
 //! the surface area heuristic, then collapsed into nodes of four children whose boxes are
-//! stored in f32 and tested four at a time.
+//! stored in f32 and tested four at a time. Rays are walked one at a time or up to
+//! sixteen together ([`Bvh::closest_packet`]), with the same answers.
 
 use std::mem::MaybeUninit;
 
@@ -8,6 +9,8 @@ use glam::DVec3;
 
 use crate::numeric::f32_outward;
 use crate::{Aabb, Ray};
+
+mod packet;
 
 /// A node of the binary tree the build makes: an interior node's children are `first`
 /// and `second`; a leaf's primitives are `order[first..first + count]`.
@@ -47,7 +50,8 @@ struct Wide {
 /// The boxes are only a filter, and a generous one: each is the f64 box rounded outward
 /// to f32 and tested in f64 arithmetic, which rounds monotonically, so every box the ray
 /// meets by [`Aabb::hit_interval`] passes (property-tested against it), and which
-/// primitive is nearest is decided by the closure alone.
+/// primitive is nearest is decided by the closure alone; of equally near ones, the one of
+/// smallest index, so that the order of the walk never shows in an answer.
 #[derive(Clone, Debug)]
 pub struct Bvh {
     nodes: Vec<Wide>,
@@ -110,7 +114,12 @@ impl Bvh {
 
     /// Nearest hit along `ray` in `(0, t_max)`: `test(primitive, t_max)` returns the hit
     /// distance of a primitive nearer than `t_max`, if any. Returns the primitive and its
-    /// distance.
+    /// distance; of primitives hit at the same nearest distance, the one of smallest
+    /// index, whatever order the walk met them in.
+    ///
+    /// `test` must give a primitive's nearest hit in `(0, t_max)`, so that a larger
+    /// `t_max` can only add hits beyond it: the tie rule asks a primitive of smaller index
+    /// than the best so far for hits up to and including the best distance.
     pub fn closest(
         &self,
         ray: &Ray,
@@ -120,12 +129,7 @@ impl Bvh {
         let mut best: Option<(u32, f64)> = None;
         let mut t_near = t_max;
         self.walk(ray, &mut t_near, |prim, tn| {
-            if let Some(t) = test(prim, *tn)
-                && t < *tn
-            {
-                *tn = t;
-                best = Some((prim, t));
-            }
+            offer(&mut best, tn, prim, |limit| test(prim, limit));
             false
         });
         best
@@ -197,11 +201,11 @@ impl Bvh {
                 stack.push(far);
                 Some(nearer)
             } else {
-                let (met, n) = nearest_last(node, mask, &near);
-                for &entry in &met[..n - 1] {
-                    stack.push(entry);
+                let (order, n) = nearest_last(mask, &near);
+                for &k in &order[..n - 1] {
+                    stack.push(slot(k));
                 }
-                Some(met[n - 1])
+                Some(slot(order[n - 1]))
             };
             // The next interior node: the child just chosen, or the nearest-pushed one
             // still in reach, leaves visited on the way.
@@ -228,25 +232,46 @@ impl Bvh {
     }
 }
 
-/// The children of `node` in `mask` (three or four) as stack entries, the nearest last
-/// (of equally near ones, the later slot last), and how many there are.
+/// Offers primitive `prim`, whose hit `test(t_max)` gives, to a ray's nearest hit so far
+/// `best` at distance `t_near`: it becomes the best when nearer, or as near and of
+/// smaller index. Then the answer does not depend on the order primitives are met in,
+/// which lets packets, which meet them in their own order, give single rays' answers.
 #[inline(always)]
-fn nearest_last(node: &Wide, mut mask: u32, near: &[f64; 4]) -> ([(u32, u32, f64); 4], usize) {
-    let mut met = [(0u32, 0u32, 0.0f64); 4];
+fn offer(
+    best: &mut Option<(u32, f64)>,
+    t_near: &mut f64,
+    prim: u32,
+    test: impl FnOnce(f64) -> Option<f64>,
+) {
+    let earlier = best.is_some_and(|(b, _)| prim < b);
+    let limit = if earlier { t_near.next_up() } else { *t_near };
+    if let Some(t) = test(limit)
+        && (t < *t_near || (earlier && t == *t_near))
+    {
+        *t_near = t;
+        *best = Some((prim, t));
+    }
+}
+
+/// The slots set in `mask` ordered by their entries `near`, the nearest last (of equally
+/// near ones, the later slot last), and how many there are: the order children are
+/// pushed on the stack in, by the single walk and by packets alike.
+#[inline(always)]
+fn nearest_last(mut mask: u32, near: &[f64; 4]) -> ([u32; 4], usize) {
+    let mut order = [0u32; 4];
     let mut n = 0;
     while mask != 0 {
-        let k = mask.trailing_zeros() as usize;
+        let k = mask.trailing_zeros();
         mask &= mask - 1;
-        let entry = (node.child[k], node.count[k], near[k]);
         let mut at = n;
-        while at > 0 && met[at - 1].2 < entry.2 {
-            met[at] = met[at - 1];
+        while at > 0 && near[order[at - 1] as usize] < near[k as usize] {
+            order[at] = order[at - 1];
             at -= 1;
         }
-        met[at] = entry;
+        order[at] = k;
         n += 1;
     }
-    (met, n)
+    (order, n)
 }
 
 /// Whether the processor has AVX (checked at run time: the crate is built for any x86-64).
@@ -327,13 +352,13 @@ mod avx {
 
 /// The traversal stack: on the thread's stack up to its capacity, spilling to the heap
 /// beyond (a tree deeper than any SAH build of real scenes makes, but never a lost node).
-struct Stack {
-    fixed: [MaybeUninit<(u32, u32, f64)>; 96],
+struct Stack<T> {
+    fixed: [MaybeUninit<T>; 96],
     len: usize,
-    spill: Vec<(u32, u32, f64)>,
+    spill: Vec<T>,
 }
 
-impl Stack {
+impl<T: Copy> Stack<T> {
     #[inline(always)]
     fn new() -> Self {
         Stack {
@@ -344,7 +369,7 @@ impl Stack {
     }
 
     #[inline(always)]
-    fn push(&mut self, e: (u32, u32, f64)) {
+    fn push(&mut self, e: T) {
         if self.len < self.fixed.len() {
             self.fixed[self.len].write(e);
             self.len += 1;
@@ -354,7 +379,7 @@ impl Stack {
     }
 
     #[inline(always)]
-    fn pop(&mut self) -> Option<(u32, u32, f64)> {
+    fn pop(&mut self) -> Option<T> {
         if let Some(e) = self.spill.pop() {
             return Some(e);
         }
@@ -551,7 +576,7 @@ mod tests {
     }
 
     /// Random boxes on the lattice: most small, some flat (zero thickness in y).
-    fn random_boxes(rng: &mut Pcg64, n: usize) -> Vec<Aabb> {
+    pub(super) fn random_boxes(rng: &mut Pcg64, n: usize) -> Vec<Aabb> {
         (0..n)
             .map(|_| {
                 let a = DVec3::new(lattice(rng), lattice(rng), lattice(rng));
@@ -566,7 +591,7 @@ mod tests {
 
     /// Random rays: from lattice points (so some lie on box planes) or anywhere, with
     /// directions that have zero components a third of the time.
-    fn random_ray(rng: &mut Pcg64) -> Ray {
+    pub(super) fn random_ray(rng: &mut Pcg64) -> Ray {
         let mut o = DVec3::new(
             rng.random_range(-5.0..5.0),
             rng.random_range(-5.0..5.0),
@@ -621,8 +646,70 @@ mod tests {
                     .fold(f64::INFINITY, f64::min);
                 let found = bvh.closest(&ray, f64::INFINITY, |i, _| entry(i).map(|e| e.0));
                 assert_eq!(found.map_or(f64::INFINITY, |f| f.1), brute, "{ray:?}");
+                // Of boxes entered at that distance (lattice boxes often share one), the
+                // one of smallest index.
+                let first = (0..boxes.len() as u32).find(|&i| entry(i).map(|e| e.0) == Some(brute));
+                assert_eq!(found.map(|f| f.0), first, "{ray:?}");
             }
         }
+    }
+
+    #[test]
+    fn packets_find_what_single_rays_find() {
+        let mut rng = Pcg64::seed_from_u64(13);
+        let mut ties = 0;
+        for round in 0..40 {
+            let boxes = random_boxes(&mut rng, 1 + round * 13);
+            let bvh = Bvh::build(&boxes);
+            for _ in 0..60 {
+                // Unrelated rays, or a fan from one origin (a camera's tile).
+                let n = rng.random_range(1..=Bvh::PACKET);
+                let fan = random_ray(&mut rng);
+                let rays: Vec<Ray> = (0..n)
+                    .map(|_| match rng.random_range(0..2) {
+                        0 => random_ray(&mut rng),
+                        _ => {
+                            let d = fan.dir + 0.05 * random_ray(&mut rng).dir;
+                            Ray::new(fan.origin, if d == DVec3::ZERO { fan.dir } else { d })
+                        }
+                    })
+                    .collect();
+                // One distance for the whole packet, or one for each ray.
+                let reach = |rng: &mut Pcg64| match rng.random_range(0..2) {
+                    0 => f64::INFINITY,
+                    _ => rng.random_range(0.0..10.0),
+                };
+                let shared = reach(&mut rng);
+                let each = rng.random_range(0..2) == 0;
+                let t_max: Vec<f64> = (0..n)
+                    .map(|_| if each { reach(&mut rng) } else { shared })
+                    .collect();
+                // The test honours its limit, as a shape's does.
+                let entry = |k: usize, i: u32, limit: f64| {
+                    boxes[i as usize]
+                        .hit_interval(&rays[k], f64::INFINITY)
+                        .map(|e| e.0)
+                        .filter(|&t| t > 0.0 && t < limit)
+                };
+                let mut nearest = [None; Bvh::PACKET];
+                bvh.closest_packet(&rays, &t_max, entry, &mut nearest);
+                for (k, ray) in rays.iter().enumerate() {
+                    let alone = bvh.closest(ray, t_max[k], |i, l| entry(k, i, l));
+                    assert_eq!(
+                        nearest[k].map(|n| (n.0, n.1.to_bits())),
+                        alone.map(|a| (a.0, a.1.to_bits())),
+                        "{ray:?}"
+                    );
+                    if let Some((p, t)) = alone {
+                        ties += (0..boxes.len() as u32)
+                            .any(|i| i != p && entry(k, i, t.next_up()) == Some(t))
+                            as usize;
+                    }
+                }
+            }
+        }
+        // The rays met ties, which the single walk and the packet's order break alike.
+        assert!(ties > 100, "{ties} ties");
     }
 
     #[test]
