@@ -17,7 +17,7 @@ use texfrac_geometry::{
     Aabb, Bvh, Camera, Cone, Cylinder, Ray, Shape, Sphere, Transform, Transformed, TriangleMesh,
 };
 
-use crate::rt::{Device, EmbreeError, SceneBuilder, single_ray};
+use crate::rt::{Device, EmbreeError, Scene, SceneBuilder, single_ray};
 use crate::user::OurShape;
 
 /// One throughput measurement.
@@ -179,6 +179,20 @@ pub fn camera_rays(n: usize) -> Vec<Ray> {
     rays
 }
 
+/// Embree's nearest hits of `rays` eight at a time, coherent; how many hit.
+fn embree_packets(scene: &Scene, rays: &[Ray]) -> usize {
+    let mut pairs = [(DVec3::ZERO, DVec3::ZERO); 8];
+    rays.chunks(8)
+        .map(|c| {
+            for (p, r) in pairs.iter_mut().zip(c) {
+                *p = (r.origin, r.dir);
+            }
+            let hits = scene.intersect8(&pairs[..c.len()], f32::INFINITY, true);
+            hits.iter().filter(|h| h.is_some()).count()
+        })
+        .sum()
+}
+
 /// Where the light of the shadow rays is: low, so the rays are long and graze the terrain.
 const LIGHT: DVec3 = DVec3::new(2.5, 1.2, 1.5);
 
@@ -244,25 +258,14 @@ fn terrain_rows(device: &Device, levels: u32, n: usize) -> Result<Vec<Throughput
         // The other sets against Embree's default (faster) build.
         let single = nearest(&camera);
         let mut hits = vec![None; camera.len()];
+        let unlimited = vec![f64::INFINITY; camera.len()];
         out.push(single.row(&name, "camera", flag, camera.len()));
         // Embree takes the camera's rays eight at a time (a row of a tile); our packet
         // path takes the whole set and walks it sixteen rays at a time (two rows).
         let packets = Race {
-            embree: best_of_three(|| {
-                let mut pairs = [(DVec3::ZERO, DVec3::ZERO); 8];
-                camera
-                    .chunks(8)
-                    .map(|c| {
-                        for (p, r) in pairs.iter_mut().zip(c) {
-                            *p = (r.origin, r.dir);
-                        }
-                        let hits = scene.intersect8(&pairs[..c.len()], f32::INFINITY, true);
-                        hits.iter().filter(|h| h.is_some()).count()
-                    })
-                    .sum()
-            }),
+            embree: best_of_three(|| embree_packets(&scene, &camera)),
             ours: best_of_three(|| {
-                ours.basic_intersect_packet(&camera, f64::INFINITY, &mut hits);
+                ours.basic_intersect_packet(&camera, &unlimited, &mut hits);
                 hits.iter().filter(|h| h.is_some()).count()
             }),
             full: None,

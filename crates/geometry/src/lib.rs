@@ -11,7 +11,8 @@
 //! intersections), bicubic Bezier patches ([`BezierPatch`], [`BezierSurface`]), triangle
 //! meshes ([`TriangleMesh`], watertight, with a height-field walk for grid meshes such as
 //! terrains, which also walks coherent rays sixteen at a time:
-//! [`TriangleMesh::basic_intersect_packet`]) and any of them placed by a transform ([`Transformed`]); and the [`Hit`]
+//! [`Shape::basic_intersect_packet`]) and any of them placed by a transform
+//! ([`Transformed`]); and the [`Hit`]
 //! record that texture and bump mapping are built on. It knows nothing of colour,
 //! materials or files, and must not depend on any other texfrac crate.
 //!

@@ -104,6 +104,63 @@ pub trait Shape: Send + Sync + std::fmt::Debug {
     fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
         self.basic_intersect(ray, t_max).is_some()
     }
+
+    /// Whether [`basic_intersect_packet`](Shape::basic_intersect_packet) and
+    /// [`occluded_packet`](Shape::occluded_packet) share work between coherent rays, so
+    /// that a caller holding such rays gains by handing them over together (height
+    /// fields do); `false` (the default) when they test each ray alone.
+    fn gains_from_packets(&self) -> bool {
+        false
+    }
+
+    /// The nearest intersections of many rays: `hits[k]` becomes what
+    /// [`basic_intersect`](Shape::basic_intersect) gives `rays[k]` up to `t_max[k]`, bit
+    /// for bit. Shapes that share work between coherent rays (a camera's, or a pixel's
+    /// samples) walk them together; the default tests each ray alone.
+    ///
+    /// # Panics
+    /// When the three slices differ in length.
+    fn basic_intersect_packet(&self, rays: &[Ray], t_max: &[f64], hits: &mut [Option<BasicHit>]) {
+        hits_one_by_one(self, rays, t_max, hits);
+    }
+
+    /// Whether anything blocks each ray before its distance: `blocked[k]` becomes what
+    /// [`occluded`](Shape::occluded) gives `rays[k]` up to `t_max[k]`, as
+    /// [`basic_intersect_packet`](Shape::basic_intersect_packet) does for hits.
+    ///
+    /// # Panics
+    /// When the three slices differ in length.
+    fn occluded_packet(&self, rays: &[Ray], t_max: &[f64], blocked: &mut [bool]) {
+        blocked_one_by_one(self, rays, t_max, blocked);
+    }
+}
+
+/// [`Shape::basic_intersect_packet`] ray by ray.
+pub(crate) fn hits_one_by_one<S: Shape + ?Sized>(
+    shape: &S,
+    rays: &[Ray],
+    t_max: &[f64],
+    hits: &mut [Option<BasicHit>],
+) {
+    assert_eq!(rays.len(), t_max.len(), "a t_max for each ray");
+    assert_eq!(rays.len(), hits.len(), "a hit for each ray");
+    for ((hit, ray), &t) in hits.iter_mut().zip(rays).zip(t_max) {
+        *hit = shape.basic_intersect(ray, t);
+    }
+}
+
+/// [`Shape::occluded_packet`] ray by ray.
+pub(crate) fn blocked_one_by_one<S: Shape + ?Sized>(
+    shape: &S,
+    rays: &[Ray],
+    t_max: &[f64],
+    blocked: &mut [bool],
+) {
+    assert_eq!(rays.len(), t_max.len(), "a t_max for each ray");
+    assert_eq!(rays.len(), blocked.len(), "an answer for each ray");
+    for ((b, ray), &t) in blocked.iter_mut().zip(rays).zip(t_max) {
+        *b = shape.occluded(ray, t);
+    }
 }
 
 /// The parts a shape is made of, in the order renderers that subdivide surfaces walk
@@ -193,6 +250,20 @@ macro_rules! forward_shape {
             }
             fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
                 (**self).occluded(ray, t_max)
+            }
+            fn gains_from_packets(&self) -> bool {
+                (**self).gains_from_packets()
+            }
+            fn basic_intersect_packet(
+                &self,
+                rays: &[Ray],
+                t_max: &[f64],
+                hits: &mut [Option<BasicHit>],
+            ) {
+                (**self).basic_intersect_packet(rays, t_max, hits)
+            }
+            fn occluded_packet(&self, rays: &[Ray], t_max: &[f64], blocked: &mut [bool]) {
+                (**self).occluded_packet(rays, t_max, blocked)
             }
         }
     };

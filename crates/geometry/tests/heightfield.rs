@@ -5,7 +5,7 @@ use glam::DVec3;
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
-use texfrac_geometry::{Part, Ray, Shape, TriangleMesh};
+use texfrac_geometry::{Part, Ray, Shape, Transform, Transformed, TriangleMesh};
 
 /// An `nx x nz` grid with uneven spacing and rough random heights, each cell split along a
 /// random diagonal, each triangle left out with probability `holes` (cells with one
@@ -209,20 +209,33 @@ fn a_grid_point_with_two_heights_is_not_a_height_field() {
 
 /// `basic_intersect_packet` against `basic_intersect` ray by ray: the same hit, bit for
 /// bit (distance, face, barycentric coordinates); and `occluded_packet` against
-/// `occluded`, each ray with its own distance (`t_max` scaled by a different factor).
+/// `occluded`; each ray with its own distance (`t_max` scaled by a different factor). The
+/// same for the mesh placed by a transform, whose packets are carried into object space
+/// as its single rays are.
 fn same_in_packets(mesh: &TriangleMesh, rays: &[Ray], t_max: f64) -> Result<(), TestCaseError> {
+    let placed = Transformed::new(
+        mesh.clone(),
+        Transform::translate(DVec3::new(-3.0, 0.5, 7.0)).unwrap()
+            * Transform::rotate(DVec3::new(0.3, 1.0, -0.2), 0.7).unwrap()
+            * Transform::scale(DVec3::new(1.5, 0.8, 1.1)).unwrap(),
+    );
+    same_in_packets_of(mesh, rays, t_max)?;
+    same_in_packets_of(&placed, rays, t_max)
+}
+
+fn same_in_packets_of(shape: &dyn Shape, rays: &[Ray], t_max: f64) -> Result<(), TestCaseError> {
     let limits: Vec<f64> = (0..rays.len())
         .map(|k| t_max * (0.25 + 0.05 * (k % 16) as f64))
         .collect();
     let mut blocked = vec![false; rays.len()];
-    mesh.occluded_packet(rays, &limits, &mut blocked);
+    shape.occluded_packet(rays, &limits, &mut blocked);
     for ((ray, &b), &t) in rays.iter().zip(&blocked).zip(&limits) {
-        prop_assert_eq!(b, mesh.occluded(ray, t), "{:?} up to {}", ray, t);
+        prop_assert_eq!(b, shape.occluded(ray, t), "{:?} up to {}", ray, t);
     }
     let mut hits = vec![None; rays.len()];
-    mesh.basic_intersect_packet(rays, t_max, &mut hits);
-    for (ray, packed) in rays.iter().zip(&hits) {
-        let alone = mesh.basic_intersect(ray, t_max);
+    shape.basic_intersect_packet(rays, &limits, &mut hits);
+    for ((ray, packed), &t) in rays.iter().zip(&hits).zip(&limits) {
+        let alone = shape.basic_intersect(ray, t);
         let bits = |h: &Option<texfrac_geometry::BasicHit>| {
             h.map(|h| {
                 (
@@ -232,7 +245,7 @@ fn same_in_packets(mesh: &TriangleMesh, rays: &[Ray], t_max: f64) -> Result<(), 
                 )
             })
         };
-        prop_assert_eq!(bits(packed), bits(&alone), "{:?}", ray);
+        prop_assert_eq!(bits(packed), bits(&alone), "{:?} up to {}", ray, t);
     }
     Ok(())
 }

@@ -11,7 +11,7 @@ use std::mem::MaybeUninit;
 
 use glam::DVec3;
 
-pub(crate) use packet::PACKET;
+pub(crate) use packet::{PACKET, way};
 
 use crate::numeric::f32_outward;
 use crate::{Aabb, Ray};
@@ -214,8 +214,9 @@ impl HeightGrid {
         })
     }
 
-    /// The span `(t0, t1)` of the ray from `o` along `d` (whose reciprocal is `inv`) over the whole grid (the root block's box) before `t_max`, if it meets it, and
-    /// the widening `e` of its height comparisons. Heights along the ray are linear in t;
+    /// The span `(t0, t1)` of the ray from `o` along `d` (whose reciprocal is `inv`) over
+    /// the whole grid (the root block's box) before `t_max`, if it meets it, and the
+    /// widening `e` of its height comparisons. Heights along the ray are linear in t;
     /// a block is entered when the ray's height range over its span meets the block's.
     /// The comparison is widened by far more than the rounding of the ray's heights and of
     /// the ranges' magnitudes, bounded once for the whole ray, so that no grazing contact
@@ -259,6 +260,8 @@ impl HeightGrid {
         let Some((t0, t1, e)) = self.entry(o, d, inv, *t_max) else {
             return false;
         };
+        // Whether the ray's heights over (ta, tb) meet the range; an empty range,
+        // (inf, -inf), meets none.
         let meets = |ta: f64, tb: f64, (lo, hi): (f64, f64)| {
             let (ya, yb) = (o.y + ta * d.y, o.y + tb * d.y);
             ya.max(yb) >= lo - e && ya.min(yb) <= hi + e
@@ -360,7 +363,7 @@ impl HeightGrid {
                     }
                     let k = 2 * cj + ci;
                     let range = q.cell_range(k);
-                    if range.0 > range.1 || !meets(s0, s1.min(*t_max), range) {
+                    if !meets(s0, s1.min(*t_max), range) {
                         continue;
                     }
                     if self.cell_hit(q, 2 * i, 2 * j, k, |t, v| visit(t, v, t_max)) {
@@ -388,8 +391,9 @@ impl HeightGrid {
     }
 
     /// Tests the triangles of cell `k` of quad `q` (whose first cell is grid cell `(gi,
-    /// gj)`) with `visit(triangle, vertices)`, in the mesh's order; whether any hit. The vertices are rebuilt from the grid: the
-    /// very values of the mesh's positions (same bits), without touching them.
+    /// gj)`) with `visit(triangle, vertices)`, in the mesh's order; whether any hit. The
+    /// vertices are rebuilt from the grid: the very values of the mesh's positions (same
+    /// bits), without touching them.
     #[inline(always)]
     fn cell_hit(
         &self,

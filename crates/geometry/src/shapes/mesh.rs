@@ -4,8 +4,9 @@ use glam::{DVec2, DVec3};
 
 use std::sync::OnceLock;
 
-use super::heightfield::{HeightGrid, PACKET};
+use super::heightfield::{HeightGrid, PACKET, way};
 use crate::error::finite_vec;
+use crate::shape::{blocked_one_by_one, hits_one_by_one};
 use crate::{Aabb, BasicHit, Bvh, GeometryError, Hit, Part, Parts, Ray, Shape, SurfacePoint};
 
 /// An indexed triangle mesh, ray-traced through a [`Bvh`] with a watertight ray-triangle
@@ -149,153 +150,15 @@ impl TriangleMesh {
             .any(ray, t_max, |i, tm| self.hit_triangle(ray, i, tm).is_some())
     }
 
-    /// The nearest hits of many rays: `hits[k]` becomes what
-    /// [`basic_intersect`](Shape::basic_intersect) gives `rays[k]`, bit for bit. On a
-    /// height field the rays are walked through the quadtree sixteen at a time (those of
-    /// each sixteen going the same way along `x` and along `z` together), which for
-    /// coherent rays, such as a camera's taken two rows of an 8 x 8 tile at a time, shares
-    /// each block's work among them.
-    /// Panics when `hits` and `rays` differ in length.
-    ///
-    /// ```
-    /// use texfrac_geometry::{DVec3, Ray, Shape, TriangleMesh};
-    ///
-    /// // A 4 x 4-cell height field: a grid of points, two triangles a cell.
-    /// let mut positions = Vec::new();
-    /// for z in 0..5 {
-    ///     for x in 0..5 {
-    ///         positions.push(DVec3::new(x as f64, 0.1 * ((x * z) % 3) as f64, z as f64));
-    ///     }
-    /// }
-    /// let mut triangles = Vec::new();
-    /// for j in 0..4u32 {
-    ///     for i in 0..4u32 {
-    ///         let (a, b) = (5 * j + i, 5 * (j + 1) + i);
-    ///         triangles.push([a, b, a + 1]);
-    ///         triangles.push([a + 1, b, b + 1]);
-    ///     }
-    /// }
-    /// let terrain = TriangleMesh::new(positions, triangles, None).unwrap();
-    /// assert!(terrain.is_height_field());
-    /// // A camera's worth of rays: one origin, neighbouring directions.
-    /// let origin = DVec3::new(2.0, 2.0, -1.0);
-    /// let rays: Vec<Ray> = (0..16)
-    ///     .map(|k| Ray::new(origin, DVec3::new(0.05 * k as f64 - 0.4, -0.5, 1.0)))
-    ///     .collect();
-    /// let mut hits = vec![None; rays.len()];
-    /// terrain.basic_intersect_packet(&rays, f64::INFINITY, &mut hits);
-    /// for (ray, hit) in rays.iter().zip(&hits) {
-    ///     assert!(hit.is_some());
-    ///     assert_eq!(*hit, terrain.basic_intersect(ray, f64::INFINITY));
-    /// }
-    /// ```
-    pub fn basic_intersect_packet(&self, rays: &[Ray], t_max: f64, hits: &mut [Option<BasicHit>]) {
-        assert_eq!(rays.len(), hits.len(), "a hit for each ray");
-        let Some(grid) = &self.grid else {
-            for (hit, ray) in hits.iter_mut().zip(rays) {
-                *hit = self.basic_intersect(ray, t_max);
-            }
-            return;
-        };
-        Self::in_packets(
-            rays,
-            |_| t_max,
-            |packet, limits, index| {
-                let mut best = [None; PACKET];
-                grid.walk_packet(packet, limits, |r, i, corners, tn| {
-                    let Some((t, w)) = watertight(packet[r], corners, *tn) else {
-                        return false;
-                    };
-                    *tn = t;
-                    best[r] = Some((i, t, w));
-                    true
-                });
-                for (r, found) in best[..packet.len()].iter().enumerate() {
-                    hits[index[r]] = found.map(|(i, t, w)| face_hit(packet[r], i, t, w));
-                }
-            },
-        );
-    }
-
-    /// Whether anything blocks each ray before its distance: `blocked[k]` becomes what
-    /// [`occluded`](Shape::occluded) gives `rays[k]` up to `t_max[k]`. On a height field
-    /// the rays are walked sixteen at a time as by
-    /// [`basic_intersect_packet`](Self::basic_intersect_packet), which suits shadow rays
-    /// from neighbouring hits toward one light. Panics when the three differ in length.
-    ///
-    /// ```
-    /// use texfrac_geometry::{DVec3, Ray, Shape, TriangleMesh};
-    ///
-    /// // A flat 4 x 4-cell ground with one raised grid point in the middle.
-    /// let mut positions = Vec::new();
-    /// for z in 0..5 {
-    ///     for x in 0..5 {
-    ///         let y = if (x, z) == (2, 2) { 1.0 } else { 0.0 };
-    ///         positions.push(DVec3::new(x as f64, y, z as f64));
-    ///     }
-    /// }
-    /// let mut triangles = Vec::new();
-    /// for j in 0..4u32 {
-    ///     for i in 0..4u32 {
-    ///         let (a, b) = (5 * j + i, 5 * (j + 1) + i);
-    ///         triangles.push([a, b, a + 1]);
-    ///         triangles.push([a + 1, b, b + 1]);
-    ///     }
-    /// }
-    /// let ground = TriangleMesh::new(positions, triangles, None).unwrap();
-    /// // From points just above the flat ground on either side of the bump, toward a low
-    /// // light beyond it.
-    /// let light = DVec3::new(6.0, 0.6, 2.0);
-    /// let rays: Vec<Ray> = [0.25, 0.5, 0.75, 1.0, 3.0, 3.25, 3.5, 3.75]
-    ///     .iter()
-    ///     .map(|&x| {
-    ///         let o = DVec3::new(x, 0.01, 2.0);
-    ///         Ray::new(o, light - o)
-    ///     })
-    ///     .collect();
-    /// let t_max = vec![1.0; rays.len()];
-    /// let mut blocked = vec![false; rays.len()];
-    /// ground.occluded_packet(&rays, &t_max, &mut blocked);
-    /// for (ray, &b) in rays.iter().zip(&blocked) {
-    ///     assert_eq!(b, ground.occluded(ray, 1.0));
-    /// }
-    /// // The bump shades the points before it, not those past it.
-    /// assert_eq!(blocked, [true, true, true, true, false, false, false, false]);
-    /// ```
-    pub fn occluded_packet(&self, rays: &[Ray], t_max: &[f64], blocked: &mut [bool]) {
-        assert_eq!(rays.len(), t_max.len(), "a t_max for each ray");
-        assert_eq!(rays.len(), blocked.len(), "an answer for each ray");
-        let Some(grid) = &self.grid else {
-            for ((b, ray), &t) in blocked.iter_mut().zip(rays).zip(t_max) {
-                *b = self.occluded(ray, t);
-            }
-            return;
-        };
-        Self::in_packets(
-            rays,
-            |k| t_max[k],
-            |packet, limits, index| {
-                let hit = grid.walk_packet(packet, limits, |r, _, corners, tn| {
-                    watertight(packet[r], corners, *tn).is_some()
-                });
-                for (r, &k) in index[..packet.len()].iter().enumerate() {
-                    blocked[k] = hit >> r & 1 == 1;
-                }
-            },
-        );
-    }
-
-    /// Calls `walk(packet, t_max, index)` for the packets of `rays`: sixteen consecutive
+    /// Calls `walk(packet, limits, index)` for the packets of `rays`: sixteen consecutive
     /// rays at most, those going the same way along `x` and along `z` together, with
-    /// each one's `t_max` (`limit(k)` for `rays[k]`) and its index in `rays`.
+    /// each one's distance (`t_max[k]` for `rays[k]`) and its index in `rays`.
     fn in_packets(
         rays: &[Ray],
-        limit: impl Fn(usize) -> f64,
+        t_max: &[f64],
         mut walk: impl FnMut(&[&Ray], &[f64], &[usize; PACKET]),
     ) {
-        let way = |r: &Ray| {
-            usize::from(r.dir.x.is_sign_negative()) | usize::from(r.dir.z.is_sign_negative()) << 1
-        };
+        assert_eq!(rays.len(), t_max.len(), "a t_max for each ray");
         for (c, chunk) in rays.chunks(PACKET).enumerate() {
             for going in 0..4 {
                 let mut index = [0usize; PACKET];
@@ -305,7 +168,7 @@ impl TriangleMesh {
                 for (k, ray) in chunk.iter().enumerate() {
                     if way(ray) == going {
                         let at = c * PACKET + k;
-                        (index[n], packet[n], limits[n]) = (at, ray, limit(at));
+                        (index[n], packet[n], limits[n]) = (at, ray, t_max[at]);
                         n += 1;
                     }
                 }
@@ -444,6 +307,133 @@ impl Shape for TriangleMesh {
 
     fn is_closed(&self) -> bool {
         self.closed
+    }
+
+    /// A height field's packets share each quadtree block's work among their rays.
+    fn gains_from_packets(&self) -> bool {
+        self.grid.is_some()
+    }
+
+    /// The nearest hits of many rays: `hits[k]` becomes what
+    /// [`basic_intersect`](Shape::basic_intersect) gives `rays[k]` up to `t_max[k]`, bit
+    /// for bit. On a
+    /// height field the rays are walked through the quadtree sixteen at a time (those of
+    /// each sixteen going the same way along `x` and along `z` together), which for
+    /// coherent rays, such as a camera's taken two rows of an 8 x 8 tile at a time, shares
+    /// each block's work among them.
+    /// Panics when the three slices differ in length.
+    ///
+    /// ```
+    /// use texfrac_geometry::{DVec3, Ray, Shape, TriangleMesh};
+    ///
+    /// // A 4 x 4-cell height field: a grid of points, two triangles a cell.
+    /// let mut positions = Vec::new();
+    /// for z in 0..5 {
+    ///     for x in 0..5 {
+    ///         positions.push(DVec3::new(x as f64, 0.1 * ((x * z) % 3) as f64, z as f64));
+    ///     }
+    /// }
+    /// let mut triangles = Vec::new();
+    /// for j in 0..4u32 {
+    ///     for i in 0..4u32 {
+    ///         let (a, b) = (5 * j + i, 5 * (j + 1) + i);
+    ///         triangles.push([a, b, a + 1]);
+    ///         triangles.push([a + 1, b, b + 1]);
+    ///     }
+    /// }
+    /// let terrain = TriangleMesh::new(positions, triangles, None).unwrap();
+    /// assert!(terrain.is_height_field());
+    /// // A camera's worth of rays: one origin, neighbouring directions.
+    /// let origin = DVec3::new(2.0, 2.0, -1.0);
+    /// let rays: Vec<Ray> = (0..16)
+    ///     .map(|k| Ray::new(origin, DVec3::new(0.05 * k as f64 - 0.4, -0.5, 1.0)))
+    ///     .collect();
+    /// let mut hits = vec![None; rays.len()];
+    /// terrain.basic_intersect_packet(&rays, &vec![f64::INFINITY; rays.len()], &mut hits);
+    /// for (ray, hit) in rays.iter().zip(&hits) {
+    ///     assert!(hit.is_some());
+    ///     assert_eq!(*hit, terrain.basic_intersect(ray, f64::INFINITY));
+    /// }
+    /// ```
+    fn basic_intersect_packet(&self, rays: &[Ray], t_max: &[f64], hits: &mut [Option<BasicHit>]) {
+        let Some(grid) = &self.grid else {
+            return hits_one_by_one(self, rays, t_max, hits);
+        };
+        assert_eq!(rays.len(), hits.len(), "a hit for each ray");
+        Self::in_packets(rays, t_max, |packet, limits, index| {
+            let mut best = [None; PACKET];
+            grid.walk_packet(packet, limits, |r, i, corners, tn| {
+                let Some((t, w)) = watertight(packet[r], corners, *tn) else {
+                    return false;
+                };
+                *tn = t;
+                best[r] = Some((i, t, w));
+                true
+            });
+            for (r, found) in best[..packet.len()].iter().enumerate() {
+                hits[index[r]] = found.map(|(i, t, w)| face_hit(packet[r], i, t, w));
+            }
+        });
+    }
+
+    /// Whether anything blocks each ray before its distance: `blocked[k]` becomes what
+    /// [`occluded`](Shape::occluded) gives `rays[k]` up to `t_max[k]`. On a height field
+    /// the rays are walked sixteen at a time as by
+    /// [`basic_intersect_packet`](Self::basic_intersect_packet), which suits shadow rays
+    /// from neighbouring hits toward one light. Panics when the three differ in length.
+    ///
+    /// ```
+    /// use texfrac_geometry::{DVec3, Ray, Shape, TriangleMesh};
+    ///
+    /// // A flat 4 x 4-cell ground with one raised grid point in the middle.
+    /// let mut positions = Vec::new();
+    /// for z in 0..5 {
+    ///     for x in 0..5 {
+    ///         let y = if (x, z) == (2, 2) { 1.0 } else { 0.0 };
+    ///         positions.push(DVec3::new(x as f64, y, z as f64));
+    ///     }
+    /// }
+    /// let mut triangles = Vec::new();
+    /// for j in 0..4u32 {
+    ///     for i in 0..4u32 {
+    ///         let (a, b) = (5 * j + i, 5 * (j + 1) + i);
+    ///         triangles.push([a, b, a + 1]);
+    ///         triangles.push([a + 1, b, b + 1]);
+    ///     }
+    /// }
+    /// let ground = TriangleMesh::new(positions, triangles, None).unwrap();
+    /// // From points just above the flat ground on either side of the bump, toward a low
+    /// // light beyond it.
+    /// let light = DVec3::new(6.0, 0.6, 2.0);
+    /// let rays: Vec<Ray> = [0.25, 0.5, 0.75, 1.0, 3.0, 3.25, 3.5, 3.75]
+    ///     .iter()
+    ///     .map(|&x| {
+    ///         let o = DVec3::new(x, 0.01, 2.0);
+    ///         Ray::new(o, light - o)
+    ///     })
+    ///     .collect();
+    /// let t_max = vec![1.0; rays.len()];
+    /// let mut blocked = vec![false; rays.len()];
+    /// ground.occluded_packet(&rays, &t_max, &mut blocked);
+    /// for (ray, &b) in rays.iter().zip(&blocked) {
+    ///     assert_eq!(b, ground.occluded(ray, 1.0));
+    /// }
+    /// // The bump shades the points before it, not those past it.
+    /// assert_eq!(blocked, [true, true, true, true, false, false, false, false]);
+    /// ```
+    fn occluded_packet(&self, rays: &[Ray], t_max: &[f64], blocked: &mut [bool]) {
+        let Some(grid) = &self.grid else {
+            return blocked_one_by_one(self, rays, t_max, blocked);
+        };
+        assert_eq!(rays.len(), blocked.len(), "an answer for each ray");
+        Self::in_packets(rays, t_max, |packet, limits, index| {
+            let hit = grid.walk_packet(packet, limits, |r, _, corners, tn| {
+                watertight(packet[r], corners, *tn).is_some()
+            });
+            for (r, &k) in index[..packet.len()].iter().enumerate() {
+                blocked[k] = hit >> r & 1 == 1;
+            }
+        });
     }
 }
 

@@ -41,6 +41,33 @@ impl<S: Shape> Transformed<S> {
     }
 }
 
+/// Rays carried into object space at a time by the packet queries.
+const BATCH: usize = 16;
+
+impl<S: Shape> Transformed<S> {
+    /// Calls `query(local, t_max, first)` for `rays` in batches of [`BATCH`], each batch
+    /// carried into object space as the single-ray queries carry a ray; `first` is the
+    /// batch's first index in `rays`.
+    fn in_object_space(
+        &self,
+        rays: &[Ray],
+        t_max: &[f64],
+        mut query: impl FnMut(&[Ray], &[f64], usize),
+    ) {
+        assert_eq!(rays.len(), t_max.len(), "a t_max for each ray");
+        let Some(&first) = rays.first() else {
+            return;
+        };
+        let mut local = [first; BATCH];
+        for (b, (batch, t)) in rays.chunks(BATCH).zip(t_max.chunks(BATCH)).enumerate() {
+            for (l, ray) in local.iter_mut().zip(batch) {
+                *l = self.world_from_object.inverse_ray(ray);
+            }
+            query(&local[..batch.len()], t, b * BATCH);
+        }
+    }
+}
+
 impl<S: Shape> Shape for Transformed<S> {
     fn bounds(&self) -> Aabb {
         self.world_from_object.bounds(&self.shape.bounds())
@@ -49,6 +76,31 @@ impl<S: Shape> Shape for Transformed<S> {
     fn basic_intersect(&self, ray: &Ray, t_max: f64) -> Option<BasicHit> {
         self.shape
             .basic_intersect(&self.world_from_object.inverse_ray(ray), t_max)
+    }
+
+    fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
+        self.shape
+            .occluded(&self.world_from_object.inverse_ray(ray), t_max)
+    }
+
+    fn gains_from_packets(&self) -> bool {
+        self.shape.gains_from_packets()
+    }
+
+    fn basic_intersect_packet(&self, rays: &[Ray], t_max: &[f64], hits: &mut [Option<BasicHit>]) {
+        assert_eq!(rays.len(), hits.len(), "a hit for each ray");
+        self.in_object_space(rays, t_max, |local, t, first| {
+            let hits = &mut hits[first..first + local.len()];
+            self.shape.basic_intersect_packet(local, t, hits);
+        });
+    }
+
+    fn occluded_packet(&self, rays: &[Ray], t_max: &[f64], blocked: &mut [bool]) {
+        assert_eq!(rays.len(), blocked.len(), "an answer for each ray");
+        self.in_object_space(rays, t_max, |local, t, first| {
+            let blocked = &mut blocked[first..first + local.len()];
+            self.shape.occluded_packet(local, t, blocked);
+        });
     }
 
     fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit {

@@ -66,6 +66,13 @@ struct Split {
     near: (bool, bool),
 }
 
+/// Which way `ray` goes along x and z, as the quadtree's child numbering counts: bit 0 set
+/// when it goes towards smaller x, bit 1 towards smaller z (the sign bits, so that `-0.0`
+/// counts as negative). The rays of one packet share it.
+pub(crate) fn way(ray: &Ray) -> usize {
+    usize::from(ray.dir.x.is_sign_negative()) | usize::from(ray.dir.z.is_sign_negative()) << 1
+}
+
 impl HeightGrid {
     /// Walks the rays `rays` (at most [`PACKET`], their directions' x components all of
     /// one sign and their z components all of one sign, zero counting as either) through
@@ -133,14 +140,14 @@ impl HeightGrid {
             ta: [0.0; PACKET],
             tb: [0.0; PACKET],
         };
-        let negative = |r: &Ray| (r.dir.x.is_sign_negative(), r.dir.z.is_sign_negative());
-        let signs = negative(rays[0]);
+        let flip = way(rays[0]);
+        let signs = (flip & 1 != 0, flip & 2 != 0);
         for (k, ray) in rays.iter().enumerate() {
             let (o, d) = (ray.origin, ray.dir);
             let inv = DVec3::ONE / d;
-            let flips = negative(ray);
+            let differs = way(ray) ^ flip;
             assert!(
-                (d.x == 0.0 || flips.0 == signs.0) && (d.z == 0.0 || flips.1 == signs.1),
+                (d.x == 0.0 || differs & 1 == 0) && (d.z == 0.0 || differs & 2 == 0),
                 "the rays of a packet go one way along x and one way along z"
             );
             (lanes.ox[k], lanes.oy[k], lanes.oz[k]) = (o.x, o.y, o.z);
@@ -155,7 +162,6 @@ impl HeightGrid {
         // Children near to far for these directions: the first is the one on the side the
         // rays come from, the x neighbour before the z neighbour (the single-ray walk's
         // order where a ray crosses both lines at once), the far one last.
-        let flip = usize::from(signs.0) | usize::from(signs.1) << 1;
         let order = [flip, 1 ^ flip, 2 ^ flip, 3 ^ flip];
         let mut tm = [0.0; PACKET];
         tm[..t_max.len()].copy_from_slice(t_max);
