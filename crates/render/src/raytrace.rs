@@ -7,8 +7,8 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg32;
 use rayon::prelude::*;
 use texfrac_framebuffer::{Framebuffer, Pixel};
-use texfrac_geometry::Camera;
-use texfrac_scene::Scene;
+use texfrac_geometry::{Bvh, Camera, Hit, Ray, RayDifferential};
+use texfrac_scene::{RenderSettings, Scene};
 use texfrac_shading::{Whitted, World};
 
 use crate::{Control, RenderError, RenderStats, SceneWorld, prepare};
@@ -38,7 +38,11 @@ fn mix(mut z: u64) -> u64 {
 /// `spp = 1` that ray's radiance is the colour; otherwise the colour is the mean of `spp`
 /// stratified jittered samples, the jitter drawn from a PCG32 stream seeded by the
 /// scene's seed and the pixel index, so the image is bit-identical on every run and for
-/// any number of threads. Progress counts rows; cancelling is checked before each pixel.
+/// any number of threads. Where some object's shape walks coherent rays together (a
+/// height field) and there are at least sixteen samples a pixel, they are traced sixteen
+/// at a time, their first hits and then their shadow rays found together, with the same
+/// bits as one by one (tested).
+/// Progress counts rows; cancelling is checked before each pixel.
 pub(crate) fn render(
     scene: &Scene,
     control: &Control<'_>,
@@ -104,19 +108,22 @@ fn pixel(
             None => world.background(ray.dir),
         }
     } else {
-        let (nx, ny) = strata(s.spp);
         // Each sample stands for a sub-pixel: its footprint is the pixel's over sqrt(spp).
         let diff = diff.scaled(1.0 / f64::from(s.spp).sqrt());
-        let index = u64::from(y) * u64::from(s.width) + u64::from(x);
-        let mut rng = Pcg32::seed_from_u64(mix(s.seed ^ mix(index)));
-        let mut sum = DVec3::ZERO;
-        for j in 0..ny {
-            for i in 0..nx {
-                let px = f64::from(x) + (f64::from(i) + rng.random::<f64>()) / f64::from(nx);
-                let py = f64::from(y) + (f64::from(j) + rng.random::<f64>()) / f64::from(ny);
-                sum += tracer.radiance_with(world, &camera.ray_through(px, py), &diff);
-            }
-        }
+        // Packets pay only when full: of 8 samples they saved 4% of the instructions on
+        // the terrain figure but took 14% longer, of 4 they cost 5% more and 25% longer.
+        let sum = if world.packets_pay() && s.spp >= Bvh::PACKET as u32 {
+            let mut hits = [const { None }; Bvh::PACKET];
+            let mut packets = Samples::new(world, tracer, &diff, ray, &mut hits);
+            each_sample(camera, &s, x, y, |r| packets.push(r));
+            packets.sum()
+        } else {
+            let mut sum = DVec3::ZERO;
+            each_sample(camera, &s, x, y, |r| {
+                sum += tracer.radiance_with(world, &r, &diff);
+            });
+            sum
+        };
         sum / f64::from(s.spp)
     };
     out.color = if color.is_finite() {
@@ -128,9 +135,128 @@ fn pixel(
     out
 }
 
+/// Calls `sample(ray)` for the `spp` stratified jittered sample rays of pixel `(x, y)`,
+/// strata row by row, each drawing its x and then its y offset from the pixel's own PCG32
+/// stream.
+#[inline(always)]
+fn each_sample(camera: &Camera, s: &RenderSettings, x: u32, y: u32, mut sample: impl FnMut(Ray)) {
+    let (nx, ny) = strata(s.spp);
+    let index = u64::from(y) * u64::from(s.width) + u64::from(x);
+    let mut rng = Pcg32::seed_from_u64(mix(s.seed ^ mix(index)));
+    for j in 0..ny {
+        for i in 0..nx {
+            let px = f64::from(x) + (f64::from(i) + rng.random::<f64>()) / f64::from(nx);
+            let py = f64::from(y) + (f64::from(j) + rng.random::<f64>()) / f64::from(ny);
+            sample(camera.ray_through(px, py));
+        }
+    }
+}
+
+/// A pixel's samples traced sixteen at a time: their first hits found together, then
+/// those hits' shadow rays (a pixel's samples are as coherent as rays come), their
+/// radiance summed in the order they come. The same bits as tracing them one by one.
+struct Samples<'a, 'w> {
+    world: &'a SceneWorld<'w>,
+    tracer: &'a Whitted,
+    diff: &'a RayDifferential,
+    rays: [Ray; Bvh::PACKET],
+    n: usize,
+    hits: &'a mut [Option<Hit>; Bvh::PACKET],
+    colours: [DVec3; Bvh::PACKET],
+    sum: DVec3,
+}
+
+impl<'a, 'w> Samples<'a, 'w> {
+    /// No samples yet; `any` fills the packet's slots until samples do, `hits` is where
+    /// their hit records go (kept outside: sixteen of them are 5 kB, not to be moved).
+    fn new(
+        world: &'a SceneWorld<'w>,
+        tracer: &'a Whitted,
+        diff: &'a RayDifferential,
+        any: Ray,
+        hits: &'a mut [Option<Hit>; Bvh::PACKET],
+    ) -> Self {
+        Samples {
+            world,
+            tracer,
+            diff,
+            rays: [any; Bvh::PACKET],
+            n: 0,
+            hits,
+            colours: [DVec3::ZERO; Bvh::PACKET],
+            sum: DVec3::ZERO,
+        }
+    }
+
+    fn push(&mut self, ray: Ray) {
+        self.rays[self.n] = ray;
+        self.n += 1;
+        if self.n == Bvh::PACKET {
+            self.trace();
+        }
+    }
+
+    /// Traces the samples held and adds their radiance to the sum.
+    fn trace(&mut self) {
+        let (rays, n) = (&self.rays[..self.n], self.n);
+        self.world
+            .shading_hits(rays, self.diff, &mut self.hits[..n]);
+        (self.tracer).shade_packet(self.world, rays, &self.hits[..n], &mut self.colours[..n]);
+        for c in &self.colours[..n] {
+            self.sum += *c;
+        }
+        self.n = 0;
+    }
+
+    /// The sum of the radiance of every sample pushed.
+    fn sum(mut self) -> DVec3 {
+        if self.n > 0 {
+            self.trace();
+        }
+        self.sum
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A pixel's samples traced in packets (16 and 17 samples: one packet full, then one
+    /// of a single sample) sum to the bits of tracing them one by one.
+    #[test]
+    fn packets_of_samples_give_the_one_by_one_colour() {
+        let mut scene = texfrac_scene::figure("terrain-raytrace")
+            .unwrap()
+            .scene()
+            .unwrap();
+        for spp in [16, 17] {
+            scene
+                .override_settings(Some(24), Some(24), Some(spp))
+                .unwrap();
+            let world = SceneWorld::new(&scene);
+            assert!(world.packets_pay());
+            let (camera, tracer) = crate::prepare(&scene).unwrap();
+            let s = scene.settings;
+            let non_finite = AtomicU64::new(0);
+            for (x, y) in [(3, 20), (12, 12), (23, 0)] {
+                let packed = pixel(&world, &camera, &tracer, x, y, &non_finite);
+                let (px, py) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+                let diff = camera
+                    .ray_differential(px, py)
+                    .scaled(1.0 / f64::from(spp).sqrt());
+                let mut sum = DVec3::ZERO;
+                each_sample(&camera, &s, x, y, |r| {
+                    sum += tracer.radiance_with(&world, &r, &diff)
+                });
+                let alone = (sum / f64::from(spp)).as_vec3().to_array();
+                assert_eq!(
+                    packed.color.map(f32::to_bits),
+                    alone.map(f32::to_bits),
+                    "{x}, {y}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn strata_factor_exactly() {

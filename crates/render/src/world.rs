@@ -30,6 +30,8 @@ pub struct SceneWorld<'s> {
     /// Whether some material reads its texture or bump through a filter: without one, a
     /// hit's footprint would feed no lookup, and it is not computed.
     footprints: bool,
+    /// Whether some object's shape shares work between coherent rays.
+    packets: bool,
 }
 
 impl<'s> SceneWorld<'s> {
@@ -52,6 +54,7 @@ impl<'s> SceneWorld<'s> {
             bounded,
             scanned,
             footprints: filters_any(scene),
+            packets: packets_pay(scene),
         }
     }
 
@@ -63,6 +66,7 @@ impl<'s> SceneWorld<'s> {
             bounded: Vec::new(),
             scanned: Self::numbered(scene).collect(),
             footprints: filters_any(scene),
+            packets: packets_pay(scene),
         }
     }
 
@@ -78,6 +82,15 @@ impl<'s> SceneWorld<'s> {
     /// Whether some material filters its lookups, so hits need their footprints.
     pub(crate) fn footprints(&self) -> bool {
         self.footprints
+    }
+
+    /// Whether tracing coherent rays together ([`SceneWorld::shading_hits`],
+    /// [`World::occluded_packet`]) pays here: when some object's shape shares work between
+    /// them ([`Shape::gains_from_packets`](texfrac_geometry::Shape::gains_from_packets)).
+    /// Elsewhere packets give the same bits at a cost (copies, and shading twice to learn
+    /// the shadow rays).
+    pub(crate) fn packets_pay(&self) -> bool {
+        self.packets
     }
 
     fn object(&self, id: u32) -> &'s Object {
@@ -104,23 +117,113 @@ impl<'s> SceneWorld<'s> {
             }
         }
         if let Some(bvh) = &self.bvh {
-            // The tree visits objects out of file order: each is asked for hits up to and
-            // including the nearest so far, and wins a tie when it comes first in the file.
-            bvh.closest(ray, t_near, |k, tn| {
-                let (i, o) = self.bounded[k as usize];
-                o.bounds().hit_interval_inv(ray.origin, inv, tn)?;
-                let b = o.shape().basic_intersect(ray, next_up(tn))?;
-                let wins = match best {
-                    None => b.t < tn,
-                    Some((j, ref bb)) => b.t < bb.t || (b.t == bb.t && i < j),
-                };
-                if wins {
-                    best = Some((i, b));
-                }
-                (b.t < tn).then_some(b.t)
-            });
+            bvh.closest(ray, t_near, |k, tn| self.offer(ray, inv, k, tn, &mut best));
         }
         best
+    }
+
+    /// Offers the tree's object `k` to `best`, the ray's nearest hit so far, for the
+    /// tree's walk (which answers it the distance to go on with). The tree visits objects
+    /// out of file order: each is asked for hits up to and including the nearest so far,
+    /// and wins a tie when it comes first in the file.
+    #[inline(always)]
+    fn offer(
+        &self,
+        ray: &Ray,
+        inv: DVec3,
+        k: u32,
+        tn: f64,
+        best: &mut Option<(u32, BasicHit)>,
+    ) -> Option<f64> {
+        let (i, o) = self.bounded[k as usize];
+        o.bounds().hit_interval_inv(ray.origin, inv, tn)?;
+        let b = o.shape().basic_intersect(ray, next_up(tn))?;
+        let wins = match best {
+            None => b.t < tn,
+            Some((j, bb)) => b.t < bb.t || (b.t == bb.t && i < *j),
+        };
+        if wins {
+            *best = Some((i, b));
+        }
+        (b.t < tn).then_some(b.t)
+    }
+
+    /// [`SceneWorld::nearest`] for up to [`Bvh::PACKET`] rays at once, `best[k]` for
+    /// `rays[k]`, the same bits: each scanned object tests, as one packet, the rays whose
+    /// bounds test it passes, with each ray's nearest distance so far, and the tree is
+    /// walked by the packet.
+    fn nearest_packet(&self, rays: &[Ray], best: &mut [Option<(u32, BasicHit)>; Bvh::PACKET]) {
+        let inv = inverses(rays);
+        let mut t_near = [f64::INFINITY; Bvh::PACKET];
+        *best = [None; Bvh::PACKET];
+        let mut found = [None; Bvh::PACKET];
+        for &(i, o) in &self.scanned {
+            let some = SomeRays::of(o, rays, &inv, |k| Some(t_near[k]));
+            let hits = &mut found[..some.count];
+            o.shape()
+                .basic_intersect_packet(some.rays(), some.t_max(), hits);
+            for (&k, hit) in some.lanes().iter().zip(hits.iter()) {
+                if let Some(b) = hit {
+                    t_near[k] = b.t;
+                    best[k] = Some((i, *b));
+                }
+            }
+        }
+        if let Some(bvh) = &self.bvh {
+            let mut ignored = [None; Bvh::PACKET];
+            let test = |k: usize, prim, tn| self.offer(&rays[k], inv[k], prim, tn, &mut best[k]);
+            bvh.closest_packet(rays, &t_near[..rays.len()], test, &mut ignored);
+        }
+    }
+
+    /// [`World::occluded`] for up to [`Bvh::PACKET`] rays at once: each scanned object
+    /// tests, as one packet, the rays still unblocked whose bounds test it passes.
+    fn occluded_few(&self, rays: &[Ray], t_max: &[f64], blocked: &mut [bool]) {
+        let inv = inverses(rays);
+        blocked.fill(false);
+        let mut answers = [false; Bvh::PACKET];
+        for &(_, o) in &self.scanned {
+            let some = SomeRays::of(o, rays, &inv, |k| (!blocked[k]).then_some(t_max[k]));
+            let answers = &mut answers[..some.count];
+            o.shape()
+                .occluded_packet(some.rays(), some.t_max(), answers);
+            for (&k, &b) in some.lanes().iter().zip(answers.iter()) {
+                blocked[k] |= b;
+            }
+        }
+        for (k, b) in blocked.iter_mut().enumerate() {
+            *b = *b || self.tree_blocks(&rays[k], inv[k], t_max[k]);
+        }
+    }
+
+    /// Whether an object of the tree blocks `ray` (whose direction's reciprocal is `inv`)
+    /// before `t_max`.
+    fn tree_blocks(&self, ray: &Ray, inv: DVec3, t_max: f64) -> bool {
+        self.bvh.as_ref().is_some_and(|bvh| {
+            bvh.any(ray, t_max, |k, _| {
+                blocks(self.bounded[k as usize].1, ray, inv, t_max)
+            })
+        })
+    }
+
+    /// Each ray's nearest hit as [`World::shading_hit_with`] gives it at `t_max` infinite
+    /// and with the differential `diff`, bit for bit: `hits[k]` for `rays[k]`, at most
+    /// [`Bvh::PACKET`] of them, found together ([`SceneWorld::nearest_packet`]). A pixel's
+    /// samples are such a packet.
+    pub(crate) fn shading_hits(
+        &self,
+        rays: &[Ray],
+        diff: &RayDifferential,
+        hits: &mut [Option<Hit>],
+    ) {
+        let mut nearest = [None; Bvh::PACKET];
+        self.nearest_packet(rays, &mut nearest);
+        for ((out, ray), found) in hits.iter_mut().zip(rays).zip(&nearest) {
+            *out = None;
+            if let Some((i, b)) = found {
+                self.record(out, ray, *i, b, true, Some(diff));
+            }
+        }
     }
 }
 
@@ -138,7 +241,23 @@ impl SceneWorld<'_> {
     ) -> Option<Hit> {
         let (i, b) = self.nearest(ray, t_max)?;
         let mut out = None;
-        let h = out.insert(self.object(i).shape().hit_record(ray, &b));
+        self.record(&mut out, ray, i, &b, bumped, diff);
+        out
+    }
+
+    /// Writes into `out` the full record of object `i`'s hit `b` on `ray`, with the
+    /// footprint `diff` makes there and the shading step's bump when `bumped`.
+    #[inline(always)]
+    fn record(
+        &self,
+        out: &mut Option<Hit>,
+        ray: &Ray,
+        i: u32,
+        b: &BasicHit,
+        bumped: bool,
+        diff: Option<&RayDifferential>,
+    ) {
+        let h = out.insert(self.object(i).shape().hit_record(ray, b));
         h.object_id = i;
         // Shapes report no footprint: it is written only when there is one, since
         // assigning even `None` copies the whole field.
@@ -148,8 +267,75 @@ impl SceneWorld<'_> {
         if bumped {
             self.bump(h);
         }
-        out
     }
+}
+
+/// Whether object `o` blocks `ray` (whose direction's reciprocal is `inv`) before `t_max`:
+/// its bounds first, then its shape.
+fn blocks(o: &Object, ray: &Ray, inv: DVec3, t_max: f64) -> bool {
+    o.bounds()
+        .hit_interval_inv(ray.origin, inv, t_max)
+        .is_some()
+        && o.shape().occluded(ray, t_max)
+}
+
+/// The reciprocals of the directions of up to [`Bvh::PACKET`] rays (1 past the last).
+fn inverses(rays: &[Ray]) -> [DVec3; Bvh::PACKET] {
+    std::array::from_fn(|k| rays.get(k).map_or(DVec3::ONE, |r| DVec3::ONE / r.dir))
+}
+
+/// Of a packet, the rays an object is to test: those with a distance to go (`limit(k)`
+/// for ray `k`) whose box test against the object's bounds passes before it, with their
+/// distances and their places in the packet.
+struct SomeRays {
+    rays: [Ray; Bvh::PACKET],
+    t_max: [f64; Bvh::PACKET],
+    lanes: [usize; Bvh::PACKET],
+    count: usize,
+}
+
+impl SomeRays {
+    #[inline(always)]
+    fn of(
+        o: &Object,
+        rays: &[Ray],
+        inv: &[DVec3; Bvh::PACKET],
+        limit: impl Fn(usize) -> Option<f64>,
+    ) -> Self {
+        let mut some = SomeRays {
+            rays: [rays[0]; Bvh::PACKET],
+            t_max: [0.0; Bvh::PACKET],
+            lanes: [0; Bvh::PACKET],
+            count: 0,
+        };
+        let bounds = o.bounds();
+        for (k, ray) in rays.iter().enumerate() {
+            let Some(t) = limit(k) else { continue };
+            if bounds.hit_interval_inv(ray.origin, inv[k], t).is_some() {
+                let m = some.count;
+                (some.rays[m], some.t_max[m], some.lanes[m]) = (*ray, t, k);
+                some.count += 1;
+            }
+        }
+        some
+    }
+
+    fn rays(&self) -> &[Ray] {
+        &self.rays[..self.count]
+    }
+
+    fn t_max(&self) -> &[f64] {
+        &self.t_max[..self.count]
+    }
+
+    fn lanes(&self) -> &[usize] {
+        &self.lanes[..self.count]
+    }
+}
+
+/// Whether some object of `scene` has a shape that shares work between coherent rays.
+fn packets_pay(scene: &Scene) -> bool {
+    scene.objects.iter().any(|o| o.shape().gains_from_packets())
 }
 
 /// Whether any material of `scene` reads a texture or a bump through a filter (not a
@@ -204,14 +390,23 @@ impl World for SceneWorld<'_> {
 
     fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
         let inv = DVec3::ONE / ray.dir;
-        let blocks = |o: &Object| {
-            o.bounds()
-                .hit_interval_inv(ray.origin, inv, t_max)
-                .is_some()
-                && o.shape().occluded(ray, t_max)
-        };
-        let tree = |bvh: &Bvh| bvh.any(ray, t_max, |k, _| blocks(self.bounded[k as usize].1));
-        self.scanned.iter().any(|&(_, o)| blocks(o)) || self.bvh.as_ref().is_some_and(tree)
+        self.scanned
+            .iter()
+            .any(|&(_, o)| blocks(o, ray, inv, t_max))
+            || self.tree_blocks(ray, inv, t_max)
+    }
+
+    fn occluded_packet(&self, rays: &[Ray], t_max: &[f64], blocked: &mut [bool]) {
+        assert_eq!(rays.len(), t_max.len(), "a t_max for each ray");
+        assert_eq!(rays.len(), blocked.len(), "an answer for each ray");
+        let n = Bvh::PACKET;
+        for ((r, t), b) in rays
+            .chunks(n)
+            .zip(t_max.chunks(n))
+            .zip(blocked.chunks_mut(n))
+        {
+            self.occluded_few(r, t, b);
+        }
     }
 
     /// Blinn's perturbed normal from the object's bump function, read over the hit's
@@ -259,5 +454,79 @@ impl World for SceneWorld<'_> {
 
     fn background(&self, _dir: DVec3) -> DVec3 {
         self.scene.background
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{RngExt, SeedableRng};
+    use rand_pcg::Pcg32;
+    use texfrac_scene::{FIGURES, parse_scene};
+
+    use super::*;
+
+    /// Thirty spheres in a row of pairs, each pair's two coincident (ties between
+    /// objects), over an infinite floor: enough objects for the tree.
+    fn many_objects() -> Scene {
+        let mut text = String::from(
+            "[camera]\neye = [0.0, 4.0, 12.0]\nlook_at = [0.0, 0.5, 0.0]\nfov_deg = 50.0\n\
+             [render]\nwidth = 64\nheight = 48\n\
+             [[light]]\ntype = \"point\"\nposition = [4.0, 9.0, 6.0]\n\
+             [[object]]\nshape = \"plane\"\n",
+        );
+        for k in 0..30 {
+            let (x, z) = (f64::from(k % 6) - 2.5, f64::from(k / 6) - 2.0);
+            let sphere = format!("shape = \"sphere\"\ncenter = [{x}, 0.3, {z}]\nradius = 0.55\n");
+            text.push_str(&format!("[[object]]\n{sphere}[[object]]\n{sphere}"));
+        }
+        parse_scene(&text, "many.toml").unwrap()
+    }
+
+    /// A pixel's samples found together are the hits each finds alone, record for record
+    /// (compared as printed, which tells every distinct `f64` apart), and shaded together
+    /// (their shadow rays asked together) the colours each gets alone, bit for bit: on
+    /// every figure and on a scene walked through the tree, each also scanned; packets of
+    /// one pixel's jittered samples, of pixels far apart, and of every size up to sixteen.
+    #[test]
+    fn packets_of_samples_find_the_hits_single_rays_find() {
+        let mut scenes: Vec<Scene> = FIGURES.iter().map(|f| f.scene().unwrap()).collect();
+        scenes.push(many_objects());
+        let mut rng = Pcg32::seed_from_u64(3);
+        for (scene, linear) in scenes.iter().flat_map(|s| [(s, false), (s, true)]) {
+            let world = if linear {
+                SceneWorld::linear(scene)
+            } else {
+                SceneWorld::new(scene)
+            };
+            let (camera, tracer) = crate::prepare(scene).unwrap();
+            let (w, h) = (
+                f64::from(scene.settings.width),
+                f64::from(scene.settings.height),
+            );
+            let diff = camera.ray_differential(0.5 * w, 0.5 * h).scaled(0.25);
+            for round in 0..300 {
+                let n = 1 + round % Bvh::PACKET;
+                let (cx, cy) = (rng.random::<f64>() * w, rng.random::<f64>() * h);
+                let rays: Vec<Ray> = (0..n)
+                    .map(|_| match round % 3 {
+                        0 => camera.ray_through(rng.random::<f64>() * w, rng.random::<f64>() * h),
+                        _ => camera.ray_through(cx + rng.random::<f64>(), cy + rng.random::<f64>()),
+                    })
+                    .collect();
+                let mut hits = [const { None }; Bvh::PACKET];
+                world.shading_hits(&rays, &diff, &mut hits[..n]);
+                let mut colours = [DVec3::ZERO; Bvh::PACKET];
+                tracer.shade_packet(&world, &rays, &hits[..n], &mut colours[..n]);
+                for ((ray, packed), colour) in rays.iter().zip(&hits).zip(colours) {
+                    let alone = world.shading_hit_with(ray, f64::INFINITY, Some(&diff));
+                    assert_eq!(format!("{packed:?}"), format!("{alone:?}"), "{ray:?}");
+                    let seen = tracer.radiance_with(&world, ray, &diff);
+                    assert_eq!(
+                        colour.to_array().map(f64::to_bits),
+                        seen.to_array().map(f64::to_bits)
+                    );
+                }
+            }
+        }
     }
 }

@@ -41,6 +41,19 @@ pub trait World: Sync {
     }
     /// `true` when anything blocks the ray in `(0, t_max)`.
     fn occluded(&self, ray: &Ray, t_max: f64) -> bool;
+    /// [`World::occluded`] for many rays: `blocked[k]` for `rays[k]` up to `t_max[k]`.
+    /// Worlds whose shapes walk coherent rays together (shadow rays from a pixel's samples
+    /// toward one light) override it; the default asks ray by ray.
+    ///
+    /// # Panics
+    /// When the three slices differ in length.
+    fn occluded_packet(&self, rays: &[Ray], t_max: &[f64], blocked: &mut [bool]) {
+        assert_eq!(rays.len(), t_max.len(), "a t_max for each ray");
+        assert_eq!(rays.len(), blocked.len(), "an answer for each ray");
+        for ((b, ray), &t) in blocked.iter_mut().zip(rays).zip(t_max) {
+            *b = self.occluded(ray, t);
+        }
+    }
     /// Material of object `object_id`.
     fn material(&self, object_id: u32) -> &Material;
     /// Surface colour `Od` at `hit`: the material's colour unless a texture changes it.
@@ -122,18 +135,112 @@ impl Whitted {
         }
     }
 
-    fn shade_at<W: World + ?Sized>(&self, world: &W, ray: &Ray, hit: &Hit, depth: u32) -> DVec3 {
-        let m = world.material(hit.object_id);
+    /// [`Whitted::shade`] for the first hits of many rays at once: `out[k]` is the
+    /// radiance along `rays[k]`, whose first hit is `hits[k]` (the background where it is
+    /// `None`), bit for bit. The hits' shadow rays toward each light are asked of the
+    /// world together ([`World::occluded_packet`]): for a pixel's samples they leave from
+    /// nearby points toward one light, as coherent as rays come.
+    ///
+    /// # Panics
+    /// When the three slices differ in length.
+    pub fn shade_packet<W: World + ?Sized>(
+        &self,
+        world: &W,
+        rays: &[Ray],
+        hits: &[Option<Hit>],
+        out: &mut [DVec3],
+    ) {
+        assert_eq!(rays.len(), hits.len(), "a hit (or none) for each ray");
+        assert_eq!(rays.len(), out.len(), "a radiance for each ray");
+        let answers = if self.shadows {
+            self.shadow_answers(world, rays, hits)
+        } else {
+            Vec::new()
+        };
+        let mut next = answers.iter();
+        for ((c, ray), hit) in out.iter_mut().zip(rays).zip(hits) {
+            *c = match hit {
+                Some(h) => self.shade_seeing(world, ray, h, 0, |_, _, _| {
+                    !self.shadows || !*next.next().expect("an answer for each question")
+                }),
+                None => world.background(ray.dir),
+            };
+        }
+    }
+
+    /// Whether each shadow ray that shading `hits` asks about is blocked, in the order
+    /// shading asks (hit by hit, light by light). Which rays those are does not depend on
+    /// the answers or on the surface colour, so one shading pass without either finds them;
+    /// they are then asked a light at a time.
+    fn shadow_answers<W: World + ?Sized>(
+        &self,
+        world: &W,
+        rays: &[Ray],
+        hits: &[Option<Hit>],
+    ) -> Vec<bool> {
         let lights = world.lights();
+        let mut asked: Vec<(usize, Ray, f64)> = Vec::new();
+        for (ray, hit) in rays.iter().zip(hits) {
+            if let Some(h) = hit {
+                let m = world.material(h.object_id);
+                let ambient = world.ambient();
+                phong(
+                    m,
+                    DVec3::ZERO,
+                    h,
+                    ray.dir,
+                    ambient,
+                    lights,
+                    self.bump,
+                    |i, h, l| {
+                        let (r, t) = shadow_ray(&lights[i], h, l);
+                        asked.push((i, r, t));
+                        true
+                    },
+                );
+            }
+        }
+        let mut blocked = vec![false; asked.len()];
+        for light in 0..lights.len() {
+            let at: Vec<usize> = (0..asked.len()).filter(|&q| asked[q].0 == light).collect();
+            let rays: Vec<Ray> = at.iter().map(|&q| asked[q].1).collect();
+            let t_max: Vec<f64> = at.iter().map(|&q| asked[q].2).collect();
+            let mut answers = vec![false; at.len()];
+            world.occluded_packet(&rays, &t_max, &mut answers);
+            for (&q, b) in at.iter().zip(answers) {
+                blocked[q] = b;
+            }
+        }
+        blocked
+    }
+
+    fn shade_at<W: World + ?Sized>(&self, world: &W, ray: &Ray, hit: &Hit, depth: u32) -> DVec3 {
+        let lights = world.lights();
+        self.shade_seeing(world, ray, hit, depth, |i, h, l| {
+            !self.shadows || !shadowed(world, &lights[i], h, l)
+        })
+    }
+
+    /// [`Whitted::shade_at`] with `visible(light, hit, direction to light)` answering the
+    /// shadow questions of the hit itself (its mirrored and refracted rays ask their own).
+    fn shade_seeing<W: World + ?Sized>(
+        &self,
+        world: &W,
+        ray: &Ray,
+        hit: &Hit,
+        depth: u32,
+        visible: impl FnMut(usize, &Hit, DVec3) -> bool,
+    ) -> DVec3 {
+        let m = world.material(hit.object_id);
         let mut c = phong(
             m,
             world.albedo(hit),
             hit,
             ray.dir,
             world.ambient(),
-            lights,
+            world.lights(),
             self.bump,
-            |i, h, l| !self.shadows || !shadowed(world, &lights[i], h, l),
+            visible,
         );
         if depth >= self.max_depth || (m.reflect <= 0.0 && m.transmit <= 0.0) {
             return c;
@@ -238,8 +345,15 @@ impl Turn {
 
 /// `true` when something lies between the hit and the light.
 fn shadowed<W: World + ?Sized>(world: &W, light: &Light, hit: &Hit, to_light: DVec3) -> bool {
+    let (ray, t_max) = shadow_ray(light, hit, to_light);
+    world.occluded(&ray, t_max)
+}
+
+/// The ray from `hit` toward `light` (in direction `to_light`) and how far it must stay
+/// clear for the light to be seen.
+fn shadow_ray(light: &Light, hit: &Hit, to_light: DVec3) -> (Ray, f64) {
     match *light {
-        Light::Point { position, .. } => world.occluded(&hit.spawn_ray_to(position), 1.0),
-        Light::Directional { .. } => world.occluded(&hit.spawn_ray(to_light), f64::INFINITY),
+        Light::Point { position, .. } => (hit.spawn_ray_to(position), 1.0),
+        Light::Directional { .. } => (hit.spawn_ray(to_light), f64::INFINITY),
     }
 }
