@@ -14,8 +14,9 @@
 //! - ray throughput against Embree 4 on one thread (`texfrac_embree::throughput`): a
 //!   level-10 terrain's random, camera and shadow rays (`rtcIntersect1`, `rtcOccluded1`),
 //!   the camera's and the shadow rays by our packet path against `rtcIntersect8` and
-//!   `rtcOccluded8` packets, 10,000 spheres (`SPHERE_POINT`)
-//!   and 10,000 mixed quadrics (our shapes as user geometry); `tools/bench rays` alone;
+//!   `rtcOccluded8` packets, 10,000 spheres (`SPHERE_POINT`: random rays, a camera's rays,
+//!   and those by our packets against the same `rtcIntersect1` timing) and 10,000 mixed
+//!   quadrics (our shapes as user geometry); `tools/bench rays` alone;
 //! - terrain generation and 1-D fBm rates at several sizes, with the growth exponent (slope
 //!   of log time against log work);
 //! - render time against pixel count (128^2 to 1024^2), with its exponent;
@@ -173,8 +174,9 @@ fn object_bvh_row() -> Row {
 }
 
 /// Ray throughput against Embree 4 on one thread: the level-10 terrain's random, camera
-/// and shadow rays, the camera's and the shadow rays in packets, 10,000 spheres
-/// and 10,000 mixed quadrics; every row's target is at least Embree's rate.
+/// and shadow rays, the camera's and the shadow rays in packets, 10,000 spheres' random
+/// and camera rays (singly and in packets), and 10,000 mixed quadrics; every row's target
+/// is at least Embree's rate.
 fn ray_rows() -> Vec<Row> {
     let rows = match texfrac_embree::throughput::measure(10, 10_000, 200_000) {
         Ok(t) => t,

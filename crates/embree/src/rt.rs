@@ -287,9 +287,10 @@ impl Scene<'_> {
     /// The nearest hits of up to eight rays at once (`rtcIntersect8`), each as
     /// [`Scene::intersect`] would report it; `coherent` passes
     /// `RTC_RAY_QUERY_FLAG_COHERENT`, Embree's hint for rays with nearby origins and
-    /// directions such as a camera's. Packet queries are for scenes of one kind of
-    /// geometry: on a scene holding both spheres and triangles this Embree build jumps to
-    /// address -1 (a test keeps to one kind a scene).
+    /// directions such as a camera's. Packet queries are for scenes of triangles, or of
+    /// at most four spheres: on more spheres (a tree with an inner node), alone or beside
+    /// triangles, this Embree build jumps to address -1, coherent or not, as if it lacked
+    /// the packet intersector for points (the tests keep to those scenes).
     ///
     /// # Panics
     /// When given more than eight rays.

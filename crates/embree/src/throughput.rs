@@ -156,16 +156,20 @@ fn rays_at(center: DVec3, radius: f64, n: usize, seed: u64) -> Vec<Ray> {
 /// terrain's edge looking across it, in 8 x 8-pixel tiles (row by row inside a tile), so
 /// eight consecutive rays are one row of a tile: the packets of `rtcIntersect8`.
 pub fn camera_rays(n: usize) -> Vec<Ray> {
-    let side = ((n as f64).sqrt() as u32).next_multiple_of(8).max(8);
-    let camera = Camera::look_at(
+    tiled_rays(
         DVec3::new(-0.3, 0.45, -1.25),
         DVec3::new(0.1, 0.0, 0.4),
-        DVec3::Y,
-        55f64.to_radians(),
-        side,
-        side,
+        55.0,
+        n,
     )
-    .expect("a valid camera");
+}
+
+/// The primary rays of a square image about `n` pixels from `eye` looking at `target`
+/// with a vertical field of `fov` degrees, in 8 x 8-pixel tiles as [`camera_rays`].
+fn tiled_rays(eye: DVec3, target: DVec3, fov: f64, n: usize) -> Vec<Ray> {
+    let side = ((n as f64).sqrt() as u32).next_multiple_of(8).max(8);
+    let camera = Camera::look_at(eye, target, DVec3::Y, fov.to_radians(), side, side)
+        .expect("a valid camera");
     let mut rays = Vec::with_capacity((side * side) as usize);
     for ty in (0..side).step_by(8) {
         for tx in (0..side).step_by(8) {
@@ -219,7 +223,7 @@ fn shadow_rays(mesh: &TriangleMesh, primary: &[Ray]) -> Vec<(Ray, f64)> {
 pub fn measure(levels: u32, spheres: usize, n: usize) -> Result<Vec<Throughput>, EmbreeError> {
     let device = Device::new()?;
     let mut out = terrain_rows(&device, levels, n)?;
-    out.push(sphere_row(&device, spheres, n)?);
+    out.extend(sphere_rows(&device, spheres, n)?);
     out.push(quadrics_row(spheres, n));
     Ok(out)
 }
@@ -340,8 +344,9 @@ fn nearest_in<S: Shape>(
 }
 
 /// Spheres in our BVH (each a sphere placed by a translation) against Embree's
-/// `SPHERE_POINT` geometry.
-fn sphere_row(device: &Device, spheres: usize, n: usize) -> Result<Throughput, EmbreeError> {
+/// `SPHERE_POINT` geometry: random rays, then a camera's rays, singly and then ours in
+/// packets of sixteen through [`Bvh::closest_packet`].
+fn sphere_rows(device: &Device, spheres: usize, n: usize) -> Result<Vec<Throughput>, EmbreeError> {
     let set = random_spheres(spheres, 5);
     let shapes: Vec<Transformed<Sphere>> = set
         .iter()
@@ -358,19 +363,48 @@ fn sphere_row(device: &Device, spheres: usize, n: usize) -> Result<Throughput, E
     let mut b = SceneBuilder::new(device, false)?;
     b.spheres(&set)?;
     let scene = b.commit()?;
-    let rays = rays_at(DVec3::ZERO, 1.0, n, 4);
-    let r = race(
-        &rays,
-        |r| scene.intersect(r.origin, r.dir, f32::INFINITY).is_some(),
-        |r| nearest_in(&bvh, &shapes, r).is_some(),
-        |r| {
-            nearest_in(&bvh, &shapes, r)
-                .map(|(i, h)| shapes[i as usize].hit_record(r, &h))
-                .is_some()
-        },
-    );
+    let name = format!("{spheres} spheres");
+    let nearest = |rays: &[Ray]| {
+        race(
+            rays,
+            |r| scene.intersect(r.origin, r.dir, f32::INFINITY).is_some(),
+            |r| nearest_in(&bvh, &shapes, r).is_some(),
+            |r| {
+                nearest_in(&bvh, &shapes, r)
+                    .map(|(i, h)| shapes[i as usize].hit_record(r, &h))
+                    .is_some()
+            },
+        )
+    };
+    let random = rays_at(DVec3::ZERO, 1.0, n, 4);
+    let mut out = vec![nearest(&random).row(&name, "random", "rtcIntersect1", n)];
+    // A camera outside the cube of spheres, the cube filling its view.
+    let camera = tiled_rays(DVec3::new(0.6, 0.8, -3.2), DVec3::ZERO, 38.0, n);
+    let single = nearest(&camera);
+    out.push(single.row(&name, "camera", "rtcIntersect1", camera.len()));
+    // Embree's packets are no peer here: this build's `rtcIntersect8` on spheres jumps to
+    // address -1 once its tree has an inner node (more than four spheres). Our packets
+    // race the same run's `rtcIntersect1` timing.
+    let mut found = [None; Bvh::PACKET];
+    let packets = Race {
+        embree: single.embree,
+        ours: best_of_three(|| {
+            camera
+                .chunks(Bvh::PACKET)
+                .map(|c| {
+                    let test = |k: usize, i: u32, tm| {
+                        shapes[i as usize].basic_intersect(&c[k], tm).map(|h| h.t)
+                    };
+                    bvh.closest_packet(c, &[f64::INFINITY; Bvh::PACKET], test, &mut found);
+                    found[..c.len()].iter().filter(|h| h.is_some()).count()
+                })
+                .sum()
+        }),
+        full: None,
+    };
+    out.push(packets.row(&name, "camera", "rtcIntersect1, our packets", camera.len()));
     scene.check()?;
-    Ok(r.row(&format!("{spheres} spheres"), "random", "rtcIntersect1", n))
+    Ok(out)
 }
 
 /// `n` spheres, capped cylinders and capped cones (in turn), each under a random

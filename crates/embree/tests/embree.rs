@@ -94,8 +94,9 @@ fn embree_primitives_answer() {
 /// Embree's packets of eight answer what its single rays answer, ray by ray, on packets
 /// of every size up to eight (a valid mask that is not all lanes), over spheres and over
 /// triangles (whose kernels load the valid mask aligned: a misaligned one crashed there).
-/// Each scene holds one kind: this Embree build's packet queries on a scene holding both
-/// jump to an address of -1 (an intersector it lacks, it seems), so we never mix them.
+/// Each scene holds one kind, and the spheres are two: this Embree build's packet queries
+/// jump to an address of -1 on more than four spheres (an intersector it lacks, it
+/// seems), alone or beside triangles, so we keep to what it answers.
 #[test]
 fn embree_packets_answer_as_single_rays() {
     let d = Device::new().unwrap();
