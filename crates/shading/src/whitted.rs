@@ -170,8 +170,9 @@ impl Whitted {
 
     /// Whether each shadow ray that shading `hits` asks about is blocked, in the order
     /// shading asks (hit by hit, light by light). Which rays those are does not depend on
-    /// the answers or on the surface colour, so one shading pass without either finds them;
-    /// they are then asked a light at a time.
+    /// the answers or on the surface colour, so one shading pass without a colour finds
+    /// them, answering each question "blocked" so that it skips every light's terms; they
+    /// are then asked a light at a time.
     fn shadow_answers<W: World + ?Sized>(
         &self,
         world: &W,
@@ -195,7 +196,7 @@ impl Whitted {
                     |i, h, l| {
                         let (r, t) = shadow_ray(&lights[i], h, l);
                         asked.push((i, r, t));
-                        true
+                        false
                     },
                 );
             }
