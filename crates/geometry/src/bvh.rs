@@ -49,7 +49,8 @@ struct Wide {
 ///
 /// The boxes are only a filter, and a generous one: each is the f64 box rounded outward
 /// to f32 and tested in f64 arithmetic, which rounds monotonically, so every box the ray
-/// meets by [`Aabb::hit_interval`] passes (property-tested against it), and which
+/// meets by [`Aabb::hit_interval`] passes (property-tested against it, on a lattice of
+/// tenths and at scales from `10^-40` to `10^40`, past what f32 holds), and which
 /// primitive is nearest is decided by the closure alone; of equally near ones, the one of
 /// smallest index, so that the order of the walk never shows in an answer.
 #[derive(Clone, Debug)]
@@ -740,6 +741,99 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A number of random sign and size `10^-40 .. 10^40`, or a small integer, or zero.
+    fn scaled(rng: &mut Pcg64) -> f64 {
+        let m: f64 = rng.random_range(-1.0..1.0);
+        match rng.random_range(0..6) {
+            0 => 0.0,
+            1 => f64::from(rng.random_range(-3i32..3)),
+            _ => m * 10f64.powi(rng.random_range(-40..40)),
+        }
+    }
+
+    /// Boxes at every scale, each about a point of [`scaled`] with sides of [`scaled`]
+    /// sizes (some of them flat, some past what f32 holds).
+    pub(super) fn scaled_boxes(rng: &mut Pcg64, n: usize) -> Vec<Aabb> {
+        (0..n)
+            .map(|_| {
+                let a = DVec3::new(scaled(rng), scaled(rng), scaled(rng));
+                let d = DVec3::new(scaled(rng), scaled(rng), scaled(rng)).abs();
+                Aabb::new(a, a + d)
+            })
+            .collect()
+    }
+
+    /// Rays at every scale: origins and direction components of [`scaled`], some of them
+    /// zero, some past what f32 holds (reciprocals past `f32::MAX` among them).
+    pub(super) fn scaled_ray(rng: &mut Pcg64) -> Ray {
+        let o = DVec3::new(scaled(rng), scaled(rng), scaled(rng));
+        let mut d = DVec3::new(scaled(rng), scaled(rng), scaled(rng));
+        if d == DVec3::ZERO {
+            d.x = 1.0;
+        }
+        Ray::new(o, d)
+    }
+
+    #[test]
+    fn every_box_met_at_any_scale_is_visited() {
+        let mut rng = Pcg64::seed_from_u64(15);
+        let mut met = 0;
+        for round in 0..2_000 {
+            let boxes = scaled_boxes(&mut rng, 1 + round % 30);
+            let bvh = Bvh::build(&boxes);
+            for _ in 0..20 {
+                let ray = scaled_ray(&mut rng);
+                // A random box's centre as the target a third of the time, so that many
+                // rays meet boxes at all.
+                let ray = match rng.random_range(0..3) {
+                    0 => {
+                        let b = &boxes[rng.random_range(0..boxes.len())];
+                        let d = 0.5 * (b.min + b.max) - ray.origin;
+                        if d.is_finite() && d != DVec3::ZERO {
+                            Ray::new(ray.origin, d)
+                        } else {
+                            ray
+                        }
+                    }
+                    _ => ray,
+                };
+                let t_max = match rng.random_range(0..3) {
+                    0 => f64::INFINITY,
+                    _ => scaled(&mut rng).abs(),
+                };
+                let mut seen = vec![false; boxes.len()];
+                let mut t = t_max;
+                bvh.walk(&ray, &mut t, |p, _| {
+                    seen[p as usize] = true;
+                    false
+                });
+                for (i, b) in boxes.iter().enumerate() {
+                    if b.hit_interval(&ray, t_max).is_some() {
+                        met += 1;
+                        assert!(
+                            seen[i],
+                            "box {i} {b:?} met by {ray:?} by {t_max} not visited"
+                        );
+                    }
+                }
+                // Pruning by the f32 boxes' entries keeps the nearest one, of smallest index.
+                // (The test honours its limit, as a shape's does.)
+                let entry = |i: u32, limit: f64| {
+                    boxes[i as usize]
+                        .hit_interval(&ray, t_max)
+                        .map(|e| e.0)
+                        .filter(|&t| t < limit)
+                };
+                let brute = (0..boxes.len() as u32)
+                    .filter_map(|i| entry(i, t_max).map(|e| (e, i)))
+                    .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                let found = bvh.closest(&ray, t_max, entry);
+                assert_eq!(found.map(|f| (f.1, f.0)), brute, "{ray:?} by {t_max}");
+            }
+        }
+        assert!(met > 5_000, "{met} boxes met");
     }
 
     #[test]

@@ -292,7 +292,7 @@ mod tests {
     use rand_pcg::Pcg64;
 
     use super::*;
-    use crate::bvh::tests::{random_boxes, random_ray};
+    use crate::bvh::tests::{random_boxes, random_ray, scaled_boxes, scaled_ray};
 
     #[test]
     fn the_avx_kernel_gives_the_lane_by_lane_bits() {
@@ -300,9 +300,15 @@ mod tests {
             return;
         }
         let mut rng = Pcg64::seed_from_u64(14);
-        for _ in 0..3_000 {
+        for round in 0..3_000 {
+            // Boxes and rays on the lattice, or at every scale.
             let n = rng.random_range(1..40);
-            let boxes = random_boxes(&mut rng, n);
+            let lattice = round % 2 == 0;
+            let boxes = if lattice {
+                random_boxes(&mut rng, n)
+            } else {
+                scaled_boxes(&mut rng, n)
+            };
             let bvh = Bvh::build(&boxes);
             let mut lanes = Lanes {
                 o: [[0.0; PACKET]; 3],
@@ -310,7 +316,11 @@ mod tests {
             };
             let mut t_near = [0.0; PACKET];
             for (k, reach) in t_near.iter_mut().enumerate() {
-                let ray = random_ray(&mut rng);
+                let ray = if lattice {
+                    random_ray(&mut rng)
+                } else {
+                    scaled_ray(&mut rng)
+                };
                 let inv = DVec3::ONE / ray.dir;
                 for axis in 0..3 {
                     (lanes.o[axis][k], lanes.inv[axis][k]) = (ray.origin[axis], inv[axis]);
