@@ -621,6 +621,42 @@ mod tests {
         Ray::new(o, d)
     }
 
+    /// Checks the walk of `ray` by `t_max` against every box of `boxes` tested alone:
+    /// each box [`Aabb::hit_interval`] meets is visited, and [`Bvh::closest`] finds the
+    /// nearest entry and, of boxes entered there (lattice boxes often share one), the one
+    /// of smallest index. Returns how many boxes the ray meets.
+    fn check_walk(bvh: &Bvh, boxes: &[Aabb], ray: &Ray, t_max: f64) -> usize {
+        let mut seen = vec![false; boxes.len()];
+        let mut t = t_max;
+        bvh.walk(ray, &mut t, |p, _| {
+            seen[p as usize] = true;
+            false
+        });
+        let mut met = 0;
+        for (i, b) in boxes.iter().enumerate() {
+            if b.hit_interval(ray, t_max).is_some() {
+                met += 1;
+                assert!(
+                    seen[i],
+                    "box {i} {b:?} met by {ray:?} by {t_max} not visited"
+                );
+            }
+        }
+        // The test honours its limit, as a shape's does.
+        let entry = |i: u32, limit: f64| {
+            boxes[i as usize]
+                .hit_interval(ray, t_max)
+                .map(|e| e.0)
+                .filter(|&t| t < limit)
+        };
+        let brute = (0..boxes.len() as u32)
+            .filter_map(|i| entry(i, t_max).map(|e| (e, i)))
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let found = bvh.closest(ray, t_max, entry);
+        assert_eq!(found.map(|f| (f.1, f.0)), brute, "{ray:?} by {t_max}");
+        met
+    }
+
     #[test]
     fn every_box_the_slab_test_meets_is_visited() {
         let mut rng = Pcg64::seed_from_u64(11);
@@ -628,29 +664,7 @@ mod tests {
             let boxes = random_boxes(&mut rng, 1 + round * 13);
             let bvh = Bvh::build(&boxes);
             for _ in 0..500 {
-                let ray = random_ray(&mut rng);
-                let mut seen = vec![false; boxes.len()];
-                let mut t = f64::INFINITY;
-                bvh.walk(&ray, &mut t, |p, _| {
-                    seen[p as usize] = true;
-                    false
-                });
-                for (i, b) in boxes.iter().enumerate() {
-                    if b.hit_interval(&ray, f64::INFINITY).is_some() {
-                        assert!(seen[i], "box {i} {b:?} met by {ray:?} but not visited");
-                    }
-                }
-                // The nearest entry found through the tree is the brute-force one.
-                let entry = |i: u32| boxes[i as usize].hit_interval(&ray, f64::INFINITY);
-                let brute = (0..boxes.len() as u32)
-                    .filter_map(|i| entry(i).map(|e| e.0))
-                    .fold(f64::INFINITY, f64::min);
-                let found = bvh.closest(&ray, f64::INFINITY, |i, _| entry(i).map(|e| e.0));
-                assert_eq!(found.map_or(f64::INFINITY, |f| f.1), brute, "{ray:?}");
-                // Of boxes entered at that distance (lattice boxes often share one), the
-                // one of smallest index.
-                let first = (0..boxes.len() as u32).find(|&i| entry(i).map(|e| e.0) == Some(brute));
-                assert_eq!(found.map(|f| f.0), first, "{ray:?}");
+                check_walk(&bvh, &boxes, &random_ray(&mut rng), f64::INFINITY);
             }
         }
     }
@@ -803,34 +817,7 @@ mod tests {
                     0 => f64::INFINITY,
                     _ => scaled(&mut rng).abs(),
                 };
-                let mut seen = vec![false; boxes.len()];
-                let mut t = t_max;
-                bvh.walk(&ray, &mut t, |p, _| {
-                    seen[p as usize] = true;
-                    false
-                });
-                for (i, b) in boxes.iter().enumerate() {
-                    if b.hit_interval(&ray, t_max).is_some() {
-                        met += 1;
-                        assert!(
-                            seen[i],
-                            "box {i} {b:?} met by {ray:?} by {t_max} not visited"
-                        );
-                    }
-                }
-                // Pruning by the f32 boxes' entries keeps the nearest one, of smallest index.
-                // (The test honours its limit, as a shape's does.)
-                let entry = |i: u32, limit: f64| {
-                    boxes[i as usize]
-                        .hit_interval(&ray, t_max)
-                        .map(|e| e.0)
-                        .filter(|&t| t < limit)
-                };
-                let brute = (0..boxes.len() as u32)
-                    .filter_map(|i| entry(i, t_max).map(|e| (e, i)))
-                    .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                let found = bvh.closest(&ray, t_max, entry);
-                assert_eq!(found.map(|f| (f.1, f.0)), brute, "{ray:?} by {t_max}");
+                met += check_walk(&bvh, &boxes, &ray, t_max);
             }
         }
         assert!(met > 5_000, "{met} boxes met");
