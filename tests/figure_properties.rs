@@ -197,6 +197,33 @@ fn render_is_deterministic_across_thread_counts() {
     );
 }
 
+/// The visible-priority renderer too gives the same bits on one, two and three threads,
+/// however its jobs were shared out, on both its figures.
+#[test]
+fn priority_render_is_deterministic_across_thread_counts() {
+    for name in ["bezier", "terrain"] {
+        let mut scene = figure(name).unwrap().scene().unwrap();
+        scene
+            .override_settings(Some(96), Some(80), Some(1))
+            .unwrap();
+        let control = Control::new().renderer(Renderer::Priority);
+        let run = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| render(&scene, &control).unwrap().0)
+        };
+        let one = run(1);
+        for threads in [2, 3, 2] {
+            assert!(
+                run(threads) == one,
+                "{name}: the render on {threads} threads differs from one thread's"
+            );
+        }
+    }
+}
+
 /// Supersampling converges to the pixel average: 16 spp and 64 spp agree closely, and
 /// both smooth the silhouettes that 1 spp leaves hard.
 #[test]

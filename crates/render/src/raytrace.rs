@@ -54,8 +54,11 @@ pub(crate) fn render(
     let non_finite = AtomicU64::new(0);
     // A cancelled row yields None, which ends the collection early: filling the rest of a
     // large image with background only to throw it away would delay the exit by seconds.
+    // One row a job: rows differ in cost many times over (sky against a mirror), and
+    // rayon otherwise hands each thread a few long runs of rows that cannot be shared.
     let rows: Option<Vec<Vec<Pixel>>> = (0..s.height)
         .into_par_iter()
+        .with_max_len(1)
         .map(|y| {
             let row = (0..s.width)
                 .map(|x| {

@@ -55,6 +55,13 @@ pub(super) struct Task {
     pub(super) size: DVec2,
 }
 
+/// Most visible pieces one parallel job shades, and most pixels one job composites.
+/// Without a cap rayon splits a loop into about as many runs as there are threads, and a
+/// thread that finishes a cheap run (floor) cannot take over part of a costly one (a
+/// mirror): on the Bezier figure one thread of two was busy 84 ms, the other 27 ms.
+const SHADE_JOB: usize = 256;
+const COMPOSITE_JOB: usize = 4096;
+
 /// Each pixel's nearest fragment: `(depth, batch, piece)`, `u32::MAX` for none.
 type Nearest = Vec<(f64, u32, u32)>;
 
@@ -144,9 +151,12 @@ fn subdivide(
     let total = tasks.len() as u64;
     // Tasks go in batches of consecutive ones (a terrain has a task a face): the
     // batch's output is its tasks' in order, so the result is the same for any batch size.
+    // Each batch is a job of its own, so a thread whose batches were cheap takes over
+    // some of a crowded one's neighbours (a Bezier figure's pieces come from a few tasks).
     let batch = (tasks.len() / 512).max(1);
     let pieces = tasks
         .par_chunks(batch)
+        .with_max_len(1)
         .enumerate()
         .map(|(b, chunk)| {
             let mut out = Pieces::default();
@@ -240,6 +250,7 @@ fn shade_visible(
     visible
         .visible
         .par_iter()
+        .with_max_len(SHADE_JOB)
         .map(|&(b, piece)| {
             if control.cancelled() {
                 return None;
@@ -278,6 +289,7 @@ fn composite(
     let width = s.width as usize;
     let pixels: Vec<Pixel> = nearest
         .par_iter()
+        .with_max_len(COMPOSITE_JOB)
         .enumerate()
         .map(|(i, &(_, b, piece))| {
             let kept = (b != u32::MAX)
