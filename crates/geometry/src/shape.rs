@@ -86,6 +86,15 @@ pub trait Shape: Send + Sync + std::fmt::Debug {
         };
         (along(DVec2::new(STEP, 0.0)), along(DVec2::new(0.0, STEP)))
     }
+
+    /// `true` when part `part` is the affine image of its `(u, v)` domain (a finite
+    /// plane's rectangle: flat, with `P(u, v)` linear in `u` and `v`), so that each ray
+    /// meets it at most once and a renderer that subdivides surfaces may cut it along
+    /// the pixels' own footprints instead. `false`, the default, promises nothing.
+    fn is_affine(&self, _part: Part) -> bool {
+        false
+    }
+
     /// The parts the shape is made of: what a renderer that subdivides surfaces (rather
     /// than tracing rays) walks over, and what an exporter tessellates.
     fn parts(&self) -> Parts;
@@ -238,6 +247,9 @@ macro_rules! forward_shape {
             }
             fn normal_derivatives(&self, part: Part, uv: DVec2) -> (DVec3, DVec3) {
                 (**self).normal_derivatives(part, uv)
+            }
+            fn is_affine(&self, part: Part) -> bool {
+                (**self).is_affine(part)
             }
             fn parts(&self) -> Parts {
                 (**self).parts()

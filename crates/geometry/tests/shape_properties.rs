@@ -446,6 +446,17 @@ fn properties<S: Oracle>(
     } else {
         uv
     };
+    if s.is_affine(part) {
+        // What the visible-priority renderer relies on to cut the part along pixels.
+        let at = |u, v| s.surface(part, DVec2::new(u, v)).unwrap().p;
+        let o = at(0.0, 0.0);
+        let affine = o + uv.x * (at(1.0, 0.0) - o) + uv.y * (at(0.0, 1.0) - o);
+        let off = (s.surface(part, uv).unwrap().p - affine).length();
+        assert!(
+            off <= 1e-12 * scale_of(s),
+            "{part:?} is said to be affine, but P{uv} is {off:e} off the plane of its corners"
+        );
+    }
     let (_, hit) = aimed_ray(s, part, uv, from, dist);
     for &d in dirs {
         // Leaving outward: never again.

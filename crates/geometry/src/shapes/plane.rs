@@ -102,6 +102,10 @@ impl Shape for Plane {
         (part == Part::Body).then(|| self.eval(uv))
     }
 
+    fn is_affine(&self, part: Part) -> bool {
+        part == Part::Body
+    }
+
     fn parts(&self) -> Parts {
         Parts::BODY
     }

@@ -145,6 +145,11 @@ impl<S: Shape> Shape for Transformed<S> {
         (n.length_squared() > 0.0).then(|| n.normalize())
     }
 
+    fn is_affine(&self, part: Part) -> bool {
+        // An affine map of an affine image is one.
+        self.shape.is_affine(part)
+    }
+
     fn parts(&self) -> Parts {
         self.shape.parts()
     }
