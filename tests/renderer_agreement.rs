@@ -173,3 +173,72 @@ fn grazing_views_of_the_patches_have_no_holes() {
     assert!(seen > 10_000, "the sheet fills the view: {seen}");
     assert_eq!(a.holes, 0);
 }
+
+/// A tilted rectangle seen at a grazing angle, reaching behind the eye: the visible-
+/// priority renderer cuts it along the pixels, so it covers exactly the pixels whose rays
+/// meet it, at the `(u, v)` they meet it at, shaded as the ray tracer shades them.
+#[test]
+fn a_flat_rectangle_is_drawn_where_pixel_rays_meet_it() {
+    let text = r#"
+[camera]
+eye = [0.3, 0.9, 2.5]
+look_at = [0.0, 0.2, -3.0]
+fov_deg = 60.0
+
+[render]
+width = 160
+height = 120
+
+[[light]]
+type = "point"
+position = [-2.0, 5.0, 1.0]
+
+[material.floor]
+color = [0.7, 0.6, 0.5]
+ks = 0.4
+shininess = 20.0
+
+[[object]]
+name = "floor"
+shape = "plane"
+point = [0.2, -0.1, 0.0]
+normal = [0.05, 1.0, 0.12]
+size = [6.0, 14.0]
+material = "floor"
+"#;
+    let scene = texfrac_scene::parse_scene(text, "flat.toml").unwrap();
+    let (rt, _) = render(&scene, &Control::new().renderer(Renderer::Raytrace)).unwrap();
+    let (pr, stats) = render(&scene, &Control::new().renderer(Renderer::Priority)).unwrap();
+    let mut seen = 0u64;
+    for (i, (a, b)) in rt.pixels().iter().zip(pr.pixels()).enumerate() {
+        assert_eq!(
+            a.id, b.id,
+            "pixel {i}: object {} by rays, {} by pieces",
+            a.id, b.id
+        );
+        if a.id == 0 {
+            continue;
+        }
+        seen += 1;
+        for k in 0..2 {
+            assert!(
+                (a.uv[k] - b.uv[k]).abs() <= 1e-6,
+                "pixel {i}: uv {:?} against {:?}",
+                a.uv,
+                b.uv
+            );
+        }
+        for k in 0..3 {
+            let tol = 1e-5 * a.color[k].abs().max(1e-3);
+            assert!(
+                (a.color[k] - b.color[k]).abs() <= tol,
+                "pixel {i}: colour {:?} against {:?}",
+                a.color,
+                b.color
+            );
+        }
+    }
+    // The rectangle fills most of the view and runs off behind the eye.
+    assert!(seen > 8_000, "{seen} pixels on the rectangle");
+    assert_eq!(stats.pieces, seen, "one piece a pixel");
+}

@@ -5,6 +5,7 @@
 //! fragments, [`resolve`] each pixel's nearest fragment, [`shade_visible`] each piece some
 //! pixel kept, once, and [`composite`] the pixels.
 
+mod flat;
 mod raster;
 mod shade;
 mod subdivide;

@@ -89,8 +89,13 @@ impl Walker<'_> {
         }
     }
 
-    /// Subdivides the task's domain from the top.
+    /// Subdivides the task's domain from the top, or cuts it along the pixels where the
+    /// part is flat ([`Walker::pixel_pieces`]).
     pub(super) fn start(&mut self) {
+        if !self.task.part.is_triangle() && self.shape.is_affine(self.task.part) {
+            self.pixel_pieces();
+            return;
+        }
         let (lo, size) = (self.task.lo, self.task.size);
         let uvs = corner_uvs(lo, size, self.task.part.is_triangle());
         let corners = uvs.map(|uv| self.corner(uv));

@@ -1,0 +1,130 @@
+//! Flat parts cut along the pixels: on a part that is the affine image of its domain (a
+//! finite plane), the piece a pixel sees is the pre-image of the pixel itself, shaded at
+//! the point its centre's ray meets. That is the subdivision the paper's one converges to
+//! there, with one piece a pixel instead of the two to four that halving leaves, and no
+//! pieces between pixel centres: a floor seen at a grazing angle made four fifths of the
+//! Bezier figure's pieces.
+
+use glam::{DVec2, DVec3};
+use texfrac_geometry::{Hit, Ray};
+
+use super::Fragment;
+use super::subdivide::Walker;
+
+impl Walker<'_> {
+    /// Draws the task's rectangle of an affine part: a piece, and its fragment, for every
+    /// pixel whose centre's ray meets the shape first on this part within the task's
+    /// domain (half-open, closed at the part's far edges, so the tasks of a part share
+    /// its pixels out exactly). Where the ray meets another part of the shape first,
+    /// that part hides this one there.
+    pub(super) fn pixel_pieces(&mut self) {
+        let Some((min, max)) = self.screen_bounds() else {
+            return;
+        };
+        let (w, h) = (
+            i64::from(self.camera.width()),
+            i64::from(self.camera.height()),
+        );
+        // A pixel whose centre is within a pixel of the bounds, with their rounding.
+        let x0 = (min.x.floor() - 1.0).max(0.0) as i64;
+        let y0 = (min.y.floor() - 1.0).max(0.0) as i64;
+        let x1 = (max.x.ceil() + 1.0).min((w - 1) as f64) as i64;
+        let y1 = (max.y.ceil() + 1.0).min((h - 1) as f64) as i64;
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let ray = self.camera.primary_ray(x as u32, y as u32);
+                if let Some(hit) = self.shape.intersect(&ray, f64::INFINITY)
+                    && hit.part == self.task.part
+                    && self.in_domain(hit.uv)
+                {
+                    self.emit_pixel(x, y, &ray, &hit);
+                }
+            }
+        }
+    }
+
+    /// Bounds of the image points the task's rectangle can cover: its corners' projections,
+    /// after cutting away what lies behind the eye; `None` when nothing lies in front.
+    /// Points closer to the eye plane than `1e-9` of the rectangle's farthest corner are
+    /// cut away too (they project outside the image unless the plane passes that close to
+    /// the eye itself).
+    fn screen_bounds(&self) -> Option<(DVec2, DVec2)> {
+        let (lo, size) = (self.task.lo, self.task.size);
+        let uvs = [
+            lo,
+            lo + DVec2::new(size.x, 0.0),
+            lo + size,
+            lo + DVec2::new(0.0, size.y),
+        ];
+        let mut corners = [DVec3::ZERO; 4];
+        for (c, uv) in corners.iter_mut().zip(uvs) {
+            *c = self.shape.point(self.task.part, uv)?;
+        }
+        let (eye, forward) = (self.camera.eye(), self.camera.forward());
+        let depth = corners.map(|c| (c - eye).dot(forward));
+        let near = 1e-9 * depth.iter().copied().fold(0.0, f64::max);
+        if near.is_nan() || near <= 0.0 {
+            return None;
+        }
+        let mut bounds: Option<(DVec2, DVec2)> = None;
+        let mut take = |p: DVec3| match self.camera.project(p) {
+            Some((q, _)) => {
+                bounds = Some(bounds.map_or((q, q), |(a, b)| (a.min(q), b.max(q))));
+                true
+            }
+            None => false,
+        };
+        // Each corner in front, and where an edge crosses the near plane.
+        for i in 0..4 {
+            let j = (i + 1) % 4;
+            let (a, b) = (corners[i], corners[j]);
+            let (da, db) = (depth[i], depth[j]);
+            let projected = (da < near || take(a))
+                && ((da >= near) == (db >= near) || {
+                    let s = (near - da) / (db - da);
+                    take(a + s * (b - a))
+                });
+            if !projected {
+                // Rounding put a point meant to be in front at the eye plane: every pixel
+                // may be covered.
+                let full = DVec2::new(
+                    f64::from(self.camera.width()),
+                    f64::from(self.camera.height()),
+                );
+                return Some((DVec2::ZERO, full));
+            }
+        }
+        bounds
+    }
+
+    /// Whether `uv` lies in the task's rectangle, half-open except at the part's far
+    /// edges (`u = 1`, `v = 1`).
+    fn in_domain(&self, uv: DVec2) -> bool {
+        let (lo, hi) = (self.task.lo, self.task.lo + self.task.size);
+        let within = |q: f64, lo: f64, hi: f64| q >= lo && (q < hi || (hi == 1.0 && q <= hi));
+        within(uv.x, lo.x, hi.x) && within(uv.y, lo.y, hi.y)
+    }
+
+    /// Keeps the piece pixel `(x, y)` sees, its centre where the pixel's centre ray `ray`
+    /// meets the part (`hit`), with its footprint when [`Walker::footprints`] says so:
+    /// the pixel's own, from the ray's differential, centred on the pixel.
+    fn emit_pixel(&mut self, x: i64, y: i64, ray: &Ray, hit: &Hit) {
+        let Some(p) = self.shape.point(self.task.part, hit.uv) else {
+            return;
+        };
+        self.pieces += 1;
+        let out = &mut *self.out;
+        out.uvs.push((self.index, hit.uv));
+        if self.footprints {
+            let diff = self.camera.ray_differential(x as f64 + 0.5, y as f64 + 0.5);
+            let footprint = diff.at_hit(ray, hit);
+            out.footprints
+                .push(footprint.map(|d| ([d.duvdx, d.duvdy], DVec2::ZERO)));
+        }
+        out.fragments.push(Fragment {
+            index: (y * i64::from(self.camera.width()) + x) as u32,
+            depth: (p - self.camera.eye()).length(),
+            piece: (out.uvs.len() - 1) as u32,
+        });
+    }
+}
