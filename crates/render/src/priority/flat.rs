@@ -9,7 +9,8 @@ use glam::{DVec2, DVec3};
 use texfrac_geometry::{Hit, Ray};
 
 use super::Fragment;
-use super::subdivide::Walker;
+use super::raster::pixel_range;
+use super::subdivide::{Walker, corner_uvs};
 
 impl Walker<'_> {
     /// Draws the task's rectangle of an affine part: a piece, and its fragment, for every
@@ -18,18 +19,13 @@ impl Walker<'_> {
     /// its pixels out exactly). Where the ray meets another part of the shape first,
     /// that part hides this one there.
     pub(super) fn pixel_pieces(&mut self) {
-        let Some((min, max)) = self.screen_bounds() else {
+        // Pixels whose centres are within a pixel of the bounds, for their rounding.
+        let Some(((x0, x1), (y0, y1))) = self
+            .screen_bounds()
+            .and_then(|bounds| pixel_range(bounds, 1.0, self.camera))
+        else {
             return;
         };
-        let (w, h) = (
-            i64::from(self.camera.width()),
-            i64::from(self.camera.height()),
-        );
-        // A pixel whose centre is within a pixel of the bounds, with their rounding.
-        let x0 = (min.x.floor() - 1.0).max(0.0) as i64;
-        let y0 = (min.y.floor() - 1.0).max(0.0) as i64;
-        let x1 = (max.x.ceil() + 1.0).min((w - 1) as f64) as i64;
-        let y1 = (max.y.ceil() + 1.0).min((h - 1) as f64) as i64;
         for y in y0..=y1 {
             for x in x0..=x1 {
                 let ray = self.camera.primary_ray(x as u32, y as u32);
@@ -49,13 +45,7 @@ impl Walker<'_> {
     /// cut away too (they project outside the image unless the plane passes that close to
     /// the eye itself).
     fn screen_bounds(&self) -> Option<(DVec2, DVec2)> {
-        let (lo, size) = (self.task.lo, self.task.size);
-        let uvs = [
-            lo,
-            lo + DVec2::new(size.x, 0.0),
-            lo + size,
-            lo + DVec2::new(0.0, size.y),
-        ];
+        let uvs = corner_uvs(self.task.lo, self.task.size, false);
         let mut corners = [DVec3::ZERO; 4];
         for (c, uv) in corners.iter_mut().zip(uvs) {
             *c = self.shape.point(self.task.part, uv)?;
@@ -109,9 +99,6 @@ impl Walker<'_> {
     /// meets the part (`hit`), with its footprint when [`Walker::footprints`] says so:
     /// the pixel's own, from the ray's differential, centred on the pixel.
     fn emit_pixel(&mut self, x: i64, y: i64, ray: &Ray, hit: &Hit) {
-        let Some(p) = self.shape.point(self.task.part, hit.uv) else {
-            return;
-        };
         self.pieces += 1;
         let out = &mut *self.out;
         out.uvs.push((self.index, hit.uv));
@@ -123,7 +110,7 @@ impl Walker<'_> {
         }
         out.fragments.push(Fragment {
             index: (y * i64::from(self.camera.width()) + x) as u32,
-            depth: (p - self.camera.eye()).length(),
+            depth: (hit.p - self.camera.eye()).length(),
             piece: (out.uvs.len() - 1) as u32,
         });
     }

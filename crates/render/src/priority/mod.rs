@@ -56,11 +56,12 @@ pub(super) struct Task {
     pub(super) size: DVec2,
 }
 
-/// Most visible pieces one parallel job shades, and most pixels one job composites.
-/// Without a cap rayon splits a loop into about as many runs as there are threads, and a
-/// thread that finishes a cheap run (floor) cannot take over part of a costly one (a
-/// mirror): on the Bezier figure one thread of two was busy 84 ms, the other 27 ms.
+/// Most visible pieces one parallel job shades. Without a cap rayon splits a loop into
+/// about as many runs as there are threads, and a thread that finishes a cheap run (floor)
+/// cannot take over part of a costly one (a mirror): on the Bezier figure one thread of
+/// two was busy 84 ms, the other 27 ms.
 const SHADE_JOB: usize = 256;
+/// Most pixels one parallel job composites, for the same reason as [`SHADE_JOB`].
 const COMPOSITE_JOB: usize = 4096;
 
 /// Each pixel's nearest fragment: `(depth, batch, piece)`, `u32::MAX` for none.

@@ -19,14 +19,9 @@ pub(super) fn find_covered(
     camera: &Camera,
     mut f: impl FnMut(i64, i64) -> bool,
 ) -> bool {
-    let (w, h) = (i64::from(camera.width()), i64::from(camera.height()));
-    let x0 = ceil_i(min.x - 0.5 - tol).max(0);
-    let x1 = floor_i(max.x - 0.5 + tol).min(w - 1);
-    let y0 = ceil_i(min.y - 0.5 - tol).max(0);
-    let y1 = floor_i(max.y - 0.5 + tol).min(h - 1);
-    if x0 > x1 || y0 > y1 {
+    let Some(((x0, x1), (y0, y1))) = pixel_range((min, max), tol, camera) else {
         return false;
-    }
+    };
     let edges = Edges::new(px);
     for y in y0..=y1 {
         for x in x0..=x1 {
@@ -36,6 +31,21 @@ pub(super) fn find_covered(
         }
     }
     false
+}
+
+/// The pixels of the image whose centres lie within `tol` of the bounds `(min, max)`: the
+/// columns `x0..=x1` and rows `y0..=y1`, or `None` when there are none.
+pub(super) fn pixel_range(
+    (min, max): (DVec2, DVec2),
+    tol: f64,
+    camera: &Camera,
+) -> Option<((i64, i64), (i64, i64))> {
+    let (w, h) = (i64::from(camera.width()), i64::from(camera.height()));
+    let x0 = ceil_i(min.x - 0.5 - tol).max(0);
+    let x1 = floor_i(max.x - 0.5 + tol).min(w - 1);
+    let y0 = ceil_i(min.y - 0.5 - tol).max(0);
+    let y1 = floor_i(max.y - 0.5 + tol).min(h - 1);
+    (x0 <= x1 && y0 <= y1).then_some(((x0, x1), (y0, y1)))
 }
 
 /// Whether some pixel centre lies inside the polygon `px` (with bounds `bounds`) or within

@@ -58,7 +58,7 @@ fn projected(corners: &[Corner]) -> Option<[DVec2; 4]> {
 }
 
 /// The corners' `(u, v)` of the piece `lo, size` (3 of them for a triangle domain).
-fn corner_uvs(lo: DVec2, size: DVec2, tri: bool) -> [DVec2; 4] {
+pub(super) fn corner_uvs(lo: DVec2, size: DVec2, tri: bool) -> [DVec2; 4] {
     if tri {
         [
             lo,
