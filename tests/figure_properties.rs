@@ -170,6 +170,15 @@ fn no_acne_and_no_speckles() {
     );
 }
 
+/// `f`'s result, run in a pool of `threads` threads.
+fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
 /// The same scene and seed give bit-identical images on one thread and on two.
 #[test]
 fn render_is_deterministic_across_thread_counts() {
@@ -177,13 +186,7 @@ fn render_is_deterministic_across_thread_counts() {
     scene
         .override_settings(Some(96), Some(80), Some(4))
         .unwrap();
-    let run = |scene: &Scene, threads| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| render_fb(scene))
-    };
+    let run = |scene: &Scene, threads| on_threads(threads, || render_fb(scene));
     let (a, b, c) = (run(&scene, 1), run(&scene, 2), run(&scene, 2));
     assert!(
         a == b && b == c,
@@ -207,13 +210,7 @@ fn priority_render_is_deterministic_across_thread_counts() {
             .override_settings(Some(96), Some(80), Some(1))
             .unwrap();
         let control = Control::new().renderer(Renderer::Priority);
-        let run = |threads| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| render(&scene, &control).unwrap().0)
-        };
+        let run = |threads| on_threads(threads, || render(&scene, &control).unwrap().0);
         let one = run(1);
         for threads in [2, 3, 2] {
             assert!(
