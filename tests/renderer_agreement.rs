@@ -242,3 +242,47 @@ material = "floor"
     assert!(seen > 8_000, "{seen} pixels on the rectangle");
     assert_eq!(stats.pieces, seen, "one piece a pixel");
 }
+
+/// Curved surfaces: a piece small and flat enough to stop is cut along the pixels, each
+/// pixel shaded at the pre-image of its centre on the flat polygon of the piece's
+/// corners, so the surface point at the `(u, v)` a pixel shows projects within a tenth of
+/// a pixel of its centre: the emit tolerance (0.05 pixel, for pixel centres just outside
+/// a piece) plus the bulge allowed between the polygon and the surface (0.05 pixel).
+/// Shaded at its piece's centre instead, as before pieces were cut along the pixels, a
+/// pixel of the sheet showed a point up to 0.75 pixel away.
+#[test]
+fn curved_pieces_are_shaded_where_their_pixel_centres_see_them() {
+    let mut scene = texfrac_scene::figure("bezier").unwrap().scene().unwrap();
+    scene
+        .override_settings(Some(256), Some(256), Some(1))
+        .unwrap();
+    let camera = scene.build_camera().unwrap();
+    let (pr, _) = render(&scene, &Control::new().renderer(Renderer::Priority)).unwrap();
+    for name in ["sheet", "sphere"] {
+        let index = scene.objects.iter().position(|o| o.name == name).unwrap();
+        let shape = scene.objects[index].shape();
+        let (mut seen, mut worst) = (0, 0.0f64);
+        for (i, px) in pr.pixels().iter().enumerate() {
+            if px.id != index as u32 + 1 {
+                continue;
+            }
+            seen += 1;
+            let centre = glam::DVec2::new((i % 256) as f64 + 0.5, (i / 256) as f64 + 0.5);
+            let uv = glam::DVec2::new(f64::from(px.uv[0]), f64::from(px.uv[1]));
+            // The AOVs do not say which patch: the nearest of the parts' points.
+            let off = shape
+                .parts()
+                .iter()
+                .filter_map(|part| camera.project(shape.point(part, uv)?))
+                .map(|(q, _)| (q - centre).length())
+                .fold(f64::INFINITY, f64::min);
+            worst = worst.max(off);
+        }
+        println!("{name}: {seen} pixels, farthest shaded point {worst:.4} pixel away");
+        assert!(seen > 2_000, "{name}: {seen} pixels");
+        assert!(
+            worst <= 0.1,
+            "{name}: a pixel shows a point {worst} pixel away"
+        );
+    }
+}

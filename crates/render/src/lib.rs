@@ -44,8 +44,8 @@ pub struct RenderStats {
     /// Rays shot from the camera (ray tracing: one through each pixel centre, plus `spp`
     /// jittered ones a pixel when `spp > 1`; visible priority: none).
     pub primary_rays: u64,
-    /// Surface pieces drawn (visible priority: those subdivision made, and one a covered
-    /// pixel on flat parts; 0 for ray tracing).
+    /// Surface pieces drawn (visible priority: one for each pixel centre each surface
+    /// covers, hidden or not; 0 for ray tracing).
     pub pieces: u64,
     /// Samples whose radiance was NaN or infinite and was written as black. Always 0
     /// unless there is a bug; tests assert it.

@@ -8,7 +8,6 @@
 use glam::{DVec2, DVec3};
 use texfrac_geometry::{Hit, Ray};
 
-use super::Fragment;
 use super::raster::pixel_range;
 use super::subdivide::{Walker, corner_uvs};
 
@@ -100,18 +99,13 @@ impl Walker<'_> {
     /// the pixel's own, from the ray's differential, centred on the pixel.
     fn emit_pixel(&mut self, x: i64, y: i64, ray: &Ray, hit: &Hit) {
         self.pieces += 1;
-        let out = &mut *self.out;
-        out.uvs.push((self.index, hit.uv));
-        if self.footprints {
+        let footprint = self.footprints.then(|| {
             let diff = self.camera.ray_differential(x as f64 + 0.5, y as f64 + 0.5);
-            let footprint = diff.at_hit(ray, hit);
-            out.footprints
-                .push(footprint.map(|d| ([d.duvdx, d.duvdy], DVec2::ZERO)));
-        }
-        out.fragments.push(Fragment {
-            index: (y * i64::from(self.camera.width()) + x) as u32,
-            depth: (hit.p - self.camera.eye()).length(),
-            piece: (out.uvs.len() - 1) as u32,
+            diff.at_hit(ray, hit).map(|d| [d.duvdx, d.duvdy])
         });
+        let pixel = (y * i64::from(self.camera.width()) + x) as u32;
+        let depth = (hit.p - self.camera.eye()).length();
+        self.out
+            .push((pixel, depth), (self.index, hit.uv), footprint);
     }
 }

@@ -1,9 +1,9 @@
 //! The paper's visible-priority renderer: surfaces subdivided into sub-pixel pieces, each
 //! piece shaded at one point, visibility resolved per pixel by depth.
 //!
-//! Four phases, each a function here: [`subdivide`] every task into pieces and their
-//! fragments, [`resolve`] each pixel's nearest fragment, [`shade_visible`] each piece some
-//! pixel kept, once, and [`composite`] the pixels.
+//! Three phases, each a function here: [`subdivide`] every task into pieces, one a pixel
+//! (their fragments), [`resolve`] each pixel's nearest fragment, and [`shade_pixels`]:
+//! each pixel's kept piece shaded, or the background.
 
 mod flat;
 mod raster;
@@ -23,18 +23,17 @@ use crate::{Control, RenderError, RenderStats, SceneWorld, prepare};
 use shade::Shader;
 use subdivide::Walker;
 
-/// One pixel's candidate from one piece (the `piece`-th piece of its batch of tasks that
-/// covers a pixel centre).
+/// One pixel's candidate: the piece of its batch of tasks at the same place in the
+/// batch's lists, `depth` from the eye.
 pub(super) struct Fragment {
     pub(super) index: u32,
     pub(super) depth: f64,
-    pub(super) piece: u32,
 }
 
-/// What one batch of consecutive tasks left: the fragments of its pieces, in task order,
-/// each piece's task and centre `(u, v)`, and, when some material filters its lookups,
-/// each piece's footprint (none is kept otherwise: it would feed no lookup, and a piece's
-/// record is a third the size without it).
+/// What one batch of consecutive tasks left, in task order: its pieces, each one pixel's
+/// (its fragment), with its task and `(u, v)`, and, when some material filters its
+/// lookups, its footprint (none is kept otherwise: it would feed no lookup, and a
+/// piece's record is a third the size without it).
 #[derive(Default)]
 pub(super) struct Pieces {
     pub(super) fragments: Vec<Fragment>,
@@ -42,10 +41,26 @@ pub(super) struct Pieces {
     pub(super) footprints: Vec<PieceFootprint>,
 }
 
-/// A piece's `(d(u, v)/dx, d(u, v)/dy)`: how its own `(u, v)` extent maps onto the image,
-/// inverted, and where the first pixel centre it covers lies from its projected centre
+impl Pieces {
+    /// Adds the piece pixel `index` sees of task `task`, at `uv` and `depth`, with its
+    /// footprint when `footprint` is `Some` (footprints are kept).
+    fn push(
+        &mut self,
+        (index, depth): (u32, f64),
+        (task, uv): (u32, DVec2),
+        footprint: Option<PieceFootprint>,
+    ) {
+        self.fragments.push(Fragment { index, depth });
+        self.uvs.push((task, uv));
+        if let Some(f) = footprint {
+            self.footprints.push(f);
+        }
+    }
+}
+
+/// A piece's `(d(u, v)/dx, d(u, v)/dy)`: how its `(u, v)` change from pixel to pixel
 /// (`None` where its projection is degenerate).
-pub(super) type PieceFootprint = Option<([DVec2; 2], DVec2)>;
+pub(super) type PieceFootprint = Option<[DVec2; 2]>;
 
 /// A part of an object and a rectangle (or, for mesh faces, triangle) of its domain.
 #[derive(Clone, Copy)]
@@ -56,38 +71,31 @@ pub(super) struct Task {
     pub(super) size: DVec2,
 }
 
-/// Most visible pieces one parallel job shades. Without a cap rayon splits a loop into
-/// about as many runs as there are threads, and a thread that finishes a cheap run (floor)
+/// Most pixels one parallel job shades. Without a cap rayon splits a loop into about as
+/// many runs as there are threads, and a thread that finishes a cheap run (sky, floor)
 /// cannot take over part of a costly one (a mirror): on the Bezier figure one thread of
 /// two was busy 84 ms, the other 27 ms.
-const SHADE_JOB: usize = 256;
-/// Most pixels one parallel job composites, for the same reason as [`SHADE_JOB`].
-const COMPOSITE_JOB: usize = 4096;
+const PIXEL_JOB: usize = 256;
 
 /// Each pixel's nearest fragment: `(depth, batch, piece)`, `u32::MAX` for none.
 type Nearest = Vec<(f64, u32, u32)>;
 
-/// The pieces some pixel kept, numbered: `slot[first[b] + piece]` is the place in
-/// `visible` of piece `piece` of batch `b` (`u32::MAX`: hidden).
-struct Visible {
-    first: Vec<usize>,
-    slot: Vec<u32>,
-    visible: Vec<(u32, u32)>,
-}
-
 /// Renders `scene` by the paper's visible-priority method.
 ///
 /// Every surface (quadric bodies and caps, finite planes, Bezier patches, mesh triangles)
-/// is split through its own `(u, v)` parameterisation until the projection of each piece
-/// is smaller than a pixel (a piece long in one direction and short in the other is halved
-/// across its long direction only); each piece covers the pixels whose centres its
-/// projected quad covers, at the depth of its centre, and each pixel keeps the nearest.
-/// Every piece that some pixel kept is then shaded once, at its centre, with the full
-/// pipeline (Phong, shadow rays against the scene, texture, bump, mirror and refraction
-/// rays): hidden pieces cost no shading, and the picture is the one shading every piece
-/// and painting nearest first would give. Pixels covered by nothing show the background.
-/// The AOVs are the shaded point's. The result is deterministic: pieces are merged in a
-/// fixed order. Progress counts tasks of surface work; cancelling is checked before each.
+/// is split through its own `(u, v)` parameterisation until each piece projects smaller
+/// than a pixel, or up to 8 pixels across where it is as flat as such a piece (a piece
+/// long in one direction and short in the other is halved across its long direction
+/// only). A piece that stops is cut along the pixels: each pixel centre its projected
+/// polygon covers gets a piece of its own, the pre-image of that centre in the piece, at
+/// that point's depth (flat parts are cut so from the top, along their pixels' rays).
+/// Each pixel keeps the nearest piece, which is then shaded at its `(u, v)` with the
+/// full pipeline (Phong, shadow rays against the scene, texture, bump, mirror and
+/// refraction rays): hidden pieces cost no shading, and the picture is the one shading
+/// every piece and painting nearest first would give. Pixels covered by nothing show the
+/// background. The AOVs are the shaded point's. The result is deterministic: pieces are
+/// merged in a fixed order. Progress counts tasks of surface work; cancelling is checked
+/// before each task and each pixel's shading.
 pub(crate) fn render(
     scene: &Scene,
     control: &Control<'_>,
@@ -116,20 +124,16 @@ pub(crate) fn render(
         return Err(RenderError::Cancelled);
     }
     let nearest = resolve(scene, &pieces);
-    let visible = number_visible(&pieces, &nearest);
     let non_finite = AtomicU64::new(0);
-    let shaded = shade_visible(
+    let fb = shade_pixels(
         (&world, &camera, &tracer),
-        &tasks,
-        &pieces,
-        &visible,
+        (&tasks, &pieces, &nearest),
         control,
         &non_finite,
     );
     if control.cancelled() {
         return Err(RenderError::Cancelled);
     }
-    let fb = composite(&world, &camera, &nearest, &visible, &shaded);
     let stats = RenderStats {
         primary_rays: 0,
         pieces: made,
@@ -195,107 +199,59 @@ fn resolve(scene: &Scene, pieces: &[Pieces]) -> Nearest {
     let n = scene.settings.width as usize * scene.settings.height as usize;
     let mut nearest = vec![(f64::INFINITY, u32::MAX, u32::MAX); n];
     for (b, p) in pieces.iter().enumerate() {
-        for f in &p.fragments {
+        for (piece, f) in p.fragments.iter().enumerate() {
             let e = &mut nearest[f.index as usize];
             if f.depth < e.0 {
-                *e = (f.depth, b as u32, f.piece);
+                *e = (f.depth, b as u32, piece as u32);
             }
         }
     }
     nearest
 }
 
-/// Every piece gets a global number (batch by batch), and the visible ones are listed in
-/// the order pixels first keep them.
-fn number_visible(pieces: &[Pieces], nearest: &Nearest) -> Visible {
-    let mut first = Vec::with_capacity(pieces.len());
-    let mut count = 0usize;
-    for p in pieces {
-        first.push(count);
-        count += p.uvs.len();
-    }
-    let mut slot = vec![u32::MAX; count];
-    let mut visible = Vec::new();
-    for &(_, b, piece) in nearest {
-        if b != u32::MAX {
-            let g = &mut slot[first[b as usize] + piece as usize];
-            if *g == u32::MAX {
-                *g = visible.len() as u32;
-                visible.push((b, piece));
-            }
-        }
-    }
-    Visible {
-        first,
-        slot,
-        visible,
-    }
-}
-
-/// Phase 3: the visible pieces shaded in parallel, one item each, so a task with many
-/// visible pieces does not hold up the rest (a terrain's pieces come from 100,000
-/// one-face tasks, a Bezier figure's from a few crowded ones).
-fn shade_visible(
+/// Phase 3: each pixel's kept piece shaded there (a piece is one pixel's, so each is
+/// shaded once), or the background, in parallel.
+fn shade_pixels(
     (world, camera, tracer): (&SceneWorld<'_>, &Camera, &Whitted),
-    tasks: &[Task],
-    pieces: &[Pieces],
-    visible: &Visible,
+    (tasks, pieces, nearest): (&[Task], &[Pieces], &Nearest),
     control: &Control<'_>,
     non_finite: &AtomicU64,
-) -> Vec<Option<Pixel>> {
+) -> Framebuffer {
     let scene = world.scene();
     let scales: Vec<f64> = scene
         .objects
         .iter()
         .map(|o| o.bounds().max_extent_abs().min(f64::MAX))
         .collect();
-    visible
-        .visible
-        .par_iter()
-        .with_max_len(SHADE_JOB)
-        .map(|&(b, piece)| {
-            if control.cancelled() {
-                return None;
-            }
-            let batch = &pieces[b as usize];
-            let (t, uv) = batch.uvs[piece as usize];
-            let footprint = batch.footprints.get(piece as usize).copied().flatten();
-            let task = &tasks[t as usize];
-            let shader = Shader {
-                world,
-                camera,
-                tracer,
-                shape: scene.objects[task.object as usize].shape(),
-                scale: scales[task.object as usize],
-                task,
-            };
-            let mut bad = 0;
-            let p = shader.shade(uv, footprint, &mut bad);
-            if bad > 0 {
-                non_finite.fetch_add(bad, Ordering::Relaxed);
-            }
-            p
-        })
-        .collect()
-}
-
-/// Phase 4: each pixel its kept piece's shade, or the background, in parallel.
-fn composite(
-    world: &SceneWorld<'_>,
-    camera: &Camera,
-    nearest: &Nearest,
-    visible: &Visible,
-    shaded: &[Option<Pixel>],
-) -> Framebuffer {
-    let s = world.scene().settings;
+    let shade = |b: u32, piece: u32| {
+        let batch = &pieces[b as usize];
+        let (t, uv) = batch.uvs[piece as usize];
+        let footprint = batch.footprints.get(piece as usize).copied().flatten();
+        let task = &tasks[t as usize];
+        let shader = Shader {
+            world,
+            camera,
+            tracer,
+            shape: scene.objects[task.object as usize].shape(),
+            scale: scales[task.object as usize],
+            task,
+        };
+        let mut bad = 0;
+        let p = shader.shade(uv, footprint, &mut bad);
+        if bad > 0 {
+            non_finite.fetch_add(bad, Ordering::Relaxed);
+        }
+        p
+    };
+    let s = scene.settings;
     let width = s.width as usize;
     let pixels: Vec<Pixel> = nearest
         .par_iter()
-        .with_max_len(COMPOSITE_JOB)
+        .with_max_len(PIXEL_JOB)
         .enumerate()
         .map(|(i, &(_, b, piece))| {
-            let kept = (b != u32::MAX)
-                .then(|| shaded[visible.slot[visible.first[b as usize] + piece as usize] as usize])
+            let kept = (b != u32::MAX && !control.cancelled())
+                .then(|| shade(b, piece))
                 .flatten();
             kept.unwrap_or_else(|| {
                 let (x, y) = ((i % width) as u32, (i / width) as u32);

@@ -113,3 +113,99 @@ impl Edges {
         })
     }
 }
+
+/// Whether the polygon `px` (3 or 4 corners) is convex with some area: every turn from
+/// one edge to the next the same way. A piece seen edge on, folded over itself, is not.
+pub(super) fn convex(px: &[DVec2]) -> bool {
+    let n = px.len();
+    let turn = |i: usize| {
+        let (a, b, c) = (px[i], px[(i + 1) % n], px[(i + 2) % n]);
+        (b - a).perp_dot(c - b)
+    };
+    let first = turn(0);
+    first != 0.0 && first.is_finite() && (1..n).all(|i| turn(i) * first > 0.0)
+}
+
+/// Where the image point `c` lies in a piece, as weights of its corners: the piece's
+/// corners project to `px` (in `corner_uvs` order) at view depths `w`.
+///
+/// A triangle is a mesh face, flat: its weights are `c`'s barycentric coordinates
+/// divided by the corners' depths and normalised, which place the point where the ray
+/// through `c` meets it. A rectangle of a curved part is held to the bilinear map of its
+/// corners' projections (what its flatness was measured against: the centre's and the
+/// edge midpoints' bulge), so its weights are those of that map's inverse at `c`. A
+/// point just outside the polygon (rasterisation is widened by the bulge tolerance) is
+/// taken to the nearest point of its edges. `None` when the weights are not finite (a
+/// polygon without area).
+pub(super) fn corner_weights(px: &[DVec2], w: &[f64], c: DVec2) -> Option<[f64; 4]> {
+    let inside = |q: f64| (0.0..=1.0).contains(&q);
+    let weights = if px.len() == 3 {
+        let (a, b, d) = (px[0], px[1], px[2]);
+        let area = (b - a).perp_dot(d - a);
+        let s = (c - a).perp_dot(d - a) / area;
+        let t = (b - a).perp_dot(c - a) / area;
+        let m = if inside(s) && inside(t) && s + t <= 1.0 {
+            [(1.0 - s - t) / w[0], s / w[1], t / w[2], 0.0]
+        } else {
+            let (k, along) = nearest_edge(px, c);
+            let mut m = [0.0; 4];
+            m[k] = (1.0 - along) / w[k];
+            m[(k + 1) % 3] = along / w[(k + 1) % 3];
+            m
+        };
+        let sum: f64 = m.iter().sum();
+        m.map(|m| m / sum)
+    } else {
+        match inverse_bilinear(px, c) {
+            Some((s, t)) if inside(s) && inside(t) => {
+                [(1.0 - s) * (1.0 - t), s * (1.0 - t), s * t, (1.0 - s) * t]
+            }
+            _ => {
+                let (k, along) = nearest_edge(px, c);
+                let mut m = [0.0; 4];
+                m[k] = 1.0 - along;
+                m[(k + 1) % 4] = along;
+                m
+            }
+        }
+    };
+    weights.iter().all(|m| m.is_finite()).then_some(weights)
+}
+
+/// The edge of the polygon `px` nearest the point `c` (edge `k` runs from corner `k` to
+/// the next), and how far along it, in `[0, 1]`, its nearest point lies.
+fn nearest_edge(px: &[DVec2], c: DVec2) -> (usize, f64) {
+    let n = px.len();
+    let mut best = (f64::INFINITY, 0, 0.0);
+    for k in 0..n {
+        let (a, e) = (px[k], px[(k + 1) % n] - px[k]);
+        let along = ((c - a).dot(e) / e.length_squared()).clamp(0.0, 1.0);
+        let along = if along.is_finite() { along } else { 0.0 };
+        let d = (a + along * e - c).length_squared();
+        if d < best.0 {
+            best = (d, k, along);
+        }
+    }
+    (best.1, best.2)
+}
+
+/// `(s, t)` with `c` = the bilinear interpolation of the corners `px` (`px[0]` at
+/// `(0, 0)`, then `(1, 0)`, `(1, 1)`, `(0, 1)`): with `e = px[1] - px[0]`,
+/// `f = px[3] - px[0]`, `g = px[0] - px[1] + px[2] - px[3]` and `h = c - px[0]`,
+/// `h - t f = s (e + t g)`, so `(h - t f) x (e + t g) = 0`, a quadratic in `t`; of its
+/// roots the one nearest the unit interval is taken. `None` when there is no real root.
+fn inverse_bilinear(px: &[DVec2], c: DVec2) -> Option<(f64, f64)> {
+    let (e, f) = (px[1] - px[0], px[3] - px[0]);
+    let g = px[0] - px[1] + px[2] - px[3];
+    let h = c - px[0];
+    let (t0, t1) = texfrac_geometry::solve_quadratic(
+        g.perp_dot(f),
+        0.5 * (h.perp_dot(g) + e.perp_dot(f)),
+        h.perp_dot(e),
+    )?;
+    let outside = |t: f64| (t - t.clamp(0.0, 1.0)).abs();
+    let t = if outside(t0) <= outside(t1) { t0 } else { t1 };
+    let along = e + t * g;
+    let s = (h - t * f).dot(along) / along.length_squared();
+    (s.is_finite() && t.is_finite()).then_some((s, t))
+}

@@ -43,7 +43,7 @@ impl Shader<'_> {
             texfrac_geometry::gamma(64) * (p.abs().max_element() + self.scale),
         );
         hit.object_id = self.task.object;
-        hit.differentials = footprint.map(|([duvdx, duvdy], pixel_offset)| {
+        hit.differentials = footprint.map(|[duvdx, duvdy]| {
             // The eye ray's change per pixel, for the rays a mirror or glass sends on; `ray`
             // is `dist` long, so its direction changes `dist` times as much.
             let seen = self.camera.project(p).map(|q| q.0);
@@ -57,7 +57,8 @@ impl Shader<'_> {
                 duvdy,
                 dir_dx: dist * turn.dir_dx,
                 dir_dy: dist * turn.dir_dy,
-                pixel_offset,
+                // The piece is the pixel's own: its lookups centre on the pixel.
+                pixel_offset: DVec2::ZERO,
             }
         });
         // Shade what a ray would: meshes with vertex normals interpolate them.

@@ -1,19 +1,28 @@
-//! Subdivision: a task's domain split until every piece projects under a pixel, each
-//! drawn piece writing a fragment for every pixel centre it covers.
+//! Subdivision: a task's domain split until every piece projects under a pixel, or up
+//! to [`CUT_PIXELS`] across when it is as flat as such a piece; each piece that stops is
+//! cut along the pixel centres it covers, one piece and one fragment a pixel, at the
+//! pre-image of the centre. Halving a piece that flat would go on until its pieces were
+//! the pixels' pre-images, each shaded at a point up to half a pixel from its pixel's
+//! centre; cutting it along the pixels is where that ends, with the shaded point within
+//! a tenth of a pixel of the centre, and it made the Bezier figure's sheet and sphere
+//! 61,000 pieces where halving made 107,000 and took 46 of the 63 ms of subdividing.
 
 use glam::{DVec2, DVec3};
 use texfrac_geometry::{Camera, Shape};
 
-use super::raster::{bounds, covers_any, find_covered};
-use super::{Fragment, Pieces, Task};
+use super::raster::{bounds, convex, corner_weights, covers_any, find_covered};
+use super::{Pieces, Task};
 
 /// Deepest subdivision of a part's domain (each level halves one side or both).
 const MAX_LEVEL: u32 = 30;
 /// Deepest subdivision of pieces that reach behind the eye: beyond it they are dropped
 /// (they are at most `2^-12` of their part across, at the edge of the view).
 const NEAR_LEVEL: u32 = 12;
-/// A piece is small enough when its projection spans at most this many pixels...
+/// A piece is small enough when its projection spans at most this many pixels, or at
+/// most [`CUT_PIXELS`] with its edges as flat as its centre...
 const PIECE_PIXELS: f64 = 1.0;
+/// ...the largest piece that is cut along the pixels instead of halved when it is flat.
+const CUT_PIXELS: f64 = 8.0;
 /// ...and its projected centre is within this many pixels of its corners' mean: the
 /// bound on how far a piece's flat quad is from the surface, by which the rasterisation
 /// of each piece is widened so neighbouring pieces of different sizes leave no cracks.
@@ -178,7 +187,10 @@ impl Walker<'_> {
         let extent = (max - min).max_element();
         let mean = px.iter().copied().sum::<DVec2>() / px.len() as f64;
         let bulge = (cpx - mean).length();
-        if (extent > PIECE_PIXELS || bulge > BULGE_PIXELS) && level < MAX_LEVEL {
+        let flat = bulge <= BULGE_PIXELS
+            && (extent <= PIECE_PIXELS
+                || (extent <= CUT_PIXELS && convex(px) && self.edges_flat(lo, size, px)));
+        if !flat && level < MAX_LEVEL {
             // A small, nearly flat piece whose quad comes near no pixel centre: its
             // descendants lie inside it (exactly so on a plane or a triangle, where the
             // projection of a sub-piece is inside the projection of the piece; within twice
@@ -210,7 +222,28 @@ impl Walker<'_> {
             self.children((lo, size, level), axes, corners, centre, bulge);
             return;
         }
-        self.emit(px, corner_bounds, size, centre_uv, centre_p);
+        self.emit(
+            px,
+            corner_bounds,
+            (corners_uv, points),
+            size,
+            (centre_uv, centre_p),
+        );
+    }
+
+    /// Whether the midpoint of each edge of the piece `lo, size`, whose corners project to
+    /// `px`, projects within [`BULGE_PIXELS`] of the mean of its ends: with the centre's
+    /// bulge, what holds a piece larger than a pixel to the flat polygon of its corners
+    /// (the centre alone would pass a saddle).
+    fn edges_flat(&self, lo: DVec2, size: DVec2, px: &[DVec2]) -> bool {
+        let uvs = corner_uvs(lo, size, self.task.part.is_triangle());
+        let n = px.len();
+        (0..n).all(|a| {
+            let b = (a + 1) % n;
+            self.corner(0.5 * (uvs[a] + uvs[b]))
+                .px
+                .is_some_and(|m| (m - 0.5 * (px[a] + px[b])).length() <= BULGE_PIXELS)
+        })
     }
 
     /// Splits the piece `lo, size` at `level` (`domain`) with `corners` and centre `centre`
@@ -267,43 +300,41 @@ impl Walker<'_> {
         }
     }
 
-    /// Writes a fragment, at the depth of the piece's centre `centre` (at `centre_uv`),
-    /// for every pixel whose centre its projected polygon `px` (with bounds `px_bounds`)
-    /// covers, widened by the bulge tolerance; the piece (whose sides in `(u, v)` are
-    /// `size`) is kept, with its footprint when [`Walker::footprints`] says so.
+    /// Cuts a piece small and flat enough to stop along the pixels: a piece, and its
+    /// fragment, for every pixel whose centre the piece's projected polygon `px` (with
+    /// bounds `px_bounds`) covers, widened by the bulge tolerance. Each is the pre-image
+    /// of its pixel's centre in the piece ([`corner_weights`] of its corners' `(u, v)` and
+    /// points), shaded at that `(u, v)`, at the depth of that point; where the weights
+    /// are not finite, at the piece's `centre` `(u, v)` and point. The footprint, when
+    /// [`Walker::footprints`] says so, is the piece's (whose sides in `(u, v)` are `size`).
     fn emit(
         &mut self,
         px: &[DVec2],
         px_bounds: (DVec2, DVec2),
+        (uvs, points): (&[DVec2], &[DVec3]),
         size: DVec2,
-        centre_uv: DVec2,
-        centre: DVec3,
+        centre: (DVec2, DVec3),
     ) {
-        self.pieces += 1;
-        let steps = self.footprints.then(|| footprint(px, size)).flatten();
-        let w = i64::from(self.camera.width());
+        let steps = self.footprints.then(|| footprint(px, size));
         let (camera, out, index) = (self.camera, &mut *self.out, self.index);
-        let keep_footprint = self.footprints;
-        let mut depth = None;
+        let (eye, forward) = (camera.eye(), camera.forward());
+        let w = i64::from(camera.width());
+        let mut view_depths = [0.0; 4];
+        for (d, p) in view_depths.iter_mut().zip(points) {
+            *d = (*p - eye).dot(forward);
+        }
+        let mut made = 0;
         find_covered(px, px_bounds, BULGE_PIXELS, camera, |x, y| {
-            let d = *depth.get_or_insert_with(|| {
-                out.uvs.push((index, centre_uv));
-                if keep_footprint {
-                    // The first pixel this piece covers: filtered lookups centre on it.
-                    let pixel = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
-                    let seen = camera.project(centre).map(|q| q.0);
-                    let offset = seen.map_or(DVec2::ZERO, |q| pixel - q);
-                    out.footprints.push(steps.map(|s| (s, offset)));
-                }
-                (centre - camera.eye()).length()
+            let pixel = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+            let (uv, p) = corner_weights(px, &view_depths[..px.len()], pixel).map_or(centre, |m| {
+                let uv = uvs.iter().zip(m).map(|(&q, m)| m * q).sum::<DVec2>();
+                (uv, points.iter().zip(m).map(|(&q, m)| m * q).sum::<DVec3>())
             });
-            out.fragments.push(Fragment {
-                index: (y * w + x) as u32,
-                depth: d,
-                piece: (out.uvs.len() - 1) as u32,
-            });
+            made += 1;
+            out.push(((y * w + x) as u32, (p - eye).length()), (index, uv), steps);
             false
         });
+        self.pieces += made;
     }
 }
 
