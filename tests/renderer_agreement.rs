@@ -286,3 +286,46 @@ fn curved_pieces_are_shaded_where_their_pixel_centres_see_them() {
         );
     }
 }
+
+/// Mesh faces are flat and share their edges bit for bit, so their pieces are cut along
+/// the pixels without widening: each pixel shows the face its centre's ray meets, at the
+/// point the ray meets it, as the ray tracer draws it. Widened by the curved surfaces'
+/// bulge tolerance (0.05 pixel), nearer faces took pixel centres past their edges: at
+/// 256 x 256, 2,577 of 16,714 pixels showed another face than the ray's (by normal).
+#[test]
+fn mesh_faces_are_drawn_where_pixel_rays_meet_them() {
+    let mut scene = texfrac_scene::figure("terrain").unwrap().scene().unwrap();
+    scene
+        .override_settings(Some(256), Some(256), Some(1))
+        .unwrap();
+    let (rt, _) = render(&scene, &Control::new().renderer(Renderer::Raytrace)).unwrap();
+    let (pr, _) = render(&scene, &Control::new().renderer(Renderer::Priority)).unwrap();
+    let (mut seen, mut other, mut worst_uv, mut worst_colour) = (0, 0, 0.0f32, 0.0f32);
+    for (a, b) in rt.pixels().iter().zip(pr.pixels()) {
+        if a.id == 0 && b.id == 0 {
+            continue;
+        }
+        seen += 1;
+        if a.id != b.id || a.normal != b.normal {
+            other += 1;
+            continue;
+        }
+        for k in 0..2 {
+            worst_uv = worst_uv.max((a.uv[k] - b.uv[k]).abs());
+        }
+        for k in 0..3 {
+            let off = (a.color[k] - b.color[k]).abs() / a.color[k].abs().max(1e-3);
+            worst_colour = worst_colour.max(off);
+        }
+    }
+    println!(
+        "terrain: {seen} pixels, {other} on another face, uv {worst_uv:e}, colour {worst_colour:e}"
+    );
+    assert!(seen > 15_000, "{seen} pixels on the terrain");
+    assert_eq!(
+        other, 0,
+        "pixels showing another object or face than the ray's"
+    );
+    assert!(worst_uv <= 1e-6, "uv {worst_uv}");
+    assert!(worst_colour <= 1e-6, "colour {worst_colour} relative");
+}

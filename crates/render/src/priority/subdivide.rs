@@ -27,6 +27,12 @@ const CUT_PIXELS: f64 = 8.0;
 /// bound on how far a piece's flat quad is from the surface, by which the rasterisation
 /// of each piece is widened so neighbouring pieces of different sizes leave no cracks.
 const BULGE_PIXELS: f64 = 0.05;
+/// A mesh face's pieces are flat and their edges are the face's, whose ends neighbouring
+/// faces share bit for bit, so they leave no cracks: their rasterisation is widened only
+/// by this, for the rounding of the edge tests (by the bulge tolerance, nearer faces took
+/// pixel centres up to 0.05 pixel past their edges, 451 pixels of the terrain figure
+/// more than 8 codes from the ray tracer's; widened by this, none).
+const FACE_EDGE_PIXELS: f64 = 1e-6;
 /// Pieces up to this many pixels across that come near no pixel centre are dropped with
 /// their descendants ([`covers_any`])...
 const CULL_PIXELS: f64 = 4.0;
@@ -302,7 +308,8 @@ impl Walker<'_> {
 
     /// Cuts a piece small and flat enough to stop along the pixels: a piece, and its
     /// fragment, for every pixel whose centre the piece's projected polygon `px` (with
-    /// bounds `px_bounds`) covers, widened by the bulge tolerance. Each is the pre-image
+    /// bounds `px_bounds`) covers, widened by the bulge tolerance (a mesh face's, by
+    /// [`FACE_EDGE_PIXELS`]). Each is the pre-image
     /// of its pixel's centre in the piece ([`corner_weights`] of its corners' `(u, v)` and
     /// points), shaded at that `(u, v)`, at the depth of that point; where the weights
     /// are not finite, at the piece's `centre` `(u, v)` and point. The footprint, when
@@ -324,7 +331,12 @@ impl Walker<'_> {
             *d = (*p - eye).dot(forward);
         }
         let mut made = 0;
-        find_covered(px, px_bounds, BULGE_PIXELS, camera, |x, y| {
+        let tol = if px.len() == 3 {
+            FACE_EDGE_PIXELS
+        } else {
+            BULGE_PIXELS
+        };
+        find_covered(px, px_bounds, tol, camera, |x, y| {
             let pixel = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
             let (uv, p) = corner_weights(px, &view_depths[..px.len()], pixel).map_or(centre, |m| {
                 let uv = uvs.iter().zip(m).map(|(&q, m)| m * q).sum::<DVec2>();
