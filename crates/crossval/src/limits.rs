@@ -117,12 +117,12 @@ pub const THRESHOLDS: &[Threshold] = &[
     },
     Threshold {
         figure: "bezier",
-        pov_quick: pov(35.0, 0.003, 0.012),
-        pov_full: pov(42.0, 0.001, 0.005),
-        pov_why: "texfrac's visible-priority renderer shades sub-pixel pieces of the patches \
-                  and POV-Ray ray-traces bicubic_patch tessellated 32 x 32: isolated \
-                  shadow-edge pixels differ, fewer as pixels shrink (38.3 / 45.6 dB at 128 / \
-                  512; ray-traced by texfrac 65 dB at 512)",
+        pov_quick: pov(62.0, 0.0005, 0.005),
+        pov_full: pov(58.0, 0.0005, 0.003),
+        pov_why: "texfrac's visible-priority renderer shades each pixel at the pre-image of \
+                  its centre in a piece flat to 0.05 pixel, and POV-Ray ray-traces \
+                  bicubic_patch tessellated 32 x 32: a few shadow-edge pixels differ \
+                  (69.9 / 64.8 dB at 128 / 512; ray-traced by texfrac 65 dB at 512)",
         depth_p99: 2e-4,
         normal_p99_deg: 0.2,
         diffuse_over: 0.005,
@@ -130,12 +130,12 @@ pub const THRESHOLDS: &[Threshold] = &[
     },
     Threshold {
         figure: "terrain",
-        pov_quick: pov(33.0, 0.025, 0.022),
-        pov_full: pov(38.0, 0.008, 0.01),
-        pov_why: "the same triangles and vertex normals, but texfrac's visible-priority \
-                  renderer shades the terrain's sub-pixel triangles at their own sample \
-                  points where POV-Ray shades the pixel-centre hit: a rough surface's pixels \
-                  scatter (36.8 / 41.2 dB at 128 / 512; the ray-traced figure is 50.6 dB)",
+        pov_quick: pov(45.0, 0.001, 0.003),
+        pov_full: pov(45.0, 0.001, 0.003),
+        pov_why: "the same triangles, vertex normals, lights and shadows; texfrac's \
+                  visible-priority renderer shades each pixel where its centre's ray meets \
+                  the face, so its image is the ray-traced figure's: scattered shadow pixels \
+                  over smoothed normals (51.4 / 50.6 dB at 128 / 512)",
         depth_p99: 1e-5,
         normal_p99_deg: 0.05,
         diffuse_over: 0.005,
