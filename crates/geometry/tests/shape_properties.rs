@@ -449,11 +449,14 @@ fn properties<S: Oracle>(
     if s.is_affine(part) {
         // What the visible-priority renderer relies on to cut the part along pixels.
         let at = |u, v| s.surface(part, DVec2::new(u, v)).unwrap().p;
-        let o = at(0.0, 0.0);
-        let affine = o + uv.x * (at(1.0, 0.0) - o) + uv.y * (at(0.0, 1.0) - o);
+        let (o, a, b) = (at(0.0, 0.0), at(1.0, 0.0), at(0.0, 1.0));
+        let affine = o + uv.x * (a - o) + uv.y * (b - o);
         let off = (s.surface(part, uv).unwrap().p - affine).length();
+        // Rounding goes with the coordinates' size: a small plane placed far from the
+        // origin is off by their ulps, not by its own size's.
+        let size = [o, a, b].map(|p| p.abs().max_element());
         assert!(
-            off <= 1e-12 * scale_of(s),
+            off <= 1e-12 * size.into_iter().fold(scale_of(s), f64::max),
             "{part:?} is said to be affine, but P{uv} is {off:e} off the plane of its corners"
         );
     }
