@@ -92,6 +92,15 @@ fn compare(rt: &Framebuffer, pr: &Framebuffer) -> Agreement {
     r
 }
 
+/// The built-in figure `name` at `width` x `height`, one sample a pixel.
+fn figure_at(name: &str, width: u32, height: u32) -> texfrac_scene::Scene {
+    let mut scene = texfrac_scene::figure(name).unwrap().scene().unwrap();
+    scene
+        .override_settings(Some(width), Some(height), Some(1))
+        .unwrap();
+    scene
+}
+
 #[test]
 fn both_renderers_agree_on_every_figure() {
     let mut failures = Vec::new();
@@ -150,12 +159,9 @@ fn both_renderers_agree_on_every_figure() {
 /// above the sheet's crests, looking along it.
 #[test]
 fn grazing_views_of_the_patches_have_no_holes() {
-    let mut scene = texfrac_scene::figure("bezier").unwrap().scene().unwrap();
+    let mut scene = figure_at("bezier", 384, 256);
     scene.camera.eye = glam::DVec3::new(-6.5, 1.9, 0.3);
     scene.camera.look_at = glam::DVec3::new(0.0, 1.2, 0.0);
-    scene
-        .override_settings(Some(384), Some(256), Some(1))
-        .unwrap();
     let (rt, _) = render(&scene, &Control::new().renderer(Renderer::Raytrace)).unwrap();
     let (pr, _) = render(&scene, &Control::new().renderer(Renderer::Priority)).unwrap();
     let a = compare(&rt, &pr);
@@ -252,10 +258,7 @@ material = "floor"
 /// pixel of the sheet showed a point up to 0.75 pixel away.
 #[test]
 fn curved_pieces_are_shaded_where_their_pixel_centres_see_them() {
-    let mut scene = texfrac_scene::figure("bezier").unwrap().scene().unwrap();
-    scene
-        .override_settings(Some(256), Some(256), Some(1))
-        .unwrap();
+    let scene = figure_at("bezier", 256, 256);
     let camera = scene.build_camera().unwrap();
     let (pr, _) = render(&scene, &Control::new().renderer(Renderer::Priority)).unwrap();
     for name in ["sheet", "sphere"] {
@@ -294,10 +297,7 @@ fn curved_pieces_are_shaded_where_their_pixel_centres_see_them() {
 /// 256 x 256, 2,577 of 16,714 pixels showed another face than the ray's (by normal).
 #[test]
 fn mesh_faces_are_drawn_where_pixel_rays_meet_them() {
-    let mut scene = texfrac_scene::figure("terrain").unwrap().scene().unwrap();
-    scene
-        .override_settings(Some(256), Some(256), Some(1))
-        .unwrap();
+    let scene = figure_at("terrain", 256, 256);
     let (rt, _) = render(&scene, &Control::new().renderer(Renderer::Raytrace)).unwrap();
     let (pr, _) = render(&scene, &Control::new().renderer(Renderer::Priority)).unwrap();
     let (mut seen, mut other, mut worst_uv, mut worst_colour) = (0, 0, 0.0f32, 0.0f32);
