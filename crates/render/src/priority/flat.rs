@@ -52,7 +52,8 @@ impl Walker<'_> {
     /// cut away too (they project outside the image unless the plane passes that close to
     /// the eye itself).
     fn screen_bounds(&self) -> Option<(DVec2, DVec2)> {
-        let uvs = corner_uvs(self.task.lo, self.task.size, false);
+        let (lo, size) = self.task.domain();
+        let uvs = corner_uvs(lo, size, false);
         let mut corners = [DVec3::ZERO; 4];
         for (c, uv) in corners.iter_mut().zip(uvs) {
             *c = self.shape.point(self.task.part, uv)?;
@@ -97,7 +98,8 @@ impl Walker<'_> {
     /// Whether `uv` lies in the task's rectangle, half-open except at the part's far
     /// edges (`u = 1`, `v = 1`).
     fn in_domain(&self, uv: DVec2) -> bool {
-        let (lo, hi) = (self.task.lo, self.task.lo + self.task.size);
+        let (lo, size) = self.task.domain();
+        let hi = lo + size;
         let within = |q: f64, lo: f64, hi: f64| q >= lo && (q < hi || (hi == 1.0 && q <= hi));
         within(uv.x, lo.x, hi.x) && within(uv.y, lo.y, hi.y)
     }

@@ -62,13 +62,29 @@ impl Pieces {
 /// (`None` where its projection is degenerate).
 pub(super) type PieceFootprint = Option<[DVec2; 2]>;
 
-/// A part of an object and a rectangle (or, for mesh faces, triangle) of its domain.
+/// A part of an object and a rectangle (or, for mesh faces, triangle) of its domain: 16
+/// bytes, since a terrain has a task a face (at 48, filling the list took the terrain
+/// figure 3 ms).
 #[derive(Clone, Copy)]
 pub(super) struct Task {
     pub(super) object: u32,
     pub(super) part: Part,
-    pub(super) lo: DVec2,
-    pub(super) size: DVec2,
+    /// Which of the part's 4 x 4 rectangles (`4 a + b` for the one from `(a, b) / 4`), or
+    /// `None` for a mesh face's whole triangle.
+    cell: Option<u8>,
+}
+
+impl Task {
+    /// The task's domain: its lower corner and its sides in `(u, v)`.
+    pub(super) fn domain(&self) -> (DVec2, DVec2) {
+        match self.cell {
+            Some(c) => (
+                DVec2::new(f64::from(c / 4), f64::from(c % 4)) * 0.25,
+                DVec2::splat(0.25),
+            ),
+            None => (DVec2::ZERO, DVec2::ONE),
+        }
+    }
 }
 
 /// Most pixels one parallel job shades. Without a cap rayon splits a loop into about as
@@ -197,7 +213,13 @@ fn subdivide(
 /// ones, in task order).
 fn resolve(scene: &Scene, pieces: &[Pieces]) -> Nearest {
     let n = scene.settings.width as usize * scene.settings.height as usize;
-    let mut nearest = vec![(f64::INFINITY, u32::MAX, u32::MAX); n];
+    // Filled in parallel: the first touch of its pages is most of the time a serial fill
+    // takes (2 of the terrain figure's 3 ms).
+    let mut nearest: Nearest = (0..n)
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|_| (f64::INFINITY, u32::MAX, u32::MAX))
+        .collect();
     for (b, p) in pieces.iter().enumerate() {
         for (piece, f) in p.fragments.iter().enumerate() {
             let e = &mut nearest[f.index as usize];
@@ -274,26 +296,20 @@ fn tasks(scene: &Scene) -> Vec<Task> {
     let mut out = Vec::new();
     for (i, o) in scene.objects.iter().enumerate() {
         for part in o.shape().parts().iter() {
+            let object = i as u32;
             if part.is_triangle() {
                 out.push(Task {
-                    object: i as u32,
+                    object,
                     part,
-                    lo: DVec2::ZERO,
-                    size: DVec2::ONE,
+                    cell: None,
                 });
                 continue;
             }
-            for a in 0..4 {
-                for b in 0..4 {
-                    let lo = DVec2::new(f64::from(a), f64::from(b)) * 0.25;
-                    out.push(Task {
-                        object: i as u32,
-                        part,
-                        lo,
-                        size: DVec2::splat(0.25),
-                    });
-                }
-            }
+            out.extend((0..16).map(|c| Task {
+                object,
+                part,
+                cell: Some(c),
+            }));
         }
     }
     out

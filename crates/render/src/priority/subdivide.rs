@@ -111,7 +111,7 @@ impl Walker<'_> {
             self.pixel_pieces();
             return;
         }
-        let (lo, size) = (self.task.lo, self.task.size);
+        let (lo, size) = self.task.domain();
         let uvs = corner_uvs(lo, size, self.task.part.is_triangle());
         let corners = uvs.map(|uv| self.corner(uv));
         self.split(lo, size, 0, corners, f64::INFINITY);
