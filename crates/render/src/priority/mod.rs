@@ -213,13 +213,7 @@ fn subdivide(
 /// ones, in task order).
 fn resolve(scene: &Scene, pieces: &[Pieces]) -> Nearest {
     let n = scene.settings.width as usize * scene.settings.height as usize;
-    // Filled in parallel: the first touch of its pages is most of the time a serial fill
-    // takes (2 of the terrain figure's 3 ms).
-    let mut nearest: Nearest = (0..n)
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|_| (f64::INFINITY, u32::MAX, u32::MAX))
-        .collect();
+    let mut nearest = vec![(f64::INFINITY, u32::MAX, u32::MAX); n];
     for (b, p) in pieces.iter().enumerate() {
         for (piece, f) in p.fragments.iter().enumerate() {
             let e = &mut nearest[f.index as usize];
