@@ -30,6 +30,7 @@ impl Walker<'_> {
         };
         let eye = self.camera.eye();
         let to_origin = plane.origin - eye;
+        let (lo, size) = self.task.domain();
         for y in y0..=y1 {
             for x in x0..=x1 {
                 let ray = self.camera.primary_ray(x as u32, y as u32);
@@ -39,7 +40,7 @@ impl Walker<'_> {
                 }
                 let q = t * ray.dir - to_origin;
                 let uv = DVec2::new(q.dot(plane.dual_u), q.dot(plane.dual_v));
-                if self.in_domain(uv) {
+                if in_domain(uv, lo, lo + size) {
                     self.emit_pixel((x, y), &ray, uv, t * ray.dir.length());
                 }
             }
@@ -95,15 +96,6 @@ impl Walker<'_> {
         bounds
     }
 
-    /// Whether `uv` lies in the task's rectangle, half-open except at the part's far
-    /// edges (`u = 1`, `v = 1`).
-    fn in_domain(&self, uv: DVec2) -> bool {
-        let (lo, size) = self.task.domain();
-        let hi = lo + size;
-        let within = |q: f64, lo: f64, hi: f64| q >= lo && (q < hi || (hi == 1.0 && q <= hi));
-        within(uv.x, lo.x, hi.x) && within(uv.y, lo.y, hi.y)
-    }
-
     /// Keeps the piece pixel `(x, y)` sees, its centre where the pixel's centre ray `ray`
     /// meets the part, at `uv`, `depth` from the eye, with its footprint when
     /// [`Walker::footprints`] says so: the pixel's own, from the ray's differential at the
@@ -119,6 +111,13 @@ impl Walker<'_> {
         let pixel = (y * i64::from(self.camera.width()) + x) as u32;
         self.out.push((pixel, depth), (self.index, uv), footprint);
     }
+}
+
+/// Whether `uv` lies in the task rectangle from `lo` to `hi`, half-open except at the
+/// part's far edges (`u = 1`, `v = 1`).
+fn in_domain(uv: DVec2, lo: DVec2, hi: DVec2) -> bool {
+    let within = |q: f64, lo: f64, hi: f64| q >= lo && (q < hi || (hi == 1.0 && q <= hi));
+    within(uv.x, lo.x, hi.x) && within(uv.y, lo.y, hi.y)
 }
 
 /// An affine part as a plane in the world: its point at `(0, 0)`, its normal, and the

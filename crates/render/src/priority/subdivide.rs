@@ -195,7 +195,7 @@ impl Walker<'_> {
         let bulge = (cpx - mean).length();
         let flat = bulge <= BULGE_PIXELS
             && (extent <= PIECE_PIXELS
-                || (extent <= CUT_PIXELS && convex(px) && self.edges_flat(lo, size, px)));
+                || (extent <= CUT_PIXELS && convex(px) && self.edges_flat(corners_uv, px)));
         if !flat && level < MAX_LEVEL {
             // A small, nearly flat piece whose quad comes near no pixel centre: its
             // descendants lie inside it (exactly so on a plane or a triangle, where the
@@ -237,12 +237,11 @@ impl Walker<'_> {
         );
     }
 
-    /// Whether the midpoint of each edge of the piece `lo, size`, whose corners project to
-    /// `px`, projects within [`BULGE_PIXELS`] of the mean of its ends: with the centre's
-    /// bulge, what holds a piece larger than a pixel to the flat polygon of its corners
-    /// (the centre alone would pass a saddle).
-    fn edges_flat(&self, lo: DVec2, size: DVec2, px: &[DVec2]) -> bool {
-        let uvs = corner_uvs(lo, size, self.task.part.is_triangle());
+    /// Whether the midpoint of each edge of the piece whose corners `uvs` project to `px`
+    /// projects within [`BULGE_PIXELS`] of the mean of its ends: with the centre's bulge,
+    /// what holds a piece larger than a pixel to the flat polygon of its corners (the
+    /// centre alone would pass a saddle).
+    fn edges_flat(&self, uvs: &[DVec2], px: &[DVec2]) -> bool {
         let n = px.len();
         (0..n).all(|a| {
             let b = (a + 1) % n;
@@ -309,11 +308,11 @@ impl Walker<'_> {
     /// Cuts a piece small and flat enough to stop along the pixels: a piece, and its
     /// fragment, for every pixel whose centre the piece's projected polygon `px` (with
     /// bounds `px_bounds`) covers, widened by the bulge tolerance (a mesh face's, by
-    /// [`FACE_EDGE_PIXELS`]). Each is the pre-image
-    /// of its pixel's centre in the piece ([`corner_weights`] of its corners' `(u, v)` and
-    /// points), shaded at that `(u, v)`, at the depth of that point; where the weights
-    /// are not finite, at the piece's `centre` `(u, v)` and point. The footprint, when
-    /// [`Walker::footprints`] says so, is the piece's (whose sides in `(u, v)` are `size`).
+    /// [`FACE_EDGE_PIXELS`]). Each is the pre-image of its pixel's centre in the piece
+    /// ([`corner_weights`] of its corners' `(u, v)` and points), shaded at that `(u, v)`,
+    /// at the depth of that point; where the weights are not finite, at the piece's
+    /// `centre` `(u, v)` and point. The footprint, when [`Walker::footprints`] says so, is
+    /// the piece's (whose sides in `(u, v)` are `size`).
     fn emit(
         &mut self,
         px: &[DVec2],
