@@ -18,6 +18,10 @@ use crate::{Aabb, BasicHit, Bvh, GeometryError, Hit, Part, Parts, Ray, Shape, Su
 pub struct BezierPatch {
     cp: [[DVec3; 4]; 4],
     leaves: Vec<Leaf>,
+    /// The control hulls of each leaf's four quarters ([`QUARTERS`]), for the search of a
+    /// leaf where Newton found nothing: computed once here, where working them out at
+    /// each such search took a tenth of the Bezier figure's ray-traced render.
+    quarters: Vec<[Aabb; 4]>,
     bvh: Bvh,
     scale: f64,
 }
@@ -33,6 +37,18 @@ struct Leaf {
 
 /// Sub-patches per side for the intersection search.
 const LEAVES_PER_SIDE: usize = 16;
+
+/// Where a leaf's quarters start in its parameter square, in halves of its side.
+const QUARTERS: [(f64, f64); 4] = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)];
+
+/// The box of a patch's control points (which holds the patch).
+fn control_hull(cp: &[[DVec3; 4]; 4]) -> Aabb {
+    cp.iter()
+        .flatten()
+        .fold(Aabb::new(cp[0][0], cp[0][0]), |a, &p| {
+            a.union(&Aabb::new(p, p))
+        })
+}
 
 /// One cubic de Casteljau step: the point at `t` and the derivative `dP/dt`.
 #[inline]
@@ -64,12 +80,7 @@ impl BezierPatch {
                 finite_vec("control point", p)?;
             }
         }
-        let hull = cp
-            .iter()
-            .flatten()
-            .fold(Aabb::new(cp[0][0], cp[0][0]), |a, &p| {
-                a.union(&Aabb::new(p, p))
-            });
+        let hull = control_hull(&cp);
         let scale = (hull.max - hull.min)
             .max_element()
             .max(hull.max_extent_abs() * 1e-12)
@@ -77,6 +88,7 @@ impl BezierPatch {
         let mut patch = Self {
             cp,
             leaves: Vec::new(),
+            quarters: Vec::new(),
             bvh: Bvh::build(&[]),
             scale,
         };
@@ -86,13 +98,7 @@ impl BezierPatch {
         for i in 0..n {
             for j in 0..n {
                 let (u0, v0) = (i as f64 * size, j as f64 * size);
-                let sub = patch.sub_patch(u0, u0 + size, v0, v0 + size);
-                let mut b = sub
-                    .iter()
-                    .flatten()
-                    .fold(Aabb::new(sub[0][0], sub[0][0]), |a, &p| {
-                        a.union(&Aabb::new(p, p))
-                    });
+                let mut b = control_hull(&patch.sub_patch(u0, u0 + size, v0, v0 + size));
                 // A sliver of slack so that rays grazing a flat hull still enter it.
                 let pad = DVec3::splat(1e-9 * patch.scale);
                 b = Aabb::new(b.min - pad, b.max + pad);
@@ -109,6 +115,11 @@ impl BezierPatch {
                         c(u0, v0 + size),
                     ],
                 });
+                let half = 0.5 * size;
+                patch.quarters.push(QUARTERS.map(|(du, dv)| {
+                    let (u, v) = (u0 + du * half, v0 + dv * half);
+                    control_hull(&patch.sub_patch(u, u + half, v, v + half))
+                }));
             }
         }
         patch.bvh = Bvh::build(&bounds);
@@ -262,25 +273,48 @@ impl BezierPatch {
         )
     }
 
-    /// The nearest converged hit in `leaf` with `t` in `(0, t_max)`. Newton from one seed
-    /// finds one root, and from a grazing ray's seed it may run off to a root in another
-    /// leaf; so where the ray meets the leaf's hull but Newton found nothing in the leaf,
-    /// or the ray misses the corner quad (it grazes a crest or trough, where the surface
-    /// may cross it twice), the leaf's four quarters are searched too, down to
-    /// [`REFINE_LEVELS`] levels, so that the nearer of two close roots is not lost.
-    fn hit_in_leaf(&self, ray: &Ray, leaf: &Leaf, t_max: f64) -> Option<(DVec2, f64, f64)> {
-        self.hit_in_rect(ray, leaf, t_max, REFINE_LEVELS)
+    /// The nearest converged hit in leaf `i` with `t` in `(0, t_max)`. Newton from one
+    /// seed finds one root, and from a grazing ray's seed it may run off to a root in
+    /// another leaf; so where the ray crosses the leaf's corner quad but Newton found
+    /// nothing in the leaf, the leaf's four quarters whose hulls the ray meets are searched
+    /// too, each from its own seed, so that the nearer of two close roots is not lost.
+    fn hit_in_leaf(&self, ray: &Ray, i: usize, t_max: f64) -> Option<(DVec2, f64, f64)> {
+        let leaf = &self.leaves[i];
+        let (mut best, crossed) = self.hit_in_rect(ray, leaf, t_max);
+        if !crossed || best.is_some() {
+            return best;
+        }
+        let half = 0.5 * leaf.size;
+        for (&(du, dv), hull) in QUARTERS.iter().zip(&self.quarters[i]) {
+            let reach = best.map_or(t_max, |b| b.1);
+            if hull.hit_interval(ray, reach).is_none() {
+                continue;
+            }
+            let (u0, v0) = (leaf.u0 + du * half, leaf.v0 + dv * half);
+            let c = |u: f64, v: f64| self.position(DVec2::new(u, v));
+            let quarter = Leaf {
+                u0,
+                v0,
+                size: half,
+                corners: [
+                    c(u0, v0),
+                    c(u0 + half, v0),
+                    c(u0 + half, v0 + half),
+                    c(u0, v0 + half),
+                ],
+            };
+            if let (Some(h), _) = self.hit_in_rect(ray, &quarter, reach) {
+                best = Some(h);
+            }
+        }
+        best
     }
 
-    fn hit_in_rect(
-        &self,
-        ray: &Ray,
-        leaf: &Leaf,
-        t_max: f64,
-        levels: u32,
-    ) -> Option<(DVec2, f64, f64)> {
+    /// Newton's hit in `leaf` from the leaf's seed, if it converges inside the leaf with
+    /// `t` in `(0, t_max)`; and whether the ray crossed the leaf's corner quad.
+    fn hit_in_rect(&self, ray: &Ray, leaf: &Leaf, t_max: f64) -> (Option<(DVec2, f64, f64)>, bool) {
         let (uv, t, crossed) = self.seed(ray, leaf);
-        let mut best = self.newton(ray, uv, t).and_then(|(uv, t, r)| {
+        let hit = self.newton(ray, uv, t).and_then(|(uv, t, r)| {
             let slack = 1e-9;
             let inside = uv.x >= leaf.u0 - slack
                 && uv.x <= leaf.u0 + leaf.size + slack
@@ -294,45 +328,9 @@ impl BezierPatch {
                 r,
             ))
         });
-        if !crossed || best.is_some() || levels == 0 {
-            return best;
-        }
-        let half = 0.5 * leaf.size;
-        for (du, dv) in [(0.0, 0.0), (half, 0.0), (0.0, half), (half, half)] {
-            let (u0, v0) = (leaf.u0 + du, leaf.v0 + dv);
-            let cp = self.sub_patch(u0, u0 + half, v0, v0 + half);
-            let hull = cp
-                .iter()
-                .flatten()
-                .fold(Aabb::new(cp[0][0], cp[0][0]), |b, &p| {
-                    b.union(&Aabb::new(p, p))
-                });
-            let reach = best.map_or(t_max, |b| b.1);
-            if hull.hit_interval(ray, reach).is_none() {
-                continue;
-            }
-            let c = |u: f64, v: f64| self.position(DVec2::new(u, v));
-            let child = Leaf {
-                u0,
-                v0,
-                size: half,
-                corners: [
-                    c(u0, v0),
-                    c(u0 + half, v0),
-                    c(u0 + half, v0 + half),
-                    c(u0, v0 + half),
-                ],
-            };
-            if let Some(h) = self.hit_in_rect(ray, &child, reach, levels - 1) {
-                best = Some(h);
-            }
-        }
-        best
+        (hit, crossed)
     }
 }
-
-/// Levels of quartering of a leaf that a ray meets without crossing its corner quad.
-const REFINE_LEVELS: u32 = 1;
 
 /// Plain Moeller-Trumbore, used only to seed Newton.
 fn ray_triangle(ray: &Ray, p0: DVec3, p1: DVec3, p2: DVec3) -> Option<(f64, [f64; 3])> {
@@ -361,7 +359,7 @@ impl Shape for BezierPatch {
         let mut uv = DVec2::ZERO;
         let (_, t) = self.bvh.closest(ray, t_max, |i, tm| {
             // Every hit returned is nearer than the best so far, so it becomes the best.
-            let (hit_uv, t, _) = self.hit_in_leaf(ray, &self.leaves[i as usize], tm)?;
+            let (hit_uv, t, _) = self.hit_in_leaf(ray, i as usize, tm)?;
             uv = hit_uv;
             Some(t)
         })?;
@@ -440,6 +438,32 @@ mod tests {
                 / (2.0 * h);
             assert!((pu - fu).length() < 1e-7 && (pv - fv).length() < 1e-7);
         }
+    }
+
+    #[test]
+    fn each_quarter_hull_holds_its_quarter_of_the_leaf() {
+        let p = wavy();
+        let mut outside_others = 0;
+        for (leaf, hulls) in p.leaves.iter().zip(&p.quarters) {
+            let half = 0.5 * leaf.size;
+            for (k, &(du, dv)) in QUARTERS.iter().enumerate() {
+                for (s, r) in [(0.1, 0.2), (0.5, 0.5), (0.9, 0.7), (0.3, 0.95)] {
+                    let u = leaf.u0 + (du + s) * half;
+                    let v = leaf.v0 + (dv + r) * half;
+                    let q = p.position(DVec2::new(u, v));
+                    let inside = |b: &Aabb| q.cmpge(b.min).all() && q.cmple(b.max).all();
+                    assert!(
+                        inside(&hulls[k]),
+                        "quarter {k} of the leaf at {}, {}",
+                        leaf.u0,
+                        leaf.v0
+                    );
+                    outside_others += hulls.iter().filter(|b| !inside(b)).count();
+                }
+            }
+        }
+        // The quarters' hulls differ (a hull of the whole leaf would pass the test above).
+        assert!(outside_others > 0);
     }
 
     #[test]
