@@ -11,7 +11,7 @@
 
 use glam::{DVec2, DVec3};
 use proptest::prelude::*;
-use texfrac_geometry::{BezierPatch, Ray, Shape, TriangleMesh};
+use texfrac_geometry::{BezierPatch, BezierSurface, Ray, Shape, TriangleMesh};
 
 fn tessellate(p: &BezierPatch, n: u32) -> TriangleMesh {
     let mut pos = Vec::new();
@@ -94,5 +94,67 @@ proptest! {
                 prop_assert!(gap <= s / cos + 1e-9 * size, "gap {gap:e} > sagitta {s:e} / cos {cos:.2}");
             }
         }
+    }
+}
+
+/// Two wavy sheets, one above the other, as one surface: rays toward one can be blocked by
+/// the other, and a ray between them meets one only.
+fn two_sheets() -> impl Strategy<Value = BezierSurface> {
+    prop::collection::vec(-1.0f64..1.0, 32).prop_map(|hs| {
+        let sheet = |k: usize, lift: f64| {
+            std::array::from_fn(|i| {
+                std::array::from_fn(|j| {
+                    DVec3::new(i as f64, lift + hs[16 * k + i * 4 + j], j as f64)
+                })
+            })
+        };
+        BezierSurface::new(&[sheet(0, 0.0), sheet(1, 1.5)]).unwrap()
+    })
+}
+
+/// How far a ray may go: unlimited, short of the nearest hit, or just past it.
+fn reach(nearest: Option<f64>, pick: u8) -> f64 {
+    match (nearest, pick % 3) {
+        (_, 0) | (None, _) => f64::INFINITY,
+        (Some(t), 1) => 0.99 * t,
+        (Some(t), _) => 1.01 * t,
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    /// `occluded` (which stops at the first leaf or patch with a hit) answers whether the
+    /// nearest-hit search finds a hit, for rays aimed at the surfaces from outside, rays
+    /// leaving them from a hit (as shadow rays do) and distances short of or past the hit.
+    #[test]
+    fn occlusion_is_whether_there_is_a_nearest_hit(
+        p in patch(),
+        s in two_sheets(),
+        rays in prop::collection::vec((0.02f64..0.98, 0.02f64..0.98, -0.6f64..0.6, -0.6f64..0.6, any::<bool>(), any::<u8>()), 40),
+    ) {
+        let shapes: [&dyn Shape; 2] = [&p, &s];
+        let (mut blocked, mut asked) = (0, 0);
+        for (u, v, dx, dz, below, pick) in rays {
+            for shape in shapes {
+                let b = shape.bounds();
+                let aim = b.min + (b.max - b.min) * DVec3::new(u, 0.5, v);
+                let up = if below { -1.0 } else { 1.0 };
+                let from = aim + DVec3::new(dx, 5.0 * up, dz);
+                let toward = Ray::new(from, (aim - from).normalize());
+                let leaving = shape
+                    .intersect(&toward, f64::INFINITY)
+                    .map(|h| h.spawn_ray(DVec3::new(dz, -up, dx).normalize()));
+                for ray in [Some(toward), leaving].into_iter().flatten() {
+                    let nearest = shape.basic_intersect(&ray, f64::INFINITY).map(|h| h.t);
+                    let t_max = reach(nearest, pick);
+                    let hit = shape.basic_intersect(&ray, t_max).is_some();
+                    prop_assert_eq!(shape.occluded(&ray, t_max), hit, "t_max {}", t_max);
+                    blocked += usize::from(hit);
+                    asked += 1;
+                }
+            }
+        }
+        // Some rays are blocked and some are not (the comparison is not vacuous).
+        prop_assert!(blocked > 0 && blocked < asked, "{blocked} of {asked} blocked");
     }
 }

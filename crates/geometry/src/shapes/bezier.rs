@@ -371,6 +371,14 @@ impl Shape for BezierPatch {
         })
     }
 
+    fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
+        // Any leaf's hit blocks, so the walk stops at the first; the nearest hit's search
+        // goes on through every leaf whose box the ray enters before that hit.
+        self.bvh.any(ray, t_max, |i, tm| {
+            self.hit_in_leaf(ray, i as usize, tm).is_some()
+        })
+    }
+
     fn hit_record(&self, ray: &Ray, basic: &BasicHit) -> Hit {
         // Newton's (u, v) from the search; a record built from a bare BasicHit falls back
         // to the centre.
@@ -613,6 +621,12 @@ impl Shape for BezierSurface {
             p: ray.at(t),
             part: Part::Patch(i),
             uv,
+        })
+    }
+
+    fn occluded(&self, ray: &Ray, t_max: f64) -> bool {
+        self.bvh.any(ray, t_max, |i, tm| {
+            self.patches[i as usize].occluded(ray, tm)
         })
     }
 
