@@ -69,12 +69,17 @@ pub(crate) struct HeightGrid {
     zs: Vec<f64>,
     /// Level 1, children of one parent together ([`grouped`]).
     quads: Vec<Quad>,
-    /// `nodes[l - 2]`: level `l` from 2 to the root, laid out as `quads`.
-    nodes: Vec<Vec<Node>>,
+    /// Levels 2 to the root, each laid out as `quads`, level `l` from `starts[l]` on (one
+    /// vector, so that a step of a walk checks one bound).
+    nodes: Vec<Node>,
+    starts: [usize; LEVELS],
+    /// The root's level.
+    top: usize,
     /// The root block's height range.
     root: (f32, f32),
-    /// Blocks across each level, from level 0 (the cells) to one above the root.
-    widths: Vec<usize>,
+    /// Blocks across each level, from level 0 (the cells) to one above the root (at most
+    /// 26 levels: a grid is at most `2^24` cells wide), then 1s.
+    widths: [usize; LEVELS],
 }
 
 /// The range of the heights that are not `NaN` (a grid point no triangle uses; `min` and
@@ -93,12 +98,26 @@ fn width(n: usize, l: usize) -> usize {
     n.div_ceil(1 << l)
 }
 
+/// Where the four children of block `(i, j)` of level `l` start in their level's records:
+/// [`grouped`]`(widths, l - 1, 2 i, 2 j)`, the children of one parent being consecutive.
+#[inline]
+fn children_first(widths: &[usize; LEVELS], l: usize, i: usize, j: usize) -> usize {
+    // The mask changes no level (see `grouped`).
+    (j * widths[l % LEVELS] + i) * 4
+}
+
+/// Room for the widths of every level a grid can have.
+const LEVELS: usize = 32;
+
 /// Where block `(i, j)` of level `l` sits in its level's records: the four children of one
 /// parent are consecutive (parents row-major), so a ray's next records can be fetched
 /// together, before it needs them. `widths[l]` is level `l`'s width in blocks.
 #[inline]
-fn grouped(widths: &[usize], l: usize, i: usize, j: usize) -> usize {
-    ((j >> 1) * widths[l + 1] + (i >> 1)) * 4 + ((j & 1) << 1 | (i & 1))
+fn grouped(widths: &[usize; LEVELS], l: usize, i: usize, j: usize) -> usize {
+    // Levels stay below `LEVELS`, so the mask changes nothing; it lets the compiler drop
+    // the bounds check from the walk's every step.
+    let parents = widths[(l + 1) % LEVELS];
+    ((j >> 1) * parents + (i >> 1)) * 4 + ((j & 1) << 1 | (i & 1))
 }
 
 impl HeightGrid {
@@ -123,7 +142,10 @@ impl HeightGrid {
         while width(nx, top) > 1 || width(nz, top) > 1 {
             top += 1;
         }
-        let widths: Vec<usize> = (0..=top + 1).map(|l| width(nx, l)).collect();
+        let mut widths = [1; LEVELS];
+        for (l, w) in widths.iter_mut().enumerate().take(top + 2) {
+            *w = width(nx, l);
+        }
         let groups = |l: usize| widths[l + 1] * width(nz, l + 1);
         let empty = Quad {
             heights: [f64::NAN; 9],
@@ -182,7 +204,9 @@ impl HeightGrid {
             .map(|b| outward(range_of(quads[grouped(&widths, 1, b % qw, b / qw)].heights)))
             .collect();
         let mut nodes = Vec::new();
+        let mut starts = [0; LEVELS];
         for l in 2..=top {
+            starts[l] = nodes.len();
             let (bw, bh) = (width(nx, l - 1), width(nz, l - 1));
             let (w, h) = (width(nx, l), width(nz, l));
             let mut level = vec![Node { ranges: [EMPTY; 4] }; 4 * groups(l)];
@@ -201,7 +225,7 @@ impl HeightGrid {
                     up.push(all);
                 }
             }
-            nodes.push(level);
+            nodes.extend(level);
             below = up;
         }
         Some(Self {
@@ -209,6 +233,8 @@ impl HeightGrid {
             zs,
             quads,
             nodes,
+            starts,
+            top,
             root: below[0],
             widths,
         })
@@ -244,9 +270,9 @@ impl HeightGrid {
     /// quadrants a line crosses is the order it crosses them, so depth-first order is the
     /// order along the ray. `visit(triangle, vertices, t_max)` gets each triangle of a
     /// cell and returns `true` when the ray hits it (lowering `t_max` to the hit as it
-    /// likes); the walk stops after the first cell with a hit and returns `true`. Since a
-    /// triangle lies inside its cell's prism, the first cell holding a hit holds the
-    /// nearest one.
+    /// likes, and only then); the walk stops after the first cell with a hit and returns
+    /// `true`. Since a triangle lies inside its cell's prism, the first cell holding a hit
+    /// holds the nearest one.
     pub(crate) fn walk(
         &self,
         ray: &Ray,
@@ -257,14 +283,19 @@ impl HeightGrid {
         let nz = self.zs.len() - 1;
         let inv = DVec3::ONE / ray.dir;
         let (o, d) = (ray.origin, ray.dir);
+        // `t_max` changes only in the cell that ends the walk, so the root's span, which
+        // ends by it, bounds every span below.
         let Some((t0, t1, e)) = self.entry(o, d, inv, *t_max) else {
             return false;
         };
         // Whether the ray's heights over (ta, tb) meet the range; an empty range,
-        // (inf, -inf), meets none.
+        // (inf, -inf), meets none. The height `o.y + t d.y` rounds monotonically in `t`,
+        // so of a span's two ends the one the ray climbs to is the higher (what `max`
+        // and `min` of the two would give, spans being finite, without their NaN cases).
+        let rising = d.y >= 0.0;
         let meets = |ta: f64, tb: f64, (lo, hi): (f64, f64)| {
-            let (ya, yb) = (o.y + ta * d.y, o.y + tb * d.y);
-            ya.max(yb) >= lo - e && ya.min(yb) <= hi + e
+            let (low, high) = if rising { (ta, tb) } else { (tb, ta) };
+            o.y + high * d.y >= lo - e && o.y + low * d.y <= hi + e
         };
         // The at most three children of block (i, j) of level `level` that the span
         // (ta, tb) crosses, near to far: split at the children's shared x and z lines,
@@ -328,17 +359,19 @@ impl HeightGrid {
             (pieces, n + 1)
         };
         let f64_range = |(lo, hi): (f32, f32)| (f64::from(lo), f64::from(hi));
-        let top = self.nodes.len() + 1;
+        let top = self.top;
         let w = &self.widths;
         // Depth first from the root: of the children the ray meets (by the height ranges
         // in their parent's node), the nearest is taken next and the others pushed, far
-        // first, so the stack holds at most two a level. No allocation per ray; the stack
-        // is left uninitialised (zeroing it was a fifth of a ray's time).
-        let mut stack = [const { MaybeUninit::<(u8, u32, u32, f64, f64)>::uninit() }; 2 * 32];
+        // first, so the stack holds at most two a level. A block comes with its record's
+        // place in its level ([`grouped`]), which its parent found as its children's first
+        // plus the child's number. No allocation per ray; the stack is left uninitialised
+        // (zeroing it was a fifth of a ray's time).
+        let mut stack = [const { MaybeUninit::<(u8, u32, u32, u32, f64, f64)>::uninit() }; 2 * 32];
         let mut sp = 0usize;
-        let mut next = Some((top as u8, 0u32, 0u32, t0, t1));
+        let mut next = Some((top as u8, 0u32, 0u32, 0u32, t0, t1));
         loop {
-            let (level, i, j, ta, tb) = match next.take() {
+            let (level, i, j, at, ta, tb) = match next.take() {
                 Some(block) => block,
                 None if sp > 0 => {
                     sp -= 1;
@@ -347,23 +380,16 @@ impl HeightGrid {
                 }
                 None => break,
             };
-            if ta > *t_max {
-                continue;
-            }
-            let tb = tb.min(*t_max);
-            let (level, i, j) = (usize::from(level), i as usize, j as usize);
+            let (level, i, j, at) = (usize::from(level), i as usize, j as usize, at as usize);
             let (pieces, n) = children(level, i, j, ta, tb);
             if level == 1 {
                 // The block's cells, near to far, each tested against its own corners'
                 // height range first.
-                let q = &self.quads[grouped(w, 1, i, j)];
+                let q = &self.quads[at];
                 for &(ci, cj, s0, s1) in &pieces[..n] {
-                    if s0 > *t_max {
-                        break;
-                    }
                     let k = 2 * cj + ci;
                     let range = q.cell_range(k);
-                    if !meets(s0, s1.min(*t_max), range) {
+                    if !meets(s0, s1, range) {
                         continue;
                     }
                     if self.cell_hit(q, 2 * i, 2 * j, k, |t, v| visit(t, v, t_max)) {
@@ -372,15 +398,23 @@ impl HeightGrid {
                 }
                 continue;
             }
-            let node = &self.nodes[level - 2][grouped(w, level, i, j)];
+            let node = self.node(level, at);
+            let first = children_first(w, level, i, j);
             for &(ci, cj, s0, s1) in pieces[..n].iter().rev() {
-                if !meets(s0, s1, f64_range(node.ranges[2 * cj + ci])) {
+                let k = 2 * cj + ci;
+                if !meets(s0, s1, f64_range(node.ranges[k])) {
                     continue;
                 }
                 let (ni, nj) = (2 * i + ci, 2 * j + cj);
-                if let Some(farther) =
-                    next.replace(((level - 1) as u8, ni as u32, nj as u32, s0, s1))
-                {
+                let child = (
+                    (level - 1) as u8,
+                    ni as u32,
+                    nj as u32,
+                    (first + k) as u32,
+                    s0,
+                    s1,
+                );
+                if let Some(farther) = next.replace(child) {
                     stack[sp].write(farther);
                     sp += 1;
                 }
@@ -434,17 +468,24 @@ impl HeightGrid {
     /// block's own record was asked for with its siblings a level ago.
     #[inline(always)]
     fn prefetch_children(&self, level: usize, i: usize, j: usize) {
-        let first = grouped(&self.widths, level - 1, 2 * i, 2 * j);
+        let first = children_first(&self.widths, level, i, j);
         if level == 2 {
             for q in &self.quads[first..first + 4] {
                 prefetch(q);
                 prefetch(&q.tris);
             }
         } else if level > 2 {
-            let group = &self.nodes[level - 3][first..first + 4];
+            let group = &self.nodes[self.starts[(level - 1) % LEVELS] + first..][..4];
             prefetch(&group[0]);
             prefetch(&group[2]);
         }
+    }
+
+    /// The node of level `level` (2 up) at `index` in its level.
+    #[inline(always)]
+    fn node(&self, level: usize, index: usize) -> &Node {
+        // The mask changes no level (see `grouped`).
+        &self.nodes[self.starts[level % LEVELS] + index]
     }
 }
 

@@ -131,7 +131,7 @@ impl HeightGrid {
             inv_z: [0.0; PACKET],
             e: [0.0; PACKET],
         };
-        let top = self.nodes.len() + 1;
+        let top = self.top;
         let mut root = Block {
             level: top as u8,
             i: 0,
@@ -201,7 +201,7 @@ impl HeightGrid {
                 }
                 continue;
             }
-            let node = &self.nodes[level - 2][grouped(&self.widths, level, i, j)];
+            let node = self.node(level, grouped(&self.widths, level, i, j));
             split.ranges = node.ranges.map(|(lo, hi)| (f64::from(lo), f64::from(hi)));
             children(&lanes, block, &split, &mut spans);
             let (level, i, j) = (block.level - 1, 2 * block.i, 2 * block.j);
