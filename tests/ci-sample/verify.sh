@@ -5,7 +5,6 @@
 # Run from the project's root; TEXFRAC names the texfrac binary (default: on PATH).
 set -eu
 TEXFRAC=${TEXFRAC:-texfrac}
-mkdir -p target/texfrac-verify
 "$TEXFRAC" verify scenes --povray --mitsuba \
   --baseline baseline \
   --report target/texfrac-verify \

@@ -63,9 +63,7 @@ pub(crate) fn verify_embree(
     let write = |name: &str, text: &str| {
         let path = dir.join(name);
         texfrac_framebuffer::write_bytes_atomically(&path, text.as_bytes())
-            .map_err(|e| failed(e.to_string()))?;
-        note(&format!("wrote {}", path.display()));
-        Ok::<(), Failure>(())
+            .map_err(|e| failed(e.to_string()))
     };
     write("report.json", &json)?;
     write("report.html", &to_html(&report))?;

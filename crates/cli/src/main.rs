@@ -6,6 +6,7 @@
 //! once and nothing is written; outputs are only ever replaced whole).
 
 mod embree;
+mod report_dir;
 mod verify;
 
 use std::io::{IsTerminal, Write as _};
@@ -32,8 +33,14 @@ static QUIET: AtomicBool = AtomicBool::new(false);
 /// A line for stderr about what was done (silenced by `--quiet`).
 fn note(line: &str) {
     if !QUIET.load(Ordering::Relaxed) {
-        eprintln!("{line}");
+        say(line);
     }
+}
+
+/// Writes `line` to stderr. A closed stderr (`texfrac render ... 2>&1 | head -1`) is not
+/// a reason to stop: the command goes on to write its files and exits as it would have.
+fn say(line: &str) {
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
 }
 
 /// Writes `text` to stdout. A reader that stopped reading (`texfrac scene x | head`) is
@@ -393,7 +400,9 @@ fn main() -> ExitCode {
         INTERRUPTED.cancel();
     });
     if let Err(e) = handler {
-        eprintln!("texfrac: warning: Ctrl-C will not stop renders cleanly: {e}");
+        say(&format!(
+            "texfrac: warning: Ctrl-C will not stop renders cleanly: {e}"
+        ));
     }
     let result = match cli.command {
         Command::Figures {
@@ -512,7 +521,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("texfrac: error: {}", f.message);
+            say(&format!("texfrac: error: {}", f.message));
             ExitCode::from(f.code)
         }
     }
@@ -536,9 +545,10 @@ fn print_scene(name: Option<&str>) -> Result<(), Failure> {
     };
     match name {
         None => {
+            let width = FIGURES.iter().map(|f| f.name.len()).max().unwrap_or(0);
             let list: String = FIGURES
                 .iter()
-                .map(|f| format!("{:<12} {}\n", f.name, f.caption))
+                .map(|f| format!("{:<width$}  {}\n", f.name, f.caption))
                 .collect();
             print_out(&list)
         }
@@ -924,6 +934,21 @@ fn terrain_tiles(
     out: &Path,
 ) -> Result<(), Failure> {
     use texfrac_scene::tiles::{TileError, TileSetSpec, write_tile_set};
+    // A file's extension: the user meant one file, which a tile set is not.
+    const FILE_EXTENSIONS: &[&str] = &[
+        "png", "exr", "tif", "tiff", "glb", "gltf", "obj", "ply", "json", "toml",
+    ];
+    if let Some(ext) = out
+        .extension()
+        .filter(|e| FILE_EXTENSIONS.contains(&e.to_string_lossy().to_lowercase().as_str()))
+    {
+        return Err(bad_input(format!(
+            "--out: with --tile, {} names the folder of the tile set, so it takes no file \
+             extension (`.{}`); choose the tiles' format with --format",
+            out.display(),
+            ext.to_string_lossy()
+        )));
+    }
     let format = a
         .format
         .parse()
@@ -988,10 +1013,15 @@ fn terrain_tiles(
         report.vertices as f64 / secs / 1e6,
     ));
     if report.clamped > 0 {
-        eprintln!(
-            "texfrac: warning: {} heights fell outside the png16 range and were clamped to it (give --height-range)",
+        let remedy = if spec.height_range.is_some() {
+            "widen --height-range"
+        } else {
+            "give --height-range"
+        };
+        say(&format!(
+            "texfrac: warning: {} heights fell outside the png16 range and were clamped to it ({remedy})",
             report.clamped
-        );
+        ));
     }
     Ok(())
 }

@@ -10,6 +10,7 @@ use texfrac_crossval::{Error, Options, Report, Subject, run, scene_files};
 use texfrac_render::Step;
 use texfrac_scene::FIGURES;
 
+use crate::report_dir::Staging;
 use crate::{Failure, bad_input, failed, note, print_out};
 
 /// `texfrac verify` arguments.
@@ -49,26 +50,72 @@ pub(crate) fn verify(a: VerifyArgs, dir: &Path) -> Result<(), Failure> {
             a.rays
         )));
     }
+    if let Some(j) = &a.junit
+        && !j.extension().is_some_and(|e| e.eq_ignore_ascii_case("xml"))
+    {
+        return Err(bad_input(format!(
+            "--junit {}: expected a .xml file",
+            j.display()
+        )));
+    }
     let files = scene_files(&a.scenes).map_err(|e| bad_input(e.to_string()))?;
     let images = a.povray || a.mitsuba || a.baseline.is_some();
+    let start = Instant::now();
+    let staging = Staging::begin(dir)?;
+    let work = staging.path().to_path_buf();
     // Run everything asked for, then report every failure: the image checks own
     // DIR/report.*, so with them Embree's report goes to DIR/embree/.
     let first = if images {
-        verify_images(&a, &files, dir)
+        verify_images(&a, &files, &work).map(Some)
     } else {
-        Ok(())
+        Ok(None)
     };
     let second = if a.embree {
         let embree_dir = if images {
-            dir.join("embree")
+            work.join("embree")
         } else {
-            dir.to_path_buf()
+            work.clone()
         };
         crate::embree::verify_embree(a.quick, a.strict, a.rays, &files, &embree_dir)
     } else {
         Ok(())
     };
-    first.and(second)
+    let code = |r: Option<&Failure>| r.map(|f| f.code);
+    let interrupted =
+        [code(first.as_ref().err()), code(second.as_ref().err())].contains(&Some(130));
+    if interrupted || !staging.has_report() {
+        staging.abandon();
+    } else {
+        staging.commit()?;
+        note(&format!(
+            "wrote the report in {} in {:.1} s",
+            dir.display(),
+            start.elapsed().as_secs_f64()
+        ));
+    }
+    let image_checks = match first? {
+        Some(report) => {
+            if let Some(j) = &a.junit {
+                write_junit(j, &report, a.strict)?;
+            }
+            checks_failed("image", &report.failures)
+        }
+        None => Ok(()),
+    };
+    image_checks.and(second)
+}
+
+/// Writes `report` as JUnit XML to `path`, creating its folder.
+fn write_junit(path: &Path, report: &Report, strict: bool) -> Result<(), Failure> {
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .map_err(|e| failed(format!("--junit: cannot create {}: {e}", parent.display())))?;
+    }
+    let xml = texfrac_crossval::to_junit(report, strict);
+    texfrac_framebuffer::write_bytes_atomically(path, xml.as_bytes())
+        .map_err(|e| failed(format!("--junit {}: {e}", path.display())))?;
+    note(&format!("wrote {}", path.display()));
+    Ok(())
 }
 
 /// Exit 1 listing `failures` (of the `kind` checks), if any.
@@ -154,14 +201,10 @@ fn options(a: &VerifyArgs, files: &[PathBuf]) -> Result<Options, Failure> {
 }
 
 /// `texfrac verify --povray/--mitsuba [SCENE...]`: the scenes (default: every figure)
-/// against POV-Ray 3.7 and/or Mitsuba 3, `DIR/report.json` and `DIR/report.html`; exit 1
-/// when one falls outside its limits or got worse than the baseline.
-fn verify_images(a: &VerifyArgs, files: &[PathBuf], dir: &Path) -> Result<(), Failure> {
-    if let Some(j) = &a.junit {
-        crate::check_output(j, "xml", "--junit")?;
-    }
+/// against POV-Ray 3.7 and/or Mitsuba 3, `DIR/report.json` and `DIR/report.html`, and the
+/// report (whose failures are what got outside its limits or worse than the baseline).
+fn verify_images(a: &VerifyArgs, files: &[PathBuf], dir: &Path) -> Result<Report, Failure> {
     let o = options(a, files)?;
-    let start = Instant::now();
     let (bar, progress) = step_reporter("verify");
     let report = run(&o, dir, &progress).map_err(|e| match e {
         Error::Missing(_) | Error::Scene(_) | Error::Baseline(_) | Error::Figure(_) => {
@@ -172,26 +215,12 @@ fn verify_images(a: &VerifyArgs, files: &[PathBuf], dir: &Path) -> Result<(), Fa
     bar.finish_and_clear();
     let report = report?;
     print_out(&summary(&report))?;
-    if let Some(j) = &a.junit {
-        texfrac_framebuffer::write_bytes_atomically(
-            j,
-            texfrac_crossval::to_junit(&report, a.strict).as_bytes(),
-        )
-        .map_err(|e| failed(e.to_string()))?;
-        note(&format!("wrote {}", j.display()));
-    }
     if a.update_baseline
         && let Some(b) = &a.baseline
     {
         note(&format!("wrote the baseline in {}", b.display()));
     }
-    note(&format!(
-        "wrote {} and {} in {:.1} s",
-        dir.join("report.json").display(),
-        dir.join("report.html").display(),
-        start.elapsed().as_secs_f64()
-    ));
-    checks_failed("image", &report.failures)
+    Ok(report)
 }
 
 /// One line a case (and one a thing not compared), for stdout.
@@ -224,6 +253,9 @@ fn summary(report: &Report) -> String {
         }
         out += &line;
         out.push('\n');
+        for g in f.baseline.iter().flat_map(|b| &b.regressions) {
+            out += &format!("{:<17} baseline: {g}\n", "");
+        }
         for n in &f.not_compared {
             out += &format!("{:<17} {n}\n", "");
         }

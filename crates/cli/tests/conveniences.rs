@@ -9,6 +9,7 @@ use std::process::{Command, Output, Stdio};
 
 mod common;
 use common::files_in;
+use texfrac_framebuffer::Rgb8Image;
 
 fn texfrac(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_texfrac"))
@@ -201,7 +202,16 @@ fn verify_holds_scene_files_against_a_baseline_and_writes_junit() {
     .unwrap();
     let o = run(&["--junit", "j.xml"]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("baseline: 4 regressions"));
+    // The edit makes the baseline stale, changes texfrac's render and worsens four checks:
+    // each is a line on stdout.
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("baseline: 6 regressions"), "{stdout}");
+    assert!(
+        stdout.contains(
+            "baseline: stale baseline: changed since the baseline was written: quadrics.toml"
+        ) && stdout.contains("baseline: texfrac's render differs from the stored one in "),
+        "{stdout}"
+    );
     assert!(
         stderr(&o).contains("quadrics: mitsuba_depth_p99 = "),
         "{}",
@@ -209,9 +219,243 @@ fn verify_holds_scene_files_against_a_baseline_and_writes_junit() {
     );
     let junit = std::fs::read_to_string(elsewhere.join("j.xml")).unwrap();
     assert!(
-        junit.contains("failures=\"4\"") && junit.contains("<failure"),
+        junit.contains("failures=\"6\"") && junit.contains("<failure"),
         "{junit}"
     );
     let report = std::fs::read_to_string(elsewhere.join("out/report.json")).unwrap();
     assert!(report.contains("\"regressions\""));
+}
+
+/// A project folder with the quadrics scene and a baseline made of the stored quadrics
+/// renders (so no peer runs); returns the project's folder.
+fn project_with_baseline(tmp: &Path) -> std::path::PathBuf {
+    let project = tmp.join("project");
+    let stored = project.join("baseline/quadrics");
+    std::fs::create_dir_all(&stored).unwrap();
+    std::fs::create_dir_all(project.join("scenes")).unwrap();
+    let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reference/quadrics");
+    for (from, to) in [
+        ("povray-128.png", "povray.png"),
+        ("mitsuba-aov-128.exr", "mitsuba-aov.exr"),
+        ("mitsuba-diffuse-128.exr", "mitsuba-diffuse.exr"),
+    ] {
+        std::fs::copy(reference.join(from), stored.join(to)).unwrap();
+    }
+    std::fs::write(project.join("scenes/quadrics.toml"), QUADRICS()).unwrap();
+    let o = texfrac(
+        &[
+            "verify",
+            "scenes",
+            "--baseline",
+            "baseline",
+            "--size",
+            "128",
+            "--update-baseline",
+            "--report",
+            "target/update",
+            "--quiet",
+        ],
+        &project,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    project
+}
+
+/// A report folder holds the latest run's files only, `--junit` makes its own folder
+/// (inside the report folder, as docs/ci.md lays them out), a folder that is not a report
+/// is refused untouched, and a baseline of another size is exit 2 with both sizes.
+#[test]
+fn verify_replaces_its_report_folder_and_makes_the_junit_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let project = project_with_baseline(tmp.path());
+    let gate = |extra: &[&str]| {
+        let mut args = vec![
+            "verify",
+            "scenes",
+            "--baseline",
+            "baseline",
+            "--size",
+            "128",
+            "--quiet",
+        ];
+        args.extend(extra);
+        texfrac(&args, &project)
+    };
+    let report = [
+        "--report",
+        "target/rep",
+        "--junit",
+        "target/rep/ci/junit.xml",
+    ];
+    let o = gate(&report);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rep = project.join("target/rep");
+    assert!(rep.join("ci/junit.xml").exists() && rep.join("report.json").exists());
+    std::fs::write(rep.join("quadrics/left-over.png"), b"old").unwrap();
+    std::fs::create_dir_all(rep.join("gone-scene")).unwrap();
+    let o = gate(&report);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        files_in(&rep),
+        ["ci", "quadrics", "report.html", "report.json"]
+    );
+    assert!(!rep.join("quadrics/left-over.png").exists());
+    assert!(
+        !files_in(&project.join("target"))
+            .iter()
+            .any(|f| f.contains("staging")),
+        "{:?}",
+        files_in(&project.join("target"))
+    );
+
+    let mine = project.join("mine");
+    std::fs::create_dir_all(&mine).unwrap();
+    std::fs::write(mine.join("notes.txt"), b"keep").unwrap();
+    let o = gate(&["--report", "mine"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--report mine: holds files that are not a texfrac report"));
+    assert_eq!(files_in(&mine), ["notes.txt"]);
+
+    let o = texfrac(
+        &[
+            "verify",
+            "scenes",
+            "--baseline",
+            "baseline",
+            "--size",
+            "96",
+            "--report",
+            "target/rep",
+        ],
+        &project,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("`quadrics` is stored at 128 x 128, this run renders it at 96 x 96"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        rep.join("ci/junit.xml").exists(),
+        "a refused run replaced the report"
+    );
+}
+
+/// Runs texfrac with stdout and stderr going to pipes whose reading ends are closed
+/// before it writes anything, and returns its exit code.
+fn with_closed_pipes(args: &[&str], dir: &Path) -> Option<i32> {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_texfrac"))
+        .args(args)
+        .current_dir(dir)
+        .env_remove("TEXFRAC_PYTHON")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    drop(child.stderr.take());
+    child.wait().unwrap().code()
+}
+
+/// With stdout and stderr closed (`texfrac ... 2>&1 | head -1`), render, verify and
+/// terrain still write their files and exit as they would have.
+#[test]
+fn closed_output_pipes_change_neither_the_files_nor_the_exit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let project = project_with_baseline(tmp.path());
+    let code = with_closed_pipes(
+        &["render", "scenes/quadrics.toml", "--out", "o.png"],
+        &project,
+    );
+    assert_eq!(code, Some(0));
+    assert!(Rgb8Image::load_png(&project.join("o.png")).is_ok());
+    let verify = [
+        "verify",
+        "scenes",
+        "--baseline",
+        "baseline",
+        "--size",
+        "128",
+        "--report",
+        "rep",
+        "--junit",
+        "rep/junit.xml",
+    ];
+    assert_eq!(with_closed_pipes(&verify, &project), Some(0));
+    assert!(project.join("rep/report.json").exists() && project.join("rep/junit.xml").exists());
+    // A regression is still exit 1, its report still written.
+    std::fs::write(
+        project.join("scenes/quadrics.toml"),
+        QUADRICS().replacen("radius = 1.0\n", "radius = 1.001\n", 1),
+    )
+    .unwrap();
+    std::fs::remove_dir_all(project.join("rep")).unwrap();
+    assert_eq!(with_closed_pipes(&verify, &project), Some(1));
+    assert!(project.join("rep/report.json").exists() && project.join("rep/junit.xml").exists());
+    let terrain = [
+        "terrain", "--h", "0.8", "--levels", "5", "--seed", "1", "--out", "t.obj",
+    ];
+    assert_eq!(with_closed_pipes(&terrain, &project), Some(0));
+    let tiles = [
+        "terrain", "--h", "0.8", "--levels", "5", "--seed", "1", "--tile", "16", "--out", "tiles",
+    ];
+    assert_eq!(with_closed_pipes(&tiles, &project), Some(0));
+    assert!(project.join("t.obj").exists() && project.join("tiles/tiles.json").exists());
+}
+
+/// A scene one exporter refuses (a tile set, for Mitsuba) is "not compared" for that peer,
+/// in the report, on stdout and as `<skipped>` in JUnit, and the run writes everything;
+/// with `--strict` it fails. Where Mitsuba is not installed, exit 2 says so.
+#[test]
+fn a_scene_one_peer_refuses_is_not_compared_there() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let o = texfrac(
+        &[
+            "terrain", "--h", "0.8", "--levels", "5", "--seed", "1", "--tile", "16", "--out",
+            "tiles", "--quiet",
+        ],
+        dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::write(
+        dir.join("land.toml"),
+        "[camera]\neye = [0.5, 1.5, 2.0]\nlook_at = [0.5, 0.0, 0.5]\nfov_deg = 40.0\n\
+         [render]\nwidth = 32\nheight = 32\n\
+         [[light]]\ntype = \"directional\"\ndirection = [-0.6, -0.8, -0.3]\n\
+         [[object]]\nname = \"land\"\nshape = \"terrain\"\ntiles = \"tiles\"\n",
+    )
+    .unwrap();
+    let run = |strict: bool| {
+        let mut args = vec![
+            "verify",
+            "land.toml",
+            "--mitsuba",
+            "--report",
+            "rep",
+            "--junit",
+            "rep/junit.xml",
+        ];
+        if strict {
+            args.push("--strict");
+        }
+        texfrac(&args, dir)
+    };
+    let o = run(false);
+    if o.status.code() == Some(2) && stderr(&o).contains("texfrac: error: Mitsuba: ") {
+        eprintln!("Mitsuba is not installed here: {}", stderr(&o));
+        return;
+    }
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("Mitsuba: not compared: "), "{stdout}");
+    let junit = std::fs::read_to_string(dir.join("rep/junit.xml")).unwrap();
+    assert!(
+        junit.contains("<skipped message=\"Mitsuba: not compared"),
+        "{junit}"
+    );
+    assert!(dir.join("rep/report.html").exists() && dir.join("rep/land/texfrac.png").exists());
+    let o = run(true);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("(--strict)"), "{}", stderr(&o));
 }

@@ -23,8 +23,19 @@ use texfrac_framebuffer::{ExrChannels, Rgb8Image, read_exr_channels, write_exr_c
 use crate::limits::Check;
 use crate::run::{Error, Report, io, write_png, write_text};
 
-/// The version of the baseline format written and read.
-pub const BASELINE_FORMAT: u32 = 1;
+/// The version of the baseline format written. Format 1 (without [`InputHash`]es) is
+/// still read: its scene-file cases are reported as stale until written again.
+pub const BASELINE_FORMAT: u32 = 2;
+
+/// The oldest baseline format read.
+const OLDEST_FORMAT: u32 = 1;
+
+/// The largest fraction of texfrac's pixels that may differ (in any channel, by any
+/// amount) from its stored render before the case is a regression: texfrac's renders are
+/// deterministic, so on one machine a rerun changes none; this allows for another
+/// platform's rounding in a few edge pixels (8 of 128 x 128), and a changed colour,
+/// texture or shape changes thousands.
+pub const TEXFRAC_CHANGED_TOLERANCE: f64 = 0.0005;
 
 /// How much worse than its baseline a check may get, `(name, absolute, relative)`: worse
 /// means lower by more than `absolute` for the PSNR, higher by more than `absolute +
@@ -65,6 +76,37 @@ pub struct BaselineCase {
     pub height: u32,
     /// Every check's value (`None` where it was not a number).
     pub checks: Vec<BaselineValue>,
+    /// The scene file's and its inputs' hashes (none for built-in figures).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub inputs: Vec<InputHash>,
+}
+
+/// A file a scene was read from, and its SHA-256.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct InputHash {
+    /// Its path relative to the scene file's folder, `/`-separated.
+    pub path: String,
+    /// Its SHA-256, in hex (as `sha256sum` prints it).
+    pub sha256: String,
+}
+
+/// The hashes of `scene_file` and of `inputs` (paths as the scene loader resolved them:
+/// [`texfrac_scene::Scene::inputs`]), in that order.
+pub fn input_hashes(scene_file: &Path, inputs: &[PathBuf]) -> Result<Vec<InputHash>, Error> {
+    use sha2::Digest as _;
+    let folder = scene_file.parent().unwrap_or(Path::new(""));
+    std::iter::once(scene_file)
+        .chain(inputs.iter().map(PathBuf::as_path))
+        .map(|p| {
+            let bytes = std::fs::read(p).map_err(|e| Error::Io(format!("{}: {e}", p.display())))?;
+            let digest = sha2::Sha256::digest(&bytes);
+            let rel = p.strip_prefix(folder).unwrap_or(p);
+            Ok(InputHash {
+                path: rel.to_string_lossy().replace('\\', "/"),
+                sha256: digest.iter().map(|b| format!("{b:02x}")).collect(),
+            })
+        })
+        .collect()
 }
 
 /// One stored check value.
@@ -104,10 +146,10 @@ pub fn read(dir: &Path, updating: bool) -> Result<Baseline, Error> {
         Ok(text) => {
             let f: BaselineFile = serde_json::from_str(&text)
                 .map_err(|e| Error::Baseline(format!("{}: {e}", path.display())))?;
-            if f.format != BASELINE_FORMAT {
+            if !(OLDEST_FORMAT..=BASELINE_FORMAT).contains(&f.format) {
                 return Err(Error::Baseline(format!(
-                    "{}: format {}, this texfrac reads {BASELINE_FORMAT}: write it again with \
-                     --update-baseline",
+                    "{}: format {}, this texfrac reads {OLDEST_FORMAT} to {BASELINE_FORMAT}: \
+                     write it again with --update-baseline",
                     path.display(),
                     f.format
                 )));
@@ -130,6 +172,11 @@ pub fn read(dir: &Path, updating: bool) -> Result<Baseline, Error> {
 }
 
 impl Baseline {
+    /// Its `baseline.json`.
+    pub fn path(&self) -> PathBuf {
+        self.dir.join("baseline.json")
+    }
+
     /// What the baseline holds for case `name`.
     pub fn case(&self, name: &str) -> Result<Stored, Error> {
         let entry = self
@@ -170,10 +217,57 @@ impl Baseline {
 /// A case held against its baseline.
 #[derive(Clone, Debug, Serialize)]
 pub struct BaselineComparison {
-    /// Checks worse than the baseline by more than their tolerance, as text.
+    /// What got worse than the baseline by more than its tolerance, as text: a stale
+    /// baseline, texfrac's render changed, each check worse than stored.
     pub regressions: Vec<String>,
     /// Pixels of texfrac's render that differ from the stored one (any channel).
     pub texfrac_changed_pixels: Option<u64>,
+    /// Whether the scene file or one of its inputs changed since the baseline was written.
+    pub stale: bool,
+}
+
+/// What a case is held against its baseline with, besides its checks.
+pub struct Fresh<'a> {
+    /// texfrac's render, linear 8-bit.
+    pub render: &'a Rgb8Image,
+    /// The hashes of the scene file and its inputs ([`input_hashes`]).
+    pub inputs: &'a [InputHash],
+    /// The command that writes this case's baseline again.
+    pub refresh: &'a str,
+}
+
+/// Why `stored` no longer describes a scene whose files hash to `now`, if it does not.
+fn staleness(stored: &[InputHash], now: &[InputHash]) -> Option<String> {
+    if stored == now {
+        return None;
+    }
+    if stored.is_empty() {
+        return Some(
+            "the baseline holds no hashes of the scene's files (written by an older texfrac)"
+                .into(),
+        );
+    }
+    let changed: Vec<String> = now
+        .iter()
+        .filter(|n| !stored.contains(n))
+        .map(|n| match stored.iter().find(|s| s.path == n.path) {
+            Some(s) => format!(
+                "{} (sha256 {:.12} then, {:.12} now)",
+                n.path, s.sha256, n.sha256
+            ),
+            None => format!("{} (new)", n.path),
+        })
+        .chain(
+            stored
+                .iter()
+                .filter(|s| !now.iter().any(|n| n.path == s.path))
+                .map(|s| format!("{} (no longer read)", s.path)),
+        )
+        .collect();
+    Some(format!(
+        "changed since the baseline was written: {}",
+        changed.join(", ")
+    ))
 }
 
 fn stored_value(c: &Check) -> Option<f64> {
@@ -185,10 +279,34 @@ fn stored_value(c: &Check) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
-/// `checks` and texfrac's render `ours` against the stored case.
-pub fn compare(stored: &Stored, checks: &[Check], ours: &Rgb8Image) -> BaselineComparison {
+/// `checks` and the `fresh` render and inputs against the stored case.
+pub fn compare(stored: &Stored, checks: &[Check], fresh: &Fresh<'_>) -> BaselineComparison {
     let base = stored.checks.as_ref().expect("compared only when stored");
     let mut regressions = Vec::new();
+    let stale = staleness(&base.inputs, fresh.inputs);
+    if let Some(why) = &stale {
+        regressions.push(format!(
+            "stale baseline: {why}; if the change is meant, write the baseline again: {}",
+            fresh.refresh
+        ));
+    }
+    let texfrac_changed_pixels = stored
+        .texfrac
+        .as_ref()
+        .map(|t| changed_pixels(t, fresh.render));
+    let pixels = u64::from(fresh.render.width()) * u64::from(fresh.render.height());
+    match texfrac_changed_pixels {
+        Some(n) if n as f64 > TEXFRAC_CHANGED_TOLERANCE * pixels as f64 => {
+            regressions.push(format!(
+                "texfrac's render differs from the stored one in {n} of {pixels} pixels \
+                 ({:.2}%, tolerance {}%)",
+                100.0 * n as f64 / pixels as f64,
+                100.0 * TEXFRAC_CHANGED_TOLERANCE
+            ));
+        }
+        Some(_) => {}
+        None => regressions.push("texfrac's render is missing from the baseline".into()),
+    }
     for c in checks {
         let Some(b) = base.checks.iter().find(|b| b.name == c.name) else {
             regressions.push(format!("{}: not in the baseline", c.name));
@@ -219,10 +337,10 @@ pub fn compare(stored: &Stored, checks: &[Check], ours: &Rgb8Image) -> BaselineC
             ));
         }
     }
-    let texfrac_changed_pixels = stored.texfrac.as_ref().map(|t| changed_pixels(t, ours));
     BaselineComparison {
         regressions,
         texfrac_changed_pixels,
+        stale: stale.is_some(),
     }
 }
 
@@ -277,7 +395,8 @@ fn measures_as_stored(stored: &BaselineCase, fresh: &BaselineCase) -> bool {
 
 /// Writes `report`'s cases as the baseline in `stored`'s folder (read by [`read`] before
 /// the run, with `updating`), reading the images of the run from `run_dir/NAME/`; peers
-/// not run live keep their stored images.
+/// not run live keep their stored images, and cases the run did not cover keep their
+/// entries.
 ///
 /// A case whose texfrac render is the stored one pixel for pixel and whose values all
 /// measure as stored (within [`BASELINE_TOLERANCES`], better or worse) keeps its stored
@@ -302,6 +421,7 @@ pub fn write(stored: &Baseline, run_dir: &Path, report: &Report) -> Result<(), E
                     value: stored_value(k),
                 })
                 .collect(),
+            inputs: c.inputs.clone(),
         };
         let kept = stored
             .file
@@ -311,7 +431,11 @@ pub fn write(stored: &Baseline, run_dir: &Path, report: &Report) -> Result<(), E
             && measures_as_stored(s, &fresh)
             && same_render(&from.join("texfrac-linear.png"), &to.join("texfrac.png"))
         {
-            cases.push(s.clone());
+            // The measures and images stay, the hashes are the files' now.
+            cases.push(BaselineCase {
+                inputs: fresh.inputs,
+                ..s.clone()
+            });
             continue;
         }
         std::fs::create_dir_all(&to).map_err(io)?;
@@ -335,9 +459,26 @@ pub fn write(stored: &Baseline, run_dir: &Path, report: &Report) -> Result<(), E
         }
         cases.push(fresh);
     }
+    // Cases the run did not cover keep their entries (and folders), so that one scene's
+    // entry can be written again alone.
+    let mut merged: Vec<BaselineCase> = stored.file.as_ref().map_or(Vec::new(), |f| {
+        f.cases
+            .iter()
+            .map(|old| match cases.iter().position(|c| c.name == old.name) {
+                Some(k) => cases[k].clone(),
+                None => old.clone(),
+            })
+            .collect()
+    });
+    merged.extend(cases.into_iter().filter(|c| {
+        !stored
+            .file
+            .as_ref()
+            .is_some_and(|f| f.cases.iter().any(|o| o.name == c.name))
+    }));
     let file = BaselineFile {
         format: BASELINE_FORMAT,
-        cases,
+        cases: merged,
     };
     let json = serde_json::to_string_pretty(&file).map_err(io)? + "\n";
     write_text(&dir.join("baseline.json"), &json)

@@ -7,7 +7,7 @@ use std::process::Command;
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
-use texfrac_export::{MitsubaMode, MitsubaOptions, to_mitsuba};
+use texfrac_export::{ExportError, MitsubaMode, MitsubaOptions, Refusal, to_mitsuba};
 use texfrac_framebuffer::ExrChannels;
 use texfrac_geometry::Hit;
 use texfrac_render::SceneWorld;
@@ -183,36 +183,49 @@ pub(crate) struct MitsubaRun {
     pub spp: u32,
 }
 
+/// Mitsuba's AOV channels, its diffuse channels summed over the lights, and its run time
+/// in seconds.
+type MitsubaImages = (ExrChannels, ExrChannels, f64);
+
 /// Exports `scene` for Mitsuba into `dir` (the AOV scene, and the diffuse scene lit by
 /// each light alone, see [`texfrac_export::MitsubaExport::lit_by`]), renders them all
 /// in one run of the driver and returns the AOV channels, the diffuse channels summed
-/// over the lights, and the run time.
+/// over the lights, and the run time; or, when the exporter cannot express part of the
+/// scene, its refusals (the scene is then not compared with Mitsuba).
 pub(crate) fn render_mitsuba(
     m: &MitsubaRun,
     scene: &Scene,
     name: &str,
     dir: &Path,
-) -> Result<(ExrChannels, ExrChannels, f64), Error> {
+) -> Result<Result<MitsubaImages, Vec<Refusal>>, Error> {
     let opt = |mode| MitsubaOptions {
         spp: m.spp,
         mode,
         ..MitsubaOptions::default()
     };
+    let export = |mode| match to_mitsuba(scene, &opt(mode)) {
+        Ok(e) => Ok(Ok(e)),
+        Err(ExportError::Unsupported(refusals)) => Ok(Err(refusals)),
+        Err(e) => Err(Error::Figure(format!("{name}: {e}"))),
+    };
+    let aov = match export(MitsubaMode::Aov)? {
+        Ok(e) => e,
+        Err(refusals) => return Ok(Err(refusals)),
+    };
     let mut jobs: Vec<(std::path::PathBuf, std::path::PathBuf)> = Vec::new();
     let aov_dir = dir.join("mitsuba-aov");
     std::fs::create_dir_all(&aov_dir).map_err(io)?;
     let xml = aov_dir.join("scene.xml");
-    to_mitsuba(scene, &opt(MitsubaMode::Aov))
-        .map_err(|e| Error::Figure(e.to_string()))?
-        .write(&xml)
-        .map_err(io)?;
+    aov.write(&xml).map_err(io)?;
     jobs.push((xml, dir.join("mitsuba-aov.exr")));
     // The diffuse scene with every light, its meshes and bitmaps made once; then a scene
     // file a light beside it, reading the same side files.
     let diffuse_dir = dir.join("mitsuba-diffuse");
     std::fs::create_dir_all(&diffuse_dir).map_err(io)?;
-    let diffuse =
-        to_mitsuba(scene, &opt(MitsubaMode::Diffuse)).map_err(|e| Error::Figure(e.to_string()))?;
+    let diffuse = match export(MitsubaMode::Diffuse)? {
+        Ok(e) => e,
+        Err(refusals) => return Ok(Err(refusals)),
+    };
     diffuse.write(&diffuse_dir.join("scene.xml")).map_err(io)?;
     for i in 0..scene.lights.len() {
         let text = diffuse.lit_by(i).expect("an emitter a light");
@@ -267,7 +280,7 @@ pub(crate) fn render_mitsuba(
         &[("R", plane("R")), ("G", plane("G")), ("B", plane("B"))],
     )
     .map_err(io)?;
-    Ok((aov, diffuse, seconds))
+    Ok(Ok((aov, diffuse, seconds)))
 }
 
 /// Mitsuba's AOV and diffuse renders (EXR channels) of `scene` against texfrac's render

@@ -66,9 +66,14 @@ fn source_note(s: Option<PeerSource>) -> &'static str {
     }
 }
 
-fn img(fig: &str, file: &str, caption: &str) -> String {
+/// One of case `f`'s images, shown 256 pixels wide with the image's own aspect ratio
+/// (its size in the attributes, so the page keeps its layout while it loads).
+fn img(f: &CaseReport, file: &str, caption: &str) -> String {
     format!(
-        "<figure><img src=\"{fig}/{file}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>"
+        "<figure><img src=\"{}/{file}\" width=\"{}\" height=\"{}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>",
+        esc(&f.name),
+        f.width,
+        f.height
     )
 }
 
@@ -92,14 +97,14 @@ fn figure(f: &CaseReport) -> String {
     let _ = write!(
         s,
         "<div class=row>{}{}{}</div>",
-        img(&f.name, "texfrac.png", "texfrac"),
+        img(f, "texfrac.png", "texfrac"),
         if f.povray.is_some() {
-            img(&f.name, "povray.png", "POV-Ray 3.7")
+            img(f, "povray.png", "POV-Ray 3.7")
         } else {
             String::new()
         },
         if f.mitsuba.is_some() {
-            img(&f.name, "mitsuba-diffuse.png", "Mitsuba 3 (diffuse only)")
+            img(f, "mitsuba-diffuse.png", "Mitsuba 3 (diffuse only)")
         } else {
             String::new()
         }
@@ -113,8 +118,8 @@ fn figure(f: &CaseReport) -> String {
              codes (largest {}), FLIP mean {:.4}; {} silhouette pixels apart ({:.1}% of them over \
              8 codes). POV-Ray took {:.1} s.</p>",
             source_note(f.povray_source),
-            img(&f.name, "povray-diff.png", "|difference| &times; 8"),
-            img(&f.name, "povray-flip.png", "FLIP error"),
+            img(f, "povray-diff.png", "|difference| &times; 8"),
+            img(f, "povray-flip.png", "FLIP error"),
             db(st.psnr_db),
             st.pixels,
             db(st.psnr_all_db),
@@ -139,13 +144,9 @@ fn figure(f: &CaseReport) -> String {
              <tr><td>diffuse render, |difference| / peak</td><td>{} (PSNR {}, {:.3}% over 3%)</td></tr></table>\
              <p>Mitsuba took {:.1} s for its renders (the AOVs, and the diffuse render one light at a time, summed).</p>",
             source_note(f.mitsuba_source),
-            img(&f.name, "texfrac-diffuse.png", "texfrac, diffuse 1/r&sup2;"),
-            img(&f.name, "mitsuba-diffuse.png", "Mitsuba 3, diffuse"),
-            img(
-                &f.name,
-                "mitsuba-diffuse-diff.png",
-                "|difference| &times; 8"
-            ),
+            img(f, "texfrac-diffuse.png", "texfrac, diffuse 1/r&sup2;"),
+            img(f, "mitsuba-diffuse.png", "Mitsuba 3, diffuse"),
+            img(f, "mitsuba-diffuse-diff.png", "|difference| &times; 8"),
             pct(&m.depth_rel, 1.0, ""),
             pct(&m.position_rel, 1.0, ""),
             pct(&m.normal_deg, 1.0, ""),
@@ -190,7 +191,7 @@ pub fn to_html(r: &Report) -> String {
         "<!doctype html><html lang=en><meta charset=utf-8><title>texfrac cross-validation</title>\
          <style>body{font:14px/1.45 system-ui,sans-serif;margin:2em;max-width:1100px;color:#222}\
          .row{display:flex;gap:10px;flex-wrap:wrap}figure{margin:0}\
-         img{width:256px;height:256px;image-rendering:pixelated;background:#000}\
+         img{width:256px;height:auto;image-rendering:pixelated;background:#000}\
          figcaption{text-align:center;font-size:12px;color:#555}\
          table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #ccc;padding:2px 8px;text-align:left}\
          tr.ok td:last-child{color:#070}tr.bad td{background:#fdd}tr.bad td:last-child{color:#a00;font-weight:bold}\

@@ -10,7 +10,7 @@ use texfrac_scene::{FIGURES, Scene, SceneError};
 
 use texfrac_report::Percentiles;
 
-use crate::baseline::{self, BaselineComparison, Stored};
+use crate::baseline::{self, BaselineComparison, Fresh, InputHash, Stored};
 use crate::compare::{DiffuseStats, ImageStats, silhouettes, to_srgb};
 use crate::limits::{Check, Limit, figure_limits, judge, scene_limits, threshold};
 use crate::mitsuba::{MitsubaRun, compare_mitsuba, render_mitsuba};
@@ -179,6 +179,9 @@ pub struct CaseReport {
     pub not_compared: Vec<String>,
     /// The comparison with the baseline, when one was given.
     pub baseline: Option<BaselineComparison>,
+    /// The hashes of the scene file and of the files it reads (none for figures).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub inputs: Vec<InputHash>,
 }
 
 impl CaseReport {
@@ -224,6 +227,7 @@ struct Case {
     caption: String,
     scene: Scene,
     limits: Vec<Limit>,
+    inputs: Vec<InputHash>,
 }
 
 /// Built-in figure `name` at `size` x `size`, `spp` samples a pixel, its own renderer,
@@ -303,6 +307,7 @@ fn cases(o: &Options) -> Result<Vec<Case>, Error> {
                     limits: figure_limits(t, size),
                     source: None,
                     name,
+                    inputs: Vec::new(),
                 }
             }
             Subject::File(path) => {
@@ -320,6 +325,7 @@ fn cases(o: &Options) -> Result<Vec<Case>, Error> {
                     source: Some(path.display().to_string()),
                     caption: path.display().to_string(),
                     limits: scene_limits(&scene),
+                    inputs: baseline::input_hashes(&path, &scene.inputs)?,
                     scene: scene.point_sampled(),
                 }
             }
@@ -417,10 +423,17 @@ pub fn run(o: &Options, dir: &Path, progress: Progress<'_>) -> Result<Report, Er
     } else {
         None
     };
+    let stored_cases = match &stored {
+        Some(b) => cases
+            .iter()
+            .map(|c| stored_at_size(b, c).map(Some))
+            .collect::<Result<Vec<_>, _>>()?,
+        None => vec![None; cases.len()],
+    };
     let mut reports = Vec::new();
-    for case in &cases {
-        let stored_case = stored.as_ref().map(|s| s.case(&case.name)).transpose()?;
-        let r = verify_case(case, &peers, stored_case.as_ref(), dir, &step)?;
+    for (case, stored_case) in cases.iter().zip(&stored_cases) {
+        let refresh = refresh_command(o, case);
+        let r = verify_case(case, &peers, stored_case.as_ref(), &refresh, dir, &step)?;
         for c in r.checks.iter().filter(|c| !c.passed) {
             failures.push(format!(
                 "{}: {} = {:.4e}, limit {} {:.4e} ({})",
@@ -461,11 +474,53 @@ pub fn run(o: &Options, dir: &Path, progress: Progress<'_>) -> Result<Report, Er
     Ok(report)
 }
 
+/// What `baseline` holds for `case`, which must be of the size the case renders at.
+fn stored_at_size(baseline: &baseline::Baseline, case: &Case) -> Result<Stored, Error> {
+    let stored = baseline.case(&case.name)?;
+    let (w, h) = (case.scene.settings.width, case.scene.settings.height);
+    if let Some(c) = &stored.checks
+        && (c.width, c.height) != (w, h)
+    {
+        return Err(Error::Baseline(format!(
+            "{}: `{}` is stored at {} x {}, this run renders it at {w} x {h}: verify at the \
+             baseline's size (--size {}) or write the baseline again with --update-baseline",
+            baseline.path().display(),
+            case.name,
+            c.width,
+            c.height,
+            c.width.max(c.height)
+        )));
+    }
+    Ok(stored)
+}
+
+/// The command line that writes `case`'s baseline again with `o`'s peers and size.
+fn refresh_command(o: &Options, case: &Case) -> String {
+    let mut cmd = String::from("texfrac verify");
+    match &case.source {
+        Some(file) => cmd += &format!(" {file}"),
+        None => cmd += &format!(" --figure {}", case.name),
+    }
+    for (on, flag) in [(o.povray, " --povray"), (o.mitsuba, " --mitsuba")] {
+        if on {
+            cmd += flag;
+        }
+    }
+    if let Some(size) = o.size {
+        cmd += &format!(" --size {size}");
+    }
+    if let Some(b) = &o.baseline {
+        cmd += &format!(" --baseline {} --update-baseline", b.display());
+    }
+    cmd
+}
+
 /// Renders, compares and judges one case into `dir/NAME/`.
 fn verify_case(
     case: &Case,
     peers: &Peers,
     stored: Option<&Stored>,
+    refresh: &str,
     dir: &Path,
     step: &dyn Fn(&str),
 ) -> Result<CaseReport, Error> {
@@ -511,8 +566,17 @@ fn verify_case(
     let mitsuba_images: Option<(ExrChannels, ExrChannels, f64, PeerSource)> = match &peers.mitsuba {
         Some(m) => {
             step(&format!("{name}: Mitsuba"));
-            let (aov, diffuse, s) = render_mitsuba(m, scene, name, &case_dir)?;
-            Some((aov, diffuse, s, PeerSource::Live))
+            match render_mitsuba(m, scene, name, &case_dir)? {
+                Ok((aov, diffuse, s)) => Some((aov, diffuse, s, PeerSource::Live)),
+                Err(refusals) => {
+                    not_compared.extend(
+                        refusals
+                            .iter()
+                            .map(|r| format!("Mitsuba: not compared: {r}")),
+                    );
+                    None
+                }
+            }
         }
         None => stored
             .and_then(|s| s.mitsuba.clone())
@@ -527,9 +591,14 @@ fn verify_case(
         None => None,
     };
     let checks = judge(&case.limits, povray.as_ref(), mitsuba.as_ref());
+    let fresh = Fresh {
+        render: &ours,
+        inputs: &case.inputs,
+        refresh,
+    };
     let baseline = stored
         .filter(|s| s.checks.is_some())
-        .map(|s| baseline::compare(s, &checks, &ours));
+        .map(|s| baseline::compare(s, &checks, &fresh));
     Ok(CaseReport {
         name: name.clone(),
         source: case.source.clone(),
@@ -544,5 +613,6 @@ fn verify_case(
         checks,
         not_compared,
         baseline,
+        inputs: case.inputs.clone(),
     })
 }

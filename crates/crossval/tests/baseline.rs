@@ -8,6 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use texfrac_crossval::{Options, Subject, run};
+use texfrac_framebuffer::Rgb8Image;
 
 fn reference(file: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -147,4 +148,161 @@ fn a_scene_missing_from_the_baseline_is_an_error() {
     .unwrap_err();
     assert!(e.to_string().contains("no baseline for `q`"), "{e}");
     assert!(e.to_string().contains("--update-baseline"), "{e}");
+}
+
+/// A baseline of the quadrics figure as scene file `q.toml` in `tmp`, with the stored
+/// quadrics renders standing in for the peers; returns the scene and baseline paths.
+fn written_baseline(tmp: &Path) -> (PathBuf, PathBuf) {
+    let base = tmp.join("baseline");
+    std::fs::create_dir_all(base.join("q")).unwrap();
+    for (from, to) in [
+        ("povray-128.png", "povray.png"),
+        ("mitsuba-aov-128.exr", "mitsuba-aov.exr"),
+        ("mitsuba-diffuse-128.exr", "mitsuba-diffuse.exr"),
+    ] {
+        std::fs::copy(reference(from), base.join("q").join(to)).unwrap();
+    }
+    let scene = tmp.join("q.toml");
+    std::fs::write(&scene, texfrac_scene::figure("quadrics").unwrap().toml).unwrap();
+    let written = run(&options(&scene, &base, true), &tmp.join("out"), &|_| {}).unwrap();
+    assert!(written.passed(), "{:?}", written.failures);
+    (scene, base)
+}
+
+/// texfrac's render changed while every check measures as stored (as when live peers
+/// render the changed scene too): a regression, named on its own.
+#[test]
+fn a_changed_texfrac_render_is_a_regression_though_the_checks_hold() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (scene, base) = written_baseline(tmp.path());
+    let stored = base.join("q/texfrac.png");
+    let img = Rgb8Image::load_png(&stored).unwrap();
+    let (w, h) = (img.width(), img.height());
+    let mut data = img.data().to_vec();
+    // A block of 24 x 24 pixels (3.5% of the image), as a changed colour would make.
+    for y in h / 2 - 12..h / 2 + 12 {
+        for x in w / 2 - 12..w / 2 + 12 {
+            data[3 * (y * w + x) as usize] ^= 0x40;
+        }
+    }
+    Rgb8Image::new(w, h, data).write_png(&stored).unwrap();
+    let r = run(
+        &options(&scene, &base, false),
+        &tmp.path().join("out"),
+        &|_| {},
+    )
+    .unwrap();
+    let case = &r.cases[0];
+    assert!(case.checks.iter().all(|c| c.passed), "{:?}", case.checks);
+    let b = case.baseline.as_ref().unwrap();
+    assert_eq!(b.texfrac_changed_pixels, Some(576));
+    assert_eq!(b.regressions.len(), 1, "{:?}", b.regressions);
+    assert!(
+        b.regressions[0].contains("differs from the stored one in 576 of 16384 pixels"),
+        "{:?}",
+        b.regressions
+    );
+    assert!(!r.passed());
+}
+
+/// A scene file edited since its baseline was written (a comment alone, which changes no
+/// pixel) makes the baseline stale, with the command that writes it again; writing it
+/// again keeps the stored values and images and records the new hash.
+#[test]
+fn an_edited_scene_makes_its_baseline_stale() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (scene, base) = written_baseline(tmp.path());
+    let mut text = std::fs::read_to_string(&scene).unwrap();
+    text.push_str("# a comment\n");
+    std::fs::write(&scene, &text).unwrap();
+    let r = run(
+        &options(&scene, &base, false),
+        &tmp.path().join("out"),
+        &|_| {},
+    )
+    .unwrap();
+    let b = r.cases[0].baseline.as_ref().unwrap();
+    assert!(b.stale && b.texfrac_changed_pixels == Some(0));
+    let refresh = format!("--baseline {} --update-baseline", base.display());
+    let why = &b.regressions[0];
+    assert!(
+        why.starts_with("stale baseline: changed since the baseline was written: q.toml (sha256 ")
+            && why.ends_with(&refresh),
+        "{why}"
+    );
+    assert!(!r.passed());
+    let images = snapshot(&base.join("q"));
+    run(
+        &options(&scene, &base, true),
+        &tmp.path().join("out"),
+        &|_| {},
+    )
+    .unwrap();
+    assert!(
+        images == snapshot(&base.join("q")),
+        "the stored images changed"
+    );
+    let r = run(
+        &options(&scene, &base, false),
+        &tmp.path().join("out"),
+        &|_| {},
+    )
+    .unwrap();
+    assert!(r.passed(), "{:?}", r.failures);
+}
+
+/// An image the scene reads is hashed with it: a changed texture makes the baseline stale.
+#[test]
+fn a_changed_input_file_makes_the_baseline_stale() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (scene, base) = written_baseline(tmp.path());
+    let tex = tmp.path().join("tex.png");
+    Rgb8Image::new(4, 4, vec![128; 48]).write_png(&tex).unwrap();
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let textured = format!(
+        "{text}\n[material.extra]\ncolor = [0.5, 0.5, 0.5]\n\n[material.extra.texture]\ntype = \"image\"\npath = \"tex.png\"\n"
+    );
+    std::fs::write(&scene, textured).unwrap();
+    run(
+        &options(&scene, &base, true),
+        &tmp.path().join("out"),
+        &|_| {},
+    )
+    .unwrap();
+    let json = std::fs::read_to_string(base.join("baseline.json")).unwrap();
+    assert!(json.contains("\"path\": \"tex.png\""), "{json}");
+    let mut red = vec![128; 48];
+    red[0] = 255;
+    Rgb8Image::new(4, 4, red).write_png(&tex).unwrap();
+    let r = run(
+        &options(&scene, &base, false),
+        &tmp.path().join("out"),
+        &|_| {},
+    )
+    .unwrap();
+    let b = r.cases[0].baseline.as_ref().unwrap();
+    assert!(b.stale, "{:?}", b.regressions);
+    assert!(
+        b.regressions[0].contains("tex.png (sha256 "),
+        "{:?}",
+        b.regressions
+    );
+}
+
+/// Held against a baseline written at another size, the run stops with the sizes named.
+#[test]
+fn a_baseline_of_another_size_is_an_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (scene, base) = written_baseline(tmp.path());
+    let o = Options {
+        size: Some(64),
+        ..options(&scene, &base, false)
+    };
+    let e = run(&o, &tmp.path().join("out"), &|_| {}).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("`q` is stored at 128 x 128, this run renders it at 64 x 64"),
+        "{e}"
+    );
+    assert!(matches!(e, texfrac_crossval::Error::Baseline(_)));
 }

@@ -634,6 +634,10 @@ pub struct Scene {
     pub objects: Vec<Object>,
     /// Cross-validation limits the file sets (its `[verify]` table).
     pub verify: Vec<VerifyLimit>,
+    /// The files the scene was built from besides its own text, in the order read: its
+    /// images, meshes and patch files, and each tile set's `tiles.json` (not its tiles,
+    /// which may be terabytes). Empty for built-in assets and scenes made in code.
+    pub inputs: Vec<std::path::PathBuf>,
 }
 
 impl Scene {

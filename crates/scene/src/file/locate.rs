@@ -57,6 +57,8 @@ pub(super) struct Ctx<'a> {
     pub(super) root: &'a Spanned<DeTable<'a>>,
     /// Directory that relative image paths are resolved against.
     pub(super) base_dir: &'a Path,
+    /// The files read so far besides the scene text (see [`crate::Scene::inputs`]).
+    pub(super) inputs: std::cell::RefCell<Vec<PathBuf>>,
 }
 
 fn table_get<'t, 'i>(t: &'t DeTable<'i>, key: &str) -> Option<&'t Spanned<DeValue<'i>>> {
@@ -294,5 +296,6 @@ pub(super) fn file_bytes(
     }
     let bytes = std::fs::read(&full)
         .map_err(|e| ctx.err(path, format!("cannot read {what} {}: {e}", full.display())))?;
+    ctx.inputs.borrow_mut().push(full.clone());
     Ok((bytes, full))
 }

@@ -38,6 +38,7 @@ pub fn parse_scene_in(text: &str, file: &str, base_dir: &Path) -> Result<Scene, 
         text,
         root: &root,
         base_dir,
+        inputs: Default::default(),
     };
     schema::check_kinds(root.get_ref()).map_err(|w| SceneError {
         file: file.to_owned(),
@@ -142,5 +143,6 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
         materials,
         objects,
         verify,
+        inputs: ctx.inputs.take(),
     })
 }

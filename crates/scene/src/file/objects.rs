@@ -396,14 +396,12 @@ fn tile_set_spec(
     }
     let full = ctx.base_dir.join(dir);
     let shape = crate::tiles::TileSetShape::open(&full, o.level, crate::tiles::DEFAULT_TILE_BUDGET)
-        .map_err(|e| {
-            let key = if matches!(e, crate::tiles::TileError::Spec { .. }) {
-                "level"
-            } else {
-                "tiles"
-            };
-            ctx.err(&op.key(key), e.to_string())
+        .map_err(|e| match e {
+            // The field is the scene's `level`, which the error names already.
+            crate::tiles::TileError::Spec { reason, .. } => ctx.err(&op.key("level"), reason),
+            e => ctx.err(&op.key("tiles"), e.to_string()),
         })?;
+    ctx.inputs.borrow_mut().push(full.join("tiles.json"));
     Ok(ShapeSpec::TileSet {
         path: dir.to_owned(),
         shape: Arc::new(shape),
