@@ -10,6 +10,9 @@ use crate::{Failure, bad_input, failed};
 pub(crate) struct Staging {
     dir: PathBuf,
     work: PathBuf,
+    /// The folders made to hold the staging folder, innermost first (removed again,
+    /// when empty, if the run writes nothing).
+    made: Vec<PathBuf>,
 }
 
 /// Files that mark a folder as a texfrac report folder (the image and Embree reports).
@@ -35,12 +38,18 @@ impl Staging {
             name.to_string_lossy(),
             std::process::id()
         ));
+        let made: Vec<PathBuf> = parent
+            .ancestors()
+            .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+            .map(Path::to_path_buf)
+            .collect();
         let _ = std::fs::remove_dir_all(&work);
         std::fs::create_dir_all(&work)
             .map_err(|e| failed(format!("--report: cannot create {}: {e}", work.display())))?;
         Ok(Staging {
             dir: dir.to_path_buf(),
             work,
+            made,
         })
     }
 
@@ -68,6 +77,9 @@ impl Staging {
     /// Removes the staging folder, leaving the report folder as it was.
     pub(crate) fn abandon(self) {
         let _ = std::fs::remove_dir_all(&self.work);
+        for folder in &self.made {
+            let _ = std::fs::remove_dir(folder);
+        }
     }
 
     fn cannot_replace(&self, e: std::io::Error) -> Failure {

@@ -61,6 +61,17 @@ fn figures_writes_every_figure_at_512() {
 #[test]
 fn scene_prints_a_file_that_renders() {
     let dir = tempfile::tempdir().unwrap();
+    // The list: every caption starts in one column, two spaces past the longest name.
+    let o = texfrac(&["scene"], dir.path());
+    let list = String::from_utf8(o.stdout).unwrap();
+    let longest = texfrac_scene::FIGURES
+        .iter()
+        .map(|f| f.name.len())
+        .max()
+        .unwrap();
+    for (line, f) in list.lines().zip(texfrac_scene::FIGURES) {
+        assert_eq!(line.find(f.caption), Some(longest + 2), "{list}");
+    }
     let o = texfrac(&["scene", "quadrics"], dir.path());
     assert!(o.status.success());
     let text = String::from_utf8(o.stdout).unwrap();

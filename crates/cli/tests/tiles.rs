@@ -132,6 +132,15 @@ fn bad_tile_flags_exit_2_and_write_nothing() {
             "{extra:?} left something"
         );
     }
+    // An output named like a file, where a tile set is a folder.
+    let o = write(dir.path(), "t.obj", &[], "2");
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("takes no file extension (`.obj`)"),
+        "{}",
+        text(&o)
+    );
+    assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none());
     std::fs::create_dir(dir.path().join("used")).unwrap();
     std::fs::write(dir.path().join("used/mine.txt"), "x").unwrap();
     let o = write(dir.path(), "used", &[], "2");
@@ -236,10 +245,11 @@ material = "m"
     let o = texfrac(&["render", "bad.toml", "--out", "c.png"], dir.path(), "2");
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(
-        text(&o).contains("level") && text(&o).contains("has levels 8, 7"),
+        text(&o).contains("object[0].level: the tile set") && text(&o).contains("has levels 8, 7"),
         "{}",
         text(&o)
     );
+    assert!(!text(&o).contains("level: level"), "{}", text(&o));
     std::fs::write(
         dir.path().join("bad2.toml"),
         scene.replace("level = 7", "h = 0.5"),
@@ -248,4 +258,17 @@ material = "m"
     let o = texfrac(&["render", "bad2.toml", "--out", "c.png"], dir.path(), "2");
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("object[0].h"), "{}", text(&o));
+}
+
+/// Heights clamped to a range the user gave: the warning says to widen it, not to give it.
+#[test]
+fn the_clamping_warning_names_the_remedy() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = write(dir.path(), "narrow", &["--height-range", "0", "0.001"], "2");
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("clamped to it (widen --height-range)"),
+        "{}",
+        text(&o)
+    );
 }

@@ -28,3 +28,11 @@ pub const MAX_MESH_BYTES: u64 = 1 << 30;
 /// Largest `levels` of a terrain in a scene (2 x 4^10 = 2.1 million triangles, about 250
 /// MiB with its BVH); `texfrac terrain` writes files up to the fractal crate's own cap.
 pub const MAX_TERRAIN_LEVELS: u32 = 10;
+
+/// Largest magnitude of a coordinate or length in a scene file. The intersection tests
+/// square lengths and multiply squares together (a cone's quadric, a discriminant), which
+/// past 1e77 overflows f64 to infinity and renders nothing; 1e50 leaves room for that.
+pub const MAX_MAGNITUDE: f64 = 1e50;
+/// Smallest positive length (a radius, an extent) in a scene file: below it the same
+/// products underflow to zero.
+pub const MIN_LENGTH: f64 = 1e-50;

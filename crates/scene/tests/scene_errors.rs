@@ -33,6 +33,27 @@ struct Case {
 const CASES: &[Case] = &[
     Case {
         figure: "quadrics",
+        from: "radius = 1.0\n",
+        to: "radius = 1e160\n",
+        field: "object[0].radius",
+        reason: "1e160 is too large to render: at most 1e50 in magnitude",
+    },
+    Case {
+        figure: "quadrics",
+        from: "radius = 1.0\n",
+        to: "radius = 1e-60\n",
+        field: "object[0].radius",
+        reason: "1e-60 is too small to render: at least 1e-50",
+    },
+    Case {
+        figure: "quadrics",
+        from: "eye = [0.0,",
+        to: "eye = [1e60,",
+        field: "camera.eye",
+        reason: "component 0: 1e60 is too large to render",
+    },
+    Case {
+        figure: "quadrics",
         from: "[camera]",
         to: "[verify]\npovray_psnr = { limit = 30.0, reason = \"x\" }\n[camera]",
         field: "verify.povray_psnr",

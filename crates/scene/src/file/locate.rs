@@ -147,10 +147,13 @@ impl Ctx<'_> {
     }
 
     pub(super) fn finite3(&self, path: &FieldPath, v: [f64; 3]) -> Result<DVec3, SceneError> {
-        match v.iter().position(|c| !c.is_finite()) {
-            Some(i) => Err(self.err(path, format!("component {i} must be finite, got {}", v[i]))),
-            None => Ok(DVec3::from_array(v)),
+        if let Some(i) = v.iter().position(|c| !c.is_finite()) {
+            return Err(self.err(path, format!("component {i} must be finite, got {}", v[i])));
         }
+        if let Some(i) = v.iter().position(|c| c.abs() > limits::MAX_MAGNITUDE) {
+            return Err(self.err(path, format!("component {i}: {}", too_large(v[i]))));
+        }
+        Ok(DVec3::from_array(v))
     }
 
     pub(super) fn nonzero3(&self, path: &FieldPath, v: [f64; 3]) -> Result<DVec3, SceneError> {
@@ -175,11 +178,23 @@ impl Ctx<'_> {
     }
 
     pub(super) fn positive(&self, path: &FieldPath, v: f64) -> Result<f64, SceneError> {
-        if v.is_finite() && v > 0.0 {
-            Ok(v)
-        } else {
-            Err(self.err(path, format!("must be positive and finite, got {v}")))
+        if !(v.is_finite() && v > 0.0) {
+            return Err(self.err(path, format!("must be positive and finite, got {v}")));
         }
+        if v > limits::MAX_MAGNITUDE {
+            return Err(self.err(path, too_large(v)));
+        }
+        if v < limits::MIN_LENGTH {
+            return Err(self.err(
+                path,
+                format!(
+                    "{v:e} is too small to render: at least {:e}, where the intersection \
+                     arithmetic's products of squared lengths still hold in f64",
+                    limits::MIN_LENGTH
+                ),
+            ));
+        }
+        Ok(v)
     }
 
     /// Two positive finite extents, as `size` keys give them.
@@ -192,11 +207,13 @@ impl Ctx<'_> {
     }
 
     pub(super) fn non_negative(&self, path: &FieldPath, v: f64) -> Result<f64, SceneError> {
-        if v.is_finite() && v >= 0.0 {
-            Ok(v)
-        } else {
-            Err(self.err(path, format!("must be non-negative and finite, got {v}")))
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(self.err(path, format!("must be non-negative and finite, got {v}")));
         }
+        if v > limits::MAX_MAGNITUDE {
+            return Err(self.err(path, too_large(v)));
+        }
+        Ok(v)
     }
 
     /// The value named `given` among `options`, or `default` when nothing is given; an
@@ -298,4 +315,13 @@ pub(super) fn file_bytes(
         .map_err(|e| ctx.err(path, format!("cannot read {what} {}: {e}", full.display())))?;
     ctx.inputs.borrow_mut().push(full.clone());
     Ok((bytes, full))
+}
+
+/// Why a magnitude past [`limits::MAX_MAGNITUDE`] is refused.
+fn too_large(v: f64) -> String {
+    format!(
+        "{v:e} is too large to render: at most {:e} in magnitude, since the intersection \
+         arithmetic squares lengths and multiplies squares, which would overflow f64",
+        limits::MAX_MAGNITUDE
+    )
 }

@@ -458,8 +458,10 @@ pub fn markdown() -> String {
          test fails when this file and the validator part. Every error names the file, \
          line, column, field and reason; unknown keys and keys of another kind are errors.\n\n\
          Units: world lengths are the scene's own; angles in keys ending `_deg` are \
-         degrees; colours are linear RGB. `texfrac scene NAME` prints a built-in figure's \
-         file, the best starting point.\n",
+         degrees; colours are linear RGB. Coordinates and lengths are at most 1e50 in \
+         magnitude and positive lengths at least 1e-50: the intersection tests multiply \
+         squared lengths, which past that overflow or underflow f64. `texfrac scene NAME` \
+         prints a built-in figure's file, the best starting point.\n",
     );
     for t in TABLES {
         let title = match t.kind {
