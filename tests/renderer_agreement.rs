@@ -29,6 +29,10 @@ struct Agreement {
     silhouette: u64,
     detail: u64,
     holes: u64,
+    /// Pixels anywhere (silhouettes included) where the two show different objects.
+    other_object: u64,
+    /// Pixels anywhere that differ by more than 8 codes in a channel.
+    over_anywhere: u64,
 }
 
 fn compare(rt: &Framebuffer, pr: &Framebuffer) -> Agreement {
@@ -41,10 +45,15 @@ fn compare(rt: &Framebuffer, pr: &Framebuffer) -> Agreement {
         silhouette: 0,
         detail: 0,
         holes: 0,
+        other_object: 0,
+        over_anywhere: 0,
     };
     for y in 0..h {
         for x in 0..w {
             let id = rt.get(x, y).id;
+            r.other_object += u64::from(pr.get(x, y).id != id);
+            let (pa, pb) = (a.pixel(x, y), b.pixel(x, y));
+            r.over_anywhere += u64::from((0..3).any(|c| pa[c].abs_diff(pb[c]) > 8));
             let edge = [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)]
                 .iter()
                 .any(|&(dx, dy)| {
@@ -66,7 +75,6 @@ fn compare(rt: &Framebuffer, pr: &Framebuffer) -> Agreement {
                 r.silhouette += 1;
                 continue;
             }
-            let (pa, pb) = (a.pixel(x, y), b.pixel(x, y));
             // Detail at the pixel's scale (texture lines, texels, shadow edges): the two
             // renderers sample it at points up to a pixel apart, so it is counted apart.
             let varies = [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)]
@@ -118,13 +126,15 @@ fn both_renderers_agree_on_every_figure() {
         let a = compare(&rt, &pr);
         let frac = a.over as f64 / a.compared.max(1) as f64;
         println!(
-            "{}: {} pixels compared, {:.3}% differ by more than 8 codes; apart: {} silhouette, {} pixel-scale detail; {} holes",
+            "{}: {} pixels compared, {:.3}% differ by more than 8 codes; apart: {} silhouette, {} pixel-scale detail; {} holes; in the whole image {} pixels show another object, {} differ by more than 8 codes",
             f.name,
             a.compared,
             100.0 * frac,
             a.silhouette,
             a.detail,
-            a.holes
+            a.holes,
+            a.other_object,
+            a.over_anywhere
         );
         if frac > 0.002 || a.holes > 0 {
             let dir = failure_dir("renderer_agreement");
