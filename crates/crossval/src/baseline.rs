@@ -24,7 +24,7 @@ use crate::limits::Check;
 use crate::run::{Error, Report, io, write_png, write_text};
 
 /// The version of the baseline format written. Format 1 (without [`InputHash`]es) is
-/// still read: its scene-file cases are reported as stale until written again.
+/// still read, and held without hashes until written again.
 pub const BASELINE_FORMAT: u32 = 2;
 
 /// The oldest baseline format read.
@@ -237,15 +237,11 @@ pub struct Fresh<'a> {
 }
 
 /// Why `stored` no longer describes a scene whose files hash to `now`, if it does not.
+/// An entry without hashes (format 1, or a built-in figure) is not stale: texfrac's
+/// stored render still catches a changed scene, and writing the entry again adds them.
 fn staleness(stored: &[InputHash], now: &[InputHash]) -> Option<String> {
-    if stored == now {
+    if stored == now || stored.is_empty() {
         return None;
-    }
-    if stored.is_empty() {
-        return Some(
-            "the baseline holds no hashes of the scene's files (written by an older texfrac)"
-                .into(),
-        );
     }
     let changed: Vec<String> = now
         .iter()

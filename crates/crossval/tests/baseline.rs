@@ -306,3 +306,36 @@ fn a_baseline_of_another_size_is_an_error() {
     );
     assert!(matches!(e, texfrac_crossval::Error::Baseline(_)));
 }
+
+/// A baseline of format 1 (no hashes) still passes an unchanged scene, and its stored
+/// render still catches a changed colour.
+#[test]
+fn a_baseline_without_hashes_is_held_by_its_stored_render() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (scene, base) = written_baseline(tmp.path());
+    let json = base.join("baseline.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    v["format"] = serde_json::json!(1);
+    v["cases"][0].as_object_mut().unwrap().remove("inputs");
+    std::fs::write(&json, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let out = tmp.path().join("out");
+    let r = run(&options(&scene, &base, false), &out, &|_| {}).unwrap();
+    assert!(r.passed(), "{:?}", r.failures);
+    let text = std::fs::read_to_string(&scene).unwrap();
+    std::fs::write(
+        &scene,
+        text.replacen("0.75, 0.08, 0.06", "0.2, 0.7, 0.3", 1),
+    )
+    .unwrap();
+    let r = run(&options(&scene, &base, false), &out, &|_| {}).unwrap();
+    let b = r.cases[0].baseline.as_ref().unwrap();
+    assert!(!b.stale);
+    assert!(
+        b.regressions
+            .iter()
+            .any(|g| g.starts_with("texfrac's render differs from the stored one")),
+        "{:?}",
+        b.regressions
+    );
+}
