@@ -1,5 +1,6 @@
 //! Every documented cap refuses an over-cap request before any work or allocation, with a
-//! message that states the cap and where to raise it; exit 2 and no output.
+//! message that states the cap and how to stay within it (and names no source file: its
+//! readers installed texfrac); exit 2 and no output.
 
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -44,54 +45,54 @@ fn over_cap_requests_are_refused_up_front() {
         (
             &["render", "q.toml", "--out", "o.png", "--width", "16385"],
             "16384",
-            "limits.rs",
+            "smaller image",
         ),
         (
             &[
                 "render", "q.toml", "--out", "o.png", "--width", "16384", "--height", "16384",
             ],
             "67108864",
-            "limits.rs",
+            "smaller image",
         ),
         (
             &["render", "q.toml", "--out", "o.png", "--spp", "4097"],
             "4096",
-            "limits.rs",
+            "fewer samples",
         ),
         (
             &["render", "deep.toml", "--out", "o.png"],
             "64",
-            "limits.rs",
+            "fewer bounces",
         ),
         (
             &["render", "many.toml", "--out", "o.png"],
             "100000",
-            "limits.rs",
+            "merge small objects",
         ),
         (
             &["render", "terrain.toml", "--out", "o.png"],
             "cap of 10",
-            "limits.rs",
+            "use fewer levels",
         ),
         (
             &["terrain", "--h", "0.5", "--levels", "13", "--out", "t.obj"],
             "12",
-            "error.rs",
+            "fewer levels",
         ),
         (
             &["fbm", "--h", "0.5", "--levels", "25", "--out", "f.csv"],
             "24",
-            "error.rs",
+            "fewer levels",
         ),
         (
             &[
                 "fbm", "--h", "0.5", "--levels", "13", "--dim", "2", "--out", "f.csv",
             ],
             "12",
-            "error.rs",
+            "fewer levels",
         ),
     ];
-    for (args, cap, raise) in cases {
+    for (args, cap, advice) in cases {
         let (code, err, took) = texfrac(args, dir.path());
         assert_eq!(code, Some(2), "{args:?}: {err}");
         assert!(
@@ -99,8 +100,12 @@ fn over_cap_requests_are_refused_up_front() {
             "{args:?} does not state the cap {cap}: {err}"
         );
         assert!(
-            err.contains(raise),
-            "{args:?} does not say where to raise it: {err}"
+            err.contains(advice),
+            "{args:?} does not say how to stay within the cap: {err}"
+        );
+        assert!(
+            !err.contains(".rs") && !err.contains("crates/"),
+            "{args:?} names a source file: {err}"
         );
         println!("{args:?}: refused in {took:?}");
         for out in ["o.png", "t.obj", "f.csv"] {

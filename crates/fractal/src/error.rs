@@ -23,9 +23,7 @@ pub enum FractalError {
     #[error("sigma must be finite and not negative, got {0}")]
     Sigma(f64),
     /// Too many levels.
-    #[error(
-        "levels must be between 1 and {max}, got {got} (a cap on memory, checked before allocating: raise MAX_TRACE_LEVELS, MAX_GRID_LEVELS or MAX_TERRAIN_LEVELS in crates/fractal/src/error.rs)"
-    )]
+    #[error("levels must be between 1 and {max}, got {got} {}", levels_advice(*max))]
     Levels {
         /// Requested.
         got: u32,
@@ -62,6 +60,19 @@ pub enum FractalError {
     /// A dimension other than 1 (a trace) or 2 (a grid).
     #[error("must be 1 (a trace) or 2 (a grid), got {0}")]
     Dimension(u8),
+}
+
+/// Why `levels` has the cap `max`, and how to stay within it.
+fn levels_advice(max: u32) -> String {
+    if max < crate::MAX_TILE_LEVELS {
+        format!(
+            "(a cap on memory, checked before allocating: ask for fewer levels, or, for a \
+             terrain, for tiles, which reach level {})",
+            crate::MAX_TILE_LEVELS
+        )
+    } else {
+        "(the finest level of the terrain's lattice: ask for fewer levels)".into()
+    }
 }
 
 impl FractalError {

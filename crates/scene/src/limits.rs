@@ -1,10 +1,15 @@
 //! Resource limits checked before any allocation.
 //!
 //! Each cap protects the machine from a typo (an extra zero in a width) rather than
-//! limiting real use; raise one by editing the constant here and rebuilding.
+//! limiting real use. An over-cap message states the cap and how to stay within it (a
+//! smaller image, fewer samples): the people who read it installed texfrac and cannot
+//! change a constant here.
 
-/// What every over-cap message ends with: how to raise the cap.
-pub const RAISE: &str = "(a cap against typos: raise it in crates/scene/src/limits.rs)";
+/// What an over-cap message says after the cap: why it is there and how to stay within
+/// it, for `advice` such as "ask for a smaller image".
+pub fn within(advice: &str) -> String {
+    format!("(a cap against typos: {advice})")
+}
 
 /// Largest image width or height, pixels.
 pub const MAX_DIMENSION: u32 = 16_384;

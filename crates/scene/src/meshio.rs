@@ -22,7 +22,7 @@ pub enum MeshError {
     /// More triangles than the loader takes (40 million, `MAX_TRIANGLES` in meshio.rs).
     #[error(
         "{0} triangles is over the cap of {MAX_TRIANGLES} (a cap against runaway files: \
-         raise MAX_TRIANGLES in crates/scene/src/meshio.rs)"
+         use a simplified mesh)"
     )]
     TooManyTriangles(usize),
     /// The OBJ reader's complaint.

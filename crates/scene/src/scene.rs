@@ -97,16 +97,24 @@ impl Default for RenderSettings {
 
 impl RenderSettings {
     /// Checks the settings against the [`limits`]; on failure names the offending field
-    /// and the reason, including the cap and how to raise it.
+    /// and the reason, including the cap and how to stay within it.
     pub fn check(&self) -> Result<(), FieldError> {
-        let raise = limits::RAISE;
+        // Advice for a value over its cap; one below 1 needs none.
+        let over = |v: u32, cap: u32, advice: &str| {
+            if v > cap {
+                format!(" {}", limits::within(advice))
+            } else {
+                String::new()
+            }
+        };
         for (field, v) in [("width", self.width), ("height", self.height)] {
             if v == 0 || v > limits::MAX_DIMENSION {
                 return Err(FieldError::new(
                     field,
                     format!(
-                        "must be between 1 and {} pixels {raise}, got {v}",
-                        limits::MAX_DIMENSION
+                        "must be between 1 and {} pixels, got {v}{}",
+                        limits::MAX_DIMENSION,
+                        over(v, limits::MAX_DIMENSION, "ask for a smaller image")
                     ),
                 ));
             }
@@ -116,10 +124,11 @@ impl RenderSettings {
             return Err(FieldError::new(
                 "width",
                 format!(
-                    "{}x{} = {pixels} pixels is over the cap of {} {raise}",
+                    "{}x{} = {pixels} pixels is over the cap of {} {}",
                     self.width,
                     self.height,
-                    limits::MAX_PIXELS
+                    limits::MAX_PIXELS,
+                    limits::within("ask for a smaller image")
                 ),
             ));
         }
@@ -127,9 +136,10 @@ impl RenderSettings {
             return Err(FieldError::new(
                 "spp",
                 format!(
-                    "must be between 1 and {} {raise}, got {}",
+                    "must be between 1 and {}, got {}{}",
                     limits::MAX_SPP,
-                    self.spp
+                    self.spp,
+                    over(self.spp, limits::MAX_SPP, "ask for fewer samples a pixel")
                 ),
             ));
         }
@@ -137,9 +147,10 @@ impl RenderSettings {
             return Err(FieldError::new(
                 "max_depth",
                 format!(
-                    "must be at most {} {raise}, got {}",
+                    "must be at most {}, got {} {}",
                     limits::MAX_DEPTH,
-                    self.max_depth
+                    self.max_depth,
+                    limits::within("ask for fewer bounces")
                 ),
             ));
         }

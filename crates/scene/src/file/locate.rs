@@ -221,17 +221,21 @@ impl Ctx<'_> {
         Err(self.err(path, format!("unknown {what} `{given}`, expected {list}")))
     }
 
+    /// Refuses more than `cap` items `what`, with `advice` on how to need fewer.
     pub(super) fn at_most(
         &self,
         path: &FieldPath,
         what: &str,
-        n: usize,
-        cap: usize,
+        (n, cap): (usize, usize),
+        advice: &str,
     ) -> Result<(), SceneError> {
         if n > cap {
             return Err(self.err(
                 path,
-                format!("{n} {what} is over the cap of {cap} {}", limits::RAISE),
+                format!(
+                    "{n} {what} is over the cap of {cap} {}",
+                    limits::within(advice)
+                ),
             ));
         }
         Ok(())
@@ -288,7 +292,7 @@ pub(super) fn file_bytes(
                 "{what} {} is {} bytes, over the cap of {cap} {}",
                 full.display(),
                 meta.len(),
-                limits::RAISE
+                limits::within(&format!("use a smaller {what}"))
             ),
         ));
     }

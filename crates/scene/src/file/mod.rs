@@ -24,6 +24,9 @@ use crate::{SceneError, limits};
 use locate::{Ctx, FieldPath};
 use model::FileScene;
 
+/// How to bring a scene file under its cap: what makes one that large is inline data.
+const SMALLER_SCENE: &str = "keep large data in mesh and image files that the scene names";
+
 /// Parses and validates a scene from TOML `text`; `file` names it in errors, and relative
 /// image paths are resolved against the current directory.
 pub fn parse_scene(text: &str, file: &str) -> Result<Scene, SceneError> {
@@ -62,7 +65,7 @@ pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
                 "file is {} bytes, over the cap of {} bytes for scene files {}",
                 meta.len(),
                 limits::MAX_FILE_BYTES,
-                limits::RAISE
+                limits::within(SMALLER_SCENE)
             ),
         ));
     }
@@ -90,7 +93,7 @@ pub fn read_scene(reader: impl Read, file: &str, base_dir: &Path) -> Result<Scen
             file,
             format!(
                 "over the cap of {cap} bytes for scene files {}",
-                limits::RAISE
+                limits::within(SMALLER_SCENE)
             ),
         ));
     }

@@ -27,8 +27,8 @@ pub(super) fn objects(
     ctx.at_most(
         &root.key("object"),
         "objects",
-        list.len(),
-        limits::MAX_OBJECTS,
+        (list.len(), limits::MAX_OBJECTS),
+        "merge small objects into a mesh",
     )?;
     let mut objects = Vec::with_capacity(list.len());
     for (i, o) in list.iter().enumerate() {
@@ -295,9 +295,11 @@ fn terrain_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSp
         return Err(ctx.err(
             &op.key("levels"),
             format!(
-                "{levels} is over the cap of {} for terrain in scenes (2 x 4^levels triangles; \
-                 raise MAX_TERRAIN_LEVELS in crates/scene/src/limits.rs)",
-                limits::MAX_TERRAIN_LEVELS
+                "{levels} is over the cap of {} for terrain in scenes (2 x 4^levels triangles \
+                 in memory): use fewer levels, or render a tile set written by `texfrac \
+                 terrain --tile` (`tiles`), which reaches level {}",
+                limits::MAX_TERRAIN_LEVELS,
+                texfrac_fractal::MAX_TILE_LEVELS
             ),
         ));
     }

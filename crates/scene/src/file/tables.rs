@@ -93,7 +93,12 @@ pub(super) fn lights(
     lp: &FieldPath,
     list: &[FileLight],
 ) -> Result<Vec<Light>, SceneError> {
-    ctx.at_most(lp, "lights", list.len(), limits::MAX_LIGHTS)?;
+    ctx.at_most(
+        lp,
+        "lights",
+        (list.len(), limits::MAX_LIGHTS),
+        "use fewer lights",
+    )?;
     list.iter()
         .enumerate()
         .map(|(i, l)| light(ctx, &lp.index(i), l))
