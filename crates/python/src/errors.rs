@@ -32,9 +32,15 @@ pub fn parameter(field: &str, reason: &str) -> PyErr {
     })
 }
 
-/// A generator's refusal, named by the parameter it is about.
-pub fn fractal(e: &FractalError) -> PyErr {
-    parameter(e.field(), &e.to_string())
+/// A generator's refusal, named by the argument it is about: `renames` maps the
+/// library's parameter names to the function's argument names where they differ.
+pub fn fractal(e: &FractalError, renames: &[(&str, &'static str)]) -> PyErr {
+    let field = e.field();
+    let argument = renames
+        .iter()
+        .find(|(name, _)| *name == field)
+        .map_or(field, |(_, argument)| *argument);
+    parameter(argument, &e.to_string())
 }
 
 /// A bad scene: `SceneError` with the file, line, column, field and reason, and the

@@ -1,12 +1,14 @@
 //! fBm, terrains and their tiles and meshes, and the estimators of `h` and of dimension.
 
-use numpy::ndarray::{Array1, Array2, ArrayView1};
-use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2};
+use numpy::ndarray::{Array1, Array2};
+use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use texfrac_fractal::{
-    FbmMethod, FbmSpec, FractalError, Moment, Schedule, Terrain, TerrainParams, Tile, TileWindow,
+    FbmMethod, FbmSpec, FractalError, MAX_ROOT, MAX_TILE_LEVELS, MAX_TILE_VERTICES, Moment,
+    Schedule, Terrain, TerrainParams, Tile, TileWindow,
 };
 
+use crate::args::{self, Arg};
 use crate::{detached, errors};
 
 /// Adds the functions of this module to `m`.
@@ -27,13 +29,15 @@ fn schedule(name: &str) -> PyResult<Schedule> {
         .map_err(|e: String| errors::parameter("schedule", &e))
 }
 
-/// Runs a generator off the interpreter (see [`detached::run`]).
+/// Runs a generator off the interpreter (see [`detached::run`]); a refusal names the
+/// argument as [`errors::fractal`] does (terrain_tile's `level` is the library's `levels`).
 fn generate<T: Send + 'static>(
     py: Python<'_>,
     threads: Option<usize>,
+    renames: &[(&str, &'static str)],
     work: impl FnOnce() -> Result<T, FractalError> + Send + 'static,
 ) -> PyResult<T> {
-    detached::run(py, threads, |_| work(), |_| Ok(()))?.map_err(|e| errors::fractal(&e))
+    detached::run(py, threads, |_| work(), |_| Ok(()))?.map_err(|e| errors::fractal(&e, renames))
 }
 
 /// A row-major grid of `rows x cols` as a 2-D numpy array that owns `values`' buffer.
@@ -56,32 +60,45 @@ fn grid<'py, T: numpy::Element>(
 /// deviation of the increment over the whole domain's side. The same seed gives the same
 /// bits as `texfrac fbm` with the same flags, on any thread count.
 #[pyfunction]
-#[pyo3(signature = (h, levels, *, seed=0, sigma=1.0, schedule=None, method="midpoint", dim=1, threads=None))]
+#[pyo3(
+    signature = (h, levels, *, seed=None, sigma=None, schedule=None, method=None, dim=None, threads=None),
+    text_signature = "(h, levels, *, seed=0, sigma=1.0, schedule=None, method='midpoint', dim=1, threads=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 fn fbm<'py>(
     py: Python<'py>,
-    h: f64,
-    levels: u32,
-    seed: u64,
-    sigma: f64,
-    schedule: Option<&str>,
-    method: &str,
-    dim: u8,
-    threads: Option<usize>,
+    h: Arg<'_, 'py>,
+    levels: Arg<'_, 'py>,
+    seed: Option<Arg<'_, 'py>>,
+    sigma: Option<Arg<'_, 'py>>,
+    schedule: Option<Arg<'_, 'py>>,
+    method: Option<Arg<'_, 'py>>,
+    dim: Option<Arg<'_, 'py>>,
+    threads: Option<Arg<'_, 'py>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let h = args::number(h, "h")?;
+    let levels = args::at_least(levels, "levels", 1)?;
+    let seed = args::optional_at_least(seed, "seed", 0)?.unwrap_or(0);
+    let sigma = args::optional_number(sigma, "sigma")?.unwrap_or(1.0);
+    let schedule = args::optional_text(schedule, "schedule")?;
+    let method = args::optional_text(method, "method")?;
+    let dim = dim.map(|d| args::integer(d, "dim", 1..=2)).transpose()?;
+    let threads = args::optional_at_least(threads, "threads", 1)?;
     let spec = FbmSpec {
-        dim,
+        dim: dim.unwrap_or(1),
         method: method
+            .as_deref()
+            .unwrap_or("midpoint")
             .parse::<FbmMethod>()
             .map_err(|e| errors::parameter("method", &e))?,
-        schedule: schedule.map(self::schedule).transpose()?,
+        schedule: schedule.as_deref().map(self::schedule).transpose()?,
         levels,
         h,
         sigma,
         seed,
     };
-    let values = generate(py, threads, move || spec.generate())?;
-    Ok(if dim == 1 {
+    let values = generate(py, threads, &[], move || spec.generate())?;
+    Ok(if spec.dim == 1 {
         PyArray1::from_vec(py, values).into_any()
     } else {
         let side = spec.row_len();
@@ -89,30 +106,31 @@ fn fbm<'py>(
     })
 }
 
-/// The terrain parameters every terrain function takes.
-fn terrain_params(
-    level: u32,
-    h: f64,
-    seed: u64,
-    sigma: f64,
-    schedule: &str,
-) -> PyResult<TerrainParams> {
-    Ok(TerrainParams {
-        levels: level,
-        h,
-        sigma,
-        schedule: self::schedule(schedule)?,
-        seed,
-    })
+/// The arguments every terrain function takes, checked: the terrain's parameters (its
+/// `levels` as the function calls them) and the thread count.
+struct TerrainArgs<'a, 'py> {
+    h: Arg<'a, 'py>,
+    levels: (Arg<'a, 'py>, &'static str),
+    seed: Option<Arg<'a, 'py>>,
+    sigma: Option<Arg<'a, 'py>>,
+    schedule: Option<Arg<'a, 'py>>,
+    threads: Option<Arg<'a, 'py>>,
 }
 
-fn check_sea_level(sea_level: Option<f64>) -> PyResult<()> {
-    match sea_level {
-        Some(s) if !s.is_finite() => Err(errors::parameter(
-            "sea_level",
-            &format!("must be finite, got {s}"),
-        )),
-        _ => Ok(()),
+impl TerrainArgs<'_, '_> {
+    fn check(&self) -> PyResult<(TerrainParams, Option<usize>)> {
+        let (levels, levels_field) = self.levels;
+        let params = TerrainParams {
+            h: args::number(self.h, "h")?,
+            levels: args::at_least(levels, levels_field, 1)?,
+            seed: args::optional_at_least(self.seed, "seed", 0)?.unwrap_or(0),
+            sigma: args::optional_number(self.sigma, "sigma")?.unwrap_or(0.25),
+            schedule: match args::optional_text(self.schedule, "schedule")? {
+                Some(name) => self::schedule(&name)?,
+                None => Schedule::Paper,
+            },
+        };
+        Ok((params, args::optional_at_least(self.threads, "threads", 1)?))
     }
 }
 
@@ -120,13 +138,11 @@ fn check_sea_level(sea_level: Option<f64>) -> PyResult<()> {
 /// `sea_level` if given.
 fn whole_terrain<T: Send + 'static>(
     py: Python<'_>,
-    p: TerrainParams,
+    (p, threads): (TerrainParams, Option<usize>),
     sea_level: Option<f64>,
-    threads: Option<usize>,
     then: impl FnOnce(Terrain) -> T + Send + 'static,
 ) -> PyResult<T> {
-    check_sea_level(sea_level)?;
-    generate(py, threads, move || {
+    generate(py, threads, &[], move || {
         let mut t = Terrain::generate(&p)?;
         if let Some(sea) = sea_level {
             t.flood(sea);
@@ -141,22 +157,69 @@ fn whole_terrain<T: Send + 'static>(
 /// sides. levels is at most 12 (a whole grid in memory; terrain_tile reaches level 32).
 /// Heights below sea_level are raised to it. The same heights as `texfrac terrain`.
 #[pyfunction]
-#[pyo3(signature = (h, levels, *, seed=0, sigma=0.25, schedule="paper", sea_level=None, threads=None))]
+#[pyo3(
+    signature = (h, levels, *, seed=None, sigma=None, schedule=None, sea_level=None, threads=None),
+    text_signature = "(h, levels, *, seed=0, sigma=0.25, schedule='paper', sea_level=None, threads=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 fn terrain<'py>(
     py: Python<'py>,
-    h: f64,
-    levels: u32,
-    seed: u64,
-    sigma: f64,
-    schedule: &str,
-    sea_level: Option<f64>,
-    threads: Option<usize>,
+    h: Arg<'_, 'py>,
+    levels: Arg<'_, 'py>,
+    seed: Option<Arg<'_, 'py>>,
+    sigma: Option<Arg<'_, 'py>>,
+    schedule: Option<Arg<'_, 'py>>,
+    sea_level: Option<Arg<'_, 'py>>,
+    threads: Option<Arg<'_, 'py>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = terrain_params(levels, h, seed, sigma, schedule)?;
-    let (side, heights) =
-        whole_terrain(py, p, sea_level, threads, |t| (t.side(), t.into_heights()))?;
+    let terrain = TerrainArgs {
+        h,
+        levels: (levels, "levels"),
+        seed,
+        sigma,
+        schedule,
+        threads,
+    }
+    .check()?;
+    let sea_level = args::optional_number(sea_level, "sea_level")?;
+    let (side, heights) = whole_terrain(py, terrain, sea_level, |t| (t.side(), t.into_heights()))?;
     Ok(grid(py, side, side, heights))
+}
+
+/// terrain_tile's window, each part checked against the lattice of `level`, so that a
+/// refusal names the argument to change (the generator checks the same bounds, and the
+/// level's cap, again).
+fn tile_window(level: u32, x0: i64, z0: i64, nx: usize, nz: usize) -> PyResult<TileWindow> {
+    let window = TileWindow { x0, z0, nx, nz };
+    if level > MAX_TILE_LEVELS {
+        return Ok(window);
+    }
+    let vertices = (window.width() as u64).saturating_mul(window.depth() as u64);
+    if vertices > MAX_TILE_VERTICES {
+        return Err(errors::parameter(
+            if nx >= nz { "n" } else { "nz" },
+            &format!(
+                "a tile holds at most {MAX_TILE_VERTICES} vertices, got n = {nx} and nz = {nz}, \
+                 that is {} x {}: ask for smaller tiles",
+                window.width(),
+                window.depth()
+            ),
+        ));
+    }
+    let reach = i128::from(MAX_ROOT << level);
+    for (field, start, cells, count) in [("x0", x0, nx, "n"), ("z0", z0, nz, "nz")] {
+        let end = i128::from(start) + cells as i128;
+        if i128::from(start) < -reach || end > reach {
+            return Err(errors::parameter(
+                field,
+                &format!(
+                    "the window ({field} to {field} + {count}) must lie within vertex indices \
+                     -{reach} to {reach} at level {level}, got {field} = {start}, {count} = {cells}"
+                ),
+            ));
+        }
+    }
+    Ok(window)
 }
 
 /// A window of the level-`level` grid (level 1 to 32) of the unbounded terrain: the
@@ -166,29 +229,43 @@ fn terrain<'py>(
 /// have in any other window or in terrain(); a coarser level's tile is an exact subsample.
 /// Neighbouring windows share their edge vertices.
 #[pyfunction]
-#[pyo3(signature = (level, x0, z0, n, h, *, seed=0, sigma=0.25, schedule="paper", nz=None, threads=None))]
+#[pyo3(
+    signature = (level, x0, z0, n, h, *, seed=None, sigma=None, schedule=None, nz=None, threads=None),
+    text_signature = "(level, x0, z0, n, h, *, seed=0, sigma=0.25, schedule='paper', nz=None, threads=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 fn terrain_tile<'py>(
     py: Python<'py>,
-    level: u32,
-    x0: i64,
-    z0: i64,
-    n: usize,
-    h: f64,
-    seed: u64,
-    sigma: f64,
-    schedule: &str,
-    nz: Option<usize>,
-    threads: Option<usize>,
+    level: Arg<'_, 'py>,
+    x0: Arg<'_, 'py>,
+    z0: Arg<'_, 'py>,
+    n: Arg<'_, 'py>,
+    h: Arg<'_, 'py>,
+    seed: Option<Arg<'_, 'py>>,
+    sigma: Option<Arg<'_, 'py>>,
+    schedule: Option<Arg<'_, 'py>>,
+    nz: Option<Arg<'_, 'py>>,
+    threads: Option<Arg<'_, 'py>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = terrain_params(level, h, seed, sigma, schedule)?;
-    let window = TileWindow {
-        x0,
-        z0,
-        nx: n,
-        nz: nz.unwrap_or(n),
-    };
-    let tile = generate(py, threads, move || Tile::generate(&p, window))?;
+    let (p, threads) = TerrainArgs {
+        h,
+        levels: (level, "level"),
+        seed,
+        sigma,
+        schedule,
+        threads,
+    }
+    .check()?;
+    let (x0, z0) = (
+        args::at_least(x0, "x0", i64::MIN)?,
+        args::at_least(z0, "z0", i64::MIN)?,
+    );
+    let nx = args::at_least(n, "n", 1)?;
+    let nz = args::optional_at_least(nz, "nz", 1)?.unwrap_or(nx);
+    let window = tile_window(p.levels, x0, z0, nx, nz)?;
+    let tile = generate(py, threads, &[("levels", "level")], move || {
+        Tile::generate(&p, window)
+    })?;
     Ok(grid(
         py,
         window.depth(),
@@ -202,31 +279,44 @@ fn terrain_tile<'py>(
 /// float32 (N, 3) unit vertex normals, and uint32 (M, 3) counter-clockwise seen from
 /// above. The same mesh as `texfrac terrain --out FILE.obj`.
 #[pyfunction]
-#[pyo3(signature = (h, levels, *, seed=0, sigma=0.25, schedule="paper", size=1.0, sea_level=None, threads=None))]
+#[pyo3(
+    signature = (h, levels, *, seed=None, sigma=None, schedule=None, size=None, sea_level=None, threads=None),
+    text_signature = "(h, levels, *, seed=0, sigma=0.25, schedule='paper', size=1.0, sea_level=None, threads=None)"
+)]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn terrain_mesh<'py>(
     py: Python<'py>,
-    h: f64,
-    levels: u32,
-    seed: u64,
-    sigma: f64,
-    schedule: &str,
-    size: f64,
-    sea_level: Option<f64>,
-    threads: Option<usize>,
+    h: Arg<'_, 'py>,
+    levels: Arg<'_, 'py>,
+    seed: Option<Arg<'_, 'py>>,
+    sigma: Option<Arg<'_, 'py>>,
+    schedule: Option<Arg<'_, 'py>>,
+    size: Option<Arg<'_, 'py>>,
+    sea_level: Option<Arg<'_, 'py>>,
+    threads: Option<Arg<'_, 'py>>,
 ) -> PyResult<(
     Bound<'py, PyArray2<f32>>,
     Bound<'py, PyArray2<f32>>,
     Bound<'py, PyArray2<u32>>,
 )> {
-    if !(size.is_finite() && size > 0.0) {
+    let terrain = TerrainArgs {
+        h,
+        levels: (levels, "levels"),
+        seed,
+        sigma,
+        schedule,
+        threads,
+    }
+    .check()?;
+    let size = args::optional_number(size, "size")?.unwrap_or(1.0);
+    if size <= 0.0 {
         return Err(errors::parameter(
             "size",
             &format!("must be positive and finite, got {size}"),
         ));
     }
-    let p = terrain_params(levels, h, seed, sigma, schedule)?;
-    let mesh = whole_terrain(py, p, sea_level, threads, move |t| t.mesh(size))?;
+    let sea_level = args::optional_number(sea_level, "sea_level")?;
+    let mesh = whole_terrain(py, terrain, sea_level, move |t| t.mesh(size))?;
     let (nv, nt) = (mesh.positions.len(), mesh.triangles.len());
     Ok((
         grid(py, nv, 3, mesh.positions.into_flattened()),
@@ -235,56 +325,67 @@ fn terrain_mesh<'py>(
     ))
 }
 
-/// The samples of a 1-D array-like, as one buffer the worker thread can own.
-fn samples(x: &PyArrayLike1<'_, f64, AllowTypeChange>) -> Vec<f64> {
-    let view: ArrayView1<'_, f64> = x.as_array();
-    view.to_vec()
+/// An estimate of h, or a refusal when the trace has no increments to compare at some lag
+/// (a constant trace, or one that repeats with the lag's period), where it is undefined.
+fn estimate(h: f64) -> PyResult<f64> {
+    if h.is_finite() {
+        Ok(h)
+    } else {
+        Err(errors::parameter(
+            "x",
+            &format!(
+                "h is undefined for this trace (the estimate is {h}): its increments are all 0 \
+                 at some lag, as in a constant or periodic trace"
+            ),
+        ))
+    }
 }
 
 /// The variogram estimate of the Hurst exponent of the trace x from lags 1 and 2:
 /// h = 1/2 log2(V(2) / V(1)), V(s) the mean squared increment at lag s. Needs at least 3
-/// samples.
+/// finite samples.
 #[pyfunction]
-fn hurst_variogram(py: Python<'_>, x: PyArrayLike1<'_, f64, AllowTypeChange>) -> PyResult<f64> {
-    let x = samples(&x);
+fn hurst_variogram(py: Python<'_>, x: Arg<'_, '_>) -> PyResult<f64> {
+    let x = args::samples(x, "x")?;
     if x.len() < 3 {
         return Err(errors::parameter(
             "x",
             &format!("needs at least 3 samples, got {}", x.len()),
         ));
     }
-    detached::run(
+    estimate(detached::run(
         py,
         None,
         move |_| texfrac_fractal::hurst_variogram(&x),
         |_| Ok(()),
-    )
+    )?)
 }
 
 /// The Hurst exponent of the trace x as the least-squares slope of log moment(s) against
 /// log s over the lags (in samples), divided by the moment's order: moment "variogram"
 /// (mean squared increments, order 2) or "madogram" (mean absolute increments, order 1).
-/// Needs two distinct lags, each at least 1 and shorter than the trace.
+/// Needs finite samples and two distinct lags, each at least 1 and shorter than the trace.
 #[pyfunction]
-#[pyo3(signature = (x, lags, moment="variogram"))]
+#[pyo3(signature = (x, lags, moment=None), text_signature = "(x, lags, moment='variogram')")]
 fn hurst_fit(
     py: Python<'_>,
-    x: PyArrayLike1<'_, f64, AllowTypeChange>,
-    lags: Vec<usize>,
-    moment: &str,
+    x: Arg<'_, '_>,
+    lags: Arg<'_, '_>,
+    moment: Option<Arg<'_, '_>>,
 ) -> PyResult<f64> {
-    let moment = match moment {
-        "variogram" => Moment::Variogram,
-        "madogram" => Moment::Madogram,
-        other => {
+    let x = args::samples(x, "x")?;
+    let lags: Vec<usize> = args::integers_at_least(lags, "lags", 1)?;
+    let moment = match args::optional_text(moment, "moment")?.as_deref() {
+        None | Some("variogram") => Moment::Variogram,
+        Some("madogram") => Moment::Madogram,
+        Some(other) => {
             return Err(errors::parameter(
                 "moment",
                 &format!("must be variogram or madogram, got {other:?}"),
             ));
         }
     };
-    let x = samples(&x);
-    if let Some(&bad) = lags.iter().find(|&&s| s == 0 || s >= x.len()) {
+    if let Some(&bad) = lags.iter().find(|&&s| s >= x.len()) {
         return Err(errors::parameter(
             "lags",
             &format!(
@@ -299,38 +400,42 @@ fn hurst_fit(
             "needs at least two distinct lags",
         ));
     }
-    detached::run(
+    estimate(detached::run(
         py,
         None,
         move |_| texfrac_fractal::hurst_fit(&x, &lags, moment),
         |_| Ok(()),
-    )
+    )?)
 }
 
-/// The box-counting dimension of a rasterised set (a 2-D array, true where the set is):
-/// the least-squares slope of log N(s) against log(1/s), N(s) the boxes of side s pixels,
-/// laid from the origin, that hold a set pixel. sizes defaults to 1, 2, 4, ... up to a
-/// quarter of the smaller side (the mask must then be at least 8 x 8). Returns
-/// (dimension, sizes, counts).
+/// The box-counting dimension of a rasterised set (a 2-D array of booleans, or of 0 and
+/// 1, true where the set is): the least-squares slope of log N(s) against log(1/s), N(s)
+/// the boxes of side s pixels, laid from the origin, that hold a set pixel. sizes
+/// defaults to 1, 2, 4, ... up to a quarter of the smaller side (the mask must then be at
+/// least 8 x 8). Returns (dimension, sizes, counts).
 #[pyfunction]
 #[pyo3(signature = (mask, sizes=None))]
 #[allow(clippy::type_complexity)]
 fn box_counting<'py>(
     py: Python<'py>,
-    mask: PyArrayLike2<'py, bool, AllowTypeChange>,
-    sizes: Option<Vec<usize>>,
+    mask: Arg<'_, 'py>,
+    sizes: Option<Arg<'_, 'py>>,
 ) -> PyResult<(f64, Bound<'py, PyArray1<u64>>, Bound<'py, PyArray1<u64>>)> {
-    let view = mask.as_array();
-    let (height, width) = view.dim();
-    let cells: Vec<bool> = view.iter().copied().collect();
+    let (cells, (height, width)) = args::mask(mask, "mask")?;
+    let sizes: Option<Vec<usize>> = sizes
+        .map(|s| args::integers_at_least(s, "sizes", 1))
+        .transpose()?;
     if let Some(s) = &sizes {
-        if s.contains(&0) {
-            return Err(errors::parameter("sizes", "box sides must be at least 1"));
-        }
         if !s.iter().any(|&v| v != s[0]) {
             return Err(errors::parameter(
                 "sizes",
                 "needs at least two distinct box sides",
+            ));
+        }
+        if width == 0 || height == 0 {
+            return Err(errors::parameter(
+                "mask",
+                &format!("needs at least one row and one column, got {height} x {width}"),
             ));
         }
     } else if width < 8 || height < 8 {
@@ -362,16 +467,17 @@ fn box_counting<'py>(
 #[pyfunction]
 #[pyo3(signature = (pieces=None, ratio=None, *, ratios=None))]
 fn similarity_dimension(
-    pieces: Option<u32>,
-    ratio: Option<f64>,
-    ratios: Option<Vec<f64>>,
+    pieces: Option<Arg<'_, '_>>,
+    ratio: Option<Arg<'_, '_>>,
+    ratios: Option<Arg<'_, '_>>,
 ) -> PyResult<f64> {
     let in_range = |r: f64| r > 0.0 && r < 1.0;
+    let pieces: Option<u32> = args::optional_at_least(pieces, "pieces", 1)?;
+    let ratio = args::optional_number(ratio, "ratio")?;
+    let ratios = ratios.map(|r| args::numbers(r, "ratios")).transpose()?;
     match (pieces, ratio, ratios) {
         (Some(n), Some(r), None) => {
-            if n == 0 {
-                Err(errors::parameter("pieces", "must be at least 1, got 0"))
-            } else if !in_range(r) {
+            if !in_range(r) {
                 Err(errors::parameter(
                     "ratio",
                     &format!("must lie strictly between 0 and 1, got {r}"),

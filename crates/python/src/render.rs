@@ -7,11 +7,12 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use numpy::ndarray::{ArrayD, IxDyn};
 use numpy::{Element, IntoPyArray};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyString};
 use texfrac_framebuffer::{Framebuffer, Pixel};
 use texfrac_render::{Control, RenderError, Step};
 use texfrac_scene::{Renderer, Scene};
 
+use crate::args::{self, Arg};
 use crate::{detached, errors};
 
 /// Adds the functions of this module to `m`.
@@ -20,20 +21,30 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-/// A scene given as TOML text (it has a line break) or as a path to a scene file.
-#[derive(FromPyObject)]
-enum SceneSource {
-    Text(String),
-    Path(PathBuf),
-}
-
-fn load(source: SceneSource) -> PyResult<Scene> {
-    let scene = match source {
-        SceneSource::Text(t) if t.contains('\n') => texfrac_scene::parse_scene(&t, "<string>"),
-        SceneSource::Text(t) => texfrac_scene::load_scene(t.as_ref()),
-        SceneSource::Path(p) => texfrac_scene::load_scene(&p),
+/// Loads argument `scene`: the TOML text of a scene (a str with a line break), or a path
+/// to a scene file (a str or an os.PathLike).
+fn load(scene: Arg<'_, '_>) -> PyResult<Scene> {
+    let loaded = if let Ok(text) = scene.cast::<PyString>() {
+        let text = text.to_str()?;
+        if text.contains('\n') {
+            texfrac_scene::parse_scene(text, "<string>")
+        } else {
+            texfrac_scene::load_scene(text.as_ref())
+        }
+    } else {
+        let path: PathBuf = scene.extract().map_err(|_| {
+            errors::parameter(
+                "scene",
+                &format!(
+                    "must be a path to a scene file (str or os.PathLike) or a scene's TOML \
+                     text, got {}",
+                    args::shown(scene)
+                ),
+            )
+        })?;
+        texfrac_scene::load_scene(&path)
     };
-    scene.map_err(|e| errors::scene(&e))
+    loaded.map_err(|e| errors::scene(&e))
 }
 
 fn renderer(name: &str) -> PyResult<Renderer> {
@@ -62,20 +73,36 @@ fn renderer(name: &str) -> PyResult<Renderer> {
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn render<'py>(
     py: Python<'py>,
-    scene: SceneSource,
-    width: Option<u32>,
-    height: Option<u32>,
-    spp: Option<u32>,
-    renderer: Option<&str>,
+    scene: Arg<'_, 'py>,
+    width: Option<Arg<'_, 'py>>,
+    height: Option<Arg<'_, 'py>>,
+    spp: Option<Arg<'_, 'py>>,
+    renderer: Option<Arg<'_, 'py>>,
     progress: Option<Bound<'py, PyAny>>,
-    threads: Option<usize>,
+    threads: Option<Arg<'_, 'py>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    let width = args::optional_at_least(width, "width", 1)?;
+    let height = args::optional_at_least(height, "height", 1)?;
+    let spp = args::optional_at_least(spp, "spp", 1)?;
+    let renderer = args::optional_text(renderer, "renderer")?
+        .map(|r| self::renderer(&r))
+        .transpose()?;
+    if let Some(p) = progress.as_ref().filter(|p| !p.is_callable()) {
+        return Err(errors::parameter(
+            "progress",
+            &format!(
+                "must be a function called as progress(done, total), got {}",
+                args::shown(p)
+            ),
+        ));
+    }
+    let threads = args::optional_at_least(threads, "threads", 1)?;
     let mut scene = load(scene)?;
     scene
         .override_settings(width, height, spp)
         .map_err(|e| errors::parameter(e.field, &e.reason))?;
     if let Some(r) = renderer {
-        scene.settings.renderer = self::renderer(r)?;
+        scene.settings.renderer = r;
     }
     let steps = Arc::new((AtomicU64::new(0), AtomicU64::new(0)));
     let seen = Arc::clone(&steps);

@@ -1,4 +1,10 @@
-"""Type stubs of texfrac's extension module (the functions texfrac re-exports)."""
+"""Type stubs of texfrac's extension module (the functions texfrac re-exports).
+
+Every argument is checked as these types say: a count is an int (or a numpy integer; not
+a bool or a float) in its range, a float is finite, an array has the dimensions and the
+numbers named. Anything else raises texfrac.ParameterError (a ValueError) whose
+``.field`` is the argument's name, never TypeError or OverflowError.
+"""
 
 import os
 from typing import Callable, Literal
@@ -64,7 +70,7 @@ def terrain_mesh(
     """(vertices (N, 3), normals (N, 3), faces (M, 3)) of the terrain's mesh."""
 
 def hurst_variogram(x: npt.ArrayLike) -> float:
-    """h = 1/2 log2(V(2) / V(1)) of the trace x."""
+    """h = 1/2 log2(V(2) / V(1)) of the trace x (1-D, finite numbers)."""
 
 def hurst_fit(
     x: npt.ArrayLike,
@@ -76,7 +82,7 @@ def hurst_fit(
 def box_counting(
     mask: npt.ArrayLike, sizes: list[int] | None = None
 ) -> tuple[float, npt.NDArray[np.uint64], npt.NDArray[np.uint64]]:
-    """(dimension, sizes, counts) of the set where `mask` is true."""
+    """(dimension, sizes, counts) of the set where `mask` (2-D, booleans or 0 and 1) is true."""
 
 def similarity_dimension(
     pieces: int | None = None,

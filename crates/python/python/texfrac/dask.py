@@ -51,19 +51,18 @@ def terrain_array(
     ``chunk x chunk`` vertices (the last ones smaller), one task each, each computed by
     ``terrain_tile`` on ``threads_per_chunk`` threads: with Dask's workers already one a
     core, one thread a chunk is the fastest. Every argument is checked here, before any
-    task is built, with the errors ``texfrac.terrain_tile`` raises.
+    task is built, with the errors ``texfrac.terrain_tile`` raises (named by this
+    function's arguments: ``levels``, ``window``, ``threads_per_chunk``).
     """
-    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 2:
-        raise ParameterError(f"chunk: must be an integer of at least 2, got {chunk!r}", "chunk")
-    if isinstance(levels, bool) or not isinstance(levels, int) or not 1 <= levels <= MAX_LEVEL:
-        raise ParameterError(
-            f"levels: must be between 1 and {MAX_LEVEL}, got {levels!r}", "levels"
-        )
+    levels, chunk = _levels(levels), _integer(chunk, "chunk", 2)
     x0, z0, nx, nz = (0, 0, 1 << levels, 1 << levels) if window is None else _window(window)
     params = dict(h=h, seed=seed, sigma=sigma, schedule=schedule, threads=threads_per_chunk)
     # One small tile at each far corner checks the parameters and the window's reach.
     for cx, cz in ((x0, z0), (x0 + nx - 1, z0 + nz - 1)):
-        _native.terrain_tile(levels, cx, cz, 1, **params)
+        try:
+            _native.terrain_tile(levels, cx, cz, 1, **params)
+        except ParameterError as e:
+            raise _as_argument(e) from None
     rows, cols = _sides(nz + 1, chunk), _sides(nx + 1, chunk)
     name = "texfrac-terrain-" + tokenize(levels, x0, z0, nx, nz, chunk, params)
     return da.map_blocks(
@@ -79,8 +78,52 @@ def terrain_array(
     )
 
 
+def _integer(value, field: str, lo: int, hi: int | None = None) -> int:
+    """``value`` as an int from ``lo`` (to ``hi``), as texfrac's own functions take
+    counts: any integer (a numpy one too), not a bool or a float."""
+    accepted = f"an integer of at least {lo}" if hi is None else f"an integer from {lo} to {hi}"
+    try:
+        if isinstance(value, bool):
+            raise TypeError
+        v = operator.index(value)
+    except TypeError:
+        raise ParameterError(
+            f"{field}: must be {accepted}, got {type(value).__name__} {value!r}", field
+        ) from None
+    if v < lo or hi is not None and v > hi:
+        raise ParameterError(f"{field}: must be {accepted}, got {v}", field)
+    return v
+
+
+def _levels(levels) -> int:
+    return _integer(levels, "levels", 1, MAX_LEVEL)
+
+
+# terrain_tile's arguments, as the corner tiles of terrain_array call it, and the
+# arguments of terrain_array they come from.
+_ARGUMENTS = {
+    "level": "levels",
+    "x0": "window",
+    "z0": "window",
+    "n": "window",
+    "nz": "window",
+    "threads": "threads_per_chunk",
+}
+
+
+def _as_argument(e: ParameterError) -> ParameterError:
+    """terrain_tile's refusal named by terrain_array's argument."""
+    field = _ARGUMENTS.get(e.field)
+    if field is None:
+        return e
+    reason = e.message.removeprefix(f"{e.field}: ")
+    return ParameterError(f"{field}: {reason}", field)
+
+
 def _window(window) -> tuple[int, int, int, int]:
     try:
+        if isinstance(window, (str, bytes)) or any(isinstance(v, bool) for v in window):
+            raise TypeError
         x0, z0, nx, nz = (operator.index(v) for v in window)
     except (TypeError, ValueError):
         raise ParameterError(
@@ -162,11 +205,12 @@ def write_terrain(
 
 
 def store_bytes(levels: int) -> int:
-    """Bytes of the float64 heights of a whole root square at ``levels``, uncompressed:
-    ``8 (2**levels + 1)**2``."""
-    return 8 * (2**levels + 1) ** 2
+    """Bytes of the float64 heights of a whole root square at ``levels`` (1 to 32),
+    uncompressed: ``8 (2**levels + 1)**2``."""
+    return 8 * (2 ** _levels(levels) + 1) ** 2
 
 
 def chunk_count(levels: int, chunk: int = 1024) -> int:
-    """Tasks (chunks) of a whole root square at ``levels`` in chunks of ``chunk``."""
-    return math.ceil((2**levels + 1) / chunk) ** 2
+    """Tasks (chunks) of a whole root square at ``levels`` (1 to 32) in chunks of
+    ``chunk`` (at least 2)."""
+    return math.ceil((2 ** _levels(levels) + 1) / _integer(chunk, "chunk", 2)) ** 2
