@@ -21,7 +21,9 @@ use std::path::Path;
 
 pub use atomic::{write_atomically, write_bytes_atomically};
 pub use error::FramebufferError;
-pub use exrio::{ExrChannels, read_exr_channels, write_exr_channels};
+pub use exrio::{
+    ExrAttribute, ExrChannels, read_exr_channels, write_exr_channels, write_exr_channels_with,
+};
 pub use metrics::{ImageDiff, Rgb8Image};
 
 /// One pixel's colour and arbitrary output variables.
