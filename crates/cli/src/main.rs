@@ -308,6 +308,29 @@ struct TerrainArgs {
     /// bound on what the finer levels add).
     #[arg(long, num_args = 2, value_names = ["LO", "HI"], allow_negative_numbers = true, requires = "tile")]
     height_range: Option<Vec<f64>>,
+    /// glb: hang a skirt DEPTH world units deep from each tile's border (hides cracks
+    /// between levels of detail).
+    #[arg(
+        long,
+        value_name = "DEPTH",
+        allow_negative_numbers = true,
+        requires = "tile"
+    )]
+    skirts: Option<f64>,
+    /// glb: the compressed form (KHR_mesh_quantization: 16-bit positions, 8-bit normals).
+    #[arg(long, requires = "tile")]
+    glb_quantize: bool,
+    /// tiff: a projected CRS in metres, EPSG:N, instead of the local engineering CRS.
+    #[arg(long, value_name = "EPSG:N", requires = "tile")]
+    crs: Option<String>,
+    /// tiff: the map easting and northing of the world origin (x, z) = (0, 0).
+    #[arg(
+        long,
+        value_name = "X,Z",
+        allow_hyphen_values = true,
+        requires = "tile"
+    )]
+    origin: Option<String>,
 }
 
 /// `texfrac terrain` subcommands.
@@ -947,6 +970,9 @@ fn terrain_tiles(
         };
     }
     spec.height_range = a.height_range.as_ref().map(|r| (r[0], r[1]));
+    spec.skirts = a.skirts;
+    spec.glb_quantized = a.glb_quantize;
+    spec.map = map_place(a.crs.as_deref(), a.origin.as_deref())?;
     let total: u64 = (0..=spec.lod)
         .map(|k| ((spec.extent.nx >> k) as u64 + 1) * ((spec.extent.nz >> k) as u64 + 1))
         .sum();
@@ -994,6 +1020,36 @@ fn terrain_tiles(
         );
     }
     Ok(())
+}
+
+/// `--crs EPSG:N` and `--origin X,Z`.
+fn map_place(
+    crs: Option<&str>,
+    origin: Option<&str>,
+) -> Result<texfrac_scene::tiles::MapPlace, Failure> {
+    let epsg = crs
+        .map(|c| {
+            c.strip_prefix("EPSG:")
+                .or_else(|| c.strip_prefix("epsg:"))
+                .and_then(|n| n.parse::<u16>().ok())
+                .ok_or_else(|| bad_input(format!("--crs: expected EPSG:N, got `{c}`")))
+        })
+        .transpose()?;
+    let origin = origin
+        .map(|o| {
+            let parts: Vec<Option<f64>> = o.split(',').map(|v| v.trim().parse().ok()).collect();
+            match parts[..] {
+                [Some(x), Some(z)] => Ok((x, z)),
+                _ => Err(bad_input(format!(
+                    "--origin: expected two numbers X,Z, got `{o}`"
+                ))),
+            }
+        })
+        .transpose()?;
+    Ok(texfrac_scene::tiles::MapPlace {
+        epsg,
+        origin: origin.unwrap_or((0.0, 0.0)),
+    })
 }
 
 /// `texfrac terrain check`: exit 0 when every shared vertex matches, 1 on a mismatch, 2

@@ -59,10 +59,26 @@ fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
 #[test]
 fn tile_sets_are_the_same_bytes_on_any_thread_count_and_check_clean() {
     let dir = tempfile::tempdir().unwrap();
-    for format in ["png16", "tiff", "glb"] {
-        let (a, b) = (format!("{format}-1"), format!("{format}-2"));
+    let sets: [&[&str]; 6] = [
+        &["--format", "png16"],
+        &["--format", "tiff"],
+        &["--format", "glb"],
+        &["--format", "exr"],
+        &["--format", "glb", "--glb-quantize", "--skirts", "0.01"],
+        &[
+            "--format",
+            "tiff",
+            "--crs",
+            "EPSG:32633",
+            "--origin",
+            "500000,-20.5",
+        ],
+    ];
+    for (k, extra) in sets.into_iter().enumerate() {
+        let format = extra.join(" ");
+        let (a, b) = (format!("set{k}-1"), format!("set{k}-2"));
         for (out, threads) in [(&a, "1"), (&b, "2")] {
-            let o = write(dir.path(), out, &["--format", format], threads);
+            let o = write(dir.path(), out, extra, threads);
             assert!(o.status.success(), "{}", text(&o));
         }
         let files = contents(&dir.path().join(&a));
@@ -121,6 +137,34 @@ fn bad_tile_flags_exit_2_and_write_nothing() {
         (
             &["--extent", "0", "0", "1073741824", "1073741824"],
             "--tile: 281474976710656 tiles",
+        ),
+        (
+            &["--skirts", "0.1"],
+            "--skirts: only glb tiles have it, not png16",
+        ),
+        (
+            &["--glb-quantize", "--format", "obj"],
+            "--glb-quantize: only glb",
+        ),
+        (
+            &["--format", "glb", "--skirts", "-1"],
+            "--skirts: the depth must be positive",
+        ),
+        (
+            &["--format", "tiff", "--crs", "UTM33"],
+            "--crs: expected EPSG:N, got `UTM33`",
+        ),
+        (
+            &["--format", "tiff", "--crs", "EPSG:99"],
+            "--crs: EPSG:99 is not",
+        ),
+        (
+            &["--format", "exr", "--crs", "EPSG:32633"],
+            "--crs: only tiff",
+        ),
+        (
+            &["--format", "tiff", "--origin", "12"],
+            "--origin: expected two numbers X,Z",
         ),
     ];
     for (extra, needle) in cases {
@@ -209,6 +253,36 @@ material = "m"
     assert!(o.status.success(), "{}", text(&o));
     let img = texfrac_framebuffer::Rgb8Image::load_png(&dir.path().join("a.png")).unwrap();
     assert_eq!((img.width(), img.height()), (64, 48));
+    // glb tiles (heights from each node's base, quantised, with skirts) render too, and
+    // as the EXR tiles do but for pixels on a height step's edge.
+    let glb = [
+        "--format",
+        "glb",
+        "--size",
+        "2",
+        "--glb-quantize",
+        "--skirts",
+        "0.05",
+    ];
+    assert!(write(dir.path(), "glb", &glb, "2").status.success());
+    std::fs::write(
+        dir.path().join("g.toml"),
+        scene.replace("\"set\"", "\"glb\""),
+    )
+    .unwrap();
+    let o = texfrac(&["render", "g.toml", "--out", "g.png"], dir.path(), "2");
+    assert!(o.status.success(), "{}", text(&o));
+    let g = texfrac_framebuffer::Rgb8Image::load_png(&dir.path().join("g.png")).unwrap();
+    let differ = g
+        .data()
+        .chunks(3)
+        .zip(img.data().chunks(3))
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        differ < 64 * 48 / 50,
+        "{differ} pixels differ from the EXR set's image"
+    );
     for (args, needle) in [
         (
             &[

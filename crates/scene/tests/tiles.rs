@@ -53,9 +53,12 @@ fn every_format_reads_back_what_was_made_and_checks_clean() {
             let made = Tile::generate(&terrain(6), t.window()).unwrap();
             for (s, m) in stored.iter().zip(made.heights()) {
                 let err = (s - m).abs();
-                match index.quantisation {
-                    Some(q) => assert!(err <= 0.5 * q.scale * (1.0 + 1e-9), "{format:?} {err}"),
-                    None => assert_eq!(*s, f64::from(*m as f32), "{format:?}"),
+                match (index.quantisation, index.height_step) {
+                    (Some(q), _) => {
+                        assert!(err <= 0.5 * q.scale * (1.0 + 1e-9), "{format:?} {err}")
+                    }
+                    (_, Some(step)) => assert!(err <= 0.5 * step, "{format:?} {err}"),
+                    _ => assert_eq!(*s, f64::from(*m as f32), "{format:?}"),
                 }
             }
             let (lo, hi) = stored
@@ -299,4 +302,290 @@ fn a_tile_set_renders_as_the_one_mesh_of_its_grid() {
     assert!(hits > 3000, "{hits}");
     assert!(set.held_bytes() <= 300_000 + 200_000);
     assert_eq!(set.failure(), None);
+}
+
+/// A glb's JSON and binary chunks.
+fn glb_chunks(path: &Path) -> (serde_json::Value, Vec<u8>) {
+    let bytes = std::fs::read(path).unwrap();
+    let word = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+    let n = word(12);
+    let json = serde_json::from_slice(&bytes[20..20 + n]).unwrap();
+    (json, bytes[20 + n + 8..].to_vec())
+}
+
+/// Accessor `k`'s elements as f64 (float, short, unsigned short and byte components;
+/// normalised ones divided as glTF says).
+fn accessor(json: &serde_json::Value, bin: &[u8], k: u64) -> Vec<Vec<f64>> {
+    let a = &json["accessors"][k as usize];
+    let v = &json["bufferViews"][a["bufferView"].as_u64().unwrap() as usize];
+    let width = match a["type"].as_str().unwrap() {
+        "VEC3" => 3,
+        "VEC2" => 2,
+        _ => 1,
+    };
+    let (size, norm) = match a["componentType"].as_u64().unwrap() {
+        5126 | 5125 => (4, 1.0),
+        5122 => (2, 32767.0),
+        5123 => (2, 65535.0),
+        5120 => (1, 127.0),
+        c => panic!("component {c}"),
+    };
+    let norm = if a["normalized"].as_bool() == Some(true) {
+        norm
+    } else {
+        1.0
+    };
+    let stride = v["byteStride"]
+        .as_u64()
+        .map_or(width * size, |s| s as usize);
+    let at = v["byteOffset"].as_u64().unwrap() as usize;
+    let c = a["componentType"].as_u64().unwrap();
+    (0..a["count"].as_u64().unwrap() as usize)
+        .map(|e| {
+            (0..width)
+                .map(|i| {
+                    let b = &bin[at + e * stride + i * size..];
+                    let x = match c {
+                        5126 => f64::from(f32::from_le_bytes(b[..4].try_into().unwrap())),
+                        5125 => f64::from(u32::from_le_bytes(b[..4].try_into().unwrap())),
+                        5122 => f64::from(i16::from_le_bytes([b[0], b[1]])),
+                        5123 => f64::from(u16::from_le_bytes([b[0], b[1]])),
+                        _ => f64::from(b[0] as i8),
+                    };
+                    x / norm
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// A terrain whose heights are large beside one tile's range: the relative layout keeps
+/// more precision than `f32` heights would, every height is a whole number of steps, and
+/// the check still finds edges and levels equal bit for bit, plain and quantised.
+#[test]
+fn glb_heights_are_relative_to_each_node_and_keep_precision_far_from_the_origin() {
+    let root = tempfile::tempdir().unwrap();
+    let p = TerrainParams {
+        h: 0.9,
+        sigma: 3000.0,
+        ..terrain(9)
+    };
+    for quantized in [false, true] {
+        let dir = root.path().join(format!("q{quantized}"));
+        let spec = TileSetSpec {
+            lod: 1,
+            root_size: 1000.0,
+            extent: TileWindow::square(128, 192, 64),
+            glb_quantized: quantized,
+            ..TileSetSpec::new(p, TileFormat::Glb, 16)
+        };
+        let index = write(&spec, &dir);
+        let step = index.height_step.unwrap();
+        assert_eq!(step, 2f64.powi(step.log2() as i32), "a power of two");
+        let (mut err, mut f32_err, mut far) = (0f64, 0f64, 0f64);
+        for t in &index.levels[0].tiles {
+            let place = TilePlace {
+                spacing: 1000.0 / 512.0,
+                window: t.window(),
+            };
+            let path = dir.join(&t.file);
+            let stored = read_tile_heights(&path, TileFormat::Glb, &place, None).unwrap();
+            let made = Tile::generate(&p, t.window()).unwrap();
+            for (s, m) in stored.iter().zip(made.heights()) {
+                assert_eq!((s / step).fract(), 0.0);
+                err = err.max((s - m).abs());
+                f32_err = f32_err.max((f64::from(*m as f32) - m).abs());
+                far = far.max(m.abs());
+            }
+            let (json, _) = glb_chunks(&path);
+            let base = json["nodes"][0]["translation"][1].as_f64().unwrap();
+            assert!((base - (t.min + t.max) / 2.0).abs() <= step, "{base} {t:?}");
+        }
+        assert!(err <= step / 2.0, "{err} {step}");
+        if !quantized {
+            assert!(
+                far > 2000.0 && err * 4.0 < f32_err,
+                "{far}: {err} against {f32_err}"
+            );
+        }
+        let r = check_tile_sets(std::slice::from_ref(&dir), &|_| {}).unwrap();
+        assert!(
+            r.is_clean() && r.edge_vertices > 0 && r.lod_vertices > 0,
+            "{r:?}"
+        );
+    }
+}
+
+/// Skirts hang the stated depth below the border and face outwards; UVs run 0 to 1 over
+/// the set; the material is a rough non-metal.
+#[test]
+fn glb_tiles_have_uvs_over_the_set_a_material_and_skirts() {
+    let root = tempfile::tempdir().unwrap();
+    for quantized in [false, true] {
+        let dir = root.path().join(format!("q{quantized}"));
+        let spec = TileSetSpec {
+            root_size: 64.0,
+            skirts: Some(0.5),
+            glb_quantized: quantized,
+            ..TileSetSpec::new(terrain(6), TileFormat::Glb, 16)
+        };
+        let index = write(&spec, &dir);
+        let step = index.height_step.unwrap();
+        let mut corners = Vec::new();
+        for t in &index.levels[0].tiles {
+            let (json, bin) = glb_chunks(&dir.join(&t.file));
+            let node = &json["nodes"][0];
+            let scale: Vec<f64> = (0..3)
+                .map(|k| node["scale"][k].as_f64().unwrap_or(1.0))
+                .collect();
+            let prim = &json["meshes"][0]["primitives"][0];
+            let material = &json["materials"][prim["material"].as_u64().unwrap() as usize];
+            assert_eq!(material["pbrMetallicRoughness"]["metallicFactor"], 0.0);
+            let at = |name: &str| prim["attributes"][name].as_u64().unwrap();
+            let pos: Vec<Vec<f64>> = accessor(&json, &bin, at("POSITION"))
+                .into_iter()
+                .map(|p| (0..3).map(|k| p[k] * scale[k]).collect())
+                .collect();
+            let uv = accessor(&json, &bin, at("TEXCOORD_0"));
+            let tri = accessor(&json, &bin, prim["indices"].as_u64().unwrap());
+            let grid = 17 * 17;
+            assert_eq!(pos.len(), grid + 4 * 16, "one skirt vertex a border vertex");
+            assert_eq!(tri.len(), 3 * (2 * 16 * 16 + 2 * 4 * 16));
+            for k in grid..pos.len() {
+                // Each skirt vertex lies under a border vertex, 0.5 deep (in steps).
+                let b = (0..grid)
+                    .find(|&g| pos[g][0] == pos[k][0] && pos[g][2] == pos[k][2])
+                    .unwrap();
+                assert!((pos[b][1] - pos[k][1] - 0.5).abs() <= step, "{k}");
+                assert_eq!(uv[b], uv[k]);
+            }
+            // Skirt triangles face away from the tile's centre.
+            let centre = [8.0, 8.0];
+            for f in tri.chunks(3).skip(2 * 16 * 16) {
+                let v: Vec<&Vec<f64>> = f.iter().map(|i| &pos[i[0] as usize]).collect();
+                let (a, b) = (
+                    [v[1][0] - v[0][0], v[1][1] - v[0][1], v[1][2] - v[0][2]],
+                    [v[2][0] - v[0][0], v[2][1] - v[0][1], v[2][2] - v[0][2]],
+                );
+                // The face normal's horizontal part, a x b's x and z.
+                let (nx, nz) = (a[1] * b[2] - a[2] * b[1], a[0] * b[1] - a[1] * b[0]);
+                let mid = [
+                    (v[0][0] + v[1][0]) / 2.0 - centre[0],
+                    (v[0][2] + v[1][2]) / 2.0 - centre[1],
+                ];
+                assert!(nx * mid[0] + nz * mid[1] > 0.0, "{f:?} faces inwards");
+            }
+            for (k, p) in pos[..grid].iter().enumerate() {
+                let (i, j) = ((k % 17) as f64, (k / 17) as f64);
+                let want = [(t.x0 as f64 + i) / 64.0, (t.z0 as f64 + j) / 64.0];
+                assert!((uv[k][0] - want[0]).abs() < 1e-5 && (uv[k][1] - want[1]).abs() < 1e-5);
+                if (i, j) == (0.0, 0.0) || (i, j) == (16.0, 16.0) {
+                    corners.push(uv[k].clone());
+                }
+                assert_eq!(p[0], i, "x runs along rows (spacing 1)");
+            }
+        }
+        assert!(corners.contains(&vec![0.0, 0.0]) && corners.contains(&vec![1.0, 1.0]));
+        let r = check_tile_sets(std::slice::from_ref(&dir), &|_| {}).unwrap();
+        assert!(r.is_clean(), "{r:?}");
+    }
+}
+
+/// EXR tiles carry their place in the header.
+#[test]
+fn exr_tiles_carry_their_place() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("set");
+    let spec = TileSetSpec {
+        root_size: 8.0,
+        extent: TileWindow {
+            x0: -32,
+            z0: 16,
+            nx: 32,
+            nz: 16,
+        },
+        ..TileSetSpec::new(terrain(6), TileFormat::Exr, 16)
+    };
+    let index = write(&spec, &dir);
+    let t = &index.levels[0].tiles[1];
+    let meta = exr::meta::MetaData::read_from_file(dir.join(&t.file), false).unwrap();
+    let other = &meta.headers[0].own_attributes.other;
+    let get = |k: &str| other.get(&exr::meta::attribute::Text::from(k)).cloned();
+    use exr::meta::attribute::AttributeValue::{F64, I32};
+    assert_eq!(get("texfrac:x0"), Some(F64(-16.0)));
+    assert_eq!(get("texfrac:z0"), Some(F64(16.0)));
+    assert_eq!(get("texfrac:nx"), Some(I32(16)));
+    assert_eq!(get("texfrac:nz"), Some(I32(16)));
+    assert_eq!(get("texfrac:level"), Some(I32(6)));
+    assert_eq!(get("texfrac:spacing"), Some(F64(0.125)));
+    assert_eq!(get("texfrac:world_x"), Some(F64(-2.0)));
+    assert_eq!(get("texfrac:world_z"), Some(F64(2.0)));
+}
+
+/// GeoTIFF tiles: DEFLATE with the float predictor, a metre unit and a no-data value in
+/// GDAL's tags, and with an EPSG code that CRS and the map origin in the tie point.
+#[test]
+fn geotiff_tiles_are_compressed_and_carry_unit_nodata_and_crs() {
+    use tiff::decoder::Decoder;
+    use tiff::tags::Tag;
+    let root = tempfile::tempdir().unwrap();
+    for epsg in [None, Some(32633)] {
+        let dir = root.path().join(format!("{epsg:?}"));
+        let spec = TileSetSpec {
+            root_size: 64.0,
+            map: texfrac_scene::tiles::MapPlace {
+                epsg,
+                origin: (500_000.0, 4_000_000.0),
+            },
+            ..TileSetSpec::new(terrain(7), TileFormat::Tiff, 64)
+        };
+        let index = write(&spec, &dir);
+        let t = &index.levels[0].tiles[3];
+        let path = dir.join(&t.file);
+        let size = std::fs::metadata(&path).unwrap().len();
+        assert!(size < 65 * 65 * 4 * 9 / 10, "{size} bytes");
+        let mut d = Decoder::new(std::fs::File::open(&path).unwrap()).unwrap();
+        let tag = |d: &mut Decoder<std::fs::File>, t: u16| {
+            d.get_tag(Tag::from_u16_exhaustive(t)).unwrap()
+        };
+        assert_eq!(tag(&mut d, 259).into_u16().unwrap(), 8, "DEFLATE");
+        assert_eq!(tag(&mut d, 317).into_u16().unwrap(), 3, "float predictor");
+        assert_eq!(
+            tag(&mut d, 42113).into_string().unwrap(),
+            texfrac_scene::tiles::TIFF_NODATA
+        );
+        assert!(
+            tag(&mut d, 42112)
+                .into_string()
+                .unwrap()
+                .contains("unittype\">metre<")
+        );
+        let keys = tag(&mut d, 34735).into_u16_vec().unwrap();
+        let key = |k: u16| keys.chunks(4).find(|e| e[0] == k).map(|e| e[3]);
+        assert_eq!(key(3072), epsg, "ProjectedCSTypeGeoKey");
+        assert_eq!(key(1024), Some(if epsg.is_some() { 1 } else { 32767 }));
+        assert_eq!(key(4099), Some(9001), "heights in metres");
+        let tie = tag(&mut d, 33922).into_f64_vec().unwrap();
+        assert_eq!(
+            &tie[3..5],
+            &[500_000.0 + 64.0 * 0.5, 4_000_000.0 - 64.0 * 0.5]
+        );
+        let heights = read_tile_heights(
+            &path,
+            TileFormat::Tiff,
+            &TilePlace {
+                spacing: 0.5,
+                window: t.window(),
+            },
+            None,
+        )
+        .unwrap();
+        let made = Tile::generate(&terrain(7), t.window()).unwrap();
+        assert!(
+            heights
+                .iter()
+                .zip(made.heights())
+                .all(|(a, b)| *a == f64::from(*b as f32))
+        );
+    }
 }

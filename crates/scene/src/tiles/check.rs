@@ -82,6 +82,7 @@ fn merge(dirs: &[PathBuf]) -> Result<(TileSetIndex, HashMap<u32, LevelTiles>), T
                 ("root_size", f.root_size != index.root_size),
                 ("format", f.format != index.format),
                 ("quantisation", f.quantisation != index.quantisation),
+                ("height_step", f.height_step != index.height_step),
             ];
             if let Some((field, _)) = differs.iter().find(|d| d.1) {
                 return Err(TileError::Mismatch {

@@ -5,7 +5,7 @@ use std::io::Cursor;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use texfrac_fractal::{TerrainMesh, TileWindow};
+use texfrac_fractal::TileWindow;
 
 use super::{Quantisation, TileError};
 
@@ -16,14 +16,19 @@ pub enum TileFormat {
     /// 16-bit greyscale PNG: codes `height = offset + scale * code` (the index's
     /// `quantisation`, also in the file's `tEXt` chunks); row `r` is `z = z0 + r`.
     Png16,
-    /// OpenEXR, one 32-bit float channel `Y` of heights.
+    /// OpenEXR, one 32-bit float channel `Y` of heights; the header holds the tile's
+    /// place (`texfrac:x0`, `texfrac:z0`, `texfrac:nx`, `texfrac:nz`, `texfrac:level`,
+    /// `texfrac:spacing`, `texfrac:world_x`, `texfrac:world_z`).
     Exr,
-    /// GeoTIFF, 32-bit float heights with a local projected CRS in metres (GeoKeys:
-    /// user-defined projection, linear unit metre), pixel-is-point, tie point at the
-    /// tile's first vertex; model `X = x`, `Y = -z` (north is `-z`, so rows run south).
+    /// GeoTIFF, 32-bit float heights in metres (GDAL's unit and no-data tags), DEFLATE
+    /// with the floating-point predictor; pixel-is-point, tie point at the tile's first
+    /// vertex; model `X = x`, `Y = -z` (north is `-z`, so rows run south) in a local
+    /// engineering CRS in metres, or a projected EPSG CRS with the world origin at a map
+    /// position ([`MapPlace`]).
     Tiff,
-    /// Binary glTF 2.0: one node a tile (translated to the tile's first vertex), positions,
-    /// normals and indices, `y` up.
+    /// Binary glTF 2.0: one node a tile, translated to the tile's first vertex and base
+    /// height; positions relative to it, normals, UVs over the level's extent, indices and
+    /// a non-metal material, `y` up; optionally skirts and `KHR_mesh_quantization`.
     Glb,
     /// Wavefront OBJ with normals, world positions.
     Obj,
@@ -152,122 +157,141 @@ pub(crate) fn png16_bytes(
     out
 }
 
-/// A GeoTIFF of f32 heights (see [`TileFormat::Tiff`]).
-pub(crate) fn geotiff_bytes(heights: &[f32], place: &TilePlace) -> Vec<u8> {
-    use tiff::encoder::{TiffEncoder, colortype::Gray32Float};
+/// Where GeoTIFF tiles lie on a map: by default the local engineering CRS (model
+/// coordinates are the world's own, in metres); with an EPSG code, that projected CRS,
+/// the world origin `(x, z) = (0, 0)` at map `origin` (easting, northing).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MapPlace {
+    /// EPSG code of a projected CRS in metres (`None`: the local CRS).
+    pub epsg: Option<u16>,
+    /// Map easting and northing of the world origin.
+    pub origin: (f64, f64),
+}
+
+/// What GeoTIFF tiles store for no data (GDAL's `GDAL_NODATA`): the lowest `f32`, which no
+/// height is.
+pub const TIFF_NODATA: &str = "-3.4028234663852886e+38";
+
+/// Rows in each compressed strip (about 64 KiB of a 1024-cell tile).
+const TIFF_ROWS_PER_STRIP: usize = 16;
+
+/// The local CRS as WKT 1, for GDAL's reading of a PCS citation ("ESRI PE String = "), so
+/// that its datum has a name: GeoTIFF's keys have none for an engineering datum.
+const LOCAL_CRS_WKT: &str = "LOCAL_CS[\"texfrac local terrain grid\",\
+LOCAL_DATUM[\"texfrac terrain, world origin (x, z) = (0, 0)\",32767],\
+UNIT[\"metre\",1,AUTHORITY[\"EPSG\",\"9001\"]],AXIS[\"Easting\",EAST],AXIS[\"Northing\",NORTH]]";
+
+/// The GeoKey directory and its ASCII parameters for `map`.
+fn geo_keys(map: &MapPlace) -> (Vec<u16>, String) {
+    // (key, location, count, value), in key order: GTModelType, GTRasterType =
+    // pixel-is-point (2), GTCitation, the CRS, and VerticalUnits = metre (9001).
+    let ascii = |at: usize, text: &str| [34737, text.len() as u16, at as u16];
+    let mut keys: Vec<[u16; 4]> = Vec::new();
+    let mut params = String::new();
+    let mut cite = |key: u16, text: String, keys: &mut Vec<[u16; 4]>| {
+        let [tag, count, at] = ascii(params.len(), &text);
+        keys.push([key, tag, count, at]);
+        params.push_str(&text);
+    };
+    match map.epsg {
+        Some(code) => {
+            keys.push([1024, 0, 1, 1]); // projected
+            keys.push([1025, 0, 1, 2]);
+            cite(
+                1026,
+                format!("texfrac terrain tiles, EPSG:{code}|"),
+                &mut keys,
+            );
+            keys.push([3072, 0, 1, code]);
+        }
+        None => {
+            // User-defined model type: GDAL and PROJ read it as an engineering (local)
+            // CRS named by the citation, in ProjLinearUnits.
+            keys.push([1024, 0, 1, 32767]);
+            keys.push([1025, 0, 1, 2]);
+            cite(1026, "texfrac local terrain grid|".into(), &mut keys);
+            cite(
+                3073,
+                format!("ESRI PE String = {LOCAL_CRS_WKT}|"),
+                &mut keys,
+            );
+            keys.push([3076, 0, 1, 9001]);
+        }
+    }
+    keys.push([4099, 0, 1, 9001]);
+    let mut dir = vec![1, 1, 0, keys.len() as u16];
+    dir.extend(keys.iter().flatten());
+    (dir, params)
+}
+
+/// A row of `f32` as TIFF's floating-point predictor (3) stores it: the samples' bytes
+/// split into planes, most significant first, then each byte less the one before.
+fn float_predicted(row: &[f32], out: &mut Vec<u8>) {
+    let at = out.len();
+    let n = row.len();
+    out.resize(at + 4 * n, 0);
+    for (k, v) in row.iter().enumerate() {
+        for (p, b) in v.to_be_bytes().into_iter().enumerate() {
+            out[at + p * n + k] = b;
+        }
+    }
+    for i in (at + 1..at + 4 * n).rev() {
+        out[i] = out[i].wrapping_sub(out[i - 1]);
+    }
+}
+
+/// A GeoTIFF of f32 heights (see [`TileFormat::Tiff`]): strips of 16 rows, DEFLATE with
+/// the floating-point predictor, the band's unit (metre) and no-data value in GDAL's tags.
+pub(crate) fn geotiff_bytes(heights: &[f32], place: &TilePlace, map: &MapPlace) -> Vec<u8> {
+    use std::io::Write;
+    use tiff::encoder::TiffEncoder;
     use tiff::tags::Tag;
-    let (w, d) = (place.window.width() as u32, place.window.depth() as u32);
+    let (w, d) = (place.window.width(), place.window.depth());
     let (x, z) = place.origin();
     let mut out = Cursor::new(Vec::new());
     let mut enc = TiffEncoder::new(&mut out).expect("writing to memory cannot fail");
-    let mut image = enc.new_image::<Gray32Float>(w, d).expect("a valid size");
-    let tags = image.encoder();
+    let mut dir = enc.image_directory().expect("in memory");
+    let (mut offsets, mut counts) = (Vec::new(), Vec::new());
+    let mut raw = Vec::with_capacity(4 * w * TIFF_ROWS_PER_STRIP);
+    for strip in heights.chunks(w * TIFF_ROWS_PER_STRIP) {
+        raw.clear();
+        strip
+            .chunks(w)
+            .for_each(|row| float_predicted(row, &mut raw));
+        let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+        z.write_all(&raw).expect("in memory");
+        let packed = z.finish().expect("in memory");
+        offsets.push(dir.write_data(&packed[..]).expect("in memory") as u32);
+        counts.push(packed.len() as u32);
+    }
     let s = place.spacing;
-    tags.write_tag(Tag::ModelPixelScaleTag, &[s, s, 0.0][..])
-        .expect("in memory");
-    tags.write_tag(Tag::ModelTiepointTag, &[0.0, 0.0, 0.0, x, -z, 0.0][..])
-        .expect("in memory");
-    // GeoKey directory: version 1.1.0, 5 keys: GTModelType = projected (1),
-    // GTRasterType = pixel-is-point (2), GTCitation (ASCII params), ProjectedCSType =
-    // user-defined (32767), ProjLinearUnits = metre (9001).
-    let citation = "texfrac local terrain grid|";
-    let keys: [u16; 24] = [
-        1,
-        1,
-        0,
-        5, //
-        1024,
-        0,
-        1,
-        1, //
-        1025,
-        0,
-        1,
-        2, //
-        1026,
-        34737,
-        citation.len() as u16,
-        0, //
-        3072,
-        0,
-        1,
-        32767, //
-        3076,
-        0,
-        1,
-        9001,
-    ];
-    tags.write_tag(Tag::GeoKeyDirectoryTag, &keys[..])
-        .expect("in memory");
-    tags.write_tag(Tag::GeoAsciiParamsTag, citation)
-        .expect("in memory");
-    image
-        .write_data(heights)
-        .expect("the image has its header's size");
+    let (e, n) = map.origin;
+    let (keys, citation) = geo_keys(map);
+    let t = |r: tiff::TiffResult<()>| r.expect("in memory");
+    t(dir.write_tag(Tag::ImageWidth, w as u32));
+    t(dir.write_tag(Tag::ImageLength, d as u32));
+    t(dir.write_tag(Tag::BitsPerSample, 32u16));
+    t(dir.write_tag(Tag::Compression, 8u16)); // Adobe DEFLATE
+    t(dir.write_tag(Tag::PhotometricInterpretation, 1u16)); // black is zero
+    t(dir.write_tag(Tag::StripOffsets, &offsets[..]));
+    t(dir.write_tag(Tag::SamplesPerPixel, 1u16));
+    t(dir.write_tag(Tag::RowsPerStrip, TIFF_ROWS_PER_STRIP as u32));
+    t(dir.write_tag(Tag::StripByteCounts, &counts[..]));
+    t(dir.write_tag(Tag::PlanarConfiguration, 1u16));
+    t(dir.write_tag(Tag::Predictor, 3u16)); // floating point
+    t(dir.write_tag(Tag::SampleFormat, 3u16)); // IEEE float
+    t(dir.write_tag(Tag::ModelPixelScaleTag, &[s, s, 0.0][..]));
+    t(dir.write_tag(
+        Tag::ModelTiepointTag,
+        &[0.0, 0.0, 0.0, e + x, n - z, 0.0][..],
+    ));
+    t(dir.write_tag(Tag::GeoKeyDirectoryTag, &keys[..]));
+    t(dir.write_tag(Tag::GeoAsciiParamsTag, &citation[..]));
+    let unit = "<GDALMetadata>\n  <Item name=\"UNITTYPE\" sample=\"0\" role=\"unittype\">metre</Item>\n</GDALMetadata>\n";
+    t(dir.write_tag(Tag::Unknown(42112), unit)); // GDAL_METADATA
+    t(dir.write_tag(Tag::Unknown(42113), TIFF_NODATA)); // GDAL_NODATA
+    dir.finish().expect("in memory");
     out.into_inner()
-}
-
-/// A binary glTF 2.0 of one tile's mesh (positions relative to the tile's first vertex,
-/// which the node's translation places).
-pub(crate) fn glb_bytes(mesh: &TerrainMesh, place: &TilePlace, name: &str) -> Vec<u8> {
-    let (x, z) = place.origin();
-    let mut bin: Vec<u8> =
-        Vec::with_capacity(mesh.positions.len() * 24 + mesh.triangles.len() * 12);
-    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-    for p in &mesh.positions {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-        bin.extend(p.iter().flat_map(|v| v.to_le_bytes()));
-    }
-    let normals_at = bin.len();
-    bin.extend(mesh.normals.iter().flatten().flat_map(|v| v.to_le_bytes()));
-    let indices_at = bin.len();
-    bin.extend(
-        mesh.triangles
-            .iter()
-            .flatten()
-            .flat_map(|v| v.to_le_bytes()),
-    );
-    let n = mesh.positions.len();
-    let json = serde_json::json!({
-        "asset": {"version": "2.0", "generator": concat!("texfrac ", env!("CARGO_PKG_VERSION"))},
-        "scene": 0,
-        "scenes": [{"nodes": [0]}],
-        "nodes": [{"name": name, "mesh": 0, "translation": [x, 0.0, z]}],
-        "meshes": [{"name": name, "primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2, "mode": 4}]}],
-        "buffers": [{"byteLength": bin.len()}],
-        "bufferViews": [
-            {"buffer": 0, "byteOffset": 0, "byteLength": normals_at, "target": 34962},
-            {"buffer": 0, "byteOffset": normals_at, "byteLength": indices_at - normals_at, "target": 34962},
-            {"buffer": 0, "byteOffset": indices_at, "byteLength": bin.len() - indices_at, "target": 34963}
-        ],
-        "accessors": [
-            {"bufferView": 0, "componentType": 5126, "count": n, "type": "VEC3", "min": lo, "max": hi},
-            {"bufferView": 1, "componentType": 5126, "count": n, "type": "VEC3"},
-            {"bufferView": 2, "componentType": 5125, "count": 3 * mesh.triangles.len(), "type": "SCALAR"}
-        ]
-    });
-    let mut text = json.to_string().into_bytes();
-    while !text.len().is_multiple_of(4) {
-        text.push(b' ');
-    }
-    while !bin.len().is_multiple_of(4) {
-        bin.push(0);
-    }
-    let total = 12 + 8 + text.len() + 8 + bin.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend((total as u32).to_le_bytes());
-    out.extend((text.len() as u32).to_le_bytes());
-    out.extend(b"JSON");
-    out.extend(text);
-    out.extend((bin.len() as u32).to_le_bytes());
-    out.extend(b"BIN\0");
-    out.extend(bin);
-    out
 }
 
 /// The heights of a tile file, row-major, as stored: decoded codes for `png16`, the `f32`
@@ -331,7 +355,7 @@ pub fn read_tile_heights(
                 _ => return Err(bad_tile(path, "not 32-bit float samples")),
             }
         }
-        TileFormat::Glb => glb_heights(path)?,
+        TileFormat::Glb => super::glb::glb_heights(path, n)?,
         TileFormat::Obj | TileFormat::Ply => {
             let bytes = std::fs::read(path).map_err(|e| io_error(path, e))?;
             let mesh = crate::meshio::read_mesh(&bytes, format.extension())
@@ -406,37 +430,4 @@ fn check_size(path: &Path, got: (usize, usize), window: TileWindow) -> Result<()
         ));
     }
     Ok(())
-}
-
-/// The `y` of a glb's positions (accessor 0, as this module writes them).
-fn glb_heights(path: &Path) -> Result<Vec<f64>, TileError> {
-    let bytes = std::fs::read(path).map_err(|e| io_error(path, e))?;
-    let word = |at: usize| -> Result<usize, TileError> {
-        bytes
-            .get(at..at + 4)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
-            .ok_or_else(|| bad_tile(path, "truncated glb"))
-    };
-    if bytes.get(..4) != Some(b"glTF") || word(4)? != 2 {
-        return Err(bad_tile(path, "not a glTF 2.0 binary"));
-    }
-    let json_len = word(12)?;
-    let json: serde_json::Value =
-        serde_json::from_slice(bytes.get(20..20 + json_len).unwrap_or(&[]))
-            .map_err(|e| bad_tile(path, format!("its JSON chunk: {e}")))?;
-    let bin_at = 20 + json_len + 8;
-    let accessor = &json["accessors"][0];
-    let view = &json["bufferViews"][accessor["bufferView"].as_u64().unwrap_or(u64::MAX) as usize];
-    let (Some(count), Some(offset)) = (accessor["count"].as_u64(), view["byteOffset"].as_u64())
-    else {
-        return Err(bad_tile(path, "no position accessor"));
-    };
-    let start = bin_at + offset as usize;
-    let data = bytes
-        .get(start..start + 12 * count as usize)
-        .ok_or_else(|| bad_tile(path, "positions run past the file"))?;
-    Ok(data
-        .chunks_exact(12)
-        .map(|c| f64::from(f32::from_le_bytes([c[4], c[5], c[6], c[7]])))
-        .collect())
 }

@@ -130,6 +130,10 @@ pub struct TileSetIndex {
     /// The 16-bit code's meaning (`png16` only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quantisation: Option<Quantisation>,
+    /// `glb` only: stored heights are whole multiples of this (a power of two) from each
+    /// tile's base height, its node's translation, so neighbours agree bit for bit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height_step: Option<f64>,
     /// The levels of detail, finest first.
     pub levels: Vec<LevelRecord>,
 }
@@ -210,6 +214,12 @@ impl TileSetIndex {
                 );
             }
             _ => {}
+        }
+        if let Some(step) = self.height_step.filter(|s| !(s.is_finite() && *s > 0.0)) {
+            return bad(
+                "height_step",
+                format!("must be positive and finite, got {step}"),
+            );
         }
         if self.levels.is_empty() {
             return bad("levels", "holds no level".into());

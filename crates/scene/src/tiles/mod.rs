@@ -26,12 +26,13 @@ use std::path::PathBuf;
 
 mod check;
 mod format;
+mod glb;
 mod index;
 mod shape;
 mod write;
 
 pub use check::{CheckReport, check_tile_sets};
-pub use format::{TILE_FORMATS, TileFormat, TilePlace, read_tile_heights};
+pub use format::{MapPlace, TIFF_NODATA, TILE_FORMATS, TileFormat, TilePlace, read_tile_heights};
 pub use index::{
     INDEX_FILE, INDEX_VERSION, LevelRecord, Quantisation, TerrainRecord, TileEntry, TileSetIndex,
 };

@@ -10,7 +10,8 @@ use texfrac_fractal::{TerrainParams, Tile, TileWindow, grid_mesh, height_range};
 
 use crate::{MeshFormat, write_mesh};
 
-use super::format::{TilePlace, geotiff_bytes, glb_bytes, png16_bytes};
+use super::format::{MapPlace, TilePlace, geotiff_bytes, png16_bytes};
+use super::glb::{GlbLayout, GlbTile, glb_bytes};
 use super::{
     INDEX_FILE, INDEX_VERSION, LevelRecord, Quantisation, TerrainRecord, TileEntry, TileError,
     TileFormat, TileSetIndex,
@@ -44,6 +45,13 @@ pub struct TileSetSpec {
     pub height_range: Option<(f64, f64)>,
     /// Heights below this are raised to it (a flat sea), in every tile alike.
     pub sea_level: Option<f64>,
+    /// `glb` only: a skirt this deep (world units) hanging from each tile's border, to
+    /// hide cracks between tiles of different levels of detail.
+    pub skirts: Option<f64>,
+    /// `glb` only: the compressed form (`KHR_mesh_quantization`).
+    pub glb_quantized: bool,
+    /// `tiff` only: where the tiles lie on a map.
+    pub map: MapPlace,
 }
 
 impl TileSetSpec {
@@ -59,6 +67,9 @@ impl TileSetSpec {
             lod: 0,
             height_range: None,
             sea_level: None,
+            skirts: None,
+            glb_quantized: false,
+            map: MapPlace::default(),
         }
     }
 }
@@ -146,6 +157,7 @@ fn check_spec(spec: &TileSetSpec) -> Result<(), TileError> {
             format!("{lo} to {hi} is not a range"),
         ));
     }
+    check_format_options(spec)?;
     // The generator checks the parameters and the extent's reach.
     let corner = TileWindow::square(e.x0, e.z0, 1);
     let far = TileWindow::square(e.x0 + e.nx as i64 - 1, e.z0 + e.nz as i64 - 1, 1);
@@ -153,6 +165,103 @@ fn check_spec(spec: &TileSetSpec) -> Result<(), TileError> {
         Tile::generate(&spec.terrain, w).map_err(|err| spec_error(err.field(), err.to_string()))?;
     }
     Ok(())
+}
+
+/// Options that only some formats have, and their values.
+fn check_format_options(spec: &TileSetSpec) -> Result<(), TileError> {
+    let only = |field: &str, format: TileFormat, given: bool| {
+        if given && spec.format != format {
+            return Err(spec_error(
+                field,
+                format!(
+                    "only {} tiles have it, not {}",
+                    format.name(),
+                    spec.format.name()
+                ),
+            ));
+        }
+        Ok(())
+    };
+    only("skirts", TileFormat::Glb, spec.skirts.is_some())?;
+    only("glb_quantize", TileFormat::Glb, spec.glb_quantized)?;
+    only("crs", TileFormat::Tiff, spec.map.epsg.is_some())?;
+    only("origin", TileFormat::Tiff, spec.map.origin != (0.0, 0.0))?;
+    if let Some(d) = spec.skirts.filter(|d| !(d.is_finite() && *d > 0.0)) {
+        return Err(spec_error(
+            "skirts",
+            format!("the depth must be positive and finite, got {d}"),
+        ));
+    }
+    if let Some(code) = spec.map.epsg.filter(|c| !(1024..=32766).contains(c)) {
+        return Err(spec_error(
+            "crs",
+            format!("EPSG:{code} is not a projected CRS code GeoTIFF holds (1024 to 32766)"),
+        ));
+    }
+    let (e, n) = spec.map.origin;
+    if !(e.is_finite() && n.is_finite()) {
+        return Err(spec_error("origin", format!("must be finite, got {e},{n}")));
+    }
+    Ok(())
+}
+
+/// The glb layout: a height step fine enough for `f32` (or `i16`) codes to span the
+/// highest tile of the coarsest level. Each such tile's range is bounded by the range of
+/// its ancestors on a coarse grid of the extent (at most 1024 cells across) widened by
+/// [`Tile::refinement_bound`] on both sides; finer tiles lie inside them.
+fn glb_layout(spec: &TileSetSpec) -> Result<GlbLayout, TileError> {
+    let mut window = spec.extent;
+    let mut level = spec.terrain.levels;
+    while window.nx.max(window.nz) > 1024 {
+        window = window.coarser();
+        level -= 1;
+    }
+    let p = TerrainParams {
+        levels: level,
+        ..spec.terrain
+    };
+    let coarse = Tile::generate(&p, window).map_err(|e| spec_error(e.field(), e.to_string()))?;
+    let b = Tile::refinement_bound(&spec.terrain, level);
+    let e = spec.extent;
+    let top = TileWindow {
+        x0: e.x0 >> spec.lod,
+        z0: e.z0 >> spec.lod,
+        nx: e.nx >> spec.lod,
+        nz: e.nz >> spec.lod,
+    };
+    let mut span: f64 = 0.0;
+    for t in level_windows(top, spec.tile_cells) {
+        let k = spec.lod;
+        let mut ground = TileWindow {
+            x0: t.x0 << k,
+            z0: t.z0 << k,
+            nx: t.nx << k,
+            nz: t.nz << k,
+        };
+        for _ in level..spec.terrain.levels {
+            ground = ground.coarser();
+        }
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for j in 0..ground.depth() {
+            for i in 0..ground.width() {
+                let h = coarse.height(
+                    (ground.x0 - window.x0) as usize + i,
+                    (ground.z0 - window.z0) as usize + j,
+                );
+                (lo, hi) = (lo.min(h), hi.max(h));
+            }
+        }
+        span = span.max(hi - lo + 2.0 * b);
+    }
+    let (lo, hi) = coarse.range();
+    let sea = spec.sea_level.unwrap_or(0.0).abs();
+    let magnitude = lo.abs().max(hi.abs()).max(sea) + b;
+    Ok(GlbLayout::new(
+        span,
+        magnitude,
+        spec.skirts.unwrap_or(0.0),
+        spec.glb_quantized,
+    ))
 }
 
 /// The `png16` codes' range: the spec's, or the window's ancestors at a level of at most
@@ -240,12 +349,15 @@ pub fn write_tile_set(
     let quant = (spec.format == TileFormat::Png16)
         .then(|| quantisation(spec))
         .transpose()?;
+    let glb = (spec.format == TileFormat::Glb)
+        .then(|| glb_layout(spec))
+        .transpose()?;
     let staging = staging_of(dir);
     if staging.exists() {
         std::fs::remove_dir_all(&staging).map_err(|e| io(&staging, e))?;
     }
-    let result =
-        write_levels(spec, quant, &staging, progress, cancelled).and_then(|(index, report)| {
+    let result = write_levels(spec, quant, glb, &staging, progress, cancelled).and_then(
+        |(index, report)| {
             let text = serde_json::to_string_pretty(&index).expect("an index serialises");
             let path = staging.join(INDEX_FILE);
             std::fs::write(&path, text + "\n").map_err(|e| io(&path, e))?;
@@ -254,7 +366,8 @@ pub fn write_tile_set(
             }
             std::fs::rename(&staging, dir).map_err(|e| io(dir, e))?;
             Ok((index, report))
-        });
+        },
+    );
     if result.is_err() {
         let _ = std::fs::remove_dir_all(&staging);
     }
@@ -264,6 +377,7 @@ pub fn write_tile_set(
 fn write_levels(
     spec: &TileSetSpec,
     quant: Option<Quantisation>,
+    glb: Option<GlbLayout>,
     staging: &Path,
     progress: &(dyn Fn(u64) + Sync),
     cancelled: &(dyn Fn() -> bool + Sync),
@@ -297,6 +411,9 @@ fn write_levels(
             },
             format: spec.format,
             quant,
+            glb,
+            map: spec.map,
+            extent,
             sea_level: spec.sea_level,
             clamped: &clamped,
         };
@@ -339,6 +456,7 @@ fn write_levels(
         format: spec.format,
         tile_cells: spec.tile_cells,
         quantisation: quant,
+        height_step: glb.map(|g| g.step),
         levels,
     };
     Ok((index, report))
@@ -349,6 +467,10 @@ struct Maker<'a> {
     p: TerrainParams,
     format: TileFormat,
     quant: Option<Quantisation>,
+    glb: Option<GlbLayout>,
+    map: MapPlace,
+    /// The level's extent (glb UVs run over it).
+    extent: TileWindow,
     sea_level: Option<f64>,
     clamped: &'a AtomicU64,
 }
@@ -390,27 +512,29 @@ impl Maker<'_> {
                 let values: Vec<f32> = self.heights(w)?.iter().map(|&h| h as f32).collect();
                 let stored: Vec<f64> = values.iter().map(|&v| f64::from(v)).collect();
                 if self.format == TileFormat::Exr {
-                    let size = (w.width() as u32, w.depth() as u32);
-                    texfrac_framebuffer::write_exr_channels(
-                        path,
-                        size.0,
-                        size.1,
-                        &[("Y", &values)],
-                    )
-                    .map_err(|e| io(e.to_string()))?;
+                    self.write_exr(place, &values, path)
+                        .map_err(|e| io(e.to_string()))?;
                     return Ok(entry(w, &stored));
                 }
-                (geotiff_bytes(&values, place), stored)
+                (geotiff_bytes(&values, place, &self.map), stored)
             }
             TileFormat::Glb | TileFormat::Obj | TileFormat::Ply => {
-                let mesh = self.mesh(place)?;
-                let stored: Vec<f64> = mesh.positions.iter().map(|p| f64::from(p[1])).collect();
-                if self.format == TileFormat::Glb {
-                    (
-                        glb_bytes(&mesh, place, &format!("tile {} {}", w.x0, w.z0)),
-                        stored,
-                    )
+                let (mesh, heights) = self.mesh(place)?;
+                if let Some(layout) = &self.glb {
+                    let tile = GlbTile {
+                        place,
+                        heights: &heights,
+                        normals: &mesh.normals,
+                        triangles: &mesh.triangles,
+                        extent: self.extent,
+                        name: format!("tile {} {}", w.x0, w.z0),
+                    };
+                    glb_bytes(&tile, layout).map_err(|reason| TileError::Tile {
+                        path: path.to_path_buf(),
+                        reason,
+                    })?
                 } else {
+                    let stored: Vec<f64> = mesh.positions.iter().map(|p| f64::from(p[1])).collect();
                     let comment = format!(
                         "texfrac terrain tile x0={} z0={} level={}",
                         w.x0, w.z0, self.p.levels
@@ -437,10 +561,47 @@ impl Maker<'_> {
         Ok(entry(w, &stored))
     }
 
-    /// The tile's mesh: positions relative to its first vertex for glb (its node places
-    /// it), world positions otherwise. One ring of vertices around the tile lends its
-    /// heights to the border normals, so they are those of the whole terrain's mesh.
-    fn mesh(&self, place: &TilePlace) -> Result<texfrac_fractal::TerrainMesh, TileError> {
+    /// An EXR tile of `values`, with its place in the header: `texfrac:x0`, `texfrac:z0`
+    /// (first vertex), `texfrac:nx`, `texfrac:nz` (cells), `texfrac:level`,
+    /// `texfrac:spacing` (world units between vertices), `texfrac:world_x`,
+    /// `texfrac:world_z` (the first vertex's world position).
+    fn write_exr(
+        &self,
+        place: &TilePlace,
+        values: &[f32],
+        path: &Path,
+    ) -> Result<(), texfrac_framebuffer::FramebufferError> {
+        use texfrac_framebuffer::ExrAttribute::{Double, Int};
+        let w = place.window;
+        let (x, z) = place.origin();
+        let attributes = [
+            ("texfrac:x0", Double(w.x0 as f64)),
+            ("texfrac:z0", Double(w.z0 as f64)),
+            ("texfrac:nx", Int(w.nx as i32)),
+            ("texfrac:nz", Int(w.nz as i32)),
+            ("texfrac:level", Int(self.p.levels as i32)),
+            ("texfrac:spacing", Double(place.spacing)),
+            ("texfrac:world_x", Double(x)),
+            ("texfrac:world_z", Double(z)),
+        ];
+        let size = (w.width() as u32, w.depth() as u32);
+        texfrac_framebuffer::write_exr_channels_with(
+            path,
+            size.0,
+            size.1,
+            &[("Y", values)],
+            &attributes,
+        )
+    }
+
+    /// The tile's mesh, and its grid's heights: positions relative to its first vertex for
+    /// glb (its node places it), world positions otherwise. One ring of vertices around the
+    /// tile lends its heights to the border normals, so they are those of the whole
+    /// terrain's mesh.
+    fn mesh(
+        &self,
+        place: &TilePlace,
+    ) -> Result<(texfrac_fractal::TerrainMesh, Vec<f64>), TileError> {
         let w = place.window;
         let halo = TileWindow {
             x0: w.x0 - 1,
@@ -455,19 +616,17 @@ impl Maker<'_> {
             (w.x0, w.z0)
         };
         let s = place.spacing;
-        Ok(grid_mesh(
-            &heights,
-            halo.width(),
-            halo.depth(),
-            1,
-            |i, j, y| {
-                DVec3::new(
-                    (ox + i as i64 - 1) as f64 * s,
-                    y,
-                    (oz + j as i64 - 1) as f64 * s,
-                )
-            },
-        ))
+        let mesh = grid_mesh(&heights, halo.width(), halo.depth(), 1, |i, j, y| {
+            DVec3::new(
+                (ox + i as i64 - 1) as f64 * s,
+                y,
+                (oz + j as i64 - 1) as f64 * s,
+            )
+        });
+        let inner = (0..w.width() * w.depth())
+            .map(|k| heights[(k / w.width() + 1) * halo.width() + k % w.width() + 1])
+            .collect();
+        Ok((mesh, inner))
     }
 }
 
