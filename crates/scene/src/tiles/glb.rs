@@ -99,18 +99,23 @@ fn normal_i8(n: [f32; 3]) -> [i8; 3] {
     best.map(|v| v as i8)
 }
 
-/// The binary glTF of a tile (positions relative to the node's translation, which holds
-/// the tile's first vertex and base height), and the heights it stores (`base + code *
-/// step`) for the grid's vertices; an error when a height is too far from the base for
-/// the layout.
-pub(crate) fn glb_bytes(tile: &GlbTile, layout: &GlbLayout) -> Result<(Vec<u8>, Vec<f64>), String> {
-    let w = tile.place.window;
-    let (nw, nd) = (w.width(), w.depth());
+/// A vertex to store: grid indices, height code, and the grid vertex whose normal and UV
+/// it has (itself, or the border vertex a skirt vertex hangs from).
+#[derive(Clone, Copy)]
+struct Vertex {
+    i: usize,
+    j: usize,
+    code: i64,
+    of: usize,
+}
+
+/// The tile's base height code and its grid's height codes from it; an error when one
+/// is beyond what the layout stores.
+fn height_codes(heights: &[f64], layout: &GlbLayout) -> Result<(i64, Vec<i64>), String> {
     let q = layout.step;
-    let (lo, hi) = texfrac_fractal::height_range(tile.heights);
+    let (lo, hi) = texfrac_fractal::height_range(heights);
     let base = ((lo + hi) / 2.0 / q).round() as i64;
-    let codes: Vec<i64> = tile
-        .heights
+    let codes: Vec<i64> = heights
         .iter()
         .map(|&h| (h / q).round() as i64 - base)
         .collect();
@@ -125,105 +130,151 @@ pub(crate) fn glb_bytes(tile: &GlbTile, layout: &GlbLayout) -> Result<(Vec<u8>, 
             "heights {lo} to {hi} reach {reach} height steps of {q} from the tile's base, more than the {most} a glb tile holds"
         ));
     }
-    let stored: Vec<f64> = codes.iter().map(|&c| (base + c) as f64 * q).collect();
+    Ok((base, codes))
+}
 
-    // Vertices: the grid row by row, then one skirt vertex under each border vertex.
-    let border = if layout.skirt_steps > 0 {
+/// The vertices (the grid row by row, then one skirt vertex under each border vertex) and
+/// triangles (the grid's, then two a border edge for the skirt, facing outwards).
+fn with_skirts(tile: &GlbTile, codes: &[i64], skirt: i64) -> (Vec<Vertex>, Vec<[u32; 3]>) {
+    let w = tile.place.window;
+    let (nw, nd) = (w.width(), w.depth());
+    let border = if skirt > 0 {
         border_loop(nw, nd)
     } else {
         Vec::new()
     };
-    let grid = (0..nw * nd).map(|k| (k % nw, k / nw, codes[k], k));
-    let skirt = border.iter().map(|&b| {
-        let b = b as usize;
-        (b % nw, b / nw, codes[b] - layout.skirt_steps, b)
-    });
-    let vertices: Vec<(usize, usize, i64, usize)> = grid.chain(skirt).collect();
+    let at = |k: usize, code: i64| Vertex {
+        i: k % nw,
+        j: k / nw,
+        code,
+        of: k,
+    };
+    let grid = (0..nw * nd).map(|k| at(k, codes[k]));
+    let below = border
+        .iter()
+        .map(|&b| at(b as usize, codes[b as usize] - skirt));
+    let vertices = grid.chain(below).collect();
     let mut triangles: Vec<[u32; 3]> = tile.triangles.to_vec();
-    let n = (nw * nd) as u32;
-    let m = border.len() as u32;
+    let (n, m) = ((nw * nd) as u32, border.len() as u32);
     for k in 0..m {
         let (p, pq) = (border[k as usize], border[((k + 1) % m) as usize]);
         let (s, sq) = (n + k, n + (k + 1) % m);
         triangles.push([p, pq, sq]);
         triangles.push([p, sq, s]);
     }
-    let e = tile.extent;
-    let uv = |i: usize, j: usize| {
+    (vertices, triangles)
+}
+
+/// The per-component least and greatest of `values`.
+fn bounds<T: Copy + PartialOrd>(values: &[[T; 3]]) -> ([T; 3], [T; 3]) {
+    let (mut lo, mut hi) = (values[0], values[0]);
+    for v in values {
+        for k in 0..3 {
+            if v[k] < lo[k] {
+                lo[k] = v[k];
+            }
+            if v[k] > hi[k] {
+                hi[k] = v[k];
+            }
+        }
+    }
+    (lo, hi)
+}
+
+/// `KHR_mesh_quantization` attributes: `i16` positions (grid indices and height codes,
+/// which the node's scale makes world units), `i8` normals, `u16` UVs. Their accessors.
+fn quantized_attributes(
+    out: &mut GlbBuilder,
+    vertices: &[Vertex],
+    tile: &GlbTile,
+    uv: impl Fn(&Vertex) -> [f64; 2],
+) -> [usize; 3] {
+    let n = vertices.len();
+    let pos: Vec<[i16; 3]> = vertices
+        .iter()
+        .map(|v| [v.i as i16, v.code as i16, v.j as i16])
+        .collect();
+    let (lo, hi) = bounds(&pos);
+    let bytes = pos.iter().flat_map(|p| {
+        let [a, b, c] = p.map(i16::to_le_bytes);
+        [a[0], a[1], b[0], b[1], c[0], c[1], 0, 0] // padded to 4-byte elements
+    });
+    let position = out.attribute(bytes.collect(), 8, 5122, false, "VEC3", n);
+    out.accessors[position]["min"] = serde_json::json!(lo);
+    out.accessors[position]["max"] = serde_json::json!(hi);
+    let normals = vertices.iter().flat_map(|v| {
+        let [a, b, c] = normal_i8(tile.normals[v.of]);
+        [a as u8, b as u8, c as u8, 0]
+    });
+    let normal = out.attribute(normals.collect(), 4, 5120, true, "VEC3", n);
+    let uvs = vertices.iter().flat_map(|v| {
+        uv(v)
+            .map(|t| ((t * 65535.0).round() as u16).to_le_bytes())
+            .concat()
+    });
+    let texcoord = out.attribute(uvs.collect(), 4, 5123, true, "VEC2", n);
+    [position, normal, texcoord]
+}
+
+/// `f32` attributes: positions relative to the node (heights `code * step`, exact),
+/// normals, UVs. Their accessors.
+fn float_attributes(
+    out: &mut GlbBuilder,
+    vertices: &[Vertex],
+    tile: &GlbTile,
+    uv: impl Fn(&Vertex) -> [f64; 2],
+    step: f64,
+) -> [usize; 3] {
+    let (n, s) = (vertices.len(), tile.place.spacing);
+    let pos: Vec<[f32; 3]> = vertices
+        .iter()
+        .map(|v| {
+            let y = v.code as f64 * step;
+            [(v.i as f64 * s) as f32, y as f32, (v.j as f64 * s) as f32]
+        })
+        .collect();
+    let (lo, hi) = bounds(&pos);
+    let bytes = pos.iter().flatten().flat_map(|v| v.to_le_bytes());
+    let position = out.attribute(bytes.collect(), 12, 5126, false, "VEC3", n);
+    out.accessors[position]["min"] = serde_json::json!(lo);
+    out.accessors[position]["max"] = serde_json::json!(hi);
+    let normals = vertices
+        .iter()
+        .flat_map(|v| tile.normals[v.of])
+        .flat_map(f32::to_le_bytes);
+    let normal = out.attribute(normals.collect(), 12, 5126, false, "VEC3", n);
+    let uvs = vertices
+        .iter()
+        .flat_map(|v| uv(v).map(|t| t as f32))
+        .flat_map(f32::to_le_bytes);
+    let texcoord = out.attribute(uvs.collect(), 8, 5126, false, "VEC2", n);
+    [position, normal, texcoord]
+}
+
+/// The binary glTF of a tile (positions relative to the node's translation, which holds
+/// the tile's first vertex and base height), and the heights it stores (`base + code *
+/// step`) for the grid's vertices; an error when a height is too far from the base for
+/// the layout.
+pub(crate) fn glb_bytes(tile: &GlbTile, layout: &GlbLayout) -> Result<(Vec<u8>, Vec<f64>), String> {
+    let q = layout.step;
+    let (base, codes) = height_codes(tile.heights, layout)?;
+    let stored: Vec<f64> = codes.iter().map(|&c| (base + c) as f64 * q).collect();
+    let (vertices, triangles) = with_skirts(tile, &codes, layout.skirt_steps);
+    let (w, e) = (tile.place.window, tile.extent);
+    let uv = |v: &Vertex| {
         [
-            (w.x0 + i as i64 - e.x0) as f64 / e.nx as f64,
-            (w.z0 + j as i64 - e.z0) as f64 / e.nz as f64,
+            (w.x0 + v.i as i64 - e.x0) as f64 / e.nx as f64,
+            (w.z0 + v.j as i64 - e.z0) as f64 / e.nz as f64,
         ]
     };
-    let s = tile.place.spacing;
     let mut out = GlbBuilder::default();
-    let (position, normal, texcoord) = if layout.quantized {
-        let pos: Vec<[i16; 3]> = vertices
-            .iter()
-            .map(|&(i, j, c, _)| [i as i16, c as i16, j as i16])
-            .collect();
-        let (mut min, mut max) = ([i16::MAX; 3], [i16::MIN; 3]);
-        for p in &pos {
-            for k in 0..3 {
-                min[k] = min[k].min(p[k]);
-                max[k] = max[k].max(p[k]);
-            }
-        }
-        let bytes = pos.iter().flat_map(|p| {
-            let [a, b, c] = p.map(i16::to_le_bytes);
-            [a[0], a[1], b[0], b[1], c[0], c[1], 0, 0]
-        });
-        let position = out.attribute(bytes.collect(), 8, 5122, false, "VEC3", vertices.len());
-        out.accessors[position]["min"] = serde_json::json!(min);
-        out.accessors[position]["max"] = serde_json::json!(max);
-        let normals = vertices.iter().flat_map(|v| {
-            let [a, b, c] = normal_i8(tile.normals[v.3]);
-            [a as u8, b as u8, c as u8, 0]
-        });
-        let normal = out.attribute(normals.collect(), 4, 5120, true, "VEC3", vertices.len());
-        let uvs = vertices.iter().flat_map(|&(i, j, _, _)| {
-            uv(i, j)
-                .map(|t| ((t * 65535.0).round() as u16).to_le_bytes())
-                .concat()
-        });
-        let texcoord = out.attribute(uvs.collect(), 4, 5123, true, "VEC2", vertices.len());
-        (position, normal, texcoord)
+    let [position, normal, texcoord] = if layout.quantized {
+        quantized_attributes(&mut out, &vertices, tile, uv)
     } else {
-        let pos: Vec<[f32; 3]> = vertices
-            .iter()
-            .map(|&(i, j, c, _)| {
-                [
-                    (i as f64 * s) as f32,
-                    (c as f64 * q) as f32,
-                    (j as f64 * s) as f32,
-                ]
-            })
-            .collect();
-        let (mut min, mut max) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-        for p in &pos {
-            for k in 0..3 {
-                min[k] = min[k].min(p[k]);
-                max[k] = max[k].max(p[k]);
-            }
-        }
-        let bytes = pos.iter().flatten().flat_map(|v| v.to_le_bytes());
-        let position = out.attribute(bytes.collect(), 12, 5126, false, "VEC3", vertices.len());
-        out.accessors[position]["min"] = serde_json::json!(min);
-        out.accessors[position]["max"] = serde_json::json!(max);
-        let normals = vertices
-            .iter()
-            .flat_map(|v| tile.normals[v.3])
-            .flat_map(f32::to_le_bytes);
-        let normal = out.attribute(normals.collect(), 12, 5126, false, "VEC3", vertices.len());
-        let uvs = vertices
-            .iter()
-            .flat_map(|&(i, j, _, _)| uv(i, j).map(|t| t as f32))
-            .flat_map(f32::to_le_bytes);
-        let texcoord = out.attribute(uvs.collect(), 8, 5126, false, "VEC2", vertices.len());
-        (position, normal, texcoord)
+        float_attributes(&mut out, &vertices, tile, uv, q)
     };
     let indices = out.indices(&triangles, layout.quantized && vertices.len() < 65535);
-    let (x, z) = tile.place.origin();
+    let ((x, z), s) = (tile.place.origin(), tile.place.spacing);
     let mut node = serde_json::json!({
         "name": tile.name, "mesh": 0, "translation": [x, base as f64 * q, z]
     });
