@@ -1002,8 +1002,11 @@ fn terrain_check(dirs: &[PathBuf]) -> Result<(), Failure> {
     let start = Instant::now();
     let report = texfrac_scene::tiles::check_tile_sets(dirs, &|_| {})
         .map_err(|e| bad_input(e.to_string()))?;
+    let peak = peak_resident_bytes().map_or("unknown".into(), |b| {
+        format!("{:.0} MiB", b as f64 / (1u64 << 20) as f64)
+    });
     let mut text = format!(
-        "{} tiles: {} shared edges, {} edge vertices, {} mismatched; {} level-of-detail vertices, {} mismatched ({:.1} s)\n",
+        "{} tiles: {} shared edges, {} edge vertices, {} mismatched; {} level-of-detail vertices, {} mismatched ({:.1} s, peak resident {peak})\n",
         report.tiles,
         report.edges,
         report.edge_vertices,

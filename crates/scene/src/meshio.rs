@@ -7,6 +7,10 @@ use glam::DVec3;
 use texfrac_framebuffer::{FramebufferError, write_atomically};
 use texfrac_geometry::{GeometryError, TriangleMesh};
 
+mod stream;
+
+pub(crate) use stream::{ObjFaces, stream_vertices};
+
 /// Why a mesh or patch file could not be read, or a mesh file name not be written.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum MeshError {

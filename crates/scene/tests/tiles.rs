@@ -300,3 +300,67 @@ fn a_tile_set_renders_as_the_one_mesh_of_its_grid() {
     assert!(set.held_bytes() <= 300_000 + 200_000);
     assert_eq!(set.failure(), None);
 }
+
+/// OBJ and PLY tiles are streamed (no mesh is built): a tile of another seed swapped in
+/// is still found along its edges and against the coarser level, and named.
+#[test]
+fn the_streaming_check_finds_a_swapped_obj_or_ply_tile() {
+    let root = tempfile::tempdir().unwrap();
+    for format in [TileFormat::Obj, TileFormat::Ply] {
+        let set = |name: &str, seed: u64| {
+            let dir = root.path().join(format!("{}-{name}", format.name()));
+            let spec = TileSetSpec {
+                lod: 1,
+                ..TileSetSpec::new(TerrainParams { seed, ..terrain(6) }, format, 16)
+            };
+            (write(&spec, &dir), dir)
+        };
+        let ((index, good), (_, other)) = (set("good", 12), set("other", 13));
+        let clean = check_tile_sets(std::slice::from_ref(&good), &|_| {}).unwrap();
+        assert!(clean.is_clean(), "{format:?}: {:?}", clean.described);
+        let victim = &index.levels[0].tiles[5];
+        std::fs::copy(other.join(&victim.file), good.join(&victim.file)).unwrap();
+        let r = check_tile_sets(std::slice::from_ref(&good), &|_| {}).unwrap();
+        // Tile 5 of 4 x 4 is inside: its 4 edges of 17 vertices, all but the shared
+        // corners (which another tile also holds) differing in nearly every vertex.
+        assert!(r.edge_mismatches >= 4 * 15, "{format:?}: {r:?}");
+        assert!(r.lod_mismatches > 0, "{format:?}: {r:?}");
+        assert!(
+            r.described.iter().any(|d| d.contains(&victim.file)),
+            "{format:?}: {:?}",
+            r.described
+        );
+    }
+}
+
+/// A malformed OBJ or PLY tile is refused with its file named (and the line, for OBJ).
+#[test]
+fn a_malformed_mesh_tile_is_named_with_its_line() {
+    let root = tempfile::tempdir().unwrap();
+    for format in [TileFormat::Obj, TileFormat::Ply] {
+        let dir = root.path().join(format.name());
+        let index = write(&TileSetSpec::new(terrain(5), format, 16), &dir);
+        let victim = dir.join(&index.levels[0].tiles[2].file);
+        let bytes = std::fs::read(&victim).unwrap();
+        let (broken, needle) = match format {
+            // Line 1 is the comment, so the tenth vertex is on line 11.
+            TileFormat::Obj => {
+                let text = String::from_utf8(bytes).unwrap();
+                let tenth = text.lines().nth(10).unwrap().to_string();
+                assert!(tenth.starts_with("v "), "{tenth}");
+                let bad = text.replacen(&tenth, "v 0.5 zero 0.25", 1);
+                (bad.into_bytes(), "line 11: `v` wants numbers, got `zero`")
+            }
+            // Cut inside the faces.
+            _ => (bytes[..bytes.len() - 20].to_vec(), "the file ends here"),
+        };
+        std::fs::write(&victim, broken).unwrap();
+        let e = check_tile_sets(std::slice::from_ref(&dir), &|_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(&victim.display().to_string()) && e.contains(needle),
+            "{format:?}: {e}"
+        );
+    }
+}

@@ -332,12 +332,7 @@ pub fn read_tile_heights(
             }
         }
         TileFormat::Glb => glb_heights(path)?,
-        TileFormat::Obj | TileFormat::Ply => {
-            let bytes = std::fs::read(path).map_err(|e| io_error(path, e))?;
-            let mesh = crate::meshio::read_mesh(&bytes, format.extension())
-                .map_err(|e| bad_tile(path, e.to_string()))?;
-            on_grid(path, mesh.positions(), place)?
-        }
+        TileFormat::Obj | TileFormat::Ply => mesh_heights(path, format, place)?,
     };
     if heights.len() != n {
         return Err(bad_tile(
@@ -353,40 +348,35 @@ pub fn read_tile_heights(
     Ok(heights)
 }
 
-/// Mesh vertices in world positions put on the tile's grid: every grid vertex once.
-fn on_grid(
-    path: &Path,
-    positions: &[glam::DVec3],
-    place: &TilePlace,
-) -> Result<Vec<f64>, TileError> {
+/// The heights of an OBJ or PLY tile: its vertices (world positions) streamed from the
+/// file onto the tile's grid, every grid vertex once. Only the grid is held (8 bytes a
+/// vertex and a byte to see duplicates), never the mesh.
+fn mesh_heights(path: &Path, format: TileFormat, place: &TilePlace) -> Result<Vec<f64>, TileError> {
+    let file = std::fs::File::open(path).map_err(|e| io_error(path, e))?;
     let w = place.window;
     let mut heights = vec![f64::NAN; w.width() * w.depth()];
-    for p in positions {
+    let mut seen = vec![false; heights.len()];
+    let mut put = |p: glam::DVec3| -> Result<(), String> {
         let i = (p.x / place.spacing).round() as i64 - w.x0;
         let j = (p.z / place.spacing).round() as i64 - w.z0;
         if !(0..w.width() as i64).contains(&i) || !(0..w.depth() as i64).contains(&j) {
-            return Err(bad_tile(
-                path,
-                format!("vertex at x {} z {} is outside the tile", p.x, p.z),
-            ));
+            return Err(format!("vertex at x {} z {} is outside the tile", p.x, p.z));
         }
-        let h = &mut heights[j as usize * w.width() + i as usize];
-        if !h.is_nan() {
-            return Err(bad_tile(
-                path,
-                format!("two vertices at grid point ({i}, {j})"),
-            ));
+        let k = j as usize * w.width() + i as usize;
+        if std::mem::replace(&mut seen[k], true) {
+            return Err(format!("two vertices at grid point ({i}, {j})"));
         }
-        *h = p.y;
-    }
-    if positions.len() != heights.len() {
+        heights[k] = p.y;
+        Ok(())
+    };
+    // Faces are not what a tile's heights are made of, so an OBJ's are not read.
+    let faces = crate::meshio::ObjFaces::Skip;
+    let count = crate::meshio::stream_vertices(file, format.extension(), faces, &mut put)
+        .map_err(|e| bad_tile(path, e.to_string()))?;
+    if count != heights.len() as u64 {
         return Err(bad_tile(
             path,
-            format!(
-                "{} vertices for {} grid points",
-                positions.len(),
-                heights.len()
-            ),
+            format!("{count} vertices for {} grid points", heights.len()),
         ));
     }
     Ok(heights)
