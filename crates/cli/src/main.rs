@@ -304,8 +304,8 @@ struct TerrainArgs {
     /// and z (default: root square (0, 0), 0 0 2^L 2^L).
     #[arg(long, num_args = 4, value_names = ["X0", "Z0", "NX", "NZ"], allow_negative_numbers = true, requires = "tile")]
     extent: Option<Vec<i64>>,
-    /// Heights the png16 codes span (default: estimated from a coarse level, with a
-    /// bound on what the finer levels add).
+    /// Heights the png16 codes span (default: the terrain's, 8 standard deviations of a
+    /// height either side of 0, the same for every part written with --extent).
     #[arg(long, num_args = 2, value_names = ["LO", "HI"], allow_negative_numbers = true, requires = "tile")]
     height_range: Option<Vec<f64>>,
 }

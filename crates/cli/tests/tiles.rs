@@ -249,3 +249,45 @@ material = "m"
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("object[0].h"), "{}", text(&o));
 }
+
+/// Two parts of one terrain written by separate runs with `--extent` and default settings
+/// check as one set (their png16 quantisations are the terrain's, not the parts') and
+/// render side by side in one scene.
+#[test]
+fn parts_written_apart_with_defaults_check_and_render_together() {
+    let dir = tempfile::tempdir().unwrap();
+    for (out, x0) in [("west", "0"), ("east", "128")] {
+        let o = write(dir.path(), out, &["--extent", x0, "0", "128", "256"], "2");
+        assert!(o.status.success(), "{}", text(&o));
+    }
+    let o = texfrac(&["terrain", "check", "west", "east"], dir.path(), "2");
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(text(&o).contains("0 mismatched; "), "{}", text(&o));
+    let scene = r#"
+[camera]
+eye = [0.5, 1.2, 2.2]
+look_at = [0.5, 0.0, 0.5]
+fov_deg = 45.0
+[render]
+width = 48
+height = 32
+[[light]]
+type = "directional"
+direction = [-0.5, -1.0, -0.3]
+[material.m]
+[[object]]
+name = "west"
+shape = "terrain"
+tiles = "west"
+material = "m"
+[[object]]
+name = "east"
+shape = "terrain"
+tiles = "east"
+material = "m"
+"#;
+    std::fs::write(dir.path().join("parts.toml"), scene).unwrap();
+    let o = texfrac(&["render", "parts.toml", "--out", "p.png"], dir.path(), "2");
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(dir.path().join("p.png").exists());
+}

@@ -187,6 +187,23 @@ impl Tile {
             .sum()
     }
 
+    /// A bound on the standard deviation of every height of level `p.levels`, anywhere on
+    /// the lattice (whatever the window or the seed): a root corner's is the schedule's
+    /// end spread, and a vertex made at level `l` is the mean of two parents (a mean's
+    /// variance is at most the larger of its terms') plus its own displacement, whose
+    /// standard deviation is at most the diagonal one's; so a height's variance is at most
+    /// the corners' plus each finer level's diagonal variance.
+    pub fn height_sd_bound(p: &TerrainParams) -> f64 {
+        let corners = p.schedule.end_spread(p.sigma).powi(2);
+        let levels: f64 = (1..=p.levels)
+            .map(|l| {
+                let r = 0.5f64.powi(l as i32) * std::f64::consts::SQRT_2;
+                p.schedule.spread(p.sigma, p.h, r).powi(2)
+            })
+            .sum();
+        (corners + levels).sqrt()
+    }
+
     /// The height of vertex `(x0 + i, z0 + j)`.
     pub fn height(&self, i: usize, j: usize) -> f64 {
         self.heights[j * self.window.width() + i]

@@ -124,3 +124,39 @@ fn bad_windows_are_errors() {
     }
     assert!(Tile::generate(&params(33, Schedule::Paper), TileWindow::square(0, 0, 1)).is_err());
 }
+
+/// `Tile::height_sd_bound` bounds the spread of heights across seeds at every vertex of a
+/// window (corners, edges, centres) on either schedule, and is not loose by more than 2x
+/// where the heights spread most.
+#[test]
+fn the_height_sd_bound_holds_across_seeds() {
+    for schedule in [Schedule::Paper, Schedule::Exact] {
+        let p = params(5, schedule);
+        let bound = Tile::height_sd_bound(&p);
+        let window = TileWindow::square(-8, 16, 40);
+        let n = window.width() * window.depth();
+        let (mut sum, mut squares) = (vec![0.0; n], vec![0.0; n]);
+        let seeds = 400;
+        for seed in 0..seeds {
+            let t = Tile::generate(&TerrainParams { seed, ..p }, window).unwrap();
+            for (k, h) in t.heights().iter().enumerate() {
+                sum[k] += h;
+                squares[k] += h * h;
+            }
+        }
+        let sd = |k: usize| {
+            let m = sum[k] / seeds as f64;
+            (squares[k] / seeds as f64 - m * m).sqrt()
+        };
+        let widest = (0..n).map(sd).fold(0.0, f64::max);
+        // 400 samples estimate an sd to about 3.5%: allow 15% over the bound.
+        assert!(
+            widest <= 1.15 * bound,
+            "{schedule:?}: sd {widest} over {bound}"
+        );
+        assert!(
+            widest >= 0.5 * bound,
+            "{schedule:?}: sd {widest}, bound {bound}"
+        );
+    }
+}

@@ -364,3 +364,55 @@ fn a_malformed_mesh_tile_is_named_with_its_line() {
         );
     }
 }
+
+/// Parts written apart with the default quantisation check as one set: the png16 codes'
+/// range depends on the terrain's parameters, not on the part's window.
+#[test]
+fn parts_with_the_default_quantisation_check_as_one_set() {
+    let root = tempfile::tempdir().unwrap();
+    let part = |name: &str, x0: i64, nx: usize| {
+        let dir = root.path().join(name);
+        let spec = TileSetSpec {
+            extent: TileWindow {
+                x0,
+                z0: 0,
+                nx,
+                nz: 64,
+            },
+            lod: 1,
+            ..TileSetSpec::new(terrain(6), TileFormat::Png16, 16)
+        };
+        let (index, report) = write_tile_set(&spec, &dir, &|_| {}, &|| false).unwrap();
+        assert_eq!(report.clamped, 0, "{name}");
+        (index, dir)
+    };
+    let ((ia, a), (ib, b)) = (part("a", 0, 16), part("b", 16, 112));
+    assert_eq!(ia.quantisation, ib.quantisation);
+    let r = check_tile_sets(&[a.clone(), b], &|_| {}).unwrap();
+    assert!(r.is_clean(), "{:?}", r.described);
+    // Level 6: 1 + 7 columns of 4 tiles; level 5: 1 + 4 columns of 2 (the parts' seam at
+    // x 8 of level 5 is inside no tile of either), over two root squares.
+    assert_eq!(r.tiles, 4 + 28 + 2 + 8);
+}
+
+/// Parts of other png16 quantisations are refused with what to pass.
+#[test]
+fn parts_of_other_quantisations_are_told_what_to_pass() {
+    let root = tempfile::tempdir().unwrap();
+    let part = |name: &str, x0: i64, range| {
+        let dir = root.path().join(name);
+        let spec = TileSetSpec {
+            extent: TileWindow::square(x0, 0, 32),
+            height_range: range,
+            ..TileSetSpec::new(terrain(6), TileFormat::Png16, 16)
+        };
+        write(&spec, &dir);
+        dir
+    };
+    let (a, b) = (part("a", 0, None), part("b", 32, Some((-1.0, 1.0))));
+    let e = check_tile_sets(&[a, b], &|_| {}).unwrap_err().to_string();
+    assert!(
+        e.contains("`quantisation` differs") && e.contains("the same `--height-range LO HI`"),
+        "{e}"
+    );
+}

@@ -84,9 +84,20 @@ fn merge(dirs: &[PathBuf]) -> Result<(TileSetIndex, HashMap<u32, LevelTiles>), T
                 ("quantisation", f.quantisation != index.quantisation),
             ];
             if let Some((field, _)) = differs.iter().find(|d| d.1) {
+                let mut reason =
+                    format!("its `{field}` differs from that of {}", dirs[0].display());
+                if *field == "quantisation" {
+                    // Parts whose png16 codes mean other heights cannot share an edge bit
+                    // for bit: say how to write them so they do.
+                    reason.push_str(
+                        ": write every part with the same `--height-range LO HI` (or again \
+                         with this texfrac's default range, the terrain's, which is the same \
+                         for every part)",
+                    );
+                }
                 return Err(TileError::Mismatch {
                     path: dir.join(super::INDEX_FILE),
-                    reason: format!("its `{field}` differs from that of {}", dirs[0].display()),
+                    reason,
                 });
             }
         }

@@ -39,8 +39,8 @@ pub struct TileSetSpec {
     /// Coarser levels to add (`levels - 1` down to `levels - lod`), each the exact
     /// subsample of the one below; the extent's corners must lie on their grids.
     pub lod: u32,
-    /// The heights `png16` codes span; by default the range the coarse levels give, widened
-    /// by [`Tile::refinement_bound`].
+    /// The heights `png16` codes span; by default eight times [`Tile::height_sd_bound`]
+    /// either side of zero (raised to the sea level), the same for every part of a terrain.
     pub height_range: Option<(f64, f64)>,
     /// Heights below this are raised to it (a flat sea), in every tile alike.
     pub sea_level: Option<f64>,
@@ -155,32 +155,20 @@ fn check_spec(spec: &TileSetSpec) -> Result<(), TileError> {
     Ok(())
 }
 
-/// The `png16` codes' range: the spec's, or the window's ancestors at a level of at most
-/// 1024 cells across, widened by the bound on what the finer levels add.
-fn quantisation(spec: &TileSetSpec) -> Result<Quantisation, TileError> {
-    let (lo, hi) = match spec.height_range {
-        Some(r) => r,
-        None => {
-            let mut window = spec.extent;
-            let mut level = spec.terrain.levels;
-            while window.nx.max(window.nz) > 1024 {
-                window = window.coarser();
-                level -= 1;
-            }
-            let p = TerrainParams {
-                levels: level,
-                ..spec.terrain
-            };
-            let tile =
-                Tile::generate(&p, window).map_err(|e| spec_error(e.field(), e.to_string()))?;
-            let (lo, hi) = tile.range();
-            let b = Tile::refinement_bound(&spec.terrain, level);
-            let sea = spec.sea_level.unwrap_or(f64::NEG_INFINITY);
-            ((lo - b).max(sea), (hi + b).max(sea))
-        }
-    };
+/// The `png16` codes' range: the spec's, or by default the terrain's own, the same for
+/// every part of it written apart: eight times [`Tile::height_sd_bound`] either side of
+/// zero (a Gaussian passes 8 standard deviations with probability 1.2e-15, so among the
+/// 4.3 billion vertices of a level-16 root square the chance that any one is clamped is
+/// under 1e-5), raised to the sea level. It depends on the terrain's parameters alone, not
+/// on the window, so parts written by separate runs decode their shared edges alike.
+fn quantisation(spec: &TileSetSpec) -> Quantisation {
+    let (lo, hi) = spec.height_range.unwrap_or_else(|| {
+        let reach = 8.0 * Tile::height_sd_bound(&spec.terrain);
+        let sea = spec.sea_level.unwrap_or(f64::NEG_INFINITY);
+        ((-reach).max(sea), reach.max(sea))
+    });
     let scale = ((hi - lo) / 65535.0).max(f64::MIN_POSITIVE);
-    Ok(Quantisation { scale, offset: lo })
+    Quantisation { scale, offset: lo }
 }
 
 /// The tiles of one level: `tile_cells`-wide windows across `extent`, the last ones
@@ -237,9 +225,7 @@ pub fn write_tile_set(
             path: dir.to_path_buf(),
         });
     }
-    let quant = (spec.format == TileFormat::Png16)
-        .then(|| quantisation(spec))
-        .transpose()?;
+    let quant = (spec.format == TileFormat::Png16).then(|| quantisation(spec));
     let staging = staging_of(dir);
     if staging.exists() {
         std::fs::remove_dir_all(&staging).map_err(|e| io(&staging, e))?;
