@@ -27,7 +27,8 @@
 //!   texfrac filtered and point-sampled and POV-Ray at 1 and 16 samples, and the
 //!   filters' cost against point lookups;
 //! - terrain tile sets at levels 12, 14 and 16 (`tiles.rs`): vertices a second against the
-//!   in-core terrain, peak resident memory, growth exponent;
+//!   in-core terrain, peak resident memory, growth exponent; and `terrain check` of five
+//!   1024-cell OBJ and PLY tiles against the same as glb (time and peak memory);
 //! - a level-14 terrain computed by Dask on 1, 2 and 4 worker processes into a Zarr
 //!   store against one process on the same cores (`dask.rs`).
 

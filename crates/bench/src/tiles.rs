@@ -2,7 +2,9 @@
 //! written to `target/bench/` and deleted), each run as its own process so its peak
 //! resident memory is its own: vertices a second against the in-core level-12 terrain
 //! measured in this run, peak memory (whole and a vertex) and the growth exponent of time
-//! against vertices. `tools/bench tiles` runs these rows alone.
+//! against vertices; and `texfrac terrain check` on five 1024-cell tiles of each mesh
+//! format, OBJ and PLY (read as streams) against glb (read whole) in the same run, with
+//! each check's peak resident memory. `tools/bench tiles` runs these rows alone.
 
 use std::path::Path;
 use std::process::Command;
@@ -43,6 +45,84 @@ fn tile_run(texfrac: &Path, dir: &Path, levels: u32) -> (u64, f64, f64) {
         number_before("M vertices/s"),
         number_before("MiB"),
     )
+}
+
+/// Writes five 1024-cell level-11 tiles of `format` into `dir`, for the check rows.
+fn write_check_set(texfrac: &Path, dir: &Path, format: &str) -> std::path::PathBuf {
+    let out = dir.join(format!("check-{format}"));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = Command::new(texfrac)
+        .args(["terrain", "--h", "0.8", "--sigma", "0.3", "--seed", "1"])
+        .args([
+            "--levels", "11", "--tile", "1024", "--extent", "0", "0", "5120", "1024",
+        ])
+        .args(["--format", format, "--out", out.to_str().unwrap()])
+        .output()
+        .expect("texfrac runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+/// One `texfrac terrain check` of `set` in its own process: wall seconds and the peak
+/// resident MiB it printed.
+fn check_run(texfrac: &Path, set: &Path) -> (f64, f64) {
+    let mut o = None;
+    let wall = timed(|| {
+        o = Some(
+            Command::new(texfrac)
+                .args(["terrain", "check", set.to_str().unwrap()])
+                .output()
+                .expect("texfrac runs"),
+        )
+    });
+    let o = o.expect("the check ran");
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let peak = text
+        .split("peak resident ")
+        .nth(1)
+        .and_then(|t| t.split(" MiB").next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no peak resident MiB in {text}"));
+    (wall, peak)
+}
+
+/// `terrain check` of five 1024-cell OBJ and PLY tiles against the same tiles as glb,
+/// best of three each: the streaming readers' time and memory.
+pub fn check_rows(texfrac: &Path, dir: &Path) -> Vec<Row> {
+    let mut runs = Vec::new();
+    for format in ["glb", "obj", "ply"] {
+        let set = write_check_set(texfrac, dir, format);
+        let mut peak = 0.0f64;
+        let secs = best_of(3, || {
+            let (wall, mib) = check_run(texfrac, &set);
+            peak = peak.max(mib);
+            wall
+        });
+        std::fs::remove_dir_all(&set).expect("the tile set is removed");
+        eprintln!("bench: terrain check of {format} tiles done ({secs:.2} s, {peak:.0} MiB)");
+        runs.push((format, secs, peak));
+    }
+    let (_, glb_secs, glb_peak) = runs[0];
+    runs[1..]
+        .iter()
+        .map(|&(format, secs, peak)| Row {
+            group: "tiles",
+            what: format!(
+                "terrain check, five 1024-cell {format} tiles: s ({peak:.0} MiB peak) vs glb ({glb_peak:.0} MiB)"
+            ),
+            ours: secs,
+            peer: glb_secs,
+            unit: "s",
+            ratio: secs / glb_secs,
+            target: "<= 3x glb, <= 256 MiB".into(),
+            met: Some(secs <= 3.0 * glb_secs && peak <= 256.0),
+        })
+        .collect()
 }
 
 pub fn rows(texfrac: &Path, dir: &Path) -> Vec<Row> {
@@ -97,5 +177,6 @@ pub fn rows(texfrac: &Path, dir: &Path) -> Vec<Row> {
         "growth exponent, wall time against vertices (levels 12, 14, 16)".into(),
         slope(&pts),
     ));
+    rows.extend(check_rows(texfrac, dir));
     rows
 }
