@@ -118,7 +118,15 @@ struct ObjState<'a> {
 impl ObjState<'_> {
     fn line(&mut self, line: &[u8]) -> Result<(), MeshError> {
         self.line += 1;
-        let number = self.line;
+        // Most lines of a mesh are `v`, `vn` or `f` from their first byte: decided without
+        // looking further (other lines, and those with leading blanks, by their keyword).
+        match line {
+            [b'v', b' ', rest @ ..] => return self.position(rest),
+            [b'v', b'n' | b't', b' ', ..] | [b'#', ..] => return Ok(()),
+            [b'f', b' ', rest @ ..] if self.faces == ObjFaces::Check => return self.face(rest),
+            [b'f', b' ', ..] => return Ok(()),
+            _ => {}
+        }
         let line = line.trim_ascii_start();
         let cut = line
             .iter()
@@ -126,15 +134,20 @@ impl ObjState<'_> {
             .unwrap_or(line.len());
         let (keyword, rest) = line.split_at(cut);
         match keyword {
-            b"v" => {
-                let p = obj_position(rest).map_err(|e| obj_error(number, e))?;
-                (self.vertex)(p).map_err(|e| obj_error(number, e))?;
-                self.vertices += 1;
-            }
+            b"v" => self.position(rest)?,
             b"f" if self.faces == ObjFaces::Check => self.face(rest)?,
             // Normals, texture coordinates, groups, materials, comments: not needed.
             _ => {}
         }
+        Ok(())
+    }
+
+    /// Hands on a `v` line's position.
+    fn position(&mut self, numbers: &[u8]) -> Result<(), MeshError> {
+        let number = self.line;
+        let p = obj_position(numbers).map_err(|e| obj_error(number, e))?;
+        (self.vertex)(p).map_err(|e| obj_error(number, e))?;
+        self.vertices += 1;
         Ok(())
     }
 
@@ -712,7 +725,8 @@ mod tests {
     /// The streams give the whole-mesh reader's positions, in the file's order.
     #[test]
     fn streams_match_the_whole_mesh_reader() {
-        let obj = "# c\nv 0 0 0\nv 1 0.1 0\nvn 0 1 0\nv 1 1 0\nv 0 1 0 1\nf 1//1 2//1 3//1 -1//1\n";
+        let obj =
+            "# c\nv 0 0 0\nv 1 0.1 0\nvn 0 1 0\n\tv 1 1 0\nv\t0 1 0 1\nf 1//1 2//1 3//1 -1//1\n";
         let ascii = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0.1 0\n1 1 0\n0 1 0\n4 0 1 2 3\n";
         let mut binary = b"ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nproperty uchar extra\nelement face 1\nproperty list uchar uint vertex_indices\nend_header\n".to_vec();
         for p in [
