@@ -311,8 +311,9 @@ struct TerrainArgs {
     /// and z (default: root square (0, 0), 0 0 2^L 2^L).
     #[arg(long, num_args = 4, value_names = ["X0", "Z0", "NX", "NZ"], allow_negative_numbers = true, requires = "tile")]
     extent: Option<Vec<i64>>,
-    /// Heights the png16 codes span (default: estimated from a coarse level, with a
-    /// bound on what the finer levels add).
+    /// Heights the png16 codes span (default: the terrain's, 8 standard deviations of a
+    /// height either side of 0, the same for every part written with --extent); for glb,
+    /// the range that sets the height step (default: the part's own heights).
     #[arg(long, num_args = 2, value_names = ["LO", "HI"], allow_negative_numbers = true, requires = "tile")]
     height_range: Option<Vec<f64>>,
     /// glb: hang a skirt DEPTH world units deep from each tile's border (hides cracks
@@ -1088,8 +1089,11 @@ fn terrain_check(dirs: &[PathBuf]) -> Result<(), Failure> {
     let start = Instant::now();
     let report = texfrac_scene::tiles::check_tile_sets(dirs, &|_| {})
         .map_err(|e| bad_input(e.to_string()))?;
+    let peak = peak_resident_bytes().map_or("unknown".into(), |b| {
+        format!("{:.0} MiB", b as f64 / (1u64 << 20) as f64)
+    });
     let mut text = format!(
-        "{} tiles: {} shared edges, {} edge vertices, {} mismatched; {} level-of-detail vertices, {} mismatched ({:.1} s)\n",
+        "{} tiles: {} shared edges, {} edge vertices, {} mismatched; {} level-of-detail vertices, {} mismatched ({:.1} s, peak resident {peak})\n",
         report.tiles,
         report.edges,
         report.edge_vertices,

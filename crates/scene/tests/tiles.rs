@@ -589,3 +589,119 @@ fn geotiff_tiles_are_compressed_and_carry_unit_nodata_and_crs() {
         );
     }
 }
+
+/// OBJ and PLY tiles are streamed (no mesh is built): a tile of another seed swapped in
+/// is still found along its edges and against the coarser level, and named.
+#[test]
+fn the_streaming_check_finds_a_swapped_obj_or_ply_tile() {
+    let root = tempfile::tempdir().unwrap();
+    for format in [TileFormat::Obj, TileFormat::Ply] {
+        let set = |name: &str, seed: u64| {
+            let dir = root.path().join(format!("{}-{name}", format.name()));
+            let spec = TileSetSpec {
+                lod: 1,
+                ..TileSetSpec::new(TerrainParams { seed, ..terrain(6) }, format, 16)
+            };
+            (write(&spec, &dir), dir)
+        };
+        let ((index, good), (_, other)) = (set("good", 12), set("other", 13));
+        let clean = check_tile_sets(std::slice::from_ref(&good), &|_| {}).unwrap();
+        assert!(clean.is_clean(), "{format:?}: {:?}", clean.described);
+        let victim = &index.levels[0].tiles[5];
+        std::fs::copy(other.join(&victim.file), good.join(&victim.file)).unwrap();
+        let r = check_tile_sets(std::slice::from_ref(&good), &|_| {}).unwrap();
+        // Tile 5 of 4 x 4 is inside: its 4 edges of 17 vertices, all but the shared
+        // corners (which another tile also holds) differing in nearly every vertex.
+        assert!(r.edge_mismatches >= 4 * 15, "{format:?}: {r:?}");
+        assert!(r.lod_mismatches > 0, "{format:?}: {r:?}");
+        assert!(
+            r.described.iter().any(|d| d.contains(&victim.file)),
+            "{format:?}: {:?}",
+            r.described
+        );
+    }
+}
+
+/// A malformed OBJ or PLY tile is refused with its file named (and the line, for OBJ).
+#[test]
+fn a_malformed_mesh_tile_is_named_with_its_line() {
+    let root = tempfile::tempdir().unwrap();
+    for format in [TileFormat::Obj, TileFormat::Ply] {
+        let dir = root.path().join(format.name());
+        let index = write(&TileSetSpec::new(terrain(5), format, 16), &dir);
+        let victim = dir.join(&index.levels[0].tiles[2].file);
+        let bytes = std::fs::read(&victim).unwrap();
+        let (broken, needle) = match format {
+            // Line 1 is the comment, so the tenth vertex is on line 11.
+            TileFormat::Obj => {
+                let text = String::from_utf8(bytes).unwrap();
+                let tenth = text.lines().nth(10).unwrap().to_string();
+                assert!(tenth.starts_with("v "), "{tenth}");
+                let bad = text.replacen(&tenth, "v 0.5 zero 0.25", 1);
+                (bad.into_bytes(), "line 11: `v` wants numbers, got `zero`")
+            }
+            // Cut inside the faces.
+            _ => (bytes[..bytes.len() - 20].to_vec(), "the file ends here"),
+        };
+        std::fs::write(&victim, broken).unwrap();
+        let e = check_tile_sets(std::slice::from_ref(&dir), &|_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(&victim.display().to_string()) && e.contains(needle),
+            "{format:?}: {e}"
+        );
+    }
+}
+
+/// Parts written apart with the default quantisation check as one set: the png16 codes'
+/// range depends on the terrain's parameters, not on the part's window.
+#[test]
+fn parts_with_the_default_quantisation_check_as_one_set() {
+    let root = tempfile::tempdir().unwrap();
+    let part = |name: &str, x0: i64, nx: usize| {
+        let dir = root.path().join(name);
+        let spec = TileSetSpec {
+            extent: TileWindow {
+                x0,
+                z0: 0,
+                nx,
+                nz: 64,
+            },
+            lod: 1,
+            ..TileSetSpec::new(terrain(6), TileFormat::Png16, 16)
+        };
+        let (index, report) = write_tile_set(&spec, &dir, &|_| {}, &|| false).unwrap();
+        assert_eq!(report.clamped, 0, "{name}");
+        (index, dir)
+    };
+    let ((ia, a), (ib, b)) = (part("a", 0, 16), part("b", 16, 112));
+    assert_eq!(ia.quantisation, ib.quantisation);
+    let r = check_tile_sets(&[a.clone(), b], &|_| {}).unwrap();
+    assert!(r.is_clean(), "{:?}", r.described);
+    // Level 6: 1 + 7 columns of 4 tiles; level 5: 1 + 4 columns of 2 (the parts' seam at
+    // x 8 of level 5 is inside no tile of either), over two root squares.
+    assert_eq!(r.tiles, 4 + 28 + 2 + 8);
+}
+
+/// Parts of other png16 quantisations are refused with what to pass.
+#[test]
+fn parts_of_other_quantisations_are_told_what_to_pass() {
+    let root = tempfile::tempdir().unwrap();
+    let part = |name: &str, x0: i64, range| {
+        let dir = root.path().join(name);
+        let spec = TileSetSpec {
+            extent: TileWindow::square(x0, 0, 32),
+            height_range: range,
+            ..TileSetSpec::new(terrain(6), TileFormat::Png16, 16)
+        };
+        write(&spec, &dir);
+        dir
+    };
+    let (a, b) = (part("a", 0, None), part("b", 32, Some((-1.0, 1.0))));
+    let e = check_tile_sets(&[a, b], &|_| {}).unwrap_err().to_string();
+    assert!(
+        e.contains("`quantisation` differs") && e.contains("the same `--height-range LO HI`"),
+        "{e}"
+    );
+}

@@ -40,8 +40,8 @@ pub struct TileSetSpec {
     /// Coarser levels to add (`levels - 1` down to `levels - lod`), each the exact
     /// subsample of the one below; the extent's corners must lie on their grids.
     pub lod: u32,
-    /// The heights `png16` codes span; by default the range the coarse levels give, widened
-    /// by [`Tile::refinement_bound`].
+    /// The heights `png16` codes span; by default eight times [`Tile::height_sd_bound`]
+    /// either side of zero (raised to the sea level), the same for every part of a terrain.
     pub height_range: Option<(f64, f64)>,
     /// Heights below this are raised to it (a flat sea), in every tile alike.
     pub sea_level: Option<f64>,
@@ -182,6 +182,15 @@ fn check_format_options(spec: &TileSetSpec) -> Result<(), TileError> {
         }
         Ok(())
     };
+    if spec.height_range.is_some() && !matches!(spec.format, TileFormat::Png16 | TileFormat::Glb) {
+        return Err(spec_error(
+            "height_range",
+            format!(
+                "only png16 and glb tiles have it (their codes' range), not {}",
+                spec.format.name()
+            ),
+        ));
+    }
     only("skirts", TileFormat::Glb, spec.skirts.is_some())?;
     only("glb_quantize", TileFormat::Glb, spec.glb_quantized)?;
     only("crs", TileFormat::Tiff, spec.map.epsg.is_some())?;
@@ -206,10 +215,20 @@ fn check_format_options(spec: &TileSetSpec) -> Result<(), TileError> {
 }
 
 /// The glb layout: a height step fine enough for `f32` (or `i16`) codes to span the
-/// highest tile of the coarsest level. Each such tile's range is bounded by the range of
+/// given `--height-range`, or else the highest tile of the coarsest level. Each such tile's range is bounded by the range of
 /// its ancestors on a coarse grid of the extent (at most 1024 cells across) widened by
 /// [`Tile::refinement_bound`] on both sides; finer tiles lie inside them.
 fn glb_layout(spec: &TileSetSpec) -> Result<GlbLayout, TileError> {
+    if let Some((lo, hi)) = spec.height_range {
+        // The user's range bounds every tile of every part alike, so parts written
+        // apart share one step.
+        return Ok(GlbLayout::new(
+            hi - lo,
+            lo.abs().max(hi.abs()),
+            spec.skirts.unwrap_or(0.0),
+            spec.glb_quantized,
+        ));
+    }
     let mut window = spec.extent;
     let mut level = spec.terrain.levels;
     while window.nx.max(window.nz) > 1024 {
@@ -264,32 +283,20 @@ fn glb_layout(spec: &TileSetSpec) -> Result<GlbLayout, TileError> {
     ))
 }
 
-/// The `png16` codes' range: the spec's, or the window's ancestors at a level of at most
-/// 1024 cells across, widened by the bound on what the finer levels add.
-fn quantisation(spec: &TileSetSpec) -> Result<Quantisation, TileError> {
-    let (lo, hi) = match spec.height_range {
-        Some(r) => r,
-        None => {
-            let mut window = spec.extent;
-            let mut level = spec.terrain.levels;
-            while window.nx.max(window.nz) > 1024 {
-                window = window.coarser();
-                level -= 1;
-            }
-            let p = TerrainParams {
-                levels: level,
-                ..spec.terrain
-            };
-            let tile =
-                Tile::generate(&p, window).map_err(|e| spec_error(e.field(), e.to_string()))?;
-            let (lo, hi) = tile.range();
-            let b = Tile::refinement_bound(&spec.terrain, level);
-            let sea = spec.sea_level.unwrap_or(f64::NEG_INFINITY);
-            ((lo - b).max(sea), (hi + b).max(sea))
-        }
-    };
+/// The `png16` codes' range: the spec's, or by default the terrain's own, the same for
+/// every part of it written apart: eight times [`Tile::height_sd_bound`] either side of
+/// zero (a Gaussian passes 8 standard deviations with probability 1.2e-15, so among the
+/// 4.3 billion vertices of a level-16 root square the chance that any one is clamped is
+/// under 1e-5), raised to the sea level. It depends on the terrain's parameters alone, not
+/// on the window, so parts written by separate runs decode their shared edges alike.
+fn quantisation(spec: &TileSetSpec) -> Quantisation {
+    let (lo, hi) = spec.height_range.unwrap_or_else(|| {
+        let reach = 8.0 * Tile::height_sd_bound(&spec.terrain);
+        let sea = spec.sea_level.unwrap_or(f64::NEG_INFINITY);
+        ((-reach).max(sea), reach.max(sea))
+    });
     let scale = ((hi - lo) / 65535.0).max(f64::MIN_POSITIVE);
-    Ok(Quantisation { scale, offset: lo })
+    Quantisation { scale, offset: lo }
 }
 
 /// The tiles of one level: `tile_cells`-wide windows across `extent`, the last ones
@@ -346,9 +353,7 @@ pub fn write_tile_set(
             path: dir.to_path_buf(),
         });
     }
-    let quant = (spec.format == TileFormat::Png16)
-        .then(|| quantisation(spec))
-        .transpose()?;
+    let quant = (spec.format == TileFormat::Png16).then(|| quantisation(spec));
     let glb = (spec.format == TileFormat::Glb)
         .then(|| glb_layout(spec))
         .transpose()?;
