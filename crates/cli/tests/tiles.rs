@@ -388,3 +388,57 @@ material = "m"
     assert!(o.status.success(), "{}", text(&o));
     assert!(dir.path().join("p.png").exists());
 }
+
+/// glb parts written apart: by default each part's height step follows its own heights,
+/// and the check says what to pass; given one `--height-range`, they share a step and
+/// check as one set. Formats without codes refuse the range.
+#[test]
+fn glb_parts_given_one_height_range_check_together() {
+    let dir = tempfile::tempdir().unwrap();
+    let part = |out: &str, x0: &str, range: &[&str]| {
+        let mut extra = vec![
+            "--format", "glb", "--sigma", "40", "--extent", x0, "0", "64", "256",
+        ];
+        extra.extend(range);
+        let o = write(dir.path(), out, &extra, "2");
+        assert!(o.status.success(), "{}", text(&o));
+    };
+    part("w", "0", &[]);
+    part("e", "192", &[]);
+    let o = texfrac(&["terrain", "check", "w", "e"], dir.path(), "2");
+    let step = |d: &str| {
+        texfrac_scene::tiles::TileSetIndex::read(&dir.path().join(d))
+            .unwrap()
+            .height_step
+            .unwrap()
+    };
+    assert_ne!(
+        step("w"),
+        step("e"),
+        "these parts' heights ask for other steps"
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("write every part with the same `--height-range LO HI`"),
+        "{}",
+        text(&o)
+    );
+    part("w2", "0", &["--height-range", "-300", "300"]);
+    part("e2", "64", &["--height-range", "-300", "300"]);
+    assert_eq!(step("w2"), step("e2"));
+    let o = texfrac(&["terrain", "check", "w2", "e2"], dir.path(), "2");
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(text(&o).contains("0 mismatched; "), "{}", text(&o));
+    let o = write(
+        dir.path(),
+        "x",
+        &["--format", "exr", "--height-range", "0", "1"],
+        "2",
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("only png16 and glb tiles have it"),
+        "{}",
+        text(&o)
+    );
+}
