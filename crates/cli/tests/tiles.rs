@@ -403,8 +403,9 @@ fn glb_parts_given_one_height_range_check_together() {
         let o = write(dir.path(), out, &extra, "2");
         assert!(o.status.success(), "{}", text(&o));
     };
-    part("w", "0", &[]);
-    part("e", "192", &[]);
+    // Neighbours, x 64 to 128 and 128 to 192.
+    part("w", "64", &[]);
+    part("e", "128", &[]);
     let o = texfrac(&["terrain", "check", "w", "e"], dir.path(), "2");
     let step = |d: &str| {
         texfrac_scene::tiles::TileSetIndex::read(&dir.path().join(d))
@@ -423,8 +424,8 @@ fn glb_parts_given_one_height_range_check_together() {
         "{}",
         text(&o)
     );
-    part("w2", "0", &["--height-range", "-300", "300"]);
-    part("e2", "64", &["--height-range", "-300", "300"]);
+    part("w2", "64", &["--height-range", "-300", "300"]);
+    part("e2", "128", &["--height-range", "-300", "300"]);
     assert_eq!(step("w2"), step("e2"));
     let o = texfrac(&["terrain", "check", "w2", "e2"], dir.path(), "2");
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
