@@ -291,3 +291,47 @@ pub fn to_html(r: &Report) -> String {
     s.push_str("</html>\n");
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A wide image is shown with its own aspect ratio: each `<img>` carries its size and
+    /// the style fixes only the width.
+    #[test]
+    fn images_keep_their_aspect_ratio() {
+        let case = CaseReport {
+            name: "wide".into(),
+            source: None,
+            caption: "a wide scene".into(),
+            renderer: "raytrace".into(),
+            width: 480,
+            height: 320,
+            povray: None,
+            povray_source: None,
+            mitsuba: None,
+            mitsuba_source: None,
+            checks: Vec::new(),
+            not_compared: Vec::new(),
+            baseline: None,
+            inputs: Vec::new(),
+        };
+        let report = Report {
+            size: None,
+            povray_version: None,
+            mitsuba_version: None,
+            povray_pixels: None,
+            cases: vec![case],
+            failures: Vec::new(),
+        };
+        let html = to_html(&report);
+        let imgs: Vec<&str> = html.split("<img ").skip(1).collect();
+        assert!(!imgs.is_empty(), "{html}");
+        for img in imgs {
+            assert!(img.contains("width=\"480\" height=\"320\""), "{img}");
+        }
+        let style = &html[html.find("img{").unwrap()..];
+        let rule = &style[..style.find('}').unwrap()];
+        assert!(rule.contains("height:auto"), "{rule}");
+    }
+}
