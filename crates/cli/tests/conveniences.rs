@@ -158,14 +158,7 @@ fn verify_holds_scene_files_against_a_baseline_and_writes_junit() {
     std::fs::create_dir_all(&stored).unwrap();
     std::fs::create_dir_all(project.join("scenes")).unwrap();
     std::fs::create_dir_all(&elsewhere).unwrap();
-    let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reference/quadrics");
-    for (from, to) in [
-        ("povray-128.png", "povray.png"),
-        ("mitsuba-aov-128.exr", "mitsuba-aov.exr"),
-        ("mitsuba-diffuse-128.exr", "mitsuba-diffuse.exr"),
-    ] {
-        std::fs::copy(reference.join(from), stored.join(to)).unwrap();
-    }
+    store_quadrics_renders(&stored);
     let scene = project.join("scenes/quadrics.toml");
     std::fs::write(&scene, QUADRICS()).unwrap();
     let (scenes, base) = (project.join("scenes"), project.join("baseline"));
@@ -226,13 +219,9 @@ fn verify_holds_scene_files_against_a_baseline_and_writes_junit() {
     assert!(report.contains("\"regressions\""));
 }
 
-/// A project folder with the quadrics scene and a baseline made of the stored quadrics
-/// renders (so no peer runs); returns the project's folder.
-fn project_with_baseline(tmp: &Path) -> std::path::PathBuf {
-    let project = tmp.join("project");
-    let stored = project.join("baseline/quadrics");
-    std::fs::create_dir_all(&stored).unwrap();
-    std::fs::create_dir_all(project.join("scenes")).unwrap();
+/// Puts the stored 128 x 128 quadrics renders of POV-Ray and Mitsuba (reference/quadrics/)
+/// in `stored` under the names a baseline gives them.
+fn store_quadrics_renders(stored: &Path) {
     let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reference/quadrics");
     for (from, to) in [
         ("povray-128.png", "povray.png"),
@@ -241,6 +230,16 @@ fn project_with_baseline(tmp: &Path) -> std::path::PathBuf {
     ] {
         std::fs::copy(reference.join(from), stored.join(to)).unwrap();
     }
+}
+
+/// A project folder with the quadrics scene and a baseline made of the stored quadrics
+/// renders (so no peer runs); returns the project's folder.
+fn project_with_baseline(tmp: &Path) -> std::path::PathBuf {
+    let project = tmp.join("project");
+    let stored = project.join("baseline/quadrics");
+    std::fs::create_dir_all(&stored).unwrap();
+    std::fs::create_dir_all(project.join("scenes")).unwrap();
+    store_quadrics_renders(&stored);
     std::fs::write(project.join("scenes/quadrics.toml"), QUADRICS()).unwrap();
     let o = texfrac(
         &[

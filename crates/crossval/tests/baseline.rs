@@ -16,6 +16,19 @@ fn reference(file: &str) -> PathBuf {
         .join(file)
 }
 
+/// Puts the stored 128 x 128 quadrics renders of the peers in `stored` (a baseline's case
+/// folder, made here) under the names a baseline gives them.
+fn store_quadrics_renders(stored: &Path) {
+    std::fs::create_dir_all(stored).unwrap();
+    for (from, to) in [
+        ("povray-128.png", "povray.png"),
+        ("mitsuba-aov-128.exr", "mitsuba-aov.exr"),
+        ("mitsuba-diffuse-128.exr", "mitsuba-diffuse.exr"),
+    ] {
+        std::fs::copy(reference(from), stored.join(to)).unwrap();
+    }
+}
+
 /// Every file under `dir` with its bytes, sorted by path.
 fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     let mut out = Vec::new();
@@ -59,14 +72,7 @@ fn depth_p99(json: &str) -> f64 {
 fn a_baseline_is_deterministic_and_catches_a_small_degradation() {
     let tmp = tempfile::tempdir().unwrap();
     let (base, out) = (tmp.path().join("baseline"), tmp.path().join("out"));
-    std::fs::create_dir_all(base.join("quadrics")).unwrap();
-    for (from, to) in [
-        ("povray-128.png", "povray.png"),
-        ("mitsuba-aov-128.exr", "mitsuba-aov.exr"),
-        ("mitsuba-diffuse-128.exr", "mitsuba-diffuse.exr"),
-    ] {
-        std::fs::copy(reference(from), base.join("quadrics").join(to)).unwrap();
-    }
+    store_quadrics_renders(&base.join("quadrics"));
     let text = texfrac_scene::figure("quadrics").unwrap().toml;
     let scene = tmp.path().join("quadrics.toml");
     std::fs::write(&scene, text).unwrap();
@@ -154,14 +160,7 @@ fn a_scene_missing_from_the_baseline_is_an_error() {
 /// quadrics renders standing in for the peers; returns the scene and baseline paths.
 fn written_baseline(tmp: &Path) -> (PathBuf, PathBuf) {
     let base = tmp.join("baseline");
-    std::fs::create_dir_all(base.join("q")).unwrap();
-    for (from, to) in [
-        ("povray-128.png", "povray.png"),
-        ("mitsuba-aov-128.exr", "mitsuba-aov.exr"),
-        ("mitsuba-diffuse-128.exr", "mitsuba-diffuse.exr"),
-    ] {
-        std::fs::copy(reference(from), base.join("q").join(to)).unwrap();
-    }
+    store_quadrics_renders(&base.join("q"));
     let scene = tmp.join("q.toml");
     std::fs::write(&scene, texfrac_scene::figure("quadrics").unwrap().toml).unwrap();
     let written = run(&options(&scene, &base, true), &tmp.join("out"), &|_| {}).unwrap();
