@@ -457,21 +457,14 @@ pub fn write(stored: &Baseline, run_dir: &Path, report: &Report) -> Result<(), E
     }
     // Cases the run did not cover keep their entries (and folders), so that one scene's
     // entry can be written again alone.
-    let mut merged: Vec<BaselineCase> = stored.file.as_ref().map_or(Vec::new(), |f| {
-        f.cases
-            .iter()
-            .map(|old| match cases.iter().position(|c| c.name == old.name) {
-                Some(k) => cases[k].clone(),
-                None => old.clone(),
-            })
-            .collect()
-    });
-    merged.extend(cases.into_iter().filter(|c| {
-        !stored
-            .file
-            .as_ref()
-            .is_some_and(|f| f.cases.iter().any(|o| o.name == c.name))
-    }));
+    let mut merged: Vec<BaselineCase> =
+        stored.file.as_ref().map_or(Vec::new(), |f| f.cases.clone());
+    for c in cases {
+        match merged.iter().position(|old| old.name == c.name) {
+            Some(k) => merged[k] = c,
+            None => merged.push(c),
+        }
+    }
     let file = BaselineFile {
         format: BASELINE_FORMAT,
         cases: merged,
