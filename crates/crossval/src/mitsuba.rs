@@ -7,7 +7,7 @@ use std::process::Command;
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
-use texfrac_export::{ExportError, MitsubaMode, MitsubaOptions, Refusal, to_mitsuba};
+use texfrac_export::{MitsubaMode, MitsubaOptions, Refusal, to_mitsuba};
 use texfrac_framebuffer::ExrChannels;
 use texfrac_geometry::Hit;
 use texfrac_render::SceneWorld;
@@ -16,7 +16,7 @@ use texfrac_scene::{Scene, ShapeSpec};
 use texfrac_shading::{BumpShading, Light, Material, World, phong};
 
 use crate::compare::{compare_diffuse, diff_view, view};
-use crate::run::{io, write_png};
+use crate::run::{io, refusals_apart, write_png};
 use crate::{Error, MitsubaResult};
 
 /// texfrac's primary hit (bump applied) through every pixel centre, row-major.
@@ -203,11 +203,7 @@ pub(crate) fn render_mitsuba(
         mode,
         ..MitsubaOptions::default()
     };
-    let export = |mode| match to_mitsuba(scene, &opt(mode)) {
-        Ok(e) => Ok(Ok(e)),
-        Err(ExportError::Unsupported(refusals)) => Ok(Err(refusals)),
-        Err(e) => Err(Error::Figure(format!("{name}: {e}"))),
-    };
+    let export = |mode| refusals_apart(to_mitsuba(scene, &opt(mode)), name);
     let aov = match export(MitsubaMode::Aov)? {
         Ok(e) => e,
         Err(refusals) => return Ok(Err(refusals)),

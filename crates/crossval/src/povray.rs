@@ -5,13 +5,13 @@ use std::path::Path;
 use std::process::Command;
 
 use serde::Serialize;
-use texfrac_export::{ExportError, Refusal, to_povray};
+use texfrac_export::{Refusal, to_povray};
 use texfrac_framebuffer::{PngEncoding, Rgb8Image};
 use texfrac_render::Control;
 use texfrac_scene::Scene;
 
 use crate::compare::{compare_images, to_srgb};
-use crate::run::{io, write_png};
+use crate::run::{io, refusals_apart, write_png};
 use crate::{Error, PovResult};
 
 /// What a symmetric scene says about POV-Ray's primary rays.
@@ -123,10 +123,9 @@ pub(crate) fn render_povray(
     name: &str,
     dir: &Path,
 ) -> Result<Result<(Rgb8Image, f64), Vec<Refusal>>, Error> {
-    let export = match to_povray(scene, name) {
+    let export = match refusals_apart(to_povray(scene, name), name)? {
         Ok(e) => e,
-        Err(ExportError::Unsupported(refusals)) => return Ok(Err(refusals)),
-        Err(e) => return Err(Error::Figure(format!("{name}: {e}"))),
+        Err(refusals) => return Ok(Err(refusals)),
     };
     let pov = dir.join(format!("{name}.pov"));
     export.write(&pov).map_err(io)?;

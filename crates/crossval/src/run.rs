@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
+use texfrac_export::{ExportError, Refusal};
 use texfrac_framebuffer::{ExrChannels, PngEncoding, Rgb8Image};
 use texfrac_render::{Control, Progress, Step};
 use texfrac_scene::{FIGURES, Scene, SceneError};
@@ -50,6 +51,19 @@ pub enum Error {
 
 pub(crate) fn io(e: impl std::fmt::Display) -> Error {
     Error::Io(e.to_string())
+}
+
+/// An exporter's result for scene `name`, its refusals (the scene is then not compared
+/// with that peer) set apart from its errors.
+pub(crate) fn refusals_apart<T>(
+    exported: Result<T, ExportError>,
+    name: &str,
+) -> Result<Result<T, Vec<Refusal>>, Error> {
+    match exported {
+        Ok(e) => Ok(Ok(e)),
+        Err(ExportError::Unsupported(refusals)) => Ok(Err(refusals)),
+        Err(e) => Err(Error::Figure(format!("{name}: {e}"))),
+    }
 }
 
 /// What to verify: a built-in figure or a scene file.
