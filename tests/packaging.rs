@@ -237,10 +237,12 @@ fn every_published_crate_is_described_for_a_registry() {
             "fractal",
             "framebuffer",
             "geometry",
+            "meshio",
             "render",
             "scene",
             "shading",
-            "texture"
+            "texture",
+            "tiles"
         ]
     );
     let glam = glam_series(&root);

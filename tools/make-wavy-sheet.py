@@ -3,7 +3,7 @@
 the `bezier` figure: 3 x 2 bicubic patches over [-3, 3] x [-2, 2] from a 10 x 7 control
 grid sampled from a smooth height function, with the grid lines on patch boundaries moved
 to the midpoints of their neighbours so the surface is tangent-continuous (C1) across
-patches. Format: the Utah-teapot text format read by texfrac (see crates/scene/src/meshio.rs).
+patches. Format: the Utah-teapot text format read by texfrac (see crates/meshio/src/lib.rs).
 """
 import math
 import pathlib

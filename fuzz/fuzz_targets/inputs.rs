@@ -11,14 +11,14 @@ fuzz_target!(|data: &[u8]| {
     };
     match which % 5 {
         0 => {
-            let _ = texfrac_scene::fuzzing::mesh(rest, "obj");
+            let _ = texfrac_meshio::read_mesh(rest, "obj");
         }
         1 => {
-            let _ = texfrac_scene::fuzzing::mesh(rest, "ply");
+            let _ = texfrac_meshio::read_mesh(rest, "ply");
         }
         2 => {
             if let Ok(text) = std::str::from_utf8(rest) {
-                let _ = texfrac_scene::fuzzing::patches(text);
+                let _ = texfrac_meshio::read_patches(text);
             }
         }
         3 => {

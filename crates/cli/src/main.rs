@@ -6,6 +6,7 @@
 //! once and nothing is written; outputs are only ever replaced whole).
 
 mod embree;
+mod plots;
 mod report_dir;
 mod verify;
 
@@ -19,10 +20,11 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use texfrac_fractal::{FbmMethod, FbmSpec, FractalError, Schedule, Terrain, TerrainParams};
 use texfrac_framebuffer::{Framebuffer, PngEncoding, write_atomically};
+use texfrac_meshio::{MeshFormat, write_mesh};
 use texfrac_render::{Cancel, Control, RenderError, Renderer, Step};
-use texfrac_scene::{
-    FIGURES, MeshFormat, PLOTS, Scene, SceneError, figure, load_scene, write_mesh,
-};
+use texfrac_scene::{FIGURES, Scene, SceneError, figure, load_scene};
+
+use plots::PLOTS;
 
 /// Set by the first Ctrl-C (SIGINT/SIGTERM); a second one exits at once.
 static INTERRUPTED: Cancel = Cancel::new();
@@ -957,7 +959,7 @@ fn terrain_tiles(
     cells: usize,
     out: &Path,
 ) -> Result<(), Failure> {
-    use texfrac_scene::tiles::{TileError, TileSetSpec, write_tile_set};
+    use texfrac_tiles::{TileError, TileSetSpec, write_tile_set};
     // A file's extension: the user meant one file, which a tile set is not.
     const FILE_EXTENSIONS: &[&str] = &[
         "png", "exr", "tif", "tiff", "glb", "gltf", "obj", "ply", "json", "toml",
@@ -1054,10 +1056,7 @@ fn terrain_tiles(
 }
 
 /// `--crs EPSG:N` and `--origin X,Z`.
-fn map_place(
-    crs: Option<&str>,
-    origin: Option<&str>,
-) -> Result<texfrac_scene::tiles::MapPlace, Failure> {
+fn map_place(crs: Option<&str>, origin: Option<&str>) -> Result<texfrac_tiles::MapPlace, Failure> {
     let epsg = crs
         .map(|c| {
             c.strip_prefix("EPSG:")
@@ -1077,7 +1076,7 @@ fn map_place(
             }
         })
         .transpose()?;
-    Ok(texfrac_scene::tiles::MapPlace {
+    Ok(texfrac_tiles::MapPlace {
         epsg,
         origin: origin.unwrap_or((0.0, 0.0)),
     })
@@ -1087,8 +1086,8 @@ fn map_place(
 /// when a tile set cannot be read.
 fn terrain_check(dirs: &[PathBuf]) -> Result<(), Failure> {
     let start = Instant::now();
-    let report = texfrac_scene::tiles::check_tile_sets(dirs, &|_| {})
-        .map_err(|e| bad_input(e.to_string()))?;
+    let report =
+        texfrac_tiles::check_tile_sets(dirs, &|_| {}).map_err(|e| bad_input(e.to_string()))?;
     let peak = peak_resident_bytes().map_or("unknown".into(), |b| {
         format!("{:.0} MiB", b as f64 / (1u64 << 20) as f64)
     });

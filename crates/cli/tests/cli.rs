@@ -34,11 +34,12 @@ fn figures_writes_every_figure_at_512() {
         want.push(format!("{}.exr", f.name));
         want.push(format!("{}.png", f.name));
     }
-    for p in texfrac_scene::PLOTS {
+    // The plots (the binary's `plots::PLOTS`, out of a test's reach).
+    for name in ["fbm", "mandelbrot"] {
         let img =
-            Rgb8Image::load_png(&dir.path().join("figs").join(format!("{}.png", p.name))).unwrap();
-        assert_eq!((img.width(), img.height()), (512, 512), "{}", p.name);
-        want.push(format!("{}.png", p.name));
+            Rgb8Image::load_png(&dir.path().join("figs").join(format!("{name}.png"))).unwrap();
+        assert_eq!((img.width(), img.height()), (512, 512), "{name}");
+        want.push(format!("{name}.png"));
     }
     want.sort();
     for name in [

@@ -408,7 +408,7 @@ fn glb_parts_given_one_height_range_check_together() {
     part("e", "128", &[]);
     let o = texfrac(&["terrain", "check", "w", "e"], dir.path(), "2");
     let step = |d: &str| {
-        texfrac_scene::tiles::TileSetIndex::read(&dir.path().join(d))
+        texfrac_tiles::TileSetIndex::read(&dir.path().join(d))
             .unwrap()
             .height_step
             .unwrap()

@@ -28,7 +28,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use glam::{DAffine3, DVec2, DVec3};
-use texfrac_scene::{Object, PlyMesh, Scene, ShapeSpec, write_ply};
+use texfrac_meshio::{PlyMesh, write_ply};
+use texfrac_scene::{Object, Scene, ShapeSpec};
 use texfrac_shading::Light;
 
 use crate::bundle::{SideFile, write_bundle};

@@ -56,11 +56,11 @@ fn input_corpus_loads_without_panic() {
         };
         n += 1;
         match which % 5 {
-            0 => drop(texfrac_scene::fuzzing::mesh(rest, "obj")),
-            1 => drop(texfrac_scene::fuzzing::mesh(rest, "ply")),
+            0 => drop(texfrac_meshio::read_mesh(rest, "obj")),
+            1 => drop(texfrac_meshio::read_mesh(rest, "ply")),
             2 => {
                 if let Ok(t) = std::str::from_utf8(rest) {
-                    drop(texfrac_scene::fuzzing::patches(t));
+                    drop(texfrac_meshio::read_patches(t));
                 }
             }
             3 => drop(texfrac_texture::ImageTexture::decode(

@@ -5,17 +5,18 @@
 //! What to draw: texfrac's scene model, its TOML format, and the paper's figures.
 //!
 //! `texfrac-scene` owns the validated scene model ([`Scene`]: camera, render settings,
-//! lights, materials with their textures, bumps and mappings, and objects of seven shape
-//! kinds: sphere, cylinder, cone, plane, Bezier surface, triangle mesh and fractal
-//! terrain), the TOML scene format that is parsed and validated into it (every error names
-//! the file, line, column, field and reason; `docs/scene-format.md` lists every key), mesh
-//! and patch file IO ([`write_mesh`] and the loaders behind `path` keys), the built-in
-//! assets (`builtin:` images and patch files), the built-in figures and plots
-//! ([`FIGURES`], [`PLOTS`]), and terrain tile sets ([`tiles`]: written in formats GIS
-//! tools and game engines read, checked, and ray-traced as one shape).
+//! lights, materials with their textures, bumps and mappings, and objects of eight shape
+//! kinds: sphere, cylinder, cone, plane, Bezier surface, triangle mesh, fractal terrain
+//! and terrain tile set), the TOML scene format that is parsed and validated into it
+//! (every error names the file, line, column, field and reason; `docs/scene-format.md`
+//! lists every key), the built-in assets (`builtin:` images and patch files) and the
+//! built-in figures ([`FIGURES`]). Mesh and patch files are read by `texfrac-meshio`, tile
+//! sets by `texfrac-tiles`.
 //!
 //! It must not depend on the renderers (`texfrac-render`), the exporters
 //! (`texfrac-export`) or the command line: they read this model, never the other way.
+//! What does not need the model (file formats, tile sets) lives below it, in
+//! `texfrac-meshio` and `texfrac-tiles`.
 
 #![warn(missing_docs)]
 
@@ -24,10 +25,7 @@ mod error;
 mod figures;
 mod file;
 pub mod limits;
-mod meshio;
-mod plots;
 mod scene;
-pub mod tiles;
 
 pub use error::SceneError;
 pub use figures::{FIGURES, Figure, figure};
@@ -38,22 +36,6 @@ pub use file::{load_scene, parse_scene, parse_scene_in, read_scene};
 pub mod format {
     pub use crate::file::schema::{Key, TABLES, Table, markdown};
 }
-pub use meshio::{MeshError, MeshFormat, PlyMesh, write_mesh, write_ply};
-
-/// Entry points for the fuzz targets (`fuzz/`) and their corpus replay test: the
-/// loaders that take untrusted bytes, with the same caps the scene loader applies.
-#[doc(hidden)]
-pub mod fuzzing {
-    /// Parses a mesh file's bytes as `ext` (`obj` or `ply`).
-    pub fn mesh(bytes: &[u8], ext: &str) -> Result<usize, crate::MeshError> {
-        crate::meshio::read_mesh(bytes, ext).map(|m| m.triangles().len())
-    }
-    /// Parses a Bezier patch file.
-    pub fn patches(text: &str) -> Result<usize, crate::MeshError> {
-        crate::meshio::read_patches(text).map(|p| p.len())
-    }
-}
-pub use plots::{PLOTS, Plot, fbm_traces, mandelbrot, plot};
 pub use scene::{
     CameraSpec, FieldError, MappingError, MappingParam, MappingSpec, Object, Origin,
     PRIORITY_NEEDS_BOUNDS, PRIORITY_NO_TILE_SETS, RenderSettings, Renderer, Scene, SceneMaterial,
@@ -65,8 +47,8 @@ pub use texfrac_texture::{SurfaceMap, SurfaceParams};
 /// glam's version themselves.
 pub use glam;
 /// The crates whose types the scene model holds (shapes, materials, textures and bumps,
-/// terrain parameters, framebuffers of the plots), re-exported for users of the model.
+/// terrain parameters), re-exported for users of the model.
 pub use {
-    texfrac_fractal as fractal, texfrac_framebuffer as framebuffer, texfrac_geometry as geometry,
-    texfrac_shading as shading, texfrac_texture as texture,
+    texfrac_fractal as fractal, texfrac_geometry as geometry, texfrac_shading as shading,
+    texfrac_texture as texture,
 };

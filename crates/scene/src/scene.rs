@@ -216,7 +216,7 @@ pub enum ShapeSpec {
         /// The folder as the scene file names it.
         path: String,
         /// The shape.
-        shape: Arc<crate::tiles::TileSetShape>,
+        shape: Arc<texfrac_tiles::TileSetShape>,
     },
     /// A fractal terrain by the paper's triangle subdivision: the unit-square terrain of
     /// `params`, stretched to `size.x` (along x) by `size.y` (along z), centred on `center`,

@@ -187,7 +187,7 @@ fn bezier_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpe
             let (bytes, full) = file_bytes(ctx, &pp, name, limits::MAX_MESH_BYTES, "patch file")?;
             let text = String::from_utf8(bytes)
                 .map_err(|_| ctx.err(&pp, format!("{}: not UTF-8 text", full.display())))?;
-            crate::meshio::read_patches(&text)
+            texfrac_meshio::read_patches(&text)
                 .map_err(|e| ctx.err(&pp, format!("{}: {e}", full.display())))?
         }
     };
@@ -223,7 +223,7 @@ fn shape_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec
                 .extension()
                 .map(|e| e.to_string_lossy().to_ascii_lowercase())
                 .unwrap_or_default();
-            let mesh = crate::meshio::read_mesh(&bytes, &ext)
+            let mesh = texfrac_meshio::read_mesh(&bytes, &ext)
                 .map_err(|e| ctx.err(&pp, format!("{}: {e}", full.display())))?;
             return Ok(ShapeSpec::Mesh {
                 path: name.to_owned(),
@@ -397,12 +397,13 @@ fn tile_set_spec(
         ));
     }
     let full = ctx.base_dir.join(dir);
-    let shape = crate::tiles::TileSetShape::open(&full, o.level, crate::tiles::DEFAULT_TILE_BUDGET)
-        .map_err(|e| match e {
-            // The field is the scene's `level`, which the error names already.
-            crate::tiles::TileError::Spec { reason, .. } => ctx.err(&op.key("level"), reason),
-            e => ctx.err(&op.key("tiles"), e.to_string()),
-        })?;
+    let shape =
+        texfrac_tiles::TileSetShape::open(&full, o.level, texfrac_tiles::DEFAULT_TILE_BUDGET)
+            .map_err(|e| match e {
+                // The field is the scene's `level`, which the error names already.
+                texfrac_tiles::TileError::Spec { reason, .. } => ctx.err(&op.key("level"), reason),
+                e => ctx.err(&op.key("tiles"), e.to_string()),
+            })?;
     ctx.inputs.borrow_mut().push(full.join("tiles.json"));
     Ok(ShapeSpec::TileSet {
         path: dir.to_owned(),

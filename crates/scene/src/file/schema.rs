@@ -454,7 +454,7 @@ pub fn markdown() -> String {
     let mut s = String::from(
         "# The scene file format\n\n\
          Generated from the scene crate's schema (`crates/scene/src/file/schema.rs`) by \
-         `cargo test -p texfrac-scene --test scene_format` with `TEXFRAC_BLESS=1`; the \
+         `cargo test -p texfrac-scene --test it scene_format` with `TEXFRAC_BLESS=1`; the \
          test fails when this file and the validator part. Every error names the file, \
          line, column, field and reason; unknown keys and keys of another kind are errors.\n\n\
          Units: world lengths are the scene's own; angles in keys ending `_deg` are \

@@ -12,7 +12,7 @@ use super::MeshError;
 
 /// Whether a stream checks an OBJ's faces.
 #[derive(Clone, Copy, PartialEq)]
-pub(crate) enum ObjFaces {
+pub enum ObjFaces {
     /// Every `f` line's indices must name vertices of the file.
     Check,
     /// `f` lines are skipped, as a reader of heights may: they are half an OBJ's bytes and
@@ -25,7 +25,7 @@ pub(crate) enum ObjFaces {
 /// the file's order; returns how many there were. OBJ `v` lines are read as `f32`, as the
 /// whole-mesh reader reads them. A complaint from `vertex` stops the read and is reported
 /// with the OBJ line or PLY vertex it came from.
-pub(crate) fn stream_vertices(
+pub fn stream_vertices(
     input: impl Read,
     ext: &str,
     faces: ObjFaces,
@@ -745,7 +745,7 @@ mod tests {
             (ascii.as_bytes(), "ply"),
             (&binary[..], "ply"),
         ] {
-            let whole = crate::meshio::read_mesh(bytes, ext).unwrap();
+            let whole = crate::read_mesh(bytes, ext).unwrap();
             let streamed = positions(bytes, ext).unwrap();
             let mut a: Vec<[u64; 3]> = streamed
                 .iter()

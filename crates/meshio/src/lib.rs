@@ -1,4 +1,17 @@
-//! Reading meshes (OBJ, PLY) and Bezier patch files; writing meshes.
+#![doc = include_str!("../README.md")]
+//!
+//! # What it owns
+//!
+//! Mesh and patch files: OBJ and PLY read whole ([`read_mesh`]) or as a vertex stream
+//! ([`stream_vertices`]), written ([`write_mesh`], and [`write_ply`], the one PLY writer
+//! of the workspace), Bezier patch files read ([`read_patches`]), with the caps that keep
+//! an untrusted file from exhausting the machine ([`MAX_TRIANGLES`]). These readers are
+//! what the fuzz targets (`fuzz/`) call.
+//!
+//! It knows files and triangles, not scenes: it must not depend on the scene model
+//! (`texfrac-scene`), the tile sets (`texfrac-tiles`), the renderers or the exporters.
+
+#![warn(missing_docs)]
 
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -9,7 +22,13 @@ use texfrac_geometry::{GeometryError, TriangleMesh};
 
 mod stream;
 
-pub(crate) use stream::{ObjFaces, stream_vertices};
+pub use stream::{ObjFaces, stream_vertices};
+
+/// The vector types of this crate's API, re-exported so that users need not match
+/// glam's version themselves.
+pub use glam;
+/// The crates whose types this API holds: meshes and their errors, write errors.
+pub use {texfrac_framebuffer as framebuffer, texfrac_geometry as geometry};
 
 /// Why a mesh or patch file could not be read, or a mesh file name not be written.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -23,7 +42,7 @@ pub enum MeshError {
     /// A mesh file of a format texfrac does not read.
     #[error("unknown mesh format `.{0}`, expected .obj or .ply")]
     UnknownFormat(String),
-    /// More triangles than the loader takes (40 million, `MAX_TRIANGLES` in meshio.rs).
+    /// More triangles than the loader takes (40 million, [`MAX_TRIANGLES`]).
     #[error(
         "{0} triangles is over the cap of {MAX_TRIANGLES} (a cap against runaway files: \
          use a simplified mesh)"
@@ -198,7 +217,7 @@ pub const MAX_TRIANGLES: usize = 40_000_000;
 /// `vertex` with `x y z` and optional `nx ny nz`, `face` with `vertex_indices` or
 /// `vertex_index`) from `bytes`, chosen by `ext`. Materials and texture coordinates in the
 /// files are ignored.
-pub(crate) fn read_mesh(bytes: &[u8], ext: &str) -> Result<TriangleMesh, MeshError> {
+pub fn read_mesh(bytes: &[u8], ext: &str) -> Result<TriangleMesh, MeshError> {
     let (positions, triangles, normals) = match ext {
         "obj" => read_obj(bytes)?,
         "ply" => read_ply(bytes)?,
@@ -323,7 +342,7 @@ fn read_ply(bytes: &[u8]) -> Result<MeshData, MeshError> {
 /// of patches; one line of 16 comma-separated 1-based vertex indices per patch (index
 /// `4 i + j` is control point `[i][j]`, `i` along `u`); the number of vertices; one line
 /// `x, y, z` per vertex.
-pub(crate) fn read_patches(text: &str) -> Result<Vec<[[DVec3; 4]; 4]>, MeshError> {
+pub fn read_patches(text: &str) -> Result<Vec<[[DVec3; 4]; 4]>, MeshError> {
     let mut lines = text
         .lines()
         .map(str::trim)

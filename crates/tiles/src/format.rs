@@ -394,8 +394,8 @@ fn mesh_heights(path: &Path, format: TileFormat, place: &TilePlace) -> Result<Ve
         Ok(())
     };
     // Faces are not what a tile's heights are made of, so an OBJ's are not read.
-    let faces = crate::meshio::ObjFaces::Skip;
-    let count = crate::meshio::stream_vertices(file, format.extension(), faces, &mut put)
+    let faces = texfrac_meshio::ObjFaces::Skip;
+    let count = texfrac_meshio::stream_vertices(file, format.extension(), faces, &mut put)
         .map_err(|e| bad_tile(path, e.to_string()))?;
     if count != heights.len() as u64 {
         return Err(bad_tile(

@@ -7,8 +7,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use glam::DVec3;
 use rayon::prelude::*;
 use texfrac_fractal::{TerrainParams, Tile, TileWindow, grid_mesh, height_range};
-
-use crate::{MeshFormat, write_mesh};
+use texfrac_meshio::{MeshFormat, write_mesh};
 
 use super::format::{MapPlace, TilePlace, geotiff_bytes, png16_bytes};
 use super::glb::{GlbLayout, GlbTile, glb_bytes};

@@ -8,30 +8,25 @@ use texfrac_framebuffer::{Framebuffer, Pixel, srgb_decode};
 pub struct Plot {
     /// Name, also the output file's stem.
     pub name: &'static str,
-    /// What it shows.
-    pub caption: &'static str,
     /// Draws it at `size x size` pixels.
     pub draw: fn(u32) -> Framebuffer,
 }
 
 /// Every built-in plot, drawn by `texfrac figures` beside the scenes.
 pub const PLOTS: &[Plot] = &[
+    // 1-D fBm (exact generator, one seed) for h = 0.2 ... 0.8: roughness grows as h falls
+    // (section 4.2).
     Plot {
         name: "fbm",
-        caption: "1-D fBm (exact generator, one seed) for h = 0.2 ... 0.8: roughness grows as h falls (4.2)",
         draw: fbm_traces,
     },
+    // The Mandelbrot set of z -> z^2 + c by smooth escape time: fractals of iterated
+    // algebraic functions (section 4.1).
     Plot {
         name: "mandelbrot",
-        caption: "the Mandelbrot set of z -> z^2 + c by smooth escape time: fractals of iterated algebraic functions (4.1)",
         draw: mandelbrot,
     },
 ];
-
-/// The plot called `name`.
-pub fn plot(name: &str) -> Option<&'static Plot> {
-    PLOTS.iter().find(|p| p.name == name)
-}
 
 /// An sRGB-encoded colour (what a viewer shows) as the framebuffer's linear colour.
 fn from_srgb(c: [f32; 3]) -> Pixel {
@@ -176,6 +171,7 @@ mod tests {
         // The centre of the main cardioid is in the set (black); the corner is not.
         assert_eq!(m.get(37, 32).color, [0.0; 3]);
         assert_ne!(m.get(0, 0).color, [0.0; 3]);
-        assert!(plot("fbm").is_some() && plot("nope").is_none());
+        let names: Vec<&str> = PLOTS.iter().map(|p| p.name).collect();
+        assert_eq!(names, ["fbm", "mandelbrot"]);
     }
 }

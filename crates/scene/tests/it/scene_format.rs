@@ -108,16 +108,11 @@ fn every_key_example_is_accepted_where_the_schema_puts_it() {
         schedule: texfrac_fractal::Schedule::Paper,
         seed: 1,
     };
-    let spec = texfrac_scene::tiles::TileSetSpec {
+    let spec = texfrac_tiles::TileSetSpec {
         lod: 1,
-        ..texfrac_scene::tiles::TileSetSpec::new(
-            terrain,
-            texfrac_scene::tiles::TileFormat::Png16,
-            32,
-        )
+        ..texfrac_tiles::TileSetSpec::new(terrain, texfrac_tiles::TileFormat::Png16, 32)
     };
-    texfrac_scene::tiles::write_tile_set(&spec, &dir.path().join("island"), &|_| {}, &|| false)
-        .unwrap();
+    texfrac_tiles::write_tile_set(&spec, &dir.path().join("island"), &|_| {}, &|| false).unwrap();
     let mut checked = 0;
     for t in TABLES {
         for key in t.keys {
@@ -173,7 +168,14 @@ fn the_schema_lists_exactly_the_keys_the_model_reads() {
 
 #[test]
 fn docs_scene_format_is_the_schema() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scene-format.md");
+    // The page is the repository's: a crate's package (which has no workspace two folders
+    // up) carries this test but not the page.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    if !root.join("Cargo.toml").is_file() {
+        eprintln!("not in the texfrac repository: no docs/scene-format.md to compare");
+        return;
+    }
+    let path = root.join("docs/scene-format.md");
     let want = markdown();
     if std::env::var_os("TEXFRAC_BLESS").is_some() {
         std::fs::write(&path, &want).unwrap();
@@ -181,7 +183,7 @@ fn docs_scene_format_is_the_schema() {
     let have = std::fs::read_to_string(&path).unwrap_or_default();
     assert!(
         have == want,
-        "{} differs from the schema: run `TEXFRAC_BLESS=1 cargo test -p texfrac-scene --test scene_format`",
+        "{} differs from the schema: run `TEXFRAC_BLESS=1 cargo test -p texfrac-scene --test it scene_format`",
         path.display()
     );
 }

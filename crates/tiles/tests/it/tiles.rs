@@ -9,7 +9,7 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use texfrac_fractal::{Schedule, TerrainParams, Tile, TileWindow, grid_triangles};
 use texfrac_geometry::{Ray, Shape, TriangleMesh};
-use texfrac_scene::tiles::{
+use texfrac_tiles::{
     TILE_FORMATS, TileError, TileFormat, TilePlace, TileSetIndex, TileSetShape, TileSetSpec,
     check_tile_sets, read_tile_heights, write_tile_set,
 };
@@ -533,7 +533,7 @@ fn geotiff_tiles_are_compressed_and_carry_unit_nodata_and_crs() {
         let dir = root.path().join(format!("{epsg:?}"));
         let spec = TileSetSpec {
             root_size: 64.0,
-            map: texfrac_scene::tiles::MapPlace {
+            map: texfrac_tiles::MapPlace {
                 epsg,
                 origin: (500_000.0, 4_000_000.0),
             },
@@ -552,7 +552,7 @@ fn geotiff_tiles_are_compressed_and_carry_unit_nodata_and_crs() {
         assert_eq!(tag(&mut d, 317).into_u16().unwrap(), 3, "float predictor");
         assert_eq!(
             tag(&mut d, 42113).into_string().unwrap(),
-            texfrac_scene::tiles::TIFF_NODATA
+            texfrac_tiles::TIFF_NODATA
         );
         assert!(
             tag(&mut d, 42112)

@@ -1,26 +1,22 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # What it owns
+//!
 //! Terrain tile sets on disk: a terrain's window cut into tiles that other tools read
-//! (16-bit PNG, EXR and GeoTIFF heightmaps; binary glTF, OBJ and PLY meshes), an index
-//! (`tiles.json`), a checker of shared edges and levels of detail, and a shape that
-//! ray-traces a tile set larger than memory.
+//! (16-bit PNG, EXR and GeoTIFF heightmaps; binary glTF, OBJ and PLY meshes) by
+//! [`write_tile_set`], the index ([`TileSetIndex`], `tiles.json`), a checker of shared
+//! edges and levels of detail ([`check_tile_sets`]), and a shape that ray-traces a tile
+//! set larger than memory ([`TileSetShape`]).
 //!
 //! Every tile is made from its own ancestry ([`crate::fractal::Tile`]), so tiles are
 //! independent: they can be written in any order, on any number of threads or machines,
 //! and neighbours share their edge vertices bit for bit, with no skirts.
 //!
-//! ```
-//! use texfrac_scene::fractal::{Schedule, TerrainParams};
-//! use texfrac_scene::tiles::{TileFormat, TileSetSpec, check_tile_sets, write_tile_set};
-//!
-//! let dir = std::env::temp_dir().join(format!("texfrac-doc-tiles-{}", std::process::id()));
-//! let terrain = TerrainParams { levels: 7, h: 0.8, sigma: 0.3, schedule: Schedule::Paper, seed: 1 };
-//! // Root square (0, 0) at level 7 (128 x 128 cells) in 32 x 32-cell tiles, and level 6.
-//! let spec = TileSetSpec { lod: 1, ..TileSetSpec::new(terrain, TileFormat::Png16, 32) };
-//! let (index, report) = write_tile_set(&spec, &dir, &|_| {}, &|| false).unwrap();
-//! assert_eq!((report.tiles, index.levels.len()), (16 + 4, 2));
-//! let check = check_tile_sets(&[dir.clone()], &|_| {}).unwrap();
-//! assert!(check.is_clean() && check.edges == 2 * 12 + 2 * 2);
-//! std::fs::remove_dir_all(&dir).unwrap();
-//! ```
+//! It must not depend on the scene model (`texfrac-scene`, which holds a tile set as one
+//! of its shapes), the renderers, the exporters or the command line: they use tile sets,
+//! never the other way. Mesh tiles are written and read through `texfrac-meshio`.
+
+#![warn(missing_docs)]
 
 use std::path::PathBuf;
 
@@ -38,6 +34,10 @@ pub use index::{
 };
 pub use shape::{DEFAULT_TILE_BUDGET, MAX_RENDERED_TRIANGLES, TileSetShape};
 pub use write::{MAX_TILE_CELLS, MAX_TILES, TileSetSpec, WriteReport, write_tile_set};
+
+/// The crates whose types this API holds (terrain parameters and windows; the shape and
+/// its rays), re-exported for users of tile sets.
+pub use {texfrac_fractal as fractal, texfrac_geometry as geometry};
 
 /// Why a tile set could not be written, read or checked.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
