@@ -43,7 +43,7 @@ pub const TEXFRAC_CHANGED_TOLERANCE: f64 = 0.0005;
 /// repeats every value exactly; these allow for the peers' and the platform's rounding on
 /// another machine and are far below what a changed scene or renderer moves (a sphere
 /// 0.1% larger raises the quadrics' Mitsuba depth p99 6.4-fold at 128 x 128, from 2.7e-5
-/// to 1.7e-4, still inside its limit of 2e-4: crates/crossval/tests/baseline.rs).
+/// to 1.7e-4, still inside its limit of 2e-4: crates/crossval/tests/it/baseline.rs).
 pub const BASELINE_TOLERANCES: &[(&str, f64, f64)] = &[
     ("povray_psnr_db", 1.0, 0.0),
     ("povray_over", 0.0005, 0.25),

@@ -3,7 +3,7 @@
 //! children are computed four lanes at a time (AVX where the processor has it), by the
 //! same arithmetic as the single-ray walk's. Every ray therefore meets the same blocks and
 //! cells, in the same order, with the same spans, as it does alone, and finds the same
-//! hit bit for bit (a property test in `tests/heightfield.rs` checks this; the tests here
+//! hit bit for bit (a property test in `tests/it/heightfield.rs` checks this; the tests here
 //! check the AVX kernel against the lane-by-lane one).
 
 use std::mem::MaybeUninit;

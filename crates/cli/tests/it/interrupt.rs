@@ -6,8 +6,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-mod common;
-use common::files_in;
+use crate::common::files_in;
 
 /// Starts a render that would take minutes, waits until it reports that it is rendering,
 /// sends SIGINT, and returns (exit code, seconds from the signal to the exit).

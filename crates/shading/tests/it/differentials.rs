@@ -4,7 +4,7 @@
 
 use std::sync::Mutex;
 
-mod common;
+use crate::common;
 
 use glam::DVec3;
 use texfrac_geometry::{

@@ -18,8 +18,7 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-mod common;
-use common::files_in;
+use crate::common::files_in;
 
 #[test]
 fn figures_writes_every_figure_at_512() {

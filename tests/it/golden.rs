@@ -15,7 +15,7 @@
 //! thousands of pixels and fails both. On failure the render, the reference and a diff
 //! heat map (x8) are written to `target/test-failures/golden/`. Regenerate the
 //! references after an intended change with `TEXFRAC_BLESS=1 cargo test -p texfrac-tests
-//! --test golden`, look at them, and commit them.
+//! --test it golden::`, look at them, and commit them.
 
 use texfrac_framebuffer::{PngEncoding, Rgb8Image};
 use texfrac_render::{Control, render};

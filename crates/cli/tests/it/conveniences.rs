@@ -7,8 +7,7 @@ use std::io::Write;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
-mod common;
-use common::files_in;
+use crate::common::files_in;
 use texfrac_framebuffer::Rgb8Image;
 
 fn texfrac(args: &[&str], dir: &Path) -> Output {

@@ -51,7 +51,7 @@ fn docs_and_help_texts_mark_nothing_unfinished() {
     assert!(files.len() > 50, "{} files", files.len());
     let mut found = Vec::new();
     for f in &files {
-        if f.ends_with("tests/tidy.rs") {
+        if f.ends_with("tests/it/tidy.rs") {
             continue; // it names the words it looks for
         }
         let text = std::fs::read_to_string(f).unwrap();

@@ -387,8 +387,17 @@ fn unused_dependencies(dir: &Path) -> Vec<String> {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .filter(|n| n.ends_with(".rs"))
         .collect();
+    // `[[test]] path`s too: the tests crate's one test binary lives in `it/`.
+    let test_paths: Vec<&str> = m
+        .get("test")
+        .and_then(|t| t.as_array())
+        .into_iter()
+        .flatten()
+        .filter_map(|t| Path::new(t.get("path")?.as_str()?).parent()?.to_str())
+        .collect();
     let mut everything = vec!["src", "tests", "benches", "examples"];
     everything.extend(top_level.iter().map(String::as_str));
+    everything.extend(test_paths);
     let all_code = read(&everything);
     let normal = dependency_names(&m, "dependencies");
     let mut out = Vec::new();

@@ -1,0 +1,4 @@
+//! The integration tests of texfrac-render, one module a file, in one test binary: cargo
+//! compiles and links them once rather than once a file.
+
+mod renderers;

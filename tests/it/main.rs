@@ -1,0 +1,11 @@
+//! The workspace's cross-crate tests, one module a file, in one test binary: cargo
+//! compiles and links them once rather than once a file.
+
+mod bump_first_order;
+mod figure_properties;
+mod fuzz_corpus;
+mod golden;
+mod numerics;
+mod packaging;
+mod renderer_agreement;
+mod tidy;
