@@ -5,6 +5,7 @@ mod bump_first_order;
 mod figure_properties;
 mod fuzz_corpus;
 mod golden;
+mod harnesses;
 mod numerics;
 mod packaging;
 mod renderer_agreement;
