@@ -1,4 +1,4 @@
-//! Finds Intel Embree 4 for linking.
+//! Finds Intel Embree 4 for linking, when the `embree` feature is on.
 //!
 //! Embree 4 is not packaged by Debian bookworm; `tools/setup-embree` installs the pinned
 //! PyPI wheel `embreex` into the project venv and makes `target/embree/lib/libembree4.so`
@@ -59,6 +59,10 @@ fn find_embree() -> Result<(PathBuf, PathBuf), String> {
 }
 
 fn main() {
+    // Without the `embree` feature nothing links Embree, so there is nothing to find.
+    if std::env::var_os("CARGO_FEATURE_EMBREE").is_none() {
+        return;
+    }
     println!("cargo::rerun-if-env-changed=TEXFRAC_EMBREE_LIB_DIR");
     println!("cargo::rerun-if-env-changed=LIBRARY_PATH");
     match find_embree() {

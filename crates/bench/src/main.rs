@@ -178,6 +178,7 @@ fn object_bvh_row() -> Row {
 /// and shadow rays, the camera's and the shadow rays in packets, 10,000 spheres' random
 /// and camera rays (singly and in packets), and 10,000 mixed quadrics; every row's target
 /// is at least Embree's rate.
+#[cfg(feature = "embree")]
 fn ray_rows() -> Vec<Row> {
     let rows = match texfrac_embree::throughput::measure(10, 10_000, 200_000) {
         Ok(t) => t,
@@ -208,6 +209,17 @@ fn ray_rows() -> Vec<Row> {
             met: Some(r.ratio >= 1.0),
         })
         .collect()
+}
+
+/// Without the `embree` feature nothing here links Embree: the rows against it are left
+/// out, and the run says so.
+#[cfg(not(feature = "embree"))]
+fn ray_rows() -> Vec<Row> {
+    eprintln!(
+        "bench: Embree throughput not measured: texfrac-bench was built without its \
+         `embree` feature (tools/bench turns it on)"
+    );
+    Vec::new()
 }
 
 fn main() {

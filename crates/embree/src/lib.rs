@@ -17,20 +17,32 @@
 //! - [`throughput`]: single-ray throughput against `rtcIntersect1`.
 //! - [`report`]: the run, its verdict and the JSON / HTML / text report.
 //!
+//! Only the cargo feature `embree` links Embree (and needs it installed): without it the
+//! cases, the ray families and their thresholds build, so that the workspace builds and
+//! tests on a machine without Embree, and what runs Embree (`rt`, `user`, `throughput`,
+//! `report`, `verify::compare`) is compiled out, which the compiler names as gated behind
+//! `embree` where code calls it.
+//!
 //! # Example
 //!
 //! ```no_run
+//! # #[cfg(feature = "embree")] {
 //! let report = texfrac_embree::report::run(texfrac_embree::report::Size::QUICK, &|_| {})
 //!     .unwrap();
 //! assert!(report.passed(), "{:?}", report.failures);
+//! # }
 //! ```
 
 #![warn(missing_docs)]
 
 pub mod cases;
+#[cfg(feature = "embree")]
 pub mod report;
+#[cfg(feature = "embree")]
 pub mod rt;
 pub mod scene_cases;
+#[cfg(feature = "embree")]
 pub mod throughput;
+#[cfg(feature = "embree")]
 pub mod user;
 pub mod verify;

@@ -4,11 +4,13 @@
 use glam::DVec3;
 use rand::{Rng, RngExt, SeedableRng};
 use rand_pcg::Pcg64;
+#[cfg(feature = "embree")]
 use rayon::prelude::*;
 use serde::Serialize;
 use texfrac_geometry::{Part, Ray, Shape};
 use texfrac_report::Percentiles;
 
+#[cfg(feature = "embree")]
 use crate::rt::{Device, EmbreeError, SceneBuilder};
 
 /// Unit roundoff of single precision, `2^-24`: Embree stores and computes in f32.
@@ -347,6 +349,7 @@ fn band_at(case: &Case, origin: DVec3, radius: f64) -> f64 {
 /// Whether a hit at `p` (cosine `cos` to the ray) is within the tessellation's reach of
 /// one of its boundary segments: there the mesh edge and the surface's edge are up to a
 /// sagitta apart, which a ray at cosine `cos` sees as `sagitta / cos` along the surface.
+#[cfg(feature = "embree")]
 fn near_boundary(case: &Case, origin: DVec3, p: DVec3, cos: f64) -> bool {
     let sagitta = match case.representation {
         Representation::Tessellated { sagitta, .. } => sagitta,
@@ -378,6 +381,7 @@ pub fn edge_band(case: &Case, origin: DVec3) -> f64 {
 /// Whether a hit at our `(u, v)` lies within single-precision reach (64 units of the
 /// coordinates' magnitude, over the cosine) of an edge of the tessellation's grid: cell
 /// sides `u, v = k / n` and the diagonals `u - v = k / n` the cells are split along.
+#[cfg(feature = "embree")]
 fn near_grid_edge(case: &Case, origin: DVec3, uv: glam::DVec2, cos: f64) -> bool {
     let Some((n, cell)) = case.grid else {
         return false;
@@ -395,6 +399,7 @@ fn near_grid_edge(case: &Case, origin: DVec3, uv: glam::DVec2, cos: f64) -> bool
 }
 
 /// Runs `n` rays of every applicable family at `case`; the result per family.
+#[cfg(feature = "embree")]
 pub fn compare(
     device: &Device,
     case: &Case,
