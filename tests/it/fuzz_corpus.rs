@@ -21,7 +21,9 @@ fn corpus(name: &str) -> Vec<PathBuf> {
 fn scene_corpus_parses_and_renders_without_panic() {
     let base = Path::new("/nonexistent-texfrac-fuzz");
     let (mut valid, mut total) = (0, 0);
-    for f in corpus("scene") {
+    // The whole corpus takes some 25 s.
+    let every = crate::slow::or_quick("fuzz_corpus: one corpus scene in", 1, 8);
+    for f in corpus("scene").into_iter().step_by(every) {
         let data = std::fs::read(&f).unwrap();
         total += 1;
         let Ok(text) = std::str::from_utf8(&data) else {

@@ -9,4 +9,5 @@ mod harnesses;
 mod numerics;
 mod packaging;
 mod renderer_agreement;
+mod slow;
 mod tidy;

@@ -198,8 +198,11 @@ proptest! {
 }
 
 proptest! {
-    // Each case integrates two textures over some 10^7 point samples.
-    #![proptest_config(ProptestConfig::with_cases(6))]
+    // Each case integrates two textures over some 10^7 point samples (some 4 s; the
+    // regression file's cases run first).
+    #![proptest_config(ProptestConfig::with_cases(crate::slow::or_quick(
+        "filters: sheared-footprint cases", 6, 1,
+    )))]
 
     /// Over a sheared footprint (a parallelogram of no special orientation, a few cells
     /// wide) the filters still give the mean of the point samples: the numerical integral

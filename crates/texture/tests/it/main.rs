@@ -2,3 +2,4 @@
 //! compiles and links them once rather than once a file.
 
 mod filters;
+mod slow;
