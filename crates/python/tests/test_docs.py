@@ -1,5 +1,5 @@
-"""The examples in the docs run and print what they say: the crate page's, README's,
-and the doctests of the package's modules."""
+"""The examples in the docs run and print what they say: the crate page's, the package
+page's (crates/python/README.md) and the doctests of the package's modules."""
 
 from __future__ import annotations
 
@@ -36,11 +36,13 @@ def test_the_crate_pages_example_prints_what_it_says():
     assert run(code).splitlines() == [said.group(1), said.group(2)]
 
 
-def test_readmes_python_examples_print_their_shown_output():
-    readme = (REPO / "README.md").read_text()
-    section = readme[readme.index("## Python") :]
+PACKAGE_PAGE = REPO / "crates/python/README.md"
+
+
+def test_the_package_pages_python_examples_print_their_shown_output():
+    section = PACKAGE_PAGE.read_text()
     blocks = python_blocks(section)
-    assert blocks, "README's Python section has no example"
+    assert blocks, "the package page has no example"
     # The first example's output is shown in the ```text block after it.
     shown = re.search(r"```python\n.*?```\n\nprints\n\n```text\n(.*?)```", section, re.S).group(1)
     assert run(blocks[0]) == shown
@@ -52,9 +54,9 @@ def test_module_doctests(module):
     assert result.attempted > 0 and result.failed == 0
 
 
-def test_readmes_dask_example_prints_what_it_says(tmp_path):
-    readme = (REPO / "README.md").read_text()
-    section = readme[readme.index("### Terrain on Dask") :]
+def test_the_package_pages_dask_example_prints_what_it_says(tmp_path):
+    readme = PACKAGE_PAGE.read_text()
+    section = readme[readme.index("## Terrain on Dask") :]
     code = python_blocks(section)[0]
     said = re.search(r"```\n\nprints `(.*?)`\.", section).group(1)
     script = tmp_path / "example.py"
