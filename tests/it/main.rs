@@ -8,6 +8,7 @@ mod golden;
 mod harnesses;
 mod numerics;
 mod packaging;
+mod readme_example;
 mod renderer_agreement;
 mod slow;
 mod tidy;
