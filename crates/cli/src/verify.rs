@@ -65,10 +65,14 @@ pub(crate) fn verify(a: VerifyArgs, dir: &Path) -> Result<(), Failure> {
     let work = staging.path().to_path_buf();
     // Run everything asked for, then report every failure: the image checks own
     // DIR/report.*, so with them Embree's report goes to DIR/embree/.
-    let first = if images {
-        verify_images(&a, &files, &work).map(Some)
-    } else {
-        Ok(None)
+    let first = match images.then(|| verify_images(&a, &files, &work)) {
+        // A check that cannot start (a peer missing: exit 2) ends the run before the
+        // others run or anything is written, as it would alone.
+        Some(Err(f)) if f.code == 2 => {
+            staging.abandon();
+            return Err(f);
+        }
+        other => other.transpose(),
     };
     let second = if a.embree {
         let embree_dir = if images {
