@@ -13,7 +13,8 @@ use std::process::Command;
 
 use serde::Deserialize;
 
-use crate::Row;
+use crate::limits;
+use crate::row::Row;
 
 /// The level the rows measure.
 const LEVEL: u32 = 14;
@@ -73,29 +74,23 @@ pub fn rows() -> Vec<Row> {
         };
         let peer = single[&peer_threads];
         let equal_cores = workers == peer_threads;
-        let ratio = seconds / peer;
-        rows.push(Row {
-            group: "dask",
-            what: format!(
-                "level {LEVEL} to Zarr, {}{} vs one process on {}",
-                plural(workers, "worker process", "worker processes"),
-                if default_environ {
-                    ""
-                } else {
-                    ", MALLOC_TRIM_THRESHOLD_ unset"
-                },
-                plural(peer_threads, "thread", "threads"),
-            ),
-            ours: seconds,
-            peer,
-            unit: "s",
-            ratio,
-            target: match (equal_cores, default_environ) {
-                (true, true) => "<= 1.15 (equal cores)".into(),
-                (true, false) => "reported (the cause of the 1-worker overhead)".into(),
-                (false, _) => "more workers than cores".into(),
+        let what = format!(
+            "level {LEVEL} to Zarr, {}{} vs one process on {}",
+            plural(workers, "worker process", "worker processes"),
+            if default_environ {
+                ""
+            } else {
+                ", MALLOC_TRIM_THRESHOLD_ unset"
             },
-            met: (equal_cores && default_environ).then_some(ratio <= 1.15),
+            plural(peer_threads, "thread", "threads"),
+        );
+        let row = Row::new("dask", what, seconds, peer, "s");
+        rows.push(match (equal_cores, default_environ) {
+            (true, true) => row
+                .target("<= 1.15 (equal cores)", seconds / peer <= 1.15)
+                .limits(limits::DASK),
+            (true, false) => row.reported("reported (the cause of the 1-worker overhead)"),
+            (false, _) => row.reported("more workers than cores"),
         });
     }
     rows

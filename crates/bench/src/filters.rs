@@ -11,7 +11,9 @@ use texfrac_render::framebuffer::{PngEncoding, Rgb8Image};
 use texfrac_render::{Control, render};
 use texfrac_scene::{FIGURES, Scene};
 
-use crate::{Row, best_of, povray, timed};
+use crate::figures::povray;
+use crate::limits;
+use crate::row::{Row, best_of, timed};
 
 /// Samples a pixel of the reference render.
 const REFERENCE_SPP: u32 = 1024;
@@ -79,37 +81,27 @@ pub(crate) fn rows(dir: &Path) -> Vec<Row> {
         }
         for (who, (rms, over)) in versus {
             let filters = who == "texfrac filtered";
-            rows.push(Row {
-                group: "texture filters, accuracy",
-                what: format!(
-                    "{}: {who} vs {REFERENCE_SPP} spp, RMS codes (over 8: {:.2}%)",
-                    f.name,
-                    100.0 * over
-                ),
-                ours: rms,
-                peer: 1.0,
-                unit: "codes",
-                ratio: rms,
-                target: if filters {
-                    "<= 1.0 code, <= 0.5% over 8".into()
-                } else {
-                    "-".into()
-                },
-                met: filters.then_some(rms <= 1.0 && over <= 0.005),
+            let what = format!(
+                "{}: {who} vs {REFERENCE_SPP} spp, RMS codes (over 8: {:.2}%)",
+                f.name,
+                100.0 * over
+            );
+            let row = Row::new("texture filters, accuracy", what, rms, 1.0, "codes");
+            rows.push(if filters {
+                row.target("<= 1.0 code, <= 0.5% over 8", rms <= 1.0 && over <= 0.005)
+                    .limits(limits::FILTER_ACCURACY)
+            } else {
+                row.reported("-")
             });
         }
         let time = |s: &Scene| best_of(3, || timed(|| drop(render(s, &Control::new()).unwrap())));
         let (t_filtered, t_point) = (time(&filtered), time(&point));
-        rows.push(Row {
-            group: "texture filters, cost",
-            what: format!("{}: filtered vs point lookups, 1 spp", f.name),
-            ours: t_filtered,
-            peer: t_point,
-            unit: "s",
-            ratio: t_filtered / t_point,
-            target: "<= 2.0 x point lookups".into(),
-            met: Some(t_filtered / t_point <= 2.0),
-        });
+        let what = format!("{}: filtered vs point lookups, 1 spp", f.name);
+        rows.push(
+            Row::new("texture filters, cost", what, t_filtered, t_point, "s")
+                .target("<= 2.0 x point lookups", t_filtered / t_point <= 2.0)
+                .limits(limits::FILTER_COST),
+        );
         eprintln!("bench: {} filters done", f.name);
     }
     rows

@@ -9,7 +9,8 @@
 use std::path::Path;
 use std::process::Command;
 
-use crate::{Row, best_of, linear, slope, timed};
+use crate::limits;
+use crate::row::{Row, best_of, linear, slope, timed};
 
 /// What one `texfrac terrain --tile` run printed: vertices, M vertices/s, peak MiB.
 fn tile_run(texfrac: &Path, dir: &Path, levels: u32) -> (u64, f64, f64) {
@@ -110,17 +111,14 @@ pub fn check_rows(texfrac: &Path, dir: &Path) -> Vec<Row> {
     let (_, glb_secs, glb_peak) = runs[0];
     runs[1..]
         .iter()
-        .map(|&(format, secs, peak)| Row {
-            group: "tiles",
-            what: format!(
+        .map(|&(format, secs, peak)| {
+            let what = format!(
                 "terrain check, five 1024-cell {format} tiles: s ({peak:.0} MiB peak) vs glb ({glb_peak:.0} MiB)"
-            ),
-            ours: secs,
-            peer: glb_secs,
-            unit: "s",
-            ratio: secs / glb_secs,
-            target: "<= 3x glb, <= 256 MiB".into(),
-            met: Some(secs <= 3.0 * glb_secs && peak <= 256.0),
+            );
+            let met = secs <= 3.0 * glb_secs && peak <= 256.0;
+            Row::new("tiles", what, secs, glb_secs, "s")
+                .target("<= 3x glb, <= 256 MiB", met)
+                .limits(limits::TILES_CHECK)
         })
         .collect()
 }
@@ -146,37 +144,39 @@ pub fn rows(texfrac: &Path, dir: &Path) -> Vec<Row> {
         let (n, rate, peak_mib) = run;
         eprintln!("bench: tiles at level {levels} done ({wall:.1} s)");
         pts.push((n as f64, wall));
-        rows.push(Row {
-            group: "tiles",
-            what: format!("level {levels}, 1024-cell png16 tiles: {n} vertices vs in-core L12"),
-            ours: rate,
-            peer: in_core_rate,
-            unit: "M vertices/s",
-            ratio: rate / in_core_rate,
-            target: if levels == 16 {
-                ">= 40 M vertices/s".into()
-            } else {
-                String::new()
-            },
-            met: (levels == 16).then_some(rate >= 40.0),
+        let what = format!("level {levels}, 1024-cell png16 tiles: {n} vertices vs in-core L12");
+        let row = Row::new("tiles", what, rate, in_core_rate, "M vertices/s");
+        rows.push(if levels == 16 {
+            row.target(">= 40 M vertices/s", rate >= 40.0)
+                .limits(limits::TILES)
+        } else {
+            row
         });
         let bytes = peak_mib * (1u64 << 20) as f64 / n as f64;
-        rows.push(Row {
-            group: "tiles",
-            what: format!("level {levels}: peak resident MiB ({bytes:.3} B a vertex) vs in-core L12 B a vertex"),
-            ours: peak_mib,
-            peer: per_vertex,
-            unit: "MiB",
-            ratio: bytes / per_vertex,
-            target: if levels == 16 { "< 1024 MiB, < 64 B a vertex".into() } else { "< 64 B a vertex".into() },
-            met: Some(bytes < 64.0 && (levels != 16 || peak_mib < 1024.0)),
-        });
+        let what = format!(
+            "level {levels}: peak resident MiB ({bytes:.3} B a vertex) vs in-core L12 B a vertex"
+        );
+        let target = if levels == 16 {
+            "< 1024 MiB, < 64 B a vertex"
+        } else {
+            "< 64 B a vertex"
+        };
+        let met = bytes < 64.0 && (levels != 16 || peak_mib < 1024.0);
+        rows.push(
+            Row::new("tiles", what, peak_mib, per_vertex, "MiB")
+                .ratio(bytes / per_vertex)
+                .target(target, met)
+                .limits(limits::TILES),
+        );
     }
-    rows.push(linear(
-        "tiles",
-        "growth exponent, wall time against vertices (levels 12, 14, 16)".into(),
-        slope(&pts),
-    ));
+    rows.push(
+        linear(
+            "tiles",
+            "growth exponent, wall time against vertices (levels 12, 14, 16)".into(),
+            slope(&pts),
+        )
+        .limits(limits::GROWTH),
+    );
     rows.extend(check_rows(texfrac, dir));
     rows
 }

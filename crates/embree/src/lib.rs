@@ -14,7 +14,6 @@
 //!   threshold derived from single precision and the scene scale.
 //! - [`scene_cases`]: every object of a scene file as a case, under its own transform.
 //! - [`user`]: whole figures traced by Embree's BVH with our shapes as user geometry.
-//! - [`throughput`]: single-ray throughput against `rtcIntersect1`.
 //! - [`report`]: the run, its verdict and the JSON / HTML / text report.
 //!
 //! # Example
@@ -31,6 +30,5 @@ pub mod cases;
 pub mod report;
 pub mod rt;
 pub mod scene_cases;
-pub mod throughput;
 pub mod user;
 pub mod verify;

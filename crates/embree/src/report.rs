@@ -1,5 +1,5 @@
-//! The whole Embree verification: every case, the mixed scenes, throughput, the verdict,
-//! and the report (`report.json` and a readable `report.html`).
+//! The whole Embree verification: every case, the mixed scenes, the verdict, and the
+//! report (`report.json` and a readable `report.html`).
 
 use std::fmt::Write as _;
 
@@ -7,7 +7,6 @@ use serde::Serialize;
 
 use crate::cases;
 use crate::rt::{Device, EmbreeError};
-use crate::throughput::{self, Throughput};
 use crate::user::{self, MixedAgreement};
 use crate::verify::{self, RayFamily, Representation, Tally};
 use texfrac_scene::Scene;
@@ -25,8 +24,6 @@ pub struct Size {
     pub terrain_levels: u32,
     /// Pixels a side of the mixed user-geometry scenes.
     pub mixed_pixels: u32,
-    /// Rays of the throughput measurement (0 to skip it).
-    pub throughput_rays: usize,
 }
 
 impl Size {
@@ -37,7 +34,6 @@ impl Size {
         tessellation: 48,
         terrain_levels: 8,
         mixed_pixels: 256,
-        throughput_rays: 200_000,
     };
     /// The quick size the test suite runs.
     pub const QUICK: Size = Size {
@@ -46,7 +42,6 @@ impl Size {
         tessellation: 32,
         terrain_levels: 5,
         mixed_pixels: 64,
-        throughput_rays: 0,
     };
 }
 
@@ -94,8 +89,6 @@ pub struct EmbreeReport {
     pub cases: Vec<CaseReport>,
     /// Figures traced through Embree's BVH with our shapes as user geometry.
     pub mixed: Vec<MixedAgreement>,
-    /// Ray throughput against Embree's (not a pass/fail check).
-    pub throughput: Vec<Throughput>,
     /// Objects of scene files without a stand-in in Embree, with the reason.
     pub not_compared: Vec<String>,
     /// Every failure, for the exit status.
@@ -182,12 +175,11 @@ pub fn judge(case: &verify::Case, families: &[(RayFamily, Tally)]) -> Vec<String
     f
 }
 
-/// Runs the whole verification at `size`, reporting each case, figure and the throughput
-/// run to `progress`.
+/// Runs the whole verification at `size`, reporting each case and figure to `progress`.
 pub fn run(size: Size, progress: Progress<'_>) -> Result<EmbreeReport, EmbreeError> {
     let device = Device::new()?;
     let all = cases::all(size.tessellation, size.terrain_levels);
-    let total = all.len() + 3 + usize::from(size.throughput_rays > 0);
+    let total = all.len() + 3;
     let (reports, mut failures) = run_cases(&device, &all, size, total, progress)?;
     let progress = |done: usize, total: usize, what: &str| {
         progress(Step {
@@ -222,19 +214,12 @@ pub fn run(size: Size, progress: Progress<'_>) -> Result<EmbreeReport, EmbreeErr
         }
         mixed.push(m);
     }
-    let throughput = if size.throughput_rays > 0 {
-        progress(total - 1, total, "throughput");
-        throughput::measure(10, 10_000, size.throughput_rays)?
-    } else {
-        Vec::new()
-    };
     progress(total, total, "done");
     Ok(EmbreeReport {
         embree_version: device.version(),
         size,
         cases: reports,
         mixed,
-        throughput,
         not_compared: Vec::new(),
         failures,
     })
@@ -287,7 +272,7 @@ fn run_cases(
 
 /// The verification of every object of the scenes `(name, scene)` (see
 /// [`crate::scene_cases`]): the same ray families, tallies and thresholds as the built-in
-/// cases; no user-geometry figures or throughput.
+/// cases; no user-geometry figures.
 pub fn run_scenes(
     size: Size,
     scenes: &[(String, Scene)],
@@ -312,7 +297,6 @@ pub fn run_scenes(
         size,
         cases: reports,
         mixed: Vec::new(),
-        throughput: Vec::new(),
         not_compared,
         failures,
     })
@@ -430,32 +414,6 @@ pub fn to_html(r: &EmbreeReport) -> String {
         );
     }
     h.push_str("</table>");
-    if !r.throughput.is_empty() {
-        h.push_str(
-            "<h2>Throughput (one thread; a measurement, not a check)</h2><table>\
-             <tr><th>scene</th><th>rays</th><th>Embree's call</th><th>count</th>\
-             <th>texfrac M rays/s</th><th>Embree M rays/s</th><th>ratio</th>\
-             <th>texfrac with hit records</th><th>hits texfrac / Embree</th></tr>",
-        );
-        for t in &r.throughput {
-            let _ = write!(
-                h,
-                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:.3}</td><td>{}</td><td>{} / {}</td></tr>",
-                esc(&t.scene),
-                t.rays,
-                esc(t.query),
-                t.count,
-                t.ours_per_s / 1e6,
-                t.embree_per_s / 1e6,
-                t.ratio,
-                t.ours_full_per_s
-                    .map_or("-".to_owned(), |f| format!("{:.2}", f / 1e6)),
-                t.hits.0,
-                t.hits.1
-            );
-        }
-        h.push_str("</table>");
-    }
     if !r.failures.is_empty() {
         h.push_str("<h2>Failures</h2><ul>");
         for f in &r.failures {
@@ -529,9 +487,6 @@ pub fn to_text(r: &EmbreeReport) -> String {
             "user geometry {}: {} pixels, {} see another object ({} f32 ties), max relative dt {:.2e}",
             m.figure, m.pixels, m.object_mismatches, m.ties, m.t_rel_max
         );
-    }
-    for t in &r.throughput {
-        let _ = writeln!(s, "throughput {}", t.summary());
     }
     for n in &r.not_compared {
         let _ = writeln!(s, "{n}");

@@ -9,6 +9,7 @@ use std::ptr::null_mut;
 
 use embree4_sys as sys;
 use glam::{DVec3, Vec3};
+use texfrac_geometry::Ray;
 
 /// An Embree call failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -393,8 +394,13 @@ fn query_flags(coherent: bool) -> sys::RTCRayQueryFlags {
 #[repr(C, align(32))]
 struct Valid8([i32; 8]);
 
+/// `r` with origin and direction rounded to f32, as both sides then see it.
+pub fn f32_exact(r: Ray) -> Ray {
+    Ray::new(r.origin.as_vec3().as_dvec3(), r.dir.as_vec3().as_dvec3())
+}
+
 /// One ray in Embree's layout, `tnear = 0`, rounded to f32.
-pub(crate) fn single_ray(origin: DVec3, dir: DVec3, t_far: f32) -> sys::RTCRay {
+pub fn single_ray(origin: DVec3, dir: DVec3, t_far: f32) -> sys::RTCRay {
     let (o, d) = (origin.as_vec3(), dir.as_vec3());
     sys::RTCRay {
         org_x: o.x,

@@ -11,8 +11,7 @@ use texfrac_geometry::{Aabb, Ray, Shape};
 use texfrac_render::SceneWorld;
 use texfrac_shading::World;
 
-use crate::rt::single_ray;
-use crate::throughput::f32_exact;
+use crate::rt::{f32_exact, single_ray};
 
 /// `b` as Embree's f32 box, widened by a millionth before rounding to f32 (relative
 /// rounding error 6e-8), so the box still holds the shape.
@@ -33,14 +32,16 @@ fn embree_bounds(b: &Aabb) -> RTCBounds {
 
 /// One of our shapes as Embree user data. `embree4-rs` copies the user data bitwise on
 /// every callback (`ptr::read`), so it must be plain data with no destructor: a
-/// reference, which is `Copy`.
+/// reference, which is `Copy`. Public for the benchmark that races Embree's BVH over our
+/// shapes against ours (crates/bench).
 #[derive(Clone, Copy)]
-pub(crate) struct OurShape<'a> {
-    pub(crate) shape: &'a dyn Shape,
+pub struct OurShape<'a> {
+    /// The shape whose tests Embree calls.
+    pub shape: &'a dyn Shape,
     /// Answer only what `rtcIntersect1` answers of its own geometry (the distance, by
     /// [`Shape::basic_intersect`]), leaving the normal and `(u, v)` unset, as a race
     /// between the two BVHs needs; else the full hit record's normal and `(u, v)`.
-    pub(crate) basic: bool,
+    pub basic: bool,
 }
 
 impl UserGeometryImpl for OurShape<'_> {

@@ -1,4 +1,4 @@
-//! Ray throughput against Embree's, measured in one run (a benchmark, never asserted).
+//! The rows against Embree 4: ray throughput on one thread, measured in one run.
 //!
 //! Both sides get the same rays, rounded to f32 first (Embree stores rays in single
 //! precision), and answer the same question: the nearest hit's distance and primitive
@@ -17,8 +17,8 @@ use texfrac_geometry::{
     Aabb, Bvh, Camera, Cone, Cylinder, Ray, Shape, Sphere, Transform, Transformed, TriangleMesh,
 };
 
-use crate::rt::{Device, EmbreeError, Scene, SceneBuilder, single_ray};
-use crate::user::OurShape;
+use texfrac_embree::rt::{Device, EmbreeError, Scene, SceneBuilder, f32_exact, single_ray};
+use texfrac_embree::user::OurShape;
 
 /// One throughput measurement.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -122,11 +122,6 @@ fn race(
         ours: best_of_three(|| rays.iter().filter(|r| ours(r)).count()),
         full: Some(best_of_three(|| rays.iter().filter(|r| full(r)).count())),
     }
-}
-
-/// `r` with origin and direction rounded to f32, as both sides then see it.
-pub(crate) fn f32_exact(r: Ray) -> Ray {
-    Ray::new(r.origin.as_vec3().as_dvec3(), r.dir.as_vec3().as_dvec3())
 }
 
 /// Rays from a square `1.5 radius` above `center` to random points of the square at its

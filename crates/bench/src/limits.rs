@@ -1,0 +1,100 @@
+//! What limits each kind of row when it misses its target: one paragraph a kind, from the
+//! profiles taken on this project's 2-core machine. `tools/bench --markdown` prints the
+//! paragraph of every row this run missed (docs/benchmarks.md); keep them to what is true
+//! of the code as it stands.
+
+pub const WHOLE_PROCESS: &str = "texfrac's process renders a figure as its file says, so \
+the textured figures' textures and bumps go through their filters, where POV-Ray looks them \
+up at a point. At 16 samples a pixel that cost brings texture-cylinder and minification near \
+half of POV-Ray's time: filtered, their renders take about 1.1 s where the same figures \
+point-sampled take 0.66 and 0.36 s in process. The visible-priority figures do not \
+supersample.";
+
+pub const ENGINE: &str = "These rows hold texfrac's in-process render, point-sampled, to \
+the trace time POV-Ray reports, and both sides sit near the target: POV-Ray's own trace of \
+the quadrics moves between 0.92 and 1.21 s from run to run on this machine. The quadrics at \
+16 samples spend 48% of their time finding the nearest object, 24% in Phong shading (square \
+roots and divisions that normalise directions, `powf`), 7% in shadow rays and 14% in the \
+pixel loop; none is large enough to win 10% alone while keeping the images bit for bit. \
+Terrain-raytrace traces a pixel's samples sixteen at a time through the height field: of \
+its 1,018 M instructions at 128 x 128 (callgrind, one thread) the first hits' walk is 174 M, \
+the shadow rays' 190 M, and shading and hit records most of the rest.";
+
+pub const RENDERERS: &str = "Shading is most of both renderers' time on the Bezier figure: \
+the shadow rays' Newton iterations on the patches, the same work in both (`derivatives` and \
+`hit_in_rect` are 37% of the ray-traced render, Phong 9%). Visible priority is ahead only by \
+what cutting pieces along the pixels saves against the ray tracer's camera rays, about 10%, \
+which this machine's spread between runs can cover.";
+
+pub const OBJECTS: &str = "The linear scan tests all 10,000 spheres' bounds for every ray \
+and the BVH about a logarithm of them, so the ratio is far above its target (64 to 125 on \
+this machine); the row also checks that both give the same image.";
+
+pub const TERRAIN_RANDOM: &str = "A random steep ray enters about 13.5 nodes of the height \
+field's min/max quadtree and tests 1.6 cells; at that work the row stands near Embree's \
+rate, with the robust flag off and on, and this machine's spread between runs decides the \
+verdict.";
+
+pub const TERRAIN_SINGLE: &str = "45% of the camera rays hit; the rest leave through the sky, \
+most of them after the root box test. A camera ray that enters the terrain's box visits 16.3 \
+blocks of the min/max quadtree and tests 1.4 cells; callgrind counts 693 M instructions for \
+the 200,704 camera rays and 525 M for the shadow rays, with 29 and 55 mispredicted branches \
+a ray. Walks that visit fewer blocks cost more a step: a flat DDA over 8 x 8 children, 4 x 4 \
+children tested at once with AVX, children chosen by crossing times, branch-free spans and a \
+stackless maximum-mipmap descent were each measured, and none was faster.";
+
+pub const TERRAIN_PACKETS: &str = "A packet visits the union of the blocks its rays enter: \
+19.8 blocks for sixteen camera rays, each block entered by about five of them. Of the packet \
+path's 379 M instructions 39% are the AVX kernel, 22% the walk and 21% the triangle tests, \
+which are the single-ray walk's. Embree's own packets of eight are slower than its single \
+rays on this set, and still ahead of ours.";
+
+pub const SPHERES: &str = "A ray visits 13.4 nodes of the four-wide BVH and makes 2.0 sphere \
+tests, about 2,200 instructions; the walk is latency-bound (about one instruction a cycle), \
+the first loads of a shape record and of a node's boxes taking a quarter of the samples. \
+Embree's eight-wide f32 nodes and 16-byte spheres are the gap: eight wide, the same rays \
+would visit 9.2 nodes instead of 13.4. This Embree build's `rtcIntersect8` crashes on more \
+than four spheres, so our packets race its single rays.";
+
+pub const MIXED_QUADRICS: &str = "Both trees cull alike (Embree calls our exact tests 3.785 \
+times a ray, our tree 3.787), so the row races the two walks around the same tests: of our \
+197 to 234 ms for 200,000 rays the exact tests are 60 to 81 ms and the walk about 140 ms, \
+where Embree's walk and its calls back into Rust take about 125 ms. What is left to race is \
+node visits, child ordering and the stack, and the row stands within a few percent of \
+Embree's rate.";
+
+pub const FILTER_ACCURACY: &str = "The reference is a 1024-sample render of the \
+point-sampled scene, a box average over each pixel; the filters average the texture over \
+the pixel's footprint as one lookup sees it at one sample, so they stand from the reference \
+by the difference between that footprint and the pixel's box.";
+
+pub const FILTER_COST: &str = "A filtered lookup reads the texture over the hit's footprint \
+(and the bump map's derivatives over it) where a point lookup reads one texel, and the \
+footprint is computed for every hit of a material that filters.";
+
+pub const TERRAIN: &str = "The terrain's time is the midpoint displacement of every vertex \
+and the mesh's triangle list; its bytes a vertex are the positions, normals and triangles \
+the mesh keeps.";
+
+pub const GROWTH: &str = "A growth exponent fitted over a few sizes on a shared machine: a \
+slow spell during one size tilts the fitted slope.";
+
+pub const TILES: &str = "Each level is its own `texfrac terrain --tile 1024` process that \
+writes its png16 tiles to disk, so its rate includes encoding and writing them; its memory \
+is the tiles in flight, not the terrain.";
+
+pub const TILES_CHECK: &str = "`terrain check` reads OBJ and PLY tiles as text or records \
+with streaming readers, where glb holds its arrays in binary buffers, so the text formats \
+take longer to parse.";
+
+pub const DASK: &str = "One worker process does the chunks the single process does plus \
+distributed's scheduling and transfers; the `MALLOC_TRIM_THRESHOLD_` that distributed sets \
+in its workers' environment is most of that overhead (the row without it is reported \
+beside), and the rest is within this machine's spread between runs.";
+
+pub const THREADS: &str = "Two copies of one latency-bound program run side by side on this \
+machine at 0.78 to 0.92 of their speed alone, and other builds on the shared machine take a \
+core at random moments, so one to three figures, different ones from run to run, fall \
+under 1.8 in a run. Each render loop is cut into small jobs so that neither thread idles, \
+and what stays serial (building the visible-priority renderer's task list, resolving \
+visibility) takes a few milliseconds.";
