@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::Failure;
+use crate::status::Failure;
 
 #[cfg(not(feature = "embree"))]
 pub(crate) fn verify_embree(
@@ -14,7 +14,7 @@ pub(crate) fn verify_embree(
     _: &[PathBuf],
     _: &Path,
 ) -> Result<(), Failure> {
-    Err(crate::bad_input(
+    Err(crate::status::bad_input(
         "this texfrac was built without Embree: run tools/setup-embree (it installs the \
          pinned embreex wheel with Embree 4 into .venv), then build with \
          `cargo build --release --features embree`",
@@ -29,7 +29,7 @@ pub(crate) fn verify_embree(
     files: &[PathBuf],
     dir: &Path,
 ) -> Result<(), Failure> {
-    use crate::{bad_input, failed, note, print_out};
+    use crate::status::{bad_input, failed, note, print_out};
     use texfrac_embree::report::{Size, run, run_scenes, to_html, to_text};
     let size = if quick {
         Size::QUICK

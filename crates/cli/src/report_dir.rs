@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::{Failure, bad_input, failed};
+use crate::status::{Failure, bad_input, failed};
 
 /// A run's staging folder for the report folder `dir`.
 pub(crate) struct Staging {

@@ -6,30 +6,64 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use texfrac_crossval::{Error, Options, Report, Subject, run, scene_files};
+use texfrac_crossval::{Error, Options, Report, Subject, scene_files};
 use texfrac_render::Step;
 use texfrac_scene::FIGURES;
 
 use crate::report_dir::Staging;
-use crate::{Failure, bad_input, failed, note, print_out};
+use crate::status::{Failure, bad_input, failed, note, print_out};
 
 /// `texfrac verify` arguments.
+#[derive(clap::Args)]
 pub(crate) struct VerifyArgs {
-    pub scenes: Vec<PathBuf>,
-    pub figures: Vec<String>,
-    pub embree: bool,
-    pub povray: bool,
-    pub mitsuba: bool,
-    pub rays: usize,
-    pub quick: bool,
-    pub size: Option<u32>,
-    pub strict: bool,
-    pub baseline: Option<PathBuf>,
-    pub update_baseline: bool,
-    pub junit: Option<PathBuf>,
+    /// Scene files or folders of them (*.toml); default: every built-in figure.
+    scenes: Vec<PathBuf>,
+    /// Compare every intersection against Intel Embree 4 (build with
+    /// `--features embree` after tools/setup-embree).
+    #[arg(long)]
+    embree: bool,
+    /// Compare against POV-Ray 3.7 renders.
+    #[arg(long)]
+    povray: bool,
+    /// Compare against Mitsuba 3 renders and AOVs.
+    #[arg(long)]
+    mitsuba: bool,
+    /// Report directory.
+    #[arg(long, default_value = "target/verify")]
+    report: PathBuf,
+    /// Rays per ray family and shape (6 families; default 200000, over 10^6 a shape).
+    #[arg(long, default_value_t = 200_000)]
+    rays: usize,
+    /// The test suite's small size (Embree: 5000 rays a family; images: 128 pixels on
+    /// the longer side).
+    #[arg(long)]
+    quick: bool,
+    /// Pixels on the longer side of every image, aspect kept (default: 512 for the
+    /// figures, each scene file's own size).
+    #[arg(long)]
+    size: Option<u32>,
+    /// Only this figure in the image checks (repeatable; default all).
+    #[arg(long = "figure", value_name = "FIGURE")]
+    figures: Vec<String>,
+    /// Fail when part of a scene cannot be compared (an exporter cannot express it, or
+    /// Embree has no stand-in for it), which is otherwise listed as not compared.
+    #[arg(long)]
+    strict: bool,
+    /// Hold the run against the baseline in DIR (its stored renders stand in for a
+    /// peer not run); fails where a check got worse than stored by its tolerance.
+    #[arg(long, value_name = "DIR")]
+    baseline: Option<PathBuf>,
+    /// Write this run as the baseline in --baseline DIR instead (a scene that
+    /// measures as stored, within the tolerances, keeps its stored entry).
+    #[arg(long)]
+    update_baseline: bool,
+    /// Also write the checks as JUnit XML (one test case a scene and check).
+    #[arg(long, value_name = "FILE")]
+    junit: Option<PathBuf>,
 }
 
-pub(crate) fn verify(a: VerifyArgs, dir: &Path) -> Result<(), Failure> {
+pub(crate) fn run(a: VerifyArgs) -> Result<(), Failure> {
+    let dir = a.report.as_path();
     if !(a.embree || a.povray || a.mitsuba || a.baseline.is_some()) {
         return Err(bad_input(
             "name the checks to run: --embree, --povray and/or --mitsuba (or --baseline DIR \
@@ -206,7 +240,7 @@ fn options(a: &VerifyArgs, files: &[PathBuf]) -> Result<Options, Failure> {
 fn verify_images(a: &VerifyArgs, files: &[PathBuf], dir: &Path) -> Result<Report, Failure> {
     let o = options(a, files)?;
     let (bar, progress) = step_reporter("verify");
-    let report = run(&o, dir, &progress).map_err(|e| match e {
+    let report = texfrac_crossval::run(&o, dir, &progress).map_err(|e| match e {
         Error::Missing(_) | Error::Scene(_) | Error::Baseline(_) | Error::Figure(_) => {
             bad_input(e.to_string())
         }
