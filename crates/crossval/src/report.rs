@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 use crate::{CaseReport, Check, PeerSource, Report};
 use texfrac_report::Percentiles;
 
+use texfrac_report::html::{self, Page};
 use texfrac_report::html_escape as esc;
 
 fn db(v: Option<f64>) -> String {
@@ -88,11 +89,7 @@ fn figure(f: &CaseReport) -> String {
         esc(&f.caption)
     );
     if !f.not_compared.is_empty() {
-        s.push_str("<ul class=bad>");
-        for n in &f.not_compared {
-            let _ = write!(s, "<li>{}</li>", esc(n));
-        }
-        s.push_str("</ul>");
+        s.push_str(&html::list(Some("bad"), &f.not_compared));
     }
     let _ = write!(
         s,
@@ -174,11 +171,7 @@ fn figure(f: &CaseReport) -> String {
                 .map_or("(no stored render)".into(), |n| n.to_string())
         );
         if !b.regressions.is_empty() {
-            s.push_str("<ul class=bad>");
-            for g in &b.regressions {
-                let _ = write!(s, "<li>{}</li>", esc(g));
-            }
-            s.push_str("</ul>");
+            s.push_str(&html::list(Some("bad"), &b.regressions));
         }
     }
     s.push_str("</section>");
@@ -187,18 +180,36 @@ fn figure(f: &CaseReport) -> String {
 
 /// The report as a self-contained HTML page (images by relative path).
 pub fn to_html(r: &Report) -> String {
-    let mut s = String::from(
-        "<!doctype html><html lang=en><meta charset=utf-8><title>texfrac cross-validation</title>\
-         <style>body{font:14px/1.45 system-ui,sans-serif;margin:2em;max-width:1100px;color:#222}\
+    let mut page = Page::new("texfrac cross-validation", CSS);
+    page.push("<h1>texfrac against POV-Ray and Mitsuba</h1>");
+    page.push(&summary(r));
+    page.push(
+        "<table><tr><th>scene</th><th>POV-Ray PSNR</th><th>over 8 codes</th><th>FLIP</th>\
+         <th>Mitsuba depth p99</th><th>normal p99 (&deg;)</th><th>diffuse over 3%</th><th>checks</th></tr>",
+    );
+    for f in &r.cases {
+        page.push(&summary_row(f));
+    }
+    page.push("</table>");
+    for f in &r.cases {
+        page.push(&figure(f));
+    }
+    page.finish()
+}
+
+/// The report page's style sheet.
+const CSS: &str = "body{font:14px/1.45 system-ui,sans-serif;margin:2em;max-width:1100px;color:#222}\
          .row{display:flex;gap:10px;flex-wrap:wrap}figure{margin:0}\
          img{width:256px;height:auto;image-rendering:pixelated;background:#000}\
          figcaption{text-align:center;font-size:12px;color:#555}\
          table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #ccc;padding:2px 8px;text-align:left}\
          tr.ok td:last-child{color:#070}tr.bad td{background:#fdd}tr.bad td:last-child{color:#a00;font-weight:bold}\
          .why{color:#555;font-size:13px}.cap{color:#444}h2{margin-top:1.6em;border-top:1px solid #ddd;padding-top:.8em}\
-         .summary{font-size:16px}ul.bad{color:#a00}</style>\
-         <h1>texfrac against POV-Ray and Mitsuba</h1>",
-    );
+         .summary{font-size:16px}ul.bad{color:#a00}";
+
+/// The run's summary: scenes, checks, peers and failures.
+fn summary(r: &Report) -> String {
+    let mut s = String::new();
     let checks: usize = r.cases.iter().map(|f| f.checks.len()).sum();
     let passed: usize = r
         .cases
@@ -243,31 +254,24 @@ pub fn to_html(r: &Report) -> String {
         );
     }
     if !r.failures.is_empty() {
-        s.push_str("<ul>");
-        for f in &r.failures {
-            let _ = write!(s, "<li>{}</li>", esc(f));
-        }
-        s.push_str("</ul>");
+        s.push_str(&html::list(None, &r.failures));
     }
-    s.push_str(
-        "<table><tr><th>scene</th><th>POV-Ray PSNR</th><th>over 8 codes</th><th>FLIP</th>\
-         <th>Mitsuba depth p99</th><th>normal p99 (&deg;)</th><th>diffuse over 3%</th><th>checks</th></tr>",
-    );
-    for f in &r.cases {
-        let passed = f.checks.iter().filter(|c| c.passed).count();
-        let _ = write!(
-            s,
-            "<tr class={}><td><a href=\"#{}\">{}</a></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{passed} / {}</td></tr>",
-            if f.passed() { "ok" } else { "bad" },
-            esc(&f.name),
-            esc(&f.name),
+    s
+}
+
+/// A scene's row of the summary table, linked to its section.
+fn summary_row(f: &CaseReport) -> String {
+    let passed = f.checks.iter().filter(|c| c.passed).count();
+    html::row(
+        Some(if f.passed() { "ok" } else { "bad" }),
+        [
+            format!("<a href=\"#{}\">{}</a>", esc(&f.name), esc(&f.name)),
             f.povray
                 .as_ref()
                 .map_or("-".into(), |p| db(p.stats.psnr_db)),
-            f.povray.as_ref().map_or("-".into(), |p| format!(
-                "{:.3}%",
-                100.0 * p.stats.over_fraction
-            )),
+            f.povray.as_ref().map_or("-".into(), |p| {
+                format!("{:.3}%", 100.0 * p.stats.over_fraction)
+            }),
             f.povray
                 .as_ref()
                 .map_or("-".into(), |p| format!("{:.4}", p.stats.flip_mean)),
@@ -277,19 +281,12 @@ pub fn to_html(r: &Report) -> String {
             f.mitsuba
                 .as_ref()
                 .map_or("-".into(), |m| format!("{:.3}", m.normal_deg.p99)),
-            f.mitsuba.as_ref().map_or("-".into(), |m| format!(
-                "{:.2}%",
-                100.0 * m.diffuse.over_fraction
-            )),
-            f.checks.len()
-        );
-    }
-    s.push_str("</table>");
-    for f in &r.cases {
-        s.push_str(&figure(f));
-    }
-    s.push_str("</html>\n");
-    s
+            f.mitsuba.as_ref().map_or("-".into(), |m| {
+                format!("{:.2}%", 100.0 * m.diffuse.over_fraction)
+            }),
+            format!("{passed} / {}", f.checks.len()),
+        ],
+    )
 }
 
 #[cfg(test)]

@@ -303,20 +303,41 @@ pub fn run_scenes(
 }
 
 use texfrac_render::{Progress, Step};
+use texfrac_report::html::{self, Page};
 use texfrac_report::html_escape as esc;
+
+/// The report page's style sheet.
+const CSS: &str = "body{font:14px/1.4 system-ui,sans-serif;margin:2em;max-width:1200px}\
+    table{border-collapse:collapse;margin:.5em 0 1.5em}td,th{border:1px solid #ccc;white-space:nowrap;\
+    padding:3px 7px;text-align:right}th{background:#f2f2f2}td:first-child,th:first-child\
+    {text-align:left}.bad{background:#fdd}.ok{color:#070}.fail{color:#b00}\
+    h2{margin-top:1.5em}";
+
+/// The columns of a case's table, one row a ray family.
+const FAMILY_COLUMNS: [&str; 16] = [
+    "rays",
+    "count",
+    "both hit",
+    "both miss",
+    "only ours",
+    "only Embree",
+    "band",
+    "slips ours / Embree",
+    "t over",
+    "Embree off surface",
+    "|&Delta;t|/S median",
+    "p99",
+    "max",
+    "ulps p99",
+    "normal &deg; p99",
+    "max",
+];
 
 /// A readable HTML page of the report.
 pub fn to_html(r: &EmbreeReport) -> String {
-    let mut h = String::new();
-    let _ = write!(
-        h,
-        "<!doctype html><html lang=en><meta charset=utf-8><title>texfrac vs Embree</title>\
-         <style>body{{font:14px/1.4 system-ui,sans-serif;margin:2em;max-width:1200px}}\
-         table{{border-collapse:collapse;margin:.5em 0 1.5em}}td,th{{border:1px solid #ccc;white-space:nowrap;\
-         padding:3px 7px;text-align:right}}th{{background:#f2f2f2}}td:first-child,th:first-child\
-         {{text-align:left}}.bad{{background:#fdd}}.ok{{color:#070}}.fail{{color:#b00}}\
-         h2{{margin-top:1.5em}}</style>\
-         <h1>texfrac intersections against Intel Embree {}</h1>\
+    let mut page = Page::new("texfrac vs Embree", CSS);
+    page.write(format_args!(
+        "<h1>texfrac intersections against Intel Embree {}</h1>\
          <p class={}>{}</p><p>{} rays per family and case, seed {}; distances and points are \
          relative to each case's scene scale S; one \"ulp\" is 2<sup>-24</sup> of the \
          coordinates' magnitude over the cosine (see <code>texfrac_embree::verify::threshold</code>). \
@@ -333,96 +354,92 @@ pub fn to_html(r: &EmbreeReport) -> String {
         },
         r.size.rays_per_family,
         r.size.seed
-    );
+    ));
     if !r.not_compared.is_empty() {
-        h.push_str("<ul class=fail>");
-        for n in &r.not_compared {
-            let _ = write!(h, "<li>{}</li>", esc(n));
-        }
-        h.push_str("</ul>");
+        page.push(&html::list(Some("fail"), &r.not_compared));
     }
     for c in &r.cases {
-        let _ = write!(
-            h,
-            "<h2>{} <small>({}{}{})</small></h2><p>{}</p><table><tr><th>rays</th><th>count</th>\
-             <th>both hit</th><th>both miss</th><th>only ours</th><th>only Embree</th>\
-             <th>band</th><th>slips ours / Embree</th><th>t over</th><th>Embree off surface</th>\
-             <th>|&Delta;t|/S median</th><th>p99</th><th>max</th><th>ulps p99</th>\
-             <th>normal &deg; p99</th><th>max</th></tr>",
-            esc(&c.name),
-            c.representation,
-            c.sagitta_rel
-                .map(|s| format!(", sagitta {s:.2e} S"))
-                .unwrap_or_default(),
-            if c.embree_trusted {
-                ""
-            } else {
-                "; informational: only texfrac's side is judged"
-            },
-            esc(&c.description)
-        );
-        for FamilyRow {
-            family: f,
-            tally: t,
-        } in &c.families
-        {
-            let bad = c.embree_trusted && (t.mismatches() > 0 || t.t_over > 0) || t.slips_ours > 0;
-            let _ = write!(
-                h,
-                "<tr{}><td>{f:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
-                 <td>{}</td><td>{} / {}</td><td>{}</td><td>{}</td><td>{:.1e}</td><td>{:.1e}</td>\
-                 <td>{:.1e}</td><td>{:.1}</td><td>{:.1e}</td><td>{:.1e}</td></tr>",
-                if bad { " class=bad" } else { "" },
-                t.rays,
-                t.both_hit,
-                t.both_miss,
-                t.ours_only,
-                t.embree_only,
-                t.band_mismatches,
-                t.slips_ours,
-                t.slips_embree,
-                t.t_over,
-                t.embree_off_surface,
-                t.t_error.p50,
-                t.t_error.p99,
-                t.t_error.max,
-                t.t_error_ulps.p99,
-                t.normal_error_deg.p99,
-                t.normal_error_deg.max
-            );
-        }
-        h.push_str("</table>");
-        for fail in &c.failures {
-            let _ = write!(h, "<p class=fail>{}</p>", esc(fail));
-        }
+        case_section(&mut page, c);
     }
-    h.push_str(
+    page.push(
         "<h2>Our shapes as Embree user geometry</h2><p>Primary rays of each figure traced by \
-         Embree's BVH calling texfrac's intersectors, against texfrac's own traversal.</p>\
-         <table><tr><th>figure</th><th>pixels</th><th>different object</th><th>of which f32 ties</th>\
-         <th>max relative |&Delta;t|</th></tr>",
+         Embree's BVH calling texfrac's intersectors, against texfrac's own traversal.</p><table>",
     );
+    page.push(&html::header_row(&[
+        "figure",
+        "pixels",
+        "different object",
+        "of which f32 ties",
+        "max relative |&Delta;t|",
+    ]));
     for m in &r.mixed {
-        let _ = write!(
-            h,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.2e}</td></tr>",
-            esc(&m.figure),
-            m.pixels,
-            m.object_mismatches,
-            m.ties,
-            m.t_rel_max
-        );
+        page.push(&html::row(
+            None,
+            [
+                esc(&m.figure),
+                m.pixels.to_string(),
+                m.object_mismatches.to_string(),
+                m.ties.to_string(),
+                format!("{:.2e}", m.t_rel_max),
+            ],
+        ));
     }
-    h.push_str("</table>");
+    page.push("</table>");
     if !r.failures.is_empty() {
-        h.push_str("<h2>Failures</h2><ul>");
-        for f in &r.failures {
-            let _ = write!(h, "<li>{}</li>", esc(f));
-        }
-        h.push_str("</ul>");
+        page.push("<h2>Failures</h2>");
+        page.push(&html::list(None, &r.failures));
     }
-    h.push_str("</html>\n");
-    h
+    page.finish()
+}
+
+/// A case's heading, its table (a row a ray family, marked where it failed) and its
+/// failures.
+fn case_section(page: &mut Page, c: &CaseReport) {
+    page.write(format_args!(
+        "<h2>{} <small>({}{}{})</small></h2><p>{}</p><table>{}",
+        esc(&c.name),
+        c.representation,
+        c.sagitta_rel
+            .map(|s| format!(", sagitta {s:.2e} S"))
+            .unwrap_or_default(),
+        if c.embree_trusted {
+            ""
+        } else {
+            "; informational: only texfrac's side is judged"
+        },
+        esc(&c.description),
+        html::header_row(&FAMILY_COLUMNS)
+    ));
+    for FamilyRow {
+        family: f,
+        tally: t,
+    } in &c.families
+    {
+        let bad = c.embree_trusted && (t.mismatches() > 0 || t.t_over > 0) || t.slips_ours > 0;
+        let cells = [
+            format!("{f:?}"),
+            t.rays.to_string(),
+            t.both_hit.to_string(),
+            t.both_miss.to_string(),
+            t.ours_only.to_string(),
+            t.embree_only.to_string(),
+            t.band_mismatches.to_string(),
+            format!("{} / {}", t.slips_ours, t.slips_embree),
+            t.t_over.to_string(),
+            t.embree_off_surface.to_string(),
+            format!("{:.1e}", t.t_error.p50),
+            format!("{:.1e}", t.t_error.p99),
+            format!("{:.1e}", t.t_error.max),
+            format!("{:.1}", t.t_error_ulps.p99),
+            format!("{:.1e}", t.normal_error_deg.p99),
+            format!("{:.1e}", t.normal_error_deg.max),
+        ];
+        page.push(&html::row(bad.then_some("bad"), cells));
+    }
+    page.push("</table>");
+    for fail in &c.failures {
+        page.write(format_args!("<p class=fail>{}</p>", esc(fail)));
+    }
 }
 
 /// A plain-text table of the report for the terminal.

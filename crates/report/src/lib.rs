@@ -2,8 +2,9 @@
 //!
 //! `texfrac-report` holds what the image comparison (`texfrac-crossval`) and the
 //! intersection comparison (`texfrac-embree`) both put in their reports, so that the two
-//! need not depend on each other: [`Percentiles`] of a sample and [`html_escape`] for
-//! text placed in HTML (element content and attribute values alike).
+//! need not depend on each other: [`Percentiles`] of a sample, [`html_escape`] for text
+//! placed in HTML (element content and attribute values alike), and the [`html`] page
+//! both reports are written into (its head and style, escaped lists, table rows).
 //!
 //! It must not depend on any other texfrac crate.
 //!
@@ -14,9 +15,19 @@
 //! let p = Percentiles::of(&mut [3.0, 1.0, 2.0]);
 //! assert_eq!((p.p50, p.max, p.n), (2.0, 3.0, 3));
 //! assert_eq!(html_escape(r#"<a href="x">&</a>"#), "&lt;a href=&quot;x&quot;&gt;&amp;&lt;/a&gt;");
+//!
+//! let mut page = texfrac_report::html::Page::new("a & b", "td{padding:2px}");
+//! page.push(&texfrac_report::html::list(Some("bad"), ["x < y"]));
+//! assert_eq!(
+//!     page.finish(),
+//!     "<!doctype html><html lang=en><meta charset=utf-8><title>a &amp; b</title>\
+//!      <style>td{padding:2px}</style><ul class=bad><li>x &lt; y</li></ul></html>\n"
+//! );
 //! ```
 
 #![warn(missing_docs)]
+
+pub mod html;
 
 use serde::Serialize;
 
