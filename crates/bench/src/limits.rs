@@ -63,14 +63,19 @@ where Embree's walk and its calls back into Rust take about 125 ms. What is left
 node visits, child ordering and the stack, and the row stands within a few percent of \
 Embree's rate.";
 
-pub const FILTER_ACCURACY: &str = "The reference is a 1024-sample render of the \
-point-sampled scene, a box average over each pixel; the filters average the texture over \
-the pixel's footprint as one lookup sees it at one sample, so they stand from the reference \
-by the difference between that footprint and the pixel's box.";
+pub const FILTER_ACCURACY: &str = "What is left on textured and bump-sphere is not texture \
+lookups but shading that changes inside a pixel: hard shadow edges (the bump sphere without \
+shadows: 0.89 codes, 0.23% over 8) and the bricks' mortar bevels, whose bumped normals turn \
+within a pixel (textured without its bumps: 0.77 codes, 0.10%). Shading the mean normal is \
+not the mean of the shading; filtering that would take a filter of the normals' spread (as \
+Toksvig's or LEAN mapping do), which texfrac does not have.";
 
-pub const FILTER_COST: &str = "A filtered lookup reads the texture over the hit's footprint \
-(and the bump map's derivatives over it) where a point lookup reads one texel, and the \
-footprint is computed for every hit of a material that filters.";
+pub const FILTER_COST: &str = "The `box` filters integrate exactly, cell by cell of the MIP \
+level they read: a footprint of up to 64 texels, about 10 whole and 31 cut cells a lookup on \
+minification, where a point lookup reads one texel; and point-lookup renders skip the \
+footprints they never read, which makes the ratio's denominator fast. `trilinear` reads 8 \
+texels a lookup but blurs along the short side of a slanted footprint (textured 3.23 codes \
+at 1.6x, minification 6.08 at 2x).";
 
 pub const TERRAIN: &str = "The terrain's time is the midpoint displacement of every vertex \
 and the mesh's triangle list; its bytes a vertex are the positions, normals and triangles \
@@ -81,7 +86,8 @@ slow spell during one size tilts the fitted slope.";
 
 pub const TILES: &str = "Each level is its own `texfrac terrain --tile 1024` process that \
 writes its png16 tiles to disk, so its rate includes encoding and writing them; its memory \
-is the tiles in flight, not the terrain.";
+is the tiles in flight, not the terrain. The writer computes tiles on every core, so a core \
+that other processes hold (see the load average above) is missing from the rate.";
 
 pub const TILES_CHECK: &str = "`terrain check` reads OBJ and PLY tiles as text or records \
 with streaming readers, where glb holds its arrays in binary buffers, so the text formats \
@@ -95,6 +101,7 @@ beside), and the rest is within this machine's spread between runs.";
 pub const THREADS: &str = "Two copies of one latency-bound program run side by side on this \
 machine at 0.78 to 0.92 of their speed alone, and other builds on the shared machine take a \
 core at random moments, so one to three figures, different ones from run to run, fall \
-under 1.8 in a run. Each render loop is cut into small jobs so that neither thread idles, \
+under 1.8 in a run; while a load average near or above the core count holds the second \
+core, two threads run no faster than one. Each render loop is cut into small jobs so that neither thread idles, \
 and what stays serial (building the visible-priority renderer's task list, resolving \
 visibility) takes a few milliseconds.";

@@ -30,9 +30,15 @@ pub fn page(table: &Table) -> String {
     );
     match &table.machine {
         Some(m) => {
+            let load = m.load.map_or(String::new(), |l| {
+                format!(
+                    "; load average {:.2}, {:.2}, {:.2} at the end",
+                    l[0], l[1], l[2]
+                )
+            });
             let _ = writeln!(
                 md,
-                "Measured on {}: {}, {} logical cores, {} threads in the bench.\n",
+                "Measured on {}: {}, {} logical cores, {} threads in the bench{load}.\n",
                 m.date, m.cpu, m.cores, table.threads
             );
         }
@@ -110,7 +116,8 @@ mod tests {
     fn table() -> Table {
         let json = r#"{
             "threads": 2,
-            "machine": {"cpu": "Test CPU @ 2.0GHz", "cores": 2, "date": "2026-12-25"},
+            "machine": {"cpu": "Test CPU @ 2.0GHz", "cores": 2, "date": "2026-12-25",
+                        "load": [5.5, 6.25, 7.0]},
             "rows": [
                 {"group": "figure, whole process", "what": "quadrics at 1 spp", "ours": 0.1,
                  "peer": 0.5, "unit": "s", "ratio": 0.2, "target": "<= 0.5 x POV-Ray",
@@ -132,7 +139,10 @@ mod tests {
     #[test]
     fn every_row_is_in_the_table_with_its_verdict() {
         let md = page(&table());
-        assert!(md.contains("Measured on 2026-12-25: Test CPU @ 2.0GHz, 2 logical cores"));
+        assert!(md.contains(
+            "Measured on 2026-12-25: Test CPU @ 2.0GHz, 2 logical cores, 2 threads in the \
+             bench; load average 5.50, 6.25, 7.00 at the end."
+        ));
         assert!(md.contains(
             "| figure, whole process | quadrics at 1 spp | 0.100 s | 0.500 s | 0.200 | \
              <= 0.5 x POV-Ray | met |"
@@ -169,9 +179,11 @@ mod tests {
             cpu: "x".into(),
             cores: 1,
             date: "2026-01-01".into(),
+            load: None,
         });
         let md = page(&t);
         assert!(!md.contains("## What limits"));
         assert!(md.contains("Every row with a target met it in this run."));
+        assert!(md.contains("2026-01-01: x, 1 logical cores, 2 threads in the bench.\n"));
     }
 }

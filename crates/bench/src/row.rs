@@ -117,6 +117,10 @@ pub struct Machine {
     pub cores: usize,
     /// The day of the run, UTC, `YYYY-MM-DD`.
     pub date: String,
+    /// The load averages over 1, 5 and 15 minutes at the end of the run (`/proc/loadavg`):
+    /// how busy the shared machine was. Absent in tables written before it was recorded.
+    #[serde(default)]
+    pub load: Option<[f64; 3]>,
 }
 
 impl Machine {
@@ -131,10 +135,17 @@ impl Machine {
         let secs = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.as_secs());
+        let loadavg = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+        let load: Vec<f64> = loadavg
+            .split_whitespace()
+            .take(3)
+            .filter_map(|v| v.parse().ok())
+            .collect();
         Machine {
             cpu,
             cores,
             date: utc_date(secs),
+            load: load.try_into().ok(),
         }
     }
 }
