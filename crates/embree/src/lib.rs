@@ -14,13 +14,12 @@
 //!   threshold derived from single precision and the scene scale.
 //! - [`scene_cases`]: every object of a scene file as a case, under its own transform.
 //! - [`user`]: whole figures traced by Embree's BVH with our shapes as user geometry.
-//! - [`throughput`]: single-ray throughput against `rtcIntersect1`.
 //! - [`report`]: the run, its verdict and the JSON / HTML / text report.
 //!
 //! Only the cargo feature `embree` links Embree (and needs it installed): without it the
 //! cases, the ray families and their thresholds build, so that the workspace builds and
-//! tests on a machine without Embree, and what runs Embree (`rt`, `user`, `throughput`,
-//! `report`, `verify::compare`) is compiled out, which the compiler names as gated behind
+//! tests on a machine without Embree, and what runs Embree (`rt`, `user`, `report`,
+//! `verify::compare`) is compiled out, which the compiler names as gated behind
 //! `embree` where code calls it.
 //!
 //! # Example
@@ -41,8 +40,6 @@ pub mod report;
 #[cfg(feature = "embree")]
 pub mod rt;
 pub mod scene_cases;
-#[cfg(feature = "embree")]
-pub mod throughput;
 #[cfg(feature = "embree")]
 pub mod user;
 pub mod verify;
