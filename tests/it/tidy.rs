@@ -482,15 +482,23 @@ fn named_paths(page: &str) -> Vec<String> {
 }
 
 #[test]
-fn every_path_the_architecture_page_names_is_there() {
+fn every_path_the_docs_name_is_there() {
     let root = workspace_root();
     let page = std::fs::read_to_string(root.join("docs/architecture.md")).unwrap();
-    let paths = named_paths(&page);
-    assert!(paths.len() > 30, "{paths:?}");
-    let missing: Vec<&String> = paths.iter().filter(|p| !root.join(p).exists()).collect();
+    assert!(named_paths(&page).len() > 30, "{:?}", named_paths(&page));
+    let mut missing = Vec::new();
+    for path in markdown_pages() {
+        let page = std::fs::read_to_string(&path).unwrap();
+        let name = path.strip_prefix(&root).unwrap().display().to_string();
+        for p in named_paths(&page) {
+            if !root.join(&p).exists() {
+                missing.push(format!("{name}: {p}"));
+            }
+        }
+    }
     assert!(
         missing.is_empty(),
-        "docs/architecture.md names paths that are not there: {missing:?}"
+        "the docs name repository paths that are not there: {missing:?}"
     );
 }
 
