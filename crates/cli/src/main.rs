@@ -10,8 +10,8 @@
 mod embree;
 mod export;
 mod fbm;
-mod plots;
 mod figures;
+mod plots;
 mod render;
 mod report_dir;
 mod scene;

@@ -330,10 +330,7 @@ fn terrain_tiles(
 }
 
 /// `--crs EPSG:N` and `--origin X,Z`.
-fn map_place(
-    crs: Option<&str>,
-    origin: Option<&str>,
-) -> Result<texfrac_tiles::MapPlace, Failure> {
+fn map_place(crs: Option<&str>, origin: Option<&str>) -> Result<texfrac_tiles::MapPlace, Failure> {
     let epsg = crs
         .map(|c| {
             c.strip_prefix("EPSG:")
@@ -363,8 +360,8 @@ fn map_place(
 /// when a tile set cannot be read.
 fn terrain_check(dirs: &[PathBuf]) -> Result<(), Failure> {
     let start = Instant::now();
-    let report = texfrac_tiles::check_tile_sets(dirs, &|_| {})
-        .map_err(|e| bad_input(e.to_string()))?;
+    let report =
+        texfrac_tiles::check_tile_sets(dirs, &|_| {}).map_err(|e| bad_input(e.to_string()))?;
     let peak = peak_resident_bytes().map_or("unknown".into(), |b| {
         format!("{:.0} MiB", b as f64 / (1u64 << 20) as f64)
     });
