@@ -12,6 +12,17 @@ pub fn workspace_root() -> PathBuf {
         .to_path_buf()
 }
 
+/// Every package folder of the workspace: each of `crates/*`, then `tests/`.
+pub fn package_dirs() -> Vec<PathBuf> {
+    let root = workspace_root();
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(root.join("crates"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    dirs.push(root.join("tests"));
+    dirs
+}
+
 /// `reference/` at the workspace root.
 pub fn reference_dir() -> PathBuf {
     workspace_root().join("reference")

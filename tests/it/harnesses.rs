@@ -2,9 +2,9 @@
 //! spare a build and a link of an empty one) must have no unit tests, or those tests would
 //! never run.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use texfrac_tests::{manifest, rust_files, workspace_root};
+use texfrac_tests::{manifest, package_dirs, rust_files};
 
 /// Whether the manifest turns the test harness off for its `[lib]` or any `[[bin]]`.
 fn harness_off(m: &toml::Table) -> bool {
@@ -44,12 +44,7 @@ fn unrun_unit_tests(dir: &Path) -> Vec<String> {
 
 #[test]
 fn no_target_without_a_harness_has_unit_tests() {
-    let root = workspace_root();
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(root.join("crates"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    dirs.push(root.join("tests"));
+    let dirs = package_dirs();
     let off = dirs.iter().filter(|d| harness_off(&manifest(d))).count();
     assert!(
         off >= 5,

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use serde_json::Value;
-use texfrac_tests::{dependency_names, manifest, rust_files, workspace_root};
+use texfrac_tests::{dependency_names, manifest, package_dirs, rust_files, workspace_root};
 
 /// A `major.minor[.patch]` version as numbers (missing parts are 0).
 fn version(v: &str) -> Vec<u64> {
@@ -427,12 +427,7 @@ fn unused_dependencies(dir: &Path) -> Vec<String> {
 
 #[test]
 fn no_crate_lists_a_dependency_it_does_not_use() {
-    let root = workspace_root();
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(root.join("crates"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    dirs.push(root.join("tests"));
+    let dirs = package_dirs();
     let bad: Vec<String> = dirs.iter().flat_map(|d| unused_dependencies(d)).collect();
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
