@@ -10,5 +10,8 @@ mod numerics;
 mod packaging;
 mod readme_example;
 mod renderer_agreement;
+// The one switch for the long tests, shared with texfrac-texture's tests (this crate is
+// not published, so it may read a file of another crate).
+#[path = "../../crates/texture/tests/it/slow.rs"]
 mod slow;
 mod tidy;
