@@ -1,7 +1,9 @@
-//! Terrain generation and 1-D fBm rates at several sizes, with their growth exponents
+//! Terrain generation and fBm rates at several sizes, with their growth exponents
 //! (slope of log time against log work).
 
-use texfrac_fractal::{Schedule, Terrain, TerrainParams, midpoint_1d};
+use texfrac_fractal::{
+    Schedule, Terrain, TerrainParams, exact_fbm_1d, midpoint_1d, midpoint_2d, spectral_2d,
+};
 
 use crate::limits;
 use crate::row::{Row, best_of, linear, slope, timed};
@@ -42,21 +44,37 @@ pub fn terrain_rows() -> Vec<Row> {
     rows
 }
 
-/// Midpoint 1-D fBm at 2^14 to 2^20 + 1 samples: samples a second and the exponent.
+/// The fBm generators at several sizes each: samples a second, and each one's growth
+/// exponent (about 1 for the midpoint methods, a little over for the FFT-based ones).
 pub fn fbm_rows() -> Vec<Row> {
+    type Generator = fn(u32) -> Vec<f64>;
+    let series: [(&str, &[u32], Generator); 4] = [
+        ("midpoint 1-D", &[14, 16, 18, 20], |l| {
+            midpoint_1d(l, 0.7, 1.0, Schedule::Exact, 1).unwrap()
+        }),
+        ("exact 1-D", &[14, 16, 18, 20], |l| {
+            exact_fbm_1d(l, 0.7, 1.0, 1).unwrap()
+        }),
+        ("midpoint 2-D", &[7, 9, 11], |l| {
+            midpoint_2d(l, 0.7, 1.0, Schedule::Exact, 1).unwrap()
+        }),
+        ("spectral 2-D", &[7, 9, 11], |l| {
+            spectral_2d(l, 0.7, 1.0, 1).unwrap()
+        }),
+    ];
     let mut rows = Vec::new();
-    let mut pts = Vec::new();
-    for levels in [14u32, 16, 18, 20] {
-        let t = best_of(3, || {
-            timed(|| drop(midpoint_1d(levels, 0.7, 1.0, Schedule::Exact, 1).unwrap()))
-        });
-        let n = (1u64 << levels) as f64 + 1.0;
-        pts.push((n, t));
-        let what = format!("midpoint 1-D, 2^{levels} + 1 samples");
-        rows.push(Row::new("fBm", what, n / t / 1e6, f64::NAN, "M samples/s"));
+    for (name, levels, generate) in series {
+        let mut pts = Vec::new();
+        for &l in levels {
+            let mut n = 0usize;
+            let t = best_of(3, || timed(|| n = generate(l).len()));
+            pts.push((n as f64, t));
+            let what = format!("{name}, level {l}: {n} samples");
+            let rate = n as f64 / t / 1e6;
+            rows.push(Row::new("fBm", what, rate, f64::NAN, "M samples/s"));
+        }
+        let what = format!("{name}: growth exponent, time against samples");
+        rows.push(Row::new("fBm", what, slope(&pts), 1.0, "").reported("(reported)"));
     }
-    let k = slope(&pts);
-    let what = "growth exponent, time against samples";
-    rows.push(Row::new("fBm", what, k, 1.0, "").reported("(reported)"));
     rows
 }

@@ -17,8 +17,9 @@
 //!   `rtcOccluded8` packets, 10,000 spheres (`SPHERE_POINT`: random rays, a camera's rays,
 //!   and those by our packets against the same `rtcIntersect1` timing) and 10,000 mixed
 //!   quadrics (our shapes as user geometry); `tools/bench rays` alone;
-//! - terrain generation and 1-D fBm rates at several sizes, with the growth exponent (slope
-//!   of log time against log work);
+//! - terrain generation and the fBm generators (midpoint and exact 1-D, midpoint and
+//!   spectral 2-D) at several sizes, each with its growth exponent (slope of log time
+//!   against log work); `tools/bench fractal` alone;
 //! - render time against pixel count (128^2 to 1024^2), with its exponent;
 //! - parallel efficiency: 2 threads against 1 on every figure (one and two in turn, best
 //!   of five each); `tools/bench threads` runs these and the renderers' row alone;
@@ -32,8 +33,8 @@
 //! - a level-14 terrain computed by Dask on 1, 2 and 4 worker processes into a Zarr
 //!   store against one process on the same cores (`dask.rs`).
 //!
-//! `texfrac-bench [TEXFRAC] [filters | tiles | rays | threads | dask]` measures (all rows,
-//! or one subset) and writes `target/bench/bench.json`; `texfrac-bench --markdown` writes
+//! `texfrac-bench [TEXFRAC] [filters | tiles | rays | threads | dask | fractal]` measures
+//! (all rows, or one subset) and writes `target/bench/bench.json`; `texfrac-bench --markdown` writes
 //! docs/benchmarks.md from that file (`markdown.rs`), with the paragraph of `limits.rs`
 //! for every missed row.
 
@@ -85,6 +86,8 @@ enum Only {
     Threads,
     /// The Dask rows.
     Dask,
+    /// The terrain and fBm generators' rows.
+    Fractal,
 }
 
 /// Without the `embree` feature nothing here links Embree: the rows against it are left
@@ -117,6 +120,7 @@ fn main() {
         Some(Only::Rays) => rays::rows(),
         Some(Only::Threads) => [vec![figures::renderer_row()], figures::thread_rows()].concat(),
         Some(Only::Dask) => dask::rows(),
+        Some(Only::Fractal) => [fractal::terrain_rows(), fractal::fbm_rows()].concat(),
     };
     row::report(&dir, rows);
 }
