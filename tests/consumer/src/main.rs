@@ -1,9 +1,12 @@
 //! A terrain from `texfrac-fractal` and a bumped sphere, ray-traced with
 //! `texfrac-geometry`, the sphere's normals perturbed by `texfrac-texture`, written as an
-//! OpenEXR image with AOVs by `texfrac-framebuffer` and read back. Each step checks what
-//! it can; any failure exits non-zero with what was wrong.
+//! OpenEXR image with AOVs by `texfrac-framebuffer` and read back; then a scene file
+//! through the other six crates (`pipeline.rs`). Each step checks what it can; any
+//! failure exits non-zero with what was wrong.
 //!
 //! `cargo run --manifest-path tests/consumer/Cargo.toml -- [OUT_DIR]`
+
+mod pipeline;
 
 use std::f64::consts::PI;
 use std::path::PathBuf;
@@ -180,6 +183,7 @@ fn run(out: PathBuf) -> Result<Vec<String>, String> {
         &mut failures,
     );
     println!("wrote {} and consumer.png", exr.display());
+    pipeline::run(&out, &mut failures)?;
     Ok(failures)
 }
 
