@@ -1,8 +1,8 @@
 //! Targets that cargo builds without a test harness (`test = false` in their manifest, to
 //! spare a build and a link of an empty one) must have no unit tests, or those tests would
-//! never run.
+//! never run; and every package links one test binary at most.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use texfrac_tests::{manifest, package_dirs, rust_files};
 
@@ -75,4 +75,114 @@ fn the_harness_check_finds_a_unit_test_that_would_not_run() {
     assert_eq!(unrun_unit_tests(dir.path()).len(), 2);
     std::fs::write(dir.path().join("Cargo.toml"), "[package]\nname = \"x\"\n").unwrap();
     assert!(unrun_unit_tests(dir.path()).is_empty());
+}
+
+/// The test binaries `cargo test` links for the package in `dir`: the harness of its
+/// library and of each binary (unless `test = false`), and each integration test
+/// (`tests/NAME.rs` and `tests/NAME/main.rs` unless `autotests = false`, and `[[test]]`).
+fn test_binaries(dir: &Path) -> Vec<String> {
+    let m = manifest(dir);
+    let on = |t: Option<&toml::Value>| {
+        t.and_then(|t| t.get("test")).and_then(toml::Value::as_bool) != Some(false)
+    };
+    let mut out = Vec::new();
+    let lib = m.get("lib");
+    if (dir.join("src/lib.rs").exists() || lib.is_some()) && on(lib) {
+        out.push("lib".to_owned());
+    }
+    match m.get("bin").and_then(toml::Value::as_array) {
+        Some(bins) => out.extend(
+            bins.iter()
+                .filter(|b| on(Some(b)))
+                .map(|b| format!("bin {b}")),
+        ),
+        None if dir.join("src/main.rs").exists() => out.push("bin src/main.rs".to_owned()),
+        None => {}
+    }
+    // A `[[test]]` of a discovered target's name replaces it.
+    let tests = m.get("test").and_then(toml::Value::as_array);
+    let named: Vec<&str> = tests
+        .into_iter()
+        .flatten()
+        .filter_map(|t| t.get("name")?.as_str())
+        .collect();
+    let auto = m["package"].get("autotests").and_then(toml::Value::as_bool) != Some(false);
+    if let (true, Ok(entries)) = (auto, std::fs::read_dir(dir.join("tests"))) {
+        for e in entries.map(|e| e.unwrap().path()) {
+            let target = e.extension().is_some_and(|x| x == "rs") || e.join("main.rs").exists();
+            let name = e.file_stem().unwrap().to_string_lossy().into_owned();
+            if target && !named.contains(&name.as_str()) {
+                out.push(format!("test {}", e.display()));
+            }
+        }
+    }
+    out.extend(tests.into_iter().flatten().map(|t| format!("[[test]] {t}")));
+    out
+}
+
+/// `tests/it/main.rs` that no target builds: with `autotests = false`, no `[[test]]` and no
+/// `#[path = "../tests/it/main.rs"]` module in the library, its tests would never run.
+fn unbuilt_integration_tests(dir: &Path) -> Option<PathBuf> {
+    let main = dir.join("tests/it/main.rs");
+    let m = manifest(dir);
+    let auto = m["package"].get("autotests").and_then(toml::Value::as_bool) != Some(false);
+    let lib = std::fs::read_to_string(dir.join("src/lib.rs")).unwrap_or_default();
+    let included = lib.contains("#[path = \"../tests/it/main.rs\"]");
+    (main.exists() && !auto && !m.contains_key("test") && !included).then_some(main)
+}
+
+#[test]
+fn every_package_links_at_most_one_test_binary_and_builds_its_tests() {
+    let dirs = package_dirs();
+    let counts: Vec<(PathBuf, Vec<String>)> =
+        dirs.iter().map(|d| (d.clone(), test_binaries(d))).collect();
+    let total: usize = counts.iter().map(|(_, b)| b.len()).sum();
+    assert!(
+        total >= 12,
+        "only {total} test binaries: were the manifests read?"
+    );
+    let over: Vec<String> = counts
+        .iter()
+        .filter(|(_, b)| b.len() > 1)
+        .map(|(d, b)| format!("{}: {}", d.display(), b.join(", ")))
+        .collect();
+    assert!(
+        over.is_empty(),
+        "packages with more than one test binary:\n{}",
+        over.join("\n")
+    );
+    let unbuilt: Vec<PathBuf> = dirs
+        .iter()
+        .filter_map(|d| unbuilt_integration_tests(d))
+        .collect();
+    assert!(
+        unbuilt.is_empty(),
+        "integration tests no target builds: {unbuilt:?}"
+    );
+}
+
+#[test]
+fn the_binary_count_finds_a_second_binary_and_unbuilt_tests() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir_all(d.join("src")).unwrap();
+    std::fs::create_dir_all(d.join("tests/it")).unwrap();
+    std::fs::write(d.join("src/lib.rs"), "//! x\n").unwrap();
+    std::fs::write(d.join("tests/it/main.rs"), "").unwrap();
+    let write = |m: &str| std::fs::write(d.join("Cargo.toml"), m).unwrap();
+    write("[package]\nname = \"x\"\n");
+    assert_eq!(test_binaries(d).len(), 2);
+    assert_eq!(unbuilt_integration_tests(d), None);
+    write("[package]\nname = \"x\"\nautotests = false\n");
+    assert_eq!(test_binaries(d), ["lib"]);
+    assert_eq!(
+        unbuilt_integration_tests(d),
+        Some(d.join("tests/it/main.rs"))
+    );
+    std::fs::write(
+        d.join("src/lib.rs"),
+        "//! x\n#[cfg(test)]\n#[path = \"../tests/it/main.rs\"]\nmod it;\n",
+    )
+    .unwrap();
+    assert_eq!(unbuilt_integration_tests(d), None);
 }

@@ -148,30 +148,3 @@ pub fn mandelbrot(size: u32) -> Framebuffer {
         .collect();
     Framebuffer::from_pixels(size, size, pixels)
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn plots_draw_what_they_say() {
-        let fb = fbm_traces(256);
-        // Ink in every band, and more ink (a longer trace) for rougher h.
-        let band = 256 / 5;
-        let ink: Vec<usize> = (0..5)
-            .map(|b| {
-                (b * band + 4..(b + 1) * band - 4)
-                    .flat_map(|y| (52..252).map(move |x| (x, y)))
-                    .filter(|&(x, y)| fb.get(x, y as u32).color[0] < 0.1)
-                    .count()
-            })
-            .collect();
-        assert!(ink.windows(2).all(|w| w[0] > w[1]), "{ink:?}");
-        let m = mandelbrot(64);
-        // The centre of the main cardioid is in the set (black); the corner is not.
-        assert_eq!(m.get(37, 32).color, [0.0; 3]);
-        assert_ne!(m.get(0, 0).color, [0.0; 3]);
-        let names: Vec<&str> = PLOTS.iter().map(|p| p.name).collect();
-        assert_eq!(names, ["fbm", "mandelbrot"]);
-    }
-}

@@ -45,6 +45,14 @@ mod povray;
 pub mod report;
 mod run;
 
+// The integration tests (tests/it) build into this crate's one test binary beside its unit
+// tests, and reach the crate by its name, as a user's code does.
+#[cfg(test)]
+extern crate self as texfrac_crossval;
+#[cfg(test)]
+#[path = "../tests/it/main.rs"]
+mod it;
+
 pub use junit::to_junit;
 pub use limits::{
     Check, Limit, LimitSource, PovLimits, SCENE_DEFAULTS, THRESHOLDS, Threshold, figure_limits,

@@ -54,6 +54,14 @@ mod schedule;
 mod terrain;
 mod tile;
 
+// The integration tests (tests/it) build into this crate's one test binary beside its unit
+// tests, and reach the crate by its name, as a user's code does.
+#[cfg(test)]
+extern crate self as texfrac_fractal;
+#[cfg(test)]
+#[path = "../tests/it/main.rs"]
+mod it;
+
 pub use error::{FractalError, MAX_GRID_LEVELS, MAX_TERRAIN_LEVELS, MAX_TRACE_LEVELS};
 pub use escape::{EscapeSet, escape_image, smooth_escape};
 pub use estimate::{

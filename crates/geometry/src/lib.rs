@@ -56,6 +56,14 @@ mod shape;
 mod shapes;
 mod transform;
 
+// The integration tests (tests/it) build into this crate's one test binary beside its unit
+// tests, and reach the crate by its name, as a user's code does.
+#[cfg(test)]
+extern crate self as texfrac_geometry;
+#[cfg(test)]
+#[path = "../tests/it/main.rs"]
+mod it;
+
 pub use bounds::Aabb;
 pub use bvh::Bvh;
 pub use camera::Camera;

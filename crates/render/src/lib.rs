@@ -21,6 +21,14 @@ mod priority;
 mod raytrace;
 mod world;
 
+// The integration tests (tests/it) build into this crate's one test binary beside its unit
+// tests, and reach the crate by its name, as a user's code does.
+#[cfg(test)]
+extern crate self as texfrac_render;
+#[cfg(test)]
+#[path = "../tests/it/main.rs"]
+mod it;
+
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use texfrac_framebuffer::Framebuffer;

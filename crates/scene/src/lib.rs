@@ -27,6 +27,14 @@ mod file;
 pub mod limits;
 mod scene;
 
+// The integration tests (tests/it) build into this crate's one test binary beside its unit
+// tests, and reach the crate by its name, as a user's code does.
+#[cfg(test)]
+extern crate self as texfrac_scene;
+#[cfg(test)]
+#[path = "../tests/it/main.rs"]
+mod it;
+
 pub use error::SceneError;
 pub use figures::{FIGURES, Figure, figure};
 pub use file::{load_scene, parse_scene, parse_scene_in, read_scene};

@@ -26,6 +26,14 @@ mod material;
 mod phong;
 mod whitted;
 
+// The integration tests (tests/it) build into this crate's one test binary beside its unit
+// tests, and reach the crate by its name, as a user's code does.
+#[cfg(test)]
+extern crate self as texfrac_shading;
+#[cfg(test)]
+#[path = "../tests/it/main.rs"]
+mod it;
+
 pub use light::Light;
 pub use material::{Material, MaterialError};
 pub use phong::{BumpShading, bump_shadowing, phong, reflect, refract};

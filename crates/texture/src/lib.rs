@@ -28,6 +28,14 @@ mod ramp;
 mod sample;
 mod table;
 
+// The integration tests (tests/it) build into this crate's one test binary beside its unit
+// tests, and reach the crate by its name, as a user's code does.
+#[cfg(test)]
+extern crate self as texfrac_texture;
+#[cfg(test)]
+#[path = "../tests/it/main.rs"]
+mod it;
+
 pub use bump::{Bump, SineFilter, TableFilter, blinn_normal, paper_sphere_d};
 pub use error::TextureError;
 pub use footprint::Footprint;

@@ -40,6 +40,7 @@ fn figures_writes_every_figure_at_512() {
         assert_eq!((img.width(), img.height()), (512, 512), "{name}");
         want.push(format!("{name}.png"));
     }
+    plots_draw_what_they_say(&dir.path().join("figs"));
     want.sort();
     for name in [
         "quadrics",
@@ -56,6 +57,26 @@ fn figures_writes_every_figure_at_512() {
         );
     }
     assert_eq!(files_in(&dir.path().join("figs")), want);
+}
+
+/// The fBm plot has ink in each of its five bands, more (a longer trace) the rougher the
+/// band's h; the Mandelbrot plot's main cardioid is black (in the set), its corner is not.
+fn plots_draw_what_they_say(figs: &Path) {
+    let fbm = Rgb8Image::load_png(&figs.join("fbm.png")).unwrap();
+    // At 512 the labels take the first 104 columns; a band is 102 rows, its rule on top.
+    let band = 512 / 5;
+    let ink: Vec<usize> = (0..5)
+        .map(|b| {
+            (b * band + 8..(b + 1) * band - 8)
+                .flat_map(|y| (104..508).map(move |x| (x, y)))
+                .filter(|&(x, y)| fbm.pixel(x, y)[0] < 26)
+                .count()
+        })
+        .collect();
+    assert!(ink.windows(2).all(|w| w[0] > w[1]), "{ink:?}");
+    let m = Rgb8Image::load_png(&figs.join("mandelbrot.png")).unwrap();
+    assert_eq!(m.pixel(296, 256), [0; 3]);
+    assert_ne!(m.pixel(0, 0), [0; 3]);
 }
 
 #[test]

@@ -1,5 +1,7 @@
-//! The integration tests of texfrac-fractal, one module a file, in one test binary: cargo
-//! compiles and links them once rather than once a file.
+//! The integration tests of texfrac-fractal, one module a file. They are compiled into the
+//! crate's test harness with its unit tests (`src/lib.rs` includes this file under
+//! `cfg(test)`), so cargo links one test binary for the crate, and they use the crate only
+//! by its name and public API, as a user's code does.
 
 mod dimension;
 mod properties;

@@ -4,7 +4,7 @@
 
 use std::sync::Mutex;
 
-use crate::common;
+use super::common;
 
 use glam::DVec3;
 use texfrac_geometry::{

@@ -2,7 +2,7 @@
 //! invisible, a perfect mirror shows what it faces, facing mirrors stop at the depth
 //! limit, and a shadowed point gets only ambient light.
 
-use crate::common;
+use super::common;
 
 use glam::DVec3;
 use texfrac_geometry::{Hit, Plane, Ray, Shape, Sphere, Transform, Transformed};

@@ -200,7 +200,7 @@ proptest! {
 proptest! {
     // Each case integrates two textures over some 10^7 point samples (some 4 s; the
     // regression file's cases run first).
-    #![proptest_config(ProptestConfig::with_cases(crate::slow::or_quick(
+    #![proptest_config(ProptestConfig::with_cases(super::slow::or_quick(
         "filters: sheared-footprint cases", 6, 1,
     )))]
 
