@@ -197,9 +197,56 @@ proptest! {
     }
 }
 
+/// One sheared-footprint case as the strategies below draw it: cells, grid line width,
+/// centre, the footprint's two axes and the wrap.
+type ShearCase = ((f64, f64), f64, (f64, f64), (f64, f64), (f64, f64), usize);
+
+/// The check of the two sheared-footprint tests below, one texture each (so the harness
+/// runs the two, some 8 s each, side by side): the texture `make` builds for the case's
+/// cells and line width, filtered over the parallelogram, against the numerical integral.
+fn sheared_filter_is_the_integral(
+    case: ShearCase,
+    make: fn(DVec2, f64) -> Texture,
+) -> Result<(), TestCaseError> {
+    let (c, width, centre, dx, dy, wrap) = case;
+    let wrap = WRAPS[wrap];
+    let cells = if wrap == Wrap::Clamp {
+        DVec2::new(c.0, c.1)
+    } else {
+        DVec2::new(c.0, c.1).round()
+    };
+    let (dx, dy) = (DVec2::new(dx.0, dx.1), DVec2::new(dy.0, dy.1));
+    prop_assume!(dx.perp_dot(dy).abs() > 1e-3);
+    let centre = DVec2::new(centre.0, centre.1);
+    let fp = Footprint::new(dx, dy);
+    let tex = make(cells, width);
+    let shortest = width.min(1.0 - width) / cells.max_element();
+    let row = |b: f64| {
+        let along = |a: f64| tex.sample(centre + a * dx + b * dy, wrap);
+        // Where a line of one axis ends near a line of the other, a gap between them
+        // can be shorter than any step and go unseen; such gaps lie within a step's
+        // width in b of the lines' crossing, so the error falls as the step squared
+        // (measured on one case: 3.5e-8 at a step of 1e-3, 2e-11 at 1e-4).
+        piecewise_integral(
+            &along,
+            -0.5,
+            0.5,
+            (shortest / dx.length().max(1e-9) / 3.0).min(1e-4),
+        )
+    };
+    EVALUATIONS.with(|n| n.set(0));
+    let numeric = piecewise_linear_integral(&row, -0.5, 0.5);
+    let exact = tex.filtered(centre, &fp, wrap);
+    prop_assert!(
+        (exact - numeric).abs().max_element() < 1e-7,
+        "{tex:?} {wrap:?} at {centre} over {fp:?}: {exact} vs {numeric}"
+    );
+    Ok(())
+}
+
 proptest! {
-    // Each case integrates two textures over some 10^7 point samples (some 4 s; the
-    // regression file's cases run first).
+    // Each case integrates a texture over some 5 x 10^6 point samples (some 2 s; the
+    // regression file's cases run first). The two tests draw the same cases.
     #![proptest_config(ProptestConfig::with_cases(super::slow::or_quick(
         "filters: sheared-footprint cases", 6, 1,
     )))]
@@ -210,7 +257,8 @@ proptest! {
     /// along `b` (where the inner integral is piecewise linear). The sampled inner
     /// integral misses gaps shorter than its step near line crossings, about 5e-9 at
     /// most in these cases (seen converging to the closed form as the step shrinks), so
-    /// the comparison is to 1e-7; the axis-aligned boxes above are held to 1e-9.
+    /// the comparison is to 1e-7; the axis-aligned boxes above are held to 1e-9. The
+    /// grid here; the checker below.
     #[test]
     fn filters_of_sheared_footprints_equal_the_integral_over_the_parallelogram(
         c in (1.0f64..5.0, 1.0f64..5.0), width in 0.15f64..0.5,
@@ -218,30 +266,22 @@ proptest! {
         dx in (-0.4f64..0.4, -0.4f64..0.4), dy in (-0.4f64..0.4, -0.4f64..0.4),
         wrap in 0usize..3,
     ) {
-        let wrap = WRAPS[wrap];
-        let cells = if wrap == Wrap::Clamp { DVec2::new(c.0, c.1) } else { DVec2::new(c.0, c.1).round() };
-        let (dx, dy) = (DVec2::new(dx.0, dx.1), DVec2::new(dy.0, dy.1));
-        prop_assume!(dx.perp_dot(dy).abs() > 1e-3);
-        let centre = DVec2::new(centre.0, centre.1);
-        let fp = Footprint::new(dx, dy);
-        let grid = Texture::grid(cells, width, colour(0.8, 0.05, 0.05), colour(1.0, 0.9, 0.7)).unwrap();
-        let checker = Texture::checker(cells, colour(0.9, 0.8, 0.1), colour(0.1, 0.2, 0.3)).unwrap();
-        let shortest = width.min(1.0 - width) / cells.max_element();
-        for tex in [&grid, &checker] {
-            let row = |b: f64| {
-                let along = |a: f64| tex.sample(centre + a * dx + b * dy, wrap);
-                // Where a line of one axis ends near a line of the other, a gap between them
-                // can be shorter than any step and go unseen; such gaps lie within a step's
-                // width in b of the lines' crossing, so the error falls as the step squared
-                // (measured on one case: 3.5e-8 at a step of 1e-3, 2e-11 at 1e-4).
-                piecewise_integral(&along, -0.5, 0.5, (shortest / dx.length().max(1e-9) / 3.0).min(1e-4))
-            };
-            EVALUATIONS.with(|n| n.set(0));
-            let numeric = piecewise_linear_integral(&row, -0.5, 0.5);
-            let exact = tex.filtered(centre, &fp, wrap);
-            prop_assert!((exact - numeric).abs().max_element() < 1e-7,
-                "{tex:?} {wrap:?} at {centre} over {fp:?}: {exact} vs {numeric}");
-        }
+        sheared_filter_is_the_integral((c, width, centre, dx, dy, wrap), |cells, width| {
+            Texture::grid(cells, width, colour(0.8, 0.05, 0.05), colour(1.0, 0.9, 0.7)).unwrap()
+        })?;
+    }
+
+    /// The checker over the same sheared footprints.
+    #[test]
+    fn checker_filters_of_sheared_footprints_equal_the_integral(
+        c in (1.0f64..5.0, 1.0f64..5.0), width in 0.15f64..0.5,
+        centre in (-1.5f64..2.5, -1.5f64..2.5),
+        dx in (-0.4f64..0.4, -0.4f64..0.4), dy in (-0.4f64..0.4, -0.4f64..0.4),
+        wrap in 0usize..3,
+    ) {
+        sheared_filter_is_the_integral((c, width, centre, dx, dy, wrap), |cells, _| {
+            Texture::checker(cells, colour(0.9, 0.8, 0.1), colour(0.1, 0.2, 0.3)).unwrap()
+        })?;
     }
 }
 
