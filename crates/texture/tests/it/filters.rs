@@ -201,6 +201,21 @@ proptest! {
 /// centre, the footprint's two axes and the wrap.
 type ShearCase = ((f64, f64), f64, (f64, f64), (f64, f64), (f64, f64), usize);
 
+/// The sheared-footprint cases: a few cells, a line width, a centre, two axes of up to
+/// 0.4 each and one of the three wraps.
+fn shear_cases() -> impl Strategy<Value = ShearCase> {
+    let axis = || (-0.4f64..0.4, -0.4f64..0.4);
+    let centre = (-1.5f64..2.5, -1.5f64..2.5);
+    (
+        (1.0f64..5.0, 1.0f64..5.0),
+        0.15f64..0.5,
+        centre,
+        axis(),
+        axis(),
+        0usize..3,
+    )
+}
+
 /// The check of the two sheared-footprint tests below, one texture each (so the harness
 /// runs the two, some 8 s each, side by side): the texture `make` builds for the case's
 /// cells and line width, filtered over the parallelogram, against the numerical integral.
@@ -261,25 +276,17 @@ proptest! {
     /// grid here; the checker below.
     #[test]
     fn filters_of_sheared_footprints_equal_the_integral_over_the_parallelogram(
-        c in (1.0f64..5.0, 1.0f64..5.0), width in 0.15f64..0.5,
-        centre in (-1.5f64..2.5, -1.5f64..2.5),
-        dx in (-0.4f64..0.4, -0.4f64..0.4), dy in (-0.4f64..0.4, -0.4f64..0.4),
-        wrap in 0usize..3,
+        case in shear_cases()
     ) {
-        sheared_filter_is_the_integral((c, width, centre, dx, dy, wrap), |cells, width| {
+        sheared_filter_is_the_integral(case, |cells, width| {
             Texture::grid(cells, width, colour(0.8, 0.05, 0.05), colour(1.0, 0.9, 0.7)).unwrap()
         })?;
     }
 
     /// The checker over the same sheared footprints.
     #[test]
-    fn checker_filters_of_sheared_footprints_equal_the_integral(
-        c in (1.0f64..5.0, 1.0f64..5.0), width in 0.15f64..0.5,
-        centre in (-1.5f64..2.5, -1.5f64..2.5),
-        dx in (-0.4f64..0.4, -0.4f64..0.4), dy in (-0.4f64..0.4, -0.4f64..0.4),
-        wrap in 0usize..3,
-    ) {
-        sheared_filter_is_the_integral((c, width, centre, dx, dy, wrap), |cells, _| {
+    fn checker_filters_of_sheared_footprints_equal_the_integral(case in shear_cases()) {
+        sheared_filter_is_the_integral(case, |cells, _| {
             Texture::checker(cells, colour(0.9, 0.8, 0.1), colour(0.1, 0.2, 0.3)).unwrap()
         })?;
     }
