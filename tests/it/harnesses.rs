@@ -6,14 +6,23 @@ use std::path::{Path, PathBuf};
 
 use texfrac_tests::{manifest, package_dirs, rust_files};
 
+/// Whether a `[lib]` or `[[bin]]` table says `test = false`.
+fn no_harness(target: &toml::Value) -> bool {
+    target.get("test").and_then(toml::Value::as_bool) == Some(false)
+}
+
+/// Whether cargo discovers `tests/` by itself (no `autotests = false`).
+fn autotests(m: &toml::Table) -> bool {
+    m["package"].get("autotests").and_then(toml::Value::as_bool) != Some(false)
+}
+
 /// Whether the manifest turns the test harness off for its `[lib]` or any `[[bin]]`.
 fn harness_off(m: &toml::Table) -> bool {
-    let off = |t: &toml::Value| t.get("test").and_then(toml::Value::as_bool) == Some(false);
-    let lib = m.get("lib").is_some_and(off);
+    let lib = m.get("lib").is_some_and(no_harness);
     let bins = m
         .get("bin")
         .and_then(toml::Value::as_array)
-        .is_some_and(|b| b.iter().any(off));
+        .is_some_and(|b| b.iter().any(no_harness));
     lib || bins
 }
 
@@ -82,18 +91,15 @@ fn the_harness_check_finds_a_unit_test_that_would_not_run() {
 /// (`tests/NAME.rs` and `tests/NAME/main.rs` unless `autotests = false`, and `[[test]]`).
 fn test_binaries(dir: &Path) -> Vec<String> {
     let m = manifest(dir);
-    let on = |t: Option<&toml::Value>| {
-        t.and_then(|t| t.get("test")).and_then(toml::Value::as_bool) != Some(false)
-    };
     let mut out = Vec::new();
     let lib = m.get("lib");
-    if (dir.join("src/lib.rs").exists() || lib.is_some()) && on(lib) {
+    if (dir.join("src/lib.rs").exists() || lib.is_some()) && !lib.is_some_and(no_harness) {
         out.push("lib".to_owned());
     }
     match m.get("bin").and_then(toml::Value::as_array) {
         Some(bins) => out.extend(
             bins.iter()
-                .filter(|b| on(Some(b)))
+                .filter(|b| !no_harness(b))
                 .map(|b| format!("bin {b}")),
         ),
         None if dir.join("src/main.rs").exists() => out.push("bin src/main.rs".to_owned()),
@@ -106,8 +112,7 @@ fn test_binaries(dir: &Path) -> Vec<String> {
         .flatten()
         .filter_map(|t| t.get("name")?.as_str())
         .collect();
-    let auto = m["package"].get("autotests").and_then(toml::Value::as_bool) != Some(false);
-    if let (true, Ok(entries)) = (auto, std::fs::read_dir(dir.join("tests"))) {
+    if let (true, Ok(entries)) = (autotests(&m), std::fs::read_dir(dir.join("tests"))) {
         for e in entries.map(|e| e.unwrap().path()) {
             let target = e.extension().is_some_and(|x| x == "rs") || e.join("main.rs").exists();
             let name = e.file_stem().unwrap().to_string_lossy().into_owned();
@@ -125,10 +130,9 @@ fn test_binaries(dir: &Path) -> Vec<String> {
 fn unbuilt_integration_tests(dir: &Path) -> Option<PathBuf> {
     let main = dir.join("tests/it/main.rs");
     let m = manifest(dir);
-    let auto = m["package"].get("autotests").and_then(toml::Value::as_bool) != Some(false);
     let lib = std::fs::read_to_string(dir.join("src/lib.rs")).unwrap_or_default();
     let included = lib.contains("#[path = \"../tests/it/main.rs\"]");
-    (main.exists() && !auto && !m.contains_key("test") && !included).then_some(main)
+    (main.exists() && !autotests(&m) && !m.contains_key("test") && !included).then_some(main)
 }
 
 #[test]

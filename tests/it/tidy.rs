@@ -485,7 +485,8 @@ fn named_paths(page: &str) -> Vec<String> {
 fn every_path_the_docs_name_is_there() {
     let root = workspace_root();
     let page = std::fs::read_to_string(root.join("docs/architecture.md")).unwrap();
-    assert!(named_paths(&page).len() > 30, "{:?}", named_paths(&page));
+    let architecture = named_paths(&page);
+    assert!(architecture.len() > 30, "{architecture:?}");
     let mut missing = Vec::new();
     for path in markdown_pages() {
         let page = std::fs::read_to_string(&path).unwrap();
