@@ -34,9 +34,9 @@
 //!   store against one process on the same cores (`dask.rs`).
 //!
 //! `texfrac-bench [TEXFRAC] [filters | tiles | rays | threads | dask | fractal]` measures
-//! (all rows, or one subset) and writes `target/bench/bench.json`; `texfrac-bench --markdown` writes
-//! docs/benchmarks.md from that file (`markdown.rs`), with the paragraph of `limits.rs`
-//! for every missed row.
+//! (all rows, or one subset) and writes `target/bench/bench.json`; `texfrac-bench
+//! --markdown` writes docs/benchmarks.md from that file (`markdown.rs`), with the
+//! paragraph of `limits.rs` for every missed row.
 
 mod dask;
 mod figures;
