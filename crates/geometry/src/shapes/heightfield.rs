@@ -137,6 +137,12 @@ impl HeightGrid {
             return None;
         }
         let index = |v: &[f64], x: f64| v.binary_search_by(|a| a.total_cmp(&x)).ok();
+        // Each vertex's grid column and row, found once (a vertex serves up to six
+        // triangles); every vertex's coordinates are among the axes by construction.
+        let cells: Vec<(usize, usize)> = positions
+            .iter()
+            .map(|p| Some((index(&xs, p.x)?, index(&zs, p.z)?)))
+            .collect::<Option<_>>()?;
         // Levels up to the root (one block), and one more (width 1) for the layout.
         let mut top = 1;
         while width(nx, top) > 1 || width(nz, top) > 1 {
@@ -157,9 +163,7 @@ impl HeightGrid {
             let mut ix = [0usize; 3];
             let mut iz = [0usize; 3];
             for (k, &v) in tri.iter().enumerate() {
-                let p = positions[v as usize];
-                ix[k] = index(&xs, p.x)?;
-                iz[k] = index(&zs, p.z)?;
+                (ix[k], iz[k]) = cells[v as usize];
             }
             let (i0, i1) = (*ix.iter().min()?, *ix.iter().max()?);
             let (j0, j1) = (*iz.iter().min()?, *iz.iter().max()?);

@@ -439,6 +439,29 @@ impl Shape for TriangleMesh {
 
 /// Every directed edge appears once and its reverse once.
 fn is_closed_manifold(triangles: &[[u32; 3]]) -> bool {
+    // A closed surface's edges pair off, so the signed sum of a hash of each undirected
+    // edge (+ one way, - the other) is zero. Most meshes (every terrain) have a boundary
+    // and fail this in one pass, without the sort below, which is a third of the time a
+    // terrain tile takes to build; a zero sum only sends the mesh on to the exact check.
+    let signed = |a: u32, b: u32| {
+        let (lo, hi) = (a.min(b) as u64, a.max(b) as u64);
+        let h = (lo << 32 | hi)
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .rotate_left(29);
+        match a.cmp(&b) {
+            std::cmp::Ordering::Less => h,
+            std::cmp::Ordering::Greater => h.wrapping_neg(),
+            std::cmp::Ordering::Equal => 0,
+        }
+    };
+    let sum = triangles.iter().fold(0u64, |s, t| {
+        s.wrapping_add(signed(t[0], t[1]))
+            .wrapping_add(signed(t[1], t[2]))
+            .wrapping_add(signed(t[2], t[0]))
+    });
+    if sum != 0 {
+        return false;
+    }
     let mut edges: Vec<(u32, u32)> = triangles
         .iter()
         .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
@@ -609,6 +632,27 @@ mod tests {
         let open = TriangleMesh::new(vec![DVec3::ZERO, DVec3::X, DVec3::Y], vec![[0, 1, 2]], None)
             .unwrap();
         assert!(!open.is_closed());
+        // Every edge used both ways, each way twice: the signed edge sum is zero, and only
+        // the exact check finds the repeated edges.
+        let tri = vec![DVec3::ZERO, DVec3::X, DVec3::Y];
+        let doubled = vec![[0, 1, 2], [2, 1, 0], [0, 1, 2], [2, 1, 0]];
+        assert!(!is_closed_manifold(&doubled));
+        assert!(is_closed_manifold(&doubled[..2]));
+        let pillow = TriangleMesh::new(tri, doubled[..2].to_vec(), None).unwrap();
+        assert!(pillow.is_closed());
+        // A terrain tile's grid has a boundary.
+        let (n, m) = (9u32, 7u32);
+        let grid: Vec<[u32; 3]> = (0..n - 1)
+            .flat_map(|i| (0..m - 1).map(move |j| (i, j)))
+            .flat_map(|(i, j)| {
+                let v = |a: u32, b: u32| b * n + a;
+                [
+                    [v(i, j), v(i, j + 1), v(i + 1, j)],
+                    [v(i + 1, j), v(i, j + 1), v(i + 1, j + 1)],
+                ]
+            })
+            .collect();
+        assert!(!is_closed_manifold(&grid));
     }
 
     #[test]
