@@ -4,6 +4,7 @@ with their place, and long renders that release the GIL and stop on Ctrl-C."""
 from __future__ import annotations
 
 import _thread
+import signal
 import threading
 import time
 
@@ -91,7 +92,17 @@ def long_render(**kwargs):
     return texfrac.render(BUMPS, width=1024, height=1024, spp=64, **kwargs)
 
 
-def test_ctrl_c_stops_a_long_render_promptly():
+@pytest.fixture
+def ctrl_c_raises():
+    """Python's Ctrl-C handler for the test: a process a shell starts in the background
+    inherits SIGINT ignored, and then Python installs none and interrupt_main does
+    nothing."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
+def test_ctrl_c_stops_a_long_render_promptly(ctrl_c_raises):
     timer = threading.Timer(0.5, _thread.interrupt_main)
     start = time.monotonic()
     timer.start()
@@ -99,7 +110,7 @@ def test_ctrl_c_stops_a_long_render_promptly():
         long_render()
     elapsed = time.monotonic() - start
     timer.cancel()
-    # Unstopped, the render takes minutes; it stops within a few of the 50 ms polls.
+    # Unstopped, the render takes about 6 s here; it stops within a few 50 ms polls.
     assert elapsed < 1.5, elapsed
 
 
