@@ -10,15 +10,15 @@ half of POV-Ray's time: filtered, their renders take about 1.1 s where the same 
 point-sampled take 0.66 and 0.36 s in process. The visible-priority figures do not \
 supersample.";
 
-pub const ENGINE: &str = "These rows hold texfrac's in-process render, point-sampled, to \
-the trace time POV-Ray reports, and both sides sit near the target: POV-Ray's own trace of \
-the quadrics moves between 0.92 and 1.21 s from run to run on this machine. The quadrics at \
-16 samples spend 48% of their time finding the nearest object, 24% in Phong shading (square \
-roots and divisions that normalise directions, `powf`), 7% in shadow rays and 14% in the \
-pixel loop; none is large enough to win 10% alone while keeping the images bit for bit. \
-Terrain-raytrace traces a pixel's samples sixteen at a time through the height field: of \
-its 1,018 M instructions at 128 x 128 (callgrind, one thread) the first hits' walk is 174 M, \
-the shadow rays' 190 M, and shading and hit records most of the rest.";
+pub const ENGINE: &str = "These rows hold texfrac's in-process render, point-sampled, to the \
+trace time POV-Ray reports, and both sides sit near the target: POV-Ray's own trace of the \
+quadrics took 0.62 s on this machine idle and 0.92 to 1.21 s beside other work. The quadrics \
+at 16 samples spend 48% of their time finding the nearest object, 24% in Phong shading \
+(square roots and divisions that normalise directions, `powf`), 7% in shadow rays and 14% in \
+the pixel loop; none is large enough to win 10% alone while keeping the images bit for bit. \
+Terrain-raytrace traces a pixel's samples sixteen at a time through the height field: of its \
+1,018 M instructions at 128 x 128 (callgrind, one thread) the first hits' walk is 174 M, the \
+shadow rays' 190 M, and shading and hit records most of the rest.";
 
 pub const RENDERERS: &str = "Shading is most of both renderers' time on the Bezier figure: \
 the shadow rays' Newton iterations on the patches, the same work in both (`derivatives` and \
