@@ -35,16 +35,41 @@ impl fmt::Display for SceneError {
 
 impl std::error::Error for SceneError {}
 
-/// 1-based line and column (in characters) of byte `offset` in `text`.
-pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let mut offset = offset.min(text.len());
-    while !text.is_char_boundary(offset) {
-        offset -= 1;
+/// Where each line of a text starts, found once so that every later position is a binary
+/// search and a walk along one line, not a count from the start of the text (which made
+/// locating every object of a large scene quadratic in its size).
+pub(crate) struct LineIndex<'a> {
+    text: &'a str,
+    /// Byte offset of the first character of each line; `starts[0] == 0`.
+    starts: Vec<usize>,
+}
+
+impl<'a> LineIndex<'a> {
+    pub(crate) fn new(text: &'a str) -> LineIndex<'a> {
+        let newlines = text.bytes().enumerate().filter(|&(_, b)| b == b'\n');
+        let starts = std::iter::once(0)
+            .chain(newlines.map(|(i, _)| i + 1))
+            .collect();
+        LineIndex { text, starts }
     }
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, col)
+
+    /// 1-based line and column (in characters) of byte `offset`; an offset inside a
+    /// character counts as that character, one past the end as the end.
+    pub(crate) fn line_col(&self, offset: usize) -> (usize, usize) {
+        let mut offset = offset.min(self.text.len());
+        while !self.text.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        let line = self.starts.partition_point(|&s| s <= offset);
+        let start = self.starts[line - 1];
+        (line, self.text[start..offset].chars().count() + 1)
+    }
+}
+
+/// 1-based line and column of byte `offset` in `text`, for a single error (see
+/// [`LineIndex`] for many).
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    LineIndex::new(text).line_col(offset)
 }
 
 #[cfg(test)]
@@ -58,6 +83,24 @@ mod tests {
         assert_eq!(line_col(t, 6), (2, 1));
         assert_eq!(line_col(t, 10), (2, 4));
         assert_eq!(line_col(t, 1000), (3, 1));
+        assert_eq!(line_col(t, 8), (2, 2), "inside `é` is at `é`");
+        assert_eq!(line_col("", 0), (1, 1));
+    }
+
+    #[test]
+    fn the_index_agrees_with_counting_from_the_start() {
+        let t = "x\n\né = [1,\n 2]\r\nlast";
+        let index = LineIndex::new(t);
+        for offset in 0..=t.len() + 2 {
+            let mut o = offset.min(t.len());
+            while !t.is_char_boundary(o) {
+                o -= 1;
+            }
+            let before = &t[..o];
+            let line = before.matches('\n').count() + 1;
+            let col = before.rsplit('\n').next().unwrap().chars().count() + 1;
+            assert_eq!(index.line_col(offset), (line, col), "offset {offset}");
+        }
     }
 
     #[test]

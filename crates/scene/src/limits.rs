@@ -20,11 +20,11 @@ pub const MAX_SPP: u32 = 4096;
 /// Largest number of reflection/refraction bounces.
 pub const MAX_DEPTH: u32 = 64;
 /// Largest number of objects in a scene.
-pub const MAX_OBJECTS: usize = 100_000;
+pub const MAX_OBJECTS: usize = 1_000_000;
 /// Largest number of lights in a scene.
 pub const MAX_LIGHTS: usize = 1_000;
-/// Largest scene file, bytes.
-pub const MAX_FILE_BYTES: u64 = 64 << 20;
+/// Largest scene file, bytes: room for a million objects of a few lines each.
+pub const MAX_FILE_BYTES: u64 = 256 << 20;
 /// Largest image file (texture or height map), bytes.
 pub const MAX_IMAGE_BYTES: u64 = 64 << 20;
 /// Largest mesh or patch file, bytes.

@@ -8,7 +8,7 @@ use glam::{DVec2, DVec3};
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-use crate::error::line_col;
+use crate::error::LineIndex;
 use crate::{SceneError, limits};
 
 /// One step of a field path.
@@ -50,10 +50,10 @@ impl FieldPath {
     }
 }
 
-/// Error context: the file's name and text and its span-keeping syntax tree.
+/// Error context: the file's name, its line index and its span-keeping syntax tree.
 pub(super) struct Ctx<'a> {
     pub(super) file: &'a str,
-    pub(super) text: &'a str,
+    pub(super) lines: LineIndex<'a>,
     pub(super) root: &'a Spanned<DeTable<'a>>,
     /// Directory that relative image paths are resolved against.
     pub(super) base_dir: &'a Path,
@@ -128,7 +128,7 @@ impl Ctx<'_> {
 
     /// Where the text of `path` starts.
     pub(super) fn origin(&self, path: &FieldPath) -> crate::scene::Origin {
-        let (line, column) = line_col(self.text, self.span_of(path).start);
+        let (line, column) = self.lines.line_col(self.span_of(path).start);
         crate::scene::Origin {
             file: self.file.to_owned(),
             line,
@@ -140,7 +140,7 @@ impl Ctx<'_> {
         let span = self.span_of(path);
         SceneError {
             file: self.file.to_owned(),
-            position: Some(line_col(self.text, span.start)),
+            position: Some(self.lines.line_col(span.start)),
             field: path.render(),
             reason: reason.into(),
         }

@@ -14,11 +14,13 @@ pub(crate) mod schema;
 mod tables;
 
 use std::io::Read;
+
+use serde::Deserialize as _;
 use std::path::Path;
 
 use toml::de::DeTable;
 
-use crate::error::line_col;
+use crate::error::{LineIndex, line_col};
 use crate::scene::Scene;
 use crate::{SceneError, limits};
 use locate::{Ctx, FieldPath};
@@ -38,19 +40,20 @@ pub fn parse_scene_in(text: &str, file: &str, base_dir: &Path) -> Result<Scene, 
     let root = DeTable::parse(text).map_err(|e| toml_error(text, file, &e, None))?;
     let ctx = Ctx {
         file,
-        text,
+        lines: LineIndex::new(text),
         root: &root,
         base_dir,
         inputs: Default::default(),
     };
     schema::check_kinds(root.get_ref()).map_err(|w| SceneError {
         file: file.to_owned(),
-        position: Some(line_col(text, w.offset)),
+        position: Some(ctx.lines.line_col(w.offset)),
         field: w.path,
         reason: w.reason,
     })?;
-    let raw: FileScene =
-        toml::from_str(text).map_err(|e| toml_error(text, file, &e, Some(&ctx)))?;
+    // From the tree already parsed: lexing the text again took a quarter of the load.
+    let raw = FileScene::deserialize(toml::de::Deserializer::from(root.clone()))
+        .map_err(|e| toml_error(text, file, &e, Some(&ctx)))?;
     validate(&ctx, raw)
 }
 

@@ -6,7 +6,7 @@ use glam::{DVec2, DVec3};
 use texfrac_geometry::{Caps, ThetaRange, Transform};
 
 use super::locate::{Ctx, FieldPath, file_bytes};
-use super::materials::{default_material, list_or_none};
+use super::materials::{DEFAULT_MATERIAL, default_material, list_or_none};
 use super::model::{FileObject, FileTransform};
 use super::schema::keys_of;
 use crate::scene::{
@@ -31,9 +31,10 @@ pub(super) fn objects(
         "merge small objects into a mesh",
     )?;
     let mut objects = Vec::with_capacity(list.len());
+    let mut by_name = MaterialsByName::new(materials);
     for (i, o) in list.iter().enumerate() {
         let op = root.key("object").index(i);
-        let material = material_index(ctx, &op, o, materials)?;
+        let material = by_name.index(ctx, &op, o, materials)?;
         let spec = shape_spec(ctx, &op, o)?;
         if settings.renderer == Renderer::Priority && !spec.is_bounded() {
             return Err(ctx.err(&op.key("size"), PRIORITY_NEEDS_BOUNDS));
@@ -57,20 +58,34 @@ pub(super) fn objects(
     Ok(objects)
 }
 
-/// The index of the material object `o` names, or of the default material.
-fn material_index(
-    ctx: &Ctx<'_>,
-    op: &FieldPath,
-    o: &FileObject,
-    materials: &mut Vec<SceneMaterial>,
-) -> Result<usize, SceneError> {
-    let Some(name) = &o.material else {
-        return Ok(default_material(materials));
-    };
-    materials
-        .iter()
-        .position(|m| m.name == *name)
-        .ok_or_else(|| {
+/// Materials by name, so that each object finds its own in constant time however many
+/// materials the scene defines.
+struct MaterialsByName(std::collections::HashMap<String, usize>);
+
+impl MaterialsByName {
+    fn new(materials: &[SceneMaterial]) -> MaterialsByName {
+        let names = materials.iter().enumerate();
+        MaterialsByName(names.map(|(i, m)| (m.name.clone(), i)).collect())
+    }
+
+    /// The index of the material object `o` names, or of the default material (added to
+    /// `materials` on first use).
+    fn index(
+        &mut self,
+        ctx: &Ctx<'_>,
+        op: &FieldPath,
+        o: &FileObject,
+        materials: &mut Vec<SceneMaterial>,
+    ) -> Result<usize, SceneError> {
+        let Some(name) = &o.material else {
+            if let Some(&i) = self.0.get(DEFAULT_MATERIAL) {
+                return Ok(i);
+            }
+            let i = default_material(materials);
+            self.0.insert(DEFAULT_MATERIAL.to_owned(), i);
+            return Ok(i);
+        };
+        self.0.get(name.as_str()).copied().ok_or_else(|| {
             let known: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
             ctx.err(
                 &op.key("material"),
@@ -80,6 +95,7 @@ fn material_index(
                 ),
             )
         })
+    }
 }
 
 /// The key of a `[material.NAME.mapping]` table that sets `param`.

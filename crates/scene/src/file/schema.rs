@@ -247,7 +247,7 @@ pub const TABLES: &[Table] = &[
     Table {
         path: "object",
         kind: None,
-        doc: "An object (`[[object]]`, any number up to 100000); its keys depend on `shape`.",
+        doc: "An object (`[[object]]`, any number up to 1000000); its keys depend on `shape`.",
         keys: &[
             key("shape", "string", "required", "`sphere`, `cylinder`, `cone`, `plane`, `bezier`, `mesh` or `terrain`", "The kind of shape.", "\"sphere\""),
             key("name", "string", "`object[i]`", "", "Name in messages and reports.", "\"ball\""),
@@ -315,7 +315,7 @@ pub const TABLES: &[Table] = &[
         kind: Some(("shape", "bezier")),
         doc: "A surface of bicubic Bezier patches, given inline or in a patch file (exactly one of the two).",
         keys: &[
-            key("patches", "array of arrays of 16 points", "one of `patches` and `path`", "1 to 100000 patches of 16 finite points (row `i` along `u`)", "Control points.", "[[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0], [3.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0], [2.0, 1.0, 1.0], [3.0, 0.0, 1.0], [0.0, 0.0, 2.0], [1.0, 1.0, 2.0], [2.0, 1.0, 2.0], [3.0, 0.0, 2.0], [0.0, 0.0, 3.0], [1.0, 0.0, 3.0], [2.0, 0.0, 3.0], [3.0, 0.0, 3.0]]]"),
+            key("patches", "array of arrays of 16 points", "one of `patches` and `path`", "1 to 1000000 patches of 16 finite points (row `i` along `u`)", "Control points.", "[[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0], [3.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0], [2.0, 1.0, 1.0], [3.0, 0.0, 1.0], [0.0, 0.0, 2.0], [1.0, 1.0, 2.0], [2.0, 1.0, 2.0], [3.0, 0.0, 2.0], [0.0, 0.0, 3.0], [1.0, 0.0, 3.0], [2.0, 0.0, 3.0], [3.0, 0.0, 3.0]]]"),
             key("path", "string", "one of `patches` and `path`", "a teapot-format patch file relative to the scene file, or `builtin:wavy-sheet.patches`", "Patch file.", "\"builtin:wavy-sheet.patches\""),
         ],
     },
