@@ -27,7 +27,7 @@ struct Binary {
 /// stands for; `child[k]` is a node's index when `count[k]` is 0, else the first of its
 /// `count[k]` primitives in `order`. An unused slot has the empty box `(inf, -inf)`,
 /// which no ray meets.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(64))]
 struct Wide {
     lo: [[f32; 4]; 3],
@@ -42,7 +42,9 @@ struct Wide {
 /// down to single primitives wherever the heuristic finds that cheaper (so most leaves are
 /// one primitive, whose own box the node's four-at-once test then decides: on 10,000
 /// random spheres 2.0 exact tests a ray instead of 8.6 with leaves of four), then
-/// collapsed to four children a node. Traversal tests a node's
+/// collapsed to four children a node. Large nodes are binned in parallel chunks and their
+/// two subtrees built in parallel (rayon), into node slots fixed by the splits alone, so
+/// the tree is the same bits on any number of threads. Traversal tests a node's
 /// four boxes at once (AVX where the processor has it, else one by one, with the same
 /// results), visits the nearer children first and prunes by the closest hit so far; the
 /// caller's closure does the exact primitive test.
@@ -53,7 +55,7 @@ struct Wide {
 /// tenths and at scales from `10^-40` to `10^40`, past what f32 holds), and which
 /// primitive is nearest is decided by the closure alone; of equally near ones, the one of
 /// smallest index, so that the order of the walk never shows in an answer.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Bvh {
     nodes: Vec<Wide>,
     order: Vec<u32>,
@@ -393,65 +395,245 @@ impl<T: Copy> Stack<T> {
     }
 }
 
+/// A primitive as the build sorts it: its box, its centroid and its index. The build
+/// moves these records themselves, so every pass over a node's primitives reads memory in
+/// order instead of through the index.
+#[derive(Clone, Copy, Debug)]
+struct Prim {
+    bounds: Aabb,
+    centroid: DVec3,
+    index: u32,
+}
+
+/// Nodes of at least this many primitives build their two subtrees in parallel and bin
+/// their primitives in chunks of this size; smaller ones are not worth a task.
+const PARALLEL_MIN: usize = 4096;
+
+const BLANK: Binary = Binary {
+    bounds: Aabb {
+        min: DVec3::INFINITY,
+        max: DVec3::NEG_INFINITY,
+    },
+    first: 0,
+    second: 0,
+    count: 0,
+};
+
 /// The binary SAH tree over `bounds`, reordering `order` so each leaf's primitives are
 /// consecutive; node 0 is the root.
+///
+/// A subtree of `m` primitives owns `2m - 1` consecutive node slots (as many as a tree
+/// of single-primitive leaves needs; a leaf of several leaves some unused), its root
+/// first, then its first child's slots, then its second's. Where a node lies therefore
+/// depends only on the splits above it, never on which thread built what, and subtrees
+/// fill their own disjoint slots in parallel: the tree is the same bits on any number of
+/// threads.
 fn build_binary(bounds: &[Aabb], order: &mut [u32]) -> Vec<Binary> {
-    let centroids: Vec<DVec3> = bounds.iter().map(|b| 0.5 * (b.min + b.max)).collect();
-    let mut nodes = Vec::with_capacity(2 * bounds.len().max(1));
     if bounds.is_empty() {
-        return nodes;
+        return Vec::new();
     }
-    let blank = Binary {
-        bounds: empty(),
-        first: 0,
-        second: 0,
-        count: 0,
+    let mut prims: Vec<Prim> = bounds
+        .iter()
+        .enumerate()
+        .map(|(i, b)| Prim {
+            bounds: *b,
+            centroid: 0.5 * (b.min + b.max),
+            index: i as u32,
+        })
+        .collect();
+    let mut nodes = vec![BLANK; 2 * bounds.len() - 1];
+    let boxes = Boxes {
+        bounds: union_of(&prims, |p| p.bounds),
+        centroids: union_of(&prims, |p| Aabb::new(p.centroid, p.centroid)),
     };
-    nodes.push(blank);
-    // (node index, start, end) still to split.
-    let mut work = vec![(0usize, 0usize, bounds.len())];
-    while let Some((ni, start, end)) = work.pop() {
-        let prims = &mut order[start..end];
-        let bb = prims
-            .iter()
-            .fold(empty(), |a, &i| a.union(&bounds[i as usize]));
-        let cb = prims.iter().fold(empty(), |a, &i| {
-            a.union(&Aabb::new(centroids[i as usize], centroids[i as usize]))
-        });
-        let n = end - start;
-        let split = if n <= LEAF {
-            None
-        } else {
-            best_split(prims, bounds, &centroids, &cb, &bb)
-        };
-        let Some((axis, cut)) = split else {
-            nodes[ni] = Binary {
-                bounds: bb,
-                first: start as u32,
+    subtree(&mut prims, 0, &mut nodes, 0, boxes);
+    for (o, p) in order.iter_mut().zip(&prims) {
+        *o = p.index;
+    }
+    nodes
+}
+
+/// A node's box and the box of its primitives' centroids, handed down from the split
+/// above so that no pass over the primitives recomputes them.
+#[derive(Clone, Copy, Debug)]
+struct Boxes {
+    bounds: Aabb,
+    centroids: Aabb,
+}
+
+/// Builds the subtree of `prims` (the primitives from `first` on in the final order, with
+/// `boxes`) into `slots`, whose first element is node `at` of the tree.
+fn subtree(
+    mut prims: &mut [Prim],
+    mut first: usize,
+    mut slots: &mut [Binary],
+    mut at: usize,
+    mut boxes: Boxes,
+) {
+    // The larger side of an uneven split is built in this loop rather than by recursion,
+    // so the stack grows only with splits whose both sides are large: at most
+    // n / PARALLEL_MIN deep.
+    loop {
+        let n = prims.len();
+        let Some((mid, left_boxes, right_boxes)) = split(prims, &boxes) else {
+            slots[0] = Binary {
+                bounds: boxes.bounds,
+                first: first as u32,
                 second: 0,
                 count: n as u32,
             };
-            continue;
+            return;
         };
-        let (lo, hi) = (cb.min[axis], cb.max[axis]);
-        let bin_of = |c: f64| (((c - lo) / (hi - lo) * BINS as f64) as usize).min(BINS - 1);
-        let mut mid = partition(prims, |&i| bin_of(centroids[i as usize][axis]) < cut);
-        if mid == 0 || mid == n {
-            mid = n / 2; // degenerate: split in the middle of the order
-        }
-        let left = nodes.len();
-        nodes.push(blank);
-        nodes.push(blank);
-        nodes[ni] = Binary {
-            bounds: bb,
-            first: left as u32,
-            second: left as u32 + 1,
+        let (left, right) = prims.split_at_mut(mid);
+        let (root, rest) = slots.split_at_mut(1);
+        let (left_slots, right_slots) = rest.split_at_mut(2 * mid - 1);
+        let (left_at, right_at) = (at + 1, at + 2 * mid);
+        root[0] = Binary {
+            bounds: boxes.bounds,
+            first: left_at as u32,
+            second: right_at as u32,
             count: 0,
         };
-        work.push((left, start, start + mid));
-        work.push((left + 1, start + mid, end));
+        if mid >= PARALLEL_MIN && n - mid >= PARALLEL_MIN {
+            rayon::join(
+                || subtree(left, first, left_slots, left_at, left_boxes),
+                || subtree(right, first + mid, right_slots, right_at, right_boxes),
+            );
+            return;
+        }
+        if mid <= n - mid {
+            subtree(left, first, left_slots, left_at, left_boxes);
+            (prims, first, slots, at, boxes) =
+                (right, first + mid, right_slots, right_at, right_boxes);
+        } else {
+            subtree(right, first + mid, right_slots, right_at, right_boxes);
+            (prims, slots, at, boxes) = (left, left_slots, left_at, left_boxes);
+        }
     }
-    nodes
+}
+
+/// Splits `prims` where the surface area heuristic says (moving the first side to the
+/// front) and returns the first side's size and both sides' boxes, or `None` when a leaf
+/// is cheaper.
+fn split(prims: &mut [Prim], boxes: &Boxes) -> Option<(usize, Boxes, Boxes)> {
+    let n = prims.len();
+    if n <= LEAF {
+        return None;
+    }
+    let cb = &boxes.centroids;
+    let bins = bin(prims, cb);
+    let (axis, cut, left_bounds, right_bounds) = best_split(&bins, cb, &boxes.bounds, n)?;
+    let (lo, hi) = (cb.min[axis], cb.max[axis]);
+    let (mid, left_centroids, right_centroids) =
+        partition_centroids(prims, |p| bin_of(p.centroid[axis], lo, hi) < cut);
+    // The heuristic only offers cuts with primitives on both sides, which the partition
+    // by the same bins finds.
+    debug_assert!(0 < mid && mid < n);
+    let left = Boxes {
+        bounds: left_bounds,
+        centroids: left_centroids,
+    };
+    let right = Boxes {
+        bounds: right_bounds,
+        centroids: right_centroids,
+    };
+    Some((mid, left, right))
+}
+
+/// Moves the primitives satisfying `first_side` to the front; returns how many there are
+/// and the boxes of each side's centroids.
+fn partition_centroids(
+    prims: &mut [Prim],
+    first_side: impl Fn(&Prim) -> bool,
+) -> (usize, Aabb, Aabb) {
+    let (mut k, mut a, mut b) = (0, empty(), empty());
+    for i in 0..prims.len() {
+        let c = Aabb::new(prims[i].centroid, prims[i].centroid);
+        if first_side(&prims[i]) {
+            prims.swap(i, k);
+            k += 1;
+            a = a.union(&c);
+        } else {
+            b = b.union(&c);
+        }
+    }
+    (k, a, b)
+}
+
+/// The union of `f` over `prims`, in parallel chunks for a large node (unions are exact,
+/// so the chunks do not change the box).
+fn union_of(prims: &[Prim], f: impl Fn(&Prim) -> Aabb + Sync) -> Aabb {
+    let fold = |c: &[Prim]| c.iter().fold(empty(), |a, p| a.union(&f(p)));
+    if prims.len() < 2 * PARALLEL_MIN {
+        return fold(prims);
+    }
+    use rayon::prelude::*;
+    prims
+        .par_chunks(PARALLEL_MIN)
+        .map(fold)
+        .reduce(empty, |a, b| a.union(&b))
+}
+
+/// Which of the `BINS` bins along an axis centroid coordinate `c` falls in, for centroids
+/// spanning `lo..=hi`.
+fn bin_of(c: f64, lo: f64, hi: f64) -> usize {
+    (((c - lo) / (hi - lo) * BINS as f64) as usize).min(BINS - 1)
+}
+
+/// Each axis's bins: the box and the number of the primitives whose centroids fall in
+/// each (an axis whose centroids do not spread is left empty).
+#[derive(Clone, Copy)]
+struct Bins {
+    boxes: [[Aabb; BINS]; 3],
+    counts: [[u32; BINS]; 3],
+}
+
+impl Bins {
+    const EMPTY: Bins = Bins {
+        boxes: [[BLANK.bounds; BINS]; 3],
+        counts: [[0; BINS]; 3],
+    };
+
+    fn merge(mut self, other: &Bins) -> Bins {
+        for axis in 0..3 {
+            for k in 0..BINS {
+                self.boxes[axis][k] = self.boxes[axis][k].union(&other.boxes[axis][k]);
+                self.counts[axis][k] += other.counts[axis][k];
+            }
+        }
+        self
+    }
+}
+
+/// `prims` binned along all three axes in one pass (in parallel chunks for a large node:
+/// unions and counts are exact, so the chunks do not change the bins).
+fn bin(prims: &[Prim], cb: &Aabb) -> Bins {
+    let spread = |axis: usize| {
+        let (lo, hi) = (cb.min[axis], cb.max[axis]);
+        (hi > lo && (hi - lo).is_finite()).then_some((lo, hi))
+    };
+    let axes = [spread(0), spread(1), spread(2)];
+    let fill = |chunk: &[Prim]| {
+        let mut bins = Bins::EMPTY;
+        for p in chunk {
+            for (axis, range) in axes.iter().enumerate() {
+                if let Some((lo, hi)) = *range {
+                    let k = bin_of(p.centroid[axis], lo, hi);
+                    bins.boxes[axis][k] = bins.boxes[axis][k].union(&p.bounds);
+                    bins.counts[axis][k] += 1;
+                }
+            }
+        }
+        bins
+    };
+    if prims.len() < 2 * PARALLEL_MIN {
+        return fill(prims);
+    }
+    use rayon::prelude::*;
+    prims
+        .par_chunks(PARALLEL_MIN)
+        .map(fill)
+        .reduce(|| Bins::EMPTY, |a, b| a.merge(&b))
 }
 
 /// Up to four binary nodes under interior node `b` that together hold all its
@@ -500,67 +682,44 @@ fn collapse(binary: &[Binary], slots: &[usize], nodes: &mut Vec<Wide>) -> u32 {
     at as u32
 }
 
-/// The SAH-best (axis, bin cut) for `prims`, or `None` when a leaf is cheaper.
-fn best_split(
-    prims: &[u32],
-    bounds: &[Aabb],
-    centroids: &[DVec3],
-    cb: &Aabb,
-    bb: &Aabb,
-) -> Option<(usize, usize)> {
-    let mut best: Option<(f64, usize, usize)> = None;
-    for (axis, (lo, hi)) in cb
-        .min
-        .to_array()
-        .into_iter()
-        .zip(cb.max.to_array())
-        .enumerate()
-    {
+/// The SAH-best (axis, bin cut) for `n` primitives binned as `bins` within centroid
+/// bounds `cb` and node bounds `bb`, with the boxes of the two sides, or `None` when a
+/// leaf is cheaper.
+fn best_split(bins: &Bins, cb: &Aabb, bb: &Aabb, n: usize) -> Option<(usize, usize, Aabb, Aabb)> {
+    let mut best: Option<(f64, usize, usize, Aabb, Aabb)> = None;
+    for axis in 0..3 {
+        let (lo, hi) = (cb.min[axis], cb.max[axis]);
         if hi <= lo || !(hi - lo).is_finite() {
             continue;
         }
-        let mut bin_box = [empty(); BINS];
-        let mut bin_n = [0usize; BINS];
-        for &i in prims {
-            let c = centroids[i as usize][axis];
-            let b = (((c - lo) / (hi - lo) * BINS as f64) as usize).min(BINS - 1);
-            bin_box[b] = bin_box[b].union(&bounds[i as usize]);
-            bin_n[b] += 1;
+        let (boxes, counts) = (&bins.boxes[axis], &bins.counts[axis]);
+        // Left of cut k: bins 0..k, right: k..BINS; sweeps from both ends (unions are
+        // exact, so these are the boxes of summing each side afresh).
+        let mut right = [(empty(), 0usize); BINS];
+        let mut acc = (empty(), 0usize);
+        for k in (1..BINS).rev() {
+            acc = (acc.0.union(&boxes[k]), acc.1 + counts[k] as usize);
+            right[k] = acc;
         }
+        let mut left = (empty(), 0usize);
         for cut in 1..BINS {
-            let (mut lb, mut ln, mut rb, mut rn) = (empty(), 0, empty(), 0);
-            for k in 0..cut {
-                lb = lb.union(&bin_box[k]);
-                ln += bin_n[k];
-            }
-            for k in cut..BINS {
-                rb = rb.union(&bin_box[k]);
-                rn += bin_n[k];
-            }
-            if ln == 0 || rn == 0 {
+            left = (
+                left.0.union(&boxes[cut - 1]),
+                left.1 + counts[cut - 1] as usize,
+            );
+            let (rb, rn) = right[cut];
+            if left.1 == 0 || rn == 0 {
                 continue;
             }
-            let cost =
-                0.125 + (area(&lb) * ln as f64 + area(&rb) * rn as f64) / area(bb).max(1e-300);
+            let cost = 0.125
+                + (area(&left.0) * left.1 as f64 + area(&rb) * rn as f64) / area(bb).max(1e-300);
             if best.is_none_or(|b| cost < b.0) {
-                best = Some((cost, axis, cut));
+                best = Some((cost, axis, cut, left.0, rb));
             }
         }
     }
-    best.filter(|b| b.0 < prims.len() as f64)
-        .map(|b| (b.1, b.2))
-}
-
-/// Moves the elements satisfying `pred` to the front; returns how many there are.
-fn partition(v: &mut [u32], pred: impl Fn(&u32) -> bool) -> usize {
-    let mut k = 0;
-    for i in 0..v.len() {
-        if pred(&v[i]) {
-            v.swap(i, k);
-            k += 1;
-        }
-    }
-    k
+    best.filter(|b| b.0 < n as f64)
+        .map(|b| (b.1, b.2, b.3, b.4))
 }
 
 #[cfg(test)]
@@ -655,6 +814,24 @@ mod tests {
         let found = bvh.closest(ray, t_max, entry);
         assert_eq!(found.map(|f| (f.1, f.0)), brute, "{ray:?} by {t_max}");
         met
+    }
+
+    /// Subtrees built on other threads fill their own slots: the tree must not depend on
+    /// how many threads built it (boxes enough for parallel splits several levels down).
+    #[test]
+    fn the_tree_is_the_same_on_any_number_of_threads() {
+        let mut rng = Pcg64::seed_from_u64(17);
+        let boxes = random_boxes(&mut rng, 16 * PARALLEL_MIN + 123);
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| Bvh::build(&boxes))
+        };
+        let one = on(1);
+        assert_eq!(one, on(2));
+        assert_eq!(one, on(3));
     }
 
     #[test]
