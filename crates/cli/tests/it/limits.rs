@@ -26,9 +26,9 @@ fn over_cap_requests_are_refused_up_front() {
     let dir = tempfile::tempdir().unwrap();
     let scene = texfrac_scene::figure("quadrics").unwrap().toml;
     std::fs::write(dir.path().join("q.toml"), scene).unwrap();
-    let many_objects: String = (0..100_001)
-        .map(|_| "[[object]]\nshape = \"sphere\"\nradius = 1.0\n")
-        .collect();
+    // One past the cap, tersely (a 38 MB file).
+    let one_too_many = texfrac_scene::limits::MAX_OBJECTS + 1;
+    let many_objects = "[[object]]\nshape=\"sphere\"\nradius=1.0\n".repeat(one_too_many);
     std::fs::write(
         dir.path().join("many.toml"),
         format!("{scene}\n{many_objects}"),
@@ -66,7 +66,7 @@ fn over_cap_requests_are_refused_up_front() {
         ),
         (
             &["render", "many.toml", "--out", "o.png"],
-            "100000",
+            "cap of 1000000",
             "merge small objects",
         ),
         (

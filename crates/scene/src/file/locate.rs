@@ -50,11 +50,14 @@ impl FieldPath {
     }
 }
 
-/// Error context: the file's name, its line index and its span-keeping syntax tree.
+/// Error context: the file's name, its text and line index, and (once an error needs it)
+/// its span-keeping syntax tree.
 pub(super) struct Ctx<'a> {
     pub(super) file: &'a str,
+    text: &'a str,
     pub(super) lines: LineIndex<'a>,
-    pub(super) root: &'a Spanned<DeTable<'a>>,
+    /// Parsed from `text` by the first error that looks up a field.
+    tree: std::cell::OnceCell<Spanned<DeTable<'a>>>,
     /// Directory that relative image paths are resolved against.
     pub(super) base_dir: &'a Path,
     /// The files read so far besides the scene text (see [`crate::Scene::inputs`]).
@@ -67,14 +70,35 @@ fn table_get<'t, 'i>(t: &'t DeTable<'i>, key: &str) -> Option<&'t Spanned<DeValu
         .map(|(_, v)| v)
 }
 
-impl Ctx<'_> {
+impl<'a> Ctx<'a> {
+    /// The context of scene `text`, named `file`, whose relative paths resolve against
+    /// `base_dir`.
+    pub(super) fn new(file: &'a str, text: &'a str, base_dir: &'a Path) -> Ctx<'a> {
+        Ctx {
+            file,
+            text,
+            lines: LineIndex::new(text),
+            tree: std::cell::OnceCell::new(),
+            base_dir,
+            inputs: Default::default(),
+        }
+    }
+
+    fn root(&self) -> &Spanned<DeTable<'a>> {
+        self.tree.get_or_init(|| {
+            // Only a text that parsed once gets a context: it parses again.
+            DeTable::parse(self.text).expect("the scene text parsed before")
+        })
+    }
+
     /// Span of the deepest existing prefix of `path`.
     pub(super) fn span_of(&self, path: &FieldPath) -> std::ops::Range<usize> {
-        let mut span = self.root.span();
+        let root = self.root();
+        let mut span = root.span();
         let mut cur: Option<&Spanned<DeValue<'_>>> = None;
         for seg in &path.0 {
             let next = match (seg, cur.map(|v| v.get_ref())) {
-                (Seg::Key(k), None) => table_get(self.root.get_ref(), k),
+                (Seg::Key(k), None) => table_get(root.get_ref(), k),
                 (Seg::Key(k), Some(DeValue::Table(t))) => table_get(t, k),
                 (Seg::Index(i), Some(DeValue::Array(a))) => a.get(*i),
                 _ => None,
@@ -122,13 +146,18 @@ impl Ctx<'_> {
             }
         }
         let mut path = FieldPath::default();
-        search_table(self.root.get_ref(), offset, &mut path);
+        search_table(self.root().get_ref(), offset, &mut path);
         path
     }
 
     /// Where the text of `path` starts.
     pub(super) fn origin(&self, path: &FieldPath) -> crate::scene::Origin {
-        let (line, column) = self.lines.line_col(self.span_of(path).start);
+        self.origin_at(self.span_of(path).start)
+    }
+
+    /// Where byte `offset` of the text is.
+    pub(super) fn origin_at(&self, offset: usize) -> crate::scene::Origin {
+        let (line, column) = self.lines.line_col(offset);
         crate::scene::Origin {
             file: self.file.to_owned(),
             line,

@@ -20,7 +20,7 @@ use std::path::Path;
 
 use toml::de::DeTable;
 
-use crate::error::{LineIndex, line_col};
+use crate::error::line_col;
 use crate::scene::Scene;
 use crate::{SceneError, limits};
 use locate::{Ctx, FieldPath};
@@ -38,21 +38,17 @@ pub fn parse_scene(text: &str, file: &str) -> Result<Scene, SceneError> {
 /// As [`parse_scene`], resolving relative image paths against `base_dir`.
 pub fn parse_scene_in(text: &str, file: &str, base_dir: &Path) -> Result<Scene, SceneError> {
     let root = DeTable::parse(text).map_err(|e| toml_error(text, file, &e, None))?;
-    let ctx = Ctx {
-        file,
-        lines: LineIndex::new(text),
-        root: &root,
-        base_dir,
-        inputs: Default::default(),
-    };
+    let ctx = Ctx::new(file, text, base_dir);
     schema::check_kinds(root.get_ref()).map_err(|w| SceneError {
         file: file.to_owned(),
         position: Some(ctx.lines.line_col(w.offset)),
         field: w.path,
         reason: w.reason,
     })?;
-    // From the tree already parsed: lexing the text again took a quarter of the load.
-    let raw = FileScene::deserialize(toml::de::Deserializer::from(root.clone()))
+    // The tree goes into the model as it is read (a second tree, kept for the error
+    // messages, doubled the memory a large scene takes to load): errors parse the text
+    // again to find their fields.
+    let raw = FileScene::deserialize(toml::de::Deserializer::from(root))
         .map_err(|e| toml_error(text, file, &e, Some(&ctx)))?;
     validate(&ctx, raw)
 }
@@ -151,4 +147,31 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
         verify,
         inputs: ctx.inputs.take(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Objects' origins come from the spans serde hands the model; they must be where the
+    /// span tree puts each `object[i]`, however the array is written.
+    #[test]
+    fn origins_are_where_the_tree_puts_each_object() {
+        let text = "[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_deg = 40.0\n\
+                    \n[[object]]\nshape = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\n\
+                    \n  [[object]]   # indented\n  shape = \"sphere\"\n  radius = 2.0\n\
+                    center = [1.0, 0.0, 0.0]\n";
+        let inline = "object = [{ shape = \"sphere\", center = [0.0, 0.0, 0.0], radius = 1.0 },\n  \
+                      { shape = \"sphere\", center = [1.0, 0.0, 0.0], radius = 2.0 }]\n\
+                      [camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_deg = 40.0\n";
+        for text in [text, inline] {
+            let scene = parse_scene(text, "s.toml").unwrap();
+            let ctx = Ctx::new("s.toml", text, Path::new("."));
+            let objects = FieldPath::default().key("object");
+            for (i, o) in scene.objects.iter().enumerate() {
+                let want = ctx.origin(&objects.index(i));
+                assert_eq!(o.origin.as_ref(), Some(&want), "object {i} of\n{text}");
+            }
+        }
+    }
 }

@@ -74,7 +74,8 @@ pub(super) struct FileScene {
     #[serde(default)]
     pub material: BTreeMap<String, FileMaterial>,
     #[serde(default)]
-    pub object: Vec<FileObject>,
+    /// Each with where its table starts (its origin), since the span tree is not kept.
+    pub object: Vec<toml::Spanned<FileObject>>,
     #[serde(default)]
     pub verify: FileVerify,
 }

@@ -20,7 +20,7 @@ use crate::{SceneError, SurfaceMap, limits};
 pub(super) fn objects(
     ctx: &Ctx<'_>,
     root: &FieldPath,
-    list: &[FileObject],
+    list: &[toml::Spanned<FileObject>],
     settings: &RenderSettings,
     materials: &mut Vec<SceneMaterial>,
 ) -> Result<Vec<Object>, SceneError> {
@@ -32,7 +32,8 @@ pub(super) fn objects(
     )?;
     let mut objects = Vec::with_capacity(list.len());
     let mut by_name = MaterialsByName::new(materials);
-    for (i, o) in list.iter().enumerate() {
+    for (i, spanned) in list.iter().enumerate() {
+        let (o, at) = (spanned.get_ref(), spanned.span().start);
         let op = root.key("object").index(i);
         let material = by_name.index(ctx, &op, o, materials)?;
         let spec = shape_spec(ctx, &op, o)?;
@@ -51,7 +52,7 @@ pub(super) fn objects(
         let kind = spec.kind();
         let mut obj = Object::new(name, spec, transform, material, surface)
             .map_err(|e| ctx.err(&op, format!("invalid {kind}: {e}")))?;
-        obj.origin = Some(ctx.origin(&op));
+        obj.origin = Some(ctx.origin_at(at));
         objects.push(obj);
     }
 
