@@ -10,7 +10,9 @@
 //! or several jittered rays through every pixel) and the paper's visible-priority renderer
 //! (every surface split through its own `(u, v)` into sub-pixel pieces, nearest piece
 //! kept per pixel). [`render`] is the one entry point: it draws a scene with the renderer
-//! its settings name, reporting progress and stopping on request through a [`Control`].
+//! its settings name, reporting progress and stopping on request through a [`Control`],
+//! which can also ask for a [`Window`] of the image alone (its pixels bit for bit those
+//! of the whole image, so an image can be drawn in tiles on many machines).
 //!
 //! It reads the scene model of `texfrac-scene` and must not depend on the scene file
 //! format's internals, the exporters or the command line.
@@ -86,9 +88,99 @@ pub enum RenderError {
         /// The tile's error.
         reason: String,
     },
+    /// The [`Window`] asked for is empty or reaches outside the image.
+    #[error("window {window}: {reason}")]
+    Window {
+        /// The window asked for.
+        window: Window,
+        /// What is wrong with it, with the image's size where that matters.
+        reason: String,
+    },
     /// [`Cancel::cancel`] was called while rendering.
     #[error("interrupted")]
     Cancelled,
+}
+
+/// A rectangle of pixels of the image: columns `x .. x + width`, rows `y .. y + height`,
+/// row 0 at the top, in the whole image's pixel coordinates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Window {
+    /// The first column.
+    pub x: u32,
+    /// The first row.
+    pub y: u32,
+    /// Columns.
+    pub width: u32,
+    /// Rows.
+    pub height: u32,
+}
+
+impl Window {
+    /// The whole of a `width x height` image.
+    pub const fn whole(width: u32, height: u32) -> Self {
+        Window {
+            x: 0,
+            y: 0,
+            width,
+            height,
+        }
+    }
+
+    /// Pixels in the window.
+    pub fn pixels(&self) -> usize {
+        self.width as usize * self.height as usize
+    }
+
+    /// The index of image pixel `(x, y)` (which must lie in the window) in the window's
+    /// own row-major pixels.
+    pub(crate) fn index(&self, x: i64, y: i64) -> u32 {
+        ((y - i64::from(self.y)) * i64::from(self.width) + (x - i64::from(self.x))) as u32
+    }
+
+    /// The window's pixel at `index` of its row-major pixels, in image coordinates.
+    pub(crate) fn pixel(&self, index: usize) -> (u32, u32) {
+        let w = self.width as usize;
+        (self.x + (index % w) as u32, self.y + (index / w) as u32)
+    }
+
+    /// The window itself when it is a non-empty part of a `width x height` image, else
+    /// [`RenderError::Window`] saying what is wrong.
+    fn within(self, width: u32, height: u32) -> Result<Self, RenderError> {
+        let refuse = |reason: String| RenderError::Window {
+            window: self,
+            reason,
+        };
+        if self.width == 0 || self.height == 0 {
+            return Err(refuse("must hold at least one pixel".into()));
+        }
+        let ends = |start: u32, len: u32| u64::from(start) + u64::from(len);
+        if ends(self.x, self.width) > u64::from(width) {
+            return Err(refuse(format!(
+                "columns {} to {} reach past the image's width {width}",
+                self.x,
+                ends(self.x, self.width) - 1
+            )));
+        }
+        if ends(self.y, self.height) > u64::from(height) {
+            return Err(refuse(format!(
+                "rows {} to {} reach past the image's height {height}",
+                self.y,
+                ends(self.y, self.height) - 1
+            )));
+        }
+        Ok(self)
+    }
+}
+
+impl std::fmt::Display for Window {
+    /// `x = X, y = Y, W x H`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "x = {}, y = {}, {} x {}",
+            self.x, self.y, self.width, self.height
+        )
+    }
 }
 
 /// A flag that asks a running render to stop (set it from a signal handler or another
@@ -141,6 +233,7 @@ pub struct Control<'a> {
     cancel: &'a Cancel,
     linear_scan: bool,
     renderer: Option<Renderer>,
+    window: Option<Window>,
 }
 
 impl Default for Control<'_> {
@@ -157,6 +250,7 @@ impl<'a> Control<'a> {
             cancel: &NEVER,
             linear_scan: false,
             renderer: None,
+            window: None,
         }
     }
 
@@ -190,6 +284,26 @@ impl<'a> Control<'a> {
         }
     }
 
+    /// Draws only `window` of the image: the framebuffer is the window's size, and its
+    /// pixels are bit for bit those the same pixels have in the whole image (a pixel's
+    /// rays, jitter and pieces depend on its place in the whole image alone). A window
+    /// that is empty or reaches outside the image is refused with
+    /// [`RenderError::Window`].
+    pub fn window(self, window: Window) -> Self {
+        Control {
+            window: Some(window),
+            ..self
+        }
+    }
+
+    /// The pixels to draw of `settings`' image: the window asked for, checked, or the
+    /// whole image.
+    fn pixels(&self, settings: &texfrac_scene::RenderSettings) -> Result<Window, RenderError> {
+        let (w, h) = (settings.width, settings.height);
+        self.window
+            .map_or(Ok(Window::whole(w, h)), |win| win.within(w, h))
+    }
+
     fn report(&self, done: u64, total: u64, what: &str) {
         if let Some(p) = self.progress {
             p(Step { done, total, what });
@@ -214,7 +328,8 @@ impl<'a> Control<'a> {
 ///
 /// Both renderers give each pixel linear colour and the AOVs of the surface point it
 /// shows (depth, shading normal, `(u, v)`, object id + 1), and both are deterministic:
-/// the same scene gives the same bits on every run and any number of threads.
+/// the same scene gives the same bits on every run and any number of threads, and a
+/// [`Control::window`] of the image the same bits as those pixels of the whole.
 pub fn render(
     scene: &Scene,
     control: &Control<'_>,

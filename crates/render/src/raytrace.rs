@@ -32,23 +32,24 @@ fn mix(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// Renders `scene` at its settings by Whitted ray tracing.
+/// Renders `scene` at its settings by Whitted ray tracing: the whole image, or the
+/// [`Control::window`] asked for.
 ///
 /// Each pixel's AOVs (depth, normal, uv, id) come from the ray through its centre. With
 /// `spp = 1` that ray's radiance is the colour; otherwise the colour is the mean of `spp`
 /// stratified jittered samples, the jitter drawn from a PCG32 stream seeded by the
-/// scene's seed and the pixel index, so the image is bit-identical on every run and for
-/// any number of threads. Where some object's shape walks coherent rays together (a
-/// height field) and there are at least sixteen samples a pixel, they are traced sixteen
-/// at a time, their first hits and then their shadow rays found together, with the same
-/// bits as one by one (tested).
+/// scene's seed and the pixel's index in the whole image, so the image is bit-identical
+/// on every run, for any number of threads and in any window. Where some object's shape
+/// walks coherent rays together (a height field) and there are at least sixteen samples
+/// a pixel, they are traced sixteen at a time, their first hits and then their shadow
+/// rays found together, with the same bits as one by one (tested).
 /// Progress counts rows; cancelling is checked before each pixel.
 pub(crate) fn render(
     scene: &Scene,
     control: &Control<'_>,
 ) -> Result<(Framebuffer, RenderStats), RenderError> {
-    let s = scene.settings;
     let (camera, tracer) = prepare(scene)?;
+    let window = control.pixels(&scene.settings)?;
     let world = control.world(scene);
     let done = AtomicU64::new(0);
     let non_finite = AtomicU64::new(0);
@@ -56,11 +57,18 @@ pub(crate) fn render(
     // large image with background only to throw it away would delay the exit by seconds.
     // One row a job: rows differ in cost many times over (sky against a mirror), and
     // rayon otherwise hands each thread a few long runs of rows that cannot be shared.
-    let rows: Option<Vec<Vec<Pixel>>> = (0..s.height)
+    // Pixels keep their coordinates in the whole image (their rays and their jitter's
+    // seed come from them), so a window's pixels are the whole image's.
+    let (columns, rows) = (
+        window.x..window.x + window.width,
+        window.y..window.y + window.height,
+    );
+    let rows: Option<Vec<Vec<Pixel>>> = rows
         .into_par_iter()
         .with_max_len(1)
         .map(|y| {
-            let row = (0..s.width)
+            let row = columns
+                .clone()
                 .map(|x| {
                     (!control.cancelled())
                         .then(|| pixel(&world, &camera, &tracer, x, y, &non_finite))
@@ -68,17 +76,19 @@ pub(crate) fn render(
                 .collect::<Option<Vec<Pixel>>>()?;
             control.report(
                 done.fetch_add(1, Ordering::Relaxed) + 1,
-                u64::from(s.height),
+                u64::from(window.height),
                 "rows",
             );
             Some(row)
         })
         .collect();
     let rows = rows.ok_or(RenderError::Cancelled)?;
-    let fb = Framebuffer::from_pixels(s.width, s.height, rows.into_iter().flatten().collect());
-    let extra = if s.spp > 1 { u64::from(s.spp) } else { 0 };
+    let pixels = rows.into_iter().flatten().collect();
+    let fb = Framebuffer::from_pixels(window.width, window.height, pixels);
+    let spp = scene.settings.spp;
+    let extra = if spp > 1 { u64::from(spp) } else { 0 };
     let stats = RenderStats {
-        primary_rays: u64::from(s.width) * u64::from(s.height) * (1 + extra),
+        primary_rays: window.pixels() as u64 * (1 + extra),
         pieces: 0,
         non_finite: non_finite.into_inner(),
     };

@@ -13,7 +13,7 @@ use super::subdivide::{Walker, corner_uvs};
 
 impl Walker<'_> {
     /// Draws the task's rectangle of an affine part: a piece, and its fragment, for every
-    /// pixel whose centre's ray meets the part ([`PartPlane`]) within the task's domain
+    /// pixel of the window whose centre's ray meets the part ([`PartPlane`]) within the task's domain
     /// (half-open, closed at the part's far edges, so the tasks of a part share its
     /// pixels out exactly). Where the ray meets another part of the shape first, that
     /// part's pieces are nearer and hide this one there.
@@ -21,7 +21,7 @@ impl Walker<'_> {
         // Pixels whose centres are within a pixel of the bounds, for their rounding.
         let Some(((x0, x1), (y0, y1))) = self
             .screen_bounds()
-            .and_then(|bounds| pixel_range(bounds, 1.0, self.camera))
+            .and_then(|bounds| pixel_range(bounds, 1.0, &self.window))
         else {
             return;
         };
@@ -108,7 +108,7 @@ impl Walker<'_> {
             let d = hit.and_then(|hit| diff.at_hit(ray, &hit));
             d.map(|d| [d.duvdx, d.duvdy])
         });
-        let pixel = (y * i64::from(self.camera.width()) + x) as u32;
+        let pixel = self.window.index(x, y);
         self.out.push((pixel, depth), (self.index, uv), footprint);
     }
 }

@@ -19,7 +19,7 @@ use texfrac_geometry::{Camera, Part};
 use texfrac_scene::{PRIORITY_NEEDS_BOUNDS, PRIORITY_NO_TILE_SETS, Scene, ShapeSpec};
 use texfrac_shading::{Whitted, World};
 
-use crate::{Control, RenderError, RenderStats, SceneWorld, prepare};
+use crate::{Control, RenderError, RenderStats, SceneWorld, Window, prepare};
 use shade::Shader;
 use subdivide::Walker;
 
@@ -110,13 +110,17 @@ type Nearest = Vec<(f64, u32, u32)>;
 /// refraction rays): hidden pieces cost no shading, and the picture is the one shading
 /// every piece and painting nearest first would give. Pixels covered by nothing show the
 /// background. The AOVs are the shaded point's. The result is deterministic: pieces are
-/// merged in a fixed order. Progress counts tasks of surface work; cancelling is checked
-/// before each task and each pixel's shading.
+/// merged in a fixed order. A [`Control::window`] keeps the fragments of its pixels alone
+/// and shades those; the pieces it walks are the whole image's, less the mesh faces' that
+/// come near none of its pixels ([`Walker`]'s culls), so its pixels keep their bits.
+/// Progress counts tasks of surface work; cancelling is checked before each task and
+/// each pixel's shading.
 pub(crate) fn render(
     scene: &Scene,
     control: &Control<'_>,
 ) -> Result<(Framebuffer, RenderStats), RenderError> {
     let (camera, tracer) = prepare(scene)?;
+    let window = control.pixels(&scene.settings)?;
     if let Some(o) = scene.objects.iter().find(|o| !o.spec.is_bounded()) {
         return Err(RenderError::Unsupported {
             object: o.name.clone(),
@@ -135,14 +139,15 @@ pub(crate) fn render(
     }
     let world = control.world(scene);
     let tasks = tasks(scene);
-    let (pieces, made) = subdivide(scene, &camera, &tasks, world.footprints(), control);
+    let drawn = (&camera, window);
+    let (pieces, made) = subdivide(scene, drawn, &tasks, world.footprints(), control);
     if control.cancelled() {
         return Err(RenderError::Cancelled);
     }
-    let nearest = resolve(scene, &pieces);
+    let nearest = resolve(&window, &pieces);
     let non_finite = AtomicU64::new(0);
     let fb = shade_pixels(
-        (&world, &camera, &tracer),
+        (&world, drawn, &tracer),
         (&tasks, &pieces, &nearest),
         control,
         &non_finite,
@@ -159,11 +164,11 @@ pub(crate) fn render(
 }
 
 /// Phase 1: every task subdivided into pieces (in batches of consecutive tasks, in
-/// parallel), with their footprints when `footprints`; returns each batch's pieces and
-/// fragments, and how many pieces were drawn.
+/// parallel) as `camera` sees them, with their footprints when `footprints`; returns each
+/// batch's pieces and the fragments of `window`'s pixels, and how many pieces were drawn.
 fn subdivide(
     scene: &Scene,
-    camera: &Camera,
+    (camera, window): (&Camera, Window),
     tasks: &[Task],
     footprints: bool,
     control: &Control<'_>,
@@ -190,6 +195,7 @@ fn subdivide(
                 let obj = &scene.objects[task.object as usize];
                 let mut walker = Walker {
                     camera,
+                    window,
                     shape: obj.shape(),
                     task,
                     index: (b * batch + k) as u32,
@@ -209,11 +215,10 @@ fn subdivide(
     (pieces, emitted.into_inner())
 }
 
-/// Phase 2, visibility: each pixel keeps the nearest fragment (the first of equally near
-/// ones, in task order).
-fn resolve(scene: &Scene, pieces: &[Pieces]) -> Nearest {
-    let n = scene.settings.width as usize * scene.settings.height as usize;
-    let mut nearest = vec![(f64::INFINITY, u32::MAX, u32::MAX); n];
+/// Phase 2, visibility: each pixel of `window` keeps the nearest fragment (the first of
+/// equally near ones, in task order).
+fn resolve(window: &Window, pieces: &[Pieces]) -> Nearest {
+    let mut nearest = vec![(f64::INFINITY, u32::MAX, u32::MAX); window.pixels()];
     for (b, p) in pieces.iter().enumerate() {
         for (piece, f) in p.fragments.iter().enumerate() {
             let e = &mut nearest[f.index as usize];
@@ -226,9 +231,9 @@ fn resolve(scene: &Scene, pieces: &[Pieces]) -> Nearest {
 }
 
 /// Phase 3: each pixel's kept piece shaded there (a piece is one pixel's, so each is
-/// shaded once), or the background, in parallel.
+/// shaded once), or the background, in parallel: `window`'s pixels, in its framebuffer.
 fn shade_pixels(
-    (world, camera, tracer): (&SceneWorld<'_>, &Camera, &Whitted),
+    (world, (camera, window), tracer): (&SceneWorld<'_>, (&Camera, Window), &Whitted),
     (tasks, pieces, nearest): (&[Task], &[Pieces], &Nearest),
     control: &Control<'_>,
     non_finite: &AtomicU64,
@@ -259,8 +264,6 @@ fn shade_pixels(
         }
         p
     };
-    let s = scene.settings;
-    let width = s.width as usize;
     let pixels: Vec<Pixel> = nearest
         .par_iter()
         .with_max_len(PIXEL_JOB)
@@ -270,7 +273,7 @@ fn shade_pixels(
                 .then(|| shade(b, piece))
                 .flatten();
             kept.unwrap_or_else(|| {
-                let (x, y) = ((i % width) as u32, (i / width) as u32);
+                let (x, y) = window.pixel(i);
                 Pixel {
                     color: world
                         .background(camera.primary_ray(x, y).dir)
@@ -281,7 +284,7 @@ fn shade_pixels(
             })
         })
         .collect();
-    Framebuffer::from_pixels(s.width, s.height, pixels)
+    Framebuffer::from_pixels(window.width, window.height, pixels)
 }
 
 /// The work units: every part of every object, square domains cut 4 x 4 so the two

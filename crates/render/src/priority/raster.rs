@@ -1,7 +1,8 @@
 //! Rasterising a piece's projected polygon: which pixel centres it covers.
 
 use glam::DVec2;
-use texfrac_geometry::Camera;
+
+use crate::Window;
 
 /// The bounds `(min, max)` of the points `px`.
 pub(super) fn bounds(px: &[DVec2]) -> (DVec2, DVec2) {
@@ -9,17 +10,17 @@ pub(super) fn bounds(px: &[DVec2]) -> (DVec2, DVec2) {
         .fold((px[0], px[0]), |(a, b), &p| (a.min(p), b.max(p)))
 }
 
-/// Calls `f(x, y)` for the pixels of the image whose centres lie inside the polygon `px`
+/// Calls `f(x, y)` for the pixels of `window` whose centres lie inside the polygon `px`
 /// (with bounds `(min, max)`) or within `tol` of it, row by row, until `f` returns `true`;
 /// returns whether it did.
 pub(super) fn find_covered(
     px: &[DVec2],
     (min, max): (DVec2, DVec2),
     tol: f64,
-    camera: &Camera,
+    window: &Window,
     mut f: impl FnMut(i64, i64) -> bool,
 ) -> bool {
-    let Some(((x0, x1), (y0, y1))) = pixel_range((min, max), tol, camera) else {
+    let Some(((x0, x1), (y0, y1))) = pixel_range((min, max), tol, window) else {
         return false;
     };
     let edges = Edges::new(px);
@@ -33,25 +34,30 @@ pub(super) fn find_covered(
     false
 }
 
-/// The pixels of the image whose centres lie within `tol` of the bounds `(min, max)`: the
-/// columns `x0..=x1` and rows `y0..=y1`, or `None` when there are none.
+/// The pixels of `window` (in image coordinates) whose centres lie within `tol` of the
+/// bounds `(min, max)`: the columns `x0..=x1` and rows `y0..=y1`, or `None` when there
+/// are none.
 pub(super) fn pixel_range(
     (min, max): (DVec2, DVec2),
     tol: f64,
-    camera: &Camera,
+    window: &Window,
 ) -> Option<((i64, i64), (i64, i64))> {
-    let (w, h) = (i64::from(camera.width()), i64::from(camera.height()));
-    let x0 = ceil_i(min.x - 0.5 - tol).max(0);
-    let x1 = floor_i(max.x - 0.5 + tol).min(w - 1);
-    let y0 = ceil_i(min.y - 0.5 - tol).max(0);
-    let y1 = floor_i(max.y - 0.5 + tol).min(h - 1);
+    let (left, top) = (i64::from(window.x), i64::from(window.y));
+    let (right, bottom) = (
+        left + i64::from(window.width) - 1,
+        top + i64::from(window.height) - 1,
+    );
+    let x0 = ceil_i(min.x - 0.5 - tol).max(left);
+    let x1 = floor_i(max.x - 0.5 + tol).min(right);
+    let y0 = ceil_i(min.y - 0.5 - tol).max(top);
+    let y1 = floor_i(max.y - 0.5 + tol).min(bottom);
     (x0 <= x1 && y0 <= y1).then_some(((x0, x1), (y0, y1)))
 }
 
-/// Whether some pixel centre lies inside the polygon `px` (with bounds `bounds`) or within
-/// `tol` of it.
-pub(super) fn covers_any(px: &[DVec2], bounds: (DVec2, DVec2), tol: f64, camera: &Camera) -> bool {
-    find_covered(px, bounds, tol, camera, |_, _| true)
+/// Whether the centre of some pixel of `window` lies inside the polygon `px` (with bounds
+/// `bounds`) or within `tol` of it.
+pub(super) fn covers_any(px: &[DVec2], bounds: (DVec2, DVec2), tol: f64, window: &Window) -> bool {
+    find_covered(px, bounds, tol, window, |_, _| true)
 }
 
 /// `v.ceil() as i64` without a library call (x86-64's baseline has no rounding

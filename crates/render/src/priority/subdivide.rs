@@ -12,6 +12,7 @@ use texfrac_geometry::{Camera, Shape};
 
 use super::raster::{bounds, convex, corner_weights, covers_any, find_covered};
 use super::{Pieces, Task};
+use crate::Window;
 
 /// Deepest subdivision of a part's domain (each level halves one side or both).
 const MAX_LEVEL: u32 = 30;
@@ -41,6 +42,9 @@ const CULL_MARGIN: f64 = 0.02;
 
 pub(super) struct Walker<'a> {
     pub(super) camera: &'a Camera,
+    /// The pixels drawn: the whole image, or the window asked for. Fragments are indexed
+    /// by their pixel's place in it.
+    pub(super) window: Window,
     pub(super) shape: &'a dyn Shape,
     pub(super) task: &'a Task,
     /// The task's index in the list of tasks.
@@ -94,6 +98,22 @@ pub(super) fn corner_uvs(lo: DVec2, size: DVec2, tri: bool) -> [DVec2; 4] {
 impl Walker<'_> {
     fn point(&self, uv: DVec2) -> Option<DVec3> {
         self.shape.point(self.task.part, uv)
+    }
+
+    /// The pixels whose centres decide whether a small piece is dropped with its
+    /// descendants ([`CULL_PIXELS`]). On a mesh face they are the window's: a face is flat,
+    /// so its descendants lie inside it (to rounding, far under the cull's margin), and a
+    /// piece near no pixel centre of the window draws nothing there. A curved piece's
+    /// descendants lie inside it only within about twice its bulge, which is what the
+    /// whole image's cull allows for, but not provably; there the whole image decides, so
+    /// a window walks exactly the pieces the whole image walks and its pixels keep their
+    /// bits by construction (tested against the whole image on every figure).
+    fn cull_window(&self) -> Window {
+        if self.task.part.is_triangle() {
+            self.window
+        } else {
+            Window::whole(self.camera.width(), self.camera.height())
+        }
     }
 
     fn corner(&self, uv: DVec2) -> Corner {
@@ -153,7 +173,7 @@ impl Walker<'_> {
         if let (true, Some((px, (min, max)))) = (parent_bulge <= BULGE_PIXELS, front) {
             let tol = BULGE_PIXELS + 2.0 * parent_bulge + CULL_MARGIN;
             if (max - min).max_element() <= CULL_PIXELS
-                && !covers_any(&px[..n], (min, max), tol, self.camera)
+                && !covers_any(&px[..n], (min, max), tol, &self.cull_window())
             {
                 return;
             }
@@ -205,7 +225,7 @@ impl Walker<'_> {
             let tol = BULGE_PIXELS + 2.0 * bulge + CULL_MARGIN;
             if extent <= CULL_PIXELS
                 && bulge <= BULGE_PIXELS
-                && !covers_any(px, (min, max), tol, self.camera)
+                && !covers_any(px, (min, max), tol, &self.cull_window())
             {
                 return;
             }
@@ -323,8 +343,8 @@ impl Walker<'_> {
     ) {
         let steps = self.footprints.then(|| footprint(px, size));
         let (camera, out, index) = (self.camera, &mut *self.out, self.index);
+        let window = self.window;
         let (eye, forward) = (camera.eye(), camera.forward());
-        let w = i64::from(camera.width());
         let mut view_depths = [0.0; 4];
         for (d, p) in view_depths.iter_mut().zip(points) {
             *d = (*p - eye).dot(forward);
@@ -335,14 +355,14 @@ impl Walker<'_> {
         } else {
             BULGE_PIXELS
         };
-        find_covered(px, px_bounds, tol, camera, |x, y| {
+        find_covered(px, px_bounds, tol, &window, |x, y| {
             let pixel = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
             let (uv, p) = corner_weights(px, &view_depths[..px.len()], pixel).map_or(centre, |m| {
                 let uv = uvs.iter().zip(m).map(|(&q, m)| m * q).sum::<DVec2>();
                 (uv, points.iter().zip(m).map(|(&q, m)| m * q).sum::<DVec3>())
             });
             made += 1;
-            out.push(((y * w + x) as u32, (p - eye).length()), (index, uv), steps);
+            out.push((window.index(x, y), (p - eye).length()), (index, uv), steps);
             false
         });
         self.pieces += made;

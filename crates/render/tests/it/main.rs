@@ -4,3 +4,4 @@
 //! by its name and public API, as a user's code does.
 
 mod renderers;
+mod windows;
