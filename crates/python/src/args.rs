@@ -301,3 +301,45 @@ pub fn mask(value: &Bound<'_, PyAny>, field: &str) -> PyResult<(Vec<bool>, (usiz
         None => Ok((view.iter().map(|&v| v == 1.0).collect(), view.dim())),
     }
 }
+
+/// Argument `field` as a bool: `True` or `False` (or a numpy bool), not a number or a
+/// string that Python would call truthy.
+pub fn flag(value: &Bound<'_, PyAny>, field: &str) -> PyResult<bool> {
+    let numpy_bool = value
+        .get_type()
+        .name()
+        .is_ok_and(|n| n.to_str().is_ok_and(|n| n == "bool"));
+    if value.is_instance_of::<PyBool>() || numpy_bool {
+        return value.is_truthy();
+    }
+    Err(errors::parameter(
+        field,
+        &format!("must be True or False, got {}", typed(value)),
+    ))
+}
+
+/// Argument `field` as exactly `N` integers of at least `min` (a tuple or list), naming
+/// what they are (`names`, as `(x, y, width, height)`) when refused.
+pub fn integers_exactly<T: Integer, const N: usize>(
+    value: &Bound<'_, PyAny>,
+    field: &str,
+    min: T,
+    names: &str,
+) -> PyResult<[T; N]> {
+    let values = integers_at_least(value, field, min)?;
+    let count = values.len();
+    values.try_into().map_err(|_| {
+        errors::parameter(
+            field,
+            &format!(
+                "must be {N} integers {names}, got {count}: {}",
+                shown(value)
+            ),
+        )
+    })
+}
+
+/// An optional flag: None is False.
+pub fn optional_flag(value: Option<&Bound<'_, PyAny>>, field: &str) -> PyResult<bool> {
+    value.map_or(Ok(false), |v| flag(v, field))
+}

@@ -60,3 +60,9 @@ pub fn scene(e: &SceneError) -> PyErr {
 pub fn render(message: String) -> PyErr {
     raise("RenderError", message, |_| Ok(()))
 }
+
+/// A verification that could not run (a peer missing or failing, a report folder that
+/// cannot be written): `VerifyError` with the command line's message.
+pub fn verify(message: String) -> PyErr {
+    raise("VerifyError", message, |_| Ok(()))
+}

@@ -25,10 +25,12 @@ mod detached;
 mod errors;
 mod fractal;
 mod render;
+mod verify;
 
 use pyo3::prelude::*;
 
-/// The extension module: the generators, the estimators, the renderer and the error
+/// The extension module: the generators, the estimators, the renderer, the
+/// cross-validation and the error
 /// classes' bridge (the classes themselves are `texfrac._errors`, so they pickle and
 /// subclass like any Python exception).
 #[pymodule]
@@ -40,5 +42,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     fractal::register(m)?;
     render::register(m)?;
+    verify::register(m)?;
     Ok(())
 }

@@ -9,7 +9,7 @@ use numpy::{Element, IntoPyArray};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use texfrac_framebuffer::{Framebuffer, Pixel};
-use texfrac_render::{Control, RenderError, Step};
+use texfrac_render::{Control, RenderError, Step, Window};
 use texfrac_scene::{Renderer, Scene};
 
 use crate::args::{self, Arg};
@@ -18,6 +18,7 @@ use crate::{detached, errors};
 /// Adds the functions of this module to `m`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render, m)?)?;
+    m.add_function(wrap_pyfunction!(settings, m)?)?;
     Ok(())
 }
 
@@ -62,14 +63,17 @@ fn renderer(name: &str) -> PyResult<Renderer> {
 /// text of one (any str with a line break; relative paths in it resolve against the
 /// working directory, and errors name it "<string>"). width, height, spp and renderer
 /// ("raytrace" or "priority") override the scene's [render] table; None keeps it.
-/// progress, if given, is called as progress(done, total) from the calling thread while
-/// the render runs. Returns (color, aovs): color is a (height, width, 3) float32 array of
-/// linear RGB, row 0 at the top; aovs holds "depth" (height, width) float32 (0 on a
-/// miss), "normal" (height, width, 3) float32, "uv" (height, width, 2) float32 and "id"
-/// (height, width) uint32 (object index + 1, 0 for the background): the channels of
+/// window = (x, y, width, height), if given, renders only those columns x .. x + width
+/// and rows y .. y + height of the image: the arrays are the window's size, and bit for
+/// bit those pixels of the whole image. progress, if given, is called as
+/// progress(done, total) from the calling thread while the render runs. Returns
+/// (color, aovs): color is a (height, width, 3) float32 array of linear RGB, row 0 at
+/// the top; aovs holds "depth" (height, width) float32 (0 on a miss), "normal"
+/// (height, width, 3) float32, "uv" (height, width, 2) float32 and "id" (height, width)
+/// uint32 (object index + 1, 0 for the background): the channels of
 /// `texfrac render --exr`, bit for bit.
 #[pyfunction]
-#[pyo3(signature = (scene, width=None, height=None, spp=None, renderer=None, *, progress=None, threads=None))]
+#[pyo3(signature = (scene, width=None, height=None, spp=None, renderer=None, *, window=None, progress=None, threads=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn render<'py>(
     py: Python<'py>,
@@ -78,25 +82,81 @@ fn render<'py>(
     height: Option<Arg<'_, 'py>>,
     spp: Option<Arg<'_, 'py>>,
     renderer: Option<Arg<'_, 'py>>,
+    window: Option<Arg<'_, 'py>>,
     progress: Option<Bound<'py, PyAny>>,
     threads: Option<Arg<'_, 'py>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    let window = window.map(self::window).transpose()?;
+    let progress = Relay::new(progress)?;
+    let threads = args::optional_at_least(threads, "threads", 1)?;
+    let scene = settled(scene, (width, height, spp), renderer)?;
+    let steps = progress.steps();
+    let fb = detached::run(
+        py,
+        threads,
+        move |cancel| {
+            let record = |s: Step<'_>| steps.record(s);
+            let mut control = Control::new().progress(&record).cancel(cancel);
+            if let Some(w) = window {
+                control = control.window(w);
+            }
+            texfrac_render::render(&scene, &control).map(|(fb, _)| fb)
+        },
+        progress.ticker(),
+    )?
+    .map_err(|e| match e {
+        RenderError::Cancelled => errors::render("interrupted".into()),
+        RenderError::Window { window, reason } => {
+            errors::parameter("window", &format!("{window}: {reason}"))
+        }
+        e => errors::render(e.to_string()),
+    })?;
+    arrays(py, &fb)
+}
+
+/// The scene's render settings after the same overrides as `render`: a dict of its
+/// "width", "height", "spp" and "renderer". texfrac.dask asks for them to lay out its
+/// tiles (and to raise a bad scene's error before building any task).
+#[pyfunction]
+#[pyo3(name = "_settings", signature = (scene, width=None, height=None, spp=None, renderer=None))]
+fn settings<'py>(
+    py: Python<'py>,
+    scene: Arg<'_, 'py>,
+    width: Option<Arg<'_, 'py>>,
+    height: Option<Arg<'_, 'py>>,
+    spp: Option<Arg<'_, 'py>>,
+    renderer: Option<Arg<'_, 'py>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = settled(scene, (width, height, spp), renderer)?.settings;
+    let out = PyDict::new(py);
+    out.set_item("width", s.width)?;
+    out.set_item("height", s.height)?;
+    out.set_item("spp", s.spp)?;
+    let name = match s.renderer {
+        Renderer::Raytrace => "raytrace",
+        Renderer::Priority => "priority",
+    };
+    out.set_item("renderer", name)?;
+    Ok(out)
+}
+
+/// The scene of argument `scene` with the size, samples and renderer overrides applied,
+/// each checked with the error the command line gives.
+fn settled(
+    scene: Arg<'_, '_>,
+    (width, height, spp): (
+        Option<Arg<'_, '_>>,
+        Option<Arg<'_, '_>>,
+        Option<Arg<'_, '_>>,
+    ),
+    renderer: Option<Arg<'_, '_>>,
+) -> PyResult<Scene> {
     let width = args::optional_at_least(width, "width", 1)?;
     let height = args::optional_at_least(height, "height", 1)?;
     let spp = args::optional_at_least(spp, "spp", 1)?;
     let renderer = args::optional_text(renderer, "renderer")?
         .map(|r| self::renderer(&r))
         .transpose()?;
-    if let Some(p) = progress.as_ref().filter(|p| !p.is_callable()) {
-        return Err(errors::parameter(
-            "progress",
-            &format!(
-                "must be a function called as progress(done, total), got {}",
-                args::shown(p)
-            ),
-        ));
-    }
-    let threads = args::optional_at_least(threads, "threads", 1)?;
     let mut scene = load(scene)?;
     scene
         .override_settings(width, height, spp)
@@ -104,41 +164,88 @@ fn render<'py>(
     if let Some(r) = renderer {
         scene.settings.renderer = r;
     }
-    let steps = Arc::new((AtomicU64::new(0), AtomicU64::new(0)));
-    let seen = Arc::clone(&steps);
-    let mut last = (0, 0);
-    let report = |_: Python<'_>| -> PyResult<()> {
-        let Some(callback) = &progress else {
-            return Ok(());
-        };
-        let now = (
-            seen.0.load(Ordering::Relaxed),
-            seen.1.load(Ordering::Relaxed),
-        );
-        if now != last && now.1 > 0 {
-            last = now;
-            callback.call1(now)?;
+    Ok(scene)
+}
+
+/// Argument `window`: four integers (x, y, width, height) of at least 0. Whether they lie
+/// in the image is the renderer's check, which knows the image's size.
+fn window(value: Arg<'_, '_>) -> PyResult<Window> {
+    let [x, y, width, height] =
+        args::integers_exactly::<u32, 4>(value, "window", 0, "(x, y, width, height)")?;
+    Ok(Window {
+        x,
+        y,
+        width,
+        height,
+    })
+}
+
+/// How far long work has come, handed from its worker thread to the calling thread:
+/// steps done and in all.
+#[derive(Default)]
+pub struct Steps(AtomicU64, AtomicU64);
+
+impl Steps {
+    /// Keeps the work's latest step.
+    pub fn record(&self, s: Step<'_>) {
+        self.1.store(s.total, Ordering::Relaxed);
+        self.0.store(s.done, Ordering::Relaxed);
+    }
+
+    fn now(&self) -> (u64, u64) {
+        (
+            self.0.load(Ordering::Relaxed),
+            self.1.load(Ordering::Relaxed),
+        )
+    }
+}
+
+/// A `progress` argument and the steps it is told of: the work records its steps from
+/// its thread, and the calling thread calls `progress(done, total)` when they change.
+pub struct Relay<'py> {
+    callback: Option<Bound<'py, PyAny>>,
+    steps: Arc<Steps>,
+}
+
+impl<'py> Relay<'py> {
+    /// Checks argument `progress` (None or a function).
+    pub fn new(progress: Option<Bound<'py, PyAny>>) -> PyResult<Self> {
+        if let Some(p) = progress.as_ref().filter(|p| !p.is_callable()) {
+            return Err(errors::parameter(
+                "progress",
+                &format!(
+                    "must be a function called as progress(done, total), got {}",
+                    args::shown(p)
+                ),
+            ));
         }
-        Ok(())
-    };
-    let fb = detached::run(
-        py,
-        threads,
-        move |cancel| {
-            let record = |s: Step<'_>| {
-                steps.1.store(s.total, Ordering::Relaxed);
-                steps.0.store(s.done, Ordering::Relaxed);
+        Ok(Relay {
+            callback: progress,
+            steps: Arc::default(),
+        })
+    }
+
+    /// Where the work records its steps.
+    pub fn steps(&self) -> Arc<Steps> {
+        Arc::clone(&self.steps)
+    }
+
+    /// The `tick` of [`detached::run`]: calls `progress` with the latest step when it
+    /// changed since the last call.
+    pub fn ticker(self) -> impl FnMut(Python<'_>) -> PyResult<()> + 'py {
+        let mut last = (0, 0);
+        move |_| {
+            let Some(callback) = &self.callback else {
+                return Ok(());
             };
-            let control = Control::new().progress(&record).cancel(cancel);
-            texfrac_render::render(&scene, &control).map(|(fb, _)| fb)
-        },
-        report,
-    )?
-    .map_err(|e| match e {
-        RenderError::Cancelled => errors::render("interrupted".into()),
-        e => errors::render(e.to_string()),
-    })?;
-    arrays(py, &fb)
+            let now = self.steps.now();
+            if now != last && now.1 > 0 {
+                last = now;
+                callback.call1(now)?;
+            }
+            Ok(())
+        }
+    }
 }
 
 /// `values`, one a pixel and channel in row-major order, as an `(h, w)` array (one

@@ -65,3 +65,17 @@ def test_the_package_pages_dask_example_prints_what_it_says(tmp_path):
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == said
     assert (tmp_path / "terrain-L12.zarr").is_dir()
+
+
+def test_the_package_pages_render_and_verify_example_prints_what_it_says(tmp_path):
+    readme = PACKAGE_PAGE.read_text()
+    section = readme[readme.index("## Rendering and verifying on Dask") :]
+    code = python_blocks(section)[0]
+    said = re.search(r"```\n\nprints `(.*?)`, `(.*?)` and `(.*?)`", section).groups()
+    # The report folder goes to the test's own folder, not the checkout's target/.
+    script = tmp_path / "example.py"
+    script.write_text(code.replace('"target/dask-verify"', repr(str(tmp_path / "report"))))
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, cwd=REPO)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == list(said)
+    assert (tmp_path / "report" / "000-bumps" / "report.json").is_file()

@@ -79,7 +79,29 @@ FUNCTIONS = {
         dict(scene=BUMPS, width=8, height=8, spp=1),
         dict(scene=[123, None, 1.5, ["a.toml"]], width=OPTIONAL_COUNT + [16385],
              height=OPTIONAL_COUNT + [16385], spp=OPTIONAL_COUNT + [4097],
-             renderer=CHOICE, progress=[3, "print"], threads=OPTIONAL_COUNT),
+             renderer=CHOICE, progress=[3, "print"], threads=OPTIONAL_COUNT,
+             window=[(0, 0, 0, 8), (8, 0, 1, 1), (0, 7, 1, 2), (0, 0, 4), "0008",
+                     (0.5, 0, 4, 4), (-1, 0, 4, 4), True]),
+    ),
+    texfrac.verify: (
+        dict(scene=BUMPS, povray=True, out_dir="never-written-report"),
+        dict(scene=[123, 1.5, ["a.toml"], "[camera]\neye = [0, 0, 1]\n"],
+             figure=[3, "no such"], povray=[1, "yes", 2.5], mitsuba=[1, "yes"],
+             size=[8, 4096, 2.5, "64", True], strict=[1, "no"], python=[3, 1.5],
+             mitsuba_spp=[0, -1, 2.5, "1", True], progress=[3, "print"], out_dir=[3, None]),
+    ),
+    texfrac.dask.render: (
+        dict(scene=BUMPS, chunks=8, width=16, height=16),
+        dict(scene=[123, None, 1.5], chunks=[0, -1, 2.5, "8", True, None, (8,), (8, 0)],
+             width=OPTIONAL_COUNT + [16385], height=OPTIONAL_COUNT + [16385],
+             spp=OPTIONAL_COUNT, renderer=CHOICE, aovs=[1, "yes", None],
+             threads_per_chunk=[-1, 0, 2.5, "1", True]),
+    ),
+    texfrac.dask.verify: (
+        dict(scenes=[BUMPS], povray=True, out_dir="never-written-report"),
+        dict(scenes=["a.toml", [123], 5, []], figures=[[3], "quadrics"], povray=[1, "yes"],
+             mitsuba=[1], size=[8, 4096, 2.5, "64", True], strict=[1], python=[3],
+             mitsuba_spp=[0, 2.5, "1", True], raise_errors=[1, "no"], out_dir=[3, None]),
     ),
     texfrac.dask.terrain_array: (
         dict(h=0.8, levels=4, chunk=8),
@@ -125,7 +147,8 @@ CASES = [
 def test_the_table_covers_every_argument_of_every_public_function():
     public = [getattr(texfrac, n) for n in texfrac.__all__ if inspect.isroutine(getattr(texfrac, n))]
     public += [texfrac.dask.terrain_array, texfrac.dask.write_terrain,
-               texfrac.dask.store_bytes, texfrac.dask.chunk_count]
+               texfrac.dask.store_bytes, texfrac.dask.chunk_count,
+               texfrac.dask.render, texfrac.dask.verify]
     assert set(public) == set(FUNCTIONS)
     for fn, (good, bad) in FUNCTIONS.items():
         args = set(inspect.signature(fn).parameters) - {"store", "overwrite", "zarr_options"}
@@ -152,6 +175,7 @@ def test_a_bad_argument_raises_a_parameter_error_naming_it(fn, kwargs, field, tm
     if isinstance(given, (int, float, str, complex)) or given is None:
         assert any(s in message for s in spellings(given)), message
     assert not (tmp_path / "never-written.zarr").exists()
+    assert not (tmp_path / "never-written-report").exists()
 
 
 @pytest.mark.parametrize("ratios", RATIOS + [[], [1.0], [0.5, -0.5]], ids=repr)
@@ -213,7 +237,7 @@ def test_the_signatures_shown_by_help_match_the_stubs():
     for node in stubs.body:
         if not isinstance(node, ast.FunctionDef):
             continue
-        shown = inspect.signature(getattr(texfrac, node.name))
+        shown = inspect.signature(getattr(texfrac._native, node.name))
         a = node.args
         stub = [(p.arg, inspect.Parameter.POSITIONAL_OR_KEYWORD) for p in a.args]
         stub += [(p.arg, inspect.Parameter.KEYWORD_ONLY) for p in a.kwonlyargs]

@@ -17,11 +17,13 @@ Traceback (most recent call last):
     ...
 texfrac.ParameterError: h: h (Hurst exponent) must lie strictly between 0 and 1, got 1.5
 
-``texfrac.dask`` (with ``pip install 'texfrac[dask]'``) builds terrains of any level as
-chunked dask arrays and writes them to Zarr stores.
+``texfrac.verify`` holds a scene's render against POV-Ray's and Mitsuba's, as
+``texfrac verify`` does. ``texfrac.dask`` (with ``pip install 'texfrac[dask]'``) builds
+terrains of any level as chunked dask arrays and writes them to Zarr stores, renders
+images as dask arrays of tiles, and verifies many scenes as tasks.
 """
 
-from ._errors import ParameterError, RenderError, SceneError, TexfracError
+from ._errors import ParameterError, RenderError, SceneError, TexfracError, VerifyError
 from ._native import (
     __version__,
     box_counting,
@@ -33,6 +35,7 @@ from ._native import (
     terrain,
     terrain_mesh,
     terrain_tile,
+    verify,
 )
 
 __all__ = [
@@ -46,8 +49,10 @@ __all__ = [
     "terrain",
     "terrain_mesh",
     "terrain_tile",
+    "verify",
     "ParameterError",
     "RenderError",
     "SceneError",
     "TexfracError",
+    "VerifyError",
 ]

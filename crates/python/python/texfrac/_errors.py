@@ -75,5 +75,10 @@ class RenderError(TexfracError, RuntimeError):
     renderer cannot draw."""
 
 
-for _cls in (TexfracError, ParameterError, SceneError, RenderError):
+class VerifyError(TexfracError, RuntimeError):
+    """A verification that could not run: POV-Ray or Mitsuba missing, of the wrong
+    version or failing, a report folder that cannot be written."""
+
+
+for _cls in (TexfracError, ParameterError, SceneError, RenderError, VerifyError):
     _cls.__module__ = "texfrac"

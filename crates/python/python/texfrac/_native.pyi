@@ -7,7 +7,7 @@ numbers named. Anything else raises texfrac.ParameterError (a ValueError) whose
 """
 
 import os
-from typing import Callable, Literal
+from typing import Any, Callable, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -99,7 +99,33 @@ def render(
     spp: int | None = None,
     renderer: Literal["raytrace", "priority"] | None = None,
     *,
+    window: tuple[int, int, int, int] | None = None,
     progress: Callable[[int, int], object] | None = None,
     threads: int | None = None,
 ) -> tuple[npt.NDArray[np.float32], dict[str, npt.NDArray[np.float32] | npt.NDArray[np.uint32]]]:
-    """(color (H, W, 3), {"depth", "normal", "uv", "id"}) of a scene file or its text."""
+    """(color (H, W, 3), {"depth", "normal", "uv", "id"}) of a scene file or its text;
+    with window = (x, y, width, height), of those pixels of the image alone."""
+
+def _settings(
+    scene: str | os.PathLike[str],
+    width: int | None = None,
+    height: int | None = None,
+    spp: int | None = None,
+    renderer: Literal["raytrace", "priority"] | None = None,
+) -> dict[str, int | str]:
+    """{"width", "height", "spp", "renderer"} of the scene after these overrides."""
+
+def verify(
+    scene: str | os.PathLike[str] | None = None,
+    *,
+    out_dir: str | os.PathLike[str],
+    figure: str | None = None,
+    povray: bool = False,
+    mitsuba: bool = False,
+    size: int | None = None,
+    strict: bool = False,
+    python: str | os.PathLike[str] | None = None,
+    mitsuba_spp: int = 1,
+    progress: Callable[[int, int], object] | None = None,
+) -> dict[str, Any]:
+    """The report of `texfrac verify` of a scene file or a figure (report.json's data)."""

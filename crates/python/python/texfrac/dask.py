@@ -1,10 +1,13 @@
-"""Terrains as chunked dask arrays whose chunks are tiles, and written to Zarr stores.
+"""Terrains, images and verifications on Dask: terrains as chunked dask arrays whose
+chunks are tiles (and written to Zarr stores), images as dask arrays whose chunks are
+windows of the image, and many scenes' verifications as tasks gathered into one report.
 
 A terrain's tiles are independent by construction (each is computed from its own
-ancestry, bit for bit what the same vertices are in any other tile), so a terrain of any
-level maps onto a dask array chunk for chunk, and any Dask scheduler computes it: the
-threaded one, a ``distributed.LocalCluster`` of worker processes, or a cluster of many
-machines. Needs ``pip install 'texfrac[dask]'`` (dask, distributed, zarr).
+ancestry, bit for bit what the same vertices are in any other tile), and so are an
+image's windows (a pixel's rays and jitter depend on its place in the whole image
+alone), so both map onto dask arrays chunk for chunk, and any Dask scheduler computes
+them: the threaded one, a ``distributed.LocalCluster`` of worker processes, or a cluster
+of many machines. Needs ``pip install 'texfrac[dask]'`` (dask, distributed, zarr).
 
 >>> import numpy as np, texfrac, texfrac.dask
 >>> a = texfrac.dask.terrain_array(h=0.8, levels=6, chunk=16)
@@ -12,20 +15,42 @@ machines. Needs ``pip install 'texfrac[dask]'`` (dask, distributed, zarr).
 ((65, 65), (16, 16))
 >>> bool(np.array_equal(a.compute(), texfrac.terrain(h=0.8, levels=6)))
 True
+>>> scene = '''
+... [camera]
+... eye = [0.0, 1.0, 4.0]
+... look_at = [0.0, 0.0, 0.0]
+... fov_deg = 40.0
+... [[light]]
+... type = "point"
+... position = [2.0, 4.0, 3.0]
+... [[object]]
+... shape = "sphere"
+... center = [0.0, 0.0, 0.0]
+... radius = 1.0
+... '''
+>>> image = texfrac.dask.render(scene, chunks=24, width=64, height=48)
+>>> image.shape, image.dtype, image.chunks[:2]
+((48, 64, 3), dtype('float32'), ((24, 24), (24, 24, 16)))
+>>> color, _ = texfrac.render(scene, width=64, height=48)
+>>> bool(np.array_equal(image.compute(), color))
+True
 """
 
 from __future__ import annotations
 
 import math
 import operator
+import os
+from pathlib import Path
 from typing import Any
 
+import dask
 import dask.array as da
 import numpy as np
 from dask.base import tokenize
 
 from . import _native
-from ._errors import ParameterError
+from ._errors import ParameterError, RenderError, SceneError, VerifyError
 
 #: Deepest level of the lattice (``terrain_tile``'s limit).
 MAX_LEVEL = 32
@@ -214,3 +239,278 @@ def chunk_count(levels: int, chunk: int = 1024) -> int:
     """Tasks (chunks) of a whole root square at ``levels`` (1 to 32) in chunks of
     ``chunk`` (at least 2)."""
     return math.ceil((2 ** _levels(levels) + 1) / _integer(chunk, "chunk", 2)) ** 2
+
+
+# The planes of an image, as texfrac.render returns them: channels and dtype.
+_PLANES = {
+    "color": (3, np.float32),
+    "depth": (1, np.float32),
+    "normal": (3, np.float32),
+    "uv": (2, np.float32),
+    "id": (1, np.uint32),
+}
+
+
+def render(
+    scene: str | os.PathLike,
+    chunks: int | tuple[int, int] = 256,
+    *,
+    width: int | None = None,
+    height: int | None = None,
+    spp: int | None = None,
+    renderer: str | None = None,
+    aovs: bool = False,
+    threads_per_chunk: int = 1,
+):
+    """The image of ``scene`` as a dask array of windows: ``texfrac.render``'s colour, a
+    ``(height, width, 3)`` float32 array of linear RGB, whose chunks are windows of
+    ``chunks`` pixels (an int for square ones, or ``(rows, columns)``; the last row and
+    column of windows smaller), each one task rendering ``texfrac.render(...,
+    window=...)`` on ``threads_per_chunk`` threads. Computed, it equals
+    ``texfrac.render`` of the whole image (and ``texfrac render --exr``) bit for bit.
+
+    ``scene`` is what ``texfrac.render`` takes: a path to a scene file, which every
+    worker reads (it is made absolute here, so on a cluster of machines it must lie at
+    the same place on every one, with the files it names), or the scene's TOML text,
+    which goes to the workers with the tasks (relative paths in it resolve against each
+    worker's working directory). ``width``, ``height``, ``spp`` and ``renderer`` override
+    the scene's ``[render]`` table. With ``aovs=True`` it returns ``(color, aovs)``,
+    ``aovs`` a dict of dask arrays ``"depth"``, ``"normal"``, ``"uv"`` and ``"id"`` as
+    ``texfrac.render``'s, from the same tasks. The scene is loaded and every argument
+    checked here, before any task is built; a render that fails (a tile set that cannot
+    be read) raises ``RenderError`` when computed. Array names are deterministic: a
+    token of the scene (its path and the file's bytes, or its text) and the arguments.
+    """
+    settings = _native._settings(scene, width, height, spp, renderer)
+    rows, cols = _chunks(chunks)
+    threads = _integer(threads_per_chunk, "threads_per_chunk", 1)
+    if not isinstance(aovs, (bool, np.bool_)):
+        raise ParameterError(f"aovs: must be True or False, got {aovs!r}", "aovs")
+    source, content = _scene_source(scene)
+    fixed = dict(settings, threads=threads)
+    row_sides = _sides(settings["height"], rows)
+    col_sides = _sides(settings["width"], cols)
+    token = tokenize(source, content, fixed, row_sides, col_sides)
+    tiles = _tiles(source, fixed, row_sides, col_sides, token)
+    planes = {name: _plane(tiles, name, token) for name in (_PLANES if aovs else ["color"])}
+    color = planes.pop("color")
+    return (color, planes) if aovs else color
+
+
+def _chunks(chunks) -> tuple[int, int]:
+    """Argument ``chunks``: one integer of at least 1, or two (rows, columns)."""
+    if isinstance(chunks, (tuple, list)):
+        if len(chunks) != 2:
+            raise ParameterError(
+                f"chunks: must be an integer or two (rows, columns), got {chunks!r}", "chunks"
+            )
+        return _integer(chunks[0], "chunks", 1), _integer(chunks[1], "chunks", 1)
+    side = _integer(chunks, "chunks", 1)
+    return side, side
+
+
+def _scene_source(scene) -> tuple[str, bytes | str]:
+    """What the workers load ``scene`` from (its TOML text, or its file's absolute path)
+    and what its token is made of (the text, or the file's bytes)."""
+    if isinstance(scene, str) and "\n" in scene:
+        return scene, scene
+    path = os.path.abspath(os.fspath(scene))
+    return path, Path(path).read_bytes()
+
+
+def _tiles(source: str, fixed: dict, row_sides, col_sides, token: str) -> list:
+    """One delayed render a window with the window's ``(width, height)``, in rows, with
+    deterministic keys."""
+    tile = dask.delayed(_render_window, pure=True)
+    out, y = [], 0
+    for i, h in enumerate(row_sides):
+        row, x = [], 0
+        for j, w in enumerate(col_sides):
+            key = (f"texfrac-window-{token}", i, j)
+            row.append((tile(source, (x, y, w, h), fixed, dask_key_name=key), (w, h)))
+            x += w
+        out.append(row)
+        y += h
+    return out
+
+
+def _render_window(source: str, window: tuple[int, int, int, int], fixed: dict) -> dict:
+    """The planes of ``window`` of the image: a task's work."""
+    color, aovs = _native.render(
+        source,
+        fixed["width"],
+        fixed["height"],
+        fixed["spp"],
+        fixed["renderer"],
+        window=window,
+        threads=fixed["threads"],
+    )
+    return dict(aovs, color=color)
+
+
+def _plane(tiles: list, name: str, token: str) -> da.Array:
+    """Plane ``name`` of every window, as one dask array whose chunks are the windows."""
+    channels, dtype = _PLANES[name]
+    rows = []
+    for i, row in enumerate(tiles):
+        blocks = []
+        for j, (t, (w, h)) in enumerate(row):
+            shape = (h, w) if channels == 1 else (h, w, channels)
+            block_name = f"texfrac-{name}-{token}-{i}-{j}"
+            blocks.append(da.from_delayed(t[name], shape, dtype=dtype, name=block_name))
+        rows.append(da.concatenate(blocks, axis=1))
+    return da.concatenate(rows, axis=0)
+
+
+# What a scene's verification may fail with and still leave the others' to report: the
+# scene's own trouble (a bad file, a render or a peer that fails on it). A bad argument
+# is the caller's and raises.
+_SCENE_ERRORS = (SceneError, RenderError, VerifyError)
+
+
+def verify(
+    scenes=(),
+    *,
+    out_dir: str | os.PathLike,
+    figures=(),
+    povray: bool = False,
+    mitsuba: bool = False,
+    size: int | None = None,
+    strict: bool = False,
+    python: str | os.PathLike | None = None,
+    mitsuba_spp: int = 1,
+    raise_errors: bool = False,
+) -> dict:
+    """Verifies every scene file of ``scenes`` and built-in figure of ``figures``, each
+    one task calling ``texfrac.verify`` (with ``povray``, ``mitsuba``, ``size``,
+    ``strict``, ``python`` and ``mitsuba_spp``) on whatever Dask scheduler is active,
+    and gathers one report. Scene ``k`` writes its report folder in
+    ``out_dir/KKK-NAME`` (three digits, then the file's stem or the figure's name); on a
+    cluster of machines each worker writes on its own file system unless ``out_dir`` is
+    shared, and reads the scene files at their (absolute) paths.
+
+    Returns a dict: ``"passed"`` (no check failed and no scene failed to run),
+    ``"cases"`` (every scene's cases, in order, as ``report.json`` holds them),
+    ``"failures"`` (every failed check, and every scene that could not run as
+    ``SCENE: MESSAGE``), ``"errors"`` (``{"scene", "type", "message"}`` of each scene
+    that could not run: a bad scene file, a peer missing or failing), ``"scenes"`` (one
+    ``{"scene", "kind", "report_dir", "passed", "cases", "error"}`` a scene, ``kind``
+    ``"file"`` or ``"figure"``, ``cases`` its case names), ``"size"`` and the peers'
+    distinct ``"povray_versions"`` and ``"mitsuba_versions"``. A scene that cannot run
+    is reported, not raised, unless ``raise_errors``; a bad argument raises
+    ``ParameterError`` before any task is built.
+    """
+    subjects = _subjects(scenes, "scenes", "file") + _subjects(figures, "figures", "figure")
+    if not subjects:
+        raise ParameterError("scenes: name at least one scene file or figure", "scenes")
+    options = dict(
+        povray=_flag(povray, "povray"),
+        mitsuba=_flag(mitsuba, "mitsuba"),
+        size=None if size is None else _integer(size, "size", 16, 2048),
+        strict=_flag(strict, "strict"),
+        python=None if python is None else _path(python, "python"),
+        mitsuba_spp=_integer(mitsuba_spp, "mitsuba_spp", 1),
+    )
+    if not (options["povray"] or options["mitsuba"]):
+        raise ParameterError(
+            "povray: name the peers to compare with: povray=True and/or mitsuba=True", "povray"
+        )
+    out = os.path.abspath(_path(out_dir, "out_dir"))
+    raising = _flag(raise_errors, "raise_errors")
+    # Verifying writes files: a task is run each time it is asked for, never shared.
+    task = dask.delayed(_verify_one, pure=False)
+    tasks = []
+    for k, (kind, subject) in enumerate(subjects):
+        folder = os.path.join(out, f"{k:03d}-{_stem(kind, subject)}")
+        tasks.append(task(kind, subject, folder, options, raising))
+    return _gathered(dask.compute(*tasks), options["size"])
+
+
+def _path(value, field: str) -> str:
+    if not isinstance(value, (str, os.PathLike)):
+        raise ParameterError(
+            f"{field}: must be a path (str or os.PathLike), got {value!r}", field
+        )
+    return os.fspath(value)
+
+
+def _flag(value, field: str) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise ParameterError(f"{field}: must be True or False, got {value!r}", field)
+    return bool(value)
+
+
+def _subjects(items, field: str, kind: str) -> list[tuple[str, str]]:
+    """Argument ``field``, a list of scene files (absolute paths) or figure names, as
+    ``(kind, subject)`` pairs."""
+    if isinstance(items, (str, bytes, os.PathLike)):
+        raise ParameterError(
+            f"{field}: must be a list, got the single {type(items).__name__} {items!r}", field
+        )
+    try:
+        items = list(items)
+    except TypeError:
+        raise ParameterError(
+            f"{field}: must be a list, got {type(items).__name__} {items!r}", field
+        ) from None
+    out = []
+    for item in items:
+        if kind == "file" and isinstance(item, (str, os.PathLike)):
+            out.append((kind, os.path.abspath(os.fspath(item))))
+        elif kind == "figure" and isinstance(item, str):
+            out.append((kind, item))
+        else:
+            accepted = "paths" if kind == "file" else "figure names"
+            raise ParameterError(f"{field}: must be a list of {accepted}, got {item!r}", field)
+    return out
+
+
+def _stem(kind: str, subject: str) -> str:
+    return Path(subject).stem if kind == "file" else subject
+
+
+def _verify_one(kind: str, subject: str, out_dir: str, options: dict, raise_errors: bool):
+    """One scene's verification, a task's work: its entry of the gathered report and its
+    report (``None`` when it could not run)."""
+    entry = dict(scene=subject, kind=kind, report_dir=out_dir, error=None)
+    where = dict(scene=subject) if kind == "file" else dict(figure=subject)
+    try:
+        report = _native.verify(**where, out_dir=out_dir, **options)
+    except _SCENE_ERRORS as e:
+        if raise_errors:
+            raise
+        entry["error"] = dict(scene=subject, type=type(e).__name__, message=str(e))
+        return entry, None
+    return entry, report
+
+
+def _gathered(results, size: int | None) -> dict:
+    """The scenes' entries and reports as one report."""
+    scenes, cases, failures, errors = [], [], [], []
+    versions = {"povray_version": set(), "mitsuba_version": set()}
+    for entry, report in results:
+        if report is None:
+            errors.append(entry["error"])
+            message = entry["error"]["message"]
+            # A scene file's errors start with its path already.
+            named = message if message.startswith(entry["scene"]) else f"{entry['scene']}: {message}"
+            failures.append(named)
+            scenes.append(dict(entry, passed=False, cases=[]))
+            continue
+        cases.extend(report["cases"])
+        failures.extend(report["failures"])
+        for key, seen in versions.items():
+            if report[key] is not None:
+                seen.add(report[key])
+        names = [c["name"] for c in report["cases"]]
+        scenes.append(dict(entry, passed=not report["failures"], cases=names))
+    return {
+        "passed": not failures,
+        "size": size,
+        "povray_versions": sorted(versions["povray_version"]),
+        "mitsuba_versions": sorted(versions["mitsuba_version"]),
+        "scenes": scenes,
+        "cases": cases,
+        "failures": failures,
+        "errors": errors,
+    }
