@@ -34,7 +34,7 @@ use status::{INTERRUPTED, QUIET, say};
     about = "Reference renderer for the techniques of Cai Linong's \"Textures and Fractals\""
 )]
 struct Cli {
-    /// Print no "wrote" and timing lines (errors and results still go out).
+    /// Print no "wrote" and timing lines and no progress (errors and results still go out).
     #[arg(long, global = true)]
     quiet: bool,
     #[command(subcommand)]

@@ -1,7 +1,6 @@
 //! `texfrac render`: one scene file to a PNG and/or an OpenEXR file, and the progress bar
 //! and timing line every render of the CLI shows.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -11,7 +10,9 @@ use texfrac_render::{Control, RenderError, Renderer, Step};
 use texfrac_scene::Scene;
 
 use crate::scene_file::{self, SizeArgs};
-use crate::status::{Failure, INTERRUPTED, bad_input, check_output, failed, interrupted, note};
+use crate::status::{
+    Failure, INTERRUPTED, Phase, bad_input, check_output, failed, interrupted, note, progress_shown,
+};
 
 /// `texfrac render` arguments.
 #[derive(clap::Args)]
@@ -120,7 +121,7 @@ pub(crate) fn write_outputs(fb: &Framebuffer, outputs: &Outputs<'_>) -> Result<(
 
 pub(crate) fn render_with_progress(scene: &Scene, label: &str) -> Result<Framebuffer, Failure> {
     let s = scene.settings;
-    let bar = if std::io::stderr().is_terminal() {
+    let bar = if progress_shown() {
         let b = ProgressBar::new(u64::from(s.height));
         b.set_style(
             ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len}, {eta} left")
@@ -136,7 +137,16 @@ pub(crate) fn render_with_progress(scene: &Scene, label: &str) -> Result<Framebu
         note(&format!("{label}: rendering {}x{} ...", s.width, s.height));
     }
     let start = Instant::now();
+    // Before its first step the render builds the BVH over the scene's objects.
+    let building = std::sync::Mutex::new(Some(Phase::start(format!(
+        "{label}: building the BVH of {} objects",
+        scene.objects.len()
+    ))));
     let progress = |step: Step<'_>| {
+        if let Some(phase) = building.lock().map_or(None, |mut b| b.take()) {
+            drop(phase);
+            bar.reset_eta();
+        }
         bar.set_length(step.total);
         bar.set_position(step.done);
     };

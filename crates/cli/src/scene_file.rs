@@ -7,7 +7,7 @@ use std::path::Path;
 use texfrac_render::Renderer;
 use texfrac_scene::Scene;
 
-use crate::status::{Failure, bad_input};
+use crate::status::{Failure, Phase, bad_input};
 
 /// `--width` and `--height`, as `render` and `export` take them.
 #[derive(clap::Args)]
@@ -28,11 +28,13 @@ pub(crate) fn load(
     spp: Option<u32>,
     renderer: Option<Renderer>,
 ) -> Result<Scene, Failure> {
+    let loading = Phase::start(format!("{}: reading the scene", label(path)));
     let scene = if path == Path::new("-") {
         texfrac_scene::read_scene(std::io::stdin().lock(), "<stdin>", Path::new("."))
     } else {
         texfrac_scene::load_scene(path)
     };
+    drop(loading);
     let mut scene = scene.map_err(|e| bad_input(e.to_string()))?;
     apply(&mut scene, size, spp, renderer)?;
     Ok(scene)

@@ -2,8 +2,12 @@
 //! with the exit status each maps to (0 success, 2 bad input, 1 an output that cannot be
 //! written or a check that failed, 130 interrupted).
 
-use std::io::Write as _;
+use std::io::{IsTerminal as _, Write as _};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use indicatif::{ProgressBar, ProgressStyle};
 
 use texfrac_render::Cancel;
 
@@ -17,6 +21,65 @@ pub(crate) static QUIET: AtomicBool = AtomicBool::new(false);
 pub(crate) fn note(line: &str) {
     if !QUIET.load(Ordering::Relaxed) {
         say(line);
+    }
+}
+
+/// Whether progress is drawn: on a terminal, unless `--quiet` (in a pipe or a log the
+/// bars would be noise; the timing lines say what was done).
+pub(crate) fn progress_shown() -> bool {
+    std::io::stderr().is_terminal() && !QUIET.load(Ordering::Relaxed)
+}
+
+/// Progress of a step that has no counts to give (reading and checking a scene file):
+/// once it has taken a second, a spinner with what it is and how long it has run, until
+/// the `Phase` is dropped. Nothing is drawn for quicker steps or where progress is not
+/// shown.
+pub(crate) struct Phase {
+    /// Dropped to end the step, which wakes the thread that draws.
+    running: Option<mpsc::Sender<()>>,
+    drawer: Option<std::thread::JoinHandle<()>>,
+}
+
+/// How long a step runs before it shows progress.
+const QUIET_FOR: Duration = Duration::from_secs(1);
+
+impl Phase {
+    pub(crate) fn start(what: String) -> Phase {
+        if !progress_shown() {
+            return Phase {
+                running: None,
+                drawer: None,
+            };
+        }
+        let (running, ended) = mpsc::channel::<()>();
+        let started = std::time::Instant::now();
+        let drawer = std::thread::spawn(move || {
+            if ended.recv_timeout(QUIET_FOR) != Err(mpsc::RecvTimeoutError::Timeout) {
+                return;
+            }
+            let bar = ProgressBar::new_spinner().with_elapsed(started.elapsed());
+            bar.set_style(
+                ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
+                    .expect("static template"),
+            );
+            bar.set_message(what);
+            bar.enable_steady_tick(Duration::from_millis(100));
+            let _ = ended.recv();
+            bar.finish_and_clear();
+        });
+        Phase {
+            running: Some(running),
+            drawer: Some(drawer),
+        }
+    }
+}
+
+impl Drop for Phase {
+    fn drop(&mut self) {
+        drop(self.running.take());
+        if let Some(d) = self.drawer.take() {
+            let _ = d.join();
+        }
     }
 }
 

@@ -1,9 +1,7 @@
 //! `texfrac terrain`: a fractal terrain as one mesh or as a tile set, and `texfrac terrain
 //! check`, which checks tile sets read back from disk.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
@@ -12,7 +10,7 @@ use texfrac_meshio::{MeshFormat, write_mesh};
 
 use crate::fbm::{ScheduleArg, flag_error};
 use crate::status::{
-    Failure, INTERRUPTED, QUIET, bad_input, check_output, failed, interrupted, note, print_out, say,
+    Failure, INTERRUPTED, bad_input, check_output, failed, interrupted, note, print_out, say,
 };
 
 /// Why `terrain` and `fbm` default to different schedules, and how tiles are laid out.
@@ -206,7 +204,7 @@ fn terrain_mesh(
 
 /// A progress bar of `len` units on a terminal, hidden elsewhere.
 fn progress_bar(len: u64, label: &str) -> ProgressBar {
-    if !std::io::stderr().is_terminal() || QUIET.load(Ordering::Relaxed) {
+    if !crate::status::progress_shown() {
         return ProgressBar::hidden();
     }
     let b = ProgressBar::new(len);

@@ -1,7 +1,6 @@
 //! `texfrac verify`: the image cross-validation (crates/crossval) and the Embree one
 //! (crates/embree), of the built-in figures or of scene files.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -171,7 +170,7 @@ pub(crate) fn checks_failed(kind: &str, failures: &[String]) -> Result<(), Failu
 
 /// A progress bar on a terminal, else one line a step on stderr (unless quiet).
 pub(crate) fn step_reporter(prefix: &'static str) -> (ProgressBar, impl Fn(Step<'_>)) {
-    let bar = if std::io::stderr().is_terminal() {
+    let bar = if crate::status::progress_shown() {
         let b = ProgressBar::new(1);
         b.set_style(
             ProgressStyle::with_template(&format!("{prefix} [{{bar:40}}] {{pos}}/{{len}} {{msg}}"))

@@ -51,6 +51,8 @@ pub(crate) fn render(
     let (camera, tracer) = prepare(scene)?;
     let window = control.pixels(&scene.settings)?;
     let world = control.world(scene);
+    // The world is built (its BVH takes a while for many objects): no rows yet.
+    control.report(0, u64::from(window.height), "rows");
     let done = AtomicU64::new(0);
     let non_finite = AtomicU64::new(0);
     // A cancelled row yields None, which ends the collection early: filling the rest of a

@@ -7,4 +7,5 @@ mod conveniences;
 mod interrupt;
 mod limits;
 mod mutations;
+mod progress;
 mod tiles;

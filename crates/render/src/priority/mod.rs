@@ -139,6 +139,8 @@ pub(crate) fn render(
     }
     let world = control.world(scene);
     let tasks = tasks(scene);
+    // The world is built (its BVH takes a while for many objects): no tasks yet.
+    control.report(0, tasks.len() as u64, "surface tasks");
     let drawn = (&camera, window);
     let (pieces, made) = subdivide(scene, drawn, &tasks, world.footprints(), control);
     if control.cancelled() {
