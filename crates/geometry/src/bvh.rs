@@ -88,9 +88,19 @@ impl Bvh {
     /// # Panics
     /// When there are more than `u32::MAX - 1` primitives.
     pub fn build(bounds: &[Aabb]) -> Bvh {
+        Bvh::build_with_leaves(bounds, LEAF)
+    }
+
+    /// [`Bvh::build`], but every node of at most `leaf` primitives is a leaf, whatever the
+    /// heuristic would say: fewer nodes (about one for every `3 * leaf` primitives rather
+    /// than every three), so less memory, for more primitive tests a ray.
+    ///
+    /// # Panics
+    /// When there are more than `u32::MAX - 1` primitives.
+    pub fn build_with_leaves(bounds: &[Aabb], leaf: usize) -> Bvh {
         assert!(bounds.len() < UNUSED as usize, "too many primitives");
         let mut order: Vec<u32> = (0..bounds.len() as u32).collect();
-        let binary = build_binary(bounds, &mut order);
+        let binary = build_binary(bounds, &mut order, leaf.max(1));
         let mut nodes = Vec::with_capacity(binary.len() / 3 + 1);
         if let Some(root) = binary.first() {
             // The root's slots are the binary root's children, or the root itself when it
@@ -113,6 +123,20 @@ impl Bvh {
     /// Bounds of everything in the tree.
     pub fn bounds(&self) -> Aabb {
         self.bounds
+    }
+
+    /// Bytes the tree holds (its nodes and its primitive order).
+    pub fn bytes(&self) -> usize {
+        std::mem::size_of_val(self.nodes.as_slice()) + std::mem::size_of_val(self.order.as_slice())
+    }
+
+    /// Renumbers the primitives by their places in the leaves, so that a caller who stores
+    /// its primitives in that order reads each leaf's from consecutive memory; returns,
+    /// for each new number, the old one. (Of equally near primitives the walk then prefers
+    /// the smallest new number.)
+    pub fn renumber_by_leaves(&mut self) -> Vec<u32> {
+        let identity = (0..self.order.len() as u32).collect();
+        std::mem::replace(&mut self.order, identity)
     }
 
     /// Nearest hit along `ray` in `(0, t_max)`: `test(primitive, t_max)` returns the hit
@@ -143,6 +167,30 @@ impl Bvh {
     pub fn any(&self, ray: &Ray, t_max: f64, mut test: impl FnMut(u32, f64) -> bool) -> bool {
         let mut t = t_max;
         self.walk(ray, &mut t, |prim, tn| test(prim, *tn))
+    }
+
+    /// Calls `visit` with every primitive whose box (as stored, rounded outward to f32)
+    /// holds point `p`.
+    pub fn containing(&self, p: DVec3, mut visit: impl FnMut(u32)) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut stack = vec![0u32];
+        while let Some(at) = stack.pop() {
+            let node = &self.nodes[at as usize];
+            for k in 0..4 {
+                let inside = (0..3)
+                    .all(|a| f64::from(node.lo[a][k]) <= p[a] && p[a] <= f64::from(node.hi[a][k]));
+                if !inside || node.child[k] == UNUSED {
+                    continue;
+                }
+                match node.count[k] {
+                    0 => stack.push(node.child[k]),
+                    n => (node.child[k]..node.child[k] + n)
+                        .for_each(|i| visit(self.order[i as usize])),
+                }
+            }
+        }
     }
 
     /// Visits leaves front to back; `visit` returns `true` to stop.
@@ -428,7 +476,7 @@ const BLANK: Binary = Binary {
 /// depends only on the splits above it, never on which thread built what, and subtrees
 /// fill their own disjoint slots in parallel: the tree is the same bits on any number of
 /// threads.
-fn build_binary(bounds: &[Aabb], order: &mut [u32]) -> Vec<Binary> {
+fn build_binary(bounds: &[Aabb], order: &mut [u32], leaf: usize) -> Vec<Binary> {
     if bounds.is_empty() {
         return Vec::new();
     }
@@ -446,7 +494,7 @@ fn build_binary(bounds: &[Aabb], order: &mut [u32]) -> Vec<Binary> {
         bounds: union_of(&prims, |p| p.bounds),
         centroids: union_of(&prims, |p| Aabb::new(p.centroid, p.centroid)),
     };
-    subtree(&mut prims, 0, &mut nodes, 0, boxes);
+    subtree(&mut prims, (0, leaf), &mut nodes, 0, boxes);
     for (o, p) in order.iter_mut().zip(&prims) {
         *o = p.index;
     }
@@ -462,10 +510,11 @@ struct Boxes {
 }
 
 /// Builds the subtree of `prims` (the primitives from `first` on in the final order, with
-/// `boxes`) into `slots`, whose first element is node `at` of the tree.
+/// `boxes`, leaves of up to `leaf` made without the heuristic) into `slots`, whose first
+/// element is node `at` of the tree.
 fn subtree(
     mut prims: &mut [Prim],
-    mut first: usize,
+    (mut first, leaf): (usize, usize),
     mut slots: &mut [Binary],
     mut at: usize,
     mut boxes: Boxes,
@@ -475,7 +524,7 @@ fn subtree(
     // n / PARALLEL_MIN deep.
     loop {
         let n = prims.len();
-        let Some((mid, left_boxes, right_boxes)) = split(prims, &boxes) else {
+        let Some((mid, left_boxes, right_boxes)) = split(prims, &boxes, leaf) else {
             slots[0] = Binary {
                 bounds: boxes.bounds,
                 first: first as u32,
@@ -496,17 +545,31 @@ fn subtree(
         };
         if mid >= PARALLEL_MIN && n - mid >= PARALLEL_MIN {
             rayon::join(
-                || subtree(left, first, left_slots, left_at, left_boxes),
-                || subtree(right, first + mid, right_slots, right_at, right_boxes),
+                || subtree(left, (first, leaf), left_slots, left_at, left_boxes),
+                || {
+                    subtree(
+                        right,
+                        (first + mid, leaf),
+                        right_slots,
+                        right_at,
+                        right_boxes,
+                    )
+                },
             );
             return;
         }
         if mid <= n - mid {
-            subtree(left, first, left_slots, left_at, left_boxes);
+            subtree(left, (first, leaf), left_slots, left_at, left_boxes);
             (prims, first, slots, at, boxes) =
                 (right, first + mid, right_slots, right_at, right_boxes);
         } else {
-            subtree(right, first + mid, right_slots, right_at, right_boxes);
+            subtree(
+                right,
+                (first + mid, leaf),
+                right_slots,
+                right_at,
+                right_boxes,
+            );
             (prims, slots, at, boxes) = (left, left_slots, left_at, left_boxes);
         }
     }
@@ -514,10 +577,10 @@ fn subtree(
 
 /// Splits `prims` where the surface area heuristic says (moving the first side to the
 /// front) and returns the first side's size and both sides' boxes, or `None` when a leaf
-/// is cheaper.
-fn split(prims: &mut [Prim], boxes: &Boxes) -> Option<(usize, Boxes, Boxes)> {
+/// is cheaper or there are no more than `leaf` of them.
+fn split(prims: &mut [Prim], boxes: &Boxes, leaf: usize) -> Option<(usize, Boxes, Boxes)> {
     let n = prims.len();
-    if n <= LEAF {
+    if n <= leaf {
         return None;
     }
     let cb = &boxes.centroids;

@@ -66,6 +66,12 @@ pub enum GeometryError {
     /// A mesh had no triangles.
     #[error("a mesh needs at least one triangle")]
     EmptyMesh,
+    /// A sphere set with no spheres, or more than a `u32` can number.
+    #[error("a sphere set needs 1 to 4294967294 spheres, got {count}")]
+    SphereCount {
+        /// How many were given.
+        count: u64,
+    },
     /// A mesh index (or normal count) did not match the vertices.
     #[error("vertex index {index} out of range for {vertices} vertices")]
     MeshIndex {

@@ -21,6 +21,8 @@ pub enum Part {
     Face(u32),
     /// Patch `i` of a surface made of several Bezier patches, over its own `[0, 1]^2`.
     Patch(u32),
+    /// Sphere `i` of a [`crate::SphereSet`], parameterised as a [`crate::Sphere`]'s body.
+    Sphere(u32),
 }
 
 impl Part {

@@ -74,8 +74,8 @@ pub use numeric::{gamma, solve_quadratic};
 pub use ray::Ray;
 pub use shape::{BasicHit, Parts, Shape};
 pub use shapes::{
-    BezierPatch, BezierSurface, Caps, Cone, Cylinder, Plane, Sphere, ThetaRange, Transformed,
-    TriangleMesh,
+    BezierPatch, BezierSurface, Caps, Cone, Cylinder, Plane, Sphere, SphereSet, ThetaRange,
+    Transformed, TriangleMesh,
 };
 pub use transform::Transform;
 

@@ -187,6 +187,8 @@ pub struct Parts {
     pub faces: u32,
     /// Number of Bezier patches ([`Part::Patch`]).
     pub patches: u32,
+    /// Number of spheres of a set ([`Part::Sphere`]).
+    pub spheres: u32,
 }
 
 impl Parts {
@@ -197,6 +199,7 @@ impl Parts {
         top_cap: false,
         faces: 0,
         patches: 0,
+        spheres: 0,
     };
 
     /// Every part, in walking order.
@@ -211,6 +214,7 @@ impl Parts {
             .filter_map(|(present, part)| present.then_some(part))
             .chain((0..self.faces).map(Part::Face))
             .chain((0..self.patches).map(Part::Patch))
+            .chain((0..self.spheres).map(Part::Sphere))
     }
 
     /// How many parts there are.
@@ -220,6 +224,7 @@ impl Parts {
             + u64::from(self.top_cap)
             + u64::from(self.faces)
             + u64::from(self.patches)
+            + u64::from(self.spheres)
     }
 }
 

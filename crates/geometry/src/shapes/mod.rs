@@ -6,6 +6,7 @@ mod mesh;
 mod plane;
 mod revolved;
 mod sphere;
+mod sphere_set;
 mod transformed;
 
 pub use bezier::{BezierPatch, BezierSurface};
@@ -13,6 +14,7 @@ pub use mesh::TriangleMesh;
 pub use plane::Plane;
 pub use revolved::{Caps, Cone, Cylinder};
 pub use sphere::Sphere;
+pub use sphere_set::SphereSet;
 pub use transformed::Transformed;
 
 use std::f64::consts::{PI, TAU};

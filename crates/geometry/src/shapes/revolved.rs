@@ -77,7 +77,7 @@ impl Frustum {
             Part::BottomCap => self.caps.bottom() && self.r0 > 0.0,
             Part::TopCap => self.caps.top() && self.r1 > 0.0,
             Part::Body => true,
-            Part::Face(_) | Part::Patch(_) => false,
+            Part::Face(_) | Part::Patch(_) | Part::Sphere(_) => false,
         }
     }
 
@@ -151,7 +151,7 @@ impl Frustum {
         let along = DVec3::new(ct, 0.0, -st); // d(radial)/d(theta)
         match part {
             // Faces do not exist here (`has_cap` refuses them); treat as the body.
-            Part::Body | Part::Face(_) | Part::Patch(_) => {
+            Part::Body | Part::Face(_) | Part::Patch(_) | Part::Sphere(_) => {
                 let h = self.height;
                 let r = self.radius_at(uv.y * h);
                 SurfacePoint {
@@ -180,7 +180,7 @@ impl Frustum {
         let mut p = basic.p;
         let rho = p.x.hypot(p.z);
         let uv = match basic.part {
-            Part::Body | Part::Face(_) | Part::Patch(_) => {
+            Part::Body | Part::Face(_) | Part::Patch(_) | Part::Sphere(_) => {
                 p.y = p.y.clamp(0.0, self.height);
                 let r = self.radius_at(p.y);
                 if rho > 0.0 {

@@ -8,3 +8,4 @@ mod bezier_vs_mesh;
 mod heightfield;
 mod parts;
 mod shape_properties;
+mod sphere_set;

@@ -54,7 +54,7 @@ fn frustum_residual(part: Part, p: DVec3, r0: f64, r1: f64, h: f64) -> f64 {
         }
         Part::BottomCap => p.y.abs() + outside(rho, 0.0, r0),
         Part::TopCap => (p.y - h).abs() + outside(rho, 0.0, r1),
-        Part::Face(_) | Part::Patch(_) => f64::INFINITY, // a frustum has neither
+        Part::Face(_) | Part::Patch(_) | Part::Sphere(_) => f64::INFINITY, // a frustum has none
     }
 }
 
