@@ -4,8 +4,9 @@
 //!
 //! Mesh and patch files: OBJ and PLY read whole ([`read_mesh`]) or as a vertex stream
 //! ([`stream_vertices`]), written ([`write_mesh`], and [`write_ply`], the one PLY writer
-//! of the workspace), Bezier patch files read ([`read_patches`]), with the caps that keep
-//! an untrusted file from exhausting the machine ([`MAX_TRIANGLES`]). These readers are
+//! of the workspace), Bezier patch files read ([`read_patches`]), point files (sphere
+//! centres and radii from PLY, CSV or NumPy `.npy`, [`read_points`]), with the caps that
+//! keep an untrusted file from exhausting the machine ([`MAX_TRIANGLES`], [`MAX_POINTS`]). These readers are
 //! what the fuzz targets (`fuzz/`) call.
 //!
 //! It knows files and triangles, not scenes: it must not depend on the scene model
@@ -20,8 +21,10 @@ use glam::DVec3;
 use texfrac_framebuffer::{FramebufferError, write_atomically};
 use texfrac_geometry::{GeometryError, TriangleMesh};
 
+mod points;
 mod stream;
 
+pub use points::{MAX_POINTS, Points, PointsError, read_points};
 pub use stream::{ObjFaces, stream_vertices};
 
 /// The vector types of this crate's API, re-exported so that users need not match
