@@ -161,7 +161,11 @@ fn channel<'a>(ch: &'a ExrChannels, name: &str, fig: &str) -> Result<&'a [f32], 
 fn mitsuba_uv_to_ours(scene: &Scene, o: usize, uv: DVec2) -> Option<DVec2> {
     let obj = &scene.objects[o];
     match &obj.spec {
-        ShapeSpec::Sphere { theta, .. } if texfrac_export::analytic_sphere(obj).is_some() => {
+        ShapeSpec::Sphere { .. } | ShapeSpec::Spheres { .. }
+            if texfrac_export::analytic_sphere(obj).is_some()
+                || matches!(obj.spec, ShapeSpec::Spheres { .. }) =>
+        {
+            let theta = obj.spec.azimuths();
             let t0 = theta.min();
             let th = TAU * uv.x;
             let th = t0 + (th - t0).rem_euclid(TAU);

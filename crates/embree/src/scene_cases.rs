@@ -4,7 +4,7 @@
 //!
 //! - A full sphere under a similarity (rotation, uniform scale, mirror, translation) is
 //!   Embree's `SPHERE_POINT` at its world centre and radius, with the exact implicit
-//!   oracle.
+//!   oracle; so is a set of spheres, each rounded to f32 on both sides.
 //! - Meshes and terrains are the very same triangles: the object's vertices placed in the
 //!   world and rounded to f32 once, for both sides.
 //! - Everything else (partial spheres, cylinders and cones with any caps and azimuth
@@ -14,7 +14,7 @@
 //! - An infinite plane has no finite stand-in and is listed as not compared.
 
 use glam::DVec3;
-use texfrac_geometry::{Shape, TriangleMesh};
+use texfrac_geometry::{Shape, SphereSet, TriangleMesh};
 use texfrac_scene::{Object, Scene, ShapeSpec};
 
 use crate::cases::{
@@ -92,6 +92,13 @@ fn object_case(name: &str, o: &Object, n: usize) -> Result<Case, String> {
         ShapeSpec::Mesh { mesh, .. } | ShapeSpec::Terrain { mesh, .. } => {
             same_triangles(name, o, mesh, extent)
         }
+        ShapeSpec::Spheres { set, .. } => {
+            let s = similarity_scale(o).ok_or(
+                "a set of spheres under a shear or non-uniform scale is a set of ellipsoids, \
+                 which Embree's SPHERE_POINT is not",
+            )?;
+            sphere_set_case(name, o, set, s)
+        }
         _ => {
             let floor = 0.05 * extent.scale;
             let measured = measured_curvature_radius(shape.as_ref(), n, floor);
@@ -100,6 +107,41 @@ fn object_case(name: &str, o: &Object, n: usize) -> Result<Case, String> {
             Ok(tessellated(name, o, shape, n, extent, radius))
         }
     }
+}
+
+/// A set of spheres placed by a similarity of scale `s` against `SPHERE_POINT` geometry
+/// of its spheres' world centres and radii rounded to f32, as Embree holds them. Our side
+/// is a set of the same rounded spheres (the scene's own when its values are single
+/// precision already), as the built-in sphere case does: small spheres at f64 centres
+/// would otherwise show the rounding of their centres at grazing rays (about
+/// `sqrt(2 ulp / r)`, 0.18 degrees for radius 0.05 at 3 units out), not our arithmetic.
+fn sphere_set_case(name: &str, o: &Object, set: &SphereSet, s: f64) -> Result<Case, String> {
+    let rounded: Vec<[f64; 4]> = (set.spheres().iter())
+        .map(|&[x, y, z, r]| {
+            let c = o.transform.point(DVec3::new(x, y, z)).as_vec3().as_dvec3();
+            [c.x, c.y, c.z, f64::from((r * s) as f32)]
+        })
+        .collect();
+    let points = rounded.iter().map(|p| p.map(|v| v as f32)).collect();
+    let (ours, _) = SphereSet::new(&rounded).map_err(|e| format!("the set does not build: {e}"))?;
+    let ours = std::sync::Arc::new(ours);
+    let smallest = rounded.iter().map(|p| p[3]).fold(f64::INFINITY, f64::min);
+    let mut case = sphere_point_case(
+        name,
+        format!(
+            "{} spheres of the scene (at f32 centres and radii) vs Embree SPHERE_POINT",
+            set.len()
+        ),
+        Box::new(ours.clone()),
+        DVec3::ZERO,
+        smallest,
+    );
+    let b = o.bounds();
+    case.embree = crate::verify::EmbreeGeometry::Spheres(points);
+    case.center = 0.5 * (b.min + b.max);
+    case.scale = 0.5 * (b.max - b.min).length();
+    case.implicit = Some(Box::new(move |p: DVec3| ours.surface_distance(p)));
+    Ok(case)
 }
 
 /// The smallest radius of curvature of a quadric body, through the transform's smallest

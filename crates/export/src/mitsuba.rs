@@ -27,7 +27,7 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use glam::{DAffine3, DVec2, DVec3};
+use glam::{DAffine3, DMat3, DVec2, DVec3};
 use texfrac_meshio::{PlyMesh, write_ply};
 use texfrac_scene::{Object, Scene, ShapeSpec};
 use texfrac_shading::Light;
@@ -268,26 +268,25 @@ fn object(scene: &Scene, opt: &MitsubaOptions, k: usize, o: &Object, out: &mut M
     let bump = scene.materials[o.material].bump.as_ref();
     let with_bump = opt.mode == MitsubaMode::Diffuse && bump.is_some() && o.surface.is_some();
     if let Some((center, radius)) = analytic_sphere(o) {
-        let bitmap = with_bump.then(|| {
-            let file = format!("o{k}-bump.exr");
-            let (w, h) = (opt.bitmap.max(2), (opt.bitmap / 2).max(2));
-            // Mitsuba's (u, v) to our (theta, phi).
-            let params = |uv: DVec2| DVec2::new(TAU * uv.x, FRAC_PI_2 - PI * uv.y);
-            out.bitmaps
-                .push(sample_bitmap(&file, w, h, params, o, scene));
-            file
-        });
-        let (r, cc) = (radius, center);
+        let bitmap = with_bump.then(|| sphere_bump(scene, opt, k, o, out));
+        let place = matrix_value(sphere_to_world(center, radius));
         let _ = writeln!(
             out.xml,
             "  <shape type=\"sphere\" id=\"o{k}\"><transform name=\"to_world\"><matrix value=\"\
-             0 {r} 0 {} 0 0 {r} {} {r} 0 0 {} 0 0 0 1\"/></transform>{}</shape>",
-            cc.x,
-            cc.y,
-            cc.z,
+             {place}\"/></transform>{}</shape>",
             bsdf(opt.mode, bitmap.as_deref())
         );
         return;
+    }
+    if let ShapeSpec::Spheres { set, .. } = &o.spec {
+        let bitmap = with_bump.then(|| sphere_bump(scene, opt, k, o, out));
+        return sphere_set(
+            out,
+            k,
+            o.transform.affine(),
+            set,
+            &bsdf(opt.mode, bitmap.as_deref()),
+        );
     }
     if !o.spec.is_bounded() {
         let _ = writeln!(
@@ -335,6 +334,58 @@ fn object(scene: &Scene, opt: &MitsubaOptions, k: usize, o: &Object, out: &mut M
 /// plane's own (u, v): Mitsuba's `rectangle` is intersected analytically, so its size
 /// costs no precision, and nothing a camera sees lies beyond it.
 const UNBOUNDED_HALF_SIDE: f64 = 1e6;
+
+/// Mitsuba's unit sphere (poles on z) as texfrac's sphere of `radius` about `center`
+/// (poles on y): Mitsuba's (x, y, z) go to our (z, x, y), scaled and moved.
+fn sphere_to_world(center: DVec3, radius: f64) -> DAffine3 {
+    let turn = DMat3::from_cols(DVec3::Z, DVec3::X, DVec3::Y);
+    DAffine3::from_mat3_translation(turn * radius, center)
+}
+
+/// The bump bitmap of `o`'s spheres (one for all of them, as each sphere's `(u, v)` map
+/// alike), added to `out`; its file name.
+fn sphere_bump(
+    scene: &Scene,
+    opt: &MitsubaOptions,
+    k: usize,
+    o: &Object,
+    out: &mut MitsubaExport,
+) -> String {
+    let file = format!("o{k}-bump.exr");
+    let (w, h) = (opt.bitmap.max(2), (opt.bitmap / 2).max(2));
+    // Mitsuba's (u, v) to our (theta, phi).
+    let params = |uv: DVec2| DVec2::new(TAU * uv.x, FRAC_PI_2 - PI * uv.y);
+    out.bitmaps
+        .push(sample_bitmap(&file, w, h, params, o, scene));
+    file
+}
+
+/// A set of spheres (object `k`, placed by `user`) as Mitsuba's analytic spheres, one
+/// `sphere` shape each, all referring to one `look`.
+fn sphere_set(
+    out: &mut MitsubaExport,
+    k: usize,
+    user: DAffine3,
+    set: &texfrac_geometry::SphereSet,
+    look: &str,
+) {
+    // The AOV scene's shapes wear no BSDF.
+    let wears = if look.is_empty() {
+        String::new()
+    } else {
+        let shared = look.replacen("<bsdf ", &format!("<bsdf id=\"o{k}-look\" "), 1);
+        let _ = writeln!(out.xml, "  {shared}");
+        format!("<ref id=\"o{k}-look\"/>")
+    };
+    for (j, &[x, y, z, r]) in set.spheres().iter().enumerate() {
+        let place = matrix_value(user * sphere_to_world(DVec3::new(x, y, z), r));
+        let _ = writeln!(
+            out.xml,
+            "  <shape type=\"sphere\" id=\"o{k}-s{j}\"><transform name=\"to_world\">\
+             <matrix value=\"{place}\"/></transform>{wears}</shape>"
+        );
+    }
+}
 
 /// Mitsuba's `rectangle` (the square `[-1, 1]^2` of local z = 0, normal +z) placed on
 /// the infinite plane `o`: its local x and y along the plane's `u` and `v`, its normal

@@ -332,8 +332,31 @@ fn object(o: &Object, looks: &Looks<'_>) -> String {
             uv_patches(o, body_look, looks.bump)
         }
         ShapeSpec::Bezier { patches } => bicubic_patches(o, patches, plain_look),
+        ShapeSpec::Spheres { set, .. } => sphere_set(user, set, looks),
         ShapeSpec::TileSet { .. } => unreachable!("object_statement refuses tile sets"),
     }
+}
+
+/// A set of spheres placed by `user`: each sphere as a `sphere` object statement would
+/// write it when its look has a pattern (which POV-Ray then maps in each sphere's own
+/// frame, as texfrac does), else one `union` of spheres at their centres wearing the
+/// look once (a line of about 40 bytes a sphere).
+fn sphere_set(user: DAffine3, set: &texfrac_geometry::SphereSet, looks: &Looks<'_>) -> String {
+    let body = &looks.body;
+    let mut out = String::with_capacity(48 * set.len() + 256);
+    if looks.patterned {
+        for &[x, y, z, r] in set.spheres() {
+            let a = user * DAffine3::from_translation(DVec3::new(x, y, z));
+            let _ = writeln!(out, "sphere {{ <0, 0, 0>, {r} {body} {} }}", matrix(a));
+        }
+        return out;
+    }
+    out.push_str("union {\n");
+    for &[x, y, z, r] in set.spheres() {
+        let _ = writeln!(out, "  sphere {{ {}, {r} }}", v3(m(DVec3::new(x, y, z))));
+    }
+    let _ = write!(out, "  {body} {}\n}}", matrix(user));
+    out
 }
 
 /// Grid cells along each parameter of a patch written as a uv-mapped `mesh2`: as fine as
@@ -533,9 +556,11 @@ fn param_exprs(o: &Object) -> Option<(String, String)> {
         format!("({t0} + (atan2(x, -z) - {t0} - 2 * pi * floor((atan2(x, -z) - {t0}) / (2 * pi))))")
     };
     match &o.spec {
-        ShapeSpec::Sphere { theta, .. } => {
-            Some((azimuth(theta.min()), "atan2(y, sqrt(x * x + z * z))".into()))
-        }
+        // In each sphere's own frame (a set's spheres wear the pattern one by one).
+        ShapeSpec::Sphere { .. } | ShapeSpec::Spheres { .. } => Some((
+            azimuth(o.spec.azimuths().min()),
+            "atan2(y, sqrt(x * x + z * z))".into(),
+        )),
         ShapeSpec::Cylinder { theta, .. } | ShapeSpec::Cone { theta, .. } => {
             Some((azimuth(theta.min()), "y".into()))
         }

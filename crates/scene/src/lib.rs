@@ -46,8 +46,8 @@ pub mod format {
 }
 pub use scene::{
     CameraSpec, FieldError, MappingError, MappingParam, MappingSpec, Object, Origin,
-    PRIORITY_NEEDS_BOUNDS, PRIORITY_NO_TILE_SETS, RenderSettings, Renderer, Scene, SceneMaterial,
-    ShapeSpec, VERIFY_LIMITS, VerifyLimit,
+    PRIORITY_NEEDS_BOUNDS, PRIORITY_NO_SPHERE_SETS, PRIORITY_NO_TILE_SETS, RenderSettings,
+    Renderer, Scene, SceneMaterial, ShapeSpec, VERIFY_LIMITS, VerifyLimit,
 };
 pub use texfrac_texture::{SurfaceMap, SurfaceParams};
 

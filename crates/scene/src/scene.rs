@@ -6,7 +6,7 @@ use texfrac_geometry::{
     Aabb, Camera, Caps, Cone, Cylinder, GeometryError, Part, Plane, Shape, Sphere, ThetaRange,
     Transform, Transformed,
 };
-use texfrac_geometry::{BezierSurface, TriangleMesh};
+use texfrac_geometry::{BezierSurface, SphereSet, TriangleMesh};
 use texfrac_shading::{BumpShading, Light, Material};
 use texfrac_texture::{
     Bump, ColorRamp, Footprint, LinearMap, SurfaceMap, SurfaceParams, TextureLayer,
@@ -203,6 +203,15 @@ pub enum ShapeSpec {
         /// Each patch's 16 control points.
         patches: Arc<Vec<[[DVec3; 4]; 4]>>,
     },
+    /// A set of spheres read from a point file (`shape = "spheres"`): each exactly the
+    /// `Sphere` of its radius at its centre, so a set renders as the same spheres given
+    /// one object each would.
+    Spheres {
+        /// The file it came from (for exporters and messages).
+        path: String,
+        /// The spheres.
+        set: Arc<SphereSet>,
+    },
     /// A triangle mesh read from a file.
     Mesh {
         /// The file it came from (for exporters and messages).
@@ -308,6 +317,12 @@ impl ShapeSpec {
             ShapeSpec::Mesh { ref mesh, .. } | ShapeSpec::Terrain { ref mesh, .. } => {
                 Box::new(Transformed::new(mesh.clone(), *user))
             }
+            // Unwrapped when not moved: an identity around the set would cost a matrix
+            // product a ray and normalise each normal once more.
+            ShapeSpec::Spheres { ref set, .. } if *user == Transform::IDENTITY => {
+                Box::new(set.clone())
+            }
+            ShapeSpec::Spheres { ref set, .. } => Box::new(Transformed::new(set.clone(), *user)),
             ShapeSpec::TileSet { ref shape, .. } => {
                 Box::new(Transformed::new(shape.clone(), *user))
             }
@@ -321,10 +336,13 @@ impl ShapeSpec {
     pub fn params(&self) -> SurfaceParams {
         use std::f64::consts::PI;
         match *self {
-            ShapeSpec::Sphere { theta, .. } => SurfaceParams {
-                origin: DVec2::new(theta.min(), -0.5 * PI),
-                scale: DVec2::new(theta.span(), PI),
-            },
+            ShapeSpec::Sphere { .. } | ShapeSpec::Spheres { .. } => {
+                let theta = self.azimuths();
+                SurfaceParams {
+                    origin: DVec2::new(theta.min(), -0.5 * PI),
+                    scale: DVec2::new(theta.span(), PI),
+                }
+            }
             ShapeSpec::Cylinder { axis, theta, .. } | ShapeSpec::Cone { axis, theta, .. } => {
                 SurfaceParams {
                     origin: DVec2::new(theta.min(), 0.0),
@@ -339,6 +357,28 @@ impl ShapeSpec {
                 origin: DVec2::ZERO,
                 scale: DVec2::ONE,
             },
+        }
+    }
+
+    /// Why the visible-priority renderer cannot draw this shape, with the key of the
+    /// object's table that is to blame, or `None` when it can.
+    pub fn priority_refusal(&self) -> Option<(&'static str, &'static str)> {
+        match self {
+            ShapeSpec::Plane { size: None, .. } => Some(("size", PRIORITY_NEEDS_BOUNDS)),
+            ShapeSpec::TileSet { .. } => Some(("tiles", PRIORITY_NO_TILE_SETS)),
+            ShapeSpec::Spheres { .. } => Some(("shape", PRIORITY_NO_SPHERE_SETS)),
+            _ => None,
+        }
+    }
+
+    /// The azimuths a sphere, cylinder or cone keeps (every one for the spheres of a set
+    /// and for the other shapes).
+    pub fn azimuths(&self) -> ThetaRange {
+        match *self {
+            ShapeSpec::Sphere { theta, .. }
+            | ShapeSpec::Cylinder { theta, .. }
+            | ShapeSpec::Cone { theta, .. } => theta,
+            _ => ThetaRange::FULL,
         }
     }
 
@@ -357,6 +397,7 @@ impl ShapeSpec {
             ShapeSpec::Plane { .. } => "plane",
             ShapeSpec::Bezier { .. } => "bezier",
             ShapeSpec::Mesh { .. } => "mesh",
+            ShapeSpec::Spheres { .. } => "spheres",
             ShapeSpec::Terrain { .. } | ShapeSpec::TileSet { .. } => "terrain",
         }
     }
@@ -518,7 +559,8 @@ impl MappingSpec {
             None => Ok(()),
         };
         let ([x0, x1], [y0, y1]) = match *spec {
-            ShapeSpec::Sphere { theta, .. } => {
+            ShapeSpec::Sphere { .. } | ShapeSpec::Spheres { .. } => {
+                let theta = spec.azimuths();
                 forbid(&[
                     (H, self.h.is_some()),
                     (U, self.u.is_some()),
@@ -606,16 +648,21 @@ impl Object {
         Some(bump?.filtered_normal_at(self.surface_for(part)?, uv, duv, frame))
     }
 
-    /// The texture placement that applies to `part`: textures and bumps cover bodies and
-    /// Bezier patches; caps (whose `(u, v)` have no counterpart in the paper's maps) and
-    /// mesh faces show the plain material.
+    /// The texture placement that applies to `part`: textures and bumps cover bodies,
+    /// Bezier patches and each sphere of a set; caps (whose `(u, v)` have no counterpart in
+    /// the paper's maps) and mesh faces show the plain material.
     pub fn surface_for(&self, part: Part) -> Option<&SurfaceMap> {
         match part {
-            Part::Body | Part::Patch(_) => self.surface.as_ref(),
+            Part::Body | Part::Patch(_) | Part::Sphere(_) => self.surface.as_ref(),
             Part::BottomCap | Part::TopCap | Part::Face(_) => None,
         }
     }
 }
+
+/// Why the visible-priority renderer refuses a set of spheres.
+pub const PRIORITY_NO_SPHERE_SETS: &str = "the priority renderer does not split sets of spheres \
+     into pieces (a million spheres would be a million surfaces to subdivide): render it with \
+     the ray tracer";
 
 /// Why the visible-priority renderer refuses a terrain tile set.
 pub const PRIORITY_NO_TILE_SETS: &str = "the priority renderer cannot split a terrain tile set \

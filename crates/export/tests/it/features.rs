@@ -99,6 +99,8 @@ fn every_feature_of_the_format_is_exported_without_refusal() {
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n",
     )
     .unwrap();
+    let points = "x,y,z,radius\n0,0,0,0.5\n1,0.5,0,0.25\n";
+    std::fs::write(dir.path().join("points.csv"), points).unwrap();
     let transforms = [
         "",
         "transform = { scale = [-1.2, 0.8, 1.0], rotate_deg = [10.0, 30.0, 0.0], translate = [0.1, 0.0, 0.0] }\n",

@@ -16,7 +16,7 @@ use glam::DVec2;
 use rayon::prelude::*;
 use texfrac_framebuffer::{Framebuffer, Pixel};
 use texfrac_geometry::{Camera, Part};
-use texfrac_scene::{PRIORITY_NEEDS_BOUNDS, PRIORITY_NO_TILE_SETS, Scene, ShapeSpec};
+use texfrac_scene::Scene;
 use texfrac_shading::{Whitted, World};
 
 use crate::{Control, RenderError, RenderStats, SceneWorld, Window, prepare};
@@ -121,20 +121,14 @@ pub(crate) fn render(
 ) -> Result<(Framebuffer, RenderStats), RenderError> {
     let (camera, tracer) = prepare(scene)?;
     let window = control.pixels(&scene.settings)?;
-    if let Some(o) = scene.objects.iter().find(|o| !o.spec.is_bounded()) {
-        return Err(RenderError::Unsupported {
-            object: o.name.clone(),
-            reason: PRIORITY_NEEDS_BOUNDS,
-        });
-    }
-    if let Some(o) = scene
+    let refused = scene
         .objects
         .iter()
-        .find(|o| matches!(o.spec, ShapeSpec::TileSet { .. }))
-    {
+        .find_map(|o| Some((o, o.spec.priority_refusal()?)));
+    if let Some((o, (_, reason))) = refused {
         return Err(RenderError::Unsupported {
             object: o.name.clone(),
-            reason: PRIORITY_NO_TILE_SETS,
+            reason,
         });
     }
     let world = control.world(scene);

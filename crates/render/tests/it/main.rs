@@ -4,4 +4,5 @@
 //! by its name and public API, as a user's code does.
 
 mod renderers;
+mod sphere_sets;
 mod windows;

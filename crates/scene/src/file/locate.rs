@@ -351,7 +351,7 @@ pub(super) fn file_bytes(
 }
 
 /// Why a magnitude past [`limits::MAX_MAGNITUDE`] is refused.
-fn too_large(v: f64) -> String {
+pub(super) fn too_large(v: f64) -> String {
     format!(
         "{v:e} is too large to render: at most {:e} in magnitude, since the intersection \
          arithmetic squares lengths and multiplies squares, which would overflow f64",

@@ -5,13 +5,12 @@ use std::sync::Arc;
 use glam::{DVec2, DVec3};
 use texfrac_geometry::{Caps, ThetaRange, Transform};
 
-use super::locate::{Ctx, FieldPath, file_bytes};
+use super::locate::{Ctx, FieldPath, file_bytes, too_large};
 use super::materials::{DEFAULT_MATERIAL, default_material, list_or_none};
 use super::model::{FileObject, FileTransform};
 use super::schema::keys_of;
 use crate::scene::{
-    MappingError, MappingParam, Object, PRIORITY_NEEDS_BOUNDS, PRIORITY_NO_TILE_SETS,
-    RenderSettings, Renderer, SceneMaterial, ShapeSpec,
+    MappingError, MappingParam, Object, RenderSettings, Renderer, SceneMaterial, ShapeSpec,
 };
 use crate::{SceneError, SurfaceMap, limits};
 
@@ -37,11 +36,10 @@ pub(super) fn objects(
         let op = root.key("object").index(i);
         let material = by_name.index(ctx, &op, o, materials)?;
         let spec = shape_spec(ctx, &op, o)?;
-        if settings.renderer == Renderer::Priority && !spec.is_bounded() {
-            return Err(ctx.err(&op.key("size"), PRIORITY_NEEDS_BOUNDS));
-        }
-        if settings.renderer == Renderer::Priority && matches!(spec, ShapeSpec::TileSet { .. }) {
-            return Err(ctx.err(&op.key("tiles"), PRIORITY_NO_TILE_SETS));
+        if settings.renderer == Renderer::Priority
+            && let Some((key, why)) = spec.priority_refusal()
+        {
+            return Err(ctx.err(&op.key(key), why));
         }
         let transform = match &o.transform {
             Some(t) => transform(ctx, &op.key("transform"), t)?,
@@ -213,6 +211,73 @@ fn bezier_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpe
     })
 }
 
+/// A point set: centres (and radii) from a PLY, CSV or `.npy` file, or one `radius` for
+/// every point.
+fn spheres_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec, SceneError> {
+    let pp = op.key("path");
+    let name = ctx.required(op, o.path.as_deref(), "path")?;
+    let (bytes, full) = file_bytes(ctx, &pp, name, limits::MAX_MESH_BYTES, "point file")?;
+    let ext = full
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let in_file = |e: &dyn std::fmt::Display| ctx.err(&pp, format!("{}: {e}", full.display()));
+    let points = texfrac_meshio::read_points(&bytes, &ext).map_err(|e| in_file(&e))?;
+    drop(bytes);
+    let radii = match (points.radii, o.radius) {
+        (Some(_), Some(_)) => {
+            return Err(ctx.err(
+                &op.key("radius"),
+                format!(
+                    "{} gives every point's radius: drop `radius`",
+                    full.display()
+                ),
+            ));
+        }
+        (Some(radii), None) => radii,
+        (None, Some(r)) => vec![ctx.positive(&op.key("radius"), r)?; points.centres.len()],
+        (None, None) => {
+            return Err(ctx.err(
+                op,
+                format!(
+                    "missing field `radius` ({} has no `radius` column)",
+                    full.display()
+                ),
+            ));
+        }
+    };
+    let spheres: Vec<[f64; 4]> = (points.centres.iter().zip(&radii))
+        .map(|(c, &r)| [c[0], c[1], c[2], r])
+        .collect();
+    for (k, s) in spheres.iter().enumerate() {
+        check_point(s).map_err(|why| in_file(&format!("point {k}: {why}")))?;
+    }
+    let (set, _) = texfrac_geometry::SphereSet::new(&spheres).map_err(|e| in_file(&e))?;
+    Ok(ShapeSpec::Spheres {
+        path: name.to_owned(),
+        set: Arc::new(set),
+    })
+}
+
+/// What is wrong with a point's centre and radius `(x, y, z, r)`, by the limits the
+/// scene file's own numbers are held to.
+fn check_point(s: &[f64; 4]) -> Result<(), String> {
+    if let Some(i) = s[..3].iter().position(|c| !c.is_finite()) {
+        return Err(format!("coordinate {i} must be finite, got {}", s[i]));
+    }
+    if let Some(&c) = s.iter().find(|c| c.abs() > limits::MAX_MAGNITUDE) {
+        return Err(too_large(c));
+    }
+    let r = s[3];
+    if !(r.is_finite() && r >= limits::MIN_LENGTH) {
+        return Err(format!(
+            "radius must be finite and at least {:e}, got {r}",
+            limits::MIN_LENGTH
+        ));
+    }
+    Ok(())
+}
+
 fn shape_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec, SceneError> {
     let kind = o.shape.as_str();
     if keys_of("object", kind).is_none() {
@@ -232,6 +297,7 @@ fn shape_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec
     match kind {
         "bezier" => return bezier_spec(ctx, op, o),
         "terrain" => return terrain_spec(ctx, op, o),
+        "spheres" => return spheres_spec(ctx, op, o),
         "mesh" => {
             let pp = op.key("path");
             let name = ctx.required(op, o.path.as_deref(), "path")?;

@@ -249,7 +249,7 @@ pub const TABLES: &[Table] = &[
         kind: None,
         doc: "An object (`[[object]]`, any number up to 1000000); its keys depend on `shape`.",
         keys: &[
-            key("shape", "string", "required", "`sphere`, `cylinder`, `cone`, `plane`, `bezier`, `mesh` or `terrain`", "The kind of shape.", "\"sphere\""),
+            key("shape", "string", "required", "`sphere`, `spheres`, `cylinder`, `cone`, `plane`, `bezier`, `mesh` or `terrain`", "The kind of shape.", "\"sphere\""),
             key("name", "string", "`object[i]`", "", "Name in messages and reports.", "\"ball\""),
             key("material", "string", "white Phong defaults", "a `[material.NAME]` of this file", "The material.", "\"m\""),
             key("transform", "table", "identity", "see `object.transform`", "Placement after the shape's own.", "{ rotate_deg = [0.0, 30.0, 0.0] }"),
@@ -273,6 +273,15 @@ pub const TABLES: &[Table] = &[
             key("center", VEC3, "[0.0, 0.0, 0.0]", "finite", "Centre.", "[0.0, 1.0, 0.0]"),
             key("radius", "float", "required", "finite, > 0", "Radius.", "1.0"),
             THETA,
+        ],
+    },
+    Table {
+        path: "object",
+        kind: Some(("shape", "spheres")),
+        doc: "A set of spheres from a point file (at most 40 M points, about 47 bytes a sphere loaded): each exactly the `sphere` of its radius at its point, so the set renders as the same spheres given one object each would (unless `transform` moves the set). Textures and bumps map onto each sphere as onto a `sphere`; the ray tracer only.",
+        keys: &[
+            key("path", "string", "required", "a point file relative to the scene file: binary or ASCII PLY (`vertex` with `x`, `y`, `z`, optionally `radius`), CSV with a header naming `x`, `y`, `z` and optionally `radius`, or NumPy `.npy` (float32 or float64, shape (N, 3) or (N, 4), the fourth column the radius)", "Centres, and radii if the file has them.", "\"points.csv\""),
+            key("radius", "float", "required unless the file has radii", "finite, > 0; not when the file has radii", "Radius of every sphere.", "0.1"),
         ],
     },
     Table {

@@ -727,3 +727,60 @@ fn cylinders_and_cones_need_an_axis() {
         assert!(err.position.is_some(), "{shape}: {err}");
     }
 }
+
+#[test]
+fn point_files_and_their_radii_are_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| std::fs::write(dir.path().join(name), text).unwrap();
+    write("r.csv", "x,y,z,radius\n0,0,0,1\n1,0,0,2\n");
+    write("c.csv", "x,y,z\n0,0,0\n1,0,0\n");
+    write("neg.csv", "x,y,z,radius\n0,0,0,1\n1,0,0,-2\n");
+    write("cut.csv", "x,y,z\n0,0,0\n1,0\n");
+    let (base, _) = mutate(
+        "shape = \"sphere\"\ncenter = [-2.3, 1.0, 0.3]\nradius = 1.0\n",
+        "shape = \"spheres\"\nPLACEHOLDER\n",
+    );
+    let with = |keys: &str| base.replace("PLACEHOLDER", keys);
+    let cases = [
+        (
+            "path = \"r.csv\"\nradius = 0.5",
+            "object[0].radius",
+            "gives every point's radius",
+        ),
+        ("path = \"c.csv\"", "object[0]", "missing field `radius`"),
+        (
+            "path = \"c.csv\"\nradius = -1.0",
+            "object[0].radius",
+            "must be positive",
+        ),
+        (
+            "path = \"neg.csv\"",
+            "object[0].path",
+            "point 1: radius must be finite",
+        ),
+        (
+            "path = \"cut.csv\"\nradius = 1.0",
+            "object[0].path",
+            "line 3: 2 values, expected 3",
+        ),
+        (
+            "path = \"none.csv\"\nradius = 1.0",
+            "object[0].path",
+            "cannot read point file",
+        ),
+        ("radius = 1.0", "object[0]", "missing field `path`"),
+    ];
+    for (keys, field, reason) in cases {
+        let err = texfrac_scene::parse_scene_in(&with(keys), "s.toml", dir.path()).unwrap_err();
+        assert_eq!(err.field, field, "{keys}: {err}");
+        assert!(err.reason.contains(reason), "{keys}: {err}");
+        assert!(err.position.is_some(), "{keys}: {err}");
+    }
+    let fine = with("path = \"c.csv\"\nradius = 0.25");
+    let scene = texfrac_scene::parse_scene_in(&fine, "s.toml", dir.path()).unwrap();
+    assert_eq!(scene.inputs.len(), 1, "the point file is an input");
+    let priority = fine.replace("[render]", "[render]\nrenderer = \"priority\"");
+    let err = texfrac_scene::parse_scene_in(&priority, "s.toml", dir.path()).unwrap_err();
+    assert_eq!(err.field, "object[0].shape", "{err}");
+    assert!(err.reason.contains("ray tracer"), "{err}");
+}

@@ -60,6 +60,13 @@ fn lines(t: &Table, key: &Key) -> String {
             out.push(line);
         }
     }
+    // A point set takes `radius` only from a file without radii.
+    let spheres = kind.is_some_and(|k| k.kind == Some(("shape", "spheres")));
+    if spheres && key.name == "radius" {
+        out = (out.into_iter())
+            .map(|l| l.replace("\"points.csv\"", "\"centres.csv\""))
+            .collect();
+    }
     out.join("\n") + "\n"
 }
 
@@ -100,6 +107,8 @@ fn every_key_example_is_accepted_where_the_schema_puts_it() {
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
     )
     .unwrap();
+    std::fs::write(dir.path().join("points.csv"), "x,y,z,radius\n0,0,0,1\n").unwrap();
+    std::fs::write(dir.path().join("centres.csv"), "x,y,z\n0,0,0\n").unwrap();
     // The tile set the `tiles` and `level` examples name: levels 6 and 5.
     let terrain = texfrac_fractal::TerrainParams {
         levels: 6,
@@ -183,7 +192,7 @@ fn docs_scene_format_is_the_schema() {
     let have = std::fs::read_to_string(&path).unwrap_or_default();
     assert!(
         have == want,
-        "{} differs from the schema: run `TEXFRAC_BLESS=1 cargo test -p texfrac-scene --test it scene_format`",
+        "{} differs from the schema: run `TEXFRAC_BLESS=1 cargo test -p texfrac-scene scene_format`",
         path.display()
     );
 }
