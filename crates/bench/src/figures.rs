@@ -124,29 +124,9 @@ pub fn renderer_row() -> Row {
     .limits(limits::RENDERERS)
 }
 
-/// A scene of `n` random spheres (radii 0.05 to 0.25) in a 20 x 4 x 20 box seen from
-/// above at an angle, one light; deterministic (a fixed linear congruential sequence).
+/// A scene of `n` random spheres (see [`crate::scale::spheres_toml`]) at 512 x 512.
 fn spheres_scene(n: usize) -> Scene {
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    let mut next = || {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut text = String::from(
-        "[camera]\neye = [0.0, 14.0, 22.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_deg = 50.0\n\
-         [render]\nwidth = 512\nheight = 512\n\
-         [[light]]\ntype = \"point\"\nposition = [5.0, 20.0, 10.0]\n",
-    );
-    for _ in 0..n {
-        let c = [20.0 * next() - 10.0, 4.0 * next(), 20.0 * next() - 10.0];
-        let r = 0.05 + 0.2 * next();
-        text.push_str(&format!(
-            "[[object]]\nshape = \"sphere\"\ncenter = [{}, {}, {}]\nradius = {r}\n",
-            c[0], c[1], c[2]
-        ));
-    }
+    let text = crate::scale::spheres_toml(n, 512);
     texfrac_scene::parse_scene(&text, "spheres.toml").expect("a valid scene")
 }
 

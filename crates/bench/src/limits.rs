@@ -110,3 +110,27 @@ under 1.8 in a run; while a load average near or above the core count holds the 
 core, two threads run no faster than one. Each render loop is cut into small jobs so that neither thread idles, \
 and what stays serial (building the visible-priority renderer's task list, resolving \
 visibility) takes a few milliseconds.";
+
+pub const OBJECT_GROWTH: &str = "Loading a table is linear in its text (one line index for \
+every position, materials by hash); what grows faster is memory: a million sphere tables \
+take 3.4 GB while loading (the TOML span tree, about 1.4 KB a table, then the file model's \
+624 bytes and the scene's objects), and a third of the million-sphere run is the kernel \
+handing out and zeroing those pages. A point set holds the same spheres in 47 bytes each.";
+
+pub const POINT_SET: &str = "The point set's time is reading the PLY, checking the points \
+and building the set's BVH (leaves of eight spheres, two threads), then a 256 x 256 render; \
+its memory is 32 bytes a sphere of centre and radius in f64, 4 of the BVH's primitive \
+order and about 11 of its nodes.";
+
+pub const OBJECTS_VS_POVRAY: &str = "POV-Ray parses its scene language and builds its \
+bounding hierarchy in one thread (0.86 s and 0.33 s of its 2.0 s at 100,000 spheres); \
+texfrac's load is a TOML parse, then a deserialisation and a validation per table, and the \
+BVH build on two threads.";
+
+#[cfg(feature = "embree")]
+pub const BVH_BUILD: &str = "Both build on both cores. texfrac's builder is a binned SAH \
+over f64 boxes, split down to single primitives (leaves of one, the walk's best on 10,000 \
+spheres), with 16 bins on each of three axes at every node and a division a primitive and \
+axis to bin it, where Embree bins in f32 with SIMD and stops at leaves of several \
+primitives. Parallel subtrees and binning (this round) took the million spheres from 2.2 s \
+to 0.8 s; the rest of the gap is that design.";

@@ -11,6 +11,11 @@
 //! - the visible-priority renderer against the ray tracer on the Bezier figure;
 //! - 10,000 random spheres at 512 x 512, 1 spp: the object BVH against the linear scan
 //!   over the objects' bounds (same image, checked);
+//! - scenes at scale (`scale.rs`, `tools/bench scale` alone): the whole process on 1,000 to
+//!   1,000,000 spheres as `[[object]]` tables, each step's growth and POV-Ray at 10,000
+//!   and 100,000; the million as one point set (time, bytes a sphere); with Embree, the
+//!   BVH build against `rtcCommitScene` on a million spheres and a 2.1 M-triangle terrain
+//!   (`builds.rs`);
 //! - ray throughput against Embree 4 on one thread (`throughput.rs`): a
 //!   level-10 terrain's random, camera and shadow rays (`rtcIntersect1`, `rtcOccluded1`),
 //!   the camera's and the shadow rays by our packet path against `rtcIntersect8` and
@@ -33,11 +38,13 @@
 //! - a level-14 terrain computed by Dask on 1, 2 and 4 worker processes into a Zarr
 //!   store against one process on the same cores (`dask.rs`).
 //!
-//! `texfrac-bench [TEXFRAC] [filters | tiles | rays | threads | dask | fractal]` measures
+//! `texfrac-bench [TEXFRAC] [filters | tiles | rays | threads | dask | fractal | scale]` measures
 //! (all rows, or one subset) and writes `target/bench/bench.json`; `texfrac-bench
 //! --markdown` writes docs/benchmarks.md from that file (`markdown.rs`), with the
 //! paragraph of `limits.rs` for every missed row.
 
+#[cfg(feature = "embree")]
+mod builds;
 mod dask;
 mod figures;
 mod filters;
@@ -47,6 +54,7 @@ mod markdown;
 #[cfg(feature = "embree")]
 mod rays;
 mod row;
+mod scale;
 #[cfg(feature = "embree")]
 mod throughput;
 mod tiles;
@@ -88,6 +96,8 @@ enum Only {
     Dask,
     /// The terrain and fBm generators' rows.
     Fractal,
+    /// The rows of scenes at scale: many objects, BVH builds.
+    Scale,
 }
 
 /// Without the `embree` feature nothing here links Embree: the rows against it are left
@@ -99,6 +109,13 @@ mod rays {
             "bench: Embree throughput not measured: texfrac-bench was built without its \
              `embree` feature (tools/bench turns it on)"
         );
+        Vec::new()
+    }
+}
+#[cfg(not(feature = "embree"))]
+mod builds {
+    pub fn rows() -> Vec<crate::Row> {
+        eprintln!("bench: BVH builds not measured: texfrac-bench was built without `embree`");
         Vec::new()
     }
 }
@@ -121,6 +138,7 @@ fn main() {
         Some(Only::Threads) => [vec![figures::renderer_row()], figures::thread_rows()].concat(),
         Some(Only::Dask) => dask::rows(),
         Some(Only::Fractal) => [fractal::terrain_rows(), fractal::fbm_rows()].concat(),
+        Some(Only::Scale) => scale_rows(&args.texfrac, &dir),
     };
     row::report(&dir, rows);
 }
@@ -130,6 +148,7 @@ fn every_row(texfrac: &Path, dir: &Path) -> Vec<Row> {
     let mut rows = figures::pov_rows(texfrac, dir);
     rows.push(figures::renderer_row());
     rows.push(figures::object_bvh_row());
+    rows.extend(scale_rows(texfrac, dir));
     rows.extend(filters::rows(dir));
     rows.extend(rays::rows());
     rows.extend(fractal::terrain_rows());
@@ -139,6 +158,11 @@ fn every_row(texfrac: &Path, dir: &Path) -> Vec<Row> {
     rows.push(figures::scaling_row());
     rows.extend(figures::thread_rows());
     rows
+}
+
+fn scale_rows(texfrac: &Path, dir: &Path) -> Vec<Row> {
+    let points = scale::point_set_rows(texfrac, dir);
+    [scale::object_rows(texfrac, dir), points, builds::rows()].concat()
 }
 
 fn write_markdown() {
