@@ -275,6 +275,34 @@ pub fn samples(value: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
     }
 }
 
+/// Argument `field` as an `(N, columns)` array of finite numbers (any integer or float
+/// dtype, or nested lists), row by row.
+pub fn rows<const C: usize>(value: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<[f64; C]>> {
+    let array = array(value, field, 2, b"iuf", "numbers")?;
+    let typed: PyArrayLike2<'_, f64, AllowTypeChange> = array.extract()?;
+    let view = typed.as_array();
+    if view.ncols() != C {
+        let got = format!("an array of shape {}", shape(array.shape()));
+        return Err(errors::parameter(
+            field,
+            &format!("must be an (N, {C}) array, got {got}"),
+        ));
+    }
+    if let Some(i) = view.iter().position(|v| !v.is_finite()) {
+        return Err(errors::parameter(
+            field,
+            &format!(
+                "must hold finite numbers, got {} at [{}, {}]",
+                view.iter().nth(i).expect("found above"),
+                i / C,
+                i % C
+            ),
+        ));
+    }
+    let rows = view.rows().into_iter();
+    Ok(rows.map(|r| std::array::from_fn(|k| r[k])).collect())
+}
+
 /// Argument `field` as a 2-D mask, row-major, with its (rows, columns): booleans, or
 /// numbers that are all 0 or 1 (a height map or an image given by mistake is refused,
 /// not read as "nonzero is set").

@@ -25,6 +25,7 @@ mod detached;
 mod errors;
 mod fractal;
 mod render;
+mod spheres;
 mod verify;
 
 use pyo3::prelude::*;
@@ -42,6 +43,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     fractal::register(m)?;
     render::register(m)?;
+    spheres::register(m)?;
     verify::register(m)?;
     Ok(())
 }

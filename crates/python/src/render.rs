@@ -13,6 +13,7 @@ use texfrac_render::{Control, RenderError, Step, Window};
 use texfrac_scene::{Renderer, Scene};
 
 use crate::args::{self, Arg};
+use crate::spheres::Spheres;
 use crate::{detached, errors};
 
 /// Adds the functions of this module to `m`.
@@ -71,9 +72,10 @@ fn renderer(name: &str) -> PyResult<Renderer> {
 /// the top; aovs holds "depth" (height, width) float32 (0 on a miss), "normal"
 /// (height, width, 3) float32, "uv" (height, width, 2) float32 and "id" (height, width)
 /// uint32 (object index + 1, 0 for the background): the channels of
-/// `texfrac render --exr`, bit for bit.
+/// `texfrac render --exr`, bit for bit. objects, if given, is a list of sets made by
+/// texfrac.spheres, added to the scene after its own objects.
 #[pyfunction]
-#[pyo3(signature = (scene, width=None, height=None, spp=None, renderer=None, *, window=None, progress=None, threads=None))]
+#[pyo3(signature = (scene, width=None, height=None, spp=None, renderer=None, *, window=None, progress=None, threads=None, objects=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn render<'py>(
     py: Python<'py>,
@@ -85,11 +87,15 @@ fn render<'py>(
     window: Option<Arg<'_, 'py>>,
     progress: Option<Bound<'py, PyAny>>,
     threads: Option<Arg<'_, 'py>>,
+    objects: Option<Arg<'_, 'py>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
     let window = window.map(self::window).transpose()?;
     let progress = Relay::new(progress)?;
     let threads = args::optional_at_least(threads, "threads", 1)?;
-    let scene = settled(scene, (width, height, spp), renderer)?;
+    let mut scene = settled(scene, (width, height, spp), renderer)?;
+    if let Some(objects) = objects {
+        add_objects(&mut scene, objects)?;
+    }
     let steps = progress.steps();
     let fb = detached::run(
         py,
@@ -112,6 +118,27 @@ fn render<'py>(
         e => errors::render(e.to_string()),
     })?;
     arrays(py, &fb)
+}
+
+/// Adds argument `objects` (a list of `texfrac.spheres` sets) to `scene`, after its own.
+fn add_objects(scene: &mut Scene, objects: Arg<'_, '_>) -> PyResult<()> {
+    let refuse = |got: String| {
+        let wanted = "must be a list of texfrac.spheres(...) sets";
+        errors::parameter("objects", &format!("{wanted}, got {got}"))
+    };
+    let list: Vec<Bound<'_, PyAny>> = objects
+        .extract()
+        .map_err(|_| refuse(args::shown(objects)))?;
+    for item in &list {
+        let s = item
+            .cast::<Spheres>()
+            .map_err(|_| refuse(format!("an item {}", args::shown(item))))?
+            .get();
+        let material = s.material.as_deref();
+        (scene.add_spheres(s.name.clone(), s.set.clone(), material))
+            .map_err(|why| errors::parameter("objects", &format!("{}: {why}", s.name)))?;
+    }
+    Ok(())
 }
 
 /// The scene's render settings after the same overrides as `render`: a dict of its

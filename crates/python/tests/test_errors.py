@@ -81,7 +81,15 @@ FUNCTIONS = {
              height=OPTIONAL_COUNT + [16385], spp=OPTIONAL_COUNT + [4097],
              renderer=CHOICE, progress=[3, "print"], threads=OPTIONAL_COUNT,
              window=[(0, 0, 0, 8), (8, 0, 1, 1), (0, 7, 1, 2), (0, 0, 4), "0008",
-                     (0.5, 0, 4, 4), (-1, 0, 4, 4), True]),
+                     (0.5, 0, 4, 4), (-1, 0, 4, 4), True],
+             objects=[3, "spheres", [3], [texfrac.spheres([[0.0, 0.0, 0.0]], 1.0, material="none")]]),
+    ),
+    texfrac.spheres: (
+        dict(centres=np.zeros((2, 3)), radii=0.5),
+        dict(centres=[np.zeros((2, 2)), np.zeros(3), [[0.0, NAN, 0.0]], "abc", None,
+                      np.zeros((0, 3))],
+             radii=[NAN, -1.0, 0.0, "0.5", None, [1.0], [1.0, -1.0], np.ones((2, 2))],
+             material=[3, 1.5], name=[3, True]),
     ),
     texfrac.verify: (
         dict(scene=BUMPS, povray=True, out_dir="never-written-report"),

@@ -659,6 +659,25 @@ impl Object {
     }
 }
 
+/// The name of the material of objects that name none.
+pub(crate) const DEFAULT_MATERIAL: &str = "<default>";
+
+/// Index of the implicit default material (white Phong defaults), added on first use.
+pub(crate) fn default_material(materials: &mut Vec<SceneMaterial>) -> usize {
+    if let Some(i) = materials.iter().position(|m| m.name == DEFAULT_MATERIAL) {
+        return i;
+    }
+    materials.push(SceneMaterial {
+        name: DEFAULT_MATERIAL.to_owned(),
+        phong: Material::default(),
+        texture: None,
+        bump: None,
+        mapping: MappingSpec::default(),
+        ramp: None,
+    });
+    materials.len() - 1
+}
+
 /// Why the visible-priority renderer refuses a set of spheres.
 pub const PRIORITY_NO_SPHERE_SETS: &str = "the priority renderer does not split sets of spheres \
      into pieces (a million spheres would be a million surfaces to subdivide): render it with \
@@ -711,6 +730,50 @@ impl Scene {
             m.bump = m.bump.as_ref().map(Bump::point_sampled);
         }
         self
+    }
+
+    /// Adds `set` as an object named `name` wearing material `material` (the default
+    /// material, white Phong, for `None`), unmoved: what a `shape = "spheres"` table
+    /// gives, from spheres already in memory (Python's `texfrac.spheres`). Fails, naming
+    /// what is wrong, for a material the scene does not define or whose mapping does not
+    /// fit a sphere.
+    pub fn add_spheres(
+        &mut self,
+        name: String,
+        set: Arc<SphereSet>,
+        material: Option<&str>,
+    ) -> Result<(), String> {
+        let m = match material {
+            None => default_material(&mut self.materials),
+            Some(wanted) => {
+                (self.materials.iter().position(|m| m.name == wanted)).ok_or_else(|| {
+                    let known: Vec<&str> = self.materials.iter().map(|m| m.name.as_str()).collect();
+                    format!(
+                        "no material named `{wanted}` (defined: {})",
+                        known.join(", ")
+                    )
+                })?
+            }
+        };
+        let spec = ShapeSpec::Spheres {
+            path: format!("<{name}>"),
+            set,
+        };
+        let mat = &self.materials[m];
+        let surface = match (&mat.texture, &mat.bump) {
+            (None, None) => None,
+            _ => Some(SurfaceMap {
+                params: spec.params(),
+                map: mat
+                    .mapping
+                    .resolve(&spec)
+                    .map_err(|e| format!("{e} (used by {name})"))?,
+            }),
+        };
+        let object =
+            Object::new(name, spec, Transform::IDENTITY, m, surface).map_err(|e| e.to_string())?;
+        self.objects.push(object);
+        Ok(())
     }
 
     /// The camera for the current settings.

@@ -25,6 +25,7 @@ images as dask arrays of tiles, and verifies many scenes as tasks.
 
 from ._errors import ParameterError, RenderError, SceneError, TexfracError, VerifyError
 from ._native import (
+    Spheres,
     __version__,
     box_counting,
     fbm,
@@ -32,6 +33,7 @@ from ._native import (
     hurst_variogram,
     render,
     similarity_dimension,
+    spheres,
     terrain,
     terrain_mesh,
     terrain_tile,
@@ -46,6 +48,7 @@ __all__ = [
     "hurst_variogram",
     "render",
     "similarity_dimension",
+    "spheres",
     "terrain",
     "terrain_mesh",
     "terrain_tile",
@@ -53,6 +56,7 @@ __all__ = [
     "ParameterError",
     "RenderError",
     "SceneError",
+    "Spheres",
     "TexfracError",
     "VerifyError",
 ]

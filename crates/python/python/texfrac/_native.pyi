@@ -102,9 +102,32 @@ def render(
     window: tuple[int, int, int, int] | None = None,
     progress: Callable[[int, int], object] | None = None,
     threads: int | None = None,
+    objects: list[Spheres] | None = None,
 ) -> tuple[npt.NDArray[np.float32], dict[str, npt.NDArray[np.float32] | npt.NDArray[np.uint32]]]:
     """(color (H, W, 3), {"depth", "normal", "uv", "id"}) of a scene file or its text;
-    with window = (x, y, width, height), of those pixels of the image alone."""
+    with window = (x, y, width, height), of those pixels of the image alone; objects
+    (sets from spheres()) are added after the scene's own."""
+
+class Spheres:
+    """A set of spheres made by spheres(), for render(scene, objects=[...])."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def material(self) -> str | None: ...
+    @property
+    def nbytes(self) -> int: ...
+    def __len__(self) -> int: ...
+
+def spheres(
+    centres: npt.ArrayLike,
+    radii: float | npt.ArrayLike,
+    *,
+    material: str | None = None,
+    name: str | None = None,
+) -> Spheres:
+    """A set of spheres: centres (N, 3), radii one number or (N,); each exactly a scene's
+    sphere of its radius at its centre."""
 
 def _settings(
     scene: str | os.PathLike[str],

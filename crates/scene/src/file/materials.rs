@@ -101,27 +101,7 @@ fn ramp(ctx: &Ctx<'_>, rp: &FieldPath, stops: &[[f64; 4]]) -> Result<ColorRamp, 
     ColorRamp::new(v).map_err(|e| ctx.err(rp, e.to_string()))
 }
 
-/// The name of the material of objects that name none.
-pub(super) const DEFAULT_MATERIAL: &str = "<default>";
-
-/// Index of the implicit default material, adding it on first use.
-pub(super) fn default_material(materials: &mut Vec<SceneMaterial>) -> usize {
-    const NAME: &str = DEFAULT_MATERIAL;
-    if let Some(i) = materials.iter().position(|m| m.name == NAME) {
-        return i;
-    }
-    materials.push(SceneMaterial {
-        name: NAME.to_owned(),
-        phong: Material::default(),
-        texture: None,
-        bump: None,
-        mapping: MappingSpec::default(),
-        ramp: None,
-    });
-    materials.len() - 1
-}
-
-pub(super) fn list_or_none(names: &[&str]) -> String {
+pub(crate) fn list_or_none(names: &[&str]) -> String {
     if names.is_empty() {
         "none".to_owned()
     } else {

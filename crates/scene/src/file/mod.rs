@@ -7,7 +7,7 @@
 //! and the model is validated table by table into a [`Scene`].
 
 mod locate;
-mod materials;
+pub(crate) mod materials;
 mod model;
 mod objects;
 pub(crate) mod schema;

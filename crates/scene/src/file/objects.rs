@@ -6,11 +6,12 @@ use glam::{DVec2, DVec3};
 use texfrac_geometry::{Caps, ThetaRange, Transform};
 
 use super::locate::{Ctx, FieldPath, file_bytes, too_large};
-use super::materials::{DEFAULT_MATERIAL, default_material, list_or_none};
+use super::materials::list_or_none;
 use super::model::{FileObject, FileTransform};
 use super::schema::keys_of;
 use crate::scene::{
-    MappingError, MappingParam, Object, RenderSettings, Renderer, SceneMaterial, ShapeSpec,
+    DEFAULT_MATERIAL, MappingError, MappingParam, Object, RenderSettings, Renderer, SceneMaterial,
+    ShapeSpec, default_material,
 };
 use crate::{SceneError, SurfaceMap, limits};
 
