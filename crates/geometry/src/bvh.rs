@@ -494,7 +494,14 @@ fn build_binary(bounds: &[Aabb], order: &mut [u32], leaf: usize) -> Vec<Binary> 
         bounds: union_of(&prims, |p| p.bounds),
         centroids: union_of(&prims, |p| Aabb::new(p.centroid, p.centroid)),
     };
-    subtree(&mut prims, (0, leaf), &mut nodes, 0, boxes);
+    let tree = Subtree {
+        prims: &mut prims,
+        first: 0,
+        boxes,
+        slots: &mut nodes,
+        at: 0,
+    };
+    subtree(tree, leaf);
     for (o, p) in order.iter_mut().zip(&prims) {
         *o = p.index;
     }
@@ -509,69 +516,66 @@ struct Boxes {
     centroids: Aabb,
 }
 
-/// Builds the subtree of `prims` (the primitives from `first` on in the final order, with
-/// `boxes`, leaves of up to `leaf` made without the heuristic) into `slots`, whose first
-/// element is node `at` of the tree.
-fn subtree(
-    mut prims: &mut [Prim],
-    (mut first, leaf): (usize, usize),
-    mut slots: &mut [Binary],
-    mut at: usize,
-    mut boxes: Boxes,
-) {
+/// A subtree still to build: its primitives (from `first` on in the final order), their
+/// boxes, and its node slots, whose first element is node `at` of the tree.
+struct Subtree<'a> {
+    prims: &'a mut [Prim],
+    first: usize,
+    boxes: Boxes,
+    slots: &'a mut [Binary],
+    at: usize,
+}
+
+/// Builds `tree` (leaves of up to `leaf` made without the heuristic).
+fn subtree(mut tree: Subtree<'_>, leaf: usize) {
     // The larger side of an uneven split is built in this loop rather than by recursion,
     // so the stack grows only with splits whose both sides are large: at most
     // n / PARALLEL_MIN deep.
     loop {
-        let n = prims.len();
-        let Some((mid, left_boxes, right_boxes)) = split(prims, &boxes, leaf) else {
-            slots[0] = Binary {
-                bounds: boxes.bounds,
-                first: first as u32,
+        let n = tree.prims.len();
+        let Some((mid, left_boxes, right_boxes)) = split(tree.prims, &tree.boxes, leaf) else {
+            tree.slots[0] = Binary {
+                bounds: tree.boxes.bounds,
+                first: tree.first as u32,
                 second: 0,
                 count: n as u32,
             };
             return;
         };
-        let (left, right) = prims.split_at_mut(mid);
-        let (root, rest) = slots.split_at_mut(1);
+        let (left_prims, right_prims) = tree.prims.split_at_mut(mid);
+        let (root, rest) = tree.slots.split_at_mut(1);
         let (left_slots, right_slots) = rest.split_at_mut(2 * mid - 1);
-        let (left_at, right_at) = (at + 1, at + 2 * mid);
+        let left = Subtree {
+            prims: left_prims,
+            first: tree.first,
+            boxes: left_boxes,
+            slots: left_slots,
+            at: tree.at + 1,
+        };
+        let right = Subtree {
+            prims: right_prims,
+            first: tree.first + mid,
+            boxes: right_boxes,
+            slots: right_slots,
+            at: tree.at + 2 * mid,
+        };
         root[0] = Binary {
-            bounds: boxes.bounds,
-            first: left_at as u32,
-            second: right_at as u32,
+            bounds: tree.boxes.bounds,
+            first: left.at as u32,
+            second: right.at as u32,
             count: 0,
         };
         if mid >= PARALLEL_MIN && n - mid >= PARALLEL_MIN {
-            rayon::join(
-                || subtree(left, (first, leaf), left_slots, left_at, left_boxes),
-                || {
-                    subtree(
-                        right,
-                        (first + mid, leaf),
-                        right_slots,
-                        right_at,
-                        right_boxes,
-                    )
-                },
-            );
+            rayon::join(|| subtree(left, leaf), || subtree(right, leaf));
             return;
         }
-        if mid <= n - mid {
-            subtree(left, (first, leaf), left_slots, left_at, left_boxes);
-            (prims, first, slots, at, boxes) =
-                (right, first + mid, right_slots, right_at, right_boxes);
+        let (smaller, larger) = if mid <= n - mid {
+            (left, right)
         } else {
-            subtree(
-                right,
-                (first + mid, leaf),
-                right_slots,
-                right_at,
-                right_boxes,
-            );
-            (prims, slots, at, boxes) = (left, left_slots, left_at, left_boxes);
-        }
+            (right, left)
+        };
+        subtree(smaller, leaf);
+        tree = larger;
     }
 }
 

@@ -31,9 +31,8 @@ fn bad(reason: impl Display) -> PointsError {
 }
 
 /// Reads the points of `bytes`, whose format `ext` names:
-/// - `ply`: the `vertex` element (the first element) of a PLY file, ASCII or binary of
-///   either byte order, with numeric `x`, `y`, `z` and optionally `radius`; other scalar
-///   properties are skipped;
+/// - `ply`: the `vertex` element of a PLY file, ASCII or binary of either byte order,
+///   with numeric `x`, `y`, `z` and optionally `radius`; other properties are skipped;
 /// - `csv`: a header naming the columns (`x`, `y`, `z`, optionally `radius`, in any
 ///   order), then one point a line; blank lines and lines starting with `#` are skipped;
 /// - `npy`: a little-endian `float32` or `float64` array of shape `(N, 3)` or `(N, 4)`
@@ -130,214 +129,23 @@ fn read_csv(bytes: &[u8]) -> Result<Points, PointsError> {
     Ok(from_rows(values, names.len(), radius, xyz))
 }
 
-/// A scalar type of a PLY property: its size and how to read one.
-#[derive(Clone, Copy, Debug)]
-enum Scalar {
-    I8,
-    U8,
-    I16,
-    U16,
-    I32,
-    U32,
-    F32,
-    F64,
-}
-
-impl Scalar {
-    fn parse(name: &str) -> Option<Scalar> {
-        Some(match name {
-            "char" | "int8" => Scalar::I8,
-            "uchar" | "uint8" => Scalar::U8,
-            "short" | "int16" => Scalar::I16,
-            "ushort" | "uint16" => Scalar::U16,
-            "int" | "int32" => Scalar::I32,
-            "uint" | "uint32" => Scalar::U32,
-            "float" | "float32" => Scalar::F32,
-            "double" | "float64" => Scalar::F64,
-            _ => return None,
-        })
-    }
-
-    fn size(self) -> usize {
-        match self {
-            Scalar::I8 | Scalar::U8 => 1,
-            Scalar::I16 | Scalar::U16 => 2,
-            Scalar::I32 | Scalar::U32 | Scalar::F32 => 4,
-            Scalar::F64 => 8,
-        }
-    }
-
-    /// The value at the start of `b`, stored big-endian when `big`.
-    fn read(self, b: &[u8], big: bool) -> f64 {
-        macro_rules! num {
-            ($t:ty, $n:expr) => {{
-                let a: [u8; $n] = b[..$n].try_into().expect("sized by the caller");
-                f64::from(if big {
-                    <$t>::from_be_bytes(a)
-                } else {
-                    <$t>::from_le_bytes(a)
-                })
-            }};
-        }
-        match self {
-            Scalar::I8 => f64::from(b[0] as i8),
-            Scalar::U8 => f64::from(b[0]),
-            Scalar::I16 => num!(i16, 2),
-            Scalar::U16 => num!(u16, 2),
-            Scalar::I32 => num!(i32, 4),
-            Scalar::U32 => num!(u32, 4),
-            Scalar::F32 => num!(f32, 4),
-            Scalar::F64 => num!(f64, 8),
-        }
-    }
-}
-
-/// A PLY header: the encoding, the vertex count and properties, and where the data
-/// starts.
-struct PlyHeader {
-    encoding: String,
-    count: usize,
-    properties: Vec<(String, Scalar)>,
-    data_start: usize,
-}
-
-fn ply_header(bytes: &[u8]) -> Result<PlyHeader, PointsError> {
-    const END: &[u8] = b"end_header";
-    let end = bytes
-        .windows(END.len())
-        .position(|w| w == END)
-        .ok_or_else(|| bad("PLY: no `end_header` line"))?;
-    let mut data_start = end + END.len();
-    data_start += bytes[data_start..]
-        .iter()
-        .take_while(|&&b| b == b'\r')
-        .count();
-    if bytes.get(data_start) != Some(&b'\n') {
-        return Err(bad("PLY: `end_header` is not a line of its own"));
-    }
-    let text = std::str::from_utf8(&bytes[..end]).map_err(|_| bad("PLY: header is not text"))?;
-    let mut lines = text
-        .lines()
-        .map(str::trim)
-        .enumerate()
-        .map(|(i, l)| (i + 1, l));
-    if lines.next().map(|l| l.1) != Some("ply") {
-        return Err(bad("PLY: the file does not start with `ply`"));
-    }
-    let mut header = PlyHeader {
-        encoding: String::new(),
-        count: 0,
-        properties: Vec::new(),
-        data_start: data_start + 1,
-    };
-    let mut elements = 0;
-    for (line, l) in lines {
-        let words: Vec<&str> = l.split_whitespace().collect();
-        match words.as_slice() {
-            ["format", encoding, _version] => header.encoding = (*encoding).to_owned(),
-            ["comment", ..] | ["obj_info", ..] | [] => {}
-            ["element", name, count] => {
-                elements += 1;
-                if elements == 1 {
-                    if *name != "vertex" {
-                        return Err(bad(format!(
-                            "PLY: line {line}: the first element is `{name}`, expected `vertex`"
-                        )));
-                    }
-                    header.count = count
-                        .parse()
-                        .map_err(|_| bad(format!("PLY: line {line}: bad count `{count}`")))?;
-                }
-            }
-            ["property", "list", ..] if elements == 1 => {
-                return Err(bad(format!(
-                    "PLY: line {line}: a list property in `vertex`; points take scalars"
-                )));
-            }
-            ["property", ty, name] if elements == 1 => {
-                let ty = Scalar::parse(ty)
-                    .ok_or_else(|| bad(format!("PLY: line {line}: unknown type `{ty}`")))?;
-                header.properties.push(((*name).to_owned(), ty));
-            }
-            ["property", ..] => {}
-            _ => return Err(bad(format!("PLY: line {line}: cannot read `{l}`"))),
-        }
-    }
-    Ok(header)
-}
-
 fn read_ply(bytes: &[u8]) -> Result<Points, PointsError> {
-    let h = ply_header(bytes)?;
-    check_count(h.count)?;
-    let names: Vec<&str> = h.properties.iter().map(|p| p.0.as_str()).collect();
-    let (xyz, radius) = columns(&names, "property in the `vertex` element")?;
-    let width = h.properties.len();
-    let data = &bytes[h.data_start.min(bytes.len())..];
-    let values = match h.encoding.as_str() {
-        "ascii" => ply_ascii(data, h.count, &h.properties)?,
-        "binary_little_endian" => ply_binary(data, &h, false)?,
-        "binary_big_endian" => ply_binary(data, &h, true)?,
-        other => return Err(bad(format!("PLY: unknown format `{other}`"))),
+    let mut picked = None;
+    let mut columns = |names: &[&str]| {
+        let found = columns(names, "property in the `vertex` element").map_err(|e| e.reason)?;
+        picked = Some((found, names.len()));
+        Ok(())
     };
+    let (mut values, mut rows) = (Vec::new(), 0);
+    let mut row = |v: &[f64]| {
+        rows += 1;
+        check_count(rows).map_err(|e| e.reason)?;
+        values.extend_from_slice(v);
+        Ok(())
+    };
+    crate::stream::ply_vertex_rows(bytes, &mut columns, &mut row).map_err(bad)?;
+    let ((xyz, radius), width) = picked.expect("the vertex element's columns come first");
     Ok(from_rows(values, width, radius, xyz))
-}
-
-fn ply_binary(data: &[u8], h: &PlyHeader, big: bool) -> Result<Vec<f64>, PointsError> {
-    let stride: usize = h.properties.iter().map(|p| p.1.size()).sum();
-    let need = stride.checked_mul(h.count).filter(|&n| n <= data.len());
-    if need.is_none() {
-        return Err(bad(format!(
-            "PLY: {} vertices of {stride} bytes need {} bytes, the file holds {}",
-            h.count,
-            stride as u128 * h.count as u128,
-            data.len()
-        )));
-    }
-    let mut values = Vec::with_capacity(h.count * h.properties.len());
-    for vertex in data.chunks_exact(stride).take(h.count) {
-        let mut at = 0;
-        for &(_, ty) in &h.properties {
-            values.push(ty.read(&vertex[at..], big));
-            at += ty.size();
-        }
-    }
-    Ok(values)
-}
-
-/// ASCII vertices, each value taken as its declared type holds it (a `float` rounded to
-/// f32, as the binary encodings store it).
-fn ply_ascii(
-    data: &[u8],
-    count: usize,
-    properties: &[(String, Scalar)],
-) -> Result<Vec<f64>, PointsError> {
-    let width = properties.len();
-    let text = std::str::from_utf8(data).map_err(|_| bad("PLY: ASCII data is not text"))?;
-    let mut values = Vec::with_capacity(count * width);
-    let mut lines = text.lines();
-    for k in 0..count {
-        let l = lines
-            .next()
-            .ok_or_else(|| bad(format!("PLY: {count} vertices declared, {k} given")))?;
-        let before = values.len();
-        for (w, (_, ty)) in l.split_whitespace().zip(properties.iter().cycle()) {
-            let v: f64 = w
-                .parse()
-                .map_err(|_| bad(format!("PLY: vertex {k}: `{w}` is not a number")))?;
-            values.push(if matches!(ty, Scalar::F32) {
-                f64::from(v as f32)
-            } else {
-                v
-            });
-        }
-        if values.len() - before != width {
-            return Err(bad(format!(
-                "PLY: vertex {k} has {} values, expected {width}",
-                values.len() - before
-            )));
-        }
-    }
-    Ok(values)
 }
 
 /// The `.npy` header's fields: dtype, C order and shape.
@@ -414,8 +222,14 @@ fn read_npy(bytes: &[u8]) -> Result<Points, PointsError> {
             data.len()
         )));
     }
-    let ty = if size == 8 { Scalar::F64 } else { Scalar::F32 };
-    let values = data.chunks_exact(size).map(|b| ty.read(b, false)).collect();
+    let values = match size {
+        8 => (data.chunks_exact(8))
+            .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")))
+            .collect(),
+        _ => (data.chunks_exact(4))
+            .map(|b| f64::from(f32::from_le_bytes(b.try_into().expect("4 bytes"))))
+            .collect(),
+    };
     Ok(from_rows(
         values,
         width,
@@ -545,12 +359,12 @@ mod tests {
                 b"ply\nformat binary_little_endian 1.0\nelement vertex 9\nproperty float x\n\
                property float y\nproperty float z\nend_header\n\0\0\0\0",
                 "ply",
-                "9 vertices of 12 bytes need 108 bytes, the file holds 4",
+                "vertex 0: the file ends here",
             ),
             (
-                b"ply\nformat ascii 1.0\nelement face 1\nend_header\n",
+                b"ply\nformat ascii 1.0\nelement face 1\nend_header\n\n",
                 "ply",
-                "line 3: the first element is `face`",
+                "no `vertex` element",
             ),
             (
                 b"\x93NUMPY\x01\x00\x10\x00{'descr': '<i4'}",

@@ -402,12 +402,7 @@ fn stream_ply(
     input: impl Read,
     vertex: &mut dyn FnMut(DVec3) -> Result<(), String>,
 ) -> Result<u64, MeshError> {
-    let mut body = Blocks {
-        input,
-        buf: vec![0; 1 << 20],
-        pos: 0,
-        end: 0,
-    };
+    let mut body = Blocks::new(input);
     let (encoding, elements) = ply_header(&mut body)?;
     let vertices = elements
         .iter()
@@ -458,6 +453,44 @@ fn stream_ply(
         }
     }
     Ok(vertex_count)
+}
+
+/// Reads the `vertex` element of a PLY file from `input`: `columns` is told its scalar
+/// properties' names (lists are read past and stand as 0), then `row` each vertex's
+/// values in that order; other elements are not read. Returns how many vertices there
+/// were. For point files, which need no faces.
+pub(crate) fn ply_vertex_rows(
+    input: impl Read,
+    columns: &mut dyn FnMut(&[&str]) -> Result<(), String>,
+    row: &mut dyn FnMut(&[f64]) -> Result<(), String>,
+) -> Result<u64, MeshError> {
+    let mut body = Blocks::new(input);
+    let (encoding, elements) = ply_header(&mut body)?;
+    let mut values = Vec::new();
+    for element in &elements {
+        let vertex = element.name == "vertex";
+        if vertex {
+            let names: Vec<&str> = element.properties.iter().map(|p| p.name.as_str()).collect();
+            columns(&names).map_err(ply_error)?;
+        }
+        let record = Record {
+            properties: &element.properties,
+            encoding,
+            indices: None,
+        };
+        values.resize(element.properties.len(), 0.0);
+        for k in 0..element.count {
+            let at = |e: String| ply_error(format!("{} {k}: {e}", element.name));
+            record.read(&mut body, &mut values).map_err(at)?;
+            if vertex {
+                row(&values).map_err(at)?;
+            }
+        }
+        if vertex {
+            return Ok(element.count);
+        }
+    }
+    Err(ply_error("no `vertex` element"))
 }
 
 /// The body's encoding and elements, after `end_header`.
@@ -544,6 +577,15 @@ struct Blocks<R> {
 }
 
 impl<R: Read> Blocks<R> {
+    fn new(input: R) -> Blocks<R> {
+        Blocks {
+            input,
+            buf: vec![0; 1 << 20],
+            pos: 0,
+            end: 0,
+        }
+    }
+
     /// Reads until `buf[pos..end]` holds `n` bytes, or the file ends; returns whether it
     /// holds them.
     fn fill(&mut self, n: usize) -> Result<bool, String> {

@@ -212,16 +212,29 @@ fn bezier_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpe
     })
 }
 
-/// A point set: centres (and radii) from a PLY, CSV or `.npy` file, or one `radius` for
-/// every point.
-fn spheres_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec, SceneError> {
+/// The file an object's `path` names (a mesh or point file, `what` in errors, at most
+/// the mesh cap): the key's path, the name as given, the bytes, the resolved path and its
+/// extension in lower case.
+fn data_file<'o>(
+    ctx: &Ctx<'_>,
+    op: &FieldPath,
+    o: &'o FileObject,
+    what: &str,
+) -> Result<(FieldPath, &'o str, Vec<u8>, std::path::PathBuf, String), SceneError> {
     let pp = op.key("path");
     let name = ctx.required(op, o.path.as_deref(), "path")?;
-    let (bytes, full) = file_bytes(ctx, &pp, name, limits::MAX_MESH_BYTES, "point file")?;
+    let (bytes, full) = file_bytes(ctx, &pp, name, limits::MAX_MESH_BYTES, what)?;
     let ext = full
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
+    Ok((pp, name, bytes, full, ext))
+}
+
+/// A point set: centres (and radii) from a PLY, CSV or `.npy` file, or one `radius` for
+/// every point.
+fn spheres_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec, SceneError> {
+    let (pp, name, bytes, full, ext) = data_file(ctx, op, o, "point file")?;
     let in_file = |e: &dyn std::fmt::Display| ctx.err(&pp, format!("{}: {e}", full.display()));
     let points = texfrac_meshio::read_points(&bytes, &ext).map_err(|e| in_file(&e))?;
     drop(bytes);
@@ -300,13 +313,7 @@ fn shape_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec
         "terrain" => return terrain_spec(ctx, op, o),
         "spheres" => return spheres_spec(ctx, op, o),
         "mesh" => {
-            let pp = op.key("path");
-            let name = ctx.required(op, o.path.as_deref(), "path")?;
-            let (bytes, full) = file_bytes(ctx, &pp, name, limits::MAX_MESH_BYTES, "mesh")?;
-            let ext = full
-                .extension()
-                .map(|e| e.to_string_lossy().to_ascii_lowercase())
-                .unwrap_or_default();
+            let (pp, name, bytes, full, ext) = data_file(ctx, op, o, "mesh")?;
             let mesh = texfrac_meshio::read_mesh(&bytes, &ext)
                 .map_err(|e| ctx.err(&pp, format!("{}: {e}", full.display())))?;
             return Ok(ShapeSpec::Mesh {
