@@ -221,9 +221,15 @@ pub const MAX_TRIANGLES: usize = 40_000_000;
 /// `vertex_index`) from `bytes`, chosen by `ext`. Materials and texture coordinates in the
 /// files are ignored.
 pub fn read_mesh(bytes: &[u8], ext: &str) -> Result<TriangleMesh, MeshError> {
+    read_mesh_from(bytes, ext)
+}
+
+/// [`read_mesh`] from a stream (a file, say): the file's text is read in blocks, not
+/// held, so a mesh takes the memory of its arrays and its BVH alone.
+pub fn read_mesh_from(input: impl std::io::Read, ext: &str) -> Result<TriangleMesh, MeshError> {
     let (positions, triangles, normals) = match ext {
-        "obj" => read_obj(bytes)?,
-        "ply" => read_ply(bytes)?,
+        "obj" => read_obj(std::io::BufReader::with_capacity(1 << 20, input))?,
+        "ply" => stream::read_ply_mesh(input)?,
         other => return Err(MeshError::UnknownFormat(other.to_owned())),
     };
     if triangles.len() > MAX_TRIANGLES {
@@ -232,15 +238,16 @@ pub fn read_mesh(bytes: &[u8], ext: &str) -> Result<TriangleMesh, MeshError> {
     Ok(TriangleMesh::new(positions, triangles, normals)?)
 }
 
-type MeshData = (Vec<DVec3>, Vec<[u32; 3]>, Option<Vec<DVec3>>);
+/// Positions, triangles and optional vertex normals, as a reader gives them.
+pub(crate) type MeshData = (Vec<DVec3>, Vec<[u32; 3]>, Option<Vec<DVec3>>);
 
-fn read_obj(bytes: &[u8]) -> Result<MeshData, MeshError> {
+fn read_obj(mut input: impl std::io::BufRead) -> Result<MeshData, MeshError> {
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
         ..Default::default()
     };
-    let (models, _) = tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &options, |_| {
+    let (models, _) = tobj::load_obj_buf(&mut input, &options, |_| {
         Err(tobj::LoadError::OpenFileFailed)
     })
     .map_err(|e| MeshError::Obj(e.to_string()))?;
@@ -274,71 +281,6 @@ fn read_obj(bytes: &[u8]) -> Result<MeshData, MeshError> {
         triangles,
         (all_have_normals && !normals.is_empty()).then_some(normals),
     ))
-}
-
-fn read_ply(bytes: &[u8]) -> Result<MeshData, MeshError> {
-    use ply_rs_bw::parser::Parser;
-    use ply_rs_bw::ply::{DefaultElement, Property};
-    let ply = Parser::<DefaultElement>::new()
-        .read_ply(&mut std::io::Cursor::new(bytes))
-        .map_err(|e| MeshError::Ply(e.to_string()))?;
-    let num = |p: Option<&Property>| -> Option<f64> {
-        Some(match p? {
-            Property::Float(v) => f64::from(*v),
-            Property::Double(v) => *v,
-            Property::Int(v) => f64::from(*v),
-            Property::UInt(v) => f64::from(*v),
-            Property::Short(v) => f64::from(*v),
-            Property::UShort(v) => f64::from(*v),
-            Property::Char(v) => f64::from(*v),
-            Property::UChar(v) => f64::from(*v),
-            _ => return None,
-        })
-    };
-    let verts = ply
-        .payload
-        .get("vertex")
-        .ok_or_else(|| MeshError::Ply("no `vertex` element".into()))?;
-    let mut positions = Vec::with_capacity(verts.len());
-    let mut normals = Vec::with_capacity(verts.len());
-    for (k, v) in verts.iter().enumerate() {
-        let p = (num(v.get("x")), num(v.get("y")), num(v.get("z")));
-        let (Some(x), Some(y), Some(z)) = p else {
-            return Err(MeshError::Ply(format!("vertex {k} lacks numeric x, y, z")));
-        };
-        positions.push(DVec3::new(x, y, z));
-        if let (Some(a), Some(b), Some(c)) = (num(v.get("nx")), num(v.get("ny")), num(v.get("nz")))
-        {
-            normals.push(DVec3::new(a, b, c));
-        }
-    }
-    let faces =
-        (ply.payload.get("face")).ok_or_else(|| MeshError::Ply("no `face` element".into()))?;
-    let mut triangles = Vec::with_capacity(faces.len());
-    for (k, f) in faces.iter().enumerate() {
-        let list = f.get("vertex_indices").or_else(|| f.get("vertex_index"));
-        let idx: Vec<i64> = match list {
-            Some(Property::ListInt(v)) => v.iter().map(|&i| i64::from(i)).collect(),
-            Some(Property::ListUInt(v)) => v.iter().map(|&i| i64::from(i)).collect(),
-            Some(Property::ListShort(v)) => v.iter().map(|&i| i64::from(i)).collect(),
-            Some(Property::ListUShort(v)) => v.iter().map(|&i| i64::from(i)).collect(),
-            Some(Property::ListUChar(v)) => v.iter().map(|&i| i64::from(i)).collect(),
-            Some(Property::ListChar(v)) => v.iter().map(|&i| i64::from(i)).collect(),
-            _ => {
-                return Err(MeshError::Ply(format!(
-                    "face {k} lacks an integer `vertex_indices` list"
-                )));
-            }
-        };
-        if idx.len() < 3 || idx.iter().any(|&i| i < 0 || i > u32::MAX as i64) {
-            return Err(MeshError::Ply(format!("face {k} has bad indices {idx:?}")));
-        }
-        for w in 1..idx.len() - 1 {
-            triangles.push([idx[0] as u32, idx[w] as u32, idx[w + 1] as u32]);
-        }
-    }
-    let normals = (normals.len() == positions.len() && !normals.is_empty()).then_some(normals);
-    Ok((positions, triangles, normals))
 }
 
 /// Reads Bezier patches in the classic text format of the Utah teapot data: the number

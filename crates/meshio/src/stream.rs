@@ -4,6 +4,7 @@
 //! whole mesh takes). Faces are read too, to refuse files whose indices point past their
 //! vertices (as the whole-mesh reader does), and dropped.
 
+use std::cell::Cell;
 use std::io::Read;
 
 use glam::DVec3;
@@ -402,60 +403,111 @@ fn stream_ply(
     input: impl Read,
     vertex: &mut dyn FnMut(DVec3) -> Result<(), String>,
 ) -> Result<u64, MeshError> {
+    let xyz = Cell::new([0; 3]);
+    let mut columns = |names: &[&str]| {
+        let found = scalar_columns(names, ["x", "y", "z"]);
+        xyz.set(found.ok_or("the `vertex` element lacks scalar x, y, z")?);
+        Ok(())
+    };
+    let mut each = |v: &[f64]| {
+        let [x, y, z] = xyz.get();
+        vertex(DVec3::new(v[x], v[y], v[z]))
+    };
+    let visit = PlyVisit {
+        columns: &mut columns,
+        vertex: &mut each,
+        face: Some(&mut |_| Ok(())),
+    };
+    walk_ply(input, visit)
+}
+
+/// Where `wanted` are among a PLY element's property `names` (`None` if one is missing).
+fn scalar_columns<const N: usize>(names: &[&str], wanted: [&str; N]) -> Option<[usize; N]> {
+    let found = wanted.map(|w| names.iter().position(|n| *n == w));
+    found
+        .iter()
+        .all(Option::is_some)
+        .then(|| found.map(|k| k.expect("checked")))
+}
+
+/// What a walk over a PLY file hands on: the `vertex` element's property names (before
+/// its first vertex), each vertex's values in that order (lists stand as 0), and each
+/// face's corners (checked against the vertex count); without `face`, the walk stops after
+/// the vertices and needs no faces.
+struct PlyVisit<'a> {
+    columns: &'a mut dyn FnMut(&[&str]) -> Result<(), String>,
+    vertex: &'a mut dyn FnMut(&[f64]) -> Result<(), String>,
+    face: Option<&'a mut dyn FnMut(&[u32]) -> Result<(), String>>,
+}
+
+/// Reads a PLY file's elements in order, handing their records to `visit`; returns the
+/// number of vertices.
+fn walk_ply(input: impl Read, mut visit: PlyVisit<'_>) -> Result<u64, MeshError> {
     let mut body = Blocks::new(input);
     let (encoding, elements) = ply_header(&mut body)?;
-    let vertices = elements
-        .iter()
-        .find(|e| e.name == "vertex")
-        .ok_or_else(|| ply_error("no `vertex` element"))?;
-    let xyz = ["x", "y", "z"].map(|c| {
-        vertices
-            .properties
-            .iter()
-            .position(|p| p.name == c && p.list.is_none())
-    });
-    let [Some(x), Some(y), Some(z)] = xyz else {
-        return Err(ply_error("the `vertex` element lacks scalar x, y, z"));
-    };
-    let vertex_count = vertices.count;
-    if !elements.iter().any(|e| e.name == "face") {
+    let vertices = elements.iter().find(|e| e.name == "vertex");
+    let vertex_count = vertices
+        .ok_or_else(|| ply_error("no `vertex` element"))?
+        .count;
+    if vertex_count > u64::from(u32::MAX) {
+        return Err(ply_error(format!(
+            "{vertex_count} vertices: more than a u32 numbers"
+        )));
+    }
+    let wants_faces = visit.face.is_some();
+    if wants_faces && !elements.iter().any(|e| e.name == "face") {
         return Err(ply_error("no `face` element"));
     }
-    let mut values = Vec::new();
+    let (mut values, mut corners) = (Vec::new(), Vec::new());
     for element in &elements {
-        let faces = if element.name == "face" {
-            let list = element.properties.iter().position(|p| {
-                p.list.is_some() && matches!(p.name.as_str(), "vertex_indices" | "vertex_index")
-            });
-            let list =
-                list.ok_or_else(|| ply_error("the `face` element lacks a `vertex_indices` list"))?;
-            if matches!(element.properties[list].kind, PlyType::F32 | PlyType::F64) {
-                return Err(ply_error(
-                    "the `face` element's vertex indices are not integers",
-                ));
-            }
-            Some(list)
-        } else {
-            None
+        let (is_vertex, is_face) = (element.name == "vertex", element.name == "face");
+        if is_vertex {
+            let names: Vec<&str> = element.properties.iter().map(|p| p.name.as_str()).collect();
+            (visit.columns)(&names).map_err(ply_error)?;
+        }
+        let indices = match is_face && wants_faces {
+            true => Some((face_list(element)?, vertex_count)),
+            false => None,
         };
         let record = Record {
             properties: &element.properties,
             encoding,
-            indices: faces.map(|k| (k, vertex_count)),
+            indices,
         };
         values.resize(element.properties.len(), 0.0);
         for k in 0..element.count {
             let at = |e: String| ply_error(format!("{} {k}: {e}", element.name));
-            record.read(&mut body, &mut values).map_err(at)?;
-            if element.name == "vertex" {
-                vertex(DVec3::new(values[x], values[y], values[z])).map_err(at)?;
+            record
+                .read(&mut body, &mut values, &mut corners)
+                .map_err(at)?;
+            if is_vertex {
+                (visit.vertex)(&values).map_err(at)?;
+            } else if let (true, Some(face)) = (indices.is_some(), visit.face.as_mut()) {
+                face(&corners).map_err(at)?;
             }
+        }
+        if is_vertex && !wants_faces {
+            break;
         }
     }
     Ok(vertex_count)
 }
 
-/// Reads the `vertex` element of a PLY file from `input`: `columns` is told its scalar
+/// Which property of a `face` element holds its vertex indices (an integer list).
+fn face_list(element: &PlyElement) -> Result<usize, MeshError> {
+    let list = element.properties.iter().position(|p| {
+        p.list.is_some() && matches!(p.name.as_str(), "vertex_indices" | "vertex_index")
+    });
+    let list = list.ok_or_else(|| ply_error("the `face` element lacks a `vertex_indices` list"))?;
+    if matches!(element.properties[list].kind, PlyType::F32 | PlyType::F64) {
+        return Err(ply_error(
+            "the `face` element's vertex indices are not integers",
+        ));
+    }
+    Ok(list)
+}
+
+/// Reads the `vertex` element of a PLY file from `input`: `columns` is told its
 /// properties' names (lists are read past and stand as 0), then `row` each vertex's
 /// values in that order; other elements are not read. Returns how many vertices there
 /// were. For point files, which need no faces.
@@ -464,33 +516,45 @@ pub(crate) fn ply_vertex_rows(
     columns: &mut dyn FnMut(&[&str]) -> Result<(), String>,
     row: &mut dyn FnMut(&[f64]) -> Result<(), String>,
 ) -> Result<u64, MeshError> {
-    let mut body = Blocks::new(input);
-    let (encoding, elements) = ply_header(&mut body)?;
-    let mut values = Vec::new();
-    for element in &elements {
-        let vertex = element.name == "vertex";
-        if vertex {
-            let names: Vec<&str> = element.properties.iter().map(|p| p.name.as_str()).collect();
-            columns(&names).map_err(ply_error)?;
+    let visit = PlyVisit {
+        columns,
+        vertex: row,
+        face: None,
+    };
+    walk_ply(input, visit)
+}
+
+/// A whole PLY mesh from `input`, read as a stream: positions, triangles (polygons fanned
+/// from their first corner) and, when every vertex has `nx ny nz`, normals.
+pub(crate) fn read_ply_mesh(input: impl Read) -> Result<crate::MeshData, MeshError> {
+    let (mut positions, mut normals, mut triangles) = (Vec::new(), Vec::new(), Vec::new());
+    let (xyz, nxyz) = (Cell::new([0; 3]), Cell::new(None));
+    let mut columns = |names: &[&str]| {
+        let found = scalar_columns(names, ["x", "y", "z"]);
+        xyz.set(found.ok_or("the `vertex` element lacks x, y, z")?);
+        nxyz.set(scalar_columns(names, ["nx", "ny", "nz"]));
+        Ok(())
+    };
+    let mut vertex = |v: &[f64]| {
+        let [x, y, z] = xyz.get();
+        positions.push(DVec3::new(v[x], v[y], v[z]));
+        if let Some([x, y, z]) = nxyz.get() {
+            normals.push(DVec3::new(v[x], v[y], v[z]));
         }
-        let record = Record {
-            properties: &element.properties,
-            encoding,
-            indices: None,
-        };
-        values.resize(element.properties.len(), 0.0);
-        for k in 0..element.count {
-            let at = |e: String| ply_error(format!("{} {k}: {e}", element.name));
-            record.read(&mut body, &mut values).map_err(at)?;
-            if vertex {
-                row(&values).map_err(at)?;
-            }
-        }
-        if vertex {
-            return Ok(element.count);
-        }
-    }
-    Err(ply_error("no `vertex` element"))
+        Ok(())
+    };
+    let mut face = |c: &[u32]| {
+        triangles.extend((1..c.len() - 1).map(|w| [c[0], c[w], c[w + 1]]));
+        Ok(())
+    };
+    let visit = PlyVisit {
+        columns: &mut columns,
+        vertex: &mut vertex,
+        face: Some(&mut face),
+    };
+    walk_ply(input, visit)?;
+    let normals = (!normals.is_empty()).then_some(normals);
+    Ok((positions, triangles, normals))
 }
 
 /// The body's encoding and elements, after `end_header`.
@@ -648,12 +712,17 @@ struct Record<'a> {
 
 impl Record<'_> {
     /// Reads one record, its scalars into `values` (by property); checks the face indices
-    /// and drops every list.
-    fn read(&self, input: &mut Blocks<impl Read>, values: &mut [f64]) -> Result<(), String> {
+    /// into `corners` and drops every other list.
+    fn read(
+        &self,
+        input: &mut Blocks<impl Read>,
+        values: &mut [f64],
+        corners: &mut Vec<u32>,
+    ) -> Result<(), String> {
         if self.encoding == PlyEncoding::Ascii {
             let line = String::from_utf8_lossy(input.line()?).into_owned();
             let mut words = line.split_whitespace();
-            return self.read_with(values, |kind| {
+            return self.read_with(values, corners, |kind| {
                 let w = words.next().ok_or("the line ends early")?;
                 let bad = || format!("`{w}` is not a number");
                 // Each value read as its type, so a `float` reads as a binary file's f32.
@@ -695,6 +764,7 @@ impl Record<'_> {
                         .chunks_exact(p.kind.size())
                         .map(|b| p.kind.index(b, encoding)),
                     vertices,
+                    corners,
                 )?;
             }
         }
@@ -705,6 +775,7 @@ impl Record<'_> {
     fn read_with(
         &self,
         values: &mut [f64],
+        corners: &mut Vec<u32>,
         mut next: impl FnMut(PlyType) -> Result<f64, String>,
     ) -> Result<(), String> {
         for (k, p) in self.properties.iter().enumerate() {
@@ -719,7 +790,7 @@ impl Record<'_> {
             let items: Result<Vec<f64>, String> = (0..n as u64).map(|_| next(p.kind)).collect();
             if let Some((_, vertices)) = self.indices.filter(|&(list, _)| list == k) {
                 let whole = |v: f64| (v >= 0.0 && v.fract() == 0.0).then_some(v as u64);
-                check_face(items?.into_iter().map(whole), vertices)?;
+                check_face(items?.into_iter().map(whole), vertices, corners)?;
             } else {
                 items?;
             }
@@ -729,11 +800,13 @@ impl Record<'_> {
 }
 
 /// A face's vertex indices (`None` for one that is not a whole number): 3 or more, each
-/// a vertex of the file.
+/// a vertex of the file; they go into `corners`.
 fn check_face(
     indices: impl ExactSizeIterator<Item = Option<u64>>,
     vertices: u64,
+    corners: &mut Vec<u32>,
 ) -> Result<(), String> {
+    corners.clear();
     if indices.len() < 3 {
         return Err(format!(
             "a face needs 3 or more vertices, got {}",
@@ -741,10 +814,14 @@ fn check_face(
         ));
     }
     for (k, v) in indices.enumerate() {
-        if v.is_none_or(|v| v >= vertices) {
-            return Err(format!(
-                "corner {k}'s index is not one of the {vertices} vertices"
-            ));
+        match v.filter(|&v| v < vertices) {
+            // Under the vertex count, which a u32 holds (the header's count is checked).
+            Some(v) => corners.push(v as u32),
+            None => {
+                return Err(format!(
+                    "corner {k}'s index is not one of the {vertices} vertices"
+                ));
+            }
         }
     }
     Ok(())

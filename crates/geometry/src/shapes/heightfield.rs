@@ -82,6 +82,17 @@ pub(crate) struct HeightGrid {
     widths: [usize; LEVELS],
 }
 
+impl HeightGrid {
+    /// Bytes the grid and its quadtree hold.
+    pub(crate) fn bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(self.xs.as_slice())
+            + size_of_val(self.zs.as_slice())
+            + size_of_val(self.quads.as_slice())
+            + size_of_val(self.nodes.as_slice())
+    }
+}
+
 /// The range of the heights that are not `NaN` (a grid point no triangle uses; `min` and
 /// `max` pass over it), `(inf, -inf)` when none is.
 #[inline]

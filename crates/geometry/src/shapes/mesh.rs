@@ -110,6 +110,20 @@ impl TriangleMesh {
             .get_or_init(|| Bvh::build(&triangle_bounds(&self.positions, &self.triangles)))
     }
 
+    /// Bytes the mesh holds: its vertices, normals and triangles, and its BVH or (for a
+    /// height field) its grid's quadtree, with the BVH if a reference walk built it.
+    pub fn bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(self.positions.as_slice())
+            + self
+                .normals
+                .as_ref()
+                .map_or(0, |n| size_of_val(n.as_slice()))
+            + size_of_val(self.triangles.as_slice())
+            + self.bvh.get().map_or(0, Bvh::bytes)
+            + self.grid.as_ref().map_or(0, HeightGrid::bytes)
+    }
+
     /// Vertex positions.
     pub fn positions(&self) -> &[DVec3] {
         &self.positions

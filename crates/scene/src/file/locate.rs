@@ -2,6 +2,7 @@
 //! checks every table shares, each failing with the field's file position.
 
 use std::fmt::Write as _;
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use glam::{DVec2, DVec3};
@@ -308,9 +309,7 @@ pub(super) fn image_bytes(
     file_bytes(ctx, path, name, limits::MAX_IMAGE_BYTES, "image")
 }
 
-/// Reads the bytes of `name`: a built-in asset (`builtin:NAME`) or a file relative to the
-/// scene's directory, of at most `cap` bytes. Errors name the resolved path and call it
-/// `what`.
+/// Reads the bytes of `name` (see [`file_reader`]).
 pub(super) fn file_bytes(
     ctx: &Ctx<'_>,
     path: &FieldPath,
@@ -318,9 +317,27 @@ pub(super) fn file_bytes(
     cap: u64,
     what: &str,
 ) -> Result<(Vec<u8>, PathBuf), SceneError> {
+    let (mut reader, full) = file_reader(ctx, path, name, cap, what)?;
+    let mut bytes = Vec::new();
+    reader
+        .read_to_end(&mut bytes)
+        .map_err(|e| ctx.err(path, format!("cannot read {what} {}: {e}", full.display())))?;
+    Ok((bytes, full))
+}
+
+/// Opens `name`: a built-in asset (`builtin:NAME`) or a file relative to the scene's
+/// directory, of at most `cap` bytes, for reading as a stream. Errors name the resolved
+/// path and call it `what`.
+pub(super) fn file_reader(
+    ctx: &Ctx<'_>,
+    path: &FieldPath,
+    name: &str,
+    cap: u64,
+    what: &str,
+) -> Result<(Box<dyn Read>, PathBuf), SceneError> {
     if let Some(asset) = name.strip_prefix("builtin:") {
         return match crate::assets::asset(asset) {
-            Some(bytes) => Ok((bytes.to_vec(), PathBuf::from(name))),
+            Some(bytes) => Ok((Box::new(bytes), PathBuf::from(name))),
             None => Err(ctx.err(
                 path,
                 format!(
@@ -331,8 +348,10 @@ pub(super) fn file_bytes(
         };
     }
     let full = ctx.base_dir.join(name);
-    let meta = std::fs::metadata(&full)
-        .map_err(|e| ctx.err(path, format!("cannot read {what} {}: {e}", full.display())))?;
+    let cannot =
+        |e: std::io::Error| ctx.err(path, format!("cannot read {what} {}: {e}", full.display()));
+    let file = std::fs::File::open(&full).map_err(cannot)?;
+    let meta = file.metadata().map_err(cannot)?;
     if meta.len() > cap {
         return Err(ctx.err(
             path,
@@ -344,10 +363,8 @@ pub(super) fn file_bytes(
             ),
         ));
     }
-    let bytes = std::fs::read(&full)
-        .map_err(|e| ctx.err(path, format!("cannot read {what} {}: {e}", full.display())))?;
     ctx.inputs.borrow_mut().push(full.clone());
-    Ok((bytes, full))
+    Ok((Box::new(file.take(cap)), full))
 }
 
 /// Why a magnitude past [`limits::MAX_MAGNITUDE`] is refused.

@@ -1,11 +1,12 @@
 //! `[[object]]` tables: shapes, their files, terrains and transforms.
 
+use std::io::Read as _;
 use std::sync::Arc;
 
 use glam::{DVec2, DVec3};
 use texfrac_geometry::{Caps, ThetaRange, Transform};
 
-use super::locate::{Ctx, FieldPath, file_bytes, too_large};
+use super::locate::{Ctx, FieldPath, file_bytes, file_reader, too_large};
 use super::materials::list_or_none;
 use super::model::{FileObject, FileTransform};
 use super::schema::keys_of;
@@ -213,29 +214,41 @@ fn bezier_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpe
 }
 
 /// The file an object's `path` names (a mesh or point file, `what` in errors, at most
-/// the mesh cap): the key's path, the name as given, the bytes, the resolved path and its
-/// extension in lower case.
+/// the mesh cap), opened: the key's path, the name as given, the reader, the resolved path
+/// and its extension in lower case.
+type DataFile<'o> = (
+    FieldPath,
+    &'o str,
+    Box<dyn std::io::Read>,
+    std::path::PathBuf,
+    String,
+);
+
 fn data_file<'o>(
     ctx: &Ctx<'_>,
     op: &FieldPath,
     o: &'o FileObject,
     what: &str,
-) -> Result<(FieldPath, &'o str, Vec<u8>, std::path::PathBuf, String), SceneError> {
+) -> Result<DataFile<'o>, SceneError> {
     let pp = op.key("path");
     let name = ctx.required(op, o.path.as_deref(), "path")?;
-    let (bytes, full) = file_bytes(ctx, &pp, name, limits::MAX_MESH_BYTES, what)?;
+    let (reader, full) = file_reader(ctx, &pp, name, limits::MAX_MESH_BYTES, what)?;
     let ext = full
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
-    Ok((pp, name, bytes, full, ext))
+    Ok((pp, name, reader, full, ext))
 }
 
 /// A point set: centres (and radii) from a PLY, CSV or `.npy` file, or one `radius` for
 /// every point.
 fn spheres_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec, SceneError> {
-    let (pp, name, bytes, full, ext) = data_file(ctx, op, o, "point file")?;
+    let (pp, name, mut reader, full, ext) = data_file(ctx, op, o, "point file")?;
     let in_file = |e: &dyn std::fmt::Display| ctx.err(&pp, format!("{}: {e}", full.display()));
+    let mut bytes = Vec::new();
+    reader
+        .read_to_end(&mut bytes)
+        .map_err(|e| in_file(&format!("cannot read: {e}")))?;
     let points = texfrac_meshio::read_points(&bytes, &ext).map_err(|e| in_file(&e))?;
     drop(bytes);
     let radii = match (points.radii, o.radius) {
@@ -313,8 +326,8 @@ fn shape_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec
         "terrain" => return terrain_spec(ctx, op, o),
         "spheres" => return spheres_spec(ctx, op, o),
         "mesh" => {
-            let (pp, name, bytes, full, ext) = data_file(ctx, op, o, "mesh")?;
-            let mesh = texfrac_meshio::read_mesh(&bytes, &ext)
+            let (pp, name, reader, full, ext) = data_file(ctx, op, o, "mesh")?;
+            let mesh = texfrac_meshio::read_mesh_from(reader, &ext)
                 .map_err(|e| ctx.err(&pp, format!("{}: {e}", full.display())))?;
             return Ok(ShapeSpec::Mesh {
                 path: name.to_owned(),
