@@ -117,6 +117,11 @@ take 3.4 GB while loading (the TOML span tree, about 1.4 KB a table, then the fi
 624 bytes and the scene's objects), and a third of the million-sphere run is the kernel \
 handing out and zeroing those pages. A point set holds the same spheres in 47 bytes each.";
 
+pub const LARGE_MESHES: &str = "Reported, with no peer to hold them to. The load is the \
+file's reading (PLY by texfrac's block reader, OBJ through tobj) and the BVH's build over \
+the triangles, the larger part; a loaded triangle holds its share of the f64 vertices and \
+normals, its three indices and its share of the BVH.";
+
 pub const POINT_SET: &str = "The point set's time is reading the PLY, checking the points \
 and building the set's BVH (leaves of eight spheres, two threads), then a 256 x 256 render; \
 its memory is 32 bytes a sphere of centre and radius in f64, 4 of the BVH's primitive \

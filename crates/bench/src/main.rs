@@ -162,7 +162,14 @@ fn every_row(texfrac: &Path, dir: &Path) -> Vec<Row> {
 
 fn scale_rows(texfrac: &Path, dir: &Path) -> Vec<Row> {
     let points = scale::point_set_rows(texfrac, dir);
-    [scale::object_rows(texfrac, dir), points, builds::rows()].concat()
+    let meshes = scale::large_mesh_rows(dir);
+    [
+        scale::object_rows(texfrac, dir),
+        points,
+        meshes,
+        builds::rows(),
+    ]
+    .concat()
 }
 
 fn write_markdown() {

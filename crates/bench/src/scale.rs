@@ -150,6 +150,78 @@ pub fn point_set_rows(texfrac: &Path, dir: &Path) -> Vec<Row> {
     ]
 }
 
+/// Vertices on a side of the large meshes: 2 x 2236^2 = 10.0 M triangles.
+const MESH_SIDE: u32 = 2237;
+
+/// A 10 M-triangle wavy sheet whose vertices are jittered off any grid (so it is a mesh
+/// with a BVH, not a height field): positions, normals and triangles.
+fn large_mesh() -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[u32; 3]>) {
+    let n = MESH_SIDE;
+    let jitter = |i: u32, j: u32| {
+        let h = (u64::from(i) << 32 | u64::from(j)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        (h >> 40) as f32 / (1u64 << 24) as f32 - 0.5
+    };
+    let mut positions = Vec::with_capacity((n * n) as usize);
+    for j in 0..n {
+        for i in 0..n {
+            let (x, z) = (i as f32 + 0.3 * jitter(i, j), j as f32 + 0.3 * jitter(j, i));
+            positions.push([x, 3.0 * (0.05 * x).sin() * (0.04 * z).cos(), z]);
+        }
+    }
+    let normals = vec![[0.0, 1.0, 0.0]; positions.len()];
+    let mut triangles = Vec::with_capacity(2 * ((n - 1) * (n - 1)) as usize);
+    for j in 0..n - 1 {
+        for i in 0..n - 1 {
+            let v = j * n + i;
+            triangles.push([v, v + n, v + 1]);
+            triangles.push([v + 1, v + n, v + n + 1]);
+        }
+    }
+    (positions, normals, triangles)
+}
+
+/// The 10 M-triangle mesh written as binary PLY and as OBJ, each loaded as a scene loads
+/// a mesh (streamed from the file, then its BVH built): seconds, and the bytes a triangle
+/// the loaded mesh holds.
+pub fn large_mesh_rows(dir: &Path) -> Vec<Row> {
+    use texfrac_meshio::{MeshFormat, read_mesh_from, write_mesh};
+    let (positions, normals, triangles) = large_mesh();
+    let count = triangles.len();
+    let mut rows = Vec::new();
+    for (format, ext) in [(MeshFormat::Ply, "ply"), (MeshFormat::Obj, "obj")] {
+        let path = dir.join(format!("large.{ext}"));
+        write_mesh(&path, format, "bench", &positions, &normals, &triangles).expect("writable");
+        let size = std::fs::metadata(&path).map_or(0, |m| m.len());
+        let mut bytes = 0;
+        let secs = best_of(2, || {
+            timed(|| {
+                let file = std::fs::File::open(&path).expect("just written");
+                let mesh = read_mesh_from(file, ext).expect("a valid mesh");
+                bytes = mesh.bytes();
+            })
+        });
+        let _ = std::fs::remove_file(&path);
+        let each = bytes as f64 / count as f64;
+        eprintln!("bench: {count} triangles from {ext}: {secs:.2} s, {each:.1} B a triangle");
+        let what = format!(
+            "load {count} triangles from {} ({} MB): time, then bytes a triangle",
+            ext.to_uppercase(),
+            size / 1_000_000
+        );
+        rows.push(
+            Row::new("scenes at scale", what.clone(), secs, f64::NAN, "s")
+                .reported("reported")
+                .limits(limits::LARGE_MESHES),
+        );
+        rows.push(
+            Row::new("scenes at scale", what, each, f64::NAN, "B/triangle")
+                .reported("reported")
+                .limits(limits::LARGE_MESHES),
+        );
+    }
+    rows
+}
+
 /// POV-Ray's whole process on the export of `text` (`n` spheres) against `ours`.
 fn povray_row(text: &str, n: usize, ours: f64, dir: &Path) -> Row {
     let scene = texfrac_scene::parse_scene(text, "spheres.toml").expect("a valid scene");
