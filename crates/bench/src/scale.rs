@@ -153,9 +153,16 @@ pub fn point_set_rows(texfrac: &Path, dir: &Path) -> Vec<Row> {
 /// Vertices on a side of the large meshes: 2 x 2236^2 = 10.0 M triangles.
 const MESH_SIDE: u32 = 2237;
 
+/// Vertex positions and normals, and triangles.
+struct MeshArrays {
+    positions: Vec<[f32; 3]>,
+    normals: Vec<[f32; 3]>,
+    triangles: Vec<[u32; 3]>,
+}
+
 /// A 10 M-triangle wavy sheet whose vertices are jittered off any grid (so it is a mesh
-/// with a BVH, not a height field): positions, normals and triangles.
-fn large_mesh() -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[u32; 3]>) {
+/// with a BVH, not a height field).
+fn large_mesh() -> MeshArrays {
     let n = MESH_SIDE;
     let jitter = |i: u32, j: u32| {
         let h = (u64::from(i) << 32 | u64::from(j)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
@@ -177,7 +184,11 @@ fn large_mesh() -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[u32; 3]>) {
             triangles.push([v + 1, v + n, v + n + 1]);
         }
     }
-    (positions, normals, triangles)
+    MeshArrays {
+        positions,
+        normals,
+        triangles,
+    }
 }
 
 /// The 10 M-triangle mesh written as binary PLY and as OBJ, each loaded as a scene loads
@@ -185,7 +196,11 @@ fn large_mesh() -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[u32; 3]>) {
 /// the loaded mesh holds.
 pub fn large_mesh_rows(dir: &Path) -> Vec<Row> {
     use texfrac_meshio::{MeshFormat, read_mesh_from, write_mesh};
-    let (positions, normals, triangles) = large_mesh();
+    let MeshArrays {
+        positions,
+        normals,
+        triangles,
+    } = large_mesh();
     let count = triangles.len();
     let mut rows = Vec::new();
     for (format, ext) in [(MeshFormat::Ply, "ply"), (MeshFormat::Obj, "obj")] {

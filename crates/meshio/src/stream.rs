@@ -435,10 +435,15 @@ fn scalar_columns<const N: usize>(names: &[&str], wanted: [&str; N]) -> Option<[
 /// face's corners (checked against the vertex count); without `face`, the walk stops after
 /// the vertices and needs no faces.
 struct PlyVisit<'a> {
-    columns: &'a mut dyn FnMut(&[&str]) -> Result<(), String>,
-    vertex: &'a mut dyn FnMut(&[f64]) -> Result<(), String>,
-    face: Option<&'a mut dyn FnMut(&[u32]) -> Result<(), String>>,
+    columns: Columns<'a>,
+    vertex: Visitor<'a, f64>,
+    face: Option<Visitor<'a, u32>>,
 }
+
+/// A callback of a PLY walk, told a slice of `T` (a complaint stops the walk).
+type Visitor<'a, T> = &'a mut dyn FnMut(&[T]) -> Result<(), String>;
+/// The callback told the `vertex` element's property names.
+type Columns<'a> = &'a mut dyn FnMut(&[&str]) -> Result<(), String>;
 
 /// Reads a PLY file's elements in order, handing their records to `visit`; returns the
 /// number of vertices.
