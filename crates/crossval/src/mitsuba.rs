@@ -161,10 +161,7 @@ fn channel<'a>(ch: &'a ExrChannels, name: &str, fig: &str) -> Result<&'a [f32], 
 fn mitsuba_uv_to_ours(scene: &Scene, o: usize, uv: DVec2) -> Option<DVec2> {
     let obj = &scene.objects[o];
     match &obj.spec {
-        ShapeSpec::Sphere { .. } | ShapeSpec::Spheres { .. }
-            if texfrac_export::analytic_sphere(obj).is_some()
-                || matches!(obj.spec, ShapeSpec::Spheres { .. }) =>
-        {
+        _ if texfrac_export::written_as_analytic_spheres(obj) => {
             let theta = obj.spec.azimuths();
             let t0 = theta.min();
             let th = TAU * uv.x;

@@ -26,7 +26,7 @@ mod povray;
 
 pub use mitsuba::{
     ExportBitmap, ExportMesh, MITSUBA_NEAR_CLIP, MitsubaExport, MitsubaMode, MitsubaOptions,
-    analytic_sphere, to_mitsuba,
+    analytic_sphere, to_mitsuba, written_as_analytic_spheres,
 };
 pub use povray::{PovExport, PovImage, to_povray};
 

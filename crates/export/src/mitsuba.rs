@@ -433,9 +433,16 @@ fn instanced(o: &Object) -> Option<String> {
     Some(matrix_value(a))
 }
 
-/// `Some((center, radius))` for a full sphere with no transform of its own: the objects
-/// written as Mitsuba's analytic `sphere` (whose `(u, v)` are its own, see the module
-/// notes); every other shape is tessellated and carries our `(u, v)`.
+/// Whether `o` is written as Mitsuba's analytic `sphere`s (whose `(u, v)` are their own,
+/// see the module notes): a full sphere with no transform of its own
+/// ([`analytic_sphere`]) or a set of spheres; every other shape is tessellated and
+/// carries our `(u, v)`.
+pub fn written_as_analytic_spheres(o: &Object) -> bool {
+    analytic_sphere(o).is_some() || matches!(o.spec, ShapeSpec::Spheres { .. })
+}
+
+/// `Some((center, radius))` for a full sphere with no transform of its own, which is
+/// written as one Mitsuba `sphere`.
 pub fn analytic_sphere(o: &Object) -> Option<(DVec3, f64)> {
     match &o.spec {
         ShapeSpec::Sphere {
@@ -470,7 +477,7 @@ fn sample_bitmap(
         m.bump.as_ref().expect("a bumped material"),
         o.surface.expect("a placed texture square"),
     );
-    let sphere = analytic_sphere(o).is_some();
+    let sphere = written_as_analytic_spheres(o);
     let mut data = Vec::with_capacity((w * h) as usize);
     for j in 0..h {
         for i in 0..w {

@@ -195,3 +195,27 @@ fn a_diffuse_scene_can_be_lit_by_each_light_alone() {
             .is_none()
     );
 }
+
+/// A set's spheres carry a bump as one `sphere` object does: the diffuse scene's bump
+/// bitmap of a set of one sphere is the single sphere's, value for value.
+#[test]
+fn a_set_of_spheres_gets_the_bump_bitmap_of_a_sphere() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("one.csv"), "x,y,z,radius\n0,0,0,1.4\n").unwrap();
+    let bumpy = "[material.m]\n[material.m.bump]\ntype = \"sine\"\nk1 = 0.06\nk2 = 16.0\n";
+    let sphere = "shape = \"sphere\"\nradius = 1.4\n";
+    let set = "shape = \"spheres\"\npath = \"one.csv\"\n";
+    let diffuse = MitsubaOptions {
+        mode: MitsubaMode::Diffuse,
+        bitmap: 16,
+        ..MitsubaOptions::default()
+    };
+    let bitmap = |object: &str| {
+        let text = format!("{CAMERA}{bumpy}[[object]]\n{object}material = \"m\"\n");
+        let scene = parse_scene_in(&text, "b.toml", dir.path()).unwrap();
+        let out = to_mitsuba(&scene, &diffuse).unwrap();
+        assert_eq!(out.bitmaps.len(), 1, "{object}");
+        out.bitmaps[0].data.clone()
+    };
+    assert_eq!(bitmap(set), bitmap(sphere));
+}
