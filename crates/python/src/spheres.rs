@@ -88,6 +88,17 @@ fn spheres(
     let spheres: Vec<[f64; 4]> = (centres.iter().zip(&radii))
         .map(|(c, &r)| [c[0], c[1], c[2], r])
         .collect();
+    // The limits of a scene file's spheres, named by the argument at fault.
+    for (k, s) in spheres.iter().enumerate() {
+        if let Some(why) = texfrac_scene::sphere_problem(s) {
+            let field = if why.starts_with("centre") {
+                "centres"
+            } else {
+                "radii"
+            };
+            return Err(errors::parameter(field, &format!("{why}, at index {k}")));
+        }
+    }
     let (set, _) = detached::run(py, None, move |_| SphereSet::new(&spheres), |_| Ok(()))?
         .map_err(|e| errors::parameter("centres", &e.to_string()))?;
     Ok(Spheres {

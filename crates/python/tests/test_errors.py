@@ -87,8 +87,8 @@ FUNCTIONS = {
     texfrac.spheres: (
         dict(centres=np.zeros((2, 3)), radii=0.5),
         dict(centres=[np.zeros((2, 2)), np.zeros(3), [[0.0, NAN, 0.0]], "abc", None,
-                      np.zeros((0, 3))],
-             radii=[NAN, -1.0, 0.0, "0.5", None, [1.0], [1.0, -1.0], np.ones((2, 2))],
+                      np.zeros((0, 3)), np.full((2, 3), 1e60)],
+             radii=[NAN, -1.0, 0.0, "0.5", None, [1.0], [1.0, -1.0], np.ones((2, 2)), 1e-60],
              material=[3, 1.5], name=[3, True]),
     ),
     texfrac.verify: (

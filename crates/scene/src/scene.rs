@@ -364,7 +364,7 @@ impl ShapeSpec {
     /// object's table that is to blame, or `None` when it can.
     pub fn priority_refusal(&self) -> Option<(&'static str, &'static str)> {
         match self {
-            ShapeSpec::Plane { size: None, .. } => Some(("size", PRIORITY_NEEDS_BOUNDS)),
+            _ if !self.is_bounded() => Some(("size", PRIORITY_NEEDS_BOUNDS)),
             ShapeSpec::TileSet { .. } => Some(("tiles", PRIORITY_NO_TILE_SETS)),
             ShapeSpec::Spheres { .. } => Some(("shape", PRIORITY_NO_SPHERE_SETS)),
             _ => None,
@@ -495,6 +495,20 @@ pub struct SceneMaterial {
     pub mapping: MappingSpec,
     /// Colour by world height (`y` of the hit point) instead of `phong.color`.
     pub ramp: Option<ColorRamp>,
+}
+
+impl SceneMaterial {
+    /// Where this material's texture square lies on a shape of `spec` (by its mapping),
+    /// when the material has a texture or a bump function to place.
+    pub fn surface_on(&self, spec: &ShapeSpec) -> Result<Option<SurfaceMap>, MappingError> {
+        if self.texture.is_none() && self.bump.is_none() {
+            return Ok(None);
+        }
+        Ok(Some(SurfaceMap {
+            params: spec.params(),
+            map: self.mapping.resolve(spec)?,
+        }))
+    }
 }
 
 /// Which natural-parameter values the texture square's edges land on (the paper's corner
@@ -735,41 +749,29 @@ impl Scene {
     /// Adds `set` as an object named `name` wearing material `material` (the default
     /// material, white Phong, for `None`), unmoved: what a `shape = "spheres"` table
     /// gives, from spheres already in memory (Python's `texfrac.spheres`). Fails, naming
-    /// what is wrong, for a material the scene does not define or whose mapping does not
-    /// fit a sphere.
+    /// what is wrong, for a sphere past a scene file's limits ([`crate::sphere_problem`]),
+    /// a material the scene does not define or one whose mapping does not fit a sphere.
     pub fn add_spheres(
         &mut self,
         name: String,
         set: Arc<SphereSet>,
         material: Option<&str>,
     ) -> Result<(), String> {
+        let problem = set.spheres().iter().find_map(crate::sphere_problem);
+        if let Some(why) = problem {
+            return Err(format!("a sphere's {why}"));
+        }
         let m = match material {
             None => default_material(&mut self.materials),
-            Some(wanted) => {
-                (self.materials.iter().position(|m| m.name == wanted)).ok_or_else(|| {
-                    let known: Vec<&str> = self.materials.iter().map(|m| m.name.as_str()).collect();
-                    format!(
-                        "no material named `{wanted}` (defined: {})",
-                        known.join(", ")
-                    )
-                })?
-            }
+            Some(wanted) => (self.materials.iter().position(|m| m.name == wanted))
+                .ok_or_else(|| crate::file::materials::unknown_material(wanted, &self.materials))?,
         };
         let spec = ShapeSpec::Spheres {
             path: format!("<{name}>"),
             set,
         };
-        let mat = &self.materials[m];
-        let surface = match (&mat.texture, &mat.bump) {
-            (None, None) => None,
-            _ => Some(SurfaceMap {
-                params: spec.params(),
-                map: mat
-                    .mapping
-                    .resolve(&spec)
-                    .map_err(|e| format!("{e} (used by {name})"))?,
-            }),
-        };
+        let surface =
+            (self.materials[m].surface_on(&spec)).map_err(|e| format!("{e} (used by {name})"))?;
         let object =
             Object::new(name, spec, Transform::IDENTITY, m, surface).map_err(|e| e.to_string())?;
         self.objects.push(object);

@@ -177,13 +177,10 @@ impl<'a> Ctx<'a> {
     }
 
     pub(super) fn finite3(&self, path: &FieldPath, v: [f64; 3]) -> Result<DVec3, SceneError> {
-        if let Some(i) = v.iter().position(|c| !c.is_finite()) {
-            return Err(self.err(path, format!("component {i} must be finite, got {}", v[i])));
+        match finite3_problem(v) {
+            Some(why) => Err(self.err(path, why)),
+            None => Ok(DVec3::from_array(v)),
         }
-        if let Some(i) = v.iter().position(|c| c.abs() > limits::MAX_MAGNITUDE) {
-            return Err(self.err(path, format!("component {i}: {}", too_large(v[i]))));
-        }
-        Ok(DVec3::from_array(v))
     }
 
     pub(super) fn nonzero3(&self, path: &FieldPath, v: [f64; 3]) -> Result<DVec3, SceneError> {
@@ -208,23 +205,10 @@ impl<'a> Ctx<'a> {
     }
 
     pub(super) fn positive(&self, path: &FieldPath, v: f64) -> Result<f64, SceneError> {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(self.err(path, format!("must be positive and finite, got {v}")));
+        match positive_problem(v) {
+            Some(why) => Err(self.err(path, why)),
+            None => Ok(v),
         }
-        if v > limits::MAX_MAGNITUDE {
-            return Err(self.err(path, too_large(v)));
-        }
-        if v < limits::MIN_LENGTH {
-            return Err(self.err(
-                path,
-                format!(
-                    "{v:e} is too small to render: at least {:e}, where the intersection \
-                     arithmetic's products of squared lengths still hold in f64",
-                    limits::MIN_LENGTH
-                ),
-            ));
-        }
-        Ok(v)
     }
 
     /// Two positive finite extents, as `size` keys give them.
@@ -367,8 +351,36 @@ pub(super) fn file_reader(
     Ok((Box::new(file.take(cap)), full))
 }
 
+/// Why `v` is no finite point or vector of a magnitude the arithmetic renders, if it is
+/// not (what [`Ctx::finite3`] checks, for values that are not keys of the file).
+pub(super) fn finite3_problem(v: [f64; 3]) -> Option<String> {
+    if let Some(i) = v.iter().position(|c| !c.is_finite()) {
+        return Some(format!("component {i} must be finite, got {}", v[i]));
+    }
+    let i = v.iter().position(|c| c.abs() > limits::MAX_MAGNITUDE)?;
+    Some(format!("component {i}: {}", too_large(v[i])))
+}
+
+/// Why `v` is no positive length the arithmetic renders, if it is not (what
+/// [`Ctx::positive`] checks, for values that are not keys of the file).
+pub(super) fn positive_problem(v: f64) -> Option<String> {
+    if !(v.is_finite() && v > 0.0) {
+        return Some(format!("must be positive and finite, got {v}"));
+    }
+    if v > limits::MAX_MAGNITUDE {
+        return Some(too_large(v));
+    }
+    (v < limits::MIN_LENGTH).then(|| {
+        format!(
+            "{v:e} is too small to render: at least {:e}, where the intersection arithmetic's \
+             products of squared lengths still hold in f64",
+            limits::MIN_LENGTH
+        )
+    })
+}
+
 /// Why a magnitude past [`limits::MAX_MAGNITUDE`] is refused.
-pub(super) fn too_large(v: f64) -> String {
+fn too_large(v: f64) -> String {
     format!(
         "{v:e} is too large to render: at most {:e} in magnitude, since the intersection \
          arithmetic squares lengths and multiplies squares, which would overflow f64",

@@ -101,12 +101,21 @@ fn ramp(ctx: &Ctx<'_>, rp: &FieldPath, stops: &[[f64; 4]]) -> Result<ColorRamp, 
     ColorRamp::new(v).map_err(|e| ctx.err(rp, e.to_string()))
 }
 
-pub(crate) fn list_or_none(names: &[&str]) -> String {
+fn list_or_none(names: &[&str]) -> String {
     if names.is_empty() {
         "none".to_owned()
     } else {
         names.join(", ")
     }
+}
+
+/// Why `wanted` names none of `materials`, with the names they have.
+pub(crate) fn unknown_material(wanted: &str, materials: &[SceneMaterial]) -> String {
+    let known: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+    format!(
+        "no material named `{wanted}` (defined: {})",
+        list_or_none(&known)
+    )
 }
 
 fn wrap_mode(

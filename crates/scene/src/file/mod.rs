@@ -29,6 +29,14 @@ use model::FileScene;
 /// How to bring a scene file under its cap: what makes one that large is inline data.
 const SMALLER_SCENE: &str = "keep large data in mesh and image files that the scene names";
 
+/// What is wrong with a sphere `(x, y, z, radius)` by the limits a scene file's `sphere`
+/// is held to (its `center` and `radius` keys), if anything: the check every sphere of a
+/// set passes, from a point file or from memory ([`Scene::add_spheres`]).
+pub fn sphere_problem(&[x, y, z, r]: &[f64; 4]) -> Option<String> {
+    let centre = locate::finite3_problem([x, y, z]).map(|why| format!("centre: {why}"));
+    centre.or_else(|| locate::positive_problem(r).map(|why| format!("radius: {why}")))
+}
+
 /// Parses and validates a scene from TOML `text`; `file` names it in errors, and relative
 /// image paths are resolved against the current directory.
 pub fn parse_scene(text: &str, file: &str) -> Result<Scene, SceneError> {

@@ -6,8 +6,8 @@ use std::sync::Arc;
 use glam::{DVec2, DVec3};
 use texfrac_geometry::{Caps, ThetaRange, Transform};
 
-use super::locate::{Ctx, FieldPath, file_bytes, file_reader, too_large};
-use super::materials::list_or_none;
+use super::locate::{Ctx, FieldPath, file_bytes, file_reader};
+use super::materials::unknown_material;
 use super::model::{FileObject, FileTransform};
 use super::schema::keys_of;
 use crate::scene::{
@@ -86,16 +86,10 @@ impl MaterialsByName {
             self.0.insert(DEFAULT_MATERIAL.to_owned(), i);
             return Ok(i);
         };
-        self.0.get(name.as_str()).copied().ok_or_else(|| {
-            let known: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
-            ctx.err(
-                &op.key("material"),
-                format!(
-                    "no material named `{name}` (defined: {})",
-                    list_or_none(&known)
-                ),
-            )
-        })
+        self.0
+            .get(name.as_str())
+            .copied()
+            .ok_or_else(|| ctx.err(&op.key("material"), unknown_material(name, materials)))
     }
 }
 
@@ -119,21 +113,14 @@ fn surface_map(
     spec: &ShapeSpec,
     name: &str,
 ) -> Result<Option<SurfaceMap>, SceneError> {
-    if m.texture.is_none() && m.bump.is_none() {
-        return Ok(None);
-    }
-    let map = m.mapping.resolve(spec).map_err(|e| {
+    m.surface_on(spec).map_err(|e| {
         let mapping = root.key("material").key(&m.name).key("mapping");
         let path = match e {
             MappingError::NotAParameter { param, .. } => mapping.key(mapping_key(param)),
             MappingError::Degenerate(_) => mapping,
         };
         ctx.err(&path, format!("{e} (used by {name})"))
-    })?;
-    Ok(Some(SurfaceMap {
-        params: spec.params(),
-        map,
-    }))
+    })
 }
 
 fn theta_range(
@@ -277,32 +264,15 @@ fn spheres_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSp
         .map(|(c, &r)| [c[0], c[1], c[2], r])
         .collect();
     for (k, s) in spheres.iter().enumerate() {
-        check_point(s).map_err(|why| in_file(&format!("point {k}: {why}")))?;
+        if let Some(why) = super::sphere_problem(s) {
+            return Err(in_file(&format!("point {k}: {why}")));
+        }
     }
     let (set, _) = texfrac_geometry::SphereSet::new(&spheres).map_err(|e| in_file(&e))?;
     Ok(ShapeSpec::Spheres {
         path: name.to_owned(),
         set: Arc::new(set),
     })
-}
-
-/// What is wrong with a point's centre and radius `(x, y, z, r)`, by the limits the
-/// scene file's own numbers are held to.
-fn check_point(s: &[f64; 4]) -> Result<(), String> {
-    if let Some(i) = s[..3].iter().position(|c| !c.is_finite()) {
-        return Err(format!("coordinate {i} must be finite, got {}", s[i]));
-    }
-    if let Some(&c) = s.iter().find(|c| c.abs() > limits::MAX_MAGNITUDE) {
-        return Err(too_large(c));
-    }
-    let r = s[3];
-    if !(r.is_finite() && r >= limits::MIN_LENGTH) {
-        return Err(format!(
-            "radius must be finite and at least {:e}, got {r}",
-            limits::MIN_LENGTH
-        ));
-    }
-    Ok(())
 }
 
 fn shape_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSpec, SceneError> {

@@ -756,7 +756,7 @@ fn point_files_and_their_radii_are_checked() {
         (
             "path = \"neg.csv\"",
             "object[0].path",
-            "point 1: radius must be finite",
+            "point 1: radius: must be positive and finite, got -2",
         ),
         (
             "path = \"cut.csv\"\nradius = 1.0",
@@ -779,6 +779,17 @@ fn point_files_and_their_radii_are_checked() {
     let fine = with("path = \"c.csv\"\nradius = 0.25");
     let scene = texfrac_scene::parse_scene_in(&fine, "s.toml", dir.path()).unwrap();
     assert_eq!(scene.inputs.len(), 1, "the point file is an input");
+    // Spheres from memory are held to the same limits.
+    let mut added = texfrac_scene::parse_scene_in(&fine, "s.toml", dir.path()).unwrap();
+    let far = [[1e60, 0.0, 0.0, 1.0]];
+    let (set, _) = texfrac_scene::geometry::SphereSet::new(&far).unwrap();
+    let err = added
+        .add_spheres("far".into(), set.into(), None)
+        .unwrap_err();
+    assert!(
+        err.contains("centre: component 0: 1e60 is too large"),
+        "{err}"
+    );
     let priority = fine.replace("[render]", "[render]\nrenderer = \"priority\"");
     let err = texfrac_scene::parse_scene_in(&priority, "s.toml", dir.path()).unwrap_err();
     assert_eq!(err.field, "object[0].shape", "{err}");
