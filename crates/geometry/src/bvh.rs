@@ -75,11 +75,14 @@ fn area(b: &Aabb) -> f64 {
     2.0 * (d.x * d.y + d.y * d.z + d.z * d.x)
 }
 
+/// The box of nothing: the union of it and any box is that box.
+const EMPTY: Aabb = Aabb {
+    min: DVec3::INFINITY,
+    max: DVec3::NEG_INFINITY,
+};
+
 fn empty() -> Aabb {
-    Aabb {
-        min: DVec3::splat(f64::INFINITY),
-        max: DVec3::splat(f64::NEG_INFINITY),
-    }
+    EMPTY
 }
 
 impl Bvh {
@@ -458,10 +461,7 @@ struct Prim {
 const PARALLEL_MIN: usize = 4096;
 
 const BLANK: Binary = Binary {
-    bounds: Aabb {
-        min: DVec3::INFINITY,
-        max: DVec3::NEG_INFINITY,
-    },
+    bounds: EMPTY,
     first: 0,
     second: 0,
     count: 0,
@@ -641,6 +641,13 @@ fn union_of(prims: &[Prim], f: impl Fn(&Prim) -> Aabb + Sync) -> Aabb {
         .reduce(empty, |a, b| a.union(&b))
 }
 
+/// The range `(lo, hi)` of centroid box `cb` along `axis`, when the centroids spread
+/// along it (so that it can be binned and split).
+fn spread(cb: &Aabb, axis: usize) -> Option<(f64, f64)> {
+    let (lo, hi) = (cb.min[axis], cb.max[axis]);
+    (hi > lo && (hi - lo).is_finite()).then_some((lo, hi))
+}
+
 /// Which of the `BINS` bins along an axis centroid coordinate `c` falls in, for centroids
 /// spanning `lo..=hi`.
 fn bin_of(c: f64, lo: f64, hi: f64) -> usize {
@@ -657,7 +664,7 @@ struct Bins {
 
 impl Bins {
     const EMPTY: Bins = Bins {
-        boxes: [[BLANK.bounds; BINS]; 3],
+        boxes: [[EMPTY; BINS]; 3],
         counts: [[0; BINS]; 3],
     };
 
@@ -675,11 +682,7 @@ impl Bins {
 /// `prims` binned along all three axes in one pass (in parallel chunks for a large node:
 /// unions and counts are exact, so the chunks do not change the bins).
 fn bin(prims: &[Prim], cb: &Aabb) -> Bins {
-    let spread = |axis: usize| {
-        let (lo, hi) = (cb.min[axis], cb.max[axis]);
-        (hi > lo && (hi - lo).is_finite()).then_some((lo, hi))
-    };
-    let axes = [spread(0), spread(1), spread(2)];
+    let axes = [0, 1, 2].map(|axis| spread(cb, axis));
     let fill = |chunk: &[Prim]| {
         let mut bins = Bins::EMPTY;
         for p in chunk {
@@ -754,11 +757,7 @@ fn collapse(binary: &[Binary], slots: &[usize], nodes: &mut Vec<Wide>) -> u32 {
 /// leaf is cheaper.
 fn best_split(bins: &Bins, cb: &Aabb, bb: &Aabb, n: usize) -> Option<(usize, usize, Aabb, Aabb)> {
     let mut best: Option<(f64, usize, usize, Aabb, Aabb)> = None;
-    for axis in 0..3 {
-        let (lo, hi) = (cb.min[axis], cb.max[axis]);
-        if hi <= lo || !(hi - lo).is_finite() {
-            continue;
-        }
+    for axis in (0..3).filter(|&axis| spread(cb, axis).is_some()) {
         let (boxes, counts) = (&bins.boxes[axis], &bins.counts[axis]);
         // Left of cut k: bins 0..k, right: k..BINS; sweeps from both ends (unions are
         // exact, so these are the boxes of summing each side afresh).

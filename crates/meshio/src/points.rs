@@ -131,7 +131,7 @@ fn read_csv(bytes: &[u8]) -> Result<Points, PointsError> {
 
 fn read_ply(bytes: &[u8]) -> Result<Points, PointsError> {
     let mut picked = None;
-    let mut columns = |names: &[&str]| {
+    let mut pick = |names: &[&str]| {
         let found = columns(names, "property in the `vertex` element").map_err(|e| e.reason)?;
         picked = Some((found, names.len()));
         Ok(())
@@ -143,7 +143,7 @@ fn read_ply(bytes: &[u8]) -> Result<Points, PointsError> {
         values.extend_from_slice(v);
         Ok(())
     };
-    crate::stream::ply_vertex_rows(bytes, &mut columns, &mut row).map_err(bad)?;
+    crate::stream::ply_vertex_rows(bytes, &mut pick, &mut row).map_err(bad)?;
     let ((xyz, radius), width) = picked.expect("the vertex element's columns come first");
     Ok(from_rows(values, width, radius, xyz))
 }

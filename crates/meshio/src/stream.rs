@@ -431,7 +431,7 @@ fn scalar_columns<const N: usize>(names: &[&str], wanted: [&str; N]) -> Option<[
 }
 
 /// What a walk over a PLY file hands on: the `vertex` element's property names (before
-/// its first vertex), each vertex's values in that order (lists stand as 0), and each
+/// its first vertex; a list's is empty), each vertex's values in that order (lists stand as 0), and each
 /// face's corners (checked against the vertex count); without `face`, the walk stops after
 /// the vertices and needs no faces.
 struct PlyVisit<'a> {
@@ -467,7 +467,16 @@ fn walk_ply(input: impl Read, mut visit: PlyVisit<'_>) -> Result<u64, MeshError>
     for element in &elements {
         let (is_vertex, is_face) = (element.name == "vertex", element.name == "face");
         if is_vertex {
-            let names: Vec<&str> = element.properties.iter().map(|p| p.name.as_str()).collect();
+            // Lists stand as 0 among the values: nameless here, no column is taken from one.
+            let names: Vec<&str> = (element.properties.iter())
+                .map(|p| {
+                    if p.list.is_some() {
+                        ""
+                    } else {
+                        p.name.as_str()
+                    }
+                })
+                .collect();
             (visit.columns)(&names).map_err(ply_error)?;
         }
         let indices = match is_face && wants_faces {
@@ -487,7 +496,9 @@ fn walk_ply(input: impl Read, mut visit: PlyVisit<'_>) -> Result<u64, MeshError>
                 .map_err(at)?;
             if is_vertex {
                 (visit.vertex)(&values).map_err(at)?;
-            } else if let (true, Some(face)) = (indices.is_some(), visit.face.as_mut()) {
+            } else if indices.is_some()
+                && let Some(face) = visit.face.as_mut()
+            {
                 face(&corners).map_err(at)?;
             }
         }
@@ -513,7 +524,7 @@ fn face_list(element: &PlyElement) -> Result<usize, MeshError> {
 }
 
 /// Reads the `vertex` element of a PLY file from `input`: `columns` is told its
-/// properties' names (lists are read past and stand as 0), then `row` each vertex's
+/// properties' names (lists are read past, stand as 0 and go unnamed), then `row` each vertex's
 /// values in that order; other elements are not read. Returns how many vertices there
 /// were. For point files, which need no faces.
 pub(crate) fn ply_vertex_rows(

@@ -53,7 +53,7 @@ impl SphereSet {
             crate::error::finite_vec("sphere centre", DVec3::new(s[0], s[1], s[2]))?;
             positive("radius", s[3])?;
         }
-        let boxes: Vec<Aabb> = spheres.iter().map(sphere_box).collect();
+        let boxes: Vec<Aabb> = spheres.iter().map(|s| placed(s).bounds()).collect();
         let mut bvh = Bvh::build_with_leaves(&boxes, LEAF);
         let order = bvh.renumber_by_leaves();
         let spheres = order.iter().map(|&i| spheres[i as usize]).collect();
@@ -97,13 +97,9 @@ impl SphereSet {
         std::mem::size_of_val(self.spheres.as_slice()) + self.bvh.bytes()
     }
 
-    /// Sphere `k` as a shape: the sphere of its radius placed at its centre.
+    /// Sphere `k` as a shape.
     fn placed(&self, k: u32) -> Transformed<Sphere> {
-        let [x, y, z, r] = self.spheres[k as usize];
-        // Both were checked when the set was made.
-        let sphere = Sphere::new(r).expect("a positive radius");
-        let at = Transform::translate(DVec3::new(x, y, z)).expect("a finite centre");
-        Transformed::new(sphere, at)
+        placed(&self.spheres[k as usize])
     }
 
     /// The sphere and its number that a part names.
@@ -115,12 +111,12 @@ impl SphereSet {
     }
 }
 
-fn sphere_box(s: &[f64; 4]) -> Aabb {
-    let (c, r) = (DVec3::new(s[0], s[1], s[2]), DVec3::splat(s[3]));
-    // As the placed sphere's own bounds are made, so no box is tighter than its sphere.
-    Transform::translate(c)
-        .expect("a finite centre")
-        .bounds(&Aabb::new(-r, r))
+/// Sphere `(x, y, z, r)` as a shape: the sphere of its radius placed at its centre (both
+/// checked when the set was made).
+fn placed(&[x, y, z, r]: &[f64; 4]) -> Transformed<Sphere> {
+    let sphere = Sphere::new(r).expect("a positive radius");
+    let at = Transform::translate(DVec3::new(x, y, z)).expect("a finite centre");
+    Transformed::new(sphere, at)
 }
 
 impl Shape for SphereSet {
