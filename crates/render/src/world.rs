@@ -432,7 +432,7 @@ impl World for SceneWorld<'_> {
         let o = self.object(hit.object_id);
         let m = &self.scene.materials[o.material];
         if let Some(r) = &m.ramp {
-            return r.at(hit.p.y);
+            return r.at(o.ramp_height(hit.p));
         }
         match (&m.texture, o.surface_for(hit.part)) {
             (Some(layer), Some(s)) => {

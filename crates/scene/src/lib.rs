@@ -45,7 +45,7 @@ pub mod format {
     pub use crate::file::schema::{Key, TABLES, Table, markdown};
 }
 pub use scene::{
-    CameraSpec, FieldError, MappingError, MappingParam, MappingSpec, Object, Origin,
+    CameraSpec, FieldError, Instance, MappingError, MappingParam, MappingSpec, Object, Origin,
     PRIORITY_NEEDS_BOUNDS, PRIORITY_NO_SPHERE_SETS, PRIORITY_NO_TILE_SETS, RenderSettings,
     Renderer, Scene, SceneMaterial, ShapeSpec, VERIFY_LIMITS, VerifyLimit,
 };

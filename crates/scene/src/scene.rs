@@ -460,13 +460,15 @@ pub struct VerifyLimit {
 }
 
 /// One object of a scene.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Object {
     /// Name given in the file (or `object[i]`).
     pub name: String,
     /// The shape as described.
     pub spec: ShapeSpec,
-    /// The extra transform applied after the shape's own placement.
+    /// The extra transform applied after the shape's own placement; for an instance, its
+    /// placement times the prototype's own transform, so that `spec` and `transform`
+    /// describe it as a standalone object would.
     pub transform: Transform,
     /// Index into [`Scene::materials`].
     pub material: usize,
@@ -475,8 +477,21 @@ pub struct Object {
     pub surface: Option<SurfaceMap>,
     /// Where the file describes it (`None` for objects built in code).
     pub origin: Option<Origin>,
-    shape: Box<dyn Shape>,
+    /// For an instance (`[[instance]]`), the object it places and where.
+    pub instance: Option<Instance>,
+    shape: Arc<dyn Shape>,
     bounds: Aabb,
+}
+
+/// What an instance places: its prototype, whose shape (and the BVH inside it) every
+/// instance of it shares, and the placement of that prototype in the world.
+#[derive(Clone, Debug)]
+pub struct Instance {
+    /// The placed object, as it stands without the instance (a `template` object is not
+    /// drawn itself).
+    pub of: Arc<Object>,
+    /// World from the prototype's world: applied after the prototype's own transform.
+    pub placement: Transform,
 }
 
 /// A material as the scene holds it: the Phong coefficients plus optional texture,
@@ -623,7 +638,7 @@ impl Object {
         material: usize,
         surface: Option<SurfaceMap>,
     ) -> Result<Self, GeometryError> {
-        let shape = spec.build(&transform)?;
+        let shape: Arc<dyn Shape> = Arc::from(spec.build(&transform)?);
         let bounds = shape.bounds();
         Ok(Self {
             name,
@@ -632,14 +647,56 @@ impl Object {
             material,
             surface,
             origin: None,
+            instance: None,
             shape,
             bounds,
+        })
+    }
+
+    /// An instance named `name` of `prototype` placed by `placement`: the prototype's
+    /// shape under one more transform, shared rather than copied, wearing its material.
+    /// Fails when the two transforms compose to a singular one.
+    pub fn instance(
+        name: String,
+        prototype: Arc<Object>,
+        placement: Transform,
+    ) -> Result<Self, GeometryError> {
+        let transform = Transform::from_affine(placement.affine() * prototype.transform.affine())?;
+        let shape: Arc<dyn Shape> = Arc::new(Transformed::new(prototype.shape.clone(), placement));
+        Ok(Self {
+            name,
+            spec: prototype.spec.clone(),
+            transform,
+            material: prototype.material,
+            surface: prototype.surface,
+            origin: None,
+            bounds: shape.bounds(),
+            shape,
+            instance: Some(Instance {
+                of: prototype,
+                placement,
+            }),
         })
     }
 
     /// The placed shape.
     pub fn shape(&self) -> &dyn Shape {
         self.shape.as_ref()
+    }
+
+    /// The placed shape, to share.
+    pub fn shared_shape(&self) -> Arc<dyn Shape> {
+        self.shape.clone()
+    }
+
+    /// The height a material's colour ramp reads at world point `p`: its `y`, in the
+    /// prototype's frame for an instance (a ramp moves with its instance, as a texture
+    /// does).
+    pub fn ramp_height(&self, p: DVec3) -> f64 {
+        match &self.instance {
+            Some(i) => i.placement.inverse().point(p).y,
+            None => p.y,
+        }
     }
 
     /// World bounds of the placed shape (infinite for an infinite plane).

@@ -3,6 +3,7 @@
 //! `cfg(test)`), so cargo links one test binary for the crate, and they use the crate only
 //! by its name and public API, as a user's code does.
 
+mod instances;
 mod renderers;
 mod sphere_sets;
 mod windows;

@@ -142,7 +142,8 @@ fn validate(ctx: &Ctx<'_>, raw: FileScene) -> Result<Scene, SceneError> {
     let (background, ambient) = tables::environment(ctx, &rp, &raw.render)?;
     let lights = tables::lights(ctx, &root.key("light"), &raw.light)?;
     let mut materials = materials::materials(ctx, &root.key("material"), &raw.material)?;
-    let objects = objects::objects(ctx, &root, &raw.object, &settings, &mut materials)?;
+    let tables = (&raw.object[..], &raw.instance[..]);
+    let objects = objects::objects(ctx, &root, tables, &settings, &mut materials)?;
     let verify = tables::verify(ctx, &root.key("verify"), &raw.verify)?;
     Ok(Scene {
         camera,

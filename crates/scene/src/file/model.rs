@@ -44,6 +44,11 @@ fn opt_colors<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[[f64; 3]; 2]>, 
     Ok(Some(pair.0.map(|c| c.0)))
 }
 
+fn opt_matrix<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[[f64; 4]; 4]>, D::Error> {
+    let rows = Exactly::<Exactly<f64, 4>, 4>::deserialize(d)?;
+    Ok(Some(rows.0.map(|r| r.0)))
+}
+
 fn opt_list<'de, D: Deserializer<'de>, const N: usize>(
     d: D,
 ) -> Result<Option<Vec<[f64; N]>>, D::Error> {
@@ -76,6 +81,8 @@ pub(super) struct FileScene {
     #[serde(default)]
     /// Each with where its table starts (its origin), since the span tree is not kept.
     pub object: Vec<toml::Spanned<FileObject>>,
+    #[serde(default)]
+    pub instance: Vec<toml::Spanned<FileInstance>>,
     #[serde(default)]
     pub verify: FileVerify,
 }
@@ -238,6 +245,17 @@ pub(super) struct FileTransform {
     pub rotate_deg: Option<[f64; 3]>,
     #[serde(default, deserialize_with = "opt_exact")]
     pub scale: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "opt_matrix")]
+    pub matrix: Option<[[f64; 4]; 4]>,
+}
+
+/// An `[[instance]]` table: a named object placed once more.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct FileInstance {
+    pub object: String,
+    pub name: Option<String>,
+    pub transform: Option<FileTransform>,
 }
 
 /// Every object key of every shape; which belong to which shape is the schema's
@@ -247,6 +265,7 @@ pub(super) struct FileTransform {
 pub(super) struct FileObject {
     pub shape: String,
     pub name: Option<String>,
+    pub template: Option<bool>,
     pub material: Option<String>,
     pub transform: Option<FileTransform>,
     #[serde(default, deserialize_with = "opt_exact")]

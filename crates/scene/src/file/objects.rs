@@ -1,5 +1,6 @@
 //! `[[object]]` tables: shapes, their files, terrains and transforms.
 
+use std::collections::{HashMap, HashSet};
 use std::io::Read as _;
 use std::sync::Arc;
 
@@ -8,7 +9,7 @@ use texfrac_geometry::{Caps, ThetaRange, Transform};
 
 use super::locate::{Ctx, FieldPath, file_bytes, file_reader};
 use super::materials::unknown_material;
-use super::model::{FileObject, FileTransform};
+use super::model::{FileInstance, FileObject, FileTransform};
 use super::schema::keys_of;
 use crate::scene::{
     DEFAULT_MATERIAL, MappingError, MappingParam, Object, RenderSettings, Renderer, SceneMaterial,
@@ -16,47 +17,167 @@ use crate::scene::{
 };
 use crate::{SceneError, SurfaceMap, limits};
 
-/// Every object, in file order; objects that name no material get the default one,
+/// Every object drawn: the `[[object]]` tables in file order (but templates), then the
+/// `[[instance]]` tables in theirs. Objects that name no material get the default one,
 /// added to `materials` on first use.
 pub(super) fn objects(
     ctx: &Ctx<'_>,
     root: &FieldPath,
-    list: &[toml::Spanned<FileObject>],
+    (list, instances): (&[toml::Spanned<FileObject>], &[toml::Spanned<FileInstance>]),
     settings: &RenderSettings,
     materials: &mut Vec<SceneMaterial>,
 ) -> Result<Vec<Object>, SceneError> {
+    const FEWER: &str = "merge small objects into a mesh";
     ctx.at_most(
         &root.key("object"),
         "objects",
         (list.len(), limits::MAX_OBJECTS),
-        "merge small objects into a mesh",
+        FEWER,
     )?;
-    let mut objects = Vec::with_capacity(list.len());
+    let total = list.len() + instances.len();
+    ctx.at_most(
+        &root
+            .key("instance")
+            .index(instances.len().saturating_sub(1)),
+        "objects and instances",
+        (total, limits::MAX_OBJECTS),
+        FEWER,
+    )?;
+    let placed: HashSet<&str> = instances
+        .iter()
+        .map(|i| i.get_ref().object.as_str())
+        .collect();
+    let mut prototypes = Prototypes::default();
+    let mut objects = Vec::with_capacity(total);
     let mut by_name = MaterialsByName::new(materials);
+    // Reported after the instances, whose own errors (a misspelt name) come first.
+    let mut unplaced = None;
     for (i, spanned) in list.iter().enumerate() {
         let (o, at) = (spanned.get_ref(), spanned.span().start);
         let op = root.key("object").index(i);
-        let material = by_name.index(ctx, &op, o, materials)?;
-        let spec = shape_spec(ctx, &op, o)?;
-        if settings.renderer == Renderer::Priority
-            && let Some((key, why)) = spec.priority_refusal()
-        {
-            return Err(ctx.err(&op.key(key), why));
-        }
-        let transform = match &o.transform {
-            Some(t) => transform(ctx, &op.key("transform"), t)?,
-            None => Transform::IDENTITY,
-        };
-        let name = o.name.clone().unwrap_or_else(|| format!("object[{i}]"));
-        let surface = surface_map(ctx, root, &materials[material], &spec, &name)?;
-        let kind = spec.kind();
-        let mut obj = Object::new(name, spec, transform, material, surface)
-            .map_err(|e| ctx.err(&op, format!("invalid {kind}: {e}")))?;
+        let mut obj = object(ctx, (root, &op), o, settings, (&mut by_name, materials))?;
         obj.origin = Some(ctx.origin_at(at));
+        let template = o.template == Some(true);
+        match o.name.as_deref() {
+            Some(name) if placed.contains(name) => prototypes.add(name, i, &obj),
+            Some(name) if template => {
+                unplaced = unplaced.or(Some((op.key("template"), name)));
+            }
+            None if template => {
+                return Err(ctx.err(
+                    &op.key("template"),
+                    "a template needs a `name`, by which instances place it",
+                ));
+            }
+            _ => {}
+        }
+        if !template {
+            objects.push(obj);
+        }
+    }
+    for (k, spanned) in instances.iter().enumerate() {
+        let ip = root.key("instance").index(k);
+        let mut obj = instance(ctx, &ip, k, spanned.get_ref(), &prototypes)?;
+        obj.origin = Some(ctx.origin_at(spanned.span().start));
         objects.push(obj);
     }
-
+    if let Some((path, name)) = unplaced {
+        return Err(ctx.err(
+            &path,
+            format!(
+                "template `{name}` is placed by no `[[instance]]` (a template is drawn only \
+                 where instances place it): add one, or drop `template`"
+            ),
+        ));
+    }
     Ok(objects)
+}
+
+/// Object `o` at `op` (under `root`), wearing its material.
+fn object(
+    ctx: &Ctx<'_>,
+    (root, op): (&FieldPath, &FieldPath),
+    o: &FileObject,
+    settings: &RenderSettings,
+    (by_name, materials): (&mut MaterialsByName, &mut Vec<SceneMaterial>),
+) -> Result<Object, SceneError> {
+    let material = by_name.index(ctx, op, o, materials)?;
+    let spec = shape_spec(ctx, op, o)?;
+    if settings.renderer == Renderer::Priority
+        && let Some((key, why)) = spec.priority_refusal()
+    {
+        return Err(ctx.err(&op.key(key), why));
+    }
+    let transform = match &o.transform {
+        Some(t) => transform(ctx, &op.key("transform"), t)?,
+        None => Transform::IDENTITY,
+    };
+    let name = o.name.clone().unwrap_or_else(|| op.render());
+    let surface = surface_map(ctx, root, &materials[material], &spec, &name)?;
+    let kind = spec.kind();
+    Object::new(name, spec, transform, material, surface)
+        .map_err(|e| ctx.err(op, format!("invalid {kind}: {e}")))
+}
+
+/// The objects that instances place, by name, each with its table's index; a name given
+/// to two objects is kept as ambiguous, refused only when an instance names it.
+#[derive(Default)]
+struct Prototypes(HashMap<String, Named>);
+
+/// The object a name gives, with its table's index, or the first two tables giving it.
+enum Named {
+    Once(usize, Arc<Object>),
+    Twice(usize, usize),
+}
+
+impl Prototypes {
+    fn add(&mut self, name: &str, i: usize, o: &Object) {
+        let entry = match self.0.remove(name) {
+            None => Named::Once(i, Arc::new(o.clone())),
+            Some(Named::Once(first, _)) => Named::Twice(first, i),
+            Some(twice) => twice,
+        };
+        self.0.insert(name.to_owned(), entry);
+    }
+}
+
+/// Instance `k` (`i`, at `ip`) of a prototype in `prototypes`.
+fn instance(
+    ctx: &Ctx<'_>,
+    ip: &FieldPath,
+    k: usize,
+    i: &FileInstance,
+    prototypes: &Prototypes,
+) -> Result<Object, SceneError> {
+    let of = match prototypes.0.get(&i.object) {
+        Some(Named::Once(_, of)) => of.clone(),
+        Some(Named::Twice(a, b)) => {
+            return Err(ctx.err(
+                &ip.key("object"),
+                format!(
+                    "object[{a}] and object[{b}] are both named `{}`: an instance places one \
+                     object, so give them different names",
+                    i.object
+                ),
+            ));
+        }
+        None => {
+            return Err(ctx.err(
+                &ip.key("object"),
+                format!(
+                    "no `[[object]]` is named `{}` (an instance places an object by its `name`)",
+                    i.object
+                ),
+            ));
+        }
+    };
+    let placement = match &i.transform {
+        Some(t) => transform(ctx, &ip.key("transform"), t)?,
+        None => Transform::IDENTITY,
+    };
+    let name = i.name.clone().unwrap_or_else(|| format!("instance[{k}]"));
+    Object::instance(name, of, placement)
+        .map_err(|e| ctx.err(&ip.key("transform"), format!("with the object's own: {e}")))
 }
 
 /// Materials by name, so that each object finds its own in constant time however many
@@ -485,10 +606,19 @@ fn tile_set_spec(
     })
 }
 
-/// `translate * rotate_z * rotate_y * rotate_x * scale`: scale first, then the rotations
-/// about x, y and z in that order (angles in degrees), then the translation.
+/// `translate * rotate_z * rotate_y * rotate_x * scale` (scale first, then the rotations
+/// about x, y and z in that order, angles in degrees, then the translation), or `matrix`.
 fn transform(ctx: &Ctx<'_>, tp: &FieldPath, t: &FileTransform) -> Result<Transform, SceneError> {
     let bad = |key: &str, e: texfrac_geometry::GeometryError| ctx.err(&tp.key(key), e.to_string());
+    if let Some(rows) = t.matrix {
+        if t.scale.is_some() || t.rotate_deg.is_some() || t.translate.is_some() {
+            return Err(ctx.err(
+                &tp.key("matrix"),
+                "give `matrix` or `translate`, `rotate_deg` and `scale`, not both",
+            ));
+        }
+        return matrix(ctx, &tp.key("matrix"), rows);
+    }
     let mut m = Transform::IDENTITY;
     if let Some(s) = t.scale {
         let s = ctx.finite3(&tp.key("scale"), s)?;
@@ -508,4 +638,26 @@ fn transform(ctx: &Ctx<'_>, tp: &FieldPath, t: &FileTransform) -> Result<Transfo
         m = Transform::translate(tr).map_err(|e| bad("translate", e))? * m;
     }
     Ok(m)
+}
+
+/// A 4 x 4 matrix given row by row, acting on column vectors `(x, y, z, 1)`: affine (its
+/// last row `[0, 0, 0, 1]`), finite and invertible.
+fn matrix(ctx: &Ctx<'_>, mp: &FieldPath, rows: [[f64; 4]; 4]) -> Result<Transform, SceneError> {
+    for (r, row) in rows.iter().enumerate() {
+        if let Some(v) = row.iter().find(|v| !v.is_finite()) {
+            return Err(ctx.err(&mp.index(r), format!("must be finite, got {v}")));
+        }
+    }
+    if rows[3] != [0.0, 0.0, 0.0, 1.0] {
+        return Err(ctx.err(
+            &mp.index(3),
+            format!(
+                "must be [0.0, 0.0, 0.0, 1.0] (texfrac places objects by affine maps), got {:?}",
+                rows[3]
+            ),
+        ));
+    }
+    let column = |c: usize| DVec3::new(rows[0][c], rows[1][c], rows[2][c]);
+    let a = glam::DAffine3::from_cols(column(0), column(1), column(2), column(3));
+    Transform::from_affine(a).map_err(|e| ctx.err(mp, e.to_string()))
 }

@@ -79,6 +79,15 @@ const PATTERN_FILTER: Key = key("filter", "string", "\"box\"", "`box` or `none`"
 #[rustfmt::skip]
 const TABLE_FILTER: Key = key("filter", "string", "\"box\"", "`box`, `trilinear` or `bilinear`", "Heights (and their gradient) over the pixel's footprint: the exact mean of the bilinear table over it, or read from the table's MIP levels around its size; or bilinearly at one point.", "\"box\"");
 
+const TRANSFORM_DOC: &str = "`translate * rotate_z * rotate_y * rotate_x * scale`: scale first, then the rotations about x, y and z, then the translation; or a `matrix` instead of the three.";
+#[rustfmt::skip]
+const TRANSFORM_KEYS: &[Key] = &[
+    key("translate", VEC3, "[0.0, 0.0, 0.0]", "finite", "Translation.", "[1.0, 0.0, 0.0]"),
+    key("rotate_deg", VEC3, "[0.0, 0.0, 0.0]", "degrees, finite", "Rotations about x, y and z.", "[0.0, 30.0, 0.0]"),
+    key("scale", VEC3, "[1.0, 1.0, 1.0]", "finite, non-zero (negative mirrors)", "Scale factors.", "[1.0, 2.0, 1.0]"),
+    key("matrix", "array of 4 arrays of 4 floats", "none", "rows of an invertible affine map: finite, the last `[0.0, 0.0, 0.0, 1.0]`; not with the three above", "The map row by row, acting on columns `(x, y, z, 1)`.", "[[0.0, 0.0, 1.0, 2.0], [0.0, 1.0, 0.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]"),
+];
+
 /// Every table, in the order the format documentation lists them.
 #[rustfmt::skip]
 pub const TABLES: &[Table] = &[
@@ -250,7 +259,8 @@ pub const TABLES: &[Table] = &[
         doc: "An object (`[[object]]`, any number up to 1000000); its keys depend on `shape`.",
         keys: &[
             key("shape", "string", "required", "`sphere`, `spheres`, `cylinder`, `cone`, `plane`, `bezier`, `mesh` or `terrain`", "The kind of shape.", "\"sphere\""),
-            key("name", "string", "`object[i]`", "", "Name in messages and reports.", "\"ball\""),
+            key("name", "string", "`object[i]`", "unique among objects that instances place", "Name in messages and reports, and by which `[[instance]]` tables place it.", "\"ball\""),
+            key("template", "boolean", "false", "needs `name` and an `[[instance]]` placing it", "Whether the object is drawn only where instances place it (not where it stands itself).", "false"),
             key("material", "string", "white Phong defaults", "a `[material.NAME]` of this file", "The material.", "\"m\""),
             key("transform", "table", "identity", "see `object.transform`", "Placement after the shape's own.", "{ rotate_deg = [0.0, 30.0, 0.0] }"),
         ],
@@ -258,12 +268,8 @@ pub const TABLES: &[Table] = &[
     Table {
         path: "object.transform",
         kind: None,
-        doc: "`translate * rotate_z * rotate_y * rotate_x * scale`: scale first, then the rotations about x, y and z, then the translation.",
-        keys: &[
-            key("translate", VEC3, "[0.0, 0.0, 0.0]", "finite", "Translation.", "[1.0, 0.0, 0.0]"),
-            key("rotate_deg", VEC3, "[0.0, 0.0, 0.0]", "degrees, finite", "Rotations about x, y and z.", "[0.0, 30.0, 0.0]"),
-            key("scale", VEC3, "[1.0, 1.0, 1.0]", "finite, non-zero (negative mirrors)", "Scale factors.", "[1.0, 2.0, 1.0]"),
-        ],
+        doc: TRANSFORM_DOC,
+        keys: TRANSFORM_KEYS,
     },
     Table {
         path: "object",
@@ -350,6 +356,22 @@ pub const TABLES: &[Table] = &[
             key("tiles", "string", "none", "a tile-set folder (with its tiles.json) relative to the scene file; alone but for `level` and the object's own keys", "A tile set to render instead of generating a terrain: vertex (x, z) of level L at (x, height, z) * root_size / 2^L, placed by the object's transform.", "\"island\""),
             key("level", "integer", "the finest", "a level of the tile set", "Which level of detail of `tiles` to render.", "5"),
         ],
+    },
+    Table {
+        path: "instance",
+        kind: None,
+        doc: "An instance (`[[instance]]`; objects and instances together up to 1000000): a named object drawn once more under a further transform, wearing its material, its shape shared rather than copied (a mesh's triangles and BVH are held once however many instances place it). Textures, bumps and height ramps move with the instance.",
+        keys: &[
+            key("object", "string", "required", "the `name` of one `[[object]]` of this file", "The object placed.", "\"ball\""),
+            key("name", "string", "`instance[i]`", "", "Name in messages and reports.", "\"ball, again\""),
+            key("transform", "table", "identity", "see `instance.transform`", "Placement after the object's own (its `transform` included).", "{ translate = [2.0, 0.0, 0.0] }"),
+        ],
+    },
+    Table {
+        path: "instance.transform",
+        kind: None,
+        doc: TRANSFORM_DOC,
+        keys: TRANSFORM_KEYS,
     },
     Table {
         path: "verify",

@@ -3,5 +3,6 @@
 //! `cfg(test)`), so cargo links one test binary for the crate, and they use the crate only
 //! by its name and public API, as a user's code does.
 
+mod instances;
 mod scene_errors;
 mod scene_format;

@@ -183,7 +183,7 @@ const CASES: &[Case] = &[
         from: "radius = 0.8",
         to: "radis = 0.8",
         field: "object[1].radis",
-        reason: "is not a key of a cylinder object (its keys: shape, name, material, transform, base, axis, radius, caps, theta_deg)",
+        reason: "is not a key of a cylinder object (its keys: shape, name, template, material, transform, base, axis, radius, caps, theta_deg)",
     },
     Case {
         figure: "quadrics",

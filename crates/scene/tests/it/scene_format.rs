@@ -11,6 +11,8 @@ use texfrac_scene::parse_scene_in;
 
 const CAMERA: &str = "[camera]\neye = [0.0, 2.0, 8.0]\nlook_at = [0.0, 1.0, 0.0]\nfov_deg = 40.0\n";
 const LIGHT: &str = "[[light]]\ntype = \"point\"\nposition = [3.0, 5.0, 4.0]\n";
+const BALL_NAMED: &str =
+    "[[object]]\nshape = \"sphere\"\nradius = 1.0\nname = \"ball\"\nmaterial = \"m\"\n";
 const BALL: &str = "[[object]]\nshape = \"sphere\"\nradius = 1.0\nmaterial = \"m\"\n";
 
 fn required(keys: &[Key]) -> impl Iterator<Item = &Key> {
@@ -90,9 +92,19 @@ fn scene(t: &Table, key: &Key, body: &str) -> String {
                  [[object]]\n{object}\nmaterial = \"m\"\n"
             )
         }
+        // A template is drawn only where an instance places it.
+        "object" if key.name == "template" => format!(
+            "{CAMERA}{LIGHT}[material.m]\n[[object]]\n{body}name = \"ball\"\n\
+             [[instance]]\nobject = \"ball\"\n"
+        ),
         "object" => format!("{CAMERA}{LIGHT}[material.m]\n[[object]]\n{body}"),
         "object.transform" => format!(
             "{CAMERA}[[object]]\nshape = \"sphere\"\nradius = 1.0\n[object.transform]\n{body}"
+        ),
+        "instance" => format!("{CAMERA}{BALL_NAMED}[material.m]\n[[instance]]\n{body}"),
+        "instance.transform" => format!(
+            "{CAMERA}{BALL_NAMED}[material.m]\n[[instance]]\nobject = \"ball\"\n\
+             [instance.transform]\n{body}"
         ),
         "verify" => format!("{CAMERA}[verify]\n{body}"),
         other => panic!("no scene template for `{other}`"),
