@@ -12,6 +12,12 @@
 //!   scene's own placed shape against an `n x n`-per-part tessellation of it, its
 //!   sagitta measured.
 //! - An infinite plane has no finite stand-in and is listed as not compared.
+//! - An instance is its prototype's shared shape under its placement, against the stand-in
+//!   of the same shape placed as a standalone object (a mesh: its triangles placed in the
+//!   world); up to [`INSTANCES_COMPARED`] instances of each prototype.
+
+use std::collections::HashMap;
+use std::sync::Arc;
 
 use glam::DVec3;
 use texfrac_geometry::{Shape, SphereSet, TriangleMesh};
@@ -22,17 +28,50 @@ use crate::cases::{
 };
 use crate::verify::Case;
 
+/// At most this many instances of one prototype are compared, spread over them: the
+/// rest are the same shared shape under placements of their own.
+pub const INSTANCES_COMPARED: usize = 8;
+
 /// The cases of `scene`'s objects (named `SCENE/OBJECT`) at tessellation fineness `n`,
 /// and what could not be compared, with the reason.
 pub fn scene_cases(name: &str, scene: &Scene, n: usize) -> (Vec<Case>, Vec<String>) {
+    let prototype = |o: &Object| o.instance.as_ref().map(|i| Arc::as_ptr(&i.of));
+    let mut counts: HashMap<*const Object, (usize, usize)> = HashMap::new();
+    for p in scene.objects.iter().filter_map(prototype) {
+        counts.entry(p).or_default().0 += 1;
+    }
     let mut cases = Vec::new();
     let mut not_compared = Vec::new();
     for o in &scene.objects {
+        if let Some(p) = prototype(o) {
+            let (count, seen) = counts.get_mut(&p).expect("counted");
+            let (m, k) = (*seen, INSTANCES_COMPARED);
+            *seen += 1;
+            // Instance m of count is one of k spread evenly when floor(m k / count) steps.
+            if (m + 1) * k / *count == m * k / *count {
+                continue;
+            }
+        }
         let case_name = format!("{name}/{}", o.name);
         match object_case(&case_name, o, n) {
             Ok(c) => cases.push(c),
             Err(why) => not_compared.push(format!("{case_name}: not compared: {why}")),
         }
+    }
+    let mut skipped: Vec<(&Object, usize)> = (scene.objects.iter())
+        .filter_map(|o| o.instance.as_ref())
+        .filter_map(|i| {
+            let (count, _) = counts.remove(&Arc::as_ptr(&i.of))?;
+            Some((i.of.as_ref(), count.saturating_sub(INSTANCES_COMPARED)))
+        })
+        .collect();
+    skipped.retain(|&(_, left)| left > 0);
+    for (of, left) in skipped {
+        not_compared.push(format!(
+            "{name}/{}: {left} of its instances not compared: {INSTANCES_COMPARED} are, \
+             spread over them, and the rest share their shape under placements of their own",
+            of.name
+        ));
     }
     (cases, not_compared)
 }
@@ -63,10 +102,8 @@ fn object_case(name: &str, o: &Object, n: usize) -> Result<Case, String> {
         scale: 0.5 * (b.max - b.min).length(),
         min_radius: 0.0,
     };
-    let shape = o
-        .spec
-        .build(&o.transform)
-        .map_err(|e| format!("the shape does not build: {e}"))?;
+    // The shape that renders: an instance's is its prototype's, shared, under its placement.
+    let shape: Box<dyn Shape> = Box::new(o.shared_shape());
     match &o.spec {
         ShapeSpec::Sphere {
             center,

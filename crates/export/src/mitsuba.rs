@@ -33,6 +33,7 @@ use texfrac_scene::{Object, Scene, ShapeSpec};
 use texfrac_shading::Light;
 
 use crate::bundle::{SideFile, write_bundle};
+use crate::povray::Declared;
 use crate::{ExportError, Refusal};
 
 /// The sensor's `near_clip`: Mitsuba's `depth` AOV is the distance from the near clip
@@ -163,8 +164,9 @@ pub fn to_mitsuba(scene: &Scene, opt: &MitsubaOptions) -> Result<MitsubaExport, 
             out.emitters.push(start..out.xml.len());
         }
     }
+    let mut declared = Declared::new();
     for (k, o) in scene.objects.iter().enumerate() {
-        object(scene, opt, k, o, &mut out);
+        object(scene, opt, (k, o), &mut declared, &mut out);
     }
     out.xml.push_str("</scene>\n");
     Ok(out)
@@ -262,45 +264,88 @@ fn bsdf(mode: MitsubaMode, bitmap: Option<&str>) -> String {
     }
 }
 
-/// Object `o` (the `k`-th): an analytic sphere, or its tessellated parts as PLY meshes,
-/// with the bump bitmaps the diffuse render needs.
-fn object(scene: &Scene, opt: &MitsubaOptions, k: usize, o: &Object, out: &mut MitsubaExport) {
+/// Object `o` (the `k`-th), written to `out`: an instance as an `instance` of its
+/// prototype's `shapegroup` (written the first time it is met), anything else as its
+/// shapes.
+fn object(
+    scene: &Scene,
+    opt: &MitsubaOptions,
+    (k, o): (usize, &Object),
+    declared: &mut Declared,
+    out: &mut MitsubaExport,
+) {
+    let Some(i) = &o.instance else {
+        let shapes = shapes(scene, opt, &format!("o{k}"), o, out, false);
+        out.xml.push_str(&shapes);
+        return;
+    };
+    let id = declared.id(&i.of, |id| {
+        let inner = shapes(scene, opt, &format!("p{id}"), &i.of, out, true);
+        let _ = writeln!(
+            out.xml,
+            "  <shape type=\"shapegroup\" id=\"p{id}-group\">\n{inner}  </shape>"
+        );
+        Ok(())
+    });
+    let id = id.expect("tile sets are refused before");
+    let place = match instanced(&i.of) {
+        Some(_) => i.placement.affine() * i.of.transform.affine(),
+        None => i.placement.affine(),
+    };
+    let _ = writeln!(
+        out.xml,
+        "  <shape type=\"instance\" id=\"o{k}\"><ref id=\"p{id}-group\"/><transform name=\"to_world\">\
+         <matrix value=\"{}\"/></transform></shape>",
+        matrix_value(place)
+    );
+}
+
+/// The shapes of object `o` (its files and declarations named after `label`): an
+/// analytic sphere, or its tessellated parts as PLY meshes, with the bump bitmaps the
+/// diffuse render needs. In a `shapegroup` (`grouped`), a mesh that would be an instance
+/// of itself ([`instanced`]) is written in its own frame, for the group's instances to
+/// place.
+fn shapes(
+    scene: &Scene,
+    opt: &MitsubaOptions,
+    label: &str,
+    o: &Object,
+    out: &mut MitsubaExport,
+    grouped: bool,
+) -> String {
+    let mut xml = String::new();
     let bump = scene.materials[o.material].bump.as_ref();
     let with_bump = opt.mode == MitsubaMode::Diffuse && bump.is_some() && o.surface.is_some();
     if let Some((center, radius)) = analytic_sphere(o) {
-        let bitmap = with_bump.then(|| sphere_bump(scene, opt, k, o, out));
+        let bitmap = with_bump.then(|| sphere_bump(scene, opt, label, o, out));
         let place = matrix_value(sphere_to_world(center, radius));
         let _ = writeln!(
-            out.xml,
-            "  <shape type=\"sphere\" id=\"o{k}\"><transform name=\"to_world\"><matrix value=\"\
+            xml,
+            "  <shape type=\"sphere\" id=\"{label}\"><transform name=\"to_world\"><matrix value=\"\
              {place}\"/></transform>{}</shape>",
             bsdf(opt.mode, bitmap.as_deref())
         );
-        return;
+        return xml;
     }
     if let ShapeSpec::Spheres { set, .. } = &o.spec {
-        let bitmap = with_bump.then(|| sphere_bump(scene, opt, k, o, out));
-        return sphere_set(
-            out,
-            k,
-            o.transform.affine(),
-            set,
-            &bsdf(opt.mode, bitmap.as_deref()),
-        );
+        let bitmap = with_bump.then(|| sphere_bump(scene, opt, label, o, out));
+        let look = bsdf(opt.mode, bitmap.as_deref());
+        sphere_set(&mut xml, out, label, (o.transform.affine(), set), &look);
+        return xml;
     }
     if !o.spec.is_bounded() {
         let _ = writeln!(
-            out.xml,
-            "  <shape type=\"rectangle\" id=\"o{k}\"><transform name=\"to_world\"><matrix value=\"{}\"/></transform>{}</shape>",
+            xml,
+            "  <shape type=\"rectangle\" id=\"{label}\"><transform name=\"to_world\"><matrix value=\"{}\"/></transform>{}</shape>",
             unbounded_plane_matrix(o),
             bsdf(opt.mode, None)
         );
-        return;
+        return xml;
     }
     for (i, mut mesh) in tessellate(o, opt.grid).into_iter().enumerate() {
-        let file = format!("o{k}-{i}.ply");
+        let file = format!("{label}-{i}.ply");
         let bitmap = (with_bump && !mesh.uvs.is_empty() && mesh_is_body(o, i)).then(|| {
-            let f = format!("o{k}-{i}-bump.exr");
+            let f = format!("{label}-{i}-bump.exr");
             let w = opt.bitmap.max(2);
             out.bitmaps.push(sample_bitmap(&f, w, w, |uv| uv, o, scene));
             f
@@ -313,21 +358,22 @@ fn object(scene: &Scene, opt: &MitsubaOptions, k: usize, o: &Object, out: &mut M
             ""
         };
         let ply = format!(
-            "<shape type=\"ply\" id=\"o{k}-{i}\"><string name=\"filename\" value=\"{file}\"/>{flat}{}</shape>",
+            "<shape type=\"ply\" id=\"{label}-{i}\"><string name=\"filename\" value=\"{file}\"/>{flat}{}</shape>",
             bsdf(opt.mode, bitmap.as_deref())
         );
-        let _ = match instanced(o) {
+        let _ = match instanced(o).filter(|_| !grouped) {
             Some(place) => writeln!(
-                out.xml,
-                "  <shape type=\"shapegroup\" id=\"o{k}-{i}-group\">{ply}</shape>\
-                 <shape type=\"instance\"><ref id=\"o{k}-{i}-group\"/>\
+                xml,
+                "  <shape type=\"shapegroup\" id=\"{label}-{i}-group\">{ply}</shape>\
+                 <shape type=\"instance\"><ref id=\"{label}-{i}-group\"/>\
                  <transform name=\"to_world\"><matrix value=\"{place}\"/></transform></shape>"
             ),
-            None => writeln!(out.xml, "  {ply}"),
+            None => writeln!(xml, "  {ply}"),
         };
         mesh.file = file;
         out.meshes.push(mesh);
     }
+    xml
 }
 
 /// Half the side of the square that stands in for an infinite plane, in units of the
@@ -347,11 +393,11 @@ fn sphere_to_world(center: DVec3, radius: f64) -> DAffine3 {
 fn sphere_bump(
     scene: &Scene,
     opt: &MitsubaOptions,
-    k: usize,
+    label: &str,
     o: &Object,
     out: &mut MitsubaExport,
 ) -> String {
-    let file = format!("o{k}-bump.exr");
+    let file = format!("{label}-bump.exr");
     let (w, h) = (opt.bitmap.max(2), (opt.bitmap / 2).max(2));
     // Mitsuba's (u, v) to our (theta, phi).
     let params = |uv: DVec2| DVec2::new(TAU * uv.x, FRAC_PI_2 - PI * uv.y);
@@ -360,28 +406,29 @@ fn sphere_bump(
     file
 }
 
-/// A set of spheres (object `k`, placed by `user`) as Mitsuba's analytic spheres, one
-/// `sphere` shape each, all referring to one `look`.
+/// A set of spheres (named after `label`, placed by `user`) as Mitsuba's analytic
+/// spheres, one `sphere` shape each written to `xml`, all referring to one `look`
+/// declared at the top of `out` (a `shapegroup` holds shapes only).
 fn sphere_set(
+    xml: &mut String,
     out: &mut MitsubaExport,
-    k: usize,
-    user: DAffine3,
-    set: &texfrac_geometry::SphereSet,
+    label: &str,
+    (user, set): (DAffine3, &texfrac_geometry::SphereSet),
     look: &str,
 ) {
     // The AOV scene's shapes wear no BSDF.
     let wears = if look.is_empty() {
         String::new()
     } else {
-        let shared = look.replacen("<bsdf ", &format!("<bsdf id=\"o{k}-look\" "), 1);
+        let shared = look.replacen("<bsdf ", &format!("<bsdf id=\"{label}-look\" "), 1);
         let _ = writeln!(out.xml, "  {shared}");
-        format!("<ref id=\"o{k}-look\"/>")
+        format!("<ref id=\"{label}-look\"/>")
     };
     for (j, &[x, y, z, r]) in set.spheres().iter().enumerate() {
         let place = matrix_value(user * sphere_to_world(DVec3::new(x, y, z), r));
         let _ = writeln!(
-            out.xml,
-            "  <shape type=\"sphere\" id=\"o{k}-s{j}\"><transform name=\"to_world\">\
+            xml,
+            "  <shape type=\"sphere\" id=\"{label}-s{j}\"><transform name=\"to_world\">\
              <matrix value=\"{place}\"/></transform>{wears}</shape>"
         );
     }
@@ -438,6 +485,7 @@ fn instanced(o: &Object) -> Option<String> {
 /// ([`analytic_sphere`]) or a set of spheres; every other shape is tessellated and
 /// carries our `(u, v)`.
 pub fn written_as_analytic_spheres(o: &Object) -> bool {
+    let o = o.instance.as_ref().map_or(o, |i| &i.of);
     analytic_sphere(o).is_some() || matches!(o.spec, ShapeSpec::Spheres { .. })
 }
 

@@ -8,7 +8,9 @@
 //! with `right x * width / height`. Output is linear (`assumed_gamma 1.0`; render with
 //! `File_Gamma=1.0`).
 
+use std::collections::HashMap;
 use std::fmt::Write as _;
+use std::sync::Arc;
 
 use glam::{DAffine3, DMat3, DVec2, DVec3};
 use texfrac_framebuffer::{FramebufferError, write_bytes_atomically};
@@ -56,24 +58,74 @@ fn unsupported(o: &Object, what: &str) -> Refusal {
 }
 
 /// The scene as a POV-Ray 3.7 file plus the images it reads; `prefix` starts their file
-/// names. Fails with every object's refusal at once.
+/// names. Instances are written as instances: each prototype once, as a `#declare`, and
+/// an `object { }` of it under its placement for each instance. Fails with every object's
+/// refusal at once.
 pub fn to_povray(scene: &Scene, prefix: &str) -> Result<PovExport, ExportError> {
     let mut s = header(scene);
     lights(scene, &mut s);
     let mut images = Vec::new();
     let mut refusals = Vec::new();
+    let mut declared = Declared::new();
     for (k, o) in scene.objects.iter().enumerate() {
-        match object_statement(scene, k, o, prefix, &mut s, &mut images) {
+        let statement = match &o.instance {
+            None => object_statement(scene, k, o, prefix, &mut s, &mut images),
+            Some(i) => {
+                let first = scene.objects.len();
+                let id = declared.id(&i.of, |id| {
+                    let body =
+                        object_statement(scene, first + id, &i.of, prefix, &mut s, &mut images)?;
+                    let _ = writeln!(
+                        s,
+                        "#declare TEXFRAC_P{id} = union {{ {body} }} // {}",
+                        i.of.name
+                    );
+                    Ok(())
+                });
+                id.map(|id| {
+                    format!(
+                        "object {{ TEXFRAC_P{id} {} }}",
+                        matrix(i.placement.affine())
+                    )
+                })
+            }
+        };
+        match statement {
             Ok(body) => {
                 let _ = writeln!(s, "{body} // {}", o.name);
             }
-            Err(r) => refusals.push(r),
+            // A prototype's refusal is its instances' one.
+            Err(r) if !refusals.contains(&r) => refusals.push(r),
+            Err(_) => {}
         }
     }
     if refusals.is_empty() {
         Ok(PovExport { text: s, images })
     } else {
         Err(ExportError::Unsupported(refusals))
+    }
+}
+
+/// The prototypes of instances written so far, each by its number in the order first
+/// met, or the refusal it met.
+pub(crate) struct Declared(HashMap<*const Object, Result<usize, Refusal>>);
+
+impl Declared {
+    pub(crate) fn new() -> Declared {
+        Declared(HashMap::new())
+    }
+
+    /// The number of prototype `of`, calling `declare` with it the first time it is met.
+    pub(crate) fn id(
+        &mut self,
+        of: &Arc<Object>,
+        declare: impl FnOnce(usize) -> Result<(), Refusal>,
+    ) -> Result<usize, Refusal> {
+        let next = self.0.len();
+        self.0
+            .entry(Arc::as_ptr(of))
+            .or_insert_with(|| declare(next).map(|()| next))
+            .clone()
     }
 }
 

@@ -7,6 +7,7 @@
 
 use texfrac_export::{MitsubaMode, MitsubaOptions, to_mitsuba, to_povray};
 use texfrac_scene::format::{TABLES, Table};
+use texfrac_scene::parse_scene;
 use texfrac_scene::parse_scene_in;
 
 const CAMERA: &str = "[camera]\neye = [0.0, 1.0, 6.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_deg = 40.0\n\
@@ -101,17 +102,18 @@ fn every_feature_of_the_format_is_exported_without_refusal() {
     .unwrap();
     let points = "x,y,z,radius\n0,0,0,0.5\n1,0.5,0,0.25\n";
     std::fs::write(dir.path().join("points.csv"), points).unwrap();
-    let transforms = [
-        "",
-        "transform = { scale = [-1.2, 0.8, 1.0], rotate_deg = [10.0, 30.0, 0.0], translate = [0.1, 0.0, 0.0] }\n",
-    ];
+    let mirror = "transform = { scale = [-1.2, 0.8, 1.0], rotate_deg = [10.0, 30.0, 0.0], translate = [0.1, 0.0, 0.0] }\n";
+    // Unmoved, moved by its own transform, and a template placed by an instance.
+    let instance =
+        format!("name = \"it\"\ntemplate = true\n[[instance]]\nobject = \"it\"\n{mirror}");
+    let transforms = ["", mirror, &instance];
     let mut exported = 0;
     let mut refused = Vec::new();
     for object in objects() {
         for material in materials() {
             for transform in transforms {
                 let text = format!(
-                    "{CAMERA}[material.m]\n{material}[[object]]\n{object}{transform}material = \"m\"\n"
+                    "{CAMERA}[material.m]\n{material}[[object]]\n{object}material = \"m\"\n{transform}"
                 );
                 let scene = parse_scene_in(&text, "walk.toml", dir.path())
                     .unwrap_or_else(|e| panic!("{e}\n{text}"));
@@ -218,4 +220,41 @@ fn a_set_of_spheres_gets_the_bump_bitmap_of_a_sphere() {
         out.bitmaps[0].data.clone()
     };
     assert_eq!(bitmap(set), bitmap(sphere));
+}
+
+/// Instances are exported as instances: the prototype's geometry once, then one small
+/// statement a placement, however many there are.
+#[test]
+fn instances_are_written_once_and_placed_many_times() {
+    let mut text = format!(
+        "{CAMERA}[[object]]\nshape = \"bezier\"\nname = \"patch\"\ntemplate = true\n\
+         transform = {{ scale = [2.0, 1.0, 1.0] }}\npatches = [[{}]]\n",
+        (0..16)
+            .map(|i| format!("[{}.0, {}.0, {}.0]", i % 4, (i * 7) % 3, i / 4))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let n = 100;
+    for k in 0..n {
+        text += &format!(
+            "[[instance]]\nobject = \"patch\"\ntransform = {{ translate = [{k}.0, 0.0, 0.0] }}\n"
+        );
+    }
+    let scene = parse_scene(&text, "patches.toml").unwrap();
+    let pov = to_povray(&scene, "p").unwrap().text;
+    assert_eq!(pov.matches("#declare TEXFRAC_P0 = ").count(), 1);
+    assert_eq!(
+        pov.matches("bicubic_patch").count(),
+        1,
+        "the patch is written once"
+    );
+    assert_eq!(pov.matches("object { TEXFRAC_P0 matrix").count(), n);
+    let opt = MitsubaOptions {
+        grid: 4,
+        ..MitsubaOptions::default()
+    };
+    let mitsuba = to_mitsuba(&scene, &opt).unwrap();
+    assert_eq!(mitsuba.meshes.len(), 1, "one tessellation for all");
+    assert_eq!(mitsuba.xml.matches("type=\"shapegroup\"").count(), 1);
+    assert_eq!(mitsuba.xml.matches("<ref id=\"p0-group\"/>").count(), n);
 }
