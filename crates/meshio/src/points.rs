@@ -14,6 +14,8 @@ pub struct Points {
     pub centres: Vec<[f64; 3]>,
     /// Each point's radius, when the file gives one.
     pub radii: Option<Vec<f64>>,
+    /// Each point's colour, linear RGB, when the file gives one.
+    pub colors: Option<Vec<[f64; 3]>>,
 }
 
 /// Why a point file could not be read: where (a line, a point) and what.
@@ -32,11 +34,17 @@ fn bad(reason: impl Display) -> PointsError {
 
 /// Reads the points of `bytes`, whose format `ext` names:
 /// - `ply`: the `vertex` element of a PLY file, ASCII or binary of either byte order,
-///   with numeric `x`, `y`, `z` and optionally `radius`; other properties are skipped;
-/// - `csv`: a header naming the columns (`x`, `y`, `z`, optionally `radius`, in any
-///   order), then one point a line; blank lines and lines starting with `#` are skipped;
-/// - `npy`: a little-endian `float32` or `float64` array of shape `(N, 3)` or `(N, 4)`
-///   (the fourth column the radius), in C order.
+///   with numeric `x`, `y`, `z` and optionally `radius` and a colour `red`, `green`,
+///   `blue` (integers 0 to 255 are sRGB-encoded, as point clouds store them, and decoded;
+///   floats are linear); other properties are skipped;
+/// - `csv`: a header naming the columns (`x`, `y`, `z`, optionally `radius` and a linear
+///   colour `red`, `green`, `blue`, in any order), then one point a line; blank lines and
+///   lines starting with `#` are skipped;
+/// - `npy`: a little-endian `float32` or `float64` array in C order of shape `(N, 3)`
+///   (centres), `(N, 4)` (and radii), `(N, 6)` (centres and linear colours) or `(N, 7)`
+///   (centres, radii and colours).
+///
+/// Colours must be finite and at least 0.
 pub fn read_points(bytes: &[u8], ext: &str) -> Result<Points, PointsError> {
     let points = match ext {
         "ply" => read_ply(bytes)?,
@@ -64,25 +72,80 @@ fn check_count(n: usize) -> Result<(), PointsError> {
     Ok(())
 }
 
-/// Splits points of `row` values, `width` a point, into centres and radii.
-fn from_rows(values: Vec<f64>, width: usize, radius: Option<usize>, xyz: [usize; 3]) -> Points {
-    let rows = values.chunks_exact(width);
-    let centres = rows.clone().map(|r| xyz.map(|c| r[c])).collect();
-    let radii = radius.map(|c| rows.map(|r| r[c]).collect());
-    Points { centres, radii }
+/// Where a point's values lie in a row of them.
+#[derive(Clone, Copy)]
+struct Layout {
+    /// Values a point.
+    width: usize,
+    xyz: [usize; 3],
+    radius: Option<usize>,
+    rgb: Option<[usize; 3]>,
+    /// Whether the colour is sRGB-encoded bytes (PLY integers) rather than linear.
+    srgb_bytes: bool,
 }
 
-/// Which of `names` are `x`, `y`, `z` and `radius`; `what` names a column in errors.
-fn columns<S: AsRef<str>>(
-    names: &[S],
-    what: &str,
-) -> Result<([usize; 3], Option<usize>), PointsError> {
+/// Splits `values`, a point each `layout.width`, into centres, radii and colours.
+fn from_rows(values: Vec<f64>, layout: Layout) -> Result<Points, PointsError> {
+    let rows = values.chunks_exact(layout.width);
+    let centres = rows.clone().map(|r| layout.xyz.map(|c| r[c])).collect();
+    let radii = layout.radius.map(|c| rows.clone().map(|r| r[c]).collect());
+    let colors = match layout.rgb {
+        None => None,
+        Some(rgb) => Some(
+            rows.enumerate()
+                .map(|(k, r)| {
+                    color(rgb.map(|c| r[c]), layout.srgb_bytes)
+                        .map_err(|why| bad(format!("point {k}: {why}")))
+                })
+                .collect::<Result<_, _>>()?,
+        ),
+    };
+    Ok(Points {
+        centres,
+        radii,
+        colors,
+    })
+}
+
+/// A point's colour from its three values, linear.
+fn color(c: [f64; 3], srgb_bytes: bool) -> Result<[f64; 3], String> {
+    if let Some(v) = c.iter().find(|v| !v.is_finite() || **v < 0.0) {
+        return Err(format!("colour {c:?}: {v} is not a finite number >= 0"));
+    }
+    if !srgb_bytes {
+        return Ok(c);
+    }
+    if let Some(v) = c.iter().find(|v| **v > 255.0) {
+        return Err(format!("colour {c:?}: {v} is over 255, the largest byte"));
+    }
+    Ok(c.map(|v| f64::from(texfrac_framebuffer::srgb_decode((v / 255.0) as f32))))
+}
+
+/// Which of `names` are `x`, `y`, `z`, `radius` and `red`, `green`, `blue` (a linear
+/// colour); `what` names a column in errors.
+fn columns<S: AsRef<str>>(names: &[S], what: &str) -> Result<Layout, PointsError> {
     let find = |want: &str| names.iter().position(|n| n.as_ref() == want);
     let mut xyz = [0; 3];
     for (slot, axis) in xyz.iter_mut().zip(["x", "y", "z"]) {
         *slot = find(axis).ok_or_else(|| bad(format!("no `{axis}` {what}")))?;
     }
-    Ok((xyz, find("radius")))
+    let rgb = ["red", "green", "blue"].map(find);
+    let rgb = match rgb {
+        [Some(r), Some(g), Some(b)] => Some([r, g, b]),
+        [None, None, None] => None,
+        _ => {
+            return Err(bad(format!(
+                "a colour needs all of `red`, `green` and `blue` ({what}s), or none"
+            )));
+        }
+    };
+    Ok(Layout {
+        width: names.len(),
+        xyz,
+        radius: find("radius"),
+        rgb,
+        srgb_bytes: false,
+    })
 }
 
 fn read_csv(bytes: &[u8]) -> Result<Points, PointsError> {
@@ -94,16 +157,14 @@ fn read_csv(bytes: &[u8]) -> Result<Points, PointsError> {
         .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
     let (header_line, header) = lines.next().ok_or_else(|| bad("holds no points"))?;
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
-    if let Some(odd) = names
-        .iter()
-        .find(|n| !["x", "y", "z", "radius"].contains(n))
-    {
+    const KNOWN: [&str; 7] = ["x", "y", "z", "radius", "red", "green", "blue"];
+    if let Some(odd) = names.iter().find(|n| !KNOWN.contains(n)) {
         return Err(bad(format!(
-            "line {header_line}: unknown column `{odd}` in the header (columns: x, y, z, \
-             radius)"
+            "line {header_line}: unknown column `{odd}` in the header (columns: {})",
+            KNOWN.join(", ")
         )));
     }
-    let (xyz, radius) = columns(&names, "column in the header")?;
+    let layout = columns(&names, "column in the header")?;
     let mut values = Vec::new();
     for (line, l) in lines {
         let fields: Vec<&str> = l.split(',').collect();
@@ -126,14 +187,28 @@ fn read_csv(bytes: &[u8]) -> Result<Points, PointsError> {
         }
         check_count(values.len() / names.len())?;
     }
-    Ok(from_rows(values, names.len(), radius, xyz))
+    from_rows(values, layout)
 }
 
 fn read_ply(bytes: &[u8]) -> Result<Points, PointsError> {
     let mut picked = None;
-    let mut pick = |names: &[&str]| {
-        let found = columns(names, "property in the `vertex` element").map_err(|e| e.reason)?;
-        picked = Some((found, names.len()));
+    let mut pick = |names: &[&str], integers: &[bool]| {
+        let layout = columns(names, "property in the `vertex` element").map_err(|e| e.reason)?;
+        let srgb_bytes = match layout.rgb {
+            Some(c) if c.iter().all(|&k| integers[k]) => true,
+            Some(c) if c.iter().any(|&k| integers[k]) => {
+                return Err(
+                    "`red`, `green` and `blue` are of different types: give all three \
+                            as integers (sRGB bytes) or as floats (linear)"
+                        .into(),
+                );
+            }
+            _ => false,
+        };
+        picked = Some(Layout {
+            srgb_bytes,
+            ..layout
+        });
         Ok(())
     };
     let (mut values, mut rows) = (Vec::new(), 0);
@@ -144,8 +219,10 @@ fn read_ply(bytes: &[u8]) -> Result<Points, PointsError> {
         Ok(())
     };
     crate::stream::ply_vertex_rows(bytes, &mut pick, &mut row).map_err(bad)?;
-    let ((xyz, radius), width) = picked.expect("the vertex element's columns come first");
-    Ok(from_rows(values, width, radius, xyz))
+    from_rows(
+        values,
+        picked.expect("the vertex element's columns come first"),
+    )
 }
 
 /// The `.npy` header's fields: dtype, C order and shape.
@@ -206,10 +283,10 @@ fn read_npy(bytes: &[u8]) -> Result<Points, PointsError> {
         })
         .collect::<Result<_, _>>()?;
     let (n, width) = match dims.as_slice() {
-        [n, w @ (3 | 4)] => (*n, *w),
+        [n, w @ (3 | 4 | 6 | 7)] => (*n, *w),
         _ => {
             return Err(bad(format!(
-                "NPY: shape {shape}, expected (N, 3) or (N, 4)"
+                "NPY: shape {shape}, expected (N, 3), (N, 4), (N, 6) or (N, 7)"
             )));
         }
     };
@@ -230,12 +307,16 @@ fn read_npy(bytes: &[u8]) -> Result<Points, PointsError> {
             .map(|b| f64::from(f32::from_le_bytes(b.try_into().expect("4 bytes"))))
             .collect(),
     };
-    Ok(from_rows(
-        values,
+    let radius = matches!(width, 4 | 7).then_some(3);
+    let first = 3 + usize::from(radius.is_some());
+    let layout = Layout {
         width,
-        (width == 4).then_some(3),
-        [0, 1, 2],
-    ))
+        xyz: [0, 1, 2],
+        radius,
+        rgb: (width >= 6).then_some([first, first + 1, first + 2]),
+        srgb_bytes: false,
+    };
+    from_rows(values, layout)
 }
 
 #[cfg(test)]
@@ -292,6 +373,7 @@ mod tests {
         let with = Points {
             centres: centres.clone(),
             radii: Some(RADII.to_vec()),
+            colors: None,
         };
         let ascii: String = CENTRES
             .iter()
@@ -380,6 +462,94 @@ mod tests {
                 "{ext} {:?}: {e}",
                 String::from_utf8_lossy(bytes)
             );
+        }
+    }
+
+    #[test]
+    fn colours_are_read_linear_and_bytes_decoded_from_srgb() {
+        let decoded = |b: f64| f64::from(texfrac_framebuffer::srgb_decode((b / 255.0) as f32));
+        let bytes = read_points(
+            b"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n\
+              property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n\
+              end_header\n0 0 0 255 128 0\n1 2 3 10 20 30\n",
+            "ply",
+        )
+        .unwrap();
+        let want = [
+            [1.0, decoded(128.0), 0.0],
+            [decoded(10.0), decoded(20.0), decoded(30.0)],
+        ];
+        assert_eq!(bytes.colors.as_deref(), Some(&want[..]));
+        assert!(
+            (want[0][1] - 0.2158605).abs() < 1e-6,
+            "sRGB 128 is linear 0.216"
+        );
+        let floats = read_points(
+            b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n\
+              property float z\nproperty float red\nproperty float green\nproperty float blue\n\
+              end_header\n0 0 0 0.5 0.25 2\n",
+            "ply",
+        )
+        .unwrap();
+        assert_eq!(floats.colors, Some(vec![[0.5, 0.25, 2.0]]));
+        let csv = read_points(b"blue,x,y,z,red,green\n0.3,1,2,3,0.1,0.2\n", "csv").unwrap();
+        assert_eq!(csv.colors, Some(vec![[0.1, 0.2, 0.3]]));
+        assert_eq!(csv.centres, vec![[1.0, 2.0, 3.0]]);
+        let mut npy = b"\x93NUMPY\x01\x00".to_vec();
+        let header = format!(
+            "{:<117}\n",
+            "{'descr': '<f8', 'fortran_order': False, 'shape': (1, 7), }"
+        );
+        npy.extend((header.len() as u16).to_le_bytes());
+        npy.extend(header.as_bytes());
+        for v in [1.0f64, 2.0, 3.0, 0.5, 0.1, 0.2, 0.3] {
+            npy.extend(v.to_le_bytes());
+        }
+        let npy = read_points(&npy, "npy").unwrap();
+        assert_eq!(npy.radii, Some(vec![0.5]));
+        assert_eq!(npy.colors, Some(vec![[0.1, 0.2, 0.3]]));
+    }
+
+    #[test]
+    fn bad_colours_say_which_point_and_why() {
+        let ply = |types: [&str; 3], row: &str| {
+            format!(
+                "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n\
+                 property float z\nproperty {} red\nproperty {} green\nproperty {} blue\n\
+                 end_header\n0 0 0 1 1 1\n{row}\n",
+                types[0], types[1], types[2]
+            )
+        };
+        let cases = [
+            (
+                ply(["ushort"; 3], "0 0 0 300 0 0"),
+                "ply",
+                "point 1: colour [300.0, 0.0, 0.0]: 300 is over 255",
+            ),
+            (
+                ply(["uchar", "float", "uchar"], "0 0 0 1 1 1"),
+                "ply",
+                "of different types",
+            ),
+            (
+                "x,y,z,red,green\n0,0,0,1,1\n".to_owned(),
+                "csv",
+                "needs all of `red`, `green` and `blue`",
+            ),
+            (
+                "x,y,z,red,green,blue\n0,0,0,1,-1,1\n".to_owned(),
+                "csv",
+                "point 0: colour [1.0, -1.0, 1.0]: -1 is not",
+            ),
+            (
+                "x,y,z,rgb\n0,0,0,1\n".to_owned(),
+                "csv",
+                "unknown column `rgb`",
+            ),
+        ];
+        for (text, ext, want) in cases {
+            let e = read_points(text.as_bytes(), ext).unwrap_err().to_string();
+            assert!(e.contains(want), "{text}: {e}");
         }
     }
 }

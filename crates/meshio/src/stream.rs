@@ -404,7 +404,7 @@ fn stream_ply(
     vertex: &mut dyn FnMut(DVec3) -> Result<(), String>,
 ) -> Result<u64, MeshError> {
     let xyz = Cell::new([0; 3]);
-    let mut columns = |names: &[&str]| {
+    let mut columns = |names: &[&str], _: &[bool]| {
         let found = scalar_columns(names, ["x", "y", "z"]);
         xyz.set(found.ok_or("the `vertex` element lacks scalar x, y, z")?);
         Ok(())
@@ -442,8 +442,8 @@ struct PlyVisit<'a> {
 
 /// A callback of a PLY walk, told a slice of `T` (a complaint stops the walk).
 type Visitor<'a, T> = &'a mut dyn FnMut(&[T]) -> Result<(), String>;
-/// The callback told the `vertex` element's property names.
-type Columns<'a> = &'a mut dyn FnMut(&[&str]) -> Result<(), String>;
+/// The callback told the `vertex` element's property names, and which are integers.
+type Columns<'a> = &'a mut dyn FnMut(&[&str], &[bool]) -> Result<(), String>;
 
 /// Reads a PLY file's elements in order, handing their records to `visit`; returns the
 /// number of vertices.
@@ -477,7 +477,10 @@ fn walk_ply(input: impl Read, mut visit: PlyVisit<'_>) -> Result<u64, MeshError>
                     }
                 })
                 .collect();
-            (visit.columns)(&names).map_err(ply_error)?;
+            let integers: Vec<bool> = (element.properties.iter())
+                .map(|p| !matches!(p.kind, PlyType::F32 | PlyType::F64))
+                .collect();
+            (visit.columns)(&names, &integers).map_err(ply_error)?;
         }
         let indices = match is_face && wants_faces {
             true => Some((face_list(element)?, vertex_count)),
@@ -524,12 +527,13 @@ fn face_list(element: &PlyElement) -> Result<usize, MeshError> {
 }
 
 /// Reads the `vertex` element of a PLY file from `input`: `columns` is told its
-/// properties' names (lists are read past, stand as 0 and go unnamed), then `row` each vertex's
+/// properties' names (lists are read past, stand as 0 and go unnamed) and which of them
+/// are integers, then `row` each vertex's
 /// values in that order; other elements are not read. Returns how many vertices there
 /// were. For point files, which need no faces.
 pub(crate) fn ply_vertex_rows(
     input: impl Read,
-    columns: &mut dyn FnMut(&[&str]) -> Result<(), String>,
+    columns: Columns<'_>,
     row: &mut dyn FnMut(&[f64]) -> Result<(), String>,
 ) -> Result<u64, MeshError> {
     let visit = PlyVisit {
@@ -545,7 +549,7 @@ pub(crate) fn ply_vertex_rows(
 pub(crate) fn read_ply_mesh(input: impl Read) -> Result<crate::MeshData, MeshError> {
     let (mut positions, mut normals, mut triangles) = (Vec::new(), Vec::new(), Vec::new());
     let (xyz, nxyz) = (Cell::new([0; 3]), Cell::new(None));
-    let mut columns = |names: &[&str]| {
+    let mut columns = |names: &[&str], _: &[bool]| {
         let found = scalar_columns(names, ["x", "y", "z"]);
         xyz.set(found.ok_or("the `vertex` element lacks x, y, z")?);
         nxyz.set(scalar_columns(names, ["nx", "ny", "nz"]));

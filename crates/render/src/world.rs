@@ -440,7 +440,7 @@ impl World for SceneWorld<'_> {
                 let fp = s.texture_footprint(&duv);
                 layer.blend_filtered(m.phong.color, s.texture_point(uv), &fp)
             }
-            _ => m.phong.color,
+            _ => o.base_color(m, hit.part),
         }
     }
 

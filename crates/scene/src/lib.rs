@@ -37,7 +37,9 @@ mod it;
 
 pub use error::SceneError;
 pub use figures::{FIGURES, Figure, figure};
-pub use file::{load_scene, parse_scene, parse_scene_in, read_scene, sphere_problem};
+pub use file::{
+    color_problem, load_scene, parse_scene, parse_scene_in, read_scene, sphere_problem,
+};
 
 /// The scene format's schema: every table and key with its type, default, unit and range
 /// (what `docs/scene-format.md` is generated from).

@@ -211,6 +211,9 @@ pub enum ShapeSpec {
         path: String,
         /// The spheres.
         set: Arc<SphereSet>,
+        /// Each sphere's colour (linear RGB, in the set's order, `Part::Sphere(k)` wearing
+        /// the `k`-th), worn instead of the material's `color`, when the file gives them.
+        colors: Option<Arc<Vec<[f32; 3]>>>,
     },
     /// A triangle mesh read from a file.
     Mesh {
@@ -513,6 +516,18 @@ pub struct SceneMaterial {
 }
 
 impl SceneMaterial {
+    /// Why a set of spheres that colours each sphere cannot wear this material, if it
+    /// cannot: a texture or a height ramp would colour them otherwise.
+    pub fn clash_with_colors(&self) -> Option<&'static str> {
+        match (&self.texture, &self.ramp) {
+            (Some(_), _) => Some("its material cannot also have a texture (drop one of the two)"),
+            (_, Some(_)) => {
+                Some("its material cannot also colour by height (drop `ramp` or the colours)")
+            }
+            _ => None,
+        }
+    }
+
     /// Where this material's texture square lies on a shape of `spec` (by its mapping),
     /// when the material has a texture or a bump function to place.
     pub fn surface_on(&self, spec: &ShapeSpec) -> Result<Option<SurfaceMap>, MappingError> {
@@ -689,6 +704,20 @@ impl Object {
         self.shape.clone()
     }
 
+    /// The colour `part` wears under material `m` before textures: the sphere's own in a
+    /// set with colours, else the material's.
+    pub fn base_color(&self, m: &SceneMaterial, part: Part) -> DVec3 {
+        match (&self.spec, part) {
+            (
+                ShapeSpec::Spheres {
+                    colors: Some(c), ..
+                },
+                Part::Sphere(k),
+            ) => DVec3::from(c[k as usize].map(f64::from)),
+            _ => m.phong.color,
+        }
+    }
+
     /// The height a material's colour ramp reads at world point `p`: its `y`, in the
     /// prototype's frame for an instance (a ramp moves with its instance, as a texture
     /// does).
@@ -804,28 +833,48 @@ impl Scene {
     }
 
     /// Adds `set` as an object named `name` wearing material `material` (the default
-    /// material, white Phong, for `None`), unmoved: what a `shape = "spheres"` table
+    /// material, white Phong, for `None`) and, when given, each sphere its colour
+    /// (`colors`, linear RGB in the set's order), unmoved: what a `shape = "spheres"` table
     /// gives, from spheres already in memory (Python's `texfrac.spheres`). Fails, naming
     /// what is wrong, for a sphere past a scene file's limits ([`crate::sphere_problem`]),
-    /// a material the scene does not define or one whose mapping does not fit a sphere.
+    /// colours of the wrong number or past their limits ([`crate::color_problem`]), a
+    /// material the scene does not define, one whose mapping does not fit a sphere, or one
+    /// with a texture or ramp for colours to clash with.
     pub fn add_spheres(
         &mut self,
         name: String,
         set: Arc<SphereSet>,
+        colors: Option<Arc<Vec<[f32; 3]>>>,
         material: Option<&str>,
     ) -> Result<(), String> {
         let problem = set.spheres().iter().find_map(crate::sphere_problem);
         if let Some(why) = problem {
             return Err(format!("a sphere's {why}"));
         }
+        if let Some(c) = &colors {
+            if c.len() != set.len() {
+                return Err(format!("{} colours for {} spheres", c.len(), set.len()));
+            }
+            if let Some((k, why)) =
+                (c.iter().enumerate()).find_map(|(k, c)| Some((k, crate::color_problem(c)?)))
+            {
+                return Err(format!("colour {k}: {why}"));
+            }
+        }
         let m = match material {
             None => default_material(&mut self.materials),
             Some(wanted) => (self.materials.iter().position(|m| m.name == wanted))
                 .ok_or_else(|| crate::file::materials::unknown_material(wanted, &self.materials))?,
         };
+        if colors.is_some()
+            && let Some(why) = self.materials[m].clash_with_colors()
+        {
+            return Err(format!("{name} gives each sphere its colour: {why}"));
+        }
         let spec = ShapeSpec::Spheres {
             path: format!("<{name}>"),
             set,
+            colors,
         };
         let surface =
             (self.materials[m].surface_on(&spec)).map_err(|e| format!("{e} (used by {name})"))?;

@@ -119,3 +119,34 @@ fn a_point_set_renders_as_its_spheres_one_object_each() {
         }
     }
 }
+
+#[test]
+fn a_set_with_colours_renders_as_its_spheres_each_in_its_colour() {
+    let dir = tempfile::tempdir().unwrap();
+    let points = points(60);
+    // Colours exact in f32, as the set stores them.
+    let colour = |k: usize| [k % 3, k % 5, k % 7].map(|v| f64::from((0.1 + 0.2 * v as f64) as f32));
+    let mut csv = String::from("x,y,z,radius,red,green,blue\n");
+    let mut one_each = String::from(HEAD);
+    for (k, p) in points.iter().enumerate() {
+        let [r, g, b] = colour(k);
+        csv += &format!(
+            "{:?},{:?},{:?},{:?},{r:?},{g:?},{b:?}\n",
+            p[0], p[1], p[2], p[3]
+        );
+        one_each += &format!(
+            "[material.c{k}]\ncolor = [{r:?}, {g:?}, {b:?}]\nks = 0.3\n\
+             [[object]]\nshape = \"sphere\"\ncenter = [{:?}, {:?}, {:?}]\nradius = {:?}\n\
+             material = \"c{k}\"\n",
+            p[0], p[1], p[2], p[3]
+        );
+    }
+    std::fs::write(dir.path().join("c.csv"), csv).unwrap();
+    let set = format!(
+        "{HEAD}[material.s]\nks = 0.3\n[[object]]\nshape = \"spheres\"\npath = \"c.csv\"\nmaterial = \"s\"\n"
+    );
+    let one_each = rendered(dir.path(), &one_each);
+    let ids: std::collections::BTreeSet<u32> = one_each.pixels().iter().map(|p| p.id).collect();
+    assert!(ids.len() > 30, "{} spheres seen", ids.len() - 1);
+    assert_same_but_ids(&one_each, &rendered(dir.path(), &set), "coloured set");
+}

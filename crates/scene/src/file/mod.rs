@@ -37,6 +37,13 @@ pub fn sphere_problem(&[x, y, z, r]: &[f64; 4]) -> Option<String> {
     centre.or_else(|| locate::positive_problem(r).map(|why| format!("radius: {why}")))
 }
 
+/// What is wrong with a colour of a set of spheres (linear RGB), if anything: each
+/// component finite and at least 0, as a material's `color`.
+pub fn color_problem(c: &[f32; 3]) -> Option<String> {
+    let bad = c.iter().find(|v| !v.is_finite() || **v < 0.0)?;
+    Some(format!("{bad} is not a finite number >= 0"))
+}
+
 /// Parses and validates a scene from TOML `text`; `file` names it in errors, and relative
 /// image paths are resolved against the current directory.
 pub fn parse_scene(text: &str, file: &str) -> Result<Scene, SceneError> {

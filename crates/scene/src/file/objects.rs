@@ -103,6 +103,20 @@ fn object(
 ) -> Result<Object, SceneError> {
     let material = by_name.index(ctx, op, o, materials)?;
     let spec = shape_spec(ctx, op, o)?;
+    if let ShapeSpec::Spheres {
+        colors: Some(_),
+        path,
+        ..
+    } = &spec
+        && let Some(why) = materials[material].clash_with_colors()
+    {
+        let at = op.key(if o.material.is_some() {
+            "material"
+        } else {
+            "path"
+        });
+        return Err(ctx.err(&at, format!("{path} gives each sphere its colour: {why}")));
+    }
     if settings.renderer == Renderer::Priority
         && let Some((key, why)) = spec.priority_refusal()
     {
@@ -389,10 +403,15 @@ fn spheres_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSp
             return Err(in_file(&format!("point {k}: {why}")));
         }
     }
-    let (set, _) = texfrac_geometry::SphereSet::new(&spheres).map_err(|e| in_file(&e))?;
+    let (set, order) = texfrac_geometry::SphereSet::new(&spheres).map_err(|e| in_file(&e))?;
+    let colors = points.colors.map(|c| {
+        let in_set_order = order.iter().map(|&i| c[i as usize].map(|v| v as f32));
+        Arc::new(in_set_order.collect())
+    });
     Ok(ShapeSpec::Spheres {
         path: name.to_owned(),
         set: Arc::new(set),
+        colors,
     })
 }
 

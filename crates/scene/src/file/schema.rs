@@ -284,9 +284,9 @@ pub const TABLES: &[Table] = &[
     Table {
         path: "object",
         kind: Some(("shape", "spheres")),
-        doc: "A set of spheres from a point file (at most 40 M points, about 47 bytes a sphere loaded): each exactly the `sphere` of its radius at its point, so the set renders as the same spheres given one object each would (unless `transform` moves the set). Textures and bumps map onto each sphere as onto a `sphere`; the ray tracer only.",
+        doc: "A set of spheres from a point file (at most 40 M points, about 47 bytes a sphere loaded): each exactly the `sphere` of its radius at its point, so the set renders as the same spheres given one object each would (unless `transform` moves the set). Textures and bumps map onto each sphere as onto a `sphere`; a file with colours colours each sphere instead of the material's `color` (12 bytes more a sphere; the material may then have no texture or ramp). The ray tracer only.",
         keys: &[
-            key("path", "string", "required", "a point file relative to the scene file: binary or ASCII PLY (`vertex` with `x`, `y`, `z`, optionally `radius`), CSV with a header naming `x`, `y`, `z` and optionally `radius`, or NumPy `.npy` (float32 or float64, shape (N, 3) or (N, 4), the fourth column the radius)", "Centres, and radii if the file has them.", "\"points.csv\""),
+            key("path", "string", "required", "a point file relative to the scene file: binary or ASCII PLY (`vertex` with `x`, `y`, `z`, optionally `radius` and `red`, `green`, `blue`: integers are sRGB bytes, floats linear), CSV with a header naming `x`, `y`, `z` and optionally `radius` and `red`, `green`, `blue` (linear), or NumPy `.npy` (float32 or float64, shape (N, 3), (N, 4) with radii, (N, 6) with linear colours or (N, 7) with both, in that order)", "Centres, and radii and colours if the file has them.", "\"points.csv\""),
             key("radius", "float", "required unless the file has radii", "finite, > 0; not when the file has radii", "Radius of every sphere.", "0.1"),
         ],
     },

@@ -784,7 +784,7 @@ fn point_files_and_their_radii_are_checked() {
     let far = [[1e60, 0.0, 0.0, 1.0]];
     let (set, _) = texfrac_scene::geometry::SphereSet::new(&far).unwrap();
     let err = added
-        .add_spheres("far".into(), set.into(), None)
+        .add_spheres("far".into(), set.into(), None, None)
         .unwrap_err();
     assert!(
         err.contains("centre: component 0: 1e60 is too large"),
@@ -794,4 +794,41 @@ fn point_files_and_their_radii_are_checked() {
     let err = texfrac_scene::parse_scene_in(&priority, "s.toml", dir.path()).unwrap_err();
     assert_eq!(err.field, "object[0].shape", "{err}");
     assert!(err.reason.contains("ray tracer"), "{err}");
+}
+
+/// A set that colours its spheres refuses a material that would colour them otherwise.
+#[test]
+fn colours_of_a_set_clash_with_a_texture_or_ramp() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("c.csv"),
+        "x,y,z,radius,red,green,blue\n0,0,0,1,1,0,0\n",
+    )
+    .unwrap();
+    let head = "[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_deg = 40.0\n";
+    let set = "[[object]]\nshape = \"spheres\"\npath = \"c.csv\"\nmaterial = \"m\"\n";
+    for (material, want) in [
+        (
+            "[material.m.texture]\ntype = \"checker\"\n",
+            "cannot also have a texture",
+        ),
+        (
+            "[material.m]\nramp = [[0.0, 1.0, 1.0, 1.0], [1.0, 0.0, 0.0, 0.0]]\n",
+            "cannot also colour by height",
+        ),
+    ] {
+        let text = format!("{head}{material}{set}");
+        let e = texfrac_scene::parse_scene_in(&text, "c.toml", dir.path())
+            .unwrap_err()
+            .to_string();
+        let line = text
+            .lines()
+            .position(|l| l.starts_with("material ="))
+            .unwrap()
+            + 1;
+        let at = format!(
+            "c.toml:{line}:12: object[0].material: c.csv gives each sphere its colour: its material {want}"
+        );
+        assert!(e.starts_with(&at), "{e}\nwant {at}");
+    }
 }
