@@ -161,11 +161,25 @@ fn object_statement(
         Some(r) => ramp_pigment(o, r, t),
     };
     let mut finish = finish(p, 1.0 - t);
+    let colored = match &o.spec {
+        ShapeSpec::Spheres {
+            colors: Some(colors),
+            ..
+        } => Some(ColoredSet {
+            texture: format!("TEXFRAC_L{k}"),
+            declared: format!("texture {{ {local_normal} {finish} }}"),
+            interior: (t > 0.0).then(|| format!("interior {{ ior {} }}", p.ior)),
+            colors,
+            t,
+        }),
+        _ => None,
+    };
     if t > 0.0 {
         let _ = write!(finish, " interior {{ ior {} }}", p.ior);
     }
     // What the body (not the caps) wears, in the frame the pattern expressions use.
     let looks = Looks {
+        colored,
         body: format!(
             "{} {local_normal} {finish}",
             local_pigment.as_deref().unwrap_or(&pigment)
@@ -178,6 +192,7 @@ fn object_statement(
         return Ok(object(o, &looks));
     }
     let shadow = Looks {
+        colored: None,
         body: "pigment { rgb 0 }".into(),
         plain: "pigment { rgb 0 }".into(),
         patterned: false,
@@ -226,9 +241,26 @@ fn with_flags(statement: &str, flags: &str) -> String {
     format!("{body} {flags} }}")
 }
 
+/// What the spheres of a set that colours each of them wear: a declared texture without
+/// pigment (their normal pattern and finish) and each its own `pigment`.
+struct ColoredSet<'a> {
+    /// The texture's identifier.
+    texture: String,
+    /// What it is declared as.
+    declared: String,
+    /// A transmitting material's interior, which every sphere carries.
+    interior: Option<String>,
+    /// The spheres' colours, in the set's order.
+    colors: &'a [[f32; 3]],
+    /// Their transmittance.
+    t: f64,
+}
+
 /// What an object wears: on its body (texture and bump patterns included) and where
 /// patterns do not go (caps, meshes, patches).
 struct Looks<'a> {
+    /// For a set of spheres with a colour each, what they wear instead of `body`.
+    colored: Option<ColoredSet<'a>>,
     body: String,
     plain: String,
     /// Whether the body has a texture or bump pattern.
@@ -391,23 +423,61 @@ fn object(o: &Object, looks: &Looks<'_>) -> String {
 
 /// A set of spheres placed by `user`: each sphere as a `sphere` object statement would
 /// write it when its look has a pattern (which POV-Ray then maps in each sphere's own
-/// frame, as texfrac does), else one `union` of spheres at their centres wearing the
-/// look once (a line of about 40 bytes a sphere).
+/// frame, as texfrac does), else at their centres wearing the look once (a line of about
+/// 40 bytes a sphere), in one `union`. A set with a colour a sphere gives each its
+/// pigment over a declared texture.
 fn sphere_set(user: DAffine3, set: &texfrac_geometry::SphereSet, looks: &Looks<'_>) -> String {
-    let body = &looks.body;
     let mut out = String::with_capacity(48 * set.len() + 256);
-    if looks.patterned {
-        for &[x, y, z, r] in set.spheres() {
-            let a = user * DAffine3::from_translation(DVec3::new(x, y, z));
-            let _ = writeln!(out, "sphere {{ <0, 0, 0>, {r} {body} {} }}", matrix(a));
+    // What sphere k wears: the shared look, or its colour over the declared texture.
+    let wears = |k: usize| match &looks.colored {
+        None => looks.body.clone(),
+        Some(c) => {
+            let [r, g, b] = c.colors[k].map(f64::from);
+            let interior = c.interior.as_deref().unwrap_or("");
+            let pigment = rgb(DVec3::new(r, g, b), c.t);
+            format!(
+                "texture {{ {} pigment {{ {pigment} }} }} {interior}",
+                c.texture
+            )
         }
+    };
+    if let Some(c) = &looks.colored {
+        let _ = writeln!(out, "#declare {} = {}", c.texture, c.declared);
+    }
+    // One union either way, so that a transmitting set's flags (`with_flags`) cover it.
+    if looks.patterned {
+        out.push_str("union {\n");
+        for (k, &[x, y, z, r]) in set.spheres().iter().enumerate() {
+            let a = user * DAffine3::from_translation(DVec3::new(x, y, z));
+            let _ = writeln!(
+                out,
+                "  sphere {{ <0, 0, 0>, {r} {} {} }}",
+                wears(k),
+                matrix(a)
+            );
+        }
+        out.push('}');
         return out;
     }
     out.push_str("union {\n");
-    for &[x, y, z, r] in set.spheres() {
-        let _ = writeln!(out, "  sphere {{ {}, {r} }}", v3(m(DVec3::new(x, y, z))));
+    for (k, &[x, y, z, r]) in set.spheres().iter().enumerate() {
+        let own = if looks.colored.is_some() {
+            wears(k)
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            out,
+            "  sphere {{ {}, {r} {own} }}",
+            v3(m(DVec3::new(x, y, z)))
+        );
     }
-    let _ = write!(out, "  {body} {}\n}}", matrix(user));
+    let shared = if looks.colored.is_some() {
+        ""
+    } else {
+        &looks.body
+    };
+    let _ = write!(out, "  {shared} {}\n}}", matrix(user));
     out
 }
 

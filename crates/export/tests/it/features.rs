@@ -258,3 +258,49 @@ fn instances_are_written_once_and_placed_many_times() {
     assert_eq!(mitsuba.xml.matches("type=\"shapegroup\"").count(), 1);
     assert_eq!(mitsuba.xml.matches("<ref id=\"p0-group\"/>").count(), n);
 }
+
+/// A set with a colour a sphere: each sphere its pigment over one declared texture, in one
+/// union that a transmitting set's flags cover.
+#[test]
+fn a_set_with_colours_gives_each_sphere_its_pigment() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv =
+        "x,y,z,radius,red,green,blue\n0,0,0,0.5,1,0,0\n1,0,0,0.5,0,0.5,0\n2,0,0,0.5,0,0,0.25\n";
+    std::fs::write(dir.path().join("c.csv"), csv).unwrap();
+    for (material, bumped) in [
+        ("", false),
+        (
+            "transmit = 0.5\n[material.m.bump]\ntype = \"sine\"\nk1 = 0.1\nk2 = 4.0\n",
+            true,
+        ),
+    ] {
+        let text = format!(
+            "{CAMERA}[material.m]\n{material}[[object]]\nshape = \"spheres\"\npath = \"c.csv\"\nmaterial = \"m\"\n"
+        );
+        let scene = parse_scene_in(&text, "c.toml", dir.path()).unwrap();
+        let pov = to_povray(&scene, "c").unwrap().text;
+        assert_eq!(
+            pov.matches("#declare TEXFRAC_L0 = texture {").count(),
+            1,
+            "{pov}"
+        );
+        for c in ["<1, 0, 0>", "<0, 0.5, 0>", "<0, 0, 0.25>"] {
+            let want = if bumped {
+                format!("rgbt {}, 0.5>", &c[..c.len() - 1])
+            } else {
+                format!("rgb {c}")
+            };
+            assert_eq!(
+                pov.matches(&format!("pigment {{ {want} }}")).count(),
+                1,
+                "{want} in {pov}"
+            );
+        }
+        if bumped {
+            // The visible set casts no shadow; its opaque copy casts it, unseen.
+            let visible = pov.find("no_shadow").expect("flagged");
+            assert!(pov[..visible].trim_end().ends_with('}'), "{pov}");
+            assert!(pov.contains("no_image no_reflection"), "{pov}");
+        }
+    }
+}
