@@ -135,7 +135,7 @@ fn add_objects(scene: &mut Scene, objects: Arg<'_, '_>) -> PyResult<()> {
             .map_err(|_| refuse(format!("an item {}", args::shown(item))))?
             .get();
         let material = s.material.as_deref();
-        (scene.add_spheres(s.name.clone(), s.set.clone(), material))
+        (scene.add_spheres(s.name.clone(), s.set.clone(), s.colors.clone(), material))
             .map_err(|why| errors::parameter("objects", &format!("{}: {why}", s.name)))?;
     }
     Ok(())

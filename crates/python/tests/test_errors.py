@@ -89,6 +89,8 @@ FUNCTIONS = {
         dict(centres=[np.zeros((2, 2)), np.zeros(3), [[0.0, NAN, 0.0]], "abc", None,
                       np.zeros((0, 3)), np.full((2, 3), 1e60)],
              radii=[NAN, -1.0, 0.0, "0.5", None, [1.0], [1.0, -1.0], np.ones((2, 2)), 1e-60],
+             colors=[np.zeros((3, 3)), np.zeros((2, 4)), np.full((2, 3), -0.5),
+                     [[0.0, NAN, 0.0], [0.0, 0.0, 0.0]], "red", np.full((2, 3), 1e60)],
              material=[3, 1.5], name=[3, True]),
     ),
     texfrac.verify: (

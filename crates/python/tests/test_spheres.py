@@ -59,3 +59,39 @@ def test_an_unknown_material_is_named():
         texfrac.render(SCENE, width=8, height=8, objects=[s])
     assert caught.value.field == "objects"
     assert "bubbles: no material named `glass`" in str(caught.value)
+
+
+def test_colours_from_arrays_render_as_from_a_point_file(tmp_path):
+    rng = np.random.default_rng(7)
+    points = np.column_stack([rng.uniform(-1.5, 1.5, (80, 3)), rng.uniform(0.1, 0.3, 80)])
+    points[:, 1] += 0.5
+    colours = rng.uniform(0.0, 1.0, (80, 3))
+    np.save(tmp_path / "points.npy", np.column_stack([points, colours]))
+    head = without_the_beads(SCENE.read_text()).replace("assets/", str(PLY.parent) + "/")
+    head = head.replace("[material.beads.texture]", "[material.unused.texture]")
+    from_file, _ = texfrac.render(
+        head + '[[object]]\nshape = "spheres"\npath = "' + str(tmp_path / "points.npy")
+        + '"\nmaterial = "beads"\n')
+    s = texfrac.spheres(points[:, :3], points[:, 3], colors=colours, material="beads")
+    assert s.nbytes > 12 * len(s)
+    from_arrays, _ = texfrac.render(head, objects=[s])
+    assert np.array_equal(from_file, from_arrays)
+    plain, _ = texfrac.render(head, objects=[texfrac.spheres(points[:, :3], points[:, 3],
+                                                             material="beads")])
+    assert not np.array_equal(plain, from_arrays), "the colours are worn"
+
+
+
+def test_a_scene_of_instances_renders_as_the_command_line_draws_it(tmp_path):
+    import OpenEXR
+
+    from conftest import run_cli
+
+    scene, exr = REPO / "tests" / "scenes" / "instances.toml", tmp_path / "i.exr"
+    color, aovs = texfrac.render(scene)
+    # Two objects and eight instances, each seen, and the background.
+    assert set(np.unique(aovs["id"])) == set(range(11))
+    run_cli("render", str(scene), "--exr", str(exr), "--quiet")
+    channels = OpenEXR.File(str(exr), separate_channels=True).channels()
+    expected = np.stack([channels[c].pixels for c in "RGB"], axis=-1)
+    assert np.array_equal(color, expected)

@@ -123,11 +123,12 @@ def spheres(
     centres: npt.ArrayLike,
     radii: float | npt.ArrayLike,
     *,
+    colors: npt.ArrayLike | None = None,
     material: str | None = None,
     name: str | None = None,
 ) -> Spheres:
-    """A set of spheres: centres (N, 3), radii one number or (N,); each exactly a scene's
-    sphere of its radius at its centre."""
+    """A set of spheres: centres (N, 3), radii one number or (N,), colors None or (N, 3)
+    linear RGB; each exactly a scene's sphere of its radius at its centre."""
 
 def _settings(
     scene: str | os.PathLike[str],
