@@ -13,8 +13,10 @@
 //! error):
 //! 1. first order, as asked: `err(K1 / 10) <= 0.11 err(K1) + 1e-9`: shrinking `K1` tenfold
 //!    shrinks the error at least tenfold, with 10% for higher-order terms;
-//! 2. in fact second order, wherever the true normal tilts by at most 0.2 rad (the
-//!    asymptotic regime): `err(K1 / 10) <= 0.02 err(K1) + 1e-9`. The derivative of a unit
+//! 2. in fact second order in the asymptotic regime, where the true normal tilts by at
+//!    most 0.2 rad and the displacement is small beside the surface's radius of curvature
+//!    there (`K1 <= 0.05 r`, `r` the radius of the circle through the point):
+//!    `err(K1 / 10) <= 0.02 err(K1) + 1e-9`. The derivative of a unit
 //!    vector is perpendicular to it, so the dropped `F n_u`, `F n_v` are tangent: they
 //!    change the normal only through products with `F_u`, `F_v`, i.e. at order `K1^2`
 //!    (ratio 100; measured ratios are printed by `measured_error_ratios` with
@@ -22,6 +24,11 @@
 //!    wrong sign, whose errors are first order too; bound 2 and
 //! 3. (same regime) `err(K1) <= 0.2 * angle(N, true normal) + 1e-9` (Blinn's normal
 //!    carries most of the true tilt) reject both.
+//!
+//! The dropped terms are `F n_u` beside `P_u`, in ratio `F / r`: near a pointed cone's
+//! apex `r` goes to 0 while the tilt stays small, and there Blinn's normal is not close
+//! (`a_pointed_cone_near_its_apex_is_outside_the_regime` holds the case proptest found:
+//! error 4.5e-2 at a tilt of 0.19, with `K1 / r` 0.49).
 
 use std::f64::consts::PI;
 
@@ -35,6 +42,16 @@ struct Case {
     shape: Box<dyn Shape>,
     origin: DVec2,
     scale: DVec2,
+}
+
+/// Radius of the circle of latitude (or of the cone's cross-section) at `v` of the shape
+/// `case(kind, a, b, c)`.
+fn circle_radius(kind: u8, a: f64, c: f64, v: f64) -> f64 {
+    match kind {
+        0 => a * (PI * (v - 0.5)).cos(),
+        1 => a,
+        _ => a + (a * c - a) * v,
+    }
 }
 
 fn case(kind: u8, a: f64, b: f64, c: f64) -> Case {
@@ -129,11 +146,28 @@ proptest! {
         // poles, where the tilt grows like 1 / cos(phi), ratios near 50 were seen at
         // tilts over 1 rad).
         let tilt = tilt(&cs, uv, k1, k2);
-        if tilt <= 0.2 {
+        if tilt <= 0.2 && k1 <= 0.05 * circle_radius(kind, a, c, v) {
             prop_assert!(small <= 0.02 * big + 1e-9, "not second order (tilt {tilt:.3}): {msg}");
             prop_assert!(big <= 0.2 * tilt + 1e-9, "error {big:e} vs true tilt {tilt:e}: {msg}");
         }
     }
+}
+
+/// The case proptest found: a pointed cone near its apex, where the displacement is half
+/// the cross-section's radius though the true normal tilts by only 0.19 rad. Bound 3
+/// fails there, and the regime test leaves it out.
+#[test]
+fn a_pointed_cone_near_its_apex_is_outside_the_regime() {
+    let (kind, a, b, c) = (2, 0.2, 4.18, 0.0);
+    let uv = DVec2::new(0.127, 0.947);
+    let (k1, k2) = (0.0052, 1.0);
+    let cs = case(kind, a, b, c);
+    let (big, tilt) = (error(&cs, uv, k1, k2), tilt(&cs, uv, k1, k2));
+    assert!(
+        tilt <= 0.2 && big > 0.2 * tilt,
+        "error {big:e}, tilt {tilt:e}"
+    );
+    assert!(k1 > 0.05 * circle_radius(kind, a, c, uv.y));
 }
 
 /// The measured ratios, for the record (about 100: second order), on a fixed sweep of
