@@ -481,7 +481,7 @@ pub struct Object {
     /// Where the file describes it (`None` for objects built in code).
     pub origin: Option<Origin>,
     /// For an instance (`[[instance]]`), the object it places and where.
-    pub instance: Option<Instance>,
+    pub instance: Option<Box<Instance>>,
     shape: Arc<dyn Shape>,
     bounds: Aabb,
 }
@@ -687,10 +687,10 @@ impl Object {
             origin: None,
             bounds: shape.bounds(),
             shape,
-            instance: Some(Instance {
+            instance: Some(Box::new(Instance {
                 of: prototype,
                 placement,
-            }),
+            })),
         })
     }
 
