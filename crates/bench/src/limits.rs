@@ -127,6 +127,15 @@ and building the set's BVH (leaves of eight spheres, two threads), then a 256 x 
 its memory is 32 bytes a sphere of centre and radius in f64, 4 of the BVH's primitive \
 order and about 11 of its nodes.";
 
+pub const FOREST: &str = "The mesh's triangles and BVH are held once, by the template every \
+instance shares. An instance given as an `[[instance]]` table costs about 4.4 KB at the \
+peak, where POV-Ray's `object { }` of a declared mesh costs 1.5 KB: 2.7 KB is the TOML \
+parser's span tree of its table (the toml crate's `DeTable`, measured at 52 MiB for 20,000 \
+such tables of 2.1 MiB of text), freed once the model is read; the rest is its object \
+record (584 bytes, its placement and prototype boxed beside it), its placed shape and its \
+share of the object BVH. A million instances would want their placements from a file, \
+held as compactly as a point set's spheres.";
+
 pub const OBJECTS_VS_POVRAY: &str = "POV-Ray parses its scene language and builds its \
 bounding hierarchy in one thread (0.86 s and 0.33 s of its 2.0 s at 100,000 spheres); \
 texfrac's load is a TOML parse, then a deserialisation and a validation per table, and the \

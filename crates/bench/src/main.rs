@@ -15,7 +15,8 @@
 //!   1,000,000 spheres as `[[object]]` tables, each step's growth and POV-Ray at 10,000
 //!   and 100,000; the million as one point set (time, bytes a sphere); with Embree, the
 //!   BVH build against `rtcCommitScene` on a million spheres and a 2.1 M-triangle terrain
-//!   (`builds.rs`);
+//!   (`builds.rs`); a forest of 10,000 instances of a 100,352-triangle mesh against the
+//!   mesh drawn once (peak memory) and POV-Ray on its export (`instances.rs`);
 //! - ray throughput against Embree 4 on one thread (`throughput.rs`): a
 //!   level-10 terrain's random, camera and shadow rays (`rtcIntersect1`, `rtcOccluded1`),
 //!   the camera's and the shadow rays by our packet path against `rtcIntersect8` and
@@ -49,6 +50,7 @@ mod dask;
 mod figures;
 mod filters;
 mod fractal;
+mod instances;
 mod limits;
 mod markdown;
 #[cfg(feature = "embree")]
@@ -167,6 +169,7 @@ fn scale_rows(texfrac: &Path, dir: &Path) -> Vec<Row> {
         scale::object_rows(texfrac, dir),
         points,
         meshes,
+        instances::rows(texfrac, dir),
         builds::rows(),
     ]
     .concat()

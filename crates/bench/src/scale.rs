@@ -154,16 +154,15 @@ pub fn point_set_rows(texfrac: &Path, dir: &Path) -> Vec<Row> {
 const MESH_SIDE: u32 = 2237;
 
 /// Vertex positions and normals, and triangles.
-struct MeshArrays {
-    positions: Vec<[f32; 3]>,
-    normals: Vec<[f32; 3]>,
-    triangles: Vec<[u32; 3]>,
+pub(crate) struct MeshArrays {
+    pub positions: Vec<[f32; 3]>,
+    pub normals: Vec<[f32; 3]>,
+    pub triangles: Vec<[u32; 3]>,
 }
 
-/// A 10 M-triangle wavy sheet whose vertices are jittered off any grid (so it is a mesh
-/// with a BVH, not a height field).
-fn large_mesh() -> MeshArrays {
-    let n = MESH_SIDE;
+/// A wavy sheet of `2 (n - 1)^2` triangles, `n - 1` units square, whose vertices are
+/// jittered off any grid (so it is a mesh with a BVH, not a height field).
+pub(crate) fn wavy_sheet(n: u32) -> MeshArrays {
     let jitter = |i: u32, j: u32| {
         let h = (u64::from(i) << 32 | u64::from(j)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
         (h >> 40) as f32 / (1u64 << 24) as f32 - 0.5
@@ -200,7 +199,7 @@ pub fn large_mesh_rows(dir: &Path) -> Vec<Row> {
         positions,
         normals,
         triangles,
-    } = large_mesh();
+    } = wavy_sheet(MESH_SIDE);
     let count = triangles.len();
     let mut rows = Vec::new();
     for (format, ext) in [(MeshFormat::Ply, "ply"), (MeshFormat::Obj, "obj")] {
