@@ -21,6 +21,7 @@
 //! prints `(4097,) 0.71` and `(65, 65)`; `crates/python/tests/test_docs.py` runs it.
 
 mod args;
+mod cache;
 mod detached;
 mod errors;
 mod fractal;

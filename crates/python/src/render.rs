@@ -19,6 +19,7 @@ use crate::{detached, errors};
 /// Adds the functions of this module to `m`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render, m)?)?;
+    m.add_function(wrap_pyfunction!(render_cached, m)?)?;
     m.add_function(wrap_pyfunction!(settings, m)?)?;
     Ok(())
 }
@@ -96,6 +97,59 @@ fn render<'py>(
     if let Some(objects) = objects {
         add_objects(&mut scene, objects)?;
     }
+    drawn(py, Arc::new(scene), window, progress, threads)
+}
+
+/// `render` of a scene given as texfrac.dask hands it to its tasks (`source` an absolute
+/// path or TOML text), the scene kept between calls while its source, the overrides and
+/// the files it was read from are unchanged (see `cache.rs`): the windows of one image
+/// load it once a worker process.
+#[pyfunction]
+#[pyo3(name = "_render_cached", signature = (source, width, height, spp, renderer, *, window, threads))]
+#[allow(clippy::too_many_arguments)]
+fn render_cached<'py>(
+    py: Python<'py>,
+    source: String,
+    width: Option<u32>,
+    height: Option<u32>,
+    spp: Option<u32>,
+    renderer: Option<String>,
+    window: Arg<'_, 'py>,
+    threads: Arg<'_, 'py>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    let window = Some(self::window(window)?);
+    let threads = args::optional_at_least(Some(threads), "threads", 1)?;
+    let text = source.contains('\n');
+    let key = crate::cache::Key {
+        source: source.clone(),
+        overrides: (width, height, spp, renderer.clone()),
+        cwd: text.then(|| std::env::current_dir().ok()).flatten(),
+    };
+    let file = (!text).then(|| PathBuf::from(&source));
+    let scene = crate::cache::scene(key, file, || {
+        let given = PyString::new(py, &source);
+        let numbers = (width, height, spp).into_pyobject(py)?;
+        let (w, h, s) = (
+            numbers.get_item(0)?,
+            numbers.get_item(1)?,
+            numbers.get_item(2)?,
+        );
+        let r = renderer.map(|r| PyString::new(py, &r).into_any());
+        let given = given.into_any();
+        settled(&given, (Some(&w), Some(&h), Some(&s)), r.as_ref())
+    })?;
+    drawn(py, scene, window, Relay::new(None)?, threads)
+}
+
+/// Draws `scene` (a `window` of it, if given) on `threads` threads off the interpreter,
+/// reporting to `progress`: `render`'s colour and AOV arrays.
+fn drawn<'py>(
+    py: Python<'py>,
+    scene: Arc<Scene>,
+    window: Option<Window>,
+    progress: Relay<'py>,
+    threads: Option<usize>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
     let steps = progress.steps();
     let fb = detached::run(
         py,

@@ -189,3 +189,32 @@ def test_bad_verify_arguments_raise_parameter_errors(tmp_path, call, field):
         call(tmp_path)
     assert caught.value.field == field
     assert not any(tmp_path.iterdir()), "nothing is written"
+
+
+def test_a_worker_keeps_the_scene_until_a_file_it_was_read_from_changes(tmp_path):
+    from texfrac import _native
+
+    (tmp_path / "assets").mkdir()
+    mesh = SCENES / "assets" / "pyramid.ply"
+    (tmp_path / "assets" / "pyramid.ply").write_bytes(mesh.read_bytes())
+    scene = tmp_path / "s.toml"
+    scene.write_text((SCENES / "mesh-ply.toml").read_text())
+    args = (str(scene), 24, 24, 1, None)
+    window = dict(window=(0, 0, 24, 24), threads=1)
+    first, _ = _native._render_cached(*args, **window)
+    again, _ = _native._render_cached(*args, **window)
+    assert np.array_equal(first, again)
+    whole, _ = texfrac.render(scene, 24, 24, 1)
+    assert np.array_equal(first, whole)
+    # The scene file changes: it is read again.
+    scene.write_text(scene.read_text().replace("[0.75, 0.7, 0.55]", "[0.2, 0.7, 0.9]"))
+    recoloured, _ = _native._render_cached(*args, **window)
+    assert not np.array_equal(first, recoloured)
+    assert np.array_equal(recoloured, texfrac.render(scene, 24, 24, 1)[0])
+    # A mesh it names changes: read again too (a taller pyramid).
+    text = mesh.read_text().replace("0 1.4 0", "0 2.45 0")
+    assert text != mesh.read_text()
+    (tmp_path / "assets" / "pyramid.ply").write_text(text)
+    taller, _ = _native._render_cached(*args, **window)
+    assert not np.array_equal(recoloured, taller)
+    assert np.array_equal(taller, texfrac.render(scene, 24, 24, 1)[0])

@@ -130,6 +130,19 @@ def spheres(
     """A set of spheres: centres (N, 3), radii one number or (N,), colors None or (N, 3)
     linear RGB; each exactly a scene's sphere of its radius at its centre."""
 
+def _render_cached(
+    source: str,
+    width: int | None,
+    height: int | None,
+    spp: int | None,
+    renderer: str | None,
+    *,
+    window: tuple[int, int, int, int],
+    threads: int,
+) -> tuple[npt.NDArray[np.float32], dict[str, npt.NDArray[np.float32] | npt.NDArray[np.uint32]]]:
+    """render of an absolute path or TOML text, the scene kept between calls while it,
+    the overrides and the files it was read from are unchanged (texfrac.dask's tasks)."""
+
 def _settings(
     scene: str | os.PathLike[str],
     width: int | None = None,

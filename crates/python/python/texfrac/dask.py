@@ -277,8 +277,9 @@ def render(
     the scene's ``[render]`` table. With ``aovs=True`` it returns ``(color, aovs)``,
     ``aovs`` a dict of dask arrays ``"depth"``, ``"normal"``, ``"uv"`` and ``"id"`` as
     ``texfrac.render``'s, from the same tasks. The scene is loaded and every argument
-    checked here, before any task is built; a render that fails (a tile set that cannot
-    be read) raises ``RenderError`` when computed. Array names are deterministic: a
+    checked here, before any task is built; each worker process loads it once for all
+    the windows it renders (again if the scene file or a file it names changes); a render
+    that fails (a tile set that cannot be read) raises ``RenderError`` when computed. Array names are deterministic: a
     token of the scene (its path and the file's bytes, or its text) and the arguments.
     """
     settings = _native._settings(scene, width, height, spp, renderer)
@@ -335,8 +336,9 @@ def _tiles(source: str, fixed: dict, row_sides, col_sides, token: str) -> list:
 
 
 def _render_window(source: str, window: tuple[int, int, int, int], fixed: dict) -> dict:
-    """The planes of ``window`` of the image: a task's work."""
-    color, aovs = _native.render(
+    """The planes of ``window`` of the image: a task's work. The worker process keeps
+    the scene loaded for its next window of the same image."""
+    color, aovs = _native._render_cached(
         source,
         fixed["width"],
         fixed["height"],
