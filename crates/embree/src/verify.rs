@@ -148,17 +148,31 @@ fn in_ball(rng: &mut impl Rng) -> DVec3 {
 
 /// A random point of the shape's surface and its outward normal: a random part, and a
 /// random `(u, v)` of it (barycentric for mesh faces).
-fn surface_point(shape: &dyn Shape, parts: &[Part], rng: &mut impl Rng) -> (DVec3, DVec3) {
+fn surface_point(shape: &dyn Shape, parts: &[Part], rng: &mut impl Rng) -> SurfaceSample {
     loop {
         let part = parts[rng.random_range(0..parts.len())];
         let (mut u, mut v) = (rng.random_range(0.0..1.0), rng.random_range(0.0..1.0));
         if matches!(part, Part::Face(_)) && u + v > 1.0 {
             (u, v) = (1.0 - u, 1.0 - v);
         }
-        if let Some(s) = shape.surface(part, glam::DVec2::new(u, v)) {
-            return (s.p, s.n);
+        let uv = glam::DVec2::new(u, v);
+        if let Some(s) = shape.surface(part, uv) {
+            return SurfaceSample {
+                p: s.p,
+                n: s.n,
+                part,
+                uv,
+            };
         }
     }
+}
+
+/// A random point of a surface: where it is, the normal there, and its part and `(u, v)`.
+struct SurfaceSample {
+    p: DVec3,
+    n: DVec3,
+    part: Part,
+    uv: glam::DVec2,
 }
 
 /// Rounds a ray to what Embree stores (f32 origin and direction), so both sides trace
@@ -179,20 +193,27 @@ pub struct TestRay {
     /// Distance to the surface point it passes through and the cosine between the ray
     /// and the surface normal there, if it was aimed at one.
     pub target: Option<(f64, f64)>,
+    /// The part and `(u, v)` of that point.
+    pub target_at: Option<(Part, glam::DVec2)>,
 }
 
-fn aimed(origin: DVec3, target: DVec3, normal: DVec3) -> TestRay {
-    let ray = f32_ray(origin, target - origin);
-    let t = (target - ray.origin).dot(ray.dir) / ray.dir.length_squared();
-    let cos = normal.dot(ray.dir.normalize()).abs();
+fn aimed(origin: DVec3, at: &SurfaceSample) -> TestRay {
+    let ray = f32_ray(origin, at.p - origin);
+    let t = (at.p - ray.origin).dot(ray.dir) / ray.dir.length_squared();
+    let cos = at.n.dot(ray.dir.normalize()).abs();
     TestRay {
         ray,
         target: Some((t, cos)),
+        target_at: Some((at.part, at.uv)),
     }
 }
 
 fn free(ray: Ray) -> TestRay {
-    TestRay { ray, target: None }
+    TestRay {
+        ray,
+        target: None,
+        target_at: None,
+    }
 }
 
 /// `n` seeded rays of `family` at `case`.
@@ -208,21 +229,21 @@ pub fn rays(case: &Case, family: RayFamily, n: usize, seed: u64) -> Vec<TestRay>
             }
             RayFamily::AtSurface => {
                 let o = c + 3.0 * s * unit_vector(&mut rng);
-                let (p, nrm) = surface_point(case.ours.as_ref(), &parts, &mut rng);
-                aimed(o, p, nrm)
+                aimed(o, &surface_point(case.ours.as_ref(), &parts, &mut rng))
             }
             RayFamily::Grazing => {
-                let (p, nrm) = surface_point(case.ours.as_ref(), &parts, &mut rng);
+                let at = surface_point(case.ours.as_ref(), &parts, &mut rng);
+                let (p, nrm) = (at.p, at.n);
                 let t = (unit_vector(&mut rng) - nrm * nrm.dot(unit_vector(&mut rng)))
                     .reject_from(nrm)
                     .normalize_or(nrm.any_orthonormal_vector());
                 let angle = rng.random_range(0.01f64..3.0).to_radians();
                 let side = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
                 let d = t * angle.cos() + nrm * (side * angle.sin());
-                aimed(p - 3.0 * s * d, p, nrm)
+                aimed(p - 3.0 * s * d, &at)
             }
             RayFamily::Inside => {
-                let (p, _) = surface_point(case.ours.as_ref(), &parts, &mut rng);
+                let p = surface_point(case.ours.as_ref(), &parts, &mut rng).p;
                 // A convex solid holds every point between its centre and its surface.
                 let o = c.lerp(p, rng.random_range(0.05..0.95));
                 free(f32_ray(o, unit_vector(&mut rng)))
@@ -477,8 +498,16 @@ pub fn compare(
                 });
                 // A ray aimed within single-precision reach of tangency may pass just
                 // outside the surface once rounded to f32: no verdict (the band again).
+                // Nor for one aimed within that reach of a mesh edge: grazing a convex
+                // edge it may touch the solid at that one point, where a hit and a miss
+                // are both right (found on a scaled octahedron placed twice: one target
+                // 7e-8 from its equator, which both sides missed on one placement and
+                // texfrac alone on the other).
+                let at_edge = tr.target_at.is_some_and(|(part, uv)| {
+                    part.is_triangle() && near_edge([1.0 - uv.x - uv.y, uv.x, uv.y])
+                });
                 let slip = |t: Option<f64>| match (exact_target, tr.target) {
-                    (true, Some((target, cos))) if cos >= band_cos => {
+                    (true, Some((target, cos))) if cos >= band_cos && !at_edge => {
                         let (limit, _) =
                             threshold(&case.representation, ray.origin, target, 0.01, case.scale);
                         t.is_none_or(|t| t > target + limit)
