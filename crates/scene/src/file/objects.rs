@@ -403,11 +403,16 @@ fn spheres_spec(ctx: &Ctx<'_>, op: &FieldPath, o: &FileObject) -> Result<ShapeSp
             return Err(in_file(&format!("point {k}: {why}")));
         }
     }
+    // Held in f32, and checked so, as colours from memory are.
+    let colors: Option<Vec<[f32; 3]>> =
+        (points.colors).map(|c| c.iter().map(|c| c.map(|v| v as f32)).collect());
+    for (k, c) in colors.iter().flatten().enumerate() {
+        if let Some(why) = super::color_problem(c) {
+            return Err(in_file(&format!("point {k}: colour: {why}")));
+        }
+    }
     let (set, order) = texfrac_geometry::SphereSet::new(&spheres).map_err(|e| in_file(&e))?;
-    let colors = points.colors.map(|c| {
-        let in_set_order = order.iter().map(|&i| c[i as usize].map(|v| v as f32));
-        Arc::new(in_set_order.collect())
-    });
+    let colors = colors.map(|c| Arc::new(order.iter().map(|&i| c[i as usize]).collect()));
     Ok(ShapeSpec::Spheres {
         path: name.to_owned(),
         set: Arc::new(set),

@@ -832,3 +832,22 @@ fn colours_of_a_set_clash_with_a_texture_or_ramp() {
         assert!(e.starts_with(&at), "{e}\nwant {at}");
     }
 }
+
+/// A colour that does not fit the f32 a set holds it in is refused where it is read,
+/// as one from memory is (`Scene::add_spheres`), not carried into the render.
+#[test]
+fn a_colour_past_single_precision_names_its_point() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = "x,y,z,radius,red,green,blue\n0,0,0,1,0.5,0.5,0.5\n2,0,0,1,1e39,0.5,0.5\n";
+    std::fs::write(dir.path().join("c.csv"), csv).unwrap();
+    let text = "[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_deg = 40.0\n\
+                [[object]]\nshape = \"spheres\"\npath = \"c.csv\"\n";
+    let e = texfrac_scene::parse_scene_in(text, "c.toml", dir.path())
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("c.toml:7:8: object[0].path: "), "{e}");
+    assert!(
+        e.ends_with("c.csv: point 1: colour: inf is not a finite number >= 0"),
+        "{e}"
+    );
+}
