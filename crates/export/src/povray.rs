@@ -428,10 +428,10 @@ fn object(o: &Object, looks: &Looks<'_>) -> String {
 /// pigment over a declared texture.
 fn sphere_set(user: DAffine3, set: &texfrac_geometry::SphereSet, looks: &Looks<'_>) -> String {
     let mut out = String::with_capacity(48 * set.len() + 256);
-    // What sphere k wears: the shared look, or its colour over the declared texture.
-    let wears = |k: usize| match &looks.colored {
-        None => looks.body.clone(),
-        Some(c) => {
+    // What sphere k wears of its own in a set with colours: its colour over the declared
+    // texture (the others wear the shared look).
+    let own = |k: usize| {
+        looks.colored.as_ref().map(|c| {
             let [r, g, b] = c.colors[k].map(f64::from);
             let interior = c.interior.as_deref().unwrap_or("");
             let pigment = rgb(DVec3::new(r, g, b), c.t);
@@ -439,7 +439,7 @@ fn sphere_set(user: DAffine3, set: &texfrac_geometry::SphereSet, looks: &Looks<'
                 "texture {{ {} pigment {{ {pigment} }} }} {interior}",
                 c.texture
             )
-        }
+        })
     };
     if let Some(c) = &looks.colored {
         let _ = writeln!(out, "#declare {} = {}", c.texture, c.declared);
@@ -452,7 +452,7 @@ fn sphere_set(user: DAffine3, set: &texfrac_geometry::SphereSet, looks: &Looks<'
             let _ = writeln!(
                 out,
                 "  sphere {{ <0, 0, 0>, {r} {} {} }}",
-                wears(k),
+                own(k).as_deref().unwrap_or(&looks.body),
                 matrix(a)
             );
         }
@@ -461,11 +461,7 @@ fn sphere_set(user: DAffine3, set: &texfrac_geometry::SphereSet, looks: &Looks<'
     }
     out.push_str("union {\n");
     for (k, &[x, y, z, r]) in set.spheres().iter().enumerate() {
-        let own = if looks.colored.is_some() {
-            wears(k)
-        } else {
-            String::new()
-        };
+        let own = own(k).unwrap_or_default();
         let _ = writeln!(
             out,
             "  sphere {{ {}, {r} {own} }}",
