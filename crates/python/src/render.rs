@@ -28,12 +28,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 /// to a scene file (a str or an os.PathLike).
 fn load(scene: Arg<'_, '_>) -> PyResult<Scene> {
     let loaded = if let Ok(text) = scene.cast::<PyString>() {
-        let text = text.to_str()?;
-        if text.contains('\n') {
-            texfrac_scene::parse_scene(text, "<string>")
-        } else {
-            texfrac_scene::load_scene(text.as_ref())
-        }
+        load_str(text.to_str()?)
     } else {
         let path: PathBuf = scene.extract().map_err(|_| {
             errors::parameter(
@@ -48,6 +43,15 @@ fn load(scene: Arg<'_, '_>) -> PyResult<Scene> {
         texfrac_scene::load_scene(&path)
     };
     loaded.map_err(|e| errors::scene(&e))
+}
+
+/// A scene from a str: TOML text when it has a line break, else a path.
+fn load_str(text: &str) -> Result<Scene, texfrac_scene::SceneError> {
+    if text.contains('\n') {
+        texfrac_scene::parse_scene(text, "<string>")
+    } else {
+        texfrac_scene::load_scene(text.as_ref())
+    }
 }
 
 fn renderer(name: &str) -> PyResult<Renderer> {
@@ -238,7 +242,16 @@ fn settled(
     let renderer = args::optional_text(renderer, "renderer")?
         .map(|r| self::renderer(&r))
         .transpose()?;
-    let mut scene = load(scene)?;
+    overridden(load(scene)?, (width, height, spp), renderer)
+}
+
+/// `scene` with the size, samples and renderer overrides applied, each checked with the
+/// error the command line gives.
+fn overridden(
+    mut scene: Scene,
+    (width, height, spp): (Option<u32>, Option<u32>, Option<u32>),
+    renderer: Option<Renderer>,
+) -> PyResult<Scene> {
     scene
         .override_settings(width, height, spp)
         .map_err(|e| errors::parameter(e.field, &e.reason))?;
