@@ -122,10 +122,7 @@ fn object(
     {
         return Err(ctx.err(&op.key(key), why));
     }
-    let transform = match &o.transform {
-        Some(t) => transform(ctx, &op.key("transform"), t)?,
-        None => Transform::IDENTITY,
-    };
+    let transform = transform(ctx, &op.key("transform"), o.transform.as_ref())?;
     let name = o.name.clone().unwrap_or_else(|| op.render());
     let surface = surface_map(ctx, root, &materials[material], &spec, &name)?;
     let kind = spec.kind();
@@ -185,10 +182,7 @@ fn instance(
             ));
         }
     };
-    let placement = match &i.transform {
-        Some(t) => transform(ctx, &ip.key("transform"), t)?,
-        None => Transform::IDENTITY,
-    };
+    let placement = transform(ctx, &ip.key("transform"), i.transform.as_ref())?;
     let name = i.name.clone().unwrap_or_else(|| format!("instance[{k}]"));
     Object::instance(name, of, placement)
         .map_err(|e| ctx.err(&ip.key("transform"), format!("with the object's own: {e}")))
@@ -631,8 +625,16 @@ fn tile_set_spec(
 }
 
 /// `translate * rotate_z * rotate_y * rotate_x * scale` (scale first, then the rotations
-/// about x, y and z in that order, angles in degrees, then the translation), or `matrix`.
-fn transform(ctx: &Ctx<'_>, tp: &FieldPath, t: &FileTransform) -> Result<Transform, SceneError> {
+/// about x, y and z in that order, angles in degrees, then the translation), or `matrix`;
+/// the identity when there is no transform table.
+fn transform(
+    ctx: &Ctx<'_>,
+    tp: &FieldPath,
+    t: Option<&FileTransform>,
+) -> Result<Transform, SceneError> {
+    let Some(t) = t else {
+        return Ok(Transform::IDENTITY);
+    };
     let bad = |key: &str, e: texfrac_geometry::GeometryError| ctx.err(&tp.key(key), e.to_string());
     if let Some(rows) = t.matrix {
         if t.scale.is_some() || t.rotate_deg.is_some() || t.translate.is_some() {
